@@ -1,0 +1,522 @@
+#!/usr/bin/env bash
+# Benchmarks pneumo against the tools a user would pick instead, in one run on one machine:
+# the same models written by hand for GNU Octave (ode15s, ode15i) and SciPy (solve_ivp with
+# BDF, Radau, LSODA), and the hand-written C++ IDA + KLU programs of bench/handwritten. Then
+# the cost growth of the volume chain for n = 1, 10, 100, 1000. Builds nothing itself.
+#
+# usage: bench/run_peers.sh [BUILD_DIR] [options]
+#   BUILD_DIR          CMake build directory with pneumo and bench_{tank,chain}_handwritten
+#   --repeats N        timed runs per tool, tolerance and case; medians (default: 3)
+#   --rtols "R ..."    tolerance ladder of the tank and chain (default: 1e-3 .. 1e-9)
+#   --muscle-rtols "R ..."  ladder of the muscle rig (default: 1e-4 .. 1e-8)
+#   --muscle-repeats N timed runs of the peers on the muscle rig (default: 1; they are slow)
+#   --headline R       pneumo's tolerance for the equal-accuracy ratios (default: 1e-6)
+#   --chain-n N        volumes of the chain case (default: 50)
+#   --sizes "N ..."    chain sizes of the growth table (default: "1 10 100 1000")
+#   --growth-repeats N runs per size and tool in the growth table; medians (default: 3)
+#   --cases "C ..."    which of tank, chain, muscle to run (default: all three)
+#   --no-growth        skip the growth table;  --no-accuracy  skip the comparison of the cases
+#   --install          apt-get install octave and python3-scipy when they are missing
+#   --keep             keep the working directory (models, CSVs, raw results)
+# Environment: PNEUMO (pneumo binary), PYTHON (default /usr/bin/python3, Debian's, which has
+# python3-scipy), OCTAVE (default octave-cli). A missing peer is skipped with a message.
+# Exit status: 0 ok, 1 a program is missing or failed, 3 a solution disagrees with the reference.
+set -euo pipefail
+
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+# field, median, ratio.
+source "$root/bench/common.sh"
+peers_dir=$root/bench/peers
+build=build repeats=3 rtols="1e-3 1e-4 1e-5 1e-6 1e-7 1e-8 1e-9" headline=1e-6 chain_n=50
+muscle_rtols="1e-4 1e-5 1e-6 1e-7 1e-8" muscle_repeats=1
+sizes="1 10 100 1000" growth_repeats=3 cases="tank chain muscle" growth=1 accuracy=1 install=0 keep=0
+python=${PYTHON:-/usr/bin/python3}
+octave=${OCTAVE:-octave-cli}
+# atol per unit of nominal is rtol/100 on every side (pneumo scales it by each nominal).
+atol_factor=1e-2
+# References: the hand-written C++ at rtol 1e-12 (tank, chain), pneumo at 1e-10 (muscle).
+ref_rtol=1e-12 muscle_ref_rtol=1e-10
+
+die() {
+  echo "run_peers.sh: $*" >&2
+  exit 1
+}
+while [[ $# -gt 0 ]]; do
+  case $1 in
+    --repeats) repeats=${2:?--repeats needs a value}; shift ;;
+    --rtols) rtols=${2:?--rtols needs a value}; shift ;;
+    --muscle-rtols) muscle_rtols=${2:?--muscle-rtols needs a value}; shift ;;
+    --muscle-repeats) muscle_repeats=${2:?--muscle-repeats needs a value}; shift ;;
+    --headline) headline=${2:?--headline needs a value}; shift ;;
+    --chain-n) chain_n=${2:?--chain-n needs a value}; shift ;;
+    --sizes) sizes=${2:?--sizes needs a value}; shift ;;
+    --growth-repeats) growth_repeats=${2:?--growth-repeats needs a value}; shift ;;
+    --cases) cases=${2:?--cases needs a value}; shift ;;
+    --no-growth) growth=0 ;;
+    --no-accuracy) accuracy=0 ;;
+    --install) install=1 ;;
+    --keep) keep=1 ;;
+    -h | --help) awk 'NR >= 6 && NR <= 24 { sub(/^# ?/, ""); print }' "$0"; exit 0 ;;
+    -*) die "unknown option '$1' (see --help)" ;;
+    *) build=$1 ;;
+  esac
+  shift
+done
+[[ $repeats =~ ^[1-9][0-9]*$ ]] || die "--repeats must be a positive integer"
+[[ $muscle_repeats =~ ^[1-9][0-9]*$ ]] || die "--muscle-repeats must be a positive integer"
+[[ $growth_repeats =~ ^[1-9][0-9]*$ ]] || die "--growth-repeats must be a positive integer"
+[[ $chain_n =~ ^[1-9][0-9]*$ ]] || die "--chain-n must be a positive integer"
+[[ " $rtols " == *" $headline "* ]] || die "--headline $headline must be one of --rtols ($rtols)"
+[[ " $muscle_rtols " == *" $headline "* ]] || die "--headline $headline must be one of --muscle-rtols"
+for c in $cases; do [[ $c == tank || $c == chain || $c == muscle ]] || die "unknown case '$c'"; done
+[[ -d $build ]] || die "build directory '$build' does not exist"
+build=$(cd "$build" && pwd)
+
+# Programs under test.
+pneumo=${PNEUMO:-$build/engine/cli/pneumo}
+hw_tank=$build/bench/handwritten/bench_tank_handwritten
+hw_chain=$build/bench/handwritten/bench_chain_handwritten
+for exe in "$pneumo" "$hw_tank" "$hw_chain"; do
+  [[ -x $exe ]] || die "$exe not found; build it with:
+  cmake --build $build --target pneumo bench_tank_handwritten bench_chain_handwritten"
+done
+"$python" -c 'import resource' 2>/dev/null ||
+  die "'$python' not found: it measures whole-process CPU time and memory (set PYTHON=...)"
+
+# Peers: Debian's octave and python3-scipy, installed on request.
+have_scipy() { "$python" -c 'import scipy.integrate, scipy.sparse' 2>/dev/null; }
+have_octave() { command -v "$octave" >/dev/null 2>&1; }
+if [[ $install -eq 1 ]] && ! { have_scipy && have_octave; }; then
+  as_root=()
+  [[ $(id -u) -ne 0 ]] && as_root=(sudo)
+  echo "installing octave and python3-scipy (Debian packages)"
+  DEBIAN_FRONTEND=noninteractive "${as_root[@]}" apt-get install -y -qq --no-install-recommends \
+    octave python3-scipy >/dev/null
+fi
+peers=()
+if have_scipy; then
+  peers+=(scipy/BDF scipy/Radau scipy/LSODA)
+  scipy_version=$("$python" -c 'import scipy; print(scipy.__version__)')
+else
+  echo "SKIP SciPy: '$python' cannot import scipy (apt-get install python3-scipy, or run with --install)"
+fi
+if have_octave; then
+  peers+=(octave/ode15s octave/ode15i)
+  octave_version=$("$octave" --version | awk 'NR == 1 { print $NF }')
+else
+  echo "SKIP Octave: '$octave' not found (apt-get install octave, or run with --install)"
+fi
+
+work=$(mktemp -d "${TMPDIR:-/tmp}/pneumo-peers.XXXXXX")
+if [[ $keep -eq 1 ]]; then echo "working directory: $work"; else trap 'rm -rf "$work"' EXIT; fi
+results=$work/results.txt
+: >"$results"
+status=0
+
+# atol per unit of nominal for a relative tolerance.
+atol_of() { awk -v r="$1" -v f="$atol_factor" 'BEGIN { printf "%.3g\n", r * f }'; }
+# Comma-separated "pattern with %d" for 1..n, or the single name.
+column_names() {
+  if [[ $2 == *%d* ]]; then
+    awk -v n="$1" -v p="$2" 'BEGIN { for (i = 1; i <= n; i++) printf "%s" p, (i > 1 ? "," : ""), i }'
+  else
+    printf '%s' "$2"
+  fi
+}
+# Largest error against the reference CSV, each column scaled by its largest magnitude.
+error_of() {
+  local line
+  line=$(awk -f "$peers_dir/max_error.awk" "$1" "$2")
+  if [[ $line == n/a* ]]; then
+    echo "run_peers.sh: $2: $line" >&2
+    echo nan
+  else
+    awk '{ print $1 }' <<<"$line"
+  fi
+}
+# Runs a command under rusage.py; its report line goes to the file $1.
+measured() {
+  local report=$1
+  shift
+  : >"$report"
+  "$python" "$peers_dir/rusage.py" "$report" "$@"
+}
+
+# Case definitions: NAME N V P0 P_UP P_DOWN STOP COLUMN-PATTERN (P_DOWN = nan: no exhaust).
+case_tank="tank 1 1e-4 1e5 6e5 nan 1 tank.p"
+case_chain="chain$chain_n $chain_n 1e-5 1e5 6e5 1e5 2 volume_%d.p"
+interval=1e-3
+muscle_model=$root/examples/pneumatics/MuscleLift.mo
+muscle_vars=valve.x,valve.v,muscle.p,muscle.T,load.s,load.v
+
+# Writes the pneumo models of a case: NAME.mo (library) and NAME_flat.mo (flat equations).
+write_model() {
+  local name=$1 n=$2 V=$3 p0=$4 p_up=$5 p_down=$6 stop=$7 names=volume
+  if [[ $p_down == nan ]]; then
+    # Tank charged from p_up: the tank is at port_a, the supply at port_b of the orifice.
+    "$root/bench/models/gen_tank.sh" --V "$V" --p0 "$p0" --p-ambient "$p_up" --stop "$stop" \
+      --interval "$interval" >"$work/$name.mo"
+    names=tank
+  else
+    "$root/bench/models/gen_chain.sh" "$n" --V "$V" --p-start "$p0" --p-supply "$p_up" \
+      --p-exhaust "$p_down" --stop "$stop" --interval "$interval" >"$work/$name.mo"
+  fi
+  "$peers_dir/gen_flat_chain.sh" "$n" "$V" "$p0" "$p_up" "$p_down" "$stop" "$names" >"$work/${name}_flat.mo"
+}
+
+# Sets hw_argv to the command line of the hand-written C++: hw_cmd N V P0 P_UP P_DOWN STOP RTOL OUT.
+hw_cmd() {
+  local n=$1 V=$2 p0=$3 p_up=$4 p_down=$5 stop=$6 rtol=$7 out=$8
+  local common=(--stop "$stop" --interval "$interval" --rtol "$rtol" --atol "$(atol_of "$rtol")" -o "$out")
+  if [[ $p_down == nan ]]; then
+    hw_argv=("$hw_tank" --V "$V" --p0 "$p0" --p-ambient "$p_up" "${common[@]}")
+  else
+    hw_argv=("$hw_chain" --N "$n" --V "$V" --p-start "$p0" --p-supply "$p_up" --p-exhaust "$p_down" "${common[@]}")
+  fi
+}
+
+# Optional prefix that records the peak memory (GNU time, whose own footprint is small).
+rss_timer=()
+# Runs pneumo: pneumo_run MODEL VARS STOP INTERVAL RTOL OUT REPORT [rename] -> the stats line.
+# "rename" turns the flat model's volume_<i>_p / tank_p columns into the dotted names.
+pneumo_run() {
+  local model=$1 vars=$2 stop=$3 dt=$4 rtol=$5 out=$6 report=$7 rename=${8:-}
+  measured "$report" "${rss_timer[@]}" "$pneumo" simulate "$model" --stop "$stop" --interval "$dt" --rtol "$rtol" \
+    --atol "$(atol_of "$rtol")" --vars "$vars" -o "$out" --stats 2>&1 >/dev/null | grep '^stats:'
+  [[ $rename == rename ]] && sed -i '1s/_p\(,\|$\)/.p\1/g' "$out"
+  return 0
+}
+
+# Command prefix of peer_run: empty, or rusage.py to measure the whole process.
+runner=()
+# Runs a peer over a ladder in one process: peer_run TOOL/METHOD CASE-WORDS... LADDER REPEATS PREFIX
+# (CASE-WORDS = the 8 words of a case definition, or "muscle"). Prints the peer's lines.
+peer_run() {
+  local tool=${1%%/*} method=${1#*/}
+  shift
+  if [[ $1 == muscle ]]; then
+    local ladder=$2 reps=$3 prefix=$4
+    if [[ $tool == scipy ]]; then
+      "${runner[@]}" "$python" "$peers_dir/muscle_lift_scipy.py" --rtols "${ladder// /,}" --atol-factor "$atol_factor" \
+        --method "$method" --repeats "$reps" --out-prefix "$prefix"
+    else
+      # Octave prints a harmless "ignoring const execution_exception" on exit.
+      "${runner[@]}" "$octave" -q --no-init-file "$peers_dir/muscle_lift_octave.m" 4 2e-3 "${ladder// /,}" \
+        "$atol_factor" "$method" "$reps" "$prefix" 2> >(grep -v 'execution_exception' >&2)
+    fi
+    return
+  fi
+  local n=$2 V=$3 p0=$4 p_up=$5 p_down=$6 stop=$7 pattern=$8 ladder=$9 reps=${10} prefix=${11}
+  if [[ $tool == scipy ]]; then
+    local down=()
+    [[ $p_down != nan ]] && down=(--p-down "$p_down")
+    "${runner[@]}" "$python" "$peers_dir/chain_scipy.py" --n "$n" --V "$V" --p0 "$p0" --p-up "$p_up" "${down[@]}" \
+      --stop "$stop" --interval "$interval" --rtols "${ladder// /,}" --atol-factor "$atol_factor" \
+      --method "$method" --repeats "$reps" --out-prefix "$prefix" --names "$pattern"
+  else
+    "${runner[@]}" "$octave" -q --no-init-file "$peers_dir/chain_octave.m" "$n" "$V" "$p0" "$p_up" "$p_down" \
+      4e-9 0.3 0.5 0.999 "$stop" "$interval" "${ladder// /,}" "$atol_factor" 1e5 \
+      "$method" "$reps" "$prefix" "$pattern" 2> >(grep -v 'execution_exception' >&2)
+  fi
+}
+
+# Appends "case tool rtol solve_ms solve_cpu_ms wall_ms cpu_ms error extra..." to the results.
+# solve_ms: wall time measured inside the tool; solve_cpu_ms: CPU time of the solve (inside the
+# peers; whole process minus a set-up-only run for pneumo and the C++); wall_ms and cpu_ms: the
+# whole process. Medians of the repeats.
+record() { echo "$*" >>"$results"; }
+
+# Solve CPU time: the median whole-process CPU of the full runs minus that of the same
+# command stopped after one output interval (parse, compile, set-up): solve_cpu FULL SETUP.
+solve_cpu() { awk -v a="$1" -v b="$2" 'BEGIN { d = a - b; printf "%.3f\n", (d > 0 ? d : 0) }'; }
+
+# Times pneumo (library and flat model) and the C++ on one rtol of a tank/chain case.
+time_native() {
+  local name=$1 n=$2 V=$3 p0=$4 p_up=$5 p_down=$6 stop=$7 pattern=$8 rtol=$9 ref=${10}
+  local variant tool model vars rename k line out sims walls cpus readies setups
+  for variant in library flat; do
+    tool=pneumo model=$work/$name.mo rename=""
+    vars=$(column_names "$n" "$pattern")
+    if [[ $variant == flat ]]; then
+      tool="pneumo-flat" model=$work/${name}_flat.mo rename=rename vars=${vars//.p/_p}
+    fi
+    sims=() walls=() cpus=() readies=()
+    out=$work/${name}_${tool}_$rtol.csv
+    setups=()
+    for ((k = 0; k < repeats; k++)); do
+      line=$(pneumo_run "$model" "$vars" "$stop" "$interval" "$rtol" "$out" "$work/usage" $rename) ||
+        die "pneumo failed on $model"
+      sims+=("$(field "$line" simulate_ms)") readies+=("$(field "$line" parse_to_ready_ms)")
+      walls+=("$(field "$(cat "$work/usage")" wall_ms)") cpus+=("$(field "$(cat "$work/usage")" cpu_ms)")
+      pneumo_run "$model" "$vars" "$interval" "$interval" "$rtol" "$work/setup.csv" "$work/usage" $rename >/dev/null
+      setups+=("$(field "$(cat "$work/usage")" cpu_ms)")
+    done
+    record "$name $tool $rtol $(median "${sims[@]}") $(solve_cpu "$(median "${cpus[@]}")" "$(median "${setups[@]}")") $(median "${walls[@]}") $(median "${cpus[@]}") $(error_of "$ref" "$out") ready_ms=$(median "${readies[@]}") steps=$(field "$line" steps) dae=$(field "$line" dae_size)"
+  done
+  sims=() walls=() cpus=() setups=()
+  out=$work/${name}_cxx_$rtol.csv
+  for ((k = 0; k < repeats; k++)); do
+    hw_cmd "$n" "$V" "$p0" "$p_up" "$p_down" "$stop" "$rtol" "$out"
+    line=$(measured "$work/usage" "${hw_argv[@]}") ||
+      die "hand-written program failed on $name"
+    sims+=("$(field "$line" simulate_ms)")
+    walls+=("$(field "$(cat "$work/usage")" wall_ms)") cpus+=("$(field "$(cat "$work/usage")" cpu_ms)")
+    hw_cmd "$n" "$V" "$p0" "$p_up" "$p_down" "$interval" "$rtol" "$work/setup.csv"
+    measured "$work/usage" "${hw_argv[@]}" >/dev/null
+    setups+=("$(field "$(cat "$work/usage")" cpu_ms)")
+  done
+  record "$name C++/IDA+KLU $rtol $(median "${sims[@]}") $(solve_cpu "$(median "${cpus[@]}")" "$(median "${setups[@]}")") $(median "${walls[@]}") $(median "${cpus[@]}") $(error_of "$ref" "$out") steps=$(field "$line" steps)"
+}
+
+# Times every peer on a case: the ladder in one process (solve times inside the tool), then
+# whole-process runs at the headline tolerance (start-up, set-up, solve and CSV output).
+time_peers() {
+  local name=$1 ladder=$2 reps=$3 ref=$4
+  shift 4
+  local peer prefix k line walls cpus rtol
+  for peer in "${peers[@]}"; do
+    prefix=$work/${name}_${peer/\//_}
+    peer_run "$peer" "$@" "$ladder" "$reps" "$prefix" >"$prefix.log" ||
+      { echo "run_peers.sh: $peer failed on $name" >&2; status=1; continue; }
+    walls=() cpus=()
+    for ((k = 0; k < reps; k++)); do
+      : >"$work/usage"
+      runner=("$python" "$peers_dir/rusage.py" "$work/usage")
+      peer_run "$peer" "$@" "$headline" 1 "${prefix}_whole" >/dev/null
+      runner=()
+      walls+=("$(field "$(cat "$work/usage")" wall_ms)") cpus+=("$(field "$(cat "$work/usage")" cpu_ms)")
+    done
+    local wall cpu
+    wall=$(median "${walls[@]}") cpu=$(median "${cpus[@]}")
+    while read -r line; do
+      rtol=$(field "$line" rtol)
+      local w=- c=- extra=""
+      [[ $rtol == "$headline" ]] && w=$wall c=$cpu
+      [[ $line == *nfev=* ]] && extra="nfev=$(field "$line" nfev) njev=$(field "$line" njev)"
+      record "$name $peer $rtol $(field "$line" solve_ms) $(field "$line" solve_cpu_ms) $w $c $(error_of "$ref" "$(field "$line" csv)") $extra"
+    done <"$prefix.log"
+  done
+}
+
+# Work-precision runs of a tank or chain case.
+accuracy_case() {
+  local -a c
+  read -r -a c <<<"$1"
+  local name=${c[0]}
+  write_model "${c[@]:0:7}"
+  local ref=$work/${name}_ref.csv
+  hw_cmd "${c[@]:1:6}" "$ref_rtol" "$ref"
+  "${hw_argv[@]}" >/dev/null
+  # Reference cross-check: pneumo at rtol 1e-10 against the hand-written C++ at 1e-12.
+  pneumo_run "$work/$name.mo" "$(column_names "${c[1]}" "${c[7]}")" "${c[6]}" "$interval" 1e-10 \
+    "$work/${name}_pn_tight.csv" "$work/usage" >/dev/null
+  echo "$name: reference = hand-written C++ at rtol $ref_rtol; pneumo at rtol 1e-10 differs from it by $(error_of "$ref" "$work/${name}_pn_tight.csv")"
+  local rtol
+  for rtol in $rtols; do
+    time_native "${c[@]}" "$rtol" "$ref"
+  done
+  time_peers "$name" "$rtols" "$repeats" "$ref" "${c[@]}"
+}
+
+# Work-precision runs of the muscle rig (examples/pneumatics/MuscleLift.mo).
+muscle_case() {
+  local ref=$work/muscle_ref.csv line k rtol sims walls cpus readies out setups
+  pneumo_run "$muscle_model" "$muscle_vars" 4 2e-3 "$muscle_ref_rtol" "$ref" "$work/usage" >/dev/null
+  local check="SciPy absent"
+  if [[ " ${peers[*]} " == *" scipy/Radau "* ]]; then
+    peer_run scipy/Radau muscle "$muscle_ref_rtol" 1 "$work/muscle_radau_ref" >/dev/null
+    check="SciPy Radau at rtol $muscle_ref_rtol differs from it by $(error_of "$ref" "$work/muscle_radau_ref_$muscle_ref_rtol.csv")"
+  fi
+  echo "muscle: reference = pneumo at rtol $muscle_ref_rtol; $check"
+  for rtol in $muscle_rtols; do
+    sims=() walls=() cpus=() readies=()
+    out=$work/muscle_pneumo_$rtol.csv
+    setups=()
+    for ((k = 0; k < repeats; k++)); do
+      line=$(pneumo_run "$muscle_model" "$muscle_vars" 4 2e-3 "$rtol" "$out" "$work/usage") ||
+        die "pneumo failed on $muscle_model"
+      sims+=("$(field "$line" simulate_ms)") readies+=("$(field "$line" parse_to_ready_ms)")
+      walls+=("$(field "$(cat "$work/usage")" wall_ms)") cpus+=("$(field "$(cat "$work/usage")" cpu_ms)")
+      pneumo_run "$muscle_model" "$muscle_vars" 2e-3 2e-3 "$rtol" "$work/setup.csv" "$work/usage" >/dev/null
+      setups+=("$(field "$(cat "$work/usage")" cpu_ms)")
+    done
+    record "muscle pneumo $rtol $(median "${sims[@]}") $(solve_cpu "$(median "${cpus[@]}")" "$(median "${setups[@]}")") $(median "${walls[@]}") $(median "${cpus[@]}") $(error_of "$ref" "$out") ready_ms=$(median "${readies[@]}") steps=$(field "$line" steps) dae=$(field "$line" dae_size)"
+  done
+  time_peers muscle "$muscle_rtols" "$muscle_repeats" "$ref" muscle
+}
+
+# Solve time (column C of the results: 4 wall, 5 CPU) of a tool at error E, by log-log interpolation of its (error, time) points:
+# prints "time mark" with mark "=" (interpolated), "<" (its loosest run is already more
+# accurate: time is an upper bound) or ">" (never as accurate: its most accurate run's time).
+time_at_error() {
+  awk -v e="$1" -v name="$2" -v tool="$3" -v c="$4" '
+    $1 == name && $2 == tool && $8 != "nan" && $8 > 0 && $c > 0 { n++; err[n] = $8; t[n] = $c }
+    END {
+      if (n == 0 || e <= 0) { print "- -"; exit }
+      for (i = 1; i <= n; i++) for (j = i + 1; j <= n; j++) if (err[j] < err[i]) {
+        x = err[i]; err[i] = err[j]; err[j] = x; x = t[i]; t[i] = t[j]; t[j] = x }
+      if (e > err[n]) { printf "%.4g <\n", t[n]; exit }
+      if (e < err[1]) { printf "%.4g >\n", t[1]; exit }
+      for (i = 1; i < n; i++) if (e >= err[i] && e <= err[i + 1]) {
+        if (err[i + 1] == err[i]) { printf "%.4g =\n", t[i]; exit }
+        f = (log(e) - log(err[i])) / (log(err[i + 1]) - log(err[i]))
+        printf "%.4g =\n", exp(log(t[i]) + f * (log(t[i + 1]) - log(t[i]))); exit
+      }
+      printf "%.4g =\n", t[1]
+    }' "$results"
+}
+
+# Equal-accuracy ratios of every other tool of a case against pneumo run BASE.
+equal_accuracy() {
+  local name=$1 base=$2 line ms scpu err wall cpu
+  line=$(awk -v name="$name" -v b="$base" -v r="$headline" '$1 == name && $2 == b && $3 == r' "$results")
+  [[ -n $line ]] || return 0
+  read -r _ _ _ ms scpu wall cpu err _ <<<"$line"
+  echo
+  echo "== $name: at equal accuracy with $base at rtol $headline (error $err; solve $ms ms wall, $scpu ms CPU; whole process $wall ms wall, $cpu ms CPU)"
+  printf '%-15s %10s %8s %10s %8s %12s %8s  %s\n' tool solve_ms ratio solve_cpu ratio process_cpu ratio "(ratio = tool / $base)"
+  local tool at atc note w c tools
+  read -r -a tools <<<"$(awk -v name="$name" '$1 == name && !seen[$2]++ { printf "%s ", $2 }' "$results")"
+  for tool in "${tools[@]}"; do
+    [[ $tool == "$base" ]] && continue
+    read -r -a at <<<"$(time_at_error "$err" "$name" "$tool" 4)"
+    read -r -a atc <<<"$(time_at_error "$err" "$name" "$tool" 5)"
+    case ${at[1]} in
+      "<") note="its loosest run is already more accurate: an upper bound" ;;
+      ">") note="never that accurate on the ladder: its most accurate run" ;;
+      *) note="" ;;
+    esac
+    read -r w c <<<"$(awk -v name="$name" -v t="$tool" -v r="$headline" '$1 == name && $2 == t && $3 == r { print $6, $7 }' "$results")"
+    printf '%-15s %10s %8s %10s %8s %12s %8s  %s\n' "$tool" "${at[0]}" "$(ratio "${at[0]}" "$ms")" \
+      "${atc[0]}" "$(ratio "${atc[0]}" "$scpu")" "${c:--}" "$(ratio "${c:--}" "$cpu")" "$note"
+  done
+}
+
+report_case() {
+  local name=$1
+  echo
+  echo "== $name: work-precision (error: largest |x - x_ref| / max|x_ref| over all rows and columns)"
+  printf '%-15s %-6s %10s %10s %10s %10s %10s  %s\n' tool rtol solve_ms solve_cpu process_ms process_cpu error notes
+  awk -v name="$name" '$1 == name {
+    extra = ""; for (i = 9; i <= NF; i++) extra = extra " " $i
+    printf "%-15s %-6s %10.3f %10s %10s %10s %10s %s\n", $2, $3, $4, $5, $6, $7, $8, extra }' "$results"
+  echo "(solve: measured inside the tool; solve_cpu for pneumo and the C++: whole process minus a run stopped after one output interval)"
+  equal_accuracy "$name" pneumo
+  equal_accuracy "$name" pneumo-flat
+  # Every solution must be close to the reference (loose tolerances included).
+  local bad
+  bad=$(awk -v name="$name" '$1 == name && ($8 == "nan" || $8 > 2e-2) { print $2 " " $3 }' "$results")
+  if [[ -n $bad ]]; then
+    echo "WARNING: $name: these runs disagree with the reference by more than 2e-2: $bad" >&2
+    status=3
+  fi
+}
+
+echo "run_peers.sh: $(date -u '+%Y-%m-%d %H:%M UTC'), $(uname -n), $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg)"
+echo "pneumo: $pneumo ($("$pneumo" --version 2>&1 | head -1)); SciPy ${scipy_version:-absent}; Octave ${octave_version:-absent}"
+echo "tolerances: atol = rtol/100 x nominal on every side; tank/chain output every $interval s, muscle every 2e-3 s"
+
+if [[ $accuracy -eq 1 ]]; then
+  names=()
+  for c in $cases; do
+    case $c in
+      tank) accuracy_case "$case_tank"; names+=(tank) ;;
+      chain) accuracy_case "$case_chain"; names+=("chain$chain_n") ;;
+      muscle) muscle_case; names+=(muscle) ;;
+    esac
+  done
+  for name in "${names[@]}"; do report_case "$name"; done
+fi
+
+# Cost growth of the chain: compile (parse-to-ready), simulate, peak memory.
+# Peak RSS in kB of the last command run under rss_timer, or nothing.
+peak_kb() { [[ -s $work/rss ]] && field "$(tail -1 "$work/rss")" rss_kb; return 0; }
+# growth_pneumo MODEL VARS OUT [rename] -> "ready sim steps cpu_ms rss_kb" (cpu_ms: whole process).
+growth_pneumo() {
+  local line
+  line=$(pneumo_run "$1" "$2" 2 1e-2 1e-6 "$3" "$work/usage" "${4:-}")
+  echo "$(field "$line" parse_to_ready_ms) $(field "$line" simulate_ms) $(field "$line" steps) $(field "$(cat "$work/usage")" cpu_ms) $(peak_kb) $(field "$line" dae_size)"
+}
+# Local exponent ln(b/a)/ln(n/m), or nothing for the first size.
+exponent() {
+  [[ -z $1 ]] && return 0
+  awk -v a="$2" -v b="$4" -v m="$1" -v n="$3" 'BEGIN { if (a > 0 && b > 0) printf "%.2f", log(b / a) / log(n / m) }'
+}
+# Column-wise medians of lines of numbers (given as arguments, one line each).
+column_medians() {
+  printf '%s\n' "$@" | awk '
+    { for (i = 1; i <= NF; i++) v[i, NR] = $i; if (NF > nf) nf = NF; n = NR }
+    END {
+      for (i = 1; i <= nf; i++) {
+        m = 0
+        for (r = 1; r <= n; r++) a[++m] = v[i, r] + 0
+        for (x = 1; x <= m; x++) for (y = x + 1; y <= m; y++) if (a[y] < a[x]) { t = a[x]; a[x] = a[y]; a[y] = t }
+        printf "%s%s", (i > 1 ? " " : ""), (m % 2 ? a[(m + 1) / 2] : (a[m / 2] + a[m / 2 + 1]) / 2)
+      }
+      print ""
+    }'
+}
+mb() { awk -v k="$1" 'BEGIN { if (k == "") print "-"; else printf "%.1f", k / 1024 }'; }
+
+if [[ $growth -eq 1 ]]; then
+  growth_file=$work/growth.txt
+  : >"$growth_file"
+  interval=1e-2
+  [[ -x /usr/bin/time ]] && rss_timer=(/usr/bin/time -f "rss_kb=%M" -o "$work/rss")
+  for n in $sizes; do
+    write_model "g$n" "$n" 1e-5 1e5 6e5 1e5 2
+    # awk reads all of the report, so that pneumo never writes into a closed pipe.
+    eqs=$("$pneumo" check "$work/g$n.mo" | awk 'NR == 1 { for (i = 1; i < NF; i++) if ($(i + 1) ~ /^equations/) { print $i; break } }')
+    vars=$(column_names "$n" volume_%d.p)
+    # Medians over --growth-repeats runs of every column.
+    lib=() flat=() hw=()
+    for ((k = 0; k < growth_repeats; k++)); do
+      lib+=("$(growth_pneumo "$work/g$n.mo" "$vars" "$work/g${n}_pn.csv")")
+      flat+=("$(growth_pneumo "$work/g${n}_flat.mo" "${vars//.p/_p}" "$work/g${n}_flat.csv" rename)")
+      hw_cmd "$n" 1e-5 1e5 6e5 1e5 2 1e-6 "$work/g${n}_hw.csv"
+      line=$(measured "$work/usage" "${rss_timer[@]}" "${hw_argv[@]}")
+      hw+=("$(field "$line" simulate_ms) $(field "$line" steps) $(peak_kb)")
+    done
+    read -r lib_ready lib_sim lib_steps lib_cpu lib_rss lib_dae <<<"$(column_medians "${lib[@]}")"
+    read -r flat_ready flat_sim flat_steps flat_cpu flat_rss _ <<<"$(column_medians "${flat[@]}")"
+    read -r hw_sim hw_steps hw_rss <<<"$(column_medians "${hw[@]}")"
+    scipy_ms=- oct_ms=-
+    if [[ " ${peers[*]} " == *" scipy/BDF "* ]]; then
+      scipy_ms=$(field "$(peer_run scipy/BDF "g$n" "$n" 1e-5 1e5 6e5 1e5 2 volume_%d.p 1e-6 "$growth_repeats" "$work/g${n}_py")" solve_ms)
+    fi
+    if [[ " ${peers[*]} " == *" octave/ode15s "* ]]; then
+      oct_ms=$(field "$(peer_run octave/ode15s "g$n" "$n" 1e-5 1e5 6e5 1e5 2 volume_%d.p 1e-6 "$growth_repeats" "$work/g${n}_oct")" solve_ms)
+    fi
+    echo "$n $eqs $lib_ready $lib_sim $lib_steps $lib_dae $lib_rss $flat_ready $flat_sim $flat_steps $flat_rss $hw_sim $hw_steps $hw_rss $scipy_ms $oct_ms $lib_cpu $flat_cpu" >>"$growth_file"
+  done
+  interval=1e-3 rss_timer=()
+
+  echo
+  echo "== growth: chain of n volumes, 0..2 s, rtol 1e-6, atol 1e-8 x nominal, output every 1e-2 s (all n pressures)"
+  echo "-- pneumo, library model (components/Pneumo, gen_chain.sh); compile = parse_to_ready"
+  printf '%6s %8s %6s %10s %6s %10s %6s %7s %9s %10s %6s %8s\n' n flat_eqs DAE ready_ms exp sim_ms exp steps us/step/n cpu_ms exp peak_MB
+  prev=()
+  while read -r n eqs lr ls lst ld lrss _ _ _ _ _ _ _ _ _ lc _; do
+    printf '%6s %8s %6s %10s %6s %10s %6s %7s %9s %10s %6s %8s\n' "$n" "$eqs" "$ld" "$lr" \
+      "$(exponent "${prev[0]:-}" "${prev[1]:-}" "$n" "$lr")" "$ls" \
+      "$(exponent "${prev[0]:-}" "${prev[2]:-}" "$n" "$ls")" "$lst" \
+      "$(awk -v t="$ls" -v s="$lst" -v n="$n" 'BEGIN { printf "%.2f", t * 1e3 / s / n }')" \
+      "$lc" "$(exponent "${prev[0]:-}" "${prev[3]:-}" "$n" "$lc")" "$(mb "$lrss")"
+    prev=("$n" "$lr" "$ls" "$lc")
+  done <"$growth_file"
+  echo "-- the same equations: pneumo on the flat model (gen_flat_chain.sh), hand-written C++, SciPy BDF and Octave ode15s (solve only)"
+  printf '%6s %10s %6s %10s %6s %7s %9s %6s %8s | %9s %7s %8s %7s | %10s %10s\n' n flat_ready exp flat_sim exp steps cpu_ms exp peak_MB \
+    hw_sim_ms steps peak_MB flat/hw scipy_BDF oct_ode15s
+  prev=()
+  while read -r n _ _ _ _ _ _ fr fs fst frss hs hst hrss py oc _ fc; do
+    printf '%6s %10s %6s %10s %6s %7s %9s %6s %8s | %9s %7s %8s %7s | %10s %10s\n' "$n" "$fr" \
+      "$(exponent "${prev[0]:-}" "${prev[1]:-}" "$n" "$fr")" "$fs" \
+      "$(exponent "${prev[0]:-}" "${prev[2]:-}" "$n" "$fs")" "$fst" \
+      "$fc" "$(exponent "${prev[0]:-}" "${prev[3]:-}" "$n" "$fc")" "$(mb "$frss")" \
+      "$hs" "$hst" "$(mb "$hrss")" "$(ratio "$fs" "$hs")" "$py" "$oc"
+    prev=("$n" "$fr" "$fs" "$fc")
+  done <"$growth_file"
+  echo "exp: local exponent from the previous n (1 = linear); us/step/n: simulate time per IDA step per volume;"
+  echo "cpu_ms: user + system CPU time of the whole pneumo process (parse, compile, simulate), steadier than wall time on a loaded machine."
+fi
+exit $status
