@@ -1,6 +1,10 @@
 #!/usr/bin/env bash
 # Benchmarks pneumo against the hand-written IDA + KLU programs on the tank example and the
 # volume chain, and prints the pneumo/hand-written ratios. Builds nothing itself.
+# The chain runs twice: chainN with the orifices' isothermal option (useStreamTemperature =
+# false), the same equations as the hand-written program, and chainNs with the library's
+# default stream temperature, whose inStream() mixing at every volume port forms one algebraic
+# loop; with isothermal volumes its solution is the same (every enthalpy is cp*T0).
 #
 # usage: bench/run_bench.sh [BUILD_DIR] [--handwritten-only] [--repeats N] [--n-volumes N]
 #   BUILD_DIR           CMake build directory (default: build)
@@ -40,7 +44,7 @@ while [[ $# -gt 0 ]]; do
       hw_stepping=(--tstop-each-output)
       hw_stepping_text="hand-written IDA stops at every output time (pneumo steps freely)"
       ;;
-    -h | --help) awk 'NR >= 5 && NR <= 14 { sub(/^# ?/, ""); print }' "$0"; exit 0 ;;
+    -h | --help) awk 'NR >= 9 && NR <= 18 { sub(/^# ?/, ""); print }' "$0"; exit 0 ;;
     -*) die "unknown option '$1' (see --help)" ;;
     *) build=$1 ;;
   esac
@@ -107,7 +111,10 @@ mkdir -p "$work"
 "$root/bench/models/gen_tank.sh" "${orifice_args[@]}" "${tank_gen_args[@]}" --stop "$tank_stop" \
   --interval "$interval" --rtol "$rtol" >"$work/Tank.mo"
 "$root/bench/models/gen_chain.sh" "$n_volumes" "${orifice_args[@]}" "${chain_gen_args[@]}" \
-  --stop "$chain_stop" --interval "$interval" --rtol "$rtol" >"$work/VolumeChain$n_volumes.mo"
+  --stop "$chain_stop" --interval "$interval" --rtol "$rtol" --stream-temperature false \
+  >"$work/VolumeChain$n_volumes.mo"
+"$root/bench/models/gen_chain.sh" "$n_volumes" "${orifice_args[@]}" "${chain_gen_args[@]}" \
+  --stop "$chain_stop" --interval "$interval" --rtol "$rtol" >"$work/VolumeChain${n_volumes}s.mo"
 
 # Analytic Jacobians of the hand-written programs against finite differences.
 for exe in "$hw_tank" "$hw_chain"; do
@@ -164,14 +171,18 @@ printf 'orifice: C=%s b=%s m=%s pr_lam=%s (%s)\n\n' "$C" "$b" "$m" "$pr_lam" "$o
 rows=()
 counts=()
 mismatches=()
-for case_name in tank chain; do
+for case_name in tank chain chain_stream; do
   if [[ $case_name == tank ]]; then
     label=tank
     run_case tank "$hw_tank" "$work/Tank.mo" "$tank_stop" "${orifice_args[@]}" \
       "${tank_args[@]}"
-  else
+  elif [[ $case_name == chain ]]; then
     label="chain$n_volumes"
     run_case "$label" "$hw_chain" "$work/VolumeChain$n_volumes.mo" "$chain_stop" \
+      "${orifice_args[@]}" "${chain_args[@]}"
+  else
+    label="chain${n_volumes}s"
+    run_case "$label" "$hw_chain" "$work/VolumeChain${n_volumes}s.mo" "$chain_stop" \
       "${orifice_args[@]}" "${chain_args[@]}"
   fi
   # Agreement of the two solutions: a number pair when comparable, else the reason.
@@ -197,9 +208,11 @@ printf '%-9s %12s %12s %8s %12s %12s %8s %10s %10s  %s\n' case pn_ready_ms hw_se
 printf '%s\n' "${rows[@]}"
 printf '\n%-9s %24s %24s\n' case "pneumo steps/res/jac" "handwritten steps/res/jac"
 printf '%s\n' "${counts[@]}"
-printf '\nready_x = pneumo parse_to_ready_ms / hand-written setup_ms\n'
-printf 'sim_x   = pneumo simulate_ms / hand-written simulate_ms\n'
-printf 'diff_*  = max |pneumo - hand-written| / max(|pneumo|, |hand-written|),'
+printf '\nchain%ss = the chain with the default orifices (upstream temperature from the mixed\n' "$n_volumes"
+printf '           stream enthalpy), against the same hand-written program as chain%s\n' "$n_volumes"
+printf 'ready_x  = pneumo parse_to_ready_ms / hand-written setup_ms\n'
+printf 'sim_x    = pneumo simulate_ms / hand-written simulate_ms\n'
+printf 'diff_*   = max |pneumo - hand-written| / max(|pneumo|, |hand-written|),'
 printf ' over the final row / over all rows\n'
 printf 'CSV files and generated models: %s\n' "$work"
 

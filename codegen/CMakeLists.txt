@@ -6,6 +6,7 @@ set(PNEUMO_EMBEDDED_FILES
   runtime/linear_solve.h
   runtime/newton.h
   runtime/realtime.h
+  runtime/rig_loop.h
   runtime/ring_log.h
   runtime/supervisor.h
   runtime/tape_ops.h
@@ -29,6 +30,7 @@ add_library(pneumo_codegen STATIC
   codegen.cpp
   fmu.cpp
   lu_program.cpp
+  split.cpp
   tape_printer.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/embedded_files.cpp
 )

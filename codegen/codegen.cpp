@@ -110,6 +110,7 @@ class Generator {
     consistentPoint();
     checkSamples();
     buildInitSystem();
+    findModeRelations();
     result_.name = name_;
     result_.directory = dir_;
     result_.step = step_;
@@ -240,6 +241,18 @@ class Generator {
     }
     stepSample_.assign(static_cast<std::size_t>(cm_.pattern.nonZeros()), 0.0);
     if (n_ > 0) dae.jacobian(start_, y0_.data(), yp0_.data(), 1.0 / step_, stepSample_.data());
+    // The projection after events solves with dF/dy' in state columns and dF/dy in algebraic
+    // ones: a matrix of its own, with its own pivots.
+    projSample_.assign(stepSample_.size(), 0.0);
+    if (n_ > 0) {
+      std::vector<double> at0(stepSample_.size()), at1(stepSample_.size());
+      dae.jacobian(start_, y0_.data(), yp0_.data(), 0.0, at0.data());
+      dae.jacobian(start_, y0_.data(), yp0_.data(), 1.0, at1.data());
+      for (int k = 0; k < n_; ++k) {
+        for (int q = cm_.pattern.colPtr[k]; q < cm_.pattern.colPtr[k + 1]; ++q)
+          projSample_[q] = cm_.differential[k] ? at1[q] - at0[q] : at0[q];
+      }
+    }
     dae.setInitial(true);
     initSampleAll_.assign(cm_.initial.entryRow.size(), 0.0);
     if (!initSampleAll_.empty()) {
@@ -249,6 +262,24 @@ class Generator {
       dae.eval(cm_.initial.jacobianTape, start_, y0_.data(), yp0_.data(), initSampleAll_.data());
     }
     dae.setInitial(false);
+  }
+
+  // Mode relations: crossing relations (of the state) that the residual reads. A step in
+  // which one changes is taken again with its value at the step's end.
+  void findModeRelations() {
+    std::vector<bool> read(fm_.relations.size(), false);
+    for (const sym::Instr& in : cm_.residualTape.instructions()) {
+      if (in.op == sym::Op::Symbol && in.b == structure::kBankRelations && in.c < read.size())
+        read[in.c] = true;
+    }
+    for (int k : cm_.events.crossingRelations) {
+      if (read[static_cast<std::size_t>(k)]) modeRelations_.push_back(k);
+    }
+    if (!modeRelations_.empty() && opt_.modeRedos > 0)
+      result_.notes.push_back(str(modeRelations_.size()) +
+                              " relations of the state switch the equations: a step in which one "
+                              "changes is taken again (at most " +
+                              str(opt_.modeRedos) + " times)");
   }
 
   // Every sample() must fall on steps: interval and start multiples of the step.
@@ -418,8 +449,9 @@ class Generator {
   }
 
   std::string stepLuType() const {
-    return dense(n_) ? "pneumo::rt::DenseLu<kNumUnknowns>"
-                     : "pneumo::rt::SparseLu<kNumUnknowns, " + str(stepLu_.nnzLu) + ">";
+    return dense(n_)
+               ? "pneumo::rt::DenseLu<kNumUnknowns>"
+               : "pneumo::rt::SparseLuDenseFallback<kNumUnknowns, " + str(stepLu_.nnzLu) + ">";
   }
   std::string initLuType() const {
     return dense(st_.size()) ? "pneumo::rt::DenseLu<kInitSize>"
@@ -431,12 +463,15 @@ class Generator {
   void emitHeader() {
     if (!dense(n_))
       stepLu_ = buildLuProgram(n_, cm_.pattern.colPtr, cm_.pattern.rowIdx, stepSample_);
+    if (!dense(n_))
+      projLu_ = buildLuProgram(n_, cm_.pattern.colPtr, cm_.pattern.rowIdx, projSample_);
     if (!dense(st_.size()))
       initLu_ = buildLuProgram(st_.size(), initColPtr_, initRowIdx_, initSample_);
     result_.notes.push_back(
         "Newton matrix: " + str(n_) + " unknowns, " + str(cm_.pattern.nonZeros()) + " entries, " +
         (dense(n_) ? "dense LU with partial pivoting"
-                   : "sparse LU with fixed pivots (" + str(stepLu_.nnzLu) + " entries with fill)"));
+                   : "sparse LU with fixed pivots (" + str(stepLu_.nnzLu) +
+                         " entries with fill), a dense LU where a fixed pivot vanishes"));
     const std::vector<int> inputs = topLevel(flat::Causality::Input),
                            outputs = topLevel(flat::Causality::Output);
     const std::vector<int> cols = logColumns();
@@ -499,6 +534,10 @@ class Generator {
     h += "  static constexpr int kInitSize = " + str(st_.size()) + ";\n";
     h += "  static constexpr int kInitNonZeros = " + str(initRowIdx_.size()) + ";\n";
     h += "  static constexpr int kMaxEventIterations = 20;\n";
+    h += "  // State relations the equations read, and how often a step is retaken for them.\n";
+    h += "  static constexpr int kNumModeRelations = " + str(modeRelations_.size()) + ";\n";
+    h += "  static constexpr int kMaxModeRedos = 8;\n";
+    h += "  static constexpr int kMaxSubsteps = 64;\n";
     h += "  static constexpr int kInitIterations = 50;\n";
     h += "  static constexpr double kStartTime = " + literal(start_) + ";\n";
     h += "  static constexpr double kStopTime = " + literal(stop_) + ";\n";
@@ -516,6 +555,9 @@ class Generator {
     h += "  static const int kOutputVariables[" + dim(outputs.size()) + "];\n\n";
     h += "  Parameters par;\n\n";
     h += "  Model();\n";
+    h += "  // Assignment copies the whole state (time, unknowns, discrete values, the\n"
+         "  // integrator's history, parameters): a saved copy restores the model exactly.\n";
+    h += "  Model(const Model&) = delete;\n  Model& operator=(const Model&) = default;\n";
     h += "  // Parameters, start values, initial equations and the initial event at startTime. "
          "False\n"
          "  // when the step does not fit the sample rates or the initialisation fails (see "
@@ -534,9 +576,18 @@ class Generator {
     h += "  // Top-level inputs, by position in kInputVariables.\n";
     h += "  void setInput(int k, double value);\n";
     h += "  double input(int k) const;\n";
+    h += "  // Retakes of a step whose mode relations changed (0 to kMaxModeRedos).\n";
+    h += "  void setModeRedos(int n) {\n"
+         "    modeRedos_ = n < 0 ? 0 : n > kMaxModeRedos ? kMaxModeRedos : n;\n  }\n";
     h += "  double time() const { return t_; }\n";
-    h += "  long steps() const { return n_; }\n";
-    h += "  double stepSize() const { return h_; }\n";
+    h += "  long steps() const { return n_ / substeps_; }\n";
+    h += "  // The caller's step (step() advances time by it) and the integration substep.\n";
+    h += "  double stepSize() const { return h_ * substeps_; }\n";
+    h += "  double substepSize() const { return h_; }\n";
+    h += "  // Integration substeps per step() (1 to kMaxSubsteps); takes effect at init().\n";
+    h += "  void setSubsteps(int m) {\n"
+         "    substeps_ = m < 1 ? 1 : m > kMaxSubsteps ? kMaxSubsteps : m;\n  }\n";
+    h += "  int substeps() const { return substeps_; }\n";
     h += "  long events() const { return events_; }\n";
     h += "  Error error() const { return error_; }\n";
     h += "  // The failed assertion (or -1).\n  int errorIndex() const { return errorIndex_; }\n";
@@ -550,6 +601,8 @@ class Generator {
     h += "  void jacobian(double t, const double* y, const double* yp, double cj, double* "
          "values);\n\n";
     h += " private:\n";
+    h += "  bool substep();\n";
+    h += "  bool explicitSubstep(double tNext);\n";
     h += "  void computeVariables(double t);\n";
     h += "  void refreshPre();\n";
     h += "  void relationValues(double t, double* out);\n";
@@ -567,6 +620,11 @@ class Generator {
     h += "  void initResidual(const double* z, double* r);\n";
     h += "  void initJacobian(const double* z, double* values);\n\n";
     h += "  using StepLu = " + stepLuType() + ";\n";
+    h += "  using ProjLu = " +
+         std::string(dense(n_) ? "pneumo::rt::DenseLu<kNumUnknowns>"
+                               : "pneumo::rt::SparseLuDenseFallback<kNumUnknowns, " +
+                                     str(projLu_.nnzLu) + ">") +
+         ";  // the projection after events\n";
     h += "  using InitLu = " + initLuType() + ";\n";
     h += "  // Tape banks: y, y', parameters/inputs/discrete, pre(), relations, samples.\n";
     h += "  double y_[" + dim(n_) + "] = {};\n  double yp_[" + dim(n_) + "] = {};\n";
@@ -588,6 +646,8 @@ class Generator {
     h += "  int reinitSlot_[" + dim(static_cast<std::size_t>(reinits)) + "] = {};\n";
     h += "  double reinitValue_[" + dim(static_cast<std::size_t>(reinits)) + "] = {};\n";
     h += "  int numPendingReinits_ = 0;\n";
+    h += "  int substeps_ = " + str(std::clamp(opt_.substeps, 1, 64)) + ";\n";
+    h += "  int modeRedos_ = " + str(std::clamp(opt_.modeRedos, 0, 8)) + ";\n";
     h += "  // Sample k is due at step n when n >= offset and (n - offset) % every == 0.\n";
     h += "  long sampleEvery_[" + dim(fm_.samples.size()) + "] = {};\n";
     h += "  long sampleOffset_[" + dim(fm_.samples.size()) + "] = {};\n";
@@ -598,7 +658,7 @@ class Generator {
     h += "  int initIterations_ = 0, errorIndex_ = -1;\n";
     h += "  Error error_ = Error::None;\n";
     h += "  bool terminated_ = false;\n";
-    h += "  StepLu lu_;\n  InitLu initLu_;\n";
+    h += "  StepLu lu_;\n  ProjLu projLu_;\n  InitLu initLu_;\n";
     h += "  pneumo::rt::FixedStepDae<kNumUnknowns, kJacobianNonZeros, StepLu> stepper_;\n";
     h += "};\n\n}  // namespace " + name_ + "\n";
     put(name_ + "_model.h", h);
@@ -643,7 +703,9 @@ class Generator {
     body += "const int Model::kOutputVariables[" + dim(outputs.size()) + "] = {" +
             intList(outputs) + "};\n\n";
 
-    body += "Model::Model() : lu_(" + std::string(dense(n_) ? "kColPtr, kRowIdx" : "kStepLu") +
+    body += "Model::Model() : lu_(" +
+            std::string(dense(n_) ? "kColPtr, kRowIdx" : "kStepLu, kColPtr, kRowIdx") +
+            "), projLu_(" + (dense(n_) ? "kColPtr, kRowIdx" : "kProjLu, kColPtr, kRowIdx") +
             "), initLu_(" + (dense(st_.size()) ? "kInitColPtr, kInitRowIdx" : "kInitLu") +
             "), stepper_(lu_, kDifferential, kScale) {\n";
     body += "  stepper_.options.scheme = pneumo::rt::Scheme::" +
@@ -654,7 +716,7 @@ class Generator {
     // Residual and Jacobian.
     body += "// F(t, y, y') = 0: one residual per DAE equation.\n";
     body += "void Model::residual(double t, const double* y, const double* yp, double* r) {\n";
-    body += "  (void)t;\n  (void)y;\n  (void)yp;\n";
+    body += "  (void)t;\n  (void)y;\n  (void)yp;\n  (void)r;\n";
     body += printTape(cm_.residualTape, args, "  ", [](std::size_t i, const std::string& e) {
       return "r[" + str(i) + "] = " + e + ";";
     });
@@ -663,7 +725,7 @@ class Generator {
     body +=
         "void Model::jacobian(double t, const double* y, const double* yp, double cj, double* "
         "values) {\n";
-    body += "  (void)t;\n  (void)y;\n  (void)yp;\n  (void)cj;\n";
+    body += "  (void)t;\n  (void)y;\n  (void)yp;\n  (void)cj;\n  (void)values;\n";
     body += printTape(cm_.jacobianTape, args, "  ", [](std::size_t i, const std::string& e) {
       return "values[" + str(i) + "] = " + e + ";";
     });
@@ -735,10 +797,38 @@ class Generator {
     body +=
         "// One fixed step with the discrete state held, then the events found at its end:\n"
         "// samples due at the new step, and relations whose value changed during it.\n";
+    body +=
+        "// One fixed step of the caller: substeps_ integration substeps, each with its events.\n";
     body += "bool Model::step() {\n";
+    body += "  bool ok = true;\n";
+    body += "  for (int s = 0; s < substeps_; ++s) ok = substep() && ok;\n";
+    body += "  return ok;\n}\n\n";
+    body += "bool Model::substep() {\n";
     body += "  if (error_ != Error::None || terminated_) return false;\n";
     body += "  const double tNext = t0_ + static_cast<double>(n_ + 1) * h_;\n";
-    body += "  const bool converged = stepper_.step(*this, tNext, h_, y_, yp_);\n";
+    body +=
+        "  // Mode relations (relations of the state that the equations read) take the value they\n"
+        "  // have at the step's end: when one changed, the step is taken again from its start\n"
+        "  // with the new value (at most kMaxModeRedos times), so a cable that becomes taut or\n"
+        "  // an end stop that is hit acts within the step instead of one step late.\n";
+    body += "  bool switched = false;\n";
+    body +=
+        "  if (stepper_.options.scheme == pneumo::rt::Scheme::ExplicitEuler) return "
+        "explicitSubstep(tNext);\n";
+    body += "  if (kNumModeRelations > 0) stepper_.checkpoint(y_, yp_);\n";
+    body += "  // A model without continuous unknowns (a controller) has nothing to integrate.\n";
+    body += "  bool converged = kNumUnknowns == 0 || stepper_.step(*this, tNext, h_, y_, yp_);\n";
+    body += "  for (int redo = 0; redo < modeRedos_ && kNumModeRelations > 0; ++redo) {\n";
+    body += "    relationValues(tNext + " + literal(kTimeNudge) + " * h_, relLiteral_);\n";
+    body += "    bool changed = false;\n";
+    body += "    for (int q = 0; q < kNumModeRelations; ++q) {\n";
+    body += "      const int k = kModeRelations[q];\n";
+    body += "      changed = changed || relLiteral_[k] != rel_[k];\n";
+    body += "      rel_[k] = relLiteral_[k];\n    }\n";
+    body += "    if (!changed) break;\n";
+    body += "    switched = true;\n";
+    body += "    stepper_.rollback(y_, yp_);\n";
+    body += "    converged = stepper_.step(*this, tNext, h_, y_, yp_);\n  }\n";
     body += "  ++n_;\n  t_ = tNext;\n";
     body += "  bool due = false;\n";
     body += "  for (int k = 0; k < kNumSamples; ++k) {\n";
@@ -750,9 +840,35 @@ class Generator {
     body +=
         "  for (int k = 0; k < kNumRelations; ++k) crossed = crossed || relLiteral_[k] != "
         "rel_[k];\n";
-    body += "  if (due || crossed) {\n    ++events_;\n    if (handleEvent(false)) {\n";
+    body += "  if (due || crossed || switched) {\n    ++events_;\n    if (handleEvent(false)) {\n";
     body += "      projectConsistent();\n      stepper_.restart(false);\n    }\n  }\n";
     body += "  return converged && error_ == Error::None && !terminated_;\n}\n\n";
+    body +=
+        "// Explicit Euler (for comparison, not for the rig): the states move along y' of\n"
+        "// the last point, then the algebraic unknowns and y' are made consistent.\n";
+    body += "bool Model::explicitSubstep(double tNext) {\n";
+    body += "  for (int k = 0; k < kNumUnknowns; ++k) {\n";
+    body += "    if (kDifferential[k]) y_[k] += h_ * yp_[k];\n  }\n";
+    body += "  ++n_;\n  t_ = tNext;\n";
+    body += "  projectConsistent();\n";
+    body += "  bool finite = true;\n";
+    body +=
+        "  for (int k = 0; k < kNumUnknowns; ++k) finite = finite && std::isfinite(y_[k]) && "
+        "std::isfinite(yp_[k]);\n";
+    body += "  bool due = false;\n";
+    body += "  for (int k = 0; k < kNumSamples; ++k) {\n";
+    body += "    const long m = n_ - sampleOffset_[k];\n";
+    body += "    smp_[k] = m >= 0 && m % sampleEvery_[k] == 0 ? 1.0 : 0.0;\n";
+    body += "    due = due || smp_[k] != 0.0;\n  }\n";
+    body += "  relationValues(t_ + " + literal(kTimeNudge) + " * h_, relLiteral_);\n";
+    body += "  bool crossed = false;\n";
+    body +=
+        "  for (int k = 0; k < kNumRelations; ++k) crossed = crossed || relLiteral_[k] != "
+        "rel_[k];\n";
+    body +=
+        "  if ((due || crossed) && finite) {\n    ++events_;\n    if (handleEvent(false)) "
+        "projectConsistent();\n  }\n";
+    body += "  return finite && error_ == Error::None && !terminated_;\n}\n\n";
 
     std::string s;
     s += "// " + name_ + "_model.cpp: model " + fm_.name +
@@ -764,6 +880,8 @@ class Generator {
     s += "// CSC pattern of the Newton matrix dF/dy + cj dF/dy'.\n";
     s += "[[maybe_unused]] const int kColPtr[] = {" + intList(cm_.pattern.colPtr) + "};\n";
     s += "[[maybe_unused]] const int kRowIdx[] = {" + intList(cm_.pattern.rowIdx) + "};\n";
+    s += "// Relations of the state that the residual reads (mode switches within a step).\n";
+    s += "[[maybe_unused]] const int kModeRelations[] = {" + intList(modeRelations_) + "};\n";
     s += "// Which unknowns are states (y' appears), and their nominal sizes.\n";
     s += "[[maybe_unused]] const bool kDifferential[] = {";
     for (int k = 0; k < n_; ++k)
@@ -789,6 +907,7 @@ class Generator {
       s += (j ? ", " : "") + literal(initScale_[j]);
     s += std::string(initScale_.empty() ? "1.0" : "") + "};\n";
     if (!dense(n_)) s += emitLuProgram(stepLu_, "kStepLu");
+    if (!dense(n_)) s += emitLuProgram(projLu_, "kProjLu");
     if (!dense(st_.size())) s += emitLuProgram(initLu_, "kInitLu");
     s += tables_.definitions();
     s += "\n}  // namespace\n\n";
@@ -922,8 +1041,8 @@ class Generator {
     s += "      for (int q = kColPtr[k]; q < kColPtr[k + 1]; ++q) {\n";
     s += "        jac1_[q] = kDifferential[k] ? jac1_[q] - jac0_[q] : jac0_[q];\n      }\n";
     s += "    }\n";
-    s += "    if (!lu_.factor(jac1_)) return;\n";
-    s += "    lu_.solve(res_);\n";
+    s += "    if (!projLu_.factor(jac1_)) return;\n";
+    s += "    projLu_.solve(res_);\n";
     s += "    for (int k = 0; k < kNumUnknowns; ++k) {\n";
     s += "      if (kDifferential[k]) {\n        yp_[k] -= res_[k];\n      } else {\n        y_[k] "
          "-= res_[k];\n      }\n";
@@ -1028,7 +1147,8 @@ class Generator {
            " * (std::fabs(offset) > 1.0 ? std::fabs(offset) : 1.0);\n";
       s += "    if (!(parts[2 * k + 1] > 0.0) || sampleEvery_[k] < 1 ||\n";
       s += "        std::fabs(every - static_cast<double>(sampleEvery_[k])) > tolEvery ||\n";
-      s += "        std::fabs(offset - static_cast<double>(sampleOffset_[k])) > tolOffset) {\n";
+      s += "        std::fabs(offset - static_cast<double>(sampleOffset_[k])) > tolOffset ||\n";
+      s += "        sampleEvery_[k] % substeps_ != 0 || sampleOffset_[k] % substeps_ != 0) {\n";
       s += "      return false;\n    }\n  }\n";
     }
     s += "  return true;\n}\n\n";
@@ -1099,7 +1219,8 @@ class Generator {
          "}\n";
     s += "  return r.converged;\n}\n\n";
     s += "bool Model::init(double step, double startTime) {\n";
-    s += "  h_ = step;\n  t0_ = startTime;\n  t_ = startTime;\n  n_ = 0;\n  events_ = 0;\n";
+    s += "  h_ = step / substeps_;\n  t0_ = startTime;\n  t_ = startTime;\n  n_ = 0;\n  events_ = "
+         "0;\n";
     s += "  error_ = Error::None;\n  errorIndex_ = -1;\n  terminated_ = false;\n";
     s += "  stepper_.stats = pneumo::rt::StepStats{};\n";
     s += "  applyParameters();\n  startValues();\n";
@@ -1126,7 +1247,7 @@ class Generator {
     std::string s =
         R"cg(// @NAME@_sil: runs model @MODEL@ at its fixed step as fast as possible (software in the loop).
 // Generated by pneumo codegen. Usage: @NAME@_sil [--stop T] [--step DT] [--interval DT]
-//   [--scheme euler|bdf2] [--newton N] [--set NAME=VALUE ...] [-o OUT.csv]
+//   [--scheme euler|bdf2|explicit] [--newton N] [--substeps M] [--mode-redos N] [--set NAME=VALUE ...] [-o OUT.csv]
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -1145,7 +1266,7 @@ double row[@NAME@::Model::kNumLogColumns > 0 ? @NAME@::Model::kNumLogColumns : 1
 const char* names[@NAME@::Model::kNumLogColumns > 0 ? @NAME@::Model::kNumLogColumns : 1];
 
 int usage(const char* message) {
-  std::fprintf(stderr, "@NAME@_sil: error: %s\nusage: @NAME@_sil [--stop T] [--step DT] [--interval DT] [--scheme euler|bdf2] [--newton N] [--set NAME=VALUE ...] [-o OUT.csv]\n", message);
+  std::fprintf(stderr, "@NAME@_sil: error: %s\nusage: @NAME@_sil [--stop T] [--step DT] [--interval DT] [--scheme euler|bdf2|explicit] [--newton N] [--substeps M] [--mode-redos N] [--set NAME=VALUE ...] [-o OUT.csv]\n", message);
   return 2;
 }
 
@@ -1174,7 +1295,7 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "-h" || a == "--help") {
-      std::printf("usage: @NAME@_sil [--stop T] [--step DT] [--interval DT] [--scheme euler|bdf2] [--newton N] [--set NAME=VALUE ...] [-o OUT.csv]\n");
+      std::printf("usage: @NAME@_sil [--stop T] [--step DT] [--interval DT] [--scheme euler|bdf2|explicit] [--newton N] [--substeps M] [--mode-redos N] [--set NAME=VALUE ...] [-o OUT.csv]\n");
       return 0;
     }
     if (i + 1 >= argc) return usage(("option " + a + " needs a value").c_str());
@@ -1188,8 +1309,18 @@ int main(int argc, char** argv) {
     } else if (a == "-o") {
       output = v;
     } else if (a == "--scheme") {
-      if (std::strcmp(v, "euler") != 0 && std::strcmp(v, "bdf2") != 0) return usage("--scheme needs euler or bdf2");
-      model.stepOptions().scheme = std::strcmp(v, "euler") == 0 ? pneumo::rt::Scheme::ImplicitEuler : pneumo::rt::Scheme::Bdf2;
+      if (std::strcmp(v, "euler") != 0 && std::strcmp(v, "bdf2") != 0 && std::strcmp(v, "explicit") != 0) return usage("--scheme needs euler, bdf2 or explicit");
+      model.stepOptions().scheme = std::strcmp(v, "euler") == 0      ? pneumo::rt::Scheme::ImplicitEuler
+                                   : std::strcmp(v, "explicit") == 0 ? pneumo::rt::Scheme::ExplicitEuler
+                                                                     : pneumo::rt::Scheme::Bdf2;
+    } else if (a == "--substeps") {
+      double m = 0.0;
+      if (!number(v, &m) || m < 1 || m > @NAME@::Model::kMaxSubsteps) return usage("--substeps needs 1 to 64");
+      model.setSubsteps(static_cast<int>(m));
+    } else if (a == "--mode-redos") {
+      double r = 0.0;
+      if (!number(v, &r) || r < 0 || r > @NAME@::Model::kMaxModeRedos) return usage("--mode-redos needs 0 to 8");
+      model.setModeRedos(static_cast<int>(r));
     } else if (a == "--newton") {
       double it = 0.0;
       if (!number(v, &it) || it < 1 || it > pneumo::rt::kMaxNewtonIterations) return usage("--newton needs 1 to 50 iterations");
@@ -1266,6 +1397,7 @@ int main(int argc, char** argv) {
 #include "@NAME@_model.h"
 #include "runtime/device.h"
 #include "runtime/realtime.h"
+#include "runtime/rig_loop.h"
 #include "runtime/ring_log.h"
 #include "runtime/supervisor.h"
 
@@ -1276,12 +1408,10 @@ using M = @NAME@::Model;
 M model;
 pneumo::rt::SimulatedDevice<M::kNumInputs, M::kNumOutputs> simDevice;
 pneumo::rt::Supervisor<16> supervisor;
-pneumo::rt::RingLog<M::kNumLogColumns, 4096> ringLog;
-double values[M::kNumVariables > 0 ? M::kNumVariables : 1];
-double row[M::kNumLogColumns > 0 ? M::kNumLogColumns : 1];
-double inputs[M::kNumInputs > 0 ? M::kNumInputs : 1];
-double outputs[M::kNumOutputs > 0 ? M::kNumOutputs : 1];
-const char* names[M::kNumLogColumns > 0 ? M::kNumLogColumns : 1];
+using Loop = pneumo::rt::RigLoop<M, 16, 4096>;
+Loop::Log ringLog;
+Loop rig(model, simDevice, supervisor, ringLog);
+const char* names[Loop::kLogCols];
 std::atomic<bool> running{true};
 
 int usage(const char* message) {
@@ -1358,6 +1488,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   for (int k = 0; k < M::kNumLogColumns; ++k) names[k] = M::kVariableNames[M::kLogColumns[k]];
+  names[M::kNumLogColumns] = "fault";
   if (out) ringLog.writeHeader(out, names);
   // The logger thread drains the ring while the loop runs.
   std::thread logger([out] {
@@ -1366,23 +1497,10 @@ int main(int argc, char** argv) {
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
   });
-  bool safe = true;
+  // Every period: device, supervisor, model, safe state or outputs, log (runtime/rig_loop.h).
+  rig.start();
   const pneumo::rt::LoopStats stats = pneumo::rt::runPeriodic(loop, [&](std::int64_t, bool overrun) {
-    simDevice.read(inputs);
-    for (int k = 0; k < M::kNumInputs; ++k) model.setInput(k, inputs[k]);
-    const bool ok = model.step();
-    model.variables(values);
-    supervisor.kick();
-    if (safe && !supervisor.check(values, overrun, ok || model.terminated())) {
-      safe = false;
-      simDevice.safeState();
-    }
-    if (safe) {
-      for (int k = 0; k < M::kNumOutputs; ++k) outputs[k] = values[M::kOutputVariables[k]];
-      simDevice.write(outputs);
-    }
-    for (int k = 0; k < M::kNumLogColumns; ++k) row[k] = values[M::kLogColumns[k]];
-    ringLog.push(model.time(), row);
+    rig.cycle(overrun);
     return !model.terminated() && model.error() == @NAME@::Error::None;
   });
   running.store(false, std::memory_order_release);
@@ -1524,14 +1642,15 @@ set_target_properties(@NAME@ PROPERTIES PREFIX "" CXX_VISIBILITY_PRESET hidden)
   std::size_t nv_ = 0, np_ = 0;
   double start_ = 0.0, stop_ = 1.0, interval_ = 0.0, step_ = 1e-3;
   long outputEvery_ = 1;
-  std::vector<double> defaults_, y0_, yp0_, params0_, stepSample_, initSampleAll_, initSample_,
-      initScale_;
+  std::vector<double> defaults_, y0_, yp0_, params0_, stepSample_, projSample_, initSampleAll_,
+      initSample_, initScale_;
   std::vector<ParamKind> kind_;
   std::vector<std::string> field_;
   std::vector<int> computedOrder_;
+  std::vector<int> modeRelations_;
   structure::InitialStructure st_;
   std::vector<int> initColPtr_, initRowIdx_, initColOf_, initSource_;
-  LuProgram stepLu_, initLu_;
+  LuProgram stepLu_, projLu_, initLu_;
   int numReinits_ = 0;
 };
 

@@ -24,11 +24,21 @@ struct Options {
   std::string scheme = "bdf2";
   // Newton iterations per step (fixed).
   int newtonIterations = 3;
+  // Integration substeps per step() (fixed): the plant is integrated at step/substeps, the
+  // sample rates stay multiples of the step.
+  int substeps = 1;
+  // A step in which a relation of the state that switches the equations (a slack cable, an
+  // end stop) changes is taken again with the relation's value at the step's end, at most
+  // this many times (0: relations act from the next step on).
+  int modeRedos = 2;
   // Systems of at most this many unknowns use a dense LU with partial
   // pivoting; larger ones a sparse LU with the pivot order fixed here.
   int denseThreshold = 32;
   // Also write the FMI 2.0 co-simulation wrapper and modelDescription.xml.
   bool fmu = false;
+  // Controller/plant split (split.h): the plant component and the controller component of
+  // the top level; empty: no split.
+  std::string controller, plant;
   // The file the model came from (for comments).
   std::string sourceFile;
 };

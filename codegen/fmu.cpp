@@ -87,7 +87,7 @@ std::string modelDescription(const FmuSpec& spec, const std::vector<std::string>
        "numberOfEventIndicators=\"0\">\n";
   x << "  <CoSimulation modelIdentifier=\"" << xml(spec.name)
     << "\" canHandleVariableCommunicationStepSize=\"true\" canInterpolateInputs=\"false\" "
-       "maxOutputDerivativeOrder=\"0\">\n";
+       "maxOutputDerivativeOrder=\"0\" canGetAndSetFMUstate=\"true\">\n";
   x << "    <SourceFiles>\n";
   for (const std::string& f : sources) {
     if (f.size() > 4 && f.substr(f.size() - 4) == ".cpp" && f.find("_sil") == std::string::npos &&
@@ -217,6 +217,7 @@ enum class Phase { Instantiated, Initialization, Stepping, Terminated, Failed };
 struct Instance {
   M model;
   fmi2CallbackLogger logger = nullptr;
+  fmi2CallbackAllocateMemory allocateMemory = nullptr;
   fmi2CallbackFreeMemory freeMemory = nullptr;
   fmi2ComponentEnvironment environment = nullptr;
   char name[128] = {};
@@ -225,6 +226,14 @@ struct Instance {
   bool dirty = true;  // parameters or inputs changed since the last init()
   Phase phase = Phase::Instantiated;
   double values[M::kNumVariables > 0 ? M::kNumVariables : 1] = {};
+};
+
+// A saved FMU state: a copy of the model and of the instance's phase.
+struct SavedState {
+  M model;
+  Phase phase = Phase::Instantiated;
+  bool dirty = true;
+  double start = M::kStartTime;
 };
 
 void report(Instance* in, fmi2Status status, const char* message) {
@@ -312,6 +321,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
   if (!memory) return nullptr;
   Instance* in = new (memory) Instance();
   in->logger = functions->logger;
+  in->allocateMemory = functions->allocateMemory ? functions->allocateMemory : std::calloc;
   in->freeMemory = functions->allocateMemory ? functions->freeMemory : std::free;
   in->environment = functions->componentEnvironment;
   in->loggingOn = loggingOn != fmi2False;
@@ -454,9 +464,45 @@ fmi2Status fmi2GetRealOutputDerivatives(fmi2Component, const fmi2ValueReference[
 }
 
 // Not supported by this FMU (its modelDescription.xml says so).
-fmi2Status fmi2GetFMUstate(fmi2Component, fmi2FMUstate*) { return fmi2Error; }
-fmi2Status fmi2SetFMUstate(fmi2Component, fmi2FMUstate) { return fmi2Error; }
-fmi2Status fmi2FreeFMUstate(fmi2Component, fmi2FMUstate*) { return fmi2Error; }
+// The FMU state is a copy of the model (canGetAndSetFMUstate); a non-null *state is reused.
+fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate* state) {
+  Instance* in = static_cast<Instance*>(c);
+  if (!in || !state) return fmi2Error;
+  SavedState* saved = static_cast<SavedState*>(*state);
+  if (!saved) {
+    void* memory = in->allocateMemory(1, sizeof(SavedState));
+    if (!memory) return fail(in, "no memory for the FMU state");
+    saved = new (memory) SavedState();
+  }
+  saved->model = in->model;
+  saved->phase = in->phase;
+  saved->dirty = in->dirty;
+  saved->start = in->start;
+  *state = saved;
+  return fmi2OK;
+}
+fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state) {
+  Instance* in = static_cast<Instance*>(c);
+  if (!in || !state) return fmi2Error;
+  const SavedState* saved = static_cast<const SavedState*>(state);
+  in->model = saved->model;
+  in->phase = saved->phase;
+  in->dirty = saved->dirty;
+  in->start = saved->start;
+  in->model.variables(in->values);
+  return fmi2OK;
+}
+fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate* state) {
+  Instance* in = static_cast<Instance*>(c);
+  if (!in || !state) return fmi2Error;
+  if (*state) {
+    SavedState* saved = static_cast<SavedState*>(*state);
+    saved->~SavedState();
+    in->freeMemory(saved);
+    *state = nullptr;
+  }
+  return fmi2OK;
+}
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component, fmi2FMUstate, size_t*) { return fmi2Error; }
 fmi2Status fmi2SerializeFMUstate(fmi2Component, fmi2FMUstate, fmi2Byte[], size_t) { return fmi2Error; }
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component, const fmi2Byte[], size_t, fmi2FMUstate*) { return fmi2Error; }

@@ -41,13 +41,15 @@ class SimulatedDevice final : public Device {
   }
   bool write(const double* outputs) override {
     for (int i = 0; i < NOut; ++i) outputs_[i] = outputs[i];
+    safe_ = false;
     return true;
   }
   void safeState() override {
     for (int i = 0; i < NOut; ++i) outputs_[i] = safeValue_[i];
     safe_ = true;
   }
-  // Test hooks: set an input directly, the safe values, and what was last written.
+  // Test hooks: set an input directly, the safe values, and what was last written. The safe
+  // values default to 0 (for the rig's MPYE valves, 0 V vents the muscle: A to R fully open).
   void setInput(int i, double v) { inputs_[i] = v; }
   void setSafeValue(int i, double v) { safeValue_[i] = v; }
   double output(int i) const { return outputs_[i]; }

@@ -14,7 +14,10 @@
 
 namespace pneumo::rt {
 
-enum class Scheme : int { ImplicitEuler = 1, Bdf2 = 2 };
+// ExplicitEuler (y_{n+1} = y_n + h y'_n, the algebraic unknowns and y' then made consistent at
+// t_{n+1}) is not for the rig: it is there to show what a stiff model does without an implicit
+// scheme. The generated Model runs it; FixedStepDae::step() takes the two implicit ones.
+enum class Scheme : int { ImplicitEuler = 1, Bdf2 = 2, ExplicitEuler = 3 };
 
 // Counters over a run, and the verdict on the last step.
 struct StepStats {
@@ -23,6 +26,7 @@ struct StepStats {
   long unconverged = 0;  // steps whose last Newton update was above the tolerance
   long singular = 0;     // steps whose Newton matrix had a zero pivot
   long nonFinite = 0;    // steps that produced NaN or infinity
+  long redone = 0;       // steps taken again from a checkpoint (a mode switch inside the step)
   bool lastConverged = true;
   double lastUpdateNorm = 0.0;  // weighted max norm of the last Newton update
 };
@@ -50,6 +54,25 @@ class FixedStepDae {
   // differential[i]: y'_i appears in F; scale[i]: the nominal size of y_i.
   FixedStepDae(Lu& lu, const bool* differential, const double* scale)
       : lu_(lu), differential_(differential), scale_(scale) {}
+  FixedStepDae(const FixedStepDae&) = delete;
+  // Copies the integrator's state (history, options, counters) from another integrator of the
+  // same model; each keeps its own LU and model tables (saving and restoring a model's state).
+  FixedStepDae& operator=(const FixedStepDae& other) {
+    if (this == &other) return *this;
+    options = other.options;
+    stats = other.stats;
+    history_ = other.history_;
+    ypValid_ = other.ypValid_;
+    savedHistory_ = other.savedHistory_;
+    savedYpValid_ = other.savedYpValid_;
+    for (int i = 0; i < kSize; ++i) {
+      yPrev_[i] = other.yPrev_[i];
+      savedY_[i] = other.savedY_[i];
+      savedYp_[i] = other.savedYp_[i];
+      savedYPrev_[i] = other.savedYPrev_[i];
+    }
+    return *this;
+  }
 
   StepOptions options;
   StepStats stats;
@@ -58,6 +81,29 @@ class FixedStepDae {
   void restart(bool derivativesValid) {
     history_ = 0;
     ypValid_ = derivativesValid;
+  }
+
+  // Saves what step() changes (y, y' and the scheme's history), so a step can be taken again
+  // from the same point, e.g. with the mode a state relation takes at the step's end.
+  void checkpoint(const double* y, const double* yp) {
+    for (int i = 0; i < N; ++i) {
+      savedY_[i] = y[i];
+      savedYp_[i] = yp[i];
+      savedYPrev_[i] = yPrev_[i];
+    }
+    savedHistory_ = history_;
+    savedYpValid_ = ypValid_;
+  }
+  // Back to the last checkpoint; the next step() repeats the step taken from it.
+  void rollback(double* y, double* yp) {
+    for (int i = 0; i < N; ++i) {
+      y[i] = savedY_[i];
+      yp[i] = savedYp_[i];
+      yPrev_[i] = savedYPrev_[i];
+    }
+    history_ = savedHistory_;
+    ypValid_ = savedYpValid_;
+    ++stats.redone;
   }
 
   // Advances y (and y') from tNext - h to tNext. sys provides
@@ -129,6 +175,11 @@ class FixedStepDae {
   double zp_[kSize] = {};
   double r_[kSize] = {};
   double jac_[kNnz] = {};
+  double savedY_[kSize] = {};
+  double savedYp_[kSize] = {};
+  double savedYPrev_[kSize] = {};
+  int savedHistory_ = 0;
+  bool savedYpValid_ = false;
 };
 
 }  // namespace pneumo::rt

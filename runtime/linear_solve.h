@@ -122,6 +122,14 @@ class SparseLu {
   static constexpr int kLu = LuSize > 0 ? LuSize : 1;
 
   explicit SparseLu(const SparseLuProgram& program) : p_(program) {}
+  SparseLu(const SparseLu&) = delete;
+  // Copies the factors of another LU on the same program (the program itself is shared).
+  SparseLu& operator=(const SparseLu& other) {
+    if (this == &other) return *this;
+    for (int k = 0; k < kLu; ++k) lu_[k] = other.lu_[k];
+    for (int i = 0; i < kSize; ++i) x_[i] = other.x_[i];
+    return *this;
+  }
 
   // Factorises the CSC values with the fixed pivots; false on a tiny pivot.
   bool factor(const double* values) {
@@ -163,6 +171,48 @@ class SparseLu {
   const SparseLuProgram& p_;
   double lu_[kLu] = {};
   double x_[kSize] = {};
+};
+
+// The sparse LU with its fixed pivot order, and a dense LU with partial pivoting behind it
+// for the steps where a fixed pivot vanishes (the pivots were chosen at one point; a mode
+// change, a muscle going limp or a cable going slack, can zero an entry the order relies on).
+// The dense path costs more, but only in those steps; both are allocation-free.
+template <int N, int LuSize>
+class SparseLuDenseFallback {
+ public:
+  SparseLuDenseFallback(const SparseLuProgram& program, const int* colPtr, const int* rowIdx)
+      : sparse_(program), dense_(colPtr, rowIdx) {}
+  SparseLuDenseFallback(const SparseLuDenseFallback&) = delete;
+  SparseLuDenseFallback& operator=(const SparseLuDenseFallback& other) {
+    if (this == &other) return *this;
+    sparse_ = other.sparse_;
+    dense_ = other.dense_;
+    useDense_ = other.useDense_;
+    fallbacks_ = other.fallbacks_;
+    return *this;
+  }
+
+  bool factor(const double* values) {
+    useDense_ = !sparse_.factor(values);
+    if (!useDense_) return true;
+    ++fallbacks_;
+    return dense_.factor(values);
+  }
+  void solve(double* b) {
+    if (useDense_) {
+      dense_.solve(b);
+    } else {
+      sparse_.solve(b);
+    }
+  }
+  // Factorisations that needed the dense LU.
+  long fallbacks() const { return fallbacks_; }
+
+ private:
+  SparseLu<N, LuSize> sparse_;
+  DenseLu<N> dense_;
+  bool useDense_ = false;
+  long fallbacks_ = 0;
 };
 
 }  // namespace pneumo::rt

@@ -1,7 +1,7 @@
 # One test executable per pipeline stage, plus end-to-end suites.
 include(GoogleTest)
 set(PNEUMO_TEST_SUITES "" CACHE STRING "Test suites to build (empty: all)")
-set(all_suites lang sym flatten structure sim golden errors cli jacobian events units init components_mech streams tables index control components_pneu codegen paper rig)
+set(all_suites lang sym flatten structure sim golden errors cli jacobian events units init components_mech streams tables index control components_pneu codegen paper rig bad optim_rig optim)
 if(PNEUMO_TEST_SUITES)
   set(all_suites ${PNEUMO_TEST_SUITES})
 endif()
@@ -10,3 +10,8 @@ foreach(suite ${all_suites})
     add_subdirectory(${suite})
   endif()
 endforeach()
+# libFuzzer targets (tests/fuzz, run by tools/fuzz): only with -DPNEUMO_FUZZ=ON and clang.
+option(PNEUMO_FUZZ "Build the libFuzzer targets in tests/fuzz (clang only)" OFF)
+if(PNEUMO_FUZZ)
+  add_subdirectory(fuzz)
+endif()

@@ -1,5 +1,5 @@
 # Hand-written IDA + KLU programs solving the benchmark models directly.
-foreach(name tank chain sampled)
+foreach(name tank chain sampled knee_openloop)
   add_executable(bench_${name}_handwritten ${name}_handwritten.cpp)
   target_link_libraries(bench_${name}_handwritten
     PRIVATE SUNDIALS::ida SUNDIALS::nvecserial SUNDIALS::sunmatrixsparse SUNDIALS::sunlinsolklu)

@@ -1,5 +1,9 @@
 // Hand-written IDA + KLU baseline of the volume chain: supply -> orifice_1 -> volume_1 ->
 // orifice_2 -> ... -> volume_N -> orifice_{N+1} -> exhaust, with a tridiagonal Jacobian.
+// These are the library's equations with its isothermal volumes: every gas in the chain is
+// at T, so the stream enthalpies are all cp*T and each orifice's upstream temperature is T,
+// whether the model takes it from the mixed streams (useStreamTemperature = true, the
+// default) or as its constant T (false). The enthalpies are therefore not unknowns here.
 #include <cmath>
 #include <cstdio>
 #include <exception>

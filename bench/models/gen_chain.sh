@@ -4,11 +4,15 @@
 #
 # usage: gen_chain.sh N [--C v] [--b v] [--m v] [--pr-lam v] [--V v] [--p-start v]
 #                       [--p-supply v] [--p-exhaust v] [--stop v] [--interval v] [--rtol v]
+#                       [--stream-temperature true|false]
 # The defaults match bench_chain_handwritten; run_bench.sh passes every value explicitly.
+# --stream-temperature false gives the orifices useStreamTemperature = false (upstream
+# temperature the constant T = T0 instead of the mixed stream enthalpy); the default, true,
+# keeps the library default.
 set -euo pipefail
 
 usage() {
-  awk 'NR >= 5 && NR <= 6 { sub(/^# ?/, ""); print }' "$0" >&2
+  awk 'NR >= 5 && NR <= 7 { sub(/^# ?/, ""); print }' "$0" >&2
   exit 2
 }
 
@@ -21,10 +25,17 @@ if [[ ! $n =~ ^[1-9][0-9]*$ ]]; then
 fi
 
 C=4e-9 b=0.3 m=0.5 pr_lam=0.999 V=1e-5 p_start=1e5 p_supply=6e5 p_exhaust=1e5
-stop=2 interval=1e-3 rtol=1e-6
+stop=2 interval=1e-3 rtol=1e-6 stream_temperature=true
 number='^[-+]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][-+]?[0-9]+)?$'
 while [[ $# -gt 0 ]]; do
   [[ $# -ge 2 ]] || usage
+  if [[ $1 == --stream-temperature ]]; then
+    [[ $2 == true || $2 == false ]] ||
+      { echo "gen_chain.sh: --stream-temperature must be true or false, got '$2'" >&2; exit 2; }
+    stream_temperature=$2
+    shift 2
+    continue
+  fi
   [[ $2 =~ $number ]] || { echo "gen_chain.sh: '$2' for $1 is not a number" >&2; exit 2; }
   case $1 in
     --C) C=$2 ;;
@@ -45,6 +56,7 @@ done
 
 # Declarations, in flow order.
 orifice="C = $C, b = $b, m = $m, pr_lam = $pr_lam"
+[[ $stream_temperature == false ]] && orifice+=", useStreamTemperature = false"
 echo "model VolumeChain$n \"Chain of $n volumes joined by ISO 6358 orifices (generated)\""
 echo "  Pneumo.Sources.FixedPressure supply(p = $p_supply);"
 for ((i = 1; i <= n; i++)); do

@@ -5,4 +5,4 @@ target_link_libraries(pneumo_engine PUBLIC pneumo_flatten pneumo_structure pneum
 target_compile_definitions(pneumo_engine PRIVATE PNEUMO_COMPONENTS_DIR="${PNEUMO_COMPONENTS_DIR}")
 
 add_executable(pneumo main.cpp)
-target_link_libraries(pneumo PRIVATE pneumo_engine pneumo_codegen)
+target_link_libraries(pneumo PRIVATE pneumo_engine pneumo_codegen pneumo_optim)

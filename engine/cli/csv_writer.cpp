@@ -14,7 +14,10 @@ CsvWriter::CsvWriter(std::string path) : path_(std::move(path)) {
   }
   partial_ = path_ + ".part";
   file_ = std::fopen(partial_.c_str(), "w");
-  if (!file_) throw lang::ModelError({}, "cannot write '" + partial_ + "': " + std::strerror(errno));
+  if (!file_) {
+    throw lang::ModelError({}, "cannot write '" + partial_ + "': " + std::strerror(errno) +
+                                   "; check that the folder exists and is writable, or choose another -o");
+  }
   lastFlush_ = std::chrono::steady_clock::now();
 }
 
@@ -63,6 +66,20 @@ void CsvWriter::commit() {
     throw lang::ModelError({}, "cannot rename '" + partial_ + "' to '" + path_ + "': " + std::strerror(errno));
   }
   committed_ = true;
+}
+
+void CsvWriter::markIncomplete(const std::string& note) {
+  if (committed_ || !file_) return;
+  std::string line = "# incomplete: " + note;
+  for (char& c : line) {
+    if (c == '\n' || c == '\r') c = ' ';
+  }
+  std::fputs(line.c_str(), file_);
+  std::fputc('\n', file_);
+  std::fflush(file_);
+  if (file_ == stdout) return;
+  std::fclose(file_);
+  file_ = nullptr;
 }
 
 void CsvWriter::discard() {

@@ -22,6 +22,9 @@ class CsvWriter : public sim::RowSink {
   void commit();
   // Close and delete the temporary file (a run that produced no rows).
   void discard();
+  // End an incomplete result: a last line "# incomplete: NOTE" (one line) after the rows,
+  // then close; the file keeps its temporary name (standard output gets the line too).
+  void markIncomplete(const std::string& note);
   // Where the rows are while the run is incomplete.
   const std::string& partialPath() const { return partial_; }
   double lastTime() const { return lastTime_; }

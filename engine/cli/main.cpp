@@ -1,5 +1,6 @@
 // pneumo: check, flatten and simulate Modelica-subset models of pneumatic drives.
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
@@ -9,8 +10,10 @@
 #include <vector>
 
 #include "codegen/codegen.h"
+#include "codegen/split.h"
 #include "engine/cli/csv_writer.h"
 #include "engine/cli/pipeline.h"
+#include "engine/optim/optimize.h"
 #include "engine/sim/simulate.h"
 #include "engine/structure/compiled_model.h"
 #include "engine/structure/units.h"
@@ -20,6 +23,37 @@ namespace {
 constexpr int kExitOk = 0;
 constexpr int kExitModelError = 1;
 constexpr int kExitUsage = 2;
+// An interrupted run exits with 128 + the signal (130 for SIGINT, 143 for SIGTERM).
+constexpr int kExitSignalBase = 128;
+
+// Set by SIGINT or SIGTERM during `simulate`: the run stops at its next step, keeps its rows.
+volatile std::sig_atomic_t interruptSignal = 0;
+void onInterrupt(int signal) { interruptSignal = signal; }
+
+// The first SIGINT/SIGTERM stops the run cleanly; a second one ends the process at once.
+void catchInterrupts() {
+  struct sigaction action {};
+  action.sa_handler = onInterrupt;
+  sigemptyset(&action.sa_mask);
+  action.sa_flags = SA_RESETHAND;
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+}
+
+// One line on why a run ended early, for the last line of its incomplete CSV file.
+std::string stopReason(std::exception_ptr error) {
+  try {
+    std::rethrow_exception(error);
+  } catch (const pneumo::sim::Interrupted& e) {
+    return std::string("interrupted by ") + (e.signal() == SIGTERM ? "SIGTERM" : e.signal() == SIGINT ? "SIGINT" : "a signal");
+  } catch (const pneumo::lang::ModelError& e) {
+    return (e.loc().valid() ? e.loc().str() + ": " : std::string()) + e.message();
+  } catch (const std::exception& e) {
+    return e.what();
+  } catch (...) {
+    return "an unknown error";
+  }
+}
 
 const char* kUsage = R"(usage: pneumo <command> FILE.mo [options]
 
@@ -31,8 +65,16 @@ commands:
             [--init start|steady]
   codegen   FILE.mo [--model NAME] [-L DIR] [--step DT] [--scheme bdf2|euler] [--newton N]
             [--dense-max N] -o DIR [--fmu]   fixed-step C++ for the rig (SIL and real-time
-            builds), or an FMU; dense LU up to N unknowns (default 32), sparse above
-  optimize  (not available yet)
+            builds), or an FMU; dense LU up to N unknowns (default 32), sparse above;
+            [--substeps M] integration substeps per step; [--controller C --plant P] split
+            into the controller (runs on the rig) and the plant component (its SIL)
+  optimize  FILE.mo [--model NAME] [-L DIR] [--scheme radau|trapezoidal] [--order K] [--intervals N]
+            [--guess FILE.csv] [--no-continuation] [--ipopt NAME=VALUE ...] [--interval DT]
+            [-o OUT.csv]
+            optimal trajectory of an optimization class by direct collocation and Ipopt;
+            -o writes the trajectory and OUT_inputs.csv, the inputs as a table
+            (Radau with K = 1..5 points per interval, default 3; N intervals, default 50;
+            above 50 intervals it starts from the solution on 50 unless --guess or --no-continuation)
 
 options:
   --model NAME     the model to use (default: the last top-level model in FILE.mo)
@@ -54,7 +96,9 @@ options:
   -h, --help       show this help
   --version        show the version
 
-exit codes: 0 success, 1 model or input error, 2 usage error
+exit codes: 0 success, 1 model or input error, 2 usage error, 130 (143) a simulation stopped
+by SIGINT (SIGTERM); a run that stops early keeps its rows in OUT.csv.part, whose last line
+"# incomplete: ..." says where and why it stopped
 )";
 
 struct UsageError {
@@ -71,6 +115,9 @@ struct Arguments {
   bool strictUnits = false;
   // codegen: --step, --scheme, --newton, --fmu (-o is the output folder).
   pneumo::codegen::Options codegen;
+  // optimize: --scheme (when given), --order, --intervals, --guess, --ipopt, --interval.
+  std::string optimScheme;
+  pneumo::optim::OptimizeOptions optim;
 };
 
 double parseNumber(const std::string& option, const std::string& text) {
@@ -125,10 +172,23 @@ Arguments parseArguments(int argc, char** argv) {
     }
     else if (a == "--strict-units") args.strictUnits = true;
     else if (a == "--step") args.codegen.step = parseNumber(a, value(a));
-    else if (a == "--scheme") args.codegen.scheme = value(a);
+    else if (a == "--scheme") args.optimScheme = args.codegen.scheme = value(a);
+    else if (a == "--order") args.optim.order = static_cast<int>(parseNumber(a, value(a)));
+    else if (a == "--intervals") args.optim.intervals = static_cast<int>(parseNumber(a, value(a)));
+    else if (a == "--guess") args.optim.guessFile = value(a);
+    else if (a == "--no-continuation") args.optim.meshContinuation = false;
+    else if (a == "--ipopt") {
+      std::string kv = value(a);
+      std::size_t eq = kv.find('=');
+      if (eq == std::string::npos || eq == 0) throw UsageError{"--ipopt needs NAME=VALUE, got '" + kv + "'"};
+      args.optim.ipopt.push_back({kv.substr(0, eq), kv.substr(eq + 1)});
+    }
     else if (a == "--newton") args.codegen.newtonIterations = static_cast<int>(parseNumber(a, value(a)));
     else if (a == "--fmu") args.codegen.fmu = true;
     else if (a == "--dense-max") args.codegen.denseThreshold = static_cast<int>(parseNumber(a, value(a)));
+    else if (a == "--substeps") args.codegen.substeps = static_cast<int>(parseNumber(a, value(a)));
+    else if (a == "--controller") args.codegen.controller = value(a);
+    else if (a == "--plant") args.codegen.plant = value(a);
     else if (!a.empty() && a[0] == '-' && a != "-") throw UsageError{"unknown option '" + a + "'"};
     else if (args.file.empty()) args.file = a;
     else throw UsageError{"unexpected argument '" + a + "' (only one model file is read)"};
@@ -219,7 +279,14 @@ int runCodegen(const Arguments& args, const pneumo::structure::CompiledModel& mo
     std::string base = dir.substr(dir.find_last_of('/') == std::string::npos ? 0 : dir.find_last_of('/') + 1);
     if (!base.empty() && base != "." && base != "..") options.name = base;
   }
-  pneumo::codegen::Result result = pneumo::codegen::generate(model, options, args.output);
+  if (options.controller.empty() != options.plant.empty()) {
+    throw UsageError{"--controller and --plant go together: name both components of the split"};
+  }
+  if (options.substeps < 1 || options.substeps > 64) throw UsageError{"--substeps needs 1 to 64"};
+  if (!options.plant.empty() && options.fmu) throw UsageError{"--fmu does not go with --controller/--plant"};
+  pneumo::codegen::Result result = options.plant.empty()
+                                       ? pneumo::codegen::generate(model, options, args.output)
+                                       : pneumo::codegen::generateSplit(model.flat, options, args.output);
   std::printf("codegen: model %s -> %s (%zu files), fixed step %g s\n", model.flat.name.c_str(), args.output.c_str(),
               result.files.size(), result.step);
   for (const std::string& note : result.notes) std::printf("  %s\n", note.c_str());
@@ -230,6 +297,65 @@ int runCodegen(const Arguments& args, const pneumo::structure::CompiledModel& mo
     std::printf("  build: cmake -S %s -B %s/build && cmake --build %s/build\n", args.output.c_str(), args.output.c_str(),
                 args.output.c_str());
   }
+  return kExitOk;
+}
+
+// A table as CSV: time, then the named columns.
+void writeTable(const std::string& path, const pneumo::optim::Trajectory& t) {
+  pneumo::CsvWriter csv(path);
+  csv.header(t.names);
+  for (std::size_t r = 0; r < t.time.size(); ++r) csv.row(t.time[r], t.rows[r]);
+  csv.commit();
+}
+
+// `pneumo optimize`: Ipopt's log, the sizes and timing, then `objective = <value>` last.
+int runOptimize(const Arguments& args, pneumo::structure::CompiledModel model) {
+  pneumo::optim::OptimizeOptions options = args.optim;
+  if (!args.optimScheme.empty()) options.scheme = args.optimScheme;
+  if (args.sim.interval) options.interval = args.sim.interval;
+  if (options.scheme != "radau" && options.scheme != "trapezoidal") {
+    throw UsageError{"--scheme must be 'radau' or 'trapezoidal' for optimize, got '" + options.scheme + "'"};
+  }
+  if (options.order < 1 || options.order > 5) throw UsageError{"--order takes 1 to 5 collocation points per interval"};
+  if (options.intervals < 1) throw UsageError{"--intervals needs a positive number of mesh intervals"};
+  std::string name = model.flat.name;
+  pneumo::optim::Problem problem = pneumo::optim::buildProblem(std::move(model));
+  std::printf("optimize: %s, %s collocation, %d intervals\n", name.c_str(),
+              options.scheme == "radau" ? ("Radau IIA with " + std::to_string(options.order) + " points per interval").c_str()
+                                        : "trapezoidal",
+              options.intervals);
+  options.log = [](const std::string& line) {
+    std::printf("  %s\n", line.c_str());
+    std::fflush(stdout);
+  };
+  std::fflush(stdout);
+  pneumo::optim::OptimizeResult r = pneumo::optim::optimize(problem, options);
+  for (const std::string& note : r.notes) std::printf("  %s\n", note.c_str());
+  std::printf("  Ipopt: %s in %d iterations\n", r.status.c_str(), r.iterations);
+  int iterations = std::max(r.iterations, 1);
+  std::printf("  time: setup %.1f ms, solve %.1f ms wall, %.1f ms CPU: model functions %.1f ms, Ipopt %.1f ms; "
+              "per iteration %.2f ms CPU (functions %.2f ms)\n",
+              r.setupMs, r.solveMs, r.solveCpuMs, r.functionMs, r.solveCpuMs - r.functionMs, r.solveCpuMs / iterations,
+              r.functionMs / iterations);
+  if (r.coarseIterations > 0) {
+    std::printf("  with the coarse solve: %d iterations, %.1f ms CPU in all\n", r.coarseIterations + r.iterations,
+                r.coarseCpuMs + r.solveCpuMs);
+  }
+  std::printf("  accuracy: collocation equations %.2e, DAE residuals %.2e (largest at the solution)\n",
+              r.maxCollocationDefect, r.maxResidual);
+  std::printf("  finalTime = %.10g\n", r.finalTime);
+  for (const auto& [pname, value] : r.freeParameters) std::printf("  %s = %.10g\n", pname.c_str(), value);
+  if (args.output != "-") {
+    writeTable(args.output, r.trajectory);
+    std::string stem = args.output.size() > 4 && args.output.substr(args.output.size() - 4) == ".csv"
+                           ? args.output.substr(0, args.output.size() - 4)
+                           : args.output;
+    std::string inputsPath = stem + "_inputs.csv";
+    writeTable(inputsPath, r.inputs);
+    std::printf("  trajectory: %s (%zu rows); inputs as a table: %s\n", args.output.c_str(), r.trajectory.time.size(),
+                inputsPath.c_str());
+  }
+  std::printf("objective = %.10g\n", r.objective);
   return kExitOk;
 }
 
@@ -254,9 +380,13 @@ int run(const Arguments& args, pneumo::lang::SourceManager& sources) {
     return kExitOk;
   }
   if (args.command == "codegen") return runCodegen(args, model);
+  if (args.command == "optimize") return runOptimize(args, std::move(model));
   pneumo::CsvWriter csv(args.output);
+  pneumo::sim::SimulationOptions options = args.sim;
+  options.interrupt = &interruptSignal;
+  catchInterrupts();
   try {
-    pneumo::sim::SimulationResult result = pneumo::sim::simulate(model, args.sim, csv);
+    pneumo::sim::SimulationResult result = pneumo::sim::simulate(model, options, csv);
     csv.commit();
     if (args.stats) {
       std::fprintf(stderr,
@@ -273,9 +403,15 @@ int run(const Arguments& args, pneumo::lang::SourceManager& sources) {
     // Nothing computed (a bad option or parameter): leave no file behind.
     if (csv.rows() == 0) {
       csv.discard();
-    } else if (!csv.partialPath().empty()) {
-      std::fprintf(stderr, "pneumo: the run stopped at t = %g; the rows computed until then are in '%s'\n",
-                   csv.lastTime(), csv.partialPath().c_str());
+    } else {
+      // Every row computed so far, then a last line that says where and why the run stopped.
+      char when[64];
+      std::snprintf(when, sizeof when, "the run stopped after the row at t = %g: ", csv.lastTime());
+      csv.markIncomplete(when + stopReason(std::current_exception()));
+      if (!csv.partialPath().empty()) {
+        std::fprintf(stderr, "pneumo: the run stopped at t = %g; the rows computed until then are in '%s' (incomplete)\n",
+                     csv.lastTime(), csv.partialPath().c_str());
+      }
     }
     throw;
   }
@@ -299,10 +435,8 @@ int main(int argc, char** argv) {
   pneumo::lang::SourceManager sources;
   try {
     Arguments args = parseArguments(argc, argv);
-    if (args.command == "optimize") {
-      throw UsageError{"'" + args.command + "' is not available in this version of pneumo"};
-    }
-    if (args.command != "check" && args.command != "flatten" && args.command != "simulate" && args.command != "codegen") {
+    if (args.command != "check" && args.command != "flatten" && args.command != "simulate" && args.command != "codegen" &&
+        args.command != "optimize") {
       throw UsageError{"unknown command '" + args.command + "'"};
     }
     return run(args, sources);
@@ -312,6 +446,9 @@ int main(int argc, char** argv) {
   } catch (const pneumo::lang::ModelError& e) {
     std::fputs(e.format().c_str(), stderr);
     return kExitModelError;
+  } catch (const pneumo::sim::Interrupted& e) {
+    std::fprintf(stderr, "pneumo: %s (%s)\n", e.what(), e.signal() == SIGTERM ? "SIGTERM" : "SIGINT");
+    return kExitSignalBase + e.signal();
   } catch (const pneumo::sim::SolverError& e) {
     std::fprintf(stderr, "pneumo: error: %s\n", e.what());
     return kExitModelError;

@@ -33,7 +33,7 @@ flat::Model flattenSource(lang::SourceManager& sources, const lang::SourceFile& 
     // The last top-level model of the file.
     for (const lang::ClassPtr& cls : classes) {
       if (cls->restriction == lang::Restriction::Model || cls->restriction == lang::Restriction::Block ||
-          cls->restriction == lang::Restriction::Class) {
+          cls->restriction == lang::Restriction::Class || cls->restriction == lang::Restriction::Optimization) {
         top = cls.get();
       }
     }

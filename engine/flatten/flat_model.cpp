@@ -32,6 +32,10 @@ std::string Model::symbolName(sym::SymbolId s) const {
     auto name = [this](sym::SymbolId x) { return symbolName(x); };
     return graph.toString(r.a, name) + " " + sym::opName(r.op) + " " + graph.toString(r.b, name);
   }
+  if (s == kStartTimeSymbol) return "startTime";
+  if (s == kFinalTimeSymbol) return "finalTime";
+  if (isAtStartSymbol(s)) return variables[s - kAtStartBase].name + "(startTime)";
+  if (isAtFinalSymbol(s)) return variables[s - kAtFinalBase].name + "(finalTime)";
   if (isSampleSymbol(s)) {
     const Sample& smp = samples[s - kSampleBase];
     auto name = [this](sym::SymbolId x) { return symbolName(x); };

@@ -37,9 +37,15 @@ struct Variable {
   std::optional<bool> fixed;
   std::string unit, displayUnit, description;
   StateSelect stateSelect = StateSelect::Default;
+  // Optimica attributes (optimization classes only): a parameter chosen by the optimiser, and
+  // its starting value there.
+  bool free = false;
+  std::optional<sym::Ex> initialGuess;
   // Set when a parameter's value selected equations at flattening time.
   bool structural = false;
   lang::SourceLoc loc;
+  // Where the binding's expression was written (the modifier that set it), if any.
+  lang::SourceLoc bindingLoc;
 };
 
 // lhs = rhs, with where it came from.
@@ -88,6 +94,16 @@ inline sym::SymbolId relationSymbol(std::size_t k) { return static_cast<sym::Sym
 inline bool isRelationSymbol(sym::SymbolId s) { return s >= kRelationBase && s < kSampleBase; }
 inline sym::SymbolId sampleSymbol(std::size_t k) { return static_cast<sym::SymbolId>(kSampleBase + k); }
 inline bool isSampleSymbol(sym::SymbolId s) { return s >= kSampleBase && s < kSampleEnd; }
+// Optimica, in an optimization's objective and constraints only: startTime, finalTime, and
+// x(startTime), x(finalTime), the value of variable i at the start or the end of the horizon.
+constexpr sym::SymbolId kStartTimeSymbol = 0x80000000u;
+constexpr sym::SymbolId kFinalTimeSymbol = 0x80000001u;
+constexpr sym::SymbolId kAtStartBase = 0x90000000u;
+constexpr sym::SymbolId kAtFinalBase = 0xA0000000u;
+inline sym::SymbolId atStartSymbol(std::size_t var) { return static_cast<sym::SymbolId>(kAtStartBase + var); }
+inline sym::SymbolId atFinalSymbol(std::size_t var) { return static_cast<sym::SymbolId>(kAtFinalBase + var); }
+inline bool isAtStartSymbol(sym::SymbolId s) { return s >= kAtStartBase && s < kAtFinalBase; }
+inline bool isAtFinalSymbol(sym::SymbolId s) { return s >= kAtFinalBase && s < kAtFinalBase + 0x10000000u; }
 
 // A relation outside noEvent(): its value changes only at events, found by
 // a zero crossing of a - b (or exactly, when it is linear in time).
@@ -127,6 +143,28 @@ struct WhenClause {
   std::string origin;
 };
 
+// One constraint of an optimization's constraint section: lhs op rhs, op one of Eq, Le, Ge.
+struct OptimizationConstraint {
+  sym::Op op = sym::Op::Eq;
+  sym::Ex lhs = 0, rhs = 0;
+  lang::SourceLoc loc;
+  std::string origin;
+};
+
+// The problem statement of an Optimica `optimization` class: minimise objective (evaluated at
+// finalTime) plus the integral of objectiveIntegrand from startTime to finalTime.
+struct Optimization {
+  bool present = false;
+  std::optional<sym::Ex> objective, objectiveIntegrand;
+  lang::SourceLoc objectiveLoc, integrandLoc;
+  // Parameter expressions; finalTime may be free, then with a guess and bounds.
+  std::optional<sym::Ex> startTime, finalTime;
+  lang::SourceLoc startTimeLoc, finalTimeLoc;
+  bool finalTimeFree = false;
+  std::optional<sym::Ex> finalTimeGuess, finalTimeMin, finalTimeMax;
+  std::vector<OptimizationConstraint> constraints;
+};
+
 struct Model {
   std::string name;
   lang::SourceLoc loc;
@@ -139,6 +177,7 @@ struct Model {
   std::vector<Sample> samples;
   std::vector<WhenClause> whenClauses;
   Experiment experiment;
+  Optimization optimization;
 
   // Index of a variable by dotted name, or -1.
   int find(const std::string& name) const;

@@ -207,6 +207,7 @@ class Flattener {
     addOutsideStreamEquations();
     resolveInStreams();
     readExperiment();
+    readOptimization();
     return std::move(model_);
   }
 
@@ -308,6 +309,16 @@ class Flattener {
     inst.enumClass = enumClass;
     inst.mod = mod;
     for (const auto& [name, m] : mod.sub) {
+      // Optimica's free and initialGuess belong to the variables of an optimization class.
+      if ((name == "free" || name == "initialGuess") && type == BaseType::Real) {
+        if (topClass_->restriction != lang::Restriction::Optimization) {
+          throw ModelError(mod.subLoc.at(name), "attribute '" + name + "' of '" + inst.path +
+                                                    "' belongs to optimization problems (Optimica): declare it in an "
+                                                    "'optimization' class and run pneumo optimize");
+        }
+        if (!m.sub.empty()) throw ModelError(mod.subLoc.at(name), "attribute '" + name + "' takes a value, not a modification");
+        continue;
+      }
       if (!kRealAttributes.count(name)) {
         throw ModelError(mod.subLoc.at(name), "'" + name + "' is not an attribute of " +
                                                   std::string(typeWord(type)) + " variable '" + inst.path +
@@ -341,7 +352,9 @@ class Flattener {
     }
     for (const EquationPtr& eq : cls->equations) inst.equations.push_back({eq, cls});
     for (const EquationPtr& eq : cls->initialEquations) inst.initialEquations.push_back({eq, cls});
-    if (!cls->constraints.empty()) {
+    if (!cls->constraints.empty() && cls->restriction == lang::Restriction::Optimization && &inst == &root_) {
+      for (const EquationPtr& eq : cls->constraints) constraints_.push_back({eq, cls});
+    } else if (!cls->constraints.empty()) {
       throw ModelError(cls->constraints.front()->loc, "'constraint' sections belong to optimization problems (pneumo optimize), not to simulation models");
     }
     --inheritDepth_;
@@ -431,6 +444,7 @@ class Flattener {
         } else {
           Value val = bindingValue(*leaf);
           v.binding = val.ex;
+          v.bindingLoc = mod.value->loc;
         }
       }
       for (const auto& [name, m] : mod.sub) {
@@ -454,6 +468,15 @@ class Flattener {
           v.fixed = evaluateStructural(val.ex, m.value->loc, "the 'fixed' attribute") != 0.0;
           continue;
         }
+        if (name == "free") {
+          if (val.type != BaseType::Boolean) throw ModelError(m.value->loc, "attribute 'free' must be true or false");
+          v.free = evaluateStructural(val.ex, m.value->loc, "the 'free' attribute") != 0.0;
+          if (v.free && v.variability != lang::Variability::Parameter) {
+            throw ModelError(m.value->loc, "'free = true' makes a parameter a decision variable, but '" + v.name +
+                                               "' is not a parameter; declare it 'parameter Real " + leaf->name + "(free = true)'");
+          }
+          continue;
+        }
         if (val.type == BaseType::Boolean && v.type != BaseType::Boolean) {
           throw ModelError(m.value->loc, "type mismatch: attribute '" + name + "' of " + typeWord(v.type) + " '" + v.name + "' cannot be a Boolean");
         }
@@ -468,6 +491,7 @@ class Flattener {
         if (name == "min") v.min = val.ex;
         if (name == "max") v.max = val.ex;
         if (name == "nominal") v.nominal = val.ex;
+        if (name == "initialGuess") v.initialGuess = val.ex;
       }
       if ((v.variability == lang::Variability::Parameter || v.variability == lang::Variability::Constant) && !v.binding &&
           v.type != BaseType::String) {
@@ -523,6 +547,17 @@ class Flattener {
       if (!isParameterSymbol(s)) return true;
     }
     return false;
+  }
+
+  // True when e involves parameters, all of them Boolean ones (option switches such as
+  // useStreamTemperature), and nothing else that varies.
+  bool isBooleanParameterCondition(Ex e) const {
+    bool any = false;
+    for (sym::SymbolId s : model_.graph.symbols(e)) {
+      if (!isParameterSymbol(s) || model_.variables[varOfSymbol(s)].type != BaseType::Boolean) return false;
+      any = true;
+    }
+    return any;
   }
 
   // Value of a parameter expression at flattening time (marks the parameters structural).
@@ -586,6 +621,15 @@ class Flattener {
                                                    typeWord(v.type) + " and " + typeWord(result.type));
           }
           BaseType t = (v.type == BaseType::Real || result.type == BaseType::Real) ? BaseType::Real : v.type;
+          // A condition on Boolean parameters alone picks its branch now, as an if-equation's
+          // does (the parameters become structural): the other branch's variables, such as the
+          // inStream() mix behind an option switched off, then add no incidence and no
+          // algebraic loop. Conditions on other parameters stay in the expression (--set-able).
+          if (isBooleanParameterCondition(c.ex)) {
+            if (evaluateStructural(c.ex, e.conditions[i]->loc, "the if-expression condition") != 0.0) result = {v.ex, t, v.enumName};
+            else result.type = t;
+            continue;
+          }
           result = {g.ifElse(c.ex, v.ex, result.ex), t, v.enumName};
         }
         return result;
@@ -701,6 +745,10 @@ class Flattener {
     if (ref.parts.size() == 1 && ref.parts[0].name == "time" && !ref.global) {
       return {model_.graph.symbol(kTimeSymbol), BaseType::Real, ""};
     }
+    if (optimizationContext_ && ref.parts.size() == 1 && !ref.global && ref.parts[0].subscripts.empty() &&
+        (ref.parts[0].name == "startTime" || ref.parts[0].name == "finalTime") && !root_.find(ref.parts[0].name)) {
+      return {model_.graph.symbol(ref.parts[0].name == "startTime" ? kStartTimeSymbol : kFinalTimeSymbol), BaseType::Real, ""};
+    }
     std::size_t consumed = 0;
     if (Instance* inst = resolveInstance(ref, scope, &consumed)) {
       if (!inst->isBuiltin) {
@@ -812,6 +860,9 @@ class Flattener {
       BaseType t = (fn == "abs" && a.type == BaseType::Integer) || fn == "sign" ? a.type : BaseType::Real;
       if (fn == "sign") t = BaseType::Integer;
       return {g.make(it->second, a.ex), t, ""};
+    }
+    if (optimizationContext_ && e.args.size() == 1 && e.namedArgs.empty() && !unary.count(fn)) {
+      if (std::optional<Value> v = pointValue(e, scope)) return *v;
     }
     if (fn == "atan2" || fn == "min" || fn == "max") {
       argCount(2);
@@ -1523,7 +1574,13 @@ class Flattener {
     Ex num = g.zero(), den = g.zero();
     Ex eps = g.constant(1e-7);
     for (const auto& [rate, value] : others) {
-      Ex w = g.mul(g.constant(0.5), g.add(rate, g.make(Op::Sqrt, g.add(g.mul(rate, rate), g.mul(eps, eps)))));
+      // w = (rate + sqrt(rate^2 + eps^2))/2, a smooth max(rate, 0). Where the member draws
+      // from the node (rate < 0) the same value is written eps^2/(2 (sqrt(rate^2 + eps^2) - rate)):
+      // the sum would cancel to a few digits (w ~ eps^2/(4 |rate|)), and its finite differences
+      // drown in rounding.
+      Ex root = g.make(Op::Sqrt, g.add(g.mul(rate, rate), g.mul(eps, eps)));
+      Ex w = g.ifElse(g.make(Op::Ge, rate, g.zero()), g.mul(g.constant(0.5), g.add(rate, root)),
+                      g.div(g.mul(g.constant(0.5), g.mul(eps, eps)), g.sub(root, rate)));
       num = g.add(num, g.mul(w, value));
       den = g.add(den, w);
     }
@@ -1618,6 +1675,117 @@ class Flattener {
     }
   }
 
+  // --- Optimization problems (Optimica) ---------------------------------------
+
+  // x(finalTime) or x(startTime): the value of variable x at the end or start of the horizon.
+  std::optional<Value> pointValue(const Expr& e, Scope scope) {
+    const Expr& arg = *e.args[0];
+    bool at = arg.kind == ExprKind::Ref && arg.ref.parts.size() == 1 && arg.ref.parts[0].subscripts.empty() &&
+              (arg.ref.parts[0].name == "finalTime" || arg.ref.parts[0].name == "startTime");
+    std::size_t consumed = 0;
+    Instance* inst = resolveInstance(e.ref, scope, &consumed);
+    if (!inst) return std::nullopt;
+    if (!at) {
+      throw ModelError(arg.loc, "'" + e.ref.str() + "(...)' is a variable at a point in time: write " + e.ref.str() +
+                                    "(finalTime) or " + e.ref.str() + "(startTime)");
+    }
+    if (!inst->isBuiltin) {
+      throw ModelError(e.loc, "'" + e.ref.str() + "' is a component (" + inst->typeName + "), not a variable; refer to one of its variables: " + inst->childNames());
+    }
+    Value v = leafValue(*inst, e.loc);
+    if (model_.graph.node(v.ex).op != Op::Symbol) return v;  // a constant is the same at every time
+    std::size_t var = static_cast<std::size_t>(inst->var);
+    if (model_.variables[var].variability == lang::Variability::Parameter) return v;
+    bool final = arg.ref.parts[0].name == "finalTime";
+    return Value{model_.graph.symbol(final ? atFinalSymbol(var) : atStartSymbol(var)), v.type, v.enumName};
+  }
+
+  // A numeric expression of the optimization's class modification or constraint section.
+  Ex optimizationExpr(const Expr& e, Scope scope, const std::string& what) {
+    optimizationContext_ = true;
+    Value v = withoutEvents([&] { return translate(e, scope); });
+    optimizationContext_ = false;
+    requireNumeric(v, e.loc, what);
+    return v.ex;
+  }
+
+  // A parameter expression (startTime, finalTime and its attributes).
+  Ex optimizationParameter(const Expr& e, const std::string& what) {
+    Ex ex = optimizationExpr(e, Scope{&root_, topClass_}, what);
+    for (sym::SymbolId s : model_.graph.symbols(ex)) {
+      if (!isParameterSymbol(s)) {
+        throw ModelError(e.loc, what + " must be a parameter expression, but it depends on " + model_.symbolName(s));
+      }
+    }
+    return ex;
+  }
+
+  void readOptimization() {
+    if (topClass_->restriction != lang::Restriction::Optimization) return;
+    Optimization& opt = model_.optimization;
+    opt.present = true;
+    Scope top{&root_, topClass_};
+    for (const lang::ElementModifier& arg : topClass_->classModification.args) {
+      const std::string key = arg.path.size() == 1 ? arg.path[0] : "";
+      const lang::Modification& m = *arg.mod;
+      if (key == "objective" || key == "objectiveIntegrand") {
+        if (!m.value || !m.args.empty()) throw ModelError(arg.loc, key + " takes an expression: " + key + " = ...");
+        Ex ex = optimizationExpr(*m.value, top, key);
+        (key == "objective" ? opt.objective : opt.objectiveIntegrand) = ex;
+        (key == "objective" ? opt.objectiveLoc : opt.integrandLoc) = m.value->loc;
+      } else if (key == "startTime") {
+        if (!m.value || !m.args.empty()) throw ModelError(arg.loc, "startTime takes a value: startTime = 0 (a free start time is not supported)");
+        opt.startTime = optimizationParameter(*m.value, "startTime");
+        opt.startTimeLoc = m.value->loc;
+      } else if (key == "finalTime") {
+        opt.finalTimeLoc = arg.loc;
+        if (m.value) opt.finalTime = optimizationParameter(*m.value, "finalTime");
+        for (const lang::ElementModifier& a : m.args) {
+          const std::string attr = a.path.size() == 1 ? a.path[0] : "";
+          if (!a.mod->value || !a.mod->args.empty()) throw ModelError(a.loc, "finalTime(" + attr + " = ...) takes a value");
+          if (attr == "free") {
+            Value v = translate(*a.mod->value, top);
+            if (v.type != BaseType::Boolean) throw ModelError(a.mod->value->loc, "finalTime(free = ...) must be true or false");
+            opt.finalTimeFree = evaluateStructural(v.ex, a.mod->value->loc, "finalTime(free = ...)") != 0.0;
+          } else if (attr == "initialGuess") {
+            opt.finalTimeGuess = optimizationParameter(*a.mod->value, "finalTime(initialGuess = ...)");
+          } else if (attr == "min") {
+            opt.finalTimeMin = optimizationParameter(*a.mod->value, "finalTime(min = ...)");
+          } else if (attr == "max") {
+            opt.finalTimeMax = optimizationParameter(*a.mod->value, "finalTime(max = ...)");
+          } else if (attr != "start" && attr != "nominal") {
+            throw ModelError(a.loc, "finalTime has no attribute '" + attr + "'; its attributes are free, initialGuess, min, max");
+          }
+        }
+      } else {
+        throw ModelError(arg.loc, "'" + key + "' is not an attribute of an optimization; they are objective, objectiveIntegrand, startTime, finalTime");
+      }
+    }
+    for (const auto& [eq, cls] : constraints_) {
+      Scope scope{&root_, cls};
+      if (eq->kind != EquationKind::Simple) {
+        throw ModelError(eq->loc, "a constraint is 'a = b', 'a <= b' or 'a >= b' (no if, for, when or connect in a constraint section)");
+      }
+      OptimizationConstraint c;
+      c.loc = eq->loc;
+      c.origin = Library::fullName(cls);
+      const Expr* lhs = eq->lhs.get();
+      const Expr* rhs = eq->rhs.get();
+      if (!rhs) {
+        bool inequality = lhs->kind == ExprKind::Binary &&
+                          (lhs->binaryOp == lang::BinaryOp::Le || lhs->binaryOp == lang::BinaryOp::Ge ||
+                           lhs->binaryOp == lang::BinaryOp::Lt || lhs->binaryOp == lang::BinaryOp::Gt);
+        if (!inequality) throw ModelError(eq->loc, "a constraint is 'a = b', 'a <= b' or 'a >= b'");
+        c.op = lhs->binaryOp == lang::BinaryOp::Le || lhs->binaryOp == lang::BinaryOp::Lt ? Op::Le : Op::Ge;
+        rhs = lhs->args[1].get();
+        lhs = lhs->args[0].get();
+      }
+      c.lhs = optimizationExpr(*lhs, scope, "a constraint");
+      c.rhs = optimizationExpr(*rhs, scope, "a constraint");
+      opt.constraints.push_back(c);
+    }
+  }
+
   Library& lib_;
   ClassDef* topClass_;
   Model model_;
@@ -1632,6 +1800,9 @@ class Flattener {
   std::set<std::string> constantGuard_;
   int inheritDepth_ = 0;
   int noEventDepth_ = 0;
+  // Set while translating an optimization's objective and constraints (finalTime, x(finalTime)).
+  bool optimizationContext_ = false;
+  std::vector<std::pair<EquationPtr, ClassDef*>> constraints_;
   std::map<Ex, std::size_t> relationIndex_;
   std::map<std::size_t, std::vector<std::size_t>> streamSets_;
   std::unordered_map<std::size_t, std::size_t> streamSetOf_;

@@ -1,6 +1,7 @@
 // Abstract syntax tree of the Modelica subset. Every node keeps its location.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
@@ -55,6 +56,8 @@ struct Expr {
   // If: conditions[i] selects values[i]; values has one more entry (else).
   std::vector<ExprPtr> conditions;
   std::vector<ExprPtr> values;
+  // Height of the tree below and including this node (the parser limits it).
+  std::uint32_t depth = 1;
 };
 
 struct Modification;

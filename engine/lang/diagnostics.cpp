@@ -1,5 +1,6 @@
 #include "engine/lang/diagnostics.h"
 
+#include <algorithm>
 #include <fstream>
 #include <sstream>
 
@@ -37,9 +38,20 @@ std::string formatDiagnostic(const SourceLoc& loc, std::string_view kind,
   // Show the offending line with a caret under the column.
   if (loc.valid()) {
     std::string_view text = loc.file->lineText(loc.line);
+    // A very long line is shown as a window around the column, marked with "...".
+    constexpr std::uint32_t kWindow = 60;
+    std::string clipped;
+    std::uint32_t col = loc.col;
+    if (text.size() > 3 * kWindow) {
+      std::uint32_t from = col > kWindow ? col - kWindow : 1;
+      std::size_t to = std::min<std::size_t>(text.size(), static_cast<std::size_t>(col) + kWindow);
+      clipped = (from > 1 ? "..." : "") + std::string(text.substr(from - 1, to - (from - 1))) + (to < text.size() ? "..." : "");
+      col = col - from + 1 + (from > 1 ? 3 : 0);
+      text = clipped;
+    }
     if (!text.empty()) {
       out << "  " << text << "\n  ";
-      for (std::uint32_t i = 1; i < loc.col && i <= text.size(); ++i) {
+      for (std::uint32_t i = 1; i < col && i <= text.size(); ++i) {
         out << (text[i - 1] == '\t' ? '\t' : ' ');
       }
       out << "^\n";

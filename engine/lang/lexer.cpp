@@ -234,6 +234,10 @@ class Lexer {
     std::string shown = std::isprint(static_cast<unsigned char>(c))
                             ? std::string("'") + c + "'"
                             : "byte " + std::to_string(static_cast<unsigned char>(c));
+    if (static_cast<unsigned char>(c) >= 0x80) {
+      fail(here(), "unexpected non-ASCII character (" + shown +
+                       ") in model text: names use ASCII letters, digits and '_' only; other text belongs in strings and comments");
+    }
     fail(here(), "unexpected character " + shown + " in model text");
   }
 

@@ -1,5 +1,8 @@
 #include "engine/lang/parser.h"
 
+#include <algorithm>
+#include <cstdint>
+#include <string>
 #include <utility>
 
 #include "engine/lang/lexer.h"
@@ -32,6 +35,11 @@ std::string ComponentRef::str() const {
 }
 
 namespace {
+
+// Nesting limits: deeper input is rejected with a message instead of overflowing the stack
+// of the parser or of the later stages that walk the tree recursively.
+constexpr int kMaxNesting = 200;
+constexpr std::uint32_t kMaxExpressionDepth = 1000;
 
 class Parser {
  public:
@@ -83,6 +91,44 @@ class Parser {
     next();
     return true;
   }
+  // Counts nested classes, equations, modifications and parenthesised expressions.
+  class NestingGuard {
+   public:
+    explicit NestingGuard(Parser& p) : p_(p) {
+      if (++p_.nesting_ > kMaxNesting) {
+        p_.fail(p_.peek().loc, "the input is nested more than " + std::to_string(kMaxNesting) +
+                                   " levels deep here: split it into smaller parts (intermediate variables or classes)");
+      }
+    }
+    ~NestingGuard() { --p_.nesting_; }
+    NestingGuard(const NestingGuard&) = delete;
+    NestingGuard& operator=(const NestingGuard&) = delete;
+
+   private:
+    Parser& p_;
+  };
+
+  // Records an expression's tree depth and rejects trees deeper than kMaxExpressionDepth.
+  ExprPtr measured(std::shared_ptr<Expr> e) {
+    std::uint32_t deepest = 0;
+    auto visit = [&](const ExprPtr& child) {
+      if (child) deepest = std::max(deepest, child->depth);
+    };
+    for (const ExprPtr& a : e->args) visit(a);
+    for (const NamedArg& a : e->namedArgs) visit(a.value);
+    for (const ExprPtr& c : e->conditions) visit(c);
+    for (const ExprPtr& v : e->values) visit(v);
+    for (const RefPart& part : e->ref.parts) {
+      for (const ExprPtr& sub : part.subscripts) visit(sub);
+    }
+    e->depth = deepest + 1;
+    if (e->depth > kMaxExpressionDepth) {
+      fail(e->loc, "the expression is nested more than " + std::to_string(kMaxExpressionDepth) +
+                       " levels deep: split it into intermediate variables");
+    }
+    return e;
+  }
+
   [[noreturn]] void fail(const SourceLoc& loc, const std::string& message) const {
     throw ModelError(loc, message);
   }
@@ -177,6 +223,7 @@ class Parser {
   // --- Classes -------------------------------------------------------------
 
   ClassPtr classDefinition() {
+    NestingGuard guard(*this);
     auto cls = std::make_shared<ClassDef>();
     cls->loc = peek().loc;
     if (acceptKeyword("encapsulated")) cls->encapsulated = true;
@@ -305,6 +352,11 @@ class Parser {
   }
 
   void element(ClassDef& cls, bool isProtected) {
+    // An equation written before the 'equation' keyword.
+    if (isKeyword("der") || isKeyword("connect") ||
+        (peek().kind == Tok::Ident && (peek(1).kind == Tok::Equals || peek(1).kind == Tok::LParen))) {
+      fail(peek().loc, "an equation cannot stand among the declarations: write 'equation' on a line before it");
+    }
     const Token& t = peek();
     if (isKeyword("import")) unsupported(t.loc, "'import'", "refer to classes by their full name, e.g. Pneumo.Chambers.Volume");
     if (isKeyword("extends")) {
@@ -374,6 +426,7 @@ class Parser {
   // --- Modifications -------------------------------------------------------
 
   Modification modification() {
+    NestingGuard guard(*this);
     Modification m;
     m.loc = peek().loc;
     if (peek().kind == Tok::LParen) m = classModification();
@@ -453,6 +506,7 @@ class Parser {
   }
 
   EquationPtr equation(bool constraints) {
+    NestingGuard guard(*this);
     auto eq = std::make_shared<Equation>();
     eq->loc = peek().loc;
     if (acceptKeyword("connect")) {
@@ -541,7 +595,7 @@ class Parser {
     e->binaryOp = op;
     e->loc = loc;
     e->args = {std::move(a), std::move(b)};
-    return e;
+    return measured(std::move(e));
   }
   ExprPtr makeUnary(UnaryOp op, ExprPtr a, SourceLoc loc) {
     auto e = std::make_shared<Expr>();
@@ -549,10 +603,11 @@ class Parser {
     e->unaryOp = op;
     e->loc = loc;
     e->args = {std::move(a)};
-    return e;
+    return measured(std::move(e));
   }
 
   ExprPtr expression() {
+    NestingGuard guard(*this);
     if (isKeyword("if")) {
       auto e = std::make_shared<Expr>();
       e->kind = ExprKind::If;
@@ -567,7 +622,7 @@ class Parser {
       }
       expectKeyword("else", "in the if-expression (an if-expression always needs an else branch)");
       e->values.push_back(expression());
-      return e;
+      return measured(std::move(e));
     }
     return simpleExpression();
   }
@@ -582,7 +637,7 @@ class Parser {
     next();
     e->args.push_back(logicalExpression());
     if (accept(Tok::Colon)) e->args.push_back(logicalExpression());
-    return e;
+    return measured(std::move(e));
   }
 
   ExprPtr logicalExpression() {
@@ -712,7 +767,7 @@ class Parser {
           } while (accept(Tok::Comma));
         }
         expect(Tok::RBrace, "to close the array");
-        return e;
+        return measured(std::move(e));
       }
       case Tok::LBracket: {
         next();
@@ -722,7 +777,7 @@ class Parser {
           if (peek().kind == Tok::Semicolon) unsupported(peek().loc, "matrix constructors '[a, b; c, d]'", "");
         } while (accept(Tok::Comma));
         expect(Tok::RBracket, "to close the array");
-        return e;
+        return measured(std::move(e));
       }
       case Tok::Keyword:
         if (t.text == "true" || t.text == "false") {
@@ -737,7 +792,7 @@ class Parser {
           e->ref.parts.push_back({t.text, {}});
           next();
           callArguments(*e);
-          return e;
+          return measured(std::move(e));
         }
         if (t.text == "end") {
           e->kind = ExprKind::End;
@@ -755,7 +810,7 @@ class Parser {
         } else {
           e->kind = ExprKind::Ref;
         }
-        return e;
+        return measured(std::move(e));
       }
       default:
         fail(t.loc, "expected an expression, found " + describe(t));
@@ -802,6 +857,7 @@ class Parser {
 
   std::vector<Token> tokens_;
   std::size_t pos_ = 0;
+  int nesting_ = 0;
 };
 
 }  // namespace

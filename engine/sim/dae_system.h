@@ -34,6 +34,8 @@ class DaeSystem {
   virtual std::string variableName(int i) const = 0;
   // Typical magnitude of unknown i (for scaling; 1 by default).
   virtual double nominal(int /*i*/) const { return 1.0; }
+  // Where residual row i comes from, for messages (e.g. "'der(x) = -x' at m.mo:4:3"); may be empty.
+  virtual std::string equationDescription(int /*i*/) const { return ""; }
   // Root functions g(t, y, y') whose sign changes are events (none by default).
   virtual int numRoots() const { return 0; }
   virtual void roots(double /*t*/, const double* /*y*/, const double* /*yp*/, double* /*g*/) {}

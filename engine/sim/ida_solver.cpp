@@ -440,7 +440,8 @@ std::string IdaSolver::Impl::equationText(int row) const {
       }
     }
   }
-  std::string text = "equation " + std::to_string(row);
+  const std::string source = system.equationDescription(row);
+  std::string text = source.empty() ? "equation " + std::to_string(row) : "equation " + source;
   if (!names.empty()) text += " (involving " + joinNames(names) + ")";
   return text;
 }
@@ -755,15 +756,34 @@ JacobianCheck checkJacobian(DaeSystem& system, double t, std::span<const double>
 
   std::vector<double> yv(y.begin(), y.end());
   std::vector<double> ypv(yp.begin(), yp.end());
-  std::vector<double> plus(n), minus(n), fd(n), forward(n), backward(n), base(n), analytic(n);
+  std::vector<double> plus(n), minus(n), fd(n), forward(n), backward(n), base(n), analytic(n),
+      err(n);
   system.residual(t, yv.data(), ypv.data(), base.data());
+  // Size of each residual's terms: its value and its entries of dF/dy times the unknowns' scale.
+  // A central difference at step cbrt(eps) N cannot resolve an entry below its rounding floor,
+  // about eps^(2/3) R/N (4e-11 R/N); entries are therefore also counted relative to
+  // kRowShare R/N, which keeps a 1e-5 tolerance 25 times above that floor. (A residual of
+  // specific enthalpies, R = 3e5 J/kg, differentiated by a flow, N = 1e-3 kg/s, has a floor near
+  // 1e-2: more than the whole of small entries such as 1e-4.)
+  constexpr double kRowShare = 1e-4;
+  std::vector<double> rowSize(n), values0(values.size());
+  for (int i = 0; i < n; ++i) rowSize[i] = std::abs(base[i]);
+  system.jacobian(t, y.data(), yp.data(), 0.0, values0.data());
+  for (int j = 0; j < n; ++j) {
+    const double unknownSize = std::max(system.nominal(j), std::abs(y[j]));
+    for (int k = p.colPtr[j]; k < p.colPtr[j + 1]; ++k) {
+      rowSize[p.rowIdx[k]] = std::max(rowSize[p.rowIdx[k]], std::abs(values0[k]) * unknownSize);
+    }
+  }
   // Central differences with a step balancing truncation and rounding.
   const double rel = std::cbrt(std::numeric_limits<double>::epsilon());
+  // Discrepancy above which a column's differences are retried with other steps.
+  constexpr double kRefineAbove = 1e-7;
   // d(residual)/dv for the j-th entry of v (y or yp), scaled, added to fd.
-  const auto difference = [&](std::vector<double>& v, int j, double scale) {
+  const auto difference = [&](std::vector<double>& v, int j, double scale, double factor = 1.0) {
     const double v0 = v[j];
     // The step follows the unknown's scale (its nominal value), so small flows get small steps.
-    const double h = rel * std::max(system.nominal(j), std::abs(v0));
+    const double h = factor * rel * std::max(system.nominal(j), std::abs(v0));
     v[j] = v0 + h;
     const double up = v[j];
     system.residual(t, yv.data(), ypv.data(), plus.data());
@@ -787,15 +807,39 @@ JacobianCheck checkJacobian(DaeSystem& system, double t, std::span<const double>
     if (cj != 0.0) difference(ypv, j, cj);
     std::fill(analytic.begin(), analytic.end(), 0.0);
     for (int k = p.colPtr[j]; k < p.colPtr[j + 1]; ++k) analytic[p.rowIdx[k]] += values[k];
+    const double unknownScale = std::max(system.nominal(j), std::abs(y[j]));
+    const auto scaleOf = [&](int i) {
+      return std::max(
+          {1.0, std::abs(analytic[i]), std::abs(fd[i]), kRowShare * rowSize[i] / unknownScale});
+    };
     for (int i = 0; i < n; ++i) {
-      const double scale = std::max({1.0, std::abs(analytic[i]), std::abs(fd[i])});
+      const double scale = scaleOf(i);
       // At a kink (a flow reversing exactly here) the analytic derivative is one of the
       // one-sided ones, and the central difference their mean: accept the closest.
-      double err = std::min({std::abs(analytic[i] - fd[i]), std::abs(analytic[i] - forward[i]),
-                             std::abs(analytic[i] - backward[i])}) / scale;
-      if (std::isnan(err)) err = std::numeric_limits<double>::infinity();
-      if (err > result.maxError || result.row < 0) {
-        result = JacobianCheck{err, i, j, analytic[i], fd[i]};
+      err[i] = std::min({std::abs(analytic[i] - fd[i]), std::abs(analytic[i] - forward[i]),
+                         std::abs(analytic[i] - backward[i])}) /
+               scale;
+    }
+    // One step cannot resolve every entry: a residual whose terms are large against the
+    // unknown's nominal (specific enthalpies of 3e5 J/kg against flows of 1e-3 kg/s) drowns
+    // in rounding, and one curved on a scale far below the nominal (a flow regularised over
+    // 1e-7 kg/s) in truncation. Where the step above misses, central differences with smaller
+    // and larger steps are tried as well, and the closest counts.
+    if (*std::max_element(err.begin(), err.end()) > kRefineAbove) {
+      const std::vector<double> fdDefault = fd;
+      for (double factor : {1e-2, 1e-1, 1e1, 1e2, 1e3}) {
+        std::fill(fd.begin(), fd.end(), 0.0);
+        difference(yv, j, 1.0, factor);
+        if (cj != 0.0) difference(ypv, j, cj, factor);
+        for (int i = 0; i < n; ++i)
+          err[i] = std::min(err[i], std::abs(analytic[i] - fd[i]) / scaleOf(i));
+      }
+      fd = fdDefault;
+    }
+    for (int i = 0; i < n; ++i) {
+      if (std::isnan(err[i])) err[i] = std::numeric_limits<double>::infinity();
+      if (err[i] > result.maxError || result.row < 0) {
+        result = JacobianCheck{err[i], i, j, analytic[i], fd[i]};
       }
     }
   }

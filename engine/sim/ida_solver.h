@@ -110,8 +110,10 @@ class IdaSolver {
 
 // Where the analytic Jacobian differs most from finite differences of the residual.
 struct JacobianCheck {
-  // Largest discrepancy |J - FD| / max(1, |J|, |FD|) over all n x n entries (entries outside
-  // the pattern count as analytic zeros); row/column locate it (-1 when n is 0).
+  // Largest discrepancy |J - FD| / max(1, |J|, |FD|, 1e-4 R/N) over all n x n entries (entries
+  // outside the pattern count as analytic zeros; R is the size of the row's terms, N the
+  // column unknown's scale; FD the closest of the differences tried); row/column locate it
+  // (-1 when n is 0).
   double maxError = 0.0;
   int row = -1;
   int column = -1;

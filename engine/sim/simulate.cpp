@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <deque>
 #include <limits>
 #include <memory>
@@ -59,6 +60,15 @@ std::string closestNames(const std::vector<std::string>& names, const std::strin
     out += (out.empty() ? "" : ", ") + ranked[k].second;
   }
   return out;
+}
+
+// A number as a user would write it (6 significant digits, no trailing zeros).
+std::string shortNumber(double v) {
+  if (std::isnan(v)) return "NaN";
+  if (std::isinf(v)) return v > 0 ? "Inf" : "-Inf";
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.6g", v);
+  return buffer;
 }
 
 }  // namespace
@@ -128,20 +138,65 @@ std::vector<double> parameterValues(const structure::CompiledModel& model,
     } else {
       throw ModelError(v.loc, "parameter '" + v.name + "' has no value: give it one in the model ('= value') or with --set " + v.name + "=VALUE");
     }
-    if (!std::isfinite(value)) throw ModelError(v.loc, "parameter '" + v.name + "' evaluates to " + std::to_string(value));
+    if (!std::isfinite(value)) throw ModelError(v.bindingLoc.valid() ? v.bindingLoc : v.loc, "parameter '" + v.name + "' evaluates to " + shortNumber(value) + ": check its expression for a division by zero, or sqrt or log of a negative number");
     values[slot] = value;
     state[slot] = 2;
     return value;
   };
   for (std::size_t slot = 0; slot < n; ++slot) valueOf(static_cast<int>(slot));
-  // Declared bounds of parameters.
+  // Declared bounds of parameters: the message points at the value that breaks them.
   for (std::size_t slot = 0; slot < n; ++slot) {
-    const flat::Variable& v = fm.variables[model.parameterVar[slot]];
-    if (v.min && values[slot] < evalWithParameters(model, *v.min, values)) {
-      throw ModelError(v.loc, "parameter '" + v.name + "' = " + std::to_string(values[slot]) + " is below its minimum " + std::to_string(evalWithParameters(model, *v.min, values)));
+    int var = model.parameterVar[slot];
+    const flat::Variable& v = fm.variables[var];
+    if (!v.min && !v.max) continue;
+    if (model.initial.isDependent(static_cast<int>(slot))) continue;
+    bool fromSet = overridden.count(var) > 0;
+    lang::SourceLoc where = !fromSet && v.bindingLoc.valid() ? v.bindingLoc : v.loc;
+    std::string what = (fromSet ? "--set " + v.name + "=" + shortNumber(values[slot]) + ": " : std::string()) +
+                       "parameter '" + v.name + "' = " + shortNumber(values[slot]);
+    std::vector<lang::Note> notes;
+    if (where.file != v.loc.file || where.line != v.loc.line || where.col != v.loc.col) {
+      notes.push_back({v.loc, "'" + v.name + "' declared here" + (v.unit.empty() ? "" : " (unit " + v.unit + ")")});
     }
-    if (v.max && values[slot] > evalWithParameters(model, *v.max, values)) {
-      throw ModelError(v.loc, "parameter '" + v.name + "' = " + std::to_string(values[slot]) + " is above its maximum " + std::to_string(evalWithParameters(model, *v.max, values)));
+    if (v.min) {
+      double lo = evalWithParameters(model, *v.min, values);
+      if (values[slot] < lo) {
+        throw ModelError(where, what + " is below its minimum " + shortNumber(lo) + ": give it a value of at least " + shortNumber(lo), notes);
+      }
+    }
+    if (v.max) {
+      double hi = evalWithParameters(model, *v.max, values);
+      if (values[slot] > hi) {
+        throw ModelError(where, what + " is above its maximum " + shortNumber(hi) + ": give it a value of at most " + shortNumber(hi), notes);
+      }
+    }
+  }
+  // Assertions on parameters alone fail before any computation (in `check` too).
+  for (const flat::Assertion& a : fm.assertions) {
+    bool parametersOnly = true;
+    std::vector<int> used;
+    double holds = fm.graph.evaluate(a.condition, [&](sym::SymbolId s) -> double {
+      if (!flat::isVarSymbol(s) || flat::isDerSymbol(s)) {
+        parametersOnly = false;
+        return 0.0;
+      }
+      const structure::VarInfo& info = model.varInfo[flat::varOfSymbol(s)];
+      if (info.parameter < 0 || info.role != VarRole::Parameter || model.initial.isDependent(info.parameter)) {
+        parametersOnly = false;
+        return 0.0;
+      }
+      if (std::find(used.begin(), used.end(), info.parameter) == used.end()) used.push_back(info.parameter);
+      return values[info.parameter];
+    });
+    if (parametersOnly && holds == 0.0) {
+      // Notes: the value of each parameter the condition reads, where it was set.
+      std::vector<lang::Note> notes;
+      for (int slot : used) {
+        const flat::Variable& p = fm.variables[model.parameterVar[slot]];
+        if (p.name.empty() || p.name[0] == '$' || notes.size() == 4) continue;
+        notes.push_back({p.bindingLoc.valid() ? p.bindingLoc : p.loc, "'" + p.name + "' = " + shortNumber(values[slot])});
+      }
+      throw ModelError(a.loc, "assertion failed for the parameters" + (a.origin.empty() ? "" : " of " + a.origin) + ": " + a.message, notes);
     }
   }
   return values;
@@ -167,7 +222,13 @@ CompiledDae::CompiledDae(const structure::CompiledModel& model, std::vector<doub
   work_.resize(std::max<std::size_t>(work, 1));
 }
 
+Interrupted::Interrupted(double time, int signal)
+    : std::runtime_error("interrupted by signal " + std::to_string(signal) + " at t = " + shortNumber(time)),
+      time_(time),
+      signal_(signal) {}
+
 void CompiledDae::residual(double t, const double* y, const double* yp, double* r) {
+  if (interrupt_ && *interrupt_) throw Interrupted(t, static_cast<int>(*interrupt_));
   scalars_[0] = t;
   const double* banks[structure::kNumBanks] = {scalars_, y, yp, parameters_.data(), pre_.data(), relations_.data(), samples_.data()};
   model_.residualTape.eval(banks, r, work_.data());
@@ -198,6 +259,17 @@ double CompiledDae::nominal(int i) const {
 
 std::string CompiledDae::variableName(int i) const {
   return model_.flat.variables[model_.unknownVar[i]].name;
+}
+
+std::string CompiledDae::equationDescription(int i) const {
+  if (i < 0 || static_cast<std::size_t>(i) >= model_.residualOrigin.size()) return "";
+  int origin = model_.residualOrigin[i];
+  if (origin < 0 || static_cast<std::size_t>(origin) >= model_.flat.equations.size()) return "";
+  const flat::Equation& e = model_.flat.equations[origin];
+  auto name = [this](sym::SymbolId s) { return model_.flat.symbolName(s); };
+  std::string text = model_.flat.graph.toString(e.lhs, name) + " = " + model_.flat.graph.toString(e.rhs, name);
+  if (text.size() > 120) text = text.substr(0, 117) + "...";
+  return "'" + text + "'" + (e.loc.valid() ? " at " + e.loc.str() : "") + (e.origin.empty() ? "" : " in " + e.origin);
 }
 
 double CompiledDae::evalParameterExpr(sym::Ex e) const { return evalWithParameters(model_, e, parameters_); }
@@ -255,7 +327,8 @@ class Run {
       : model_(model), ev_(model.events), dae_(dae), result_(result), sink_(sink), columns_(std::move(columns)),
         selector_(model, dae) {}
 
-  void execute(const IdaOptions& ida, InitOptions init) {
+  void execute(const IdaOptions& ida, InitOptions init, const volatile std::sig_atomic_t* interrupt) {
+    interrupt_ = interrupt;
     const double t0 = result_.start;
     std::vector<double> y = dae_.initialY();
     std::vector<double> yp(y.size(), 0.0);
@@ -291,6 +364,7 @@ class Run {
     const long intervals = std::lround(std::ceil((result_.stop - t0) / result_.interval - 1e-9));
     double t = t0;
     while (k <= intervals && !result_.terminated) {
+      if (interrupt_ && *interrupt_) throw Interrupted(t, static_cast<int>(*interrupt_));
       double tOut = k == intervals ? result_.stop : t0 + static_cast<double>(k) * result_.interval;
       double tEvent = nextTimeEvent(t);
       bool eventFirst = tEvent <= tOut + 1e-12 * std::max(1.0, std::abs(tOut));
@@ -373,8 +447,8 @@ class Run {
     if (recentStateEvents_.size() > kChatterEvents) recentStateEvents_.pop_front();
     double span = (result_.stop - result_.start) * kChatterSpan;
     if (recentStateEvents_.size() == kChatterEvents && t - recentStateEvents_.front() <= span) {
-      throw SolverError("chattering at t = " + std::to_string(t) + ": " + std::to_string(kChatterEvents) +
-                            " state events within " + std::to_string(t - recentStateEvents_.front()) +
+      throw SolverError("chattering at t = " + shortNumber(t) + ": " + std::to_string(kChatterEvents) +
+                            " state events within " + shortNumber(t - recentStateEvents_.front()) +
                             " s, last triggered by " + crossed +
                             "; likely cause: the model switches back and forth (add hysteresis, or use noEvent() "
                             "around a relation whose two branches join continuously)",
@@ -395,7 +469,7 @@ class Run {
       sampleStart_[k] = parts[2 * k];
       sampleInterval_[k] = parts[2 * k + 1];
       if (!(sampleInterval_[k] > 0.0)) {
-        throw ModelError(model_.flat.samples[k].loc, "sample() needs a positive interval, got " + std::to_string(sampleInterval_[k]));
+        throw ModelError(model_.flat.samples[k].loc, "sample() needs a positive interval, got " + shortNumber(sampleInterval_[k]));
       }
       // The first instant at or after the start time.
       double first = std::ceil((result_.start - sampleStart_[k]) / sampleInterval_[k] - 1e-9);
@@ -507,7 +581,7 @@ class Run {
     reinits.clear();
     for (int iteration = 0;; ++iteration) {
       if (iteration == kMaxEventIterations) {
-        throw SolverError("event iteration at t = " + std::to_string(t) + " did not settle after " +
+        throw SolverError("event iteration at t = " + shortNumber(t) + " did not settle after " +
                               std::to_string(kMaxEventIterations) + " rounds: " + unsettled() +
                               " keep changing; likely cause: a when-condition that its own assignments toggle",
                           t);
@@ -543,7 +617,7 @@ class Run {
                 restart = true;
                 break;
               case flat::WhenAction::Kind::Assert:
-                if (value == 0.0) throw ModelError(action.loc, "assertion failed at t = " + std::to_string(t) + ": " + action.message);
+                if (value == 0.0) throw ModelError(action.loc, "assertion failed at t = " + shortNumber(t) + ": " + action.message);
                 break;
               case flat::WhenAction::Kind::Terminate:
                 result_.terminated = action.message;
@@ -602,10 +676,18 @@ class Run {
     for (std::size_t a = numColumns; a < out_.size(); ++a) {
       if (out_[a] == 0.0) {
         const flat::Assertion& as = model_.flat.assertions[a - numColumns];
-        throw ModelError(as.loc, "assertion failed at t = " + std::to_string(t) + (as.origin.empty() ? "" : " in " + as.origin) + ": " + as.message);
+        throw ModelError(as.loc, "assertion failed at t = " + shortNumber(t) + (as.origin.empty() ? "" : " in " + as.origin) + ": " + as.message);
       }
     }
     row_.assign(out_.begin(), out_.begin() + static_cast<long>(numColumns));
+    // A NaN or infinite value is never written as if it were a result.
+    for (std::size_t c = 0; c < numColumns; ++c) {
+      if (!std::isfinite(row_[c])) {
+        const flat::Variable& v = model_.flat.variables[columns_[c]];
+        throw ModelError(v.loc, "'" + v.name + "' is " + shortNumber(row_[c]) + " at t = " + shortNumber(t) +
+                                    ": the expression that computes it divides by zero, or takes sqrt or log of a negative number, there");
+      }
+    }
     sink_.row(t, row_);
     ++result_.rows;
   }
@@ -628,6 +710,7 @@ class Run {
   std::vector<std::pair<int, double>> reinits_;
   std::vector<int> changedVars_;
   std::deque<double> recentStateEvents_;
+  const volatile std::sig_atomic_t* interrupt_ = nullptr;
 };
 
 }  // namespace
@@ -642,10 +725,10 @@ SimulationResult simulate(const structure::CompiledModel& model, const Simulatio
   result.interval = options.interval.value_or(fm.experiment.interval.value_or(span / 500.0));
   result.rtol = options.rtol.value_or(fm.experiment.tolerance.value_or(1e-6));
   result.atol = options.atol.value_or(result.rtol);
-  if (!(span > 0.0)) throw ModelError({}, "the stop time (" + std::to_string(result.stop) + ") must be after the start time (" + std::to_string(result.start) + ")");
-  if (!(result.interval > 0.0)) throw ModelError({}, "the output interval must be positive");
-  if (!(result.rtol > 0.0) || !(result.atol > 0.0)) throw ModelError({}, "tolerances must be positive");
-  if (span / result.interval > 1e8) throw ModelError({}, "the output interval is so small that the result would have more than 1e8 rows");
+  if (!(span > 0.0)) throw ModelError({}, "the stop time (" + shortNumber(result.stop) + ") must be after the start time (" + shortNumber(result.start) + "): set --stop or the experiment StopTime");
+  if (!(result.interval > 0.0)) throw ModelError({}, "the output interval must be positive: give --interval (or the experiment Interval) a positive number of seconds");
+  if (!(result.rtol > 0.0) || !(result.atol > 0.0)) throw ModelError({}, "tolerances must be positive: give --rtol and --atol (or the experiment Tolerance) a positive value, e.g. 1e-6");
+  if (span / result.interval > 1e8) throw ModelError({}, "the output interval is so small that the result would have more than 1e8 rows: choose a larger --interval");
 
   // Columns: the requested variables, or every non-parameter variable.
   std::vector<int> columns;
@@ -681,7 +764,8 @@ SimulationResult simulate(const structure::CompiledModel& model, const Simulatio
   }
   InitOptions init;
   init.steady = options.init == "steady";
-  run.execute(ida, init);
+  dae.setInterrupt(options.interrupt);
+  run.execute(ida, init, options.interrupt);
   result.simulateMs = run.elapsedMs();
   return result;
 }

@@ -1,7 +1,9 @@
 // Running a compiled model: parameters, initial values, IDA, output rows.
 #pragma once
 
+#include <csignal>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
@@ -20,6 +22,21 @@ struct SimulationOptions {
   std::vector<std::string> vars;
   // Initialisation: "start" (start values and initial equations) or "steady" (der(x) = 0).
   std::string init = "start";
+  // Set asynchronously (e.g. by a signal handler) to the signal number to stop the run;
+  // checked before every output step and in every residual evaluation.
+  const volatile std::sig_atomic_t* interrupt = nullptr;
+};
+
+// The run was stopped through SimulationOptions::interrupt; the rows up to time() were written.
+class Interrupted : public std::runtime_error {
+ public:
+  Interrupted(double time, int signal);
+  double time() const { return time_; }
+  int signal() const { return signal_; }
+
+ private:
+  double time_;
+  int signal_;
 };
 
 // Receives the result as it is computed.
@@ -59,6 +76,7 @@ class CompiledDae : public DaeSystem {
   void jacobian(double t, const double* y, const double* yp, double cj, double* values) override;
   bool isDifferential(int i) const override { return differential_[i]; }
   std::string variableName(int i) const override;
+  std::string equationDescription(int i) const override;
   double nominal(int i) const override;
   int numRoots() const override { return static_cast<int>(model_.events.crossingRelations.size()); }
   void roots(double t, const double* y, const double* yp, double* g) override;
@@ -73,6 +91,8 @@ class CompiledDae : public DaeSystem {
   // Which unknowns are states now (dynamic state selection changes them; state_selection.h).
   std::vector<bool>& differentialFlags() { return differential_; }
   void setInitial(bool initial) { scalars_[2] = initial ? 1.0 : 0.0; }
+  // Residual evaluations throw Interrupted once *flag is set.
+  void setInterrupt(const volatile std::sig_atomic_t* flag) { interrupt_ = flag; }
 
   // Start values of y (from start attributes) and zero y'.
   std::vector<double> initialY() const;
@@ -95,6 +115,7 @@ class CompiledDae : public DaeSystem {
   sym::Tape selectedOutputs_;
   const sym::Tape* outputTape_ = nullptr;
   mutable std::vector<double> work_;
+  const volatile std::sig_atomic_t* interrupt_ = nullptr;
 };
 
 // Simulate and stream rows to sink. Throws lang::ModelError for bad options

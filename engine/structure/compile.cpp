@@ -345,7 +345,7 @@ class Compiler {
       if (block.equations.size() == 1 && !isState[roots_[block.variables[0]]]) {
         int eq = equations_[block.equations[0]];
         int var = roots_[block.variables[0]];
-        if (std::optional<Ex> x = solveExplicitly(g().substitute(residual_[eq], solved), var)) {
+        if (std::optional<Ex> x = solveExplicitly(residual_[eq], var, solved)) {
           solved[valueSymbol(var)] = *x;
           cm_.varInfo[var].role = VarRole::Eliminated;
           ++cm_.report.eliminated;
@@ -372,16 +372,32 @@ class Compiler {
     }
   }
 
-  // x from a residual linear in x with a coefficient free of unknowns; nullopt otherwise.
-  std::optional<Ex> solveExplicitly(Ex r, int var) {
+  // x from a residual linear in x with a coefficient free of unknowns, in terms of states,
+  // parameters and IDA unknowns (solved's closed values substituted); nullopt otherwise.
+  // The residual is differentiated before substitution: the variables solved so far come
+  // earlier in BLT order and so do not depend on x, and their closed values, which nest
+  // along chains of components, are not walked again for every equation.
+  std::optional<Ex> solveExplicitly(Ex r, int var, const std::unordered_map<SymbolId, Ex>& solved) {
     SymbolId x = valueSymbol(var);
     Ex c = g().diff(r, x);
     if (g().isZero(c)) return std::nullopt;
+    Ex closedC = g().substitute(c, solved);
+    if (g().isZero(closedC)) return std::nullopt;
     for (SymbolId s : g().symbols(c)) {
-      if (isUnknownSymbol(s)) return std::nullopt;
+      if (!isUnknownSymbol(s)) continue;
+      auto it = solvedVaries_.find(s);
+      if ((it == solvedVaries_.end() || it->second) && !g().isConst(closedC)) return std::nullopt;
     }
-    Ex rest = g().substitute(r, {{x, g().zero()}});
-    return g().neg(g().div(rest, c));
+    Ex value = g().neg(g().div(g().substitute(r, {{x, g().zero()}}), c));
+    // Whether the closed value still involves unknowns, for the coefficients of later equations.
+    bool varies = false;
+    for (SymbolId s : g().symbols(value)) {
+      if (!isUnknownSymbol(s)) continue;
+      auto it = solvedVaries_.find(s);
+      varies = varies || it == solvedVaries_.end() || it->second;
+    }
+    solvedVaries_[x] = varies;
+    return g().substitute(value, solved);
   }
 
   [[noreturn]] void reportHighIndex(const Incidence& inc, const Matching& m) {
@@ -596,6 +612,8 @@ class Compiler {
   std::vector<bool> isState_;
   std::vector<int> daeEquations_, daeVariables_;
   std::unordered_map<SymbolId, Ex> solved_;
+  // For each variable solved explicitly: true when its closed value involves unknowns.
+  std::unordered_map<SymbolId, bool> solvedVaries_;
   IndexReductionResult ir_;
   std::unordered_set<int> dynamicEquation_, dynamicVariable_;
 };

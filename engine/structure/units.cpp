@@ -606,7 +606,10 @@ class Checker {
       }
       const std::pair<const char*, const std::optional<Ex>*> attributes[] = {
           {"start", &v.start}, {"min", &v.min}, {"max", &v.max}, {"nominal", &v.nominal}};
-      for (const auto& [name, value] : attributes) {
+      // Plain names, not structured bindings: clang 14 cannot capture those in the lambdas.
+      for (const auto& attribute : attributes) {
+        const char* name = attribute.first;
+        const std::optional<Ex>* value = attribute.second;
         if (!*value) continue;
         enter(v.loc, originOf(v.name),
               [&] { return v.name + "(" + name + " = " + text(**value) + ")"; });

@@ -415,12 +415,19 @@ Ex Graph::fold(Op op, Ex a, Ex b, Ex c) {
 }
 
 Ex Graph::diff(Ex e, SymbolId wrt) {
+  // Operands are always older than their users, so nodes below the symbol's own node cannot
+  // contain it: their derivative is zero without a walk or a memo entry.
+  const auto found = index_.find(Node{.op = Op::Symbol, .symbol = wrt});
+  if (found == index_.end()) return zero_;
+  const Ex first = found->second;
+  if (e < first) return zero_;
   auto& memo = diffCache_[wrt];
+  const auto known = [&](Ex x) { return x < first || memo.contains(x); };
   // Post-order walk; a frame is expanded once its operands have been pushed.
   std::vector<std::pair<Ex, bool>> stack{{e, false}};
   while (!stack.empty()) {
     const auto [x, expanded] = stack.back();
-    if (!expanded && memo.contains(x)) {
+    if (!expanded && known(x)) {
       stack.pop_back();
       continue;
     }
@@ -430,7 +437,7 @@ Ex Graph::diff(Ex e, SymbolId wrt) {
     if (!expanded) {
       stack.back().second = true;
       for (int i = 2; i >= 0; --i) {
-        if ((mask >> i & 1u) && !memo.contains(operands[i])) stack.emplace_back(operands[i], false);
+        if ((mask >> i & 1u) && !known(operands[i])) stack.emplace_back(operands[i], false);
       }
       continue;
     }
@@ -438,7 +445,7 @@ Ex Graph::diff(Ex e, SymbolId wrt) {
     Ex d[3] = {zero_, zero_, zero_};
     bool allZero = true;
     for (int i = 0; i < 3; ++i) {
-      if (mask >> i & 1u) {
+      if ((mask >> i & 1u) && operands[i] >= first) {
         d[i] = memo.at(operands[i]);
         allZero = allZero && isZero(d[i]);
       }
@@ -454,9 +461,34 @@ Ex Graph::diff(Ex e, SymbolId wrt) {
   return memo.at(e);
 }
 
+namespace {
+
+// Visited marks of the graph walks (topoOrder, symbols): one stamp per node, and a walk's
+// nodes are those stamped with the value it gets here, so no set is hashed or allocated per
+// walk (structure compilation walks small expressions many thousand times). Per thread, so
+// graphs in different threads never share them; stamps of earlier walks, on this graph or
+// another, never equal a new one.
+std::vector<std::uint32_t>& visitMarks(std::size_t nodes, std::uint32_t& now) {
+  thread_local std::vector<std::uint32_t> stamp;
+  thread_local std::uint32_t current = 0;
+  if (++current == 0) {
+    std::fill(stamp.begin(), stamp.end(), 0u);
+    current = 1;
+  }
+  if (stamp.size() < nodes) stamp.resize(nodes, 0u);
+  now = current;
+  return stamp;
+}
+
+}  // namespace
+
 Ex Graph::substitute(Ex e, const std::unordered_map<SymbolId, Ex>& bySymbol) {
-  std::unordered_map<Ex, Ex> image;
-  for (Ex x : topoOrder({&e, 1})) {
+  // Image of each node of e, indexed by node: every operand precedes its users in the
+  // topological order, so each entry read was written by this call (no clearing needed).
+  thread_local std::vector<Ex> image;
+  const std::vector<Ex> order = topoOrder({&e, 1});
+  if (image.size() < nodes_.size()) image.resize(nodes_.size());
+  for (Ex x : order) {
     const Node n = nodes_[x];
     Ex r = x;
     if (n.op == Op::Symbol) {
@@ -464,9 +496,9 @@ Ex Graph::substitute(Ex e, const std::unordered_map<SymbolId, Ex>& bySymbol) {
     } else if (n.op != Op::Const) {
       // Rebuild only when an operand changed, so simplifications can fire.
       const int k = arity(n.op);
-      const Ex a = image.at(n.a);
-      const Ex b = k >= 2 ? image.at(n.b) : 0;
-      const Ex c = k >= 3 ? image.at(n.c) : 0;
+      const Ex a = image[n.a];
+      const Ex b = k >= 2 ? image[n.b] : 0;
+      const Ex c = k >= 3 ? image[n.c] : 0;
       if (a != n.a || b != n.b || c != n.c) {
         r = isTableOp(n.op) ? lookup(n.op, n.symbol, a, b)
             : k == 1        ? make(n.op, a)
@@ -474,16 +506,31 @@ Ex Graph::substitute(Ex e, const std::unordered_map<SymbolId, Ex>& bySymbol) {
                             : ifElse(a, b, c);
       }
     }
-    image.emplace(x, r);
+    image[x] = r;
   }
-  return image.at(e);
+  return image[e];
 }
 
 std::vector<SymbolId> Graph::symbols(Ex e) const {
-  // Hash-consing makes each symbol a single node, so no duplicates arise.
+  // Hash-consing makes each symbol a single node, so no duplicates arise. A plain depth-first
+  // walk with the visit marks of topoOrder; the order of the nodes is not needed here.
+  std::uint32_t now = 0;
+  std::vector<std::uint32_t>& stamp = visitMarks(nodes_.size(), now);
+  thread_local std::vector<Ex> stack;
   std::vector<SymbolId> out;
-  for (Ex x : topoOrder({&e, 1})) {
-    if (nodes_[x].op == Op::Symbol) out.push_back(nodes_[x].symbol);
+  stamp[e] = now;
+  stack.push_back(e);
+  while (!stack.empty()) {
+    const Node& n = nodes_[stack.back()];
+    stack.pop_back();
+    if (n.op == Op::Symbol) out.push_back(n.symbol);
+    const Ex operands[3] = {n.a, n.b, n.c};
+    for (int i = 0; i < arity(n.op); ++i) {
+      if (stamp[operands[i]] != now) {
+        stamp[operands[i]] = now;
+        stack.push_back(operands[i]);
+      }
+    }
   }
   std::sort(out.begin(), out.end());
   return out;
@@ -511,10 +558,12 @@ bool Graph::dependsOn(Ex e, SymbolId id) const {
 }
 
 std::vector<Ex> Graph::topoOrder(std::span<const Ex> roots) const {
+  std::uint32_t now = 0;
+  std::vector<std::uint32_t>& stamp = visitMarks(nodes_.size(), now);
   std::vector<Ex> order;
-  std::unordered_set<Ex> seen;
-  // A frame is expanded once its operands have been pushed above it.
-  std::vector<std::pair<Ex, bool>> stack;
+  // A frame is expanded once its operands have been pushed above it (the stack's storage is
+  // kept from call to call; it is empty between calls).
+  thread_local std::vector<std::pair<Ex, bool>> stack;
   for (Ex root : roots) {
     stack.emplace_back(root, false);
     while (!stack.empty()) {
@@ -524,15 +573,16 @@ std::vector<Ex> Graph::topoOrder(std::span<const Ex> roots) const {
         order.push_back(x);
         continue;
       }
-      if (!seen.insert(x).second) {
+      if (stamp[x] == now) {
         stack.pop_back();
         continue;
       }
+      stamp[x] = now;
       stack.back().second = true;
       const Node& n = nodes_[x];
       const Ex operands[3] = {n.a, n.b, n.c};
       for (int i = arity(n.op) - 1; i >= 0; --i) {
-        if (!seen.contains(operands[i])) stack.emplace_back(operands[i], false);
+        if (stamp[operands[i]] != now) stack.emplace_back(operands[i], false);
       }
     }
   }

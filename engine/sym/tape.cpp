@@ -115,8 +115,9 @@ Tape Tape::compile(const Graph& g, std::span<const Ex> roots,
   const std::vector<Ex> order = g.topoOrder(roots);
   constexpr std::size_t kForever = std::numeric_limits<std::size_t>::max();
 
-  // Position in the order of each node's last reader; roots live to the end.
-  std::unordered_map<Ex, std::size_t> lastUse;
+  // Position in the order of each node's last reader; roots live to the end. Dense over the
+  // graph's nodes: cheaper than hashing every node of a large model's tapes.
+  std::vector<std::size_t> lastUse(g.size(), 0);
   for (std::size_t i = 0; i < order.size(); ++i) {
     const Node& n = g.node(order[i]);
     const Ex operands[3] = {n.a, n.b, n.c};
@@ -128,7 +129,7 @@ Tape Tape::compile(const Graph& g, std::span<const Ex> roots,
   // and may be reused by that reader's own result (operands are read first).
   Tape t;
   t.code_.reserve(order.size());
-  std::unordered_map<Ex, std::uint32_t> slot;
+  std::vector<std::uint32_t> slot(g.size(), 0);
   std::vector<std::uint32_t> freeSlots;
   std::unordered_map<std::uint32_t, std::uint32_t> tableIndex;
   for (std::size_t i = 0; i < order.size(); ++i) {
@@ -152,12 +153,12 @@ Tape Tape::compile(const Graph& g, std::span<const Ex> roots,
       const Ex operands[3] = {n.a, n.b, n.c};
       std::uint32_t* fields[3] = {&in.a, &in.b, &in.c};
       const int k = arity(n.op);
-      for (int j = 0; j < k; ++j) *fields[j] = slot.at(operands[j]);
+      for (int j = 0; j < k; ++j) *fields[j] = slot[operands[j]];
       const std::uint32_t tableField = in.c;
       for (int j = 0; j < k; ++j) {
         const bool repeated =
             (j >= 1 && operands[j] == operands[0]) || (j == 2 && operands[2] == operands[1]);
-        if (!repeated && lastUse.at(operands[j]) == i) freeSlots.push_back(*fields[j]);
+        if (!repeated && lastUse[operands[j]] == i) freeSlots.push_back(*fields[j]);
       }
       if (isTableOp(n.op)) in.c = tableField;
     }
@@ -167,12 +168,12 @@ Tape Tape::compile(const Graph& g, std::span<const Ex> roots,
       in.dst = freeSlots.back();
       freeSlots.pop_back();
     }
-    slot.emplace(x, in.dst);
+    slot[x] = in.dst;
     t.code_.push_back(in);
   }
 
   t.outputSlots_.reserve(roots.size());
-  for (Ex r : roots) t.outputSlots_.push_back(slot.at(r));
+  for (Ex r : roots) t.outputSlots_.push_back(slot[r]);
   return t;
 }
 

@@ -1,5 +1,3 @@
-// pneumo-test: finite differences unresolved (central differences miss by ~1e-2 near the zero-flow
-// regularisation of the valve junctions; the open point is in the component-library issue notes)
 /* The knee exoskeleton of the seed paper, built from library parts.
 
    A 7 bar (absolute) supply feeds two FESTO MPYE-5-M5-010-B proportional
@@ -49,8 +47,12 @@ model KneeRig "Knee exoskeleton: supply, two MPYE valves, two DMSP-20 muscles on
   Pneumo.Mechanics.Translational.Fixed thighE "Extensor anchor on the thigh";
   Pneumo.Sensors.ForceSensor forceF "Flexor force sensor (0-300 N)";
   Pneumo.Sensors.ForceSensor forceE "Extensor force sensor (0-300 N)";
-  Pneumo.Mechanics.Translational.Mass endF(m = m_end, s_start = -eps_flexor0*flexor.L0 - r*theta_start) "Flexor end fitting";
-  Pneumo.Mechanics.Translational.Mass endE(m = m_end, s_start = -eps_extensor0*extensor.L0 + r*theta_start) "Extensor end fitting";
+  // End fittings: they start at rest where the cable carries the muscle's pull (initial
+  // equations below). First guess: 0.1 mm beyond the just-taut position (200 N on the cable),
+  // so that the cables' taut relation holds at the start values without hinging on rounding
+  parameter Pneumo.Types.Length s_pull = 1e-4 "Cable stretch of the first guess";
+  Pneumo.Mechanics.Translational.Mass endF(m = m_end, s(fixed = false), s_start = -eps_flexor0*flexor.L0 - r*theta_start - s_pull) "Flexor end fitting";
+  Pneumo.Mechanics.Translational.Mass endE(m = m_end, s(fixed = false), s_start = -eps_extensor0*extensor.L0 + r*theta_start - s_pull) "Extensor end fitting";
   // Cables on the knee pulley: taut exactly at the geometry above
   Pneumo.Mechanics.CablePulley cableF(r = r, sense = 1, s_taut = -eps_flexor0*flexor.L0) "Flexor cable";
   Pneumo.Mechanics.CablePulley cableE(r = r, sense = -1, s_taut = -eps_extensor0*extensor.L0) "Extensor cable";
@@ -58,6 +60,11 @@ model KneeRig "Knee exoskeleton: supply, two MPYE valves, two DMSP-20 muscles on
   Pneumo.Sensors.AngleSensor encoder "17-bit encoder";
   Pneumo.Sensors.PressureSensor pressureF "Flexor pressure sensor";
   Pneumo.Sensors.PressureSensor pressureE "Extensor pressure sensor";
+initial equation
+  // Released from rest with each muscle, end fitting and cable in balance (without it the
+  // fittings would start with the muscles' full pull on them and ring against the cables)
+  endF.a = 0;
+  endE.a = 0;
 equation
   // Pneumatics
   connect(supply.port, valveF.port_P);

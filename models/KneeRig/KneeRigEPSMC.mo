@@ -1,5 +1,3 @@
-// pneumo-test: finite differences unresolved (central differences miss by ~1e-2 near the zero-flow
-// regularisation of the valve junctions; the open point is in the component-library issue notes)
 /* The knee rig under the extended proxy-based sliding mode controller (the seed's
    EPSMC, eqs. 26-28), sampled at 1 kHz. Its model-based term tau_model is the
    gravity and joint-friction torque the rig model predicts at the measured angle

@@ -1,5 +1,3 @@
-// pneumo-test: finite differences unresolved (central differences miss by ~1e-2 near the zero-flow
-// regularisation of the valve junctions; the open point is in the component-library issue notes)
 /* The knee rig under a Mamdani fuzzy PD controller (5 x 5 rules), sampled at
    1 kHz. Stop time 20 s. */
 model KneeRigFUZZY "Knee rig, fuzzy PD at 1 kHz"

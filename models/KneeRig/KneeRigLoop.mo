@@ -1,5 +1,3 @@
-// pneumo-test: finite differences unresolved (central differences miss by ~1e-2 near the zero-flow
-// regularisation of the valve junctions; the open point is in the component-library issue notes)
 /* What every closed loop of the knee rig shares: the rig, the antagonistic
    allocation of a joint torque command to the two valves, and the reference:
    an offset sine theta_d = offset - amp cos(2 pi f t) (10-70 deg by default,

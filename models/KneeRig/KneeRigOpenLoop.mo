@@ -1,5 +1,3 @@
-// pneumo-test: finite differences unresolved (central differences miss by ~1e-2 near the zero-flow
-// regularisation of the valve junctions; the open point is in the component-library issue notes)
 /* The knee rig with fixed valve commands: the flexor valve opens to 7 V (filling)
    for 1 s from t = 0.5 s, then both valves close; the knee flexes and settles
    where the muscle torques balance gravity. Stop time 5 s. */

@@ -1,5 +1,3 @@
-// pneumo-test: finite differences unresolved (central differences miss by ~1e-2 near the zero-flow
-// regularisation of the valve junctions; the open point is in the component-library issue notes)
 /* The knee rig under a discrete PID with a filtered derivative and clamping
    anti-windup, sampled at 1 kHz. Stop time 20 s. */
 model KneeRigPID "Knee rig, PID at 1 kHz"

@@ -1,5 +1,3 @@
-// pneumo-test: finite differences unresolved (central differences miss by ~1e-2 near the zero-flow
-// regularisation of the valve junctions; the open point is in the component-library issue notes)
 /* The knee-rig plant for code generation and co-simulation: the valve voltages
    are top-level inputs (5 V at rest), the sensor signals top-level outputs. */
 model KneeRigPlant "Knee rig plant: valve voltages in, sensor signals out"

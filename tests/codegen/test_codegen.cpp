@@ -25,155 +25,12 @@
 #include "engine/sim/simulate.h"
 #include "engine/structure/compiled_model.h"
 #include "runtime/linear_solve.h"
+#include "tests/codegen/harness.h"
 
 namespace pneumo {
 namespace {
 
-namespace fs = std::filesystem;
-const std::string kSource = PNEUMO_SOURCE_DIR;
-const fs::path kWork = PNEUMO_CODEGEN_WORK;
-
-// Results as columns by name.
-struct Table {
-  std::vector<std::string> names;
-  std::vector<std::vector<double>> rows;
-  int col(const std::string& name) const {
-    for (std::size_t i = 0; i < names.size(); ++i) {
-      if (names[i] == name) return static_cast<int>(i);
-    }
-    ADD_FAILURE() << "no column " << name;
-    return 0;
-  }
-};
-
-class TableSink : public sim::RowSink {
- public:
-  Table table;
-  void header(const std::vector<std::string>& names) override {
-    table.names = {"time"};
-    table.names.insert(table.names.end(), names.begin(), names.end());
-  }
-  void row(double time, const std::vector<double>& values) override {
-    std::vector<double> r = {time};
-    r.insert(r.end(), values.begin(), values.end());
-    table.rows.push_back(r);
-  }
-};
-
-Table readCsv(const fs::path& path) {
-  Table t;
-  std::ifstream in(path);
-  std::string line;
-  std::getline(in, line);
-  std::stringstream header(line);
-  for (std::string name; std::getline(header, name, ',');) t.names.push_back(name);
-  while (std::getline(in, line)) {
-    std::vector<double> r;
-    std::stringstream fields(line);
-    for (std::string f; std::getline(fields, f, ',');) r.push_back(std::stod(f));
-    t.rows.push_back(r);
-  }
-  return t;
-}
-
-// The compiled model of an example (sources live as long as the test binary).
-structure::CompiledModel compileExample(const std::string& relative) {
-  static lang::SourceManager sources;
-  return structure::compile(flattenFile(sources, kSource + "/" + relative, LoadOptions{}));
-}
-
-Table interpret(const structure::CompiledModel& model, double rtol) {
-  sim::SimulationOptions options;
-  options.rtol = rtol;
-  options.atol = rtol;
-  TableSink sink;
-  sim::simulate(model, options, sink);
-  return sink.table;
-}
-
-// Runs a shell command; returns its exit status and fills output.
-int shell(const std::string& command, std::string* output = nullptr) {
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  if (!pipe) return -1;
-  std::string text;
-  char buf[4096];
-  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, pipe)) > 0;) text.append(buf, n);
-  const int status = pclose(pipe);
-  if (output) *output = text;
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-std::string q(const fs::path& p) { return std::string("'").append(p.string()).append("'"); }
-
-// Generated folder for a model under the work directory.
-codegen::Result generate(const structure::CompiledModel& model, const std::string& folder,
-                         codegen::Options options = {}) {
-  // One folder per test, so tests run in parallel (ctest -j) never share one.
-  const fs::path dir =
-      kWork / ::testing::UnitTest::GetInstance()->current_test_info()->name() / folder;
-  fs::remove_all(dir);
-  return codegen::generate(model, options, dir.string());
-}
-
-// Compiles the model with one main source (the SIL, or a harness) into an executable.
-fs::path build(const codegen::Result& r, const std::string& mainSource, const std::string& exe,
-               const std::string& defines = "") {
-  const fs::path dir = r.directory;
-  const fs::path out = dir / exe;
-  std::string log;
-  const std::string cmd = std::string(PNEUMO_CXX) + " -std=c++20 -O1 -Wall -Wextra -Werror " +
-                          defines + " -I " + q(dir) + " " + q(dir / (r.name + "_model.cpp")) + " " +
-                          q(mainSource) + " -o " + q(out);
-  EXPECT_EQ(shell(cmd, &log), 0) << cmd << "\n" << log;
-  return out;
-}
-
-Table runSil(const fs::path& exe, const std::string& args, const std::string& csv) {
-  const fs::path out = exe.parent_path() / csv;
-  std::string log;
-  EXPECT_EQ(shell(q(exe) + " " + args + " -o " + q(out), &log), 0) << log;
-  return readCsv(out);
-}
-
-// Largest |a - b| of one column over the rows of a whose time b also has (b's last row at a time).
-double maxDiff(const Table& a, const Table& b, const std::string& column) {
-  std::map<long long, const std::vector<double>*> byTime;
-  for (const auto& r : b.rows) byTime[std::llround(r[0] * 1e9)] = &r;
-  const int ia = a.col(column), ib = b.col(column);
-  double worst = 0.0;
-  int matched = 0;
-  for (const auto& r : a.rows) {
-    auto it = byTime.find(std::llround(r[0] * 1e9));
-    if (it == byTime.end()) continue;
-    ++matched;
-    worst = std::max(worst, std::abs(r[ia] - (*it->second)[ib]));
-  }
-  EXPECT_GT(matched, 10) << "too few common output times for " << column;
-  return worst;
-}
-
-// The SIL binary of an example, generated and built once per test binary.
-struct Built {
-  structure::CompiledModel model;
-  codegen::Result result;
-  fs::path sil;
-};
-Built& example(const std::string& relative, const std::string& folder) {
-  static std::map<std::string, Built> cache;
-  auto it = cache.find(folder);
-  if (it != cache.end()) return it->second;
-  Built b{compileExample(relative), {}, {}};
-  b.result = generate(b.model, folder);
-  b.sil = build(b.result, b.result.directory + "/" + b.result.name + "_sil.cpp",
-                b.result.name + "_sil");
-  return cache.emplace(folder, std::move(b)).first->second;
-}
-
-std::string stepArg(double h) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "--step %.17g", h);
-  return buf;
-}
+using namespace cgtest;
 
 TEST(Codegen, TankDischargeMatchesInterpreter) {
   Built& b = example("examples/tank/TankDischarge.mo", "tank");
@@ -250,6 +107,36 @@ TEST(Codegen, BouncingBallMatchesInterpreter) {
   const double eh = maxDiff(sil, ref, "h");
   std::printf("BouncingBall at h = 1 ms: max error h %.3g m, 11 impacts\n", eh);
   EXPECT_LT(eh, 0.02);
+}
+
+// A stiff case: a 0.2 cm3 dead volume behind a valve (time constant below the 1 ms step).
+// Explicit Euler at 1 ms oscillates and diverges; BDF2 at 1 ms follows IDA.
+TEST(Codegen, StiffDeadVolumeExplicitEulerDivergesBdf2Matches) {
+  Built& b = example("tests/codegen/models/DeadVolume.mo", "deadvolume");
+  const Table ref = interpret(b.model, 1e-10);
+  const Table bdf2 = runSil(b.sil, stepArg(1e-3), "bdf2.csv");
+  const Table expl = runSil(b.sil, stepArg(1e-3) + " --scheme explicit", "explicit.csv");
+  const double settled = ref.rows.back()[ref.col("dead.p")];
+  const double eBdf2 = maxDiff(bdf2, ref, "dead.p");
+  // Explicit Euler: the largest deviation, and whether it left the physical range (p <= 0 or
+  // not finite).
+  const int c = expl.col("dead.p");
+  double eExplicit = 0.0;
+  bool unphysical = false;
+  for (std::size_t k = 0; k < expl.rows.size() && k < ref.rows.size(); ++k) {
+    const double p = expl.rows[k][c];
+    unphysical = unphysical || !std::isfinite(p) || p <= 0.0;
+    if (std::isfinite(p))
+      eExplicit = std::max(eExplicit, std::abs(p - ref.rows[k][ref.col("dead.p")]));
+  }
+  std::printf(
+      "dead volume at h = 1 ms: BDF2 max error %.3g Pa of %.4g Pa; explicit Euler max "
+      "error %.3g Pa%s\n",
+      eBdf2, settled, eExplicit, unphysical ? ", pressure non-positive or not finite" : "");
+  EXPECT_GT(settled, 5e5);
+  EXPECT_LT(eBdf2, 5e-3 * settled);
+  EXPECT_TRUE(unphysical);
+  EXPECT_GT(eExplicit, settled);
 }
 
 TEST(Codegen, SampleNotOnTheStepIsReported) {
@@ -356,6 +243,26 @@ TEST(Codegen, StepAllocatesNothing) {
     // A bounded, known number of Newton iterations: exactly 3 per step.
     EXPECT_EQ(newton, 3000) << folder;
   }
+}
+
+// Safety supervisor: each injected fault (encoder stuck, NaN pressure, pressure over limit,
+// deadline overrun, watchdog timeout) puts both valves in the vent position in the period the
+// supervisor sees it, holds it after the fault has gone until reset(), and the log keeps every
+// period up to the fault (tests/codegen/fault_harness.cpp around a generated controller).
+TEST(Codegen, SupervisorFaultInjection) {
+  Built& b = example("tests/codegen/models/RigController.mo", "rigcontroller");
+  const std::string defines =
+      "-DMODEL_NS=" + b.result.name + " '-DMODEL_HEADER=\"" + b.result.name + "_model.h\"'";
+  const fs::path exe =
+      build(b.result, kSource + "/tests/codegen/fault_harness.cpp", "fault_harness", defines);
+  std::string out;
+  EXPECT_EQ(shell(q(exe), &out), 0) << out;
+  std::printf("%s", out.c_str());
+  for (const char* fault : {"encoder_stuck", "nan_pressure", "pressure_over_limit",
+                            "deadline_overrun", "watchdog_timeout"}) {
+    EXPECT_NE(out.find(std::string("PASS ") + fault), std::string::npos) << fault << "\n" << out;
+  }
+  EXPECT_EQ(out.find("FAIL"), std::string::npos) << out;
 }
 
 // The generated CMakeLists.txt builds (warnings are errors), the real-time loop runs,
@@ -547,6 +454,126 @@ TEST(Fmu, HostRunsTankLikeTheInterpreter) {
   EXPECT_EQ(terminate(c), fmi2OK);
   freeInstance(c);
   dlclose(so);
+}
+
+// The fmi2 functions a co-simulation host calls, looked up by name in an unpacked FMU.
+struct FmuHost {
+  void* so = nullptr;
+  std::string guid, description;
+  fmi2InstantiateTYPE* instantiate = nullptr;
+  fmi2SetupExperimentTYPE* setup = nullptr;
+  fmi2EnterInitializationModeTYPE* enter = nullptr;
+  fmi2ExitInitializationModeTYPE* exit = nullptr;
+  fmi2DoStepTYPE* doStep = nullptr;
+  fmi2GetRealTYPE* getReal = nullptr;
+  fmi2GetFMUstateTYPE* getState = nullptr;
+  fmi2SetFMUstateTYPE* setState = nullptr;
+  fmi2FreeFMUstateTYPE* freeState = nullptr;
+  fmi2FreeInstanceTYPE* freeInstance = nullptr;
+
+  // Unpacks the archive and loads its binary; false (with a message) when that fails.
+  bool load(const std::string& fmu, const fs::path& dir, const std::string& name,
+            std::string* why) {
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    if (shell("cd " + q(dir) + " && unzip -q " + q(fmu), why) != 0) return false;
+    std::ifstream md(dir / "modelDescription.xml");
+    description.assign(std::istreambuf_iterator<char>(md), std::istreambuf_iterator<char>());
+    const std::size_t g = description.find("guid=\"") + 6;
+    guid = description.substr(g, description.find('"', g) - g);
+    so = dlopen((dir / "binaries/linux64" / (name + ".so")).c_str(), RTLD_NOW | RTLD_LOCAL);
+    if (!so) {
+      *why = dlerror();
+      return false;
+    }
+    auto sym = [&](const char* f) { return dlsym(so, f); };
+    instantiate = reinterpret_cast<fmi2InstantiateTYPE*>(sym("fmi2Instantiate"));
+    setup = reinterpret_cast<fmi2SetupExperimentTYPE*>(sym("fmi2SetupExperiment"));
+    enter = reinterpret_cast<fmi2EnterInitializationModeTYPE*>(sym("fmi2EnterInitializationMode"));
+    exit = reinterpret_cast<fmi2ExitInitializationModeTYPE*>(sym("fmi2ExitInitializationMode"));
+    doStep = reinterpret_cast<fmi2DoStepTYPE*>(sym("fmi2DoStep"));
+    getReal = reinterpret_cast<fmi2GetRealTYPE*>(sym("fmi2GetReal"));
+    getState = reinterpret_cast<fmi2GetFMUstateTYPE*>(sym("fmi2GetFMUstate"));
+    setState = reinterpret_cast<fmi2SetFMUstateTYPE*>(sym("fmi2SetFMUstate"));
+    freeState = reinterpret_cast<fmi2FreeFMUstateTYPE*>(sym("fmi2FreeFMUstate"));
+    freeInstance = reinterpret_cast<fmi2FreeInstanceTYPE*>(sym("fmi2FreeInstance"));
+    return instantiate && setup && enter && exit && doStep && getReal && getState && setState &&
+           freeState && freeInstance;
+  }
+  fmi2ValueReference vr(const std::string& name) const {
+    const std::size_t at = description.find("name=\"" + name + "\" valueReference=\"");
+    EXPECT_NE(at, std::string::npos) << name;
+    return static_cast<fmi2ValueReference>(std::stoul(description.substr(at + name.size() + 24)));
+  }
+  ~FmuHost() {
+    if (so) dlclose(so);
+  }
+};
+
+// SampledPI (a sampled controller, when-clauses, discrete state and a continuous plant) as an
+// FMU: stepped to its stop time in 10 ms communication steps it matches the SIL run of the same
+// generated code; an FMU state saved, stepped on from and restored gives the same steps again.
+TEST(Fmu, SteppedToStopTimeMatchesSilAndStateRestores) {
+  std::string log;
+  if (shell("command -v unzip", &log) != 0) GTEST_SKIP() << "unzip is not installed";
+  Built& b = example("examples/events/SampledPI.mo", "sampledpi");
+  codegen::Options options;
+  options.fmu = true;
+  const codegen::Result r = generate(b.model, "sampledpifmu", options);
+  const std::string fmu = codegen::packageFmu(r);
+  FmuHost host;
+  ASSERT_TRUE(host.load(fmu, fs::path(r.directory) / "unpacked", r.name, &log)) << log;
+  const fmi2CallbackFunctions callbacks = {nullptr, std::calloc, std::free, nullptr, nullptr};
+  fmi2Component c = host.instantiate("pi", fmi2CoSimulation, host.guid.c_str(), "", &callbacks,
+                                     fmi2False, fmi2False);
+  ASSERT_NE(c, nullptr);
+  const double stop = 2.0, dt = 0.01;
+  ASSERT_EQ(host.setup(c, fmi2False, 0.0, 0.0, fmi2True, stop), fmi2OK);
+  ASSERT_EQ(host.enter(c), fmi2OK);
+  ASSERT_EQ(host.exit(c), fmi2OK);
+  const fmi2ValueReference refs[3] = {host.vr("x"), host.vr("u"), host.vr("I")};
+  // The SIL run of the same model, one row every 10 ms.
+  const Table sil = runSil(b.sil, "--stop 2 --interval 0.01", "sil.csv");
+  const int cols[3] = {sil.col("x"), sil.col("u"), sil.col("I")};
+  const int steps = static_cast<int>(std::lround(stop / dt));
+  std::vector<std::vector<double>> trace;
+  fmi2FMUstate saved = nullptr;
+  double worst = 0.0;
+  for (int k = 0; k < steps; ++k) {
+    if (k == 50) {
+      ASSERT_EQ(host.getState(c, &saved), fmi2OK);
+    }
+    ASSERT_EQ(host.doStep(c, k * dt, dt, fmi2True), fmi2OK);
+    double v[3];
+    ASSERT_EQ(host.getReal(c, refs, 3, v), fmi2OK);
+    trace.push_back({v[0], v[1], v[2]});
+    const auto& row = sil.rows[static_cast<std::size_t>(k + 1)];
+    ASSERT_NEAR(row[0], (k + 1) * dt, 1e-9);
+    for (int i = 0; i < 3; ++i) worst = std::max(worst, std::abs(v[i] - row[cols[i]]));
+  }
+  std::printf("SampledPI FMU stepped to t = %g in %d steps: max difference to the SIL run %.3g\n",
+              stop, steps, worst);
+  EXPECT_LT(worst, 1e-12);
+  // Back to t = 0.5 s: the same 150 steps again, value for value.
+  ASSERT_NE(saved, nullptr);
+  ASSERT_EQ(host.setState(c, saved), fmi2OK);
+  int differing = 0;
+  for (int k = 50; k < steps; ++k) {
+    ASSERT_EQ(host.doStep(c, k * dt, dt, fmi2True), fmi2OK);
+    double v[3];
+    ASSERT_EQ(host.getReal(c, refs, 3, v), fmi2OK);
+    for (int i = 0; i < 3; ++i) differing += v[i] != trace[static_cast<std::size_t>(k)][i];
+  }
+  EXPECT_EQ(differing, 0);
+  // Restoring twice from the same state works too; then the state is freed.
+  ASSERT_EQ(host.setState(c, saved), fmi2OK);
+  ASSERT_EQ(host.doStep(c, 50 * dt, dt, fmi2True), fmi2OK);
+  double x = 0.0;
+  ASSERT_EQ(host.getReal(c, refs, 1, &x), fmi2OK);
+  EXPECT_EQ(x, trace[50][0]);
+  ASSERT_EQ(host.freeState(c, &saved), fmi2OK);
+  EXPECT_EQ(saved, nullptr);
+  host.freeInstance(c);
 }
 
 }  // namespace

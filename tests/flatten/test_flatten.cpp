@@ -348,6 +348,28 @@ TEST(FlattenParameters, StructuralIfEquationWithoutElseMayGiveNothing) {
   EXPECT_TRUE(f->model.assertions.empty());
 }
 
+TEST(FlattenParameters, IfExpressionOnABooleanParameterSelectsOneBranch) {
+  auto f = flatten(
+      "model Top\n"
+      "  parameter Boolean useY = false;\n"
+      "  parameter Real k = 2;\n"
+      "  Real x;\n"
+      "  Real y;\n"
+      "  Real z;\n"
+      "equation\n"
+      "  y = 3;\n"
+      "  x = if useY then y else k;\n"
+      "  z = if k > 1 then x else 0;\n"
+      "end Top;\n");
+  ASSERT_EQ(f->model.equations.size(), 3u);
+  // The Boolean switch picks its branch now: x no longer depends on y, and useY is structural.
+  EXPECT_EQ(f->text(f->model.equations[1].rhs), "k");
+  EXPECT_TRUE(f->var("useY").structural);
+  // A condition on a Real parameter stays in the expression, so k can still be --set.
+  EXPECT_NE(f->text(f->model.equations[2].rhs).find("if"), std::string::npos);
+  EXPECT_FALSE(f->var("k").structural);
+}
+
 TEST(FlattenParameters, IfEquationWithAVariableConditionBecomesResiduals) {
   auto f = flatten(
       "model Top\n"

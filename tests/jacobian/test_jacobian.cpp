@@ -5,9 +5,9 @@
 // recursively. Each top-level, non-partial model, block or class in a file is compiled with
 // the parameter values of the file; consistent points come from a simulation over the
 // experiment's time span (the initial point after IDA's consistent initialisation and four
-// points along the way), and random points perturb them (y by up to 10 % of each unknown's
-// nominal value, y' by up to its own size or the nominal). Every point is checked for
-// several cj.
+// points along the way, state events followed), and random points perturb them (y by up to
+// 10 % of each unknown's nominal value, y' by up to its own size or the nominal). Every point
+// is checked for several cj.
 //
 // Skipped, and printed as such:
 //  - files without a top-level model (packages of components);
@@ -77,9 +77,6 @@ std::string readText(const fs::path& file) {
 // The line holding the invalid-model marker, or "".
 std::string invalidMarkerLine(const std::string& text) {
   std::size_t at = text.find(kInvalidMarker);
-  // A model whose finite differences are known not to resolve its flow regularisation
-  // (an open issue, named in the model file) is listed as skipped too.
-  if (at == std::string::npos) at = text.find("pneumo-test: finite differences unresolved");
   if (at == std::string::npos) return "";
   std::size_t begin = text.rfind('\n', at);
   begin = begin == std::string::npos ? 0 : begin + 1;
@@ -123,10 +120,11 @@ struct ModelSummary {
 };
 
 // Checks one model of one file; failures name the file, model, point, cj and entry.
-ModelSummary checkModel(const fs::path& file, const std::string& modelName) {
+// The sources belong to the caller, so that a compile error's location outlives the call.
+ModelSummary checkModel(lang::SourceManager& sources, const fs::path& file,
+                        const std::string& modelName) {
   ModelSummary summary;
   const std::string label = relativeName(file) + " (" + modelName + ")";
-  lang::SourceManager sources;
   LoadOptions options;
   options.modelName = modelName;
   structure::CompiledModel model = structure::compile(flattenFile(sources, file.string(), options));
@@ -144,8 +142,35 @@ ModelSummary checkModel(const fs::path& file, const std::string& modelName) {
   // Consistent initial values as a simulation finds them (engine/sim/initialization.h).
   sim::InitOptions init;
   init.time = t0;
+  // Event relations as they stand at the start values, as a simulation holds them.
+  std::vector<double>& relations = dae.relationBank();
+  const std::vector<double> y0 = dae.initialY(), yp0(y0.size(), 0.0);
+  if (!relations.empty())
+    dae.eval(model.events.relationTape, t0, y0.data(), yp0.data(), relations.data());
+  init.eventBanks = {dae.preBank().data(), relations.data(), dae.sampleBank().data()};
   sim::InitResult start = sim::initialize(model, dae.parameters(), init);
   sim::IdaSolver solver(dae, t0, start.y, start.yp, ida);
+  // After a root, the relations take their values there, the crossed ones the side they
+  // crossed to, and the integration restarts: the points stay on the model's trajectory.
+  auto crossRoots = [&]() {
+    std::vector<double> literal(relations.size());
+    dae.eval(model.events.relationTape, solver.time(), solver.y().data(), solver.yp().data(),
+             literal.data());
+    for (int k : model.events.crossingRelations)
+      relations[static_cast<std::size_t>(k)] = literal[static_cast<std::size_t>(k)];
+    const std::vector<int>& found = solver.rootsFound();
+    for (std::size_t r = 0; r < found.size(); ++r) {
+      if (found[r] == 0) continue;
+      const std::size_t k = static_cast<std::size_t>(model.events.crossingRelations[r]);
+      const sym::Op op = model.flat.relations[k].op;
+      const bool rising = found[r] > 0;
+      relations[k] = (op == sym::Op::Gt || op == sym::Op::Ge) == rising ? 1.0 : 0.0;
+    }
+    std::vector<double> y(solver.y().begin(), solver.y().end()),
+        yp(solver.yp().begin(), solver.yp().end());
+    solver.reinit(solver.time(), y, yp);
+    solver.calcConsistentInitialConditions(stop);
+  };
   std::vector<Point> points;
   auto take = [&](const std::string& what) {
     points.push_back({solver.time(),
@@ -154,11 +179,13 @@ ModelSummary checkModel(const fs::path& file, const std::string& modelName) {
                       what});
   };
   take("consistent initial point");
-  // The bare solver holds event relations at their initial values, so a model with events
-  // may leave its true trajectory; points are taken while the integration succeeds.
+  // Crossings are followed (crossRoots); time events, samples and when-clauses are not, so a
+  // model with those may leave its true trajectory: points are taken while the integration
+  // succeeds.
   for (int k = 1; k <= 4; ++k) {
+    const double target = t0 + (stop - t0) * k / 4.0;
     try {
-      solver.advanceTo(t0 + (stop - t0) * k / 4.0);
+      for (int roots = 0; solver.advanceTo(target) && roots < 10000; ++roots) crossRoots();
     } catch (const sim::SolverError&) {
       break;
     }
@@ -211,8 +238,9 @@ TEST(Jacobian, EveryShippedModelMatchesFiniteDifferences) {
       continue;
     }
     std::vector<std::string> classes;
+    // Outlives the try block: a parse error's location points into it.
+    lang::SourceManager sources;
     try {
-      lang::SourceManager sources;
       classes = simulatableClasses(lang::parseFile(*sources.add(file.string(), text)));
     } catch (const lang::ModelError& e) {
       ADD_FAILURE() << name << " does not parse: " << e.format();
@@ -224,7 +252,7 @@ TEST(Jacobian, EveryShippedModelMatchesFiniteDifferences) {
     }
     for (const std::string& cls : classes) {
       try {
-        ModelSummary s = checkModel(file, cls);
+        ModelSummary s = checkModel(sources, file, cls);
         std::printf("[jacobian] %s (%s): %d unknowns, %d points x %zu cj, max error %.2e\n",
                     name.c_str(), cls.c_str(), s.size, s.points, std::size(kCjValues), s.maxError);
         if (s.size > 0) {

@@ -13,12 +13,14 @@ model Muscle "Pneumatic artificial muscle (McKibben type, default FESTO DMSP-20-
     "Pre-stretch of the mounted muscle: its length is L0*(1 + pretension) when s_rel = 0 (FESTO: up to 5 %)";
   parameter Pneumo.Types.Length L0 = data.L0 "Nominal length, relaxed and unpressurised";
   parameter Pneumo.Types.Length L_mount = L0*(1 + pretension) "Muscle length at s_rel = flange_b.s - flange_a.s = 0";
-  parameter Boolean useEndStop = true "= true: a stiff end stop keeps the contraction within the stroke eps_max";
+  parameter Boolean useEndStop = true "= true: stiff end stops keep the contraction within the stroke eps_max and above the braid lock eps_lock";
   parameter Pneumo.Types.TranslationalSpringConstant k_stop = 1e6 "End stop stiffness (1 mm per kN; an engineering choice)";
   parameter Pneumo.Types.TranslationalDampingConstant d_stop = 1e3 "End stop damping (an engineering choice: about critical for a few kg behind the stop)";
   final parameter Real a_TL(unit = "1") = 3/tan(data.alpha0)^2 "Tondu-Lopez a = 3/tan(alpha0)^2";
   final parameter Real b_TL(unit = "1") = 1/sin(data.alpha0)^2 "Tondu-Lopez b = 1/sin(alpha0)^2";
   final parameter Pneumo.Types.Volume V0 = Pneumo.Constants.pi*data.r0^2*L0 "Volume of the relaxed muscle, pi r0^2 L0";
+  final parameter Real eps_lock(unit = "1") = 1 - 1/cos(data.alpha0)
+    "Contraction at which a stretched braid locks (fibres parallel to the axis, zero volume in the Chou-Hannaford law): -10.6 % for the DMSP-20 fit";
   Pneumo.Types.Length L "Muscle length";
   Real eps(unit = "1") "Contraction (L0 - L)/L0: 0 relaxed, eps_max at the end of the stroke, negative when stretched";
   Real eps_dot(unit = "1/s") "Contraction rate";
@@ -27,7 +29,7 @@ model Muscle "Pneumatic artificial muscle (McKibben type, default FESTO DMSP-20-
   Pneumo.Types.Pressure p_gauge "Gauge pressure, never below 0 in the force laws";
   Pneumo.Types.Force F_model "Force of the selected model before clamping";
   Pneumo.Types.Force tension "Tension of the muscle: F_model clamped at zero (a muscle cannot push)";
-  Pneumo.Types.Force f_stop "Force of the end stop, pushing the flanges apart beyond the stroke";
+  Pneumo.Types.Force f_stop "Force of the end stops: pushing the flanges apart beyond the stroke, pulling them together beyond the braid lock";
   Real K(unit = "N/m") "Spring coefficient of the three-element and seed models";
   Real B(unit = "N.s/m") "Damping coefficient of the three-element and seed models";
 equation
@@ -38,8 +40,9 @@ equation
   x = eps*L0;
   x_dot = eps_dot*L0;
   // Chamber volume, Chou-Hannaford geometry with an inextensible braid: V = V0 (1 - eps) (1 - cos(alpha0)^2 (1 - eps)^2)/sin(alpha0)^2
-  V_gas = data.V_dead + V0*(1 - eps)*(1 - cos(data.alpha0)^2*(1 - eps)^2)/sin(data.alpha0)^2;
-  dVdt = V0*(3*cos(data.alpha0)^2*(1 - eps)^2 - 1)/sin(data.alpha0)^2*eps_dot;
+  // The law is valid down to the braid lock eps_lock; beyond it the geometric volume would turn negative, so it stays at zero there
+  V_gas = data.V_dead + noEvent(if eps > eps_lock then V0*(1 - eps)*(1 - cos(data.alpha0)^2*(1 - eps)^2)/sin(data.alpha0)^2 else 0);
+  dVdt = noEvent(if eps > eps_lock then V0*(3*cos(data.alpha0)^2*(1 - eps)^2 - 1)/sin(data.alpha0)^2*eps_dot else 0);
   p_gauge = noEvent(max(p - p_ambient, 0));
   if forceModel == Pneumo.Types.MuscleForceModel.TonduLopez then
     // Tondu-Lopez static model
@@ -66,8 +69,13 @@ equation
   end if;
   // A muscle pulls only
   tension = noEvent(max(F_model, 0));
-  // End stop at the end of the stroke: a stiff spring-damper that only pushes
-  f_stop = if useEndStop and eps > data.eps_max then noEvent(max(0, k_stop*L0*(eps - data.eps_max) + d_stop*x_dot)) else 0;
+  // End stops: at the end of the stroke a stiff spring-damper that only pushes; at the braid lock
+  // (stretched) one that only pulls, as the locked braid does
+  f_stop = if useEndStop and eps > data.eps_max then noEvent(max(0, k_stop*L0*(eps - data.eps_max) + d_stop*x_dot))
+    elseif useEndStop and eps < eps_lock then noEvent(min(0, k_stop*L0*(eps - eps_lock) + d_stop*x_dot)) else 0;
   // Force pulling the flanges together
   f = tension - f_stop;
+  // Checks: the pre-stretch within the datasheet's limit, and the stroke when there is no end stop
+  assert(pretension <= data.pretension_max, "Muscle: pretension exceeds data.pretension_max (FESTO: at most 5 %); mount the muscle less stretched");
+  assert(useEndStop or eps <= data.eps_max, "Muscle: contracted beyond its stroke data.eps_max with useEndStop = false; set useEndStop = true or limit the travel");
 end Muscle;

@@ -6,4 +6,6 @@ equation
   // Rigid
   V_gas = V;
   dVdt = 0;
+  // A chamber holds gas only with a positive volume
+  assert(V > 0, "Volume: the volume V must be positive (m3; 1e-4 is 0.1 litre)");
 end Volume;

@@ -16,8 +16,13 @@ equation
   // Geometry: the free end moving away from the pulley stretches the cable; turning the pulley in its pulling sense pays cable out
   stretch = s_taut - flange_a.s - sense*r*flange_b.phi;
   stretch_rate = -flange_a.v - sense*r*flange_b.w;
-  // A cable pulls only: elastic and damped while stretched (total clamped at zero), nothing while slack
-  tension = if stretch > 0 then noEvent(max(0, k*stretch + d*stretch_rate)) else 0;
+  // A cable pulls only: elastic and damped while stretched (total clamped at zero), nothing while slack.
+  // Just taut (stretch = 0) counts as stretched: a cable that starts exactly taut, as the rig's do,
+  // has a root function at exactly zero, which IDA cannot see leave zero; the clamped taut branch is
+  // still right if it then goes slack, the slack branch would be wrong if it then stretches. The
+  // elastic term comes first in max(): at the tie (taut, at rest) it gives the derivative, so that
+  // Newton's method sees the cable's stiffness there
+  tension = if stretch >= 0 then noEvent(max(k*stretch + d*stretch_rate, 0)) else 0;
   // The tension pulls the free end towards the pulley and turns the pulley in its pulling sense
   flange_a.f = -tension;
   flange_b.tau = -sense*r*tension;

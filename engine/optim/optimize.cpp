@@ -1,0 +1,474 @@
+#include "engine/optim/optimize.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <sstream>
+
+#include "IpIpoptApplication.hpp"
+#include "IpSolveStatistics.hpp"
+#include "engine/optim/collocation.h"
+#include "engine/optim/ipopt_nlp.h"
+#include "engine/optim/transcription.h"
+#include "engine/sim/simulate.h"
+
+namespace pneumo::optim {
+
+using lang::ModelError;
+using lang::SourceLoc;
+
+int Trajectory::column(const std::string& name) const {
+  for (std::size_t c = 0; c < names.size(); ++c) {
+    if (names[c] == name) return static_cast<int>(c);
+  }
+  return -1;
+}
+
+double Trajectory::at(int column, double t) const {
+  if (time.empty()) return 0.0;
+  if (t <= time.front()) return rows.front()[column];
+  if (t >= time.back()) return rows.back()[column];
+  // The last row at or before t (the right limit at an event), and the next.
+  std::size_t hi =
+      static_cast<std::size_t>(std::upper_bound(time.begin(), time.end(), t) - time.begin());
+  std::size_t lo = hi - 1;
+  double span = time[hi] - time[lo];
+  double w = span > 0.0 ? (t - time[lo]) / span : 1.0;
+  return (1.0 - w) * rows[lo][column] + w * rows[hi][column];
+}
+
+namespace {
+
+double msSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// CPU time of the calling thread (Ipopt and the model functions run on it).
+double cpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+// Collects every row of a simulation.
+class TrajectorySink : public sim::RowSink {
+ public:
+  explicit TrajectorySink(Trajectory& out) : out_(out) {}
+  void header(const std::vector<std::string>& names) override { out_.names = names; }
+  void row(double time, const std::vector<double>& values) override {
+    out_.time.push_back(time);
+    out_.rows.push_back(values);
+  }
+
+ private:
+  Trajectory& out_;
+};
+
+// A CSV with a header row: time, then named columns.
+Trajectory readCsv(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ModelError({}, "--guess " + path + ": cannot open the file");
+  Trajectory t;
+  std::string line;
+  int lineNo = 0;
+  while (std::getline(in, line)) {
+    ++lineNo;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty() || line[0] == '#') continue;
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    for (std::string cell; std::getline(ss, cell, ',');) cells.push_back(cell);
+    if (t.names.empty()) {
+      if (cells.size() < 2)
+        throw ModelError(
+            {}, "--guess " + path + ": the header needs time and at least one variable name");
+      t.names.assign(cells.begin() + 1, cells.end());
+      continue;
+    }
+    if (cells.size() != t.names.size() + 1) {
+      throw ModelError({}, "--guess " + path + ":" + std::to_string(lineNo) + ": " +
+                               std::to_string(cells.size()) + " cells, the header has " +
+                               std::to_string(t.names.size() + 1));
+    }
+    std::vector<double> row;
+    double time = 0.0;
+    try {
+      time = std::stod(cells[0]);
+      for (std::size_t c = 1; c < cells.size(); ++c) row.push_back(std::stod(cells[c]));
+    } catch (const std::exception&) {
+      throw ModelError(
+          {}, "--guess " + path + ":" + std::to_string(lineNo) + ": a cell is not a number");
+    }
+    if (!t.time.empty() && time < t.time.back()) {
+      throw ModelError(
+          {}, "--guess " + path + ":" + std::to_string(lineNo) + ": time must not decrease");
+    }
+    t.time.push_back(time);
+    t.rows.push_back(row);
+  }
+  if (t.time.empty()) throw ModelError({}, "--guess " + path + ": no rows");
+  return t;
+}
+
+// Ipopt's outcome in words.
+std::string statusText(Ipopt::SolverReturn s) {
+  switch (s) {
+    case Ipopt::SUCCESS:
+      return "optimal solution found";
+    case Ipopt::STOP_AT_ACCEPTABLE_POINT:
+      return "solved to an acceptable level (not to the full tolerance)";
+    case Ipopt::MAXITER_EXCEEDED:
+      return "stopped at the iteration limit before converging";
+    case Ipopt::CPUTIME_EXCEEDED:
+      return "stopped at the time limit before converging";
+    case Ipopt::STOP_AT_TINY_STEP:
+      return "stopped because the steps became too small to make progress";
+    case Ipopt::LOCAL_INFEASIBILITY:
+      return "the constraints cannot be satisfied (Ipopt converged to a point of locally minimal "
+             "infeasibility)";
+    case Ipopt::RESTORATION_FAILURE:
+      return "the restoration phase failed: Ipopt could not find a less infeasible point";
+    case Ipopt::DIVERGING_ITERATES:
+      return "the iterates diverged (the problem may be unbounded)";
+    case Ipopt::ERROR_IN_STEP_COMPUTATION:
+      return "the step computation failed (a singular or badly scaled system)";
+    case Ipopt::INVALID_NUMBER_DETECTED:
+      return "a model function returned NaN or infinity";
+    case Ipopt::TOO_FEW_DEGREES_OF_FREEDOM:
+      return "there are more equality constraints than free variables";
+    case Ipopt::USER_REQUESTED_STOP:
+      return "stopped on request";
+    case Ipopt::INTERNAL_ERROR:
+      return "Ipopt failed with an internal error";
+    default:
+      return "Ipopt failed";
+  }
+}
+
+// The advice that goes with a failure.
+std::string advice(Ipopt::SolverReturn s) {
+  switch (s) {
+    case Ipopt::MAXITER_EXCEEDED:
+      return "raise the limit with --ipopt max_iter=N, or give a better starting trajectory with "
+             "--guess FILE";
+    case Ipopt::LOCAL_INFEASIBILITY:
+    case Ipopt::RESTORATION_FAILURE:
+      return "check that the constraints named below can hold together (bounds, final values, "
+             "final time)";
+    case Ipopt::INVALID_NUMBER_DETECTED:
+      return "check the model's functions for sqrt or log of negative values and division by zero";
+    default:
+      return "try a finer mesh (--intervals), another starting trajectory (--guess) or bounds on "
+             "the variables";
+  }
+}
+
+void setIpoptOption(Ipopt::IpoptApplication& app, const std::string& name,
+                    const std::string& value) {
+  Ipopt::SmartPtr<const Ipopt::RegisteredOption> option = app.RegOptions()->GetOption(name);
+  if (!Ipopt::IsValid(option))
+    throw ModelError({}, "--ipopt " + name + "=" + value + ": Ipopt has no option '" + name + "'");
+  bool ok = false;
+  try {
+    switch (option->Type()) {
+      case Ipopt::OT_Number:
+        ok = app.Options()->SetNumericValue(name, std::stod(value));
+        break;
+      case Ipopt::OT_Integer:
+        ok = app.Options()->SetIntegerValue(name, std::stoi(value));
+        break;
+      default:
+        ok = app.Options()->SetStringValue(name, value);
+        break;
+    }
+  } catch (const std::exception&) {
+    ok = false;
+  }
+  if (!ok)
+    throw ModelError({},
+                     "--ipopt " + name + "=" + value + ": not a valid value for this Ipopt option");
+}
+
+// The starting trajectory: a CSV, else a simulation with the inputs at their start values,
+// else the start values.
+Transcription::GuessFunction makeGuess(const Problem& p, const OptimizeOptions& options,
+                                       const OptimizeResult* coarse, double finalTime,
+                                       Trajectory& storage, std::vector<std::string>& notes) {
+  const flat::Model& fm = p.model.flat;
+  if (coarse) {
+    storage = coarse->trajectory;
+  } else if (!options.guessFile.empty()) {
+    storage = readCsv(options.guessFile);
+    notes.push_back("starting trajectory from " + options.guessFile);
+  } else {
+    try {
+      sim::SimulationOptions so;
+      so.start = p.startTime;
+      so.stop = finalTime;
+      so.interval = (finalTime - p.startTime) / 500.0;
+      TrajectorySink sink(storage);
+      sim::simulate(p.model, so, sink);
+      notes.push_back(
+          "starting trajectory from a simulation with the inputs at their start values");
+    } catch (const std::exception& e) {
+      storage = Trajectory{};
+      notes.push_back(
+          std::string("starting trajectory from the start values (the simulation failed: ") +
+          e.what() + ")");
+    }
+  }
+  sim::CompiledDae dae(p.model, p.parameters);
+  std::vector<double> startY = dae.initialY();
+  std::vector<int> yColumn(p.n, -1), uColumn(p.nu, -1);
+  for (int k = 0; k < p.n; ++k)
+    yColumn[k] = storage.column(fm.variables[p.model.unknownVar[k]].name);
+  for (int j = 0; j < p.nu; ++j) uColumn[j] = storage.column(fm.variables[p.inputVar[j]].name);
+  double span = finalTime - p.startTime;
+  return [&p, &storage, startY, yColumn, uColumn, span, finalTime](double t, double* y, double* yp,
+                                                                   double* u) {
+    double dt = span * 1e-3;
+    for (int k = 0; k < p.n; ++k) {
+      int c = yColumn[k];
+      y[k] = c >= 0 ? storage.at(c, t) : startY[k];
+      if (c >= 0 && p.model.differential[k]) {
+        double lo = std::max(t - dt, p.startTime), hi = std::min(t + dt, finalTime);
+        yp[k] = hi > lo ? (storage.at(c, hi) - storage.at(c, lo)) / (hi - lo) : 0.0;
+      }
+    }
+    for (int j = 0; j < p.nu; ++j)
+      u[j] = uColumn[j] >= 0 ? storage.at(uColumn[j], t) : p.parameters[p.inputSlot[j]];
+  };
+}
+
+// The failure as a model error at the most violated constraint, with the next ones as notes.
+ModelError failure(Transcription& nlp, const std::vector<double>& x, Ipopt::SolverReturn status,
+                   int iterations, const std::vector<double>& gScale) {
+  std::vector<double> g(nlp.numConstraints());
+  nlp.constraints(x.data(), g.data());
+  struct Violation {
+    double amount;
+    int row;
+  };
+  std::vector<Violation> user, model;
+  for (int r = 0; r < nlp.numConstraints(); ++r) {
+    double v = std::max({nlp.constraintLower()[r] - g[r], g[r] - nlp.constraintUpper()[r], 0.0});
+    double scaled = std::isfinite(g[r]) ? v * gScale[r] : std::numeric_limits<double>::infinity();
+    // Violations below Ipopt's own tolerance are not worth naming.
+    if (!(scaled > 1e-6)) continue;
+    (nlp.isUserRow(r) ? user : model).push_back({scaled, r});
+  }
+  auto byAmount = [](const Violation& a, const Violation& b) { return a.amount > b.amount; };
+  std::sort(user.begin(), user.end(), byAmount);
+  std::sort(model.begin(), model.end(), byAmount);
+  // The most violated rows, one per source: user constraints first, then model equations.
+  std::vector<lang::Note> notes;
+  std::vector<std::string> seen;
+  SourceLoc first;
+  std::string firstText;
+  auto add = [&](const std::vector<Violation>& list, std::size_t max) {
+    std::size_t taken = 0;
+    for (const Violation& v : list) {
+      if (taken >= max) break;
+      double t = 0.0;
+      RowSource src = nlp.rowSource(v.row, x.data(), &t);
+      if (std::find(seen.begin(), seen.end(), src.what) != seen.end()) continue;
+      seen.push_back(src.what);
+      ++taken;
+      std::string line = src.what + " is violated by " +
+                         num(std::max({nlp.constraintLower()[v.row] - g[v.row],
+                                       g[v.row] - nlp.constraintUpper()[v.row], 0.0})) +
+                         " at t = " + num(t);
+      if (firstText.empty()) {
+        first = src.loc;
+        firstText = line;
+      } else {
+        notes.push_back({src.loc, line});
+      }
+    }
+  };
+  add(user, 3);
+  add(model, user.empty() ? 3 : 1);
+  std::string message = "optimization failed after " + std::to_string(iterations) +
+                        " Ipopt iterations: " + statusText(status) + "; " + advice(status);
+  if (!firstText.empty()) message += "; most violated: " + firstText;
+  return ModelError(first, message, notes);
+}
+
+}  // namespace
+
+OptimizeResult optimize(structure::CompiledModel model, const OptimizeOptions& options) {
+  Problem problem = buildProblem(std::move(model));
+  return optimize(problem, options);
+}
+
+OptimizeResult optimize(const Problem& problem, const OptimizeOptions& options) {
+  auto t0 = std::chrono::steady_clock::now();
+  OptimizeResult result;
+  if (options.intervals < 1) throw ModelError({}, "--intervals needs at least 1 interval");
+  CollocationScheme scheme;
+  if (options.scheme == "radau") {
+    if (options.order < 1 || options.order > 5)
+      throw ModelError({}, "--order takes 1 to 5 Radau collocation points per interval");
+    scheme = radauScheme(options.order);
+    result.scheme = "radau " + std::to_string(options.order);
+  } else if (options.scheme == "trapezoidal") {
+    scheme = trapezoidalScheme();
+    result.scheme = "trapezoidal";
+  } else {
+    throw ModelError({}, "--scheme must be 'radau' or 'trapezoidal', got '" + options.scheme + "'");
+  }
+  // Mesh continuation: a coarse solution is a far better start than a simulation.
+  std::optional<OptimizeResult> coarse;
+  if (options.meshContinuation && options.guessFile.empty() &&
+      options.intervals > OptimizeOptions::kCoarseIntervals) {
+    OptimizeOptions c = options;
+    c.intervals = OptimizeOptions::kCoarseIntervals;
+    c.interval.reset();
+    c.meshContinuation = false;
+    c.printLevel = 0;
+    c.log = nullptr;
+    try {
+      coarse = optimize(problem, c);
+      result.coarseIterations = coarse->iterations;
+      result.coarseCpuMs = coarse->solveCpuMs;
+      result.notes.push_back("starting trajectory from the solution on " +
+                             std::to_string(c.intervals) + " intervals (" +
+                             std::to_string(coarse->iterations) + " Ipopt iterations, " +
+                             num(coarse->solveCpuMs) + " ms CPU)");
+    } catch (const ModelError&) {
+      result.notes.push_back("the solve on " + std::to_string(c.intervals) +
+                             " intervals failed; starting from a simulation instead");
+    }
+  }
+  double finalTimeGuess = coarse ? coarse->finalTime : problem.finalTime;
+  std::vector<double> freeGuess = problem.freeGuess;
+  if (coarse) {
+    for (int j = 0; j < problem.np; ++j) freeGuess[j] = coarse->freeParameters[j].second;
+  }
+  Transcription nlp(problem, scheme, options.intervals);
+  Trajectory guessStorage;
+  Transcription::GuessFunction guess = makeGuess(problem, options, coarse ? &*coarse : nullptr,
+                                                 finalTimeGuess, guessStorage, result.notes);
+  std::vector<double> x0 = nlp.initialPoint(guess, finalTimeGuess, freeGuess);
+  result.variables = nlp.numVariables();
+  result.constraints = nlp.numConstraints();
+  result.jacobianNonZeros = static_cast<int>(nlp.jacobianRows().size());
+  result.hessianNonZeros = static_cast<int>(nlp.hessianRows().size());
+  result.intervals = options.intervals;
+  result.points = nlp.numPoints();
+
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
+  app->RethrowNonIpoptException(true);
+  app->Options()->SetIntegerValue("print_level", options.printLevel);
+  app->Options()->SetStringValue("sb", "yes");
+  app->Options()->SetStringValue("nlp_scaling_method", "user-scaling");
+  app->Options()->SetStringValue("linear_solver", "mumps");
+  app->Options()->SetIntegerValue("max_iter", 500);
+  // The adaptive barrier update copes better with the stiff, nonconvex pneumatic problems.
+  app->Options()->SetStringValue("mu_strategy", "adaptive");
+  for (const auto& [name, value] : options.ipopt) setIpoptOption(*app, name, value);
+  if (app->Initialize() != Ipopt::Solve_Succeeded)
+    throw ModelError({}, "Ipopt could not be initialised (see its messages above)");
+
+  Ipopt::SmartPtr<IpoptProblem> tnlp = new IpoptProblem(nlp, x0);
+  result.setupMs = msSince(t0);
+  double functionBefore = nlp.functionSeconds();
+  long callsBefore = nlp.evaluations();
+  if (options.log) {
+    options.log("NLP: " + std::to_string(result.variables) + " variables, " +
+                std::to_string(result.constraints) + " constraints, Jacobian " +
+                std::to_string(result.jacobianNonZeros) + " non-zeros, Hessian " +
+                std::to_string(result.hessianNonZeros) + " non-zeros");
+  }
+  auto solveStart = std::chrono::steady_clock::now();
+  double cpuStart = cpuSeconds();
+  app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(tnlp)));
+  result.solveMs = msSince(solveStart);
+  result.solveCpuMs = 1e3 * (cpuSeconds() - cpuStart);
+  result.functionMs = 1e3 * (nlp.functionSeconds() - functionBefore);
+  result.functionCalls = nlp.evaluations() - callsBefore;
+  result.iterations =
+      Ipopt::IsValid(app->Statistics()) ? app->Statistics()->IterationCount() : tnlp->iterations();
+  Ipopt::SolverReturn status = tnlp->status();
+  result.status = statusText(status);
+  std::vector<double> x = tnlp->solution();
+  if (x.empty()) x = x0;
+
+  if (status != Ipopt::SUCCESS && status != Ipopt::STOP_AT_ACCEPTABLE_POINT) {
+    // Constraint scaling as Ipopt saw it, for ranking the violations.
+    std::vector<double> gScale(nlp.numConstraints(), 1.0), xScale(nlp.numVariables());
+    double objScale = 1.0;
+    bool useX = false, useG = false;
+    tnlp->get_scaling_parameters(objScale, useX, nlp.numVariables(), xScale.data(), useG,
+                                 nlp.numConstraints(), gScale.data());
+    throw failure(nlp, x, status, result.iterations, gScale);
+  }
+  if (status == Ipopt::STOP_AT_ACCEPTABLE_POINT) result.notes.push_back("Ipopt " + result.status);
+  result.objective = nlp.objective(x.data());
+
+  // Accuracy at the solution.
+  std::vector<double> g(nlp.numConstraints());
+  nlp.constraints(x.data(), g.data());
+  for (int r = 0; r < nlp.numConstraints(); ++r) {
+    double v = std::max({nlp.constraintLower()[r] - g[r], g[r] - nlp.constraintUpper()[r], 0.0});
+    if (r >= nlp.collocationRowBegin()) {
+      result.maxCollocationDefect = std::max(result.maxCollocationDefect, v);
+    } else if (!nlp.isUserRow(r)) {
+      result.maxResidual = std::max(result.maxResidual, v);
+    }
+  }
+  result.finalTime = nlp.finalTime(x.data());
+  for (int j = 0; j < problem.np; ++j) {
+    result.freeParameters.push_back(
+        {problem.model.flat.variables[problem.freeVar[j]].name, x[nlp.pIndex(j)]});
+  }
+
+  // Trajectory on the collocation points, then resampled when asked.
+  Trajectory& traj = result.trajectory;
+  for (int v : problem.outputVar) traj.names.push_back(problem.model.flat.variables[v].name);
+  std::vector<double> out(problem.outputVar.size());
+  for (int pt = 0; pt < nlp.numPoints(); ++pt) {
+    nlp.outputs(x.data(), pt, out.data());
+    traj.time.push_back(nlp.time(x.data(), pt));
+    traj.rows.push_back(out);
+  }
+  Trajectory& inputs = result.inputs;
+  for (int j = 0; j < problem.nu; ++j)
+    inputs.names.push_back(problem.model.flat.variables[problem.inputVar[j]].name);
+  for (int pt = 0; pt < nlp.numPoints(); ++pt) {
+    std::vector<double> row;
+    for (int j = 0; j < problem.nu; ++j) row.push_back(x[nlp.uIndex(pt, j)]);
+    inputs.time.push_back(nlp.time(x.data(), pt));
+    inputs.rows.push_back(row);
+  }
+  if (options.interval) {
+    if (!(*options.interval > 0.0)) throw ModelError({}, "--interval must be positive");
+    Trajectory resampled;
+    resampled.names = traj.names;
+    double tEnd = traj.time.back();
+    long steps = std::lround(std::ceil((tEnd - traj.time.front()) / *options.interval - 1e-9));
+    for (long s = 0; s <= steps; ++s) {
+      double t = std::min(traj.time.front() + s * *options.interval, tEnd);
+      std::vector<double> row;
+      for (std::size_t c = 0; c < traj.names.size(); ++c)
+        row.push_back(traj.at(static_cast<int>(c), t));
+      resampled.time.push_back(t);
+      resampled.rows.push_back(row);
+    }
+    traj = std::move(resampled);
+  }
+  return result;
+}
+
+}  // namespace pneumo::optim

@@ -1,0 +1,463 @@
+// The optimisation stage against independent references: closed-form optima of the double
+// integrator (minimum energy, minimum time), the Bryson-Denham benchmark with its published
+// objective, mesh convergence, the exact NLP derivatives against finite differences, and the
+// messages for bad problems.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "engine/cli/pipeline.h"
+#include "engine/optim/collocation.h"
+#include "engine/optim/optimize.h"
+#include "engine/optim/problem.h"
+#include "engine/optim/transcription.h"
+#include "engine/structure/compiled_model.h"
+
+namespace pneumo {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Messages point into the sources, so they live as long as the tests.
+lang::SourceManager& sources() {
+  static lang::SourceManager s;
+  return s;
+}
+
+std::string example(const std::string& name) {
+  return std::string(PNEUMO_SOURCE_DIR) + "/examples/optim/" + name;
+}
+
+optim::Problem problemFromFile(const std::string& path) {
+  return optim::buildProblem(structure::compile(flattenFile(sources(), path, {})));
+}
+
+optim::Problem problemFromText(const std::string& name, const std::string& text) {
+  return optim::buildProblem(structure::compile(flattenText(sources(), name, text, {})));
+}
+
+optim::OptimizeOptions quiet(int intervals, const std::string& scheme = "radau", int order = 3) {
+  optim::OptimizeOptions o;
+  o.intervals = intervals;
+  o.scheme = scheme;
+  o.order = order;
+  o.printLevel = 0;
+  return o;
+}
+
+// The message of the ModelError that f throws ("" when it throws none).
+template <typename F>
+std::string errorOf(F f) {
+  try {
+    f();
+  } catch (const lang::ModelError& e) {
+    return e.format();
+  }
+  return "";
+}
+
+// --- Collocation coefficients ------------------------------------------------
+
+TEST(Collocation, RadauPointsAndWeightsMatchTheTables) {
+  // Hairer and Wanner, Solving ODEs II, table 5.6: Radau IIA of order 3 and 5.
+  optim::CollocationScheme r2 = optim::radauScheme(2);
+  EXPECT_NEAR(r2.c[1], 1.0 / 3.0, 1e-14);
+  EXPECT_NEAR(r2.A[1][1], 5.0 / 12.0, 1e-14);
+  EXPECT_NEAR(r2.A[1][2], -1.0 / 12.0, 1e-14);
+  EXPECT_NEAR(r2.b[1], 3.0 / 4.0, 1e-14);
+  EXPECT_NEAR(r2.b[2], 1.0 / 4.0, 1e-14);
+  optim::CollocationScheme r3 = optim::radauScheme(3);
+  EXPECT_NEAR(r3.c[1], (4.0 - std::sqrt(6.0)) / 10.0, 1e-14);
+  EXPECT_NEAR(r3.c[2], (4.0 + std::sqrt(6.0)) / 10.0, 1e-14);
+  EXPECT_NEAR(r3.b[3], 1.0 / 9.0, 1e-14);
+  EXPECT_NEAR(r3.b[1], (16.0 - std::sqrt(6.0)) / 36.0, 1e-14);
+  // K points integrate polynomials up to degree 2K - 2 exactly (the quadrature has order 2K - 1).
+  for (int k = 1; k <= 5; ++k) {
+    optim::CollocationScheme s = optim::radauScheme(k);
+    for (int degree = 0; degree <= 2 * k - 2; ++degree) {
+      double sum = 0.0;
+      for (int j = 1; j <= k; ++j) sum += s.b[j] * std::pow(s.c[j], degree);
+      EXPECT_NEAR(sum, 1.0 / (degree + 1), 1e-13) << "K = " << k << ", degree " << degree;
+    }
+  }
+}
+
+// --- Problems with known optima -------------------------------------------------
+
+// Minimum-energy transfer: u(t) = 6 - 12 t, x(t) = 3 t^2 - 2 t^3, J = 12.
+TEST(KnownOptima, DoubleIntegratorMinimumEnergyMatchesTheClosedForm) {
+  optim::Problem p = problemFromFile(example("DoubleIntegrator.mo"));
+  optim::OptimizeResult r = optim::optimize(p, quiet(20));
+  EXPECT_NEAR(r.objective, 12.0, 1e-8);
+  const optim::Trajectory& t = r.trajectory;
+  int u = t.column("u"), x = t.column("x"), v = t.column("v");
+  ASSERT_GE(u, 0);
+  ASSERT_GE(x, 0);
+  ASSERT_GE(v, 0);
+  double uError = 0.0, xError = 0.0, vError = 0.0;
+  // Row 0 is the start, where Radau has no collocation point (it takes the first point's input).
+  for (std::size_t i = 1; i < t.time.size(); ++i) {
+    double s = t.time[i];
+    uError = std::max(uError, std::fabs(t.rows[i][u] - (6.0 - 12.0 * s)));
+    xError = std::max(xError, std::fabs(t.rows[i][x] - (3.0 * s * s - 2.0 * s * s * s)));
+    vError = std::max(vError, std::fabs(t.rows[i][v] - (6.0 * s - 6.0 * s * s)));
+  }
+  // The exact solution is a polynomial that Radau IIA with three points reproduces.
+  EXPECT_LT(uError, 1e-7);
+  EXPECT_LT(xError, 1e-8);
+  EXPECT_LT(vError, 1e-8);
+  EXPECT_LT(r.maxCollocationDefect, 1e-9);
+}
+
+// The trapezoidal rule converges with order 2: the error in J falls by about 4 per halving.
+TEST(KnownOptima, TrapezoidalDoubleIntegratorConvergesWithMeshRefinement) {
+  optim::Problem p = problemFromFile(example("DoubleIntegrator.mo"));
+  double e1 = std::fabs(optim::optimize(p, quiet(10, "trapezoidal")).objective - 12.0);
+  double e2 = std::fabs(optim::optimize(p, quiet(20, "trapezoidal")).objective - 12.0);
+  double e3 = std::fabs(optim::optimize(p, quiet(40, "trapezoidal")).objective - 12.0);
+  EXPECT_LT(e3, e2);
+  EXPECT_LT(e2, e1);
+  EXPECT_LT(e3, 5e-2);
+  if (e3 > 1e-12) {
+    EXPECT_GT(e2 / e3, 3.0);
+    EXPECT_LT(e2 / e3, 5.0);
+  }
+}
+
+// Bang-bang minimum time over a unit distance with |u| <= 1: T = 2, u = +1 then -1.
+TEST(KnownOptima, MinimumTimeDoubleIntegratorTakesTwoSeconds) {
+  optim::Problem p = problemFromFile(example("MinimumTime.mo"));
+  optim::OptimizeResult r = optim::optimize(p, quiet(40));
+  EXPECT_NEAR(r.finalTime, 2.0, 1e-4);
+  EXPECT_NEAR(r.objective, 2.0, 1e-4);
+  const optim::Trajectory& t = r.trajectory;
+  int u = t.column("u");
+  ASSERT_GE(u, 0);
+  // Away from the switch at T/2 the input sits on its bounds.
+  for (std::size_t i = 1; i < t.time.size(); ++i) {
+    if (std::fabs(t.time[i] - 1.0) < 0.1) continue;
+    EXPECT_NEAR(t.rows[i][u], t.time[i] < 1.0 ? 1.0 : -1.0, 1e-3) << "t = " << t.time[i];
+  }
+}
+
+// Bryson, Denham and Dreyfus (1963): x <= l = 1/9 gives J = 4 / (9 l) = 4.
+TEST(KnownOptima, BrysonDenhamReachesThePublishedObjective) {
+  optim::Problem p = problemFromFile(example("BrysonDenham.mo"));
+  optim::OptimizeResult r50 = optim::optimize(p, quiet(50));
+  optim::OptimizeResult r100 = optim::optimize(p, quiet(100));
+  EXPECT_NEAR(r100.objective, 4.0, 1e-4);
+  // Convergence: halving the mesh changes the objective by less than 1e-4.
+  EXPECT_LT(std::fabs(r100.objective - r50.objective), 1e-4);
+  EXPECT_LT(r100.maxCollocationDefect, 1e-8);
+  int x = r100.trajectory.column("x");
+  double xMax = 0.0;
+  for (const std::vector<double>& row : r100.trajectory.rows) xMax = std::max(xMax, row[x]);
+  EXPECT_LT(xMax, 1.0 / 9.0 + 1e-7);
+  EXPECT_GT(xMax, 1.0 / 9.0 - 1e-4);  // the constraint is active
+}
+
+// --- Exact derivatives against finite differences --------------------------------
+
+// Nonlinear dynamics with an implicit algebraic variable, a parameter computed from a free
+// one, a free final time, Mayer and Lagrange terms, path and point constraints.
+const char* kNonlinear = R"(
+optimization Nonlinear(objective = x(finalTime)^2 + k*finalTime, objectiveIntegrand = u^2 + sin(x)*z,
+                       startTime = 0, finalTime(free = true, min = 0.5, max = 3, initialGuess = 1.3))
+  parameter Real k(free = true, min = 0, max = 5, initialGuess = 0.7) = 1;
+  parameter Real c = 2*k;
+  input Real u(min = -2, max = 2);
+  Real x(start = 0.1, fixed = true);
+  Real v(start = 0, fixed = true);
+  Real z;
+equation
+  der(x) = v*exp(-0.1*x) + 0.1*time*u;
+  der(v) = -c*sin(x) + u*z - 0.2*v^2;
+  z + 0.1*z^3 = v + u*x;
+constraint
+  x*v <= 2;
+  x(finalTime) + v(finalTime) >= 0.5;
+end Nonlinear;
+)";
+
+void checkDerivatives(const std::string& scheme, int order) {
+  optim::Problem p = problemFromText("Nonlinear.mo", kNonlinear);
+  ASSERT_EQ(p.nd, 2);
+  ASSERT_GE(p.n, 3);  // z stays an unknown: it has no explicit solution
+  optim::CollocationScheme s =
+      scheme == "radau" ? optim::radauScheme(order) : optim::trapezoidalScheme();
+  optim::Transcription nlp(p, s, 3);
+  const int n = nlp.numVariables(), m = nlp.numConstraints();
+  std::mt19937 rng(12345);
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  std::vector<double> x(n), lambda(m);
+  for (double& xi : x) xi = 0.5 * uni(rng);
+  x[nlp.tfIndex()] = 1.7;
+  x[nlp.pIndex(0)] = 0.9;
+  for (double& l : lambda) l = uni(rng);
+  const double sigma = 0.8;
+
+  // Objective gradient and constraint Jacobian.
+  std::vector<double> grad(n), jac(nlp.jacobianRows().size());
+  nlp.gradient(x.data(), grad.data());
+  nlp.jacobian(x.data(), jac.data());
+  std::vector<double> dense(static_cast<std::size_t>(m) * n, 0.0);
+  for (std::size_t k = 0; k < jac.size(); ++k)
+    dense[nlp.jacobianRows()[k] * n + nlp.jacobianCols()[k]] += jac[k];
+  // Gradient of the Lagrangian, for the Hessian.
+  auto lagrangianGradient = [&](const std::vector<double>& at) {
+    std::vector<double> gf(n), jv(nlp.jacobianRows().size());
+    nlp.gradient(at.data(), gf.data());
+    nlp.jacobian(at.data(), jv.data());
+    for (double& v : gf) v *= sigma;
+    for (std::size_t k = 0; k < jv.size(); ++k)
+      gf[nlp.jacobianCols()[k]] += lambda[nlp.jacobianRows()[k]] * jv[k];
+    return gf;
+  };
+  std::vector<double> hv(nlp.hessianRows().size());
+  nlp.hessian(x.data(), sigma, lambda.data(), hv.data());
+  std::vector<double> hess(static_cast<std::size_t>(n) * n, 0.0);
+  for (std::size_t k = 0; k < hv.size(); ++k) {
+    int r = nlp.hessianRows()[k], c = nlp.hessianCols()[k];
+    ASSERT_GE(r, c);
+    hess[r * n + c] += hv[k];
+    if (r != c) hess[c * n + r] += hv[k];
+  }
+
+  double worstJ = 0.0, worstH = 0.0, worstG = 0.0;
+  std::vector<double> gp(m), gm(m);
+  for (int j = 0; j < n; ++j) {
+    double h = 1e-6 * std::max(1.0, std::fabs(x[j]));
+    std::vector<double> xp = x, xm = x;
+    xp[j] += h;
+    xm[j] -= h;
+    double fd = (nlp.objective(xp.data()) - nlp.objective(xm.data())) / (2 * h);
+    worstG = std::max(worstG, std::fabs(fd - grad[j]) / std::max(1.0, std::fabs(fd)));
+    nlp.constraints(xp.data(), gp.data());
+    nlp.constraints(xm.data(), gm.data());
+    for (int i = 0; i < m; ++i) {
+      double d = (gp[i] - gm[i]) / (2 * h);
+      worstJ = std::max(worstJ, std::fabs(d - dense[i * n + j]) / std::max(1.0, std::fabs(d)));
+    }
+    std::vector<double> lp = lagrangianGradient(xp), lm = lagrangianGradient(xm);
+    for (int i = 0; i < n; ++i) {
+      double d = (lp[i] - lm[i]) / (2 * h);
+      worstH = std::max(worstH, std::fabs(d - hess[i * n + j]) / std::max(1.0, std::fabs(d)));
+    }
+  }
+  EXPECT_LT(worstG, 1e-7) << scheme;
+  EXPECT_LT(worstJ, 1e-7) << scheme;
+  EXPECT_LT(worstH, 1e-7) << scheme;
+}
+
+TEST(Derivatives, RadauJacobianAndHessianMatchFiniteDifferences) { checkDerivatives("radau", 2); }
+TEST(Derivatives, TrapezoidalJacobianAndHessianMatchFiniteDifferences) {
+  checkDerivatives("trapezoidal", 1);
+}
+
+// --- Bad problems ----------------------------------------------------------------
+
+TEST(BadProblems, NothingToOptimise) {
+  std::string msg = errorOf([] {
+    problemFromText("NoInputs.mo",
+                    "optimization NoInputs(objective = x, finalTime = 1)\n"
+                    "  Real x(start = 1, fixed = true);\n"
+                    "equation\n"
+                    "  der(x) = -x;\n"
+                    "end NoInputs;\n");
+  });
+  EXPECT_EQ(
+      msg.substr(0, msg.find('\n')),
+      "NoInputs.mo:1:14: error: optimization 'NoInputs' has nothing to optimise: declare an input "
+      "with bounds "
+      "(input Real u(min = -1, max = 1);), a parameter with free = true, or a free final time");
+}
+
+TEST(BadProblems, FreeFinalTimeWithoutBounds) {
+  std::string msg = errorOf([] {
+    problemFromText(
+        "Unbounded.mo",
+        "optimization Unbounded(objective = finalTime, finalTime(free = true, initialGuess = 1))\n"
+        "  input Real u(min = -1, max = 1);\n"
+        "  Real x(start = 0, fixed = true);\n"
+        "equation\n"
+        "  der(x) = u;\n"
+        "constraint\n"
+        "  x(finalTime) = 1;\n"
+        "end Unbounded;\n");
+  });
+  EXPECT_EQ(msg.substr(0, msg.find('\n')),
+            "Unbounded.mo:1:47: error: finalTime is free but has no bounds: give both, e.g. "
+            "finalTime(free = true, "
+            "min = 0.1, max = 10, initialGuess = 1)");
+}
+
+TEST(BadProblems, ObjectiveNamingAnUnknownVariable) {
+  std::string msg = errorOf([] {
+    problemFromText("Unknown.mo",
+                    "optimization Unknown(objective = y(finalTime), finalTime = 1)\n"
+                    "  input Real u;\n"
+                    "  Real x(start = 0, fixed = true);\n"
+                    "equation\n"
+                    "  der(x) = u;\n"
+                    "end Unknown;\n");
+  });
+  EXPECT_NE(msg.find("Unknown.mo:1:34: error: unknown function 'y'"), std::string::npos) << msg;
+  std::string msg2 = errorOf([] {
+    problemFromText("Unknown2.mo",
+                    "optimization Unknown2(objectiveIntegrand = w^2, finalTime = 1)\n"
+                    "  input Real u;\n"
+                    "  Real x(start = 0, fixed = true);\n"
+                    "equation\n"
+                    "  der(x) = u;\n"
+                    "end Unknown2;\n");
+  });
+  EXPECT_EQ(
+      msg2.substr(0, msg2.find('\n')),
+      "Unknown2.mo:1:44: error: unknown variable 'w' in 'Unknown2'; visible components are: u, x");
+}
+
+TEST(BadProblems, ConstraintSectionInAModel) {
+  std::string msg = errorOf([] {
+    flattenText(sources(), "Plain.mo",
+                "model Plain\n  Real x(start = 0, fixed = true);\nequation\n  der(x) = "
+                "1;\nconstraint\n  x <= 1;\nend Plain;\n",
+                {});
+  });
+  EXPECT_EQ(msg.substr(0, msg.find('\n')),
+            "Plain.mo:6:3: error: 'constraint' sections belong to optimization problems (pneumo "
+            "optimize), not to "
+            "simulation models");
+}
+
+TEST(BadProblems, OptimizingAPlainModel) {
+  std::string msg = errorOf([] {
+    problemFromText(
+        "Model.mo",
+        "model M\n  Real x(start = 0, fixed = true);\nequation\n  der(x) = 1;\nend M;\n");
+  });
+  EXPECT_NE(msg.find("Model.mo:1:7: error: 'M' is a model, not an optimization problem"),
+            std::string::npos)
+      << msg;
+}
+
+// --- The command ----------------------------------------------------------------
+
+class OptimizeCommand : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() /
+           ("pneumo_optim_" + std::to_string(::getpid()) + "_" + info->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  static std::string slurp(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+  }
+  int run(const std::string& args) {
+    std::string cmd =
+        "cd '" + dir_.string() + "' && '" + PNEUMO_EXE + "' " + args + " >stdout.txt 2>stderr.txt";
+    int status = std::system(cmd.c_str());
+    out_ = slurp(dir_ / "stdout.txt");
+    err_ = slurp(dir_ / "stderr.txt");
+    if (status == -1 || !WIFEXITED(status)) return -1;
+    return WEXITSTATUS(status);
+  }
+  fs::path dir_;
+  std::string out_, err_;
+};
+
+TEST_F(OptimizeCommand, PrintsTheObjectiveLastAndWritesTheTrajectoryAndInputs) {
+  ASSERT_EQ(run("optimize '" + example("DoubleIntegrator.mo") +
+                "' --intervals 10 --ipopt print_level=0 -o di.csv"),
+            0)
+      << err_;
+  std::string last = out_.substr(out_.rfind("objective = "));
+  EXPECT_EQ(last.substr(0, 14), "objective = 12") << out_;
+  EXPECT_EQ(std::count(last.begin(), last.end(), '\n'), 1) << "the objective line must come last";
+  std::string traj = slurp(dir_ / "di.csv");
+  EXPECT_EQ(traj.substr(0, traj.find('\n')), "time,u,x,v");
+  // 10 intervals of 3 Radau points, plus the start.
+  EXPECT_EQ(std::count(traj.begin(), traj.end(), '\n'), 1 + 31);
+  std::string inputs = slurp(dir_ / "di_inputs.csv");
+  EXPECT_EQ(inputs.substr(0, inputs.find('\n')), "time,u");
+}
+
+TEST_F(OptimizeCommand, AnEarlierTrajectoryIsAStartingGuess) {
+  const std::string model = example("BrysonDenham.mo");
+  ASSERT_EQ(run("optimize '" + model + "' --intervals 10 --ipopt print_level=0 -o coarse.csv"), 0)
+      << err_;
+  ASSERT_EQ(
+      run("optimize '" + model +
+          "' --intervals 20 --guess coarse.csv --ipopt print_level=0 --interval 0.1 -o fine.csv"),
+      0)
+      << err_;
+  EXPECT_NE(out_.find("starting trajectory from coarse.csv"), std::string::npos) << out_;
+  double objective = std::stod(out_.substr(out_.rfind("objective = ") + 12));
+  EXPECT_NEAR(objective, 4.0, 2e-3);
+  // Resampled every 0.1 s: 11 rows and the header.
+  std::string fine = slurp(dir_ / "fine.csv");
+  EXPECT_EQ(std::count(fine.begin(), fine.end(), '\n'), 12);
+}
+
+TEST_F(OptimizeCommand, InfeasibleProblemNamesTheConstraintAndExitsWithOne) {
+  std::ofstream(dir_ / "Infeasible.mo")
+      << "optimization Infeasible(objectiveIntegrand = u^2, startTime = 0, finalTime = 1)\n"
+         "  input Real u(min = -1, max = 1);\n"
+         "  Real x(start = 0, fixed = true);\n"
+         "  Real v(start = 0, fixed = true);\n"
+         "equation\n"
+         "  der(x) = v;\n"
+         "  der(v) = u;\n"
+         "constraint\n"
+         "  x(finalTime) = 1;\n"
+         "  v(finalTime) = 0;\n"
+         "end Infeasible;\n";
+  EXPECT_EQ(run("optimize Infeasible.mo --intervals 10 --ipopt print_level=0"), 1);
+  // |u| <= 1 moves the mass at most 1/4 in 1 s from rest to rest.
+  EXPECT_NE(err_.find("Infeasible.mo:9:3: error: optimization failed after"), std::string::npos)
+      << err_;
+  EXPECT_NE(err_.find("the constraints cannot be satisfied"), std::string::npos) << err_;
+  EXPECT_NE(err_.find("most violated: constraint 'x(finalTime) = 1' is violated by"),
+            std::string::npos)
+      << err_;
+}
+
+TEST_F(OptimizeCommand, IterationLimitIsReported) {
+  EXPECT_EQ(run("optimize '" + example("BrysonDenham.mo") +
+                "' --intervals 10 --ipopt print_level=0 --ipopt max_iter=2"),
+            1);
+  EXPECT_NE(err_.find("stopped at the iteration limit before converging; raise the limit with "
+                      "--ipopt max_iter=N"),
+            std::string::npos)
+      << err_;
+}
+
+TEST_F(OptimizeCommand, BadOptionsAreUsageErrors) {
+  EXPECT_EQ(run("optimize '" + example("DoubleIntegrator.mo") + "' --order 7"), 2);
+  EXPECT_NE(err_.find("--order takes 1 to 5 collocation points per interval"), std::string::npos)
+      << err_;
+  EXPECT_EQ(run("optimize '" + example("DoubleIntegrator.mo") + "' --scheme euler"), 2);
+  EXPECT_NE(err_.find("--scheme must be 'radau' or 'trapezoidal' for optimize"), std::string::npos)
+      << err_;
+  EXPECT_EQ(run("optimize '" + example("DoubleIntegrator.mo") +
+                "' --ipopt no_such_option=1 --ipopt print_level=0"),
+            1);
+  EXPECT_NE(err_.find("Ipopt has no option 'no_such_option'"), std::string::npos) << err_;
+}
+
+}  // namespace
+}  // namespace pneumo

@@ -1,0 +1,357 @@
+// The knee rig's trajectory-optimisation models (models/KneeRig/KneeFlex*.mo): the smooth plant
+// is index 1 and free of events (what direct collocation needs), its smooth restriction agrees
+// with the ISO 6358-1 law, it starts in the hand-solved static balance and conserves air, and
+// the replay model feeds a trajectory table's valve commands to it.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <numbers>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "engine/cli/pipeline.h"
+#include "engine/sim/simulate.h"
+#include "engine/structure/compiled_model.h"
+#include "tests/support/table_sink.h"
+
+namespace pneumo {
+namespace {
+
+const std::string kRigDir = std::string(PNEUMO_SOURCE_DIR) + "/models/KneeRig";
+
+LoadOptions rigOptions(const std::string& modelName = "") {
+  LoadOptions o;
+  o.modelName = modelName;
+  o.libraryPaths = {kRigDir};
+  return o;
+}
+
+structure::CompiledModel compileRigFile(const std::string& file, const std::string& modelName) {
+  lang::SourceManager sources;
+  return structure::compile(flattenFile(sources, kRigDir + "/" + file, rigOptions(modelName)));
+}
+
+structure::CompiledModel compileText(const std::string& text) {
+  lang::SourceManager sources;
+  return structure::compile(flattenText(sources, "test.mo", text, rigOptions()));
+}
+
+testing::TableSink run(const structure::CompiledModel& model, double stop, double interval,
+                       std::vector<std::pair<std::string, double>> overrides = {},
+                       std::vector<std::string> vars = {}) {
+  testing::TableSink sink;
+  sim::SimulationOptions o;
+  o.stop = stop;
+  o.interval = interval;
+  o.rtol = 1e-8;
+  o.overrides = std::move(overrides);
+  o.vars = std::move(vars);
+  sim::simulate(model, o, sink);
+  return sink;
+}
+
+// The DMSP-20-200N Tondu-Lopez factor a (1 - k eps)^2 - b (PNEUMATICS.md fit), independent of the
+// models.
+double tonduLopezFactor(double eps) {
+  const double alpha0 = 25.3 * 3.14159265358979 / 180, k = 1.446;
+  const double a = 3 / std::pow(std::tan(alpha0), 2), b = 1 / std::pow(std::sin(alpha0), 2);
+  return a * std::pow(1 - k * eps, 2) - b;
+}
+constexpr double kArea = std::numbers::pi * 0.01 * 0.01;                        // pi r0^2
+constexpr double kMgl = 0.061 * 75 * 0.606 * 0.246 * 1.8 * 9.80665;             // Winter's shank
+constexpr double kPulley = 0.03, kL0 = 0.2, kAmbient = 101325, kSmooth = 1000;  // KneeFlexPlant
+
+// Collocation needs a smooth index-1 DAE: no index reduction, no relation that makes an event.
+void expectIndexOneAndEventFree(const structure::CompiledModel& m, const std::string& what) {
+  EXPECT_EQ(m.report.index, 1) << what;
+  EXPECT_EQ(m.report.differentiations, 0) << what;
+  EXPECT_TRUE(m.events.crossingRelations.empty()) << what;
+  EXPECT_TRUE(m.events.timeRelations.empty()) << what;
+  EXPECT_EQ(m.events.relationTape.numOutputs(), 0u) << what;
+  EXPECT_EQ(m.events.sampleTape.numOutputs(), 0u) << what;
+  EXPECT_TRUE(m.events.clauses.empty()) << what;
+  EXPECT_FALSE(m.events.any()) << what;
+}
+
+TEST(OptimRig, PlantAndProblemsAreIndexOneAndEventFree) {
+  expectIndexOneAndEventFree(compileRigFile("KneeFlexPlant.mo", ""), "KneeFlexPlant");
+  for (const char* name : {"KneeFlexMinAir", "KneeFlexMinTime", "KneeGaitFeedforward"}) {
+    structure::CompiledModel m = compileRigFile(std::string(name) + ".mo", name);
+    expectIndexOneAndEventFree(m, name);
+    EXPECT_TRUE(m.flat.optimization.present) << name;
+  }
+}
+
+// The full rig, for contrast, is not: its cables go slack and its muscles hit end stops.
+TEST(OptimRig, TheLibraryRigHasEventsTheSmoothPlantRemoves) {
+  structure::CompiledModel rig = compileRigFile("KneeRigPlant.mo", "");
+  EXPECT_TRUE(rig.events.any());
+}
+
+// ISO 6358-1 (m = 1/2): m_flow = C rho0 p_up sqrt(1 - ((pr - b)/(1 - b))^2), 1 when choked.
+double iso6358(double C, double b, double pUp, double pDn) {
+  double pr = pDn / pUp, w = (pr - b) / (1 - b);
+  return C * 1.185 * pUp * (pr <= b ? 1.0 : std::sqrt(1 - w * w));
+}
+
+TEST(OptimRig, SmoothRestrictionFollowsIso6358AndIsOddInThePressureDrop) {
+  const std::vector<double> ratios = {0.1, 0.3, 0.5, 0.8, 0.95, 0.99, 0.99999};
+  const double C = 4e-9, b = 0.3, pUp = 6e5;
+  std::ostringstream m;
+  m << std::setprecision(17) << "model Orifices\n";
+  for (std::size_t i = 0; i < ratios.size(); ++i) {
+    m << "  Pneumo.Sources.FixedPressure hi" << i << "(p = " << pUp << "), lo" << i
+      << "(p = " << pUp * ratios[i] << ");\n"
+      << "  KneeFlexParts.Orifice fwd" << i << "(C = " << C << ", b = " << b << "), rev" << i
+      << "(C = " << C << ", b = " << b << ");\n";
+  }
+  m << "equation\n";
+  for (std::size_t i = 0; i < ratios.size(); ++i) {
+    m << "  connect(hi" << i << ".port, fwd" << i << ".port_a); connect(fwd" << i << ".port_b, lo"
+      << i << ".port);\n"
+      << "  connect(lo" << i << ".port, rev" << i << ".port_a); connect(rev" << i << ".port_b, hi"
+      << i << ".port);\n"
+      << "  fwd" << i << ".opening = 1; rev" << i << ".opening = 0.5;\n";
+  }
+  m << "end Orifices;\n";
+  structure::CompiledModel model = compileText(m.str());
+  expectIndexOneAndEventFree(model, "Orifices");
+  testing::TableSink out = run(model, 1e-3, 1e-3);
+  for (std::size_t i = 0; i < ratios.size(); ++i) {
+    double expected = iso6358(C, b, pUp, pUp * ratios[i]);
+    double fwd = out.last("fwd" + std::to_string(i) + ".m_flow"),
+           rev = out.last("rev" + std::to_string(i) + ".m_flow");
+    // Choked: exact. Subsonic: the regularised root s/(s^2 + delta^2)^(1/4) is low by about
+    // delta^2/(4 s^2) against sqrt(s) (2.5e-5 at s = 0.1); inside the laminar band |s| < delta the
+    // flow is linear in s
+    double s = 1 - ratios[i], delta = 1e-3;
+    double bound = ratios[i] <= b ? 1e-12 : delta * delta / (4 * s * s) + 1e-6;
+    double tol = s > 10 * delta ? bound : 1.0;
+    EXPECT_NEAR(fwd / expected, 1.0, tol) << "pr = " << ratios[i];
+    EXPECT_NEAR(rev / fwd, -0.5, 1e-12) << "pr = " << ratios[i];
+    if (s < delta) {
+      // Linear band: s/(s^2 + delta^2)^(1/4) -> s/sqrt(delta) and w -> 1, so
+      // m_flow -> C rho0 sqrt(2/(delta (1 - b))) dp
+      double slope = C * 1.185 * std::sqrt(2 / (delta * (1 - b)));
+      EXPECT_NEAR(fwd / (pUp * s) / slope, 1.0, 1e-4) << "pr = " << ratios[i];
+    }
+  }
+}
+
+TEST(OptimRig, SmoothRestrictionIsContinuouslyDifferentiableAtTheCriticalRatio) {
+  // Flow through a fixed upstream pressure as the downstream one passes b p_up: one-sided
+  // difference quotients on both sides agree (C1), and the slope is zero there (ISO 6358-1).
+  const double pUp = 6e5, b = 0.3;
+  auto flow = [&](double pDn) {
+    std::ostringstream m;
+    m << "model One\n  Pneumo.Sources.FixedPressure hi(p = " << pUp << "), lo(p = " << pDn << ");\n"
+      << "  KneeFlexParts.Orifice o(b = " << b << ");\nequation\n"
+      << "  connect(hi.port, o.port_a); connect(o.port_b, lo.port); o.opening = 1;\nend One;\n";
+    return run(compileText(m.str()), 1e-3, 1e-3).last("o.m_flow");
+  };
+  const double h = 10, at = b * pUp, f0 = flow(at), below = (f0 - flow(at - h)) / h,
+               above = (flow(at + h) - f0) / h;
+  const double scale = 4e-9 * 1.185;  // C rho0: the slope scale, kg/(s Pa)
+  EXPECT_NEAR(below / scale, 0.0, 1e-9);
+  EXPECT_NEAR(above / scale, 0.0, 1e-4);  // O(h) for the subsonic side, whose slope starts at 0
+}
+
+TEST(OptimRig, PlantStartsAtRestInTheHandSolvedStaticBalance) {
+  structure::CompiledModel plant = compileRigFile("KneeFlexPlant.mo", "");
+  // Seated, theta = 0: the flexor holds 0.2 bar gauge, the extensor balances r (T_E - T_F) = m g l
+  {
+    testing::TableSink out = run(plant, 1e-3, 1e-3, {}, {"flexor.p", "extensor.p", "shank.a"});
+    double gF = 2e4, gE = (kArea * gF * tonduLopezFactor(-0.03) + kMgl / kPulley) /
+                          (kArea * tonduLopezFactor(0.15));
+    EXPECT_NEAR(out.column("flexor.p")[0], kAmbient + gF - kSmooth * kSmooth / (4 * gF), 1e-6);
+    EXPECT_NEAR(out.column("extensor.p")[0], kAmbient + gE - kSmooth * kSmooth / (4 * gE), 1e-4);
+    EXPECT_NEAR(out.column("shank.a")[0], 0.0, 1e-9);
+  }
+  // Standing at 5 deg: the extensor holds 0.2 bar gauge, the flexor balances r (T_F - T_E) = m g l
+  // sin(theta)
+  {
+    const double th = 5 * std::numbers::pi / 180;
+    testing::TableSink out = run(plant, 1e-3, 1e-3, {{"theta_down", 0}, {"theta_start", th}},
+                                 {"flexor.p", "extensor.p", "shank.a"});
+    double epsF = -0.03 + kPulley * th / kL0, epsE = 0.15 - kPulley * th / kL0;
+    double gE = 2e4, gF = (kArea * gE * tonduLopezFactor(epsE) + kMgl * std::sin(th) / kPulley) /
+                          (kArea * tonduLopezFactor(epsF));
+    EXPECT_NEAR(out.column("flexor.p")[0], kAmbient + gF - kSmooth * kSmooth / (4 * gF), 1e-4);
+    EXPECT_NEAR(out.column("shank.a")[0], 0.0, 1e-9);
+  }
+}
+
+TEST(OptimRig, PlantSimulatesWithConstantCommandsAndConservesAir) {
+  structure::CompiledModel plant = compileRigFile("KneeFlexPlant.mo", "");
+  // Extensor vented, flexor fed a little: the knee flexes about 90 deg in 0.6 s
+  testing::TableSink out = run(
+      plant, 0.6, 0.01, {{"uF", 6}, {"uE", 0}},
+      {"theta", "flexor.m", "extensor.m", "airUsed", "airVented", "flexor.eps", "extensor.eps"});
+  EXPECT_GT(out.last("theta"), 80 * std::numbers::pi / 180);
+  EXPECT_LT(out.last("theta"), 95 * std::numbers::pi / 180);
+  EXPECT_LT(out.last("flexor.eps"), 0.25);
+  // Air drawn from the supply minus air let out is what the muscles gained
+  const std::vector<double>& mF = out.column("flexor.m");
+  const std::vector<double>& mE = out.column("extensor.m");
+  for (std::size_t k = 0; k < mF.size(); ++k) {
+    double gained = mF[k] + mE[k] - mF[0] - mE[0];
+    double balance = out.column("airUsed")[k] - out.column("airVented")[k];
+    EXPECT_NEAR(gained, balance, 1e-9 + 1e-6 * std::abs(gained)) << "t = " << out.times()[k];
+  }
+  // With both valves closed the knee stays near rest (the valves' leakage only)
+  testing::TableSink closed = run(plant, 1.0, 0.1, {}, {"theta"});
+  EXPECT_LT(std::abs(closed.last("theta")), 2 * std::numbers::pi / 180);
+}
+
+// A trajectory table as pneumo optimize writes it: time,uF,uE,theta (hand-made here).
+std::string writeTable(const std::string& name, const std::vector<std::vector<double>>& rows) {
+  std::string path = (std::filesystem::temp_directory_path() / name).string();
+  std::ofstream f(path);
+  f << "time,uF,uE,theta\n";
+  for (const auto& r : rows) f << r[0] << "," << r[1] << "," << r[2] << "," << r[3] << "\n";
+  return path;
+}
+
+TEST(OptimRig, ReplayFeedsTheTablesCommandsToThePlant) {
+  // Piecewise-linear commands: vent the extensor over 0.1 s, then open the flexor to 6 V from 0.3 s
+  std::string path = writeTable(
+      "optim_rig_hand.csv",
+      {{0, 5, 5, 0}, {0.1, 5, 0, 0.1}, {0.3, 5, 0, 0.5}, {0.4, 6, 0, 1.0}, {0.6, 6, 0, 1.5}});
+  structure::CompiledModel replay =
+      compileText("model R\n  extends KneeFlexReplay(inputFile = \"" + path + "\");\nend R;\n");
+  // The same commands written as equations in time
+  structure::CompiledModel reference = compileText(
+      "model Ref\n  KneeFlexPlant plant;\nequation\n"
+      "  plant.uE = if time < 0.1 then 5 - 50*time else 0;\n"
+      "  plant.uF = if time < 0.3 then 5 elseif time < 0.4 then 5 + 10*(time - 0.3) else 6;\nend "
+      "Ref;\n");
+  testing::TableSink a =
+      run(replay, 0.6, 0.01, {},
+          {"plant.theta", "plant.uF", "plant.uE", "theta_opt_deg", "deviation_deg"});
+  testing::TableSink b = run(reference, 0.6, 0.01, {}, {"plant.theta", "plant.uF", "plant.uE"});
+  // The reference has events (rows at the kinks of its commands too): compare on the output grid
+  std::size_t j = 0;
+  for (std::size_t k = 0; k < a.times().size(); ++k) {
+    while (j < b.times().size() && std::abs(b.times()[j] - a.times()[k]) > 1e-9) ++j;
+    ASSERT_LT(j, b.times().size()) << "t = " << a.times()[k];
+    EXPECT_NEAR(a.column("plant.uF")[k], b.column("plant.uF")[j], 1e-12);
+    EXPECT_NEAR(a.column("plant.uE")[k], b.column("plant.uE")[j], 1e-12);
+    EXPECT_NEAR(a.column("plant.theta")[k], b.column("plant.theta")[j], 1e-5)
+        << "t = " << a.times()[k];
+    double t = a.times()[k];
+    // The optimised angle interpolated from the table, and the deviation from it
+    double thetaTable = t < 0.1   ? t
+                        : t < 0.3 ? 0.1 + 2 * (t - 0.1)
+                        : t < 0.4 ? 0.5 + 5 * (t - 0.3)
+                                  : 1.0 + 2.5 * (t - 0.4);
+    EXPECT_NEAR(a.column("theta_opt_deg")[k], thetaTable * 180 / std::numbers::pi, 1e-9);
+    EXPECT_NEAR(a.column("deviation_deg")[k],
+                (a.column("plant.theta")[k] - thetaTable) * 180 / std::numbers::pi, 1e-9);
+  }
+  std::remove(path.c_str());
+}
+
+// A CSV with a header row, by column name.
+struct Csv {
+  std::vector<std::string> names;
+  std::vector<std::vector<double>> rows;
+  std::size_t column(const std::string& name) const {
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      if (names[i] == name) return i;
+    }
+    ADD_FAILURE() << "no column " << name;
+    return 0;
+  }
+};
+
+Csv readCsv(const std::string& path) {
+  Csv t;
+  std::ifstream in(path);
+  std::string line;
+  if (!std::getline(in, line)) return t;
+  std::stringstream header(line);
+  for (std::string cell; std::getline(header, cell, ',');) t.names.push_back(cell);
+  while (std::getline(in, line)) {
+    std::stringstream row(line);
+    std::vector<double> values;
+    for (std::string cell; std::getline(row, cell, ',');) values.push_back(std::stod(cell));
+    t.rows.push_back(values);
+  }
+  return t;
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// pneumo optimize on the minimum-air flexion (15 mesh intervals, Radau IIA with 3 points), then
+// the replay of its valve commands, open loop, on the same plant.
+TEST(OptimRig, MinimumAirFlexionReachesNinetyDegreesAndItsReplayStaysWithinHalfADegree) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "optim_rig_minair";
+  std::filesystem::create_directories(dir);
+  const std::string csv = (dir / "flex.csv").string(), log = (dir / "log.txt").string();
+  std::string command = std::string(PNEUMO_EXE) + " optimize " + kRigDir +
+                        "/KneeFlexMinAir.mo --model KneeFlexMinAir" +
+                        " --intervals 15 --ipopt print_level=0 -o " + csv + " > " + log + " 2>&1";
+  ASSERT_EQ(std::system(command.c_str()), 0) << slurp(log);
+  std::string out = slurp(log);
+  ASSERT_NE(out.find("objective = "), std::string::npos) << out;
+  double objective = std::stod(out.substr(out.rfind("objective = ") + 12));
+
+  Csv opt = readCsv(csv);
+  ASSERT_GT(opt.rows.size(), 10u);
+  const double deg = std::numbers::pi / 180;
+  const std::vector<double>& last = opt.rows.back();
+  EXPECT_NEAR(last[0], 1.0, 1e-12);
+  // The point constraints: 90 deg and at rest at finalTime
+  EXPECT_NEAR(last[opt.column("theta")], 90 * deg, 1e-6);
+  EXPECT_NEAR(last[opt.column("omega")], 0.0, 1e-6);
+  // The path constraints and the command bounds at every point of the trajectory
+  for (const auto& r : opt.rows) {
+    EXPECT_LE(r[opt.column("theta")], 95 * deg + 1e-6);
+    EXPECT_LE(r[opt.column("flexor.p")], 7.01325e5 + 1);
+    EXPECT_LE(r[opt.column("extensor.p")], 7.01325e5 + 1);
+    EXPECT_LE(r[opt.column("flexor.eps")], 0.25 + 1e-8);
+    EXPECT_GE(r[opt.column("uF")], -1e-8);
+    EXPECT_LE(r[opt.column("uF")], 10 + 1e-8);
+    EXPECT_GE(r[opt.column("uE")], -1e-8);
+    EXPECT_LE(r[opt.column("uE")], 10 + 1e-8);
+  }
+  // The objective is the cost state at finalTime (air in g plus the effort term). The air is at
+  // least what the flexor valve's supply path leaks in 1 s even when closed: the flexor stays
+  // below b p_supply, so that path is choked, C leakage rho0 p_supply
+  EXPECT_NEAR(objective, last[opt.column("cost")], 1e-8);
+  double air = last[opt.column("airUsed")];
+  for (const auto& r : opt.rows) ASSERT_LT(r[opt.column("flexor.p")], 0.3 * 7e5);
+  const double C = (100.0 / 60000) / (7e5 * std::sqrt(1 - std::pow((6.0 / 7 - 0.3) / 0.7, 2)));
+  EXPECT_GT(air, C * 0.002 * 1.185 * 7e5 * 1.0);
+  EXPECT_LT(air * 1e3, objective);
+
+  // Replay, open loop: the simulated knee angle stays within 0.5 deg of the optimised one over
+  // the whole flexion (measured: 0.26 deg at 15 intervals, 0.024 deg at 50). The difference is
+  // the collocation's discretisation error plus the linear interpolation of the commands
+  // between collocation points; half a degree is 1/180 of the motion.
+  structure::CompiledModel replay =
+      compileText("model R\n  extends KneeFlexReplay(inputFile = \"" + csv + "\");\nend R;\n");
+  testing::TableSink sim =
+      run(replay, 1.0, 0.005, {}, {"deviation_deg", "theta_deg", "plant.airUsed"});
+  double worst = 0;
+  for (double d : sim.column("deviation_deg")) worst = std::max(worst, std::abs(d));
+  EXPECT_LT(worst, 0.5);
+  EXPECT_NEAR(sim.last("theta_deg"), 90.0, 0.5);
+  // The replay draws the same air within 1 %
+  EXPECT_NEAR(sim.last("plant.airUsed") / air, 1.0, 0.01);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace pneumo
