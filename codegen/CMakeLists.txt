@@ -1,6 +1,8 @@
 # Emits C++ (and FMI wrappers) from a compiled model.
 # The headers copied into every generated folder, embedded in the library.
 set(PNEUMO_EMBEDDED_FILES
+  runtime/channel_map.h
+  runtime/comedi_device.h
   runtime/device.h
   runtime/fixed_step.h
   runtime/linear_solve.h

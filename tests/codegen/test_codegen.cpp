@@ -297,6 +297,29 @@ TEST(Codegen, CmakeBuildRealTimeLoopAndSupervisor) {
       << log;
   EXPECT_NE(log.find("safe state: above maximum of tank.p"), std::string::npos) << log;
   EXPECT_EQ(shell(q(bin / (r.name + "_rt")) + " --device nidaq", &log), 2) << log;
+  // A Comedi board: the channel map is checked against the model's inputs, then the device
+  // is opened (there is no DAQ board on a test machine, so opening fails with comedilib's reason).
+  const bool haveComedi = fs::exists("/usr/include/comedilib.h");
+  {
+    std::FILE* f = std::fopen((dir / "bad.map").c_str(), "w");
+    std::fputs("in tank.p ai 0 0 0 ground 1e5 0\n", f);
+    std::fclose(f);
+    f = std::fopen((dir / "empty.map").c_str(), "w");
+    std::fputs("# the tank has no inputs or outputs\n", f);
+    std::fclose(f);
+  }
+  const std::string comedi = q(bin / (r.name + "_rt")) + " --device comedi:/dev/comedi-absent --duration 0.01";
+  if (haveComedi) {
+    EXPECT_EQ(shell(comedi + " --channels " + q(dir / "bad.map"), &log), 1) << log;
+    EXPECT_NE(log.find("bad.map:1: error: the model has no input 'tank.p'"), std::string::npos) << log;
+    EXPECT_EQ(shell(comedi + " --channels " + q(dir / "empty.map"), &log), 1) << log;
+    EXPECT_NE(log.find("cannot open the Comedi device '/dev/comedi-absent'"), std::string::npos) << log;
+    EXPECT_EQ(shell(comedi, &log), 2) << log;
+    EXPECT_NE(log.find("needs --channels MAP"), std::string::npos) << log;
+  } else {
+    EXPECT_EQ(shell(comedi + " --channels " + q(dir / "empty.map"), &log), 2) << log;
+    EXPECT_NE(log.find("no Comedi support"), std::string::npos) << log;
+  }
 }
 
 struct FmuFixture {
