@@ -62,15 +62,18 @@ inline std::string known(const char* const* names, int count) {
 // Parses `text` (from `file`, for messages) against the model's input and output names.
 // Returns an empty string on success, else "file:line: error: ..." naming what to fix.
 template <int MaxChannels>
-std::string parseChannelMap(const std::string& text, const std::string& file, const char* const* inputNames,
-                            int numInputs, const char* const* outputNames, int numOutputs,
+std::string parseChannelMap(const std::string& text, const std::string& file,
+                            const char* const* inputNames, int numInputs,
+                            const char* const* outputNames, int numOutputs,
                             ChannelMap<MaxChannels>& map) {
   map.size = 0;
   std::vector<bool> inputMapped(static_cast<std::size_t>(numInputs), false);
   std::istringstream lines(text);
   std::string line;
   int lineNo = 0;
-  auto fail = [&](const std::string& what) { return file + ":" + std::to_string(lineNo) + ": error: " + what; };
+  auto fail = [&](const std::string& what) {
+    return file + ":" + std::to_string(lineNo) + ": error: " + what;
+  };
   while (std::getline(lines, line)) {
     ++lineNo;
     if (const std::size_t hash = line.find('#'); hash != std::string::npos) line.erase(hash);
@@ -79,27 +82,36 @@ std::string parseChannelMap(const std::string& text, const std::string& file, co
     for (std::string s; words >> s;) w.push_back(s);
     if (w.empty()) continue;
     if (w.size() < 9) {
-      return fail("a channel needs 9 fields (in|out NAME ai|ao|counter SUBDEVICE CHANNEL RANGE AREF GAIN OFFSET), found " +
-                  std::to_string(w.size()));
+      return fail(
+          "a channel needs 9 fields (in|out NAME ai|ao|counter SUBDEVICE CHANNEL RANGE AREF GAIN "
+          "OFFSET), found " +
+          std::to_string(w.size()));
     }
-    if (map.size >= MaxChannels) return fail("more than " + std::to_string(MaxChannels) + " channels");
+    if (map.size >= MaxChannels)
+      return fail("more than " + std::to_string(MaxChannels) + " channels");
     Channel c;
     c.line = lineNo;
     const bool isInput = w[0] == "in";
     if (!isInput && w[0] != "out") return fail("'" + w[0] + "' must be 'in' or 'out'");
-    if (w[2] == "ai") c.kind = ChannelKind::AnalogIn;
-    else if (w[2] == "ao") c.kind = ChannelKind::AnalogOut;
-    else if (w[2] == "counter") c.kind = ChannelKind::Counter;
-    else return fail("unknown channel kind '" + w[2] + "': use ai, ao or counter");
+    if (w[2] == "ai")
+      c.kind = ChannelKind::AnalogIn;
+    else if (w[2] == "ao")
+      c.kind = ChannelKind::AnalogOut;
+    else if (w[2] == "counter")
+      c.kind = ChannelKind::Counter;
+    else
+      return fail("unknown channel kind '" + w[2] + "': use ai, ao or counter");
     if (isInput == (c.kind == ChannelKind::AnalogOut)) {
       return fail(isInput ? "an input is read from an 'ai' or 'counter' channel, not 'ao'"
                           : "an output is written to an 'ao' channel");
     }
-    c.model = isInput ? detail::findName(w[1], inputNames, numInputs) : detail::findName(w[1], outputNames, numOutputs);
+    c.model = isInput ? detail::findName(w[1], inputNames, numInputs)
+                      : detail::findName(w[1], outputNames, numOutputs);
     if (c.model < 0) {
       return fail("the model has no " + std::string(isInput ? "input" : "output") + " '" + w[1] +
                   "'; its " + (isInput ? "inputs" : "outputs") + " are: " +
-                  (isInput ? detail::known(inputNames, numInputs) : detail::known(outputNames, numOutputs)));
+                  (isInput ? detail::known(inputNames, numInputs)
+                           : detail::known(outputNames, numOutputs)));
     }
     try {
       std::size_t used = 0;
@@ -114,24 +126,34 @@ std::string parseChannelMap(const std::string& text, const std::string& file, co
       c.gain = number(w[7], "gain");
       c.offset = number(w[8], "offset");
       for (std::size_t k = 9; k < w.size(); ++k) {
-        if (w[k].rfind("safe=", 0) == 0 && c.kind == ChannelKind::AnalogOut) c.safeVolts = number(w[k].substr(5), "safe");
-        else if (w[k].rfind("bits=", 0) == 0 && c.kind == ChannelKind::Counter) c.counterBits = static_cast<int>(number(w[k].substr(5), "bits"));
-        else return fail("unknown option '" + w[k] + "' (safe=VOLTS on ao, bits=N on counter)");
+        if (w[k].rfind("safe=", 0) == 0 && c.kind == ChannelKind::AnalogOut)
+          c.safeVolts = number(w[k].substr(5), "safe");
+        else if (w[k].rfind("bits=", 0) == 0 && c.kind == ChannelKind::Counter)
+          c.counterBits = static_cast<int>(number(w[k].substr(5), "bits"));
+        else
+          return fail("unknown option '" + w[k] + "' (safe=VOLTS on ao, bits=N on counter)");
       }
     } catch (const std::exception&) {
       return fail("subdevice, channel, range, gain, offset and options must be numbers");
     }
     if (c.kind == ChannelKind::Counter) {
-      if (w[6] != "-" && w[6] != "ground") return fail("a counter has no analog reference: write '-'");
+      if (w[6] != "-" && w[6] != "ground")
+        return fail("a counter has no analog reference: write '-'");
       if (c.counterBits < 2 || c.counterBits > 32) return fail("bits must be between 2 and 32");
-    } else if (w[6] == "ground") c.aref = AnalogRef::Ground;
-    else if (w[6] == "common") c.aref = AnalogRef::Common;
-    else if (w[6] == "diff") c.aref = AnalogRef::Diff;
-    else if (w[6] == "other") c.aref = AnalogRef::Other;
-    else return fail("unknown analog reference '" + w[6] + "': use ground, common, diff or other");
+    } else if (w[6] == "ground")
+      c.aref = AnalogRef::Ground;
+    else if (w[6] == "common")
+      c.aref = AnalogRef::Common;
+    else if (w[6] == "diff")
+      c.aref = AnalogRef::Diff;
+    else if (w[6] == "other")
+      c.aref = AnalogRef::Other;
+    else
+      return fail("unknown analog reference '" + w[6] + "': use ground, common, diff or other");
     if (c.gain == 0.0) return fail("the gain of '" + w[1] + "' is zero");
     if (isInput) {
-      if (inputMapped[static_cast<std::size_t>(c.model)]) return fail("input '" + w[1] + "' is mapped twice");
+      if (inputMapped[static_cast<std::size_t>(c.model)])
+        return fail("input '" + w[1] + "' is mapped twice");
       inputMapped[static_cast<std::size_t>(c.model)] = true;
     }
     map.channels[map.size++] = c;
@@ -139,8 +161,8 @@ std::string parseChannelMap(const std::string& text, const std::string& file, co
   for (int k = 0; k < numInputs; ++k) {
     if (!inputMapped[static_cast<std::size_t>(k)]) {
       lineNo = 0;
-      return file + ": error: model input '" + inputNames[k] + "' has no channel; add a line 'in " + inputNames[k] +
-             " ai|counter ...'";
+      return file + ": error: model input '" + inputNames[k] + "' has no channel; add a line 'in " +
+             inputNames[k] + " ai|counter ...'";
     }
   }
   return "";
@@ -148,11 +170,14 @@ std::string parseChannelMap(const std::string& text, const std::string& file, co
 
 // Board units to the model's value for an input channel (counts of a `bits`-wide
 // counter read as signed).
-inline double inputValue(const Channel& c, double boardValue) { return c.gain * boardValue + c.offset; }
+inline double inputValue(const Channel& c, double boardValue) {
+  return c.gain * boardValue + c.offset;
+}
 inline double signedCount(const Channel& c, unsigned long raw) {
   const unsigned long long modulus = 1ull << c.counterBits;
   const unsigned long long r = static_cast<unsigned long long>(raw) & (modulus - 1);
-  return r >= modulus / 2 ? static_cast<double>(r) - static_cast<double>(modulus) : static_cast<double>(r);
+  return r >= modulus / 2 ? static_cast<double>(r) - static_cast<double>(modulus)
+                          : static_cast<double>(r);
 }
 // The model's output value to volts, clamped to [lo, hi].
 inline double outputVolts(const Channel& c, double value, double lo, double hi) {

@@ -29,18 +29,23 @@ class ComediDevice final : public Device {
     map_ = map;
     comedi_set_global_oor_behavior(COMEDI_OOR_NUMBER);
     dev_ = comedi_open(path.c_str());
-    if (!dev_) return "cannot open the Comedi device '" + path + "': " + comedi_strerror(comedi_errno());
+    if (!dev_)
+      return "cannot open the Comedi device '" + path + "': " + comedi_strerror(comedi_errno());
     for (int k = 0; k < map_.size; ++k) {
       const Channel& c = map_.channels[k];
       const std::string where = "channel map line " + std::to_string(c.line) + ": ";
       const int type = comedi_get_subdevice_type(dev_, c.subdevice);
-      const int want = c.kind == ChannelKind::AnalogIn ? COMEDI_SUBD_AI
+      const int want = c.kind == ChannelKind::AnalogIn    ? COMEDI_SUBD_AI
                        : c.kind == ChannelKind::AnalogOut ? COMEDI_SUBD_AO
                                                           : COMEDI_SUBD_COUNTER;
-      if (type < 0) return where + "no subdevice " + std::to_string(c.subdevice) + " on '" + path + "'";
-      if (type != want) return where + "subdevice " + std::to_string(c.subdevice) + " is not of the channel's kind";
+      if (type < 0)
+        return where + "no subdevice " + std::to_string(c.subdevice) + " on '" + path + "'";
+      if (type != want)
+        return where + "subdevice " + std::to_string(c.subdevice) + " is not of the channel's kind";
       maxdata_[k] = comedi_get_maxdata(dev_, c.subdevice, c.channel);
-      if (maxdata_[k] == 0) return where + "no channel " + std::to_string(c.channel) + " on subdevice " + std::to_string(c.subdevice);
+      if (maxdata_[k] == 0)
+        return where + "no channel " + std::to_string(c.channel) + " on subdevice " +
+               std::to_string(c.subdevice);
       if (c.kind != ChannelKind::Counter) {
         range_[k] = comedi_get_range(dev_, c.subdevice, c.channel, c.range);
         if (!range_[k]) return where + "no range " + std::to_string(c.range) + " on this channel";
@@ -58,11 +63,14 @@ class ComediDevice final : public Device {
       const Channel& c = map_.channels[k];
       if (c.kind == ChannelKind::AnalogOut) continue;
       lsampl_t raw = 0;
-      if (comedi_data_read(dev_, c.subdevice, c.channel, c.range, static_cast<unsigned>(c.aref), &raw) < 0) {
+      if (comedi_data_read(dev_, c.subdevice, c.channel, c.range, static_cast<unsigned>(c.aref),
+                           &raw) < 0) {
         ok = false;
         continue;
       }
-      const double board = c.kind == ChannelKind::Counter ? signedCount(c, raw) : comedi_to_phys(raw, range_[k], maxdata_[k]);
+      const double board = c.kind == ChannelKind::Counter
+                               ? signedCount(c, raw)
+                               : comedi_to_phys(raw, range_[k], maxdata_[k]);
       inputs[c.model] = inputValue(c, board);
     }
     return ok;
@@ -88,7 +96,8 @@ class ComediDevice final : public Device {
   bool put(int k, double volts) {
     const Channel& c = map_.channels[k];
     const lsampl_t raw = comedi_from_phys(volts, range_[k], maxdata_[k]);
-    return comedi_data_write(dev_, c.subdevice, c.channel, c.range, static_cast<unsigned>(c.aref), raw) >= 0;
+    return comedi_data_write(dev_, c.subdevice, c.channel, c.range, static_cast<unsigned>(c.aref),
+                             raw) >= 0;
   }
 
   comedi_t* dev_ = nullptr;

@@ -51,7 +51,8 @@ TEST(ChannelMap, ScalesCountsVoltsAndClampsOutputs) {
   ASSERT_EQ(parse(kRigMap, map), "");
   const auto& enc = map.channels[0];
   EXPECT_NEAR(pneumo::rt::inputValue(enc, pneumo::rt::signedCount(enc, 32768)), M_PI / 2, 1e-12);
-  EXPECT_NEAR(pneumo::rt::inputValue(enc, pneumo::rt::signedCount(enc, (1ul << 24) - 32768)), -M_PI / 2, 1e-12);
+  EXPECT_NEAR(pneumo::rt::inputValue(enc, pneumo::rt::signedCount(enc, (1ul << 24) - 32768)),
+              -M_PI / 2, 1e-12);
   EXPECT_DOUBLE_EQ(pneumo::rt::inputValue(map.channels[1], 5.0), 6.01325e5);
   EXPECT_DOUBLE_EQ(pneumo::rt::outputVolts(map.channels[3], 7.5, 0.0, 10.0), 7.5);
   EXPECT_DOUBLE_EQ(pneumo::rt::outputVolts(map.channels[3], 12.0, 0.0, 10.0), 10.0);
@@ -63,23 +64,30 @@ TEST(ChannelMap, ScalesCountsVoltsAndClampsOutputs) {
 TEST(ChannelMap, BadMapsNameTheLineAndTheFix) {
   ChannelMap<8> map;
   EXPECT_EQ(parse("in rig.theta ai 0 0 0 ground 1 0\n", map),
-            "rig.map:1: error: the model has no input 'rig.theta'; its inputs are: rig.theta_meas, rig.pF_meas, "
+            "rig.map:1: error: the model has no input 'rig.theta'; its inputs are: rig.theta_meas, "
+            "rig.pF_meas, "
             "rig.pE_meas");
   EXPECT_EQ(parse("\nin rig.theta_meas adc 0 0 0 ground 1 0\n", map),
             "rig.map:2: error: unknown channel kind 'adc': use ai, ao or counter");
-  EXPECT_EQ(parse("out ctrl.uF ai 0 0 0 ground 1 0\n", map), "rig.map:1: error: an output is written to an 'ao' channel");
+  EXPECT_EQ(parse("out ctrl.uF ai 0 0 0 ground 1 0\n", map),
+            "rig.map:1: error: an output is written to an 'ao' channel");
   EXPECT_EQ(parse("in rig.pF_meas ai 0 0 0 ground\n", map),
-            "rig.map:1: error: a channel needs 9 fields (in|out NAME ai|ao|counter SUBDEVICE CHANNEL RANGE AREF GAIN "
+            "rig.map:1: error: a channel needs 9 fields (in|out NAME ai|ao|counter SUBDEVICE "
+            "CHANNEL RANGE AREF GAIN "
             "OFFSET), found 7");
-  EXPECT_EQ(parse("in rig.pF_meas ai 0 x 0 ground 1 0\n", map),
-            "rig.map:1: error: subdevice, channel, range, gain, offset and options must be numbers");
-  EXPECT_EQ(parse("in rig.pF_meas ai 0 0 0 earth 1 0\n", map),
-            "rig.map:1: error: unknown analog reference 'earth': use ground, common, diff or other");
-  EXPECT_EQ(parse("out ctrl.uF ao 1 0 0 ground 0 0\n", map), "rig.map:1: error: the gain of 'ctrl.uF' is zero");
+  EXPECT_EQ(
+      parse("in rig.pF_meas ai 0 x 0 ground 1 0\n", map),
+      "rig.map:1: error: subdevice, channel, range, gain, offset and options must be numbers");
+  EXPECT_EQ(
+      parse("in rig.pF_meas ai 0 0 0 earth 1 0\n", map),
+      "rig.map:1: error: unknown analog reference 'earth': use ground, common, diff or other");
+  EXPECT_EQ(parse("out ctrl.uF ao 1 0 0 ground 0 0\n", map),
+            "rig.map:1: error: the gain of 'ctrl.uF' is zero");
   EXPECT_EQ(parse(kRigMap + "in rig.pF_meas ai 0 2 0 diff 1 0\n", map),
             "rig.map:7: error: input 'rig.pF_meas' is mapped twice");
   EXPECT_EQ(parse("in rig.theta_meas counter 4 0 0 - 1 0\nin rig.pF_meas ai 0 0 0 diff 1 0\n", map),
-            "rig.map: error: model input 'rig.pE_meas' has no channel; add a line 'in rig.pE_meas ai|counter ...'");
+            "rig.map: error: model input 'rig.pE_meas' has no channel; add a line 'in rig.pE_meas "
+            "ai|counter ...'");
 }
 
 }  // namespace

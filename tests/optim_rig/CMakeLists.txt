@@ -4,6 +4,7 @@
 add_executable(test_optim_rig test_optim_rig.cpp)
 target_link_libraries(test_optim_rig PRIVATE pneumo_engine GTest::gtest_main)
 target_compile_definitions(test_optim_rig PRIVATE PNEUMO_EXE="$<TARGET_FILE:pneumo>"
-                                                  PNEUMO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+                                                  PNEUMO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                                  PNEUMO_CXX="${CMAKE_CXX_COMPILER}")
 add_dependencies(test_optim_rig pneumo)
 gtest_discover_tests(test_optim_rig)

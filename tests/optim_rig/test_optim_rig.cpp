@@ -350,6 +350,33 @@ TEST(OptimRig, MinimumAirFlexionReachesNinetyDegreesAndItsReplayStaysWithinHalfA
   EXPECT_NEAR(sim.last("theta_deg"), 90.0, 0.5);
   // The replay draws the same air within 1 %
   EXPECT_NEAR(sim.last("plant.airUsed") / air, 1.0, 0.01);
+
+  // The same replay as generated fixed-step code (BDF2, 1 ms): the optimal commands as the
+  // runtime's feedforward table. It stays within the same half degree of the optimised angle.
+  const std::string replayFile = (dir / "Replay.mo").string();
+  std::ofstream(replayFile) << "model Replay\n  extends KneeFlexReplay(inputFile = \"" << csv
+                            << "\");\nend Replay;\n";
+  const std::filesystem::path gen = dir / "gen";
+  command = std::string(PNEUMO_EXE) + " codegen " + replayFile + " -L " + kRigDir +
+            " --step 1e-3 -o " + gen.string() + " > " + log + " 2>&1";
+  ASSERT_EQ(std::system(command.c_str()), 0) << slurp(log);
+  const std::string sil = (gen / "replay_sil").string(), silCsv = (dir / "sil.csv").string();
+  command = std::string(PNEUMO_CXX) + " -std=c++20 -O1 -I " + gen.string() + " " +
+            (gen / "gen_model.cpp").string() + " " + (gen / "gen_sil.cpp").string() + " -o " + sil +
+            " > " + log + " 2>&1";
+  ASSERT_EQ(std::system(command.c_str()), 0) << slurp(log);
+  command = sil + " --stop 1 --interval 0.005 -o " + silCsv + " > " + log + " 2>&1";
+  ASSERT_EQ(std::system(command.c_str()), 0) << slurp(log);
+  Csv generated = readCsv(silCsv);
+  ASSERT_GT(generated.rows.size(), 100u);
+  double worstGenerated = 0;
+  for (const auto& r : generated.rows) {
+    worstGenerated = std::max(worstGenerated, std::abs(r[generated.column("deviation_deg")]));
+  }
+  std::printf("replay: IDA %.3g deg, generated BDF2 at 1 ms %.3g deg from the optimised angle\n",
+              worst, worstGenerated);
+  EXPECT_LT(worstGenerated, 0.5);
+  EXPECT_NEAR(generated.rows.back()[generated.column("theta_deg")], 90.0, 0.5);
   std::filesystem::remove_all(dir);
 }
 
