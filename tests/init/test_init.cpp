@@ -22,6 +22,7 @@
 #include "engine/sim/initialization.h"
 #include "engine/sim/simulate.h"
 #include "engine/structure/compiled_model.h"
+#include "tests/support/command_test.h"
 
 namespace pneumo {
 namespace {
@@ -417,39 +418,7 @@ TEST(Homotopy, ContinuationFromTheSimplifiedModelFindsTheRoot) {
 }
 
 // The `pneumo` command in a scratch folder.
-class Cli : public ::testing::Test {
- protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("pneumo_init_" + std::to_string(::getpid()) + "_" + info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  static std::string slurp(const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-  }
-  void write(const std::string& name, const std::string& text) const {
-    std::ofstream(dir_ / name, std::ios::binary) << text;
-  }
-  int run(const std::string& args) {
-    std::string cmd =
-        "cd '" + dir_.string() + "' && '" + PNEUMO_EXE + "' " + args + " >stdout.txt 2>stderr.txt";
-    int status = std::system(cmd.c_str());
-    out_ = slurp(dir_ / "stdout.txt");
-    err_ = slurp(dir_ / "stderr.txt");
-    if (status == -1 || !WIFEXITED(status)) return -1;
-    return WEXITSTATUS(status);
-  }
-
-  fs::path dir_;
-  std::string out_, err_;
-};
+class Cli : public testing::CommandTest {};
 
 TEST_F(Cli, SimulateWithInitSteady) {
   write("chamber.mo", kSteadyChamber);

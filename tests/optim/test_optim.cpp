@@ -21,6 +21,7 @@
 #include "engine/optim/problem.h"
 #include "engine/optim/transcription.h"
 #include "engine/structure/compiled_model.h"
+#include "tests/support/command_test.h"
 
 namespace pneumo {
 namespace {
@@ -351,34 +352,7 @@ TEST(BadProblems, OptimizingAPlainModel) {
 
 // --- The command ----------------------------------------------------------------
 
-class OptimizeCommand : public ::testing::Test {
- protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("pneumo_optim_" + std::to_string(::getpid()) + "_" + info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  static std::string slurp(const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-  }
-  int run(const std::string& args) {
-    std::string cmd =
-        "cd '" + dir_.string() + "' && '" + PNEUMO_EXE + "' " + args + " >stdout.txt 2>stderr.txt";
-    int status = std::system(cmd.c_str());
-    out_ = slurp(dir_ / "stdout.txt");
-    err_ = slurp(dir_ / "stderr.txt");
-    if (status == -1 || !WIFEXITED(status)) return -1;
-    return WEXITSTATUS(status);
-  }
-  fs::path dir_;
-  std::string out_, err_;
-};
+class OptimizeCommand : public testing::CommandTest {};
 
 TEST_F(OptimizeCommand, PrintsTheObjectiveLastAndWritesTheTrajectoryAndInputs) {
   ASSERT_EQ(run("optimize '" + example("DoubleIntegrator.mo") +

@@ -19,6 +19,7 @@
 
 #include "engine/cli/pipeline.h"
 #include "engine/structure/units.h"
+#include "tests/support/command_test.h"
 
 namespace pneumo::units {
 namespace {
@@ -530,14 +531,10 @@ TEST(UnitCheck, EveryExampleIsUnitClean) {
 
 // --- The command line -----------------------------------------------------------
 
-class UnitsCli : public ::testing::Test {
+class UnitsCli : public testing::CommandTest {
  protected:
   void SetUp() override {
-    const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("pneumo_units_" + std::to_string(::getpid()) + "_" + info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    CommandTest::SetUp();
     std::ofstream(dir_ / "bad.mo") << "model Bad\n"
                                       "  Real p(unit = \"Pa\", start = 1, fixed = true);\n"
                                       "  Real m_flow(unit = \"kg/s\");\n"
@@ -546,27 +543,6 @@ class UnitsCli : public ::testing::Test {
                                       "  der(p) = m_flow;\n"
                                       "end Bad;\n";
   }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  static std::string slurp(const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-  }
-  // Run pneumo in the scratch folder; returns its exit code.
-  int run(const std::string& args) {
-    std::string cmd =
-        "cd '" + dir_.string() + "' && '" + PNEUMO_EXE + "' " + args + " >stdout.txt 2>stderr.txt";
-    int status = std::system(cmd.c_str());
-    out_ = slurp(dir_ / "stdout.txt");
-    err_ = slurp(dir_ / "stderr.txt");
-    if (status == -1 || !WIFEXITED(status)) return -1;
-    return WEXITSTATUS(status);
-  }
-
-  fs::path dir_;
-  std::string out_, err_;
 };
 
 constexpr const char* kBadMessage =
