@@ -3,18 +3,24 @@
 # the same models written by hand for GNU Octave (ode15s, ode15i) and SciPy (solve_ivp with
 # BDF, Radau, LSODA), and the hand-written C++ IDA + KLU programs of bench/handwritten. Then
 # the cost growth of the volume chain for n = 1, 10, 100, 1000. Builds nothing itself.
+# Cases: tank, chain, muscle (examples/pneumatics/MuscleLift.mo) and knee (the open-loop knee
+# rig models/KneeRig/KneeRigOpenLoop.mo).
 #
 # usage: bench/run_peers.sh [BUILD_DIR] [options]
 #   BUILD_DIR          CMake build directory with pneumo and bench_{tank,chain}_handwritten
+#                      (and bench_knee_openloop_handwritten for the knee)
 #   --repeats N        timed runs per tool, tolerance and case; medians (default: 3)
 #   --rtols "R ..."    tolerance ladder of the tank and chain (default: 1e-3 .. 1e-9)
 #   --muscle-rtols "R ..."  ladder of the muscle rig (default: 1e-4 .. 1e-8)
 #   --muscle-repeats N timed runs of the peers on the muscle rig (default: 1; they are slow)
+#   --knee-rtols "R ..."  ladder of the knee rig (default: 1e-4 .. 1e-8)
+#   --knee-repeats N   timed runs of the peers on the knee rig (default: 1)
+#   --knee-stop S      simulated time of the knee rig (default: 5, the experiment's)
 #   --headline R       pneumo's tolerance for the equal-accuracy ratios (default: 1e-6)
 #   --chain-n N        volumes of the chain case (default: 50)
 #   --sizes "N ..."    chain sizes of the growth table (default: "1 10 100 1000")
 #   --growth-repeats N runs per size and tool in the growth table; medians (default: 3)
-#   --cases "C ..."    which of tank, chain, muscle to run (default: all three)
+#   --cases "C ..."    which of tank, chain, muscle, knee to run (default: all four)
 #   --no-growth        skip the growth table;  --no-accuracy  skip the comparison of the cases
 #   --install          apt-get install octave and python3-scipy when they are missing
 #   --keep             keep the working directory (models, CSVs, raw results)
@@ -29,13 +35,16 @@ source "$root/bench/common.sh"
 peers_dir=$root/bench/peers
 build=build repeats=3 rtols="1e-3 1e-4 1e-5 1e-6 1e-7 1e-8 1e-9" headline=1e-6 chain_n=50
 muscle_rtols="1e-4 1e-5 1e-6 1e-7 1e-8" muscle_repeats=1
-sizes="1 10 100 1000" growth_repeats=3 cases="tank chain muscle" growth=1 accuracy=1 install=0 keep=0
+knee_rtols="1e-4 1e-5 1e-6 1e-7 1e-8" knee_repeats=1 knee_stop=5
+sizes="1 10 100 1000" growth_repeats=3 cases="tank chain muscle knee" growth=1 accuracy=1 install=0 keep=0
 python=${PYTHON:-/usr/bin/python3}
 octave=${OCTAVE:-octave-cli}
 # atol per unit of nominal is rtol/100 on every side (pneumo scales it by each nominal).
 atol_factor=1e-2
-# References: the hand-written C++ at rtol 1e-12 (tank, chain), pneumo at 1e-10 (muscle).
-ref_rtol=1e-12 muscle_ref_rtol=1e-10
+# References: the hand-written C++ at rtol 1e-12 (tank, chain), pneumo at 1e-10 (muscle, knee:
+# the knee's C++ stops on IDA's default 500 steps per output interval beyond 1e-9, so it is the
+# cross-check, at 1e-9).
+ref_rtol=1e-12 muscle_ref_rtol=1e-10 knee_ref_rtol=1e-10 knee_hw_check_rtol=1e-9
 
 die() {
   echo "run_peers.sh: $*" >&2
@@ -47,6 +56,9 @@ while [[ $# -gt 0 ]]; do
     --rtols) rtols=${2:?--rtols needs a value}; shift ;;
     --muscle-rtols) muscle_rtols=${2:?--muscle-rtols needs a value}; shift ;;
     --muscle-repeats) muscle_repeats=${2:?--muscle-repeats needs a value}; shift ;;
+    --knee-rtols) knee_rtols=${2:?--knee-rtols needs a value}; shift ;;
+    --knee-repeats) knee_repeats=${2:?--knee-repeats needs a value}; shift ;;
+    --knee-stop) knee_stop=${2:?--knee-stop needs a value}; shift ;;
     --headline) headline=${2:?--headline needs a value}; shift ;;
     --chain-n) chain_n=${2:?--chain-n needs a value}; shift ;;
     --sizes) sizes=${2:?--sizes needs a value}; shift ;;
@@ -56,7 +68,7 @@ while [[ $# -gt 0 ]]; do
     --no-accuracy) accuracy=0 ;;
     --install) install=1 ;;
     --keep) keep=1 ;;
-    -h | --help) awk 'NR >= 6 && NR <= 24 { sub(/^# ?/, ""); print }' "$0"; exit 0 ;;
+    -h | --help) awk 'NR >= 8 && NR <= 29 { sub(/^# ?/, ""); print }' "$0"; exit 0 ;;
     -*) die "unknown option '$1' (see --help)" ;;
     *) build=$1 ;;
   esac
@@ -64,11 +76,19 @@ while [[ $# -gt 0 ]]; do
 done
 [[ $repeats =~ ^[1-9][0-9]*$ ]] || die "--repeats must be a positive integer"
 [[ $muscle_repeats =~ ^[1-9][0-9]*$ ]] || die "--muscle-repeats must be a positive integer"
+[[ $knee_repeats =~ ^[1-9][0-9]*$ ]] || die "--knee-repeats must be a positive integer"
+if ! [[ $knee_stop =~ ^[0-9]+([.][0-9]+)?$ ]] || ! awk -v s="$knee_stop" 'BEGIN { exit !(s >= 0.005) }'; then
+  die "--knee-stop must be a number of seconds, at least one output interval (0.005)"
+fi
 [[ $growth_repeats =~ ^[1-9][0-9]*$ ]] || die "--growth-repeats must be a positive integer"
 [[ $chain_n =~ ^[1-9][0-9]*$ ]] || die "--chain-n must be a positive integer"
 [[ " $rtols " == *" $headline "* ]] || die "--headline $headline must be one of --rtols ($rtols)"
 [[ " $muscle_rtols " == *" $headline "* ]] || die "--headline $headline must be one of --muscle-rtols"
-for c in $cases; do [[ $c == tank || $c == chain || $c == muscle ]] || die "unknown case '$c'"; done
+[[ " $knee_rtols " == *" $headline "* ]] || die "--headline $headline must be one of --knee-rtols"
+for c in $cases; do
+  [[ $c == tank || $c == chain || $c == muscle || $c == knee ]] ||
+    die "unknown case '$c' (tank, chain, muscle, knee)"
+done
 [[ -d $build ]] || die "build directory '$build' does not exist"
 build=$(cd "$build" && pwd)
 
@@ -80,6 +100,11 @@ for exe in "$pneumo" "$hw_tank" "$hw_chain"; do
   [[ -x $exe ]] || die "$exe not found; build it with:
   cmake --build $build --target pneumo bench_tank_handwritten bench_chain_handwritten"
 done
+hw_knee=$build/bench/handwritten/bench_knee_openloop_handwritten
+if [[ " $cases " == *" knee "* && $accuracy -eq 1 ]]; then
+  [[ -x $hw_knee ]] || die "$hw_knee not found; build it with:
+  cmake --build $build --target bench_knee_openloop_handwritten"
+fi
 "$python" -c 'import resource' 2>/dev/null ||
   die "'$python' not found: it measures whole-process CPU time and memory (set PYTHON=...)"
 
@@ -148,6 +173,9 @@ case_chain="chain$chain_n $chain_n 1e-5 1e5 6e5 1e5 2 volume_%d.p"
 interval=1e-3
 muscle_model=$root/examples/pneumatics/MuscleLift.mo
 muscle_vars=valve.x,valve.v,muscle.p,muscle.T,load.s,load.v
+# Knee rig: output every 5 ms as its experiment annotation; knee angle and both pressures.
+knee_model=$root/models/KneeRig/KneeRigOpenLoop.mo
+knee_vars=rig.shank.phi,rig.flexor.p,rig.extensor.p knee_interval=5e-3
 
 # Writes the pneumo models of a case: NAME.mo (library) and NAME_flat.mo (flat equations).
 write_model() {
@@ -190,10 +218,21 @@ pneumo_run() {
 # Command prefix of peer_run: empty, or rusage.py to measure the whole process.
 runner=()
 # Runs a peer over a ladder in one process: peer_run TOOL/METHOD CASE-WORDS... LADDER REPEATS PREFIX
-# (CASE-WORDS = the 8 words of a case definition, or "muscle"). Prints the peer's lines.
+# (CASE-WORDS = the 8 words of a case definition, "muscle" or "knee"). Prints the peer's lines.
 peer_run() {
   local tool=${1%%/*} method=${1#*/}
   shift
+  if [[ $1 == knee ]]; then
+    local ladder=$2 reps=$3 prefix=$4
+    if [[ $tool == scipy ]]; then
+      "${runner[@]}" "$python" "$peers_dir/knee_openloop_scipy.py" --stop "$knee_stop" --interval "$knee_interval" \
+        --rtols "${ladder// /,}" --atol-factor "$atol_factor" --method "$method" --repeats "$reps" --out-prefix "$prefix"
+    else
+      "${runner[@]}" "$octave" -q --no-init-file "$peers_dir/knee_openloop_octave.m" "$knee_stop" "$knee_interval" \
+        "${ladder// /,}" "$atol_factor" "$method" "$reps" "$prefix" 2> >(grep -v 'execution_exception' >&2)
+    fi
+    return
+  fi
   if [[ $1 == muscle ]]; then
     local ladder=$2 reps=$3 prefix=$4
     if [[ $tool == scipy ]]; then
@@ -345,6 +384,50 @@ muscle_case() {
   time_peers muscle "$muscle_rtols" "$muscle_repeats" "$ref" muscle
 }
 
+# Work-precision runs of the open-loop knee rig (models/KneeRig/KneeRigOpenLoop.mo): pneumo on
+# the library model, the hand-written C++ (bench_knee_openloop_handwritten) and the peers.
+knee_case() {
+  local ref=$work/knee_ref.csv line k rtol sims walls cpus readies out setups hw_argv
+  local dt=$knee_interval
+  "$hw_knee" --check-jacobian >/dev/null || die "the knee's hand-written Jacobian does not match finite differences"
+  pneumo_run "$knee_model" "$knee_vars" "$knee_stop" "$dt" "$knee_ref_rtol" "$ref" "$work/usage" >/dev/null
+  "$hw_knee" --stop "$knee_stop" --interval "$dt" --rtol "$knee_hw_check_rtol" --atol "$(atol_of "$knee_hw_check_rtol")" \
+    -o "$work/knee_cxx_check.csv" >/dev/null || die "the hand-written knee failed at rtol $knee_hw_check_rtol"
+  local check
+  check="C++ at rtol $knee_hw_check_rtol differs from it by $(error_of "$ref" "$work/knee_cxx_check.csv")"
+  if [[ " ${peers[*]} " == *" scipy/Radau "* ]]; then
+    peer_run scipy/Radau knee "$knee_ref_rtol" 1 "$work/knee_radau_ref" >/dev/null
+    check+="; SciPy Radau at rtol $knee_ref_rtol by $(error_of "$ref" "$work/knee_radau_ref_$knee_ref_rtol.csv")"
+  fi
+  echo "knee: reference = pneumo at rtol $knee_ref_rtol, 0..$knee_stop s; $check"
+  for rtol in $knee_rtols; do
+    sims=() walls=() cpus=() readies=() setups=()
+    out=$work/knee_pneumo_$rtol.csv
+    for ((k = 0; k < repeats; k++)); do
+      line=$(pneumo_run "$knee_model" "$knee_vars" "$knee_stop" "$dt" "$rtol" "$out" "$work/usage") ||
+        die "pneumo failed on $knee_model"
+      sims+=("$(field "$line" simulate_ms)") readies+=("$(field "$line" parse_to_ready_ms)")
+      walls+=("$(field "$(cat "$work/usage")" wall_ms)") cpus+=("$(field "$(cat "$work/usage")" cpu_ms)")
+      pneumo_run "$knee_model" "$knee_vars" "$dt" "$dt" "$rtol" "$work/setup.csv" "$work/usage" >/dev/null
+      setups+=("$(field "$(cat "$work/usage")" cpu_ms)")
+    done
+    record "knee pneumo $rtol $(median "${sims[@]}") $(solve_cpu "$(median "${cpus[@]}")" "$(median "${setups[@]}")") $(median "${walls[@]}") $(median "${cpus[@]}") $(error_of "$ref" "$out") ready_ms=$(median "${readies[@]}") steps=$(field "$line" steps) dae=$(field "$line" dae_size)"
+    sims=() walls=() cpus=() setups=()
+    out=$work/knee_cxx_$rtol.csv
+    for ((k = 0; k < repeats; k++)); do
+      hw_argv=("$hw_knee" --interval "$dt" --rtol "$rtol" --atol "$(atol_of "$rtol")")
+      line=$(measured "$work/usage" "${hw_argv[@]}" --stop "$knee_stop" -o "$out") ||
+        die "the hand-written program failed on the knee at rtol $rtol"
+      sims+=("$(field "$line" simulate_ms)")
+      walls+=("$(field "$(cat "$work/usage")" wall_ms)") cpus+=("$(field "$(cat "$work/usage")" cpu_ms)")
+      measured "$work/usage" "${hw_argv[@]}" --stop "$dt" -o "$work/setup.csv" >/dev/null
+      setups+=("$(field "$(cat "$work/usage")" cpu_ms)")
+    done
+    record "knee C++/IDA+KLU $rtol $(median "${sims[@]}") $(solve_cpu "$(median "${cpus[@]}")" "$(median "${setups[@]}")") $(median "${walls[@]}") $(median "${cpus[@]}") $(error_of "$ref" "$out") steps=$(field "$line" steps)"
+  done
+  time_peers knee "$knee_rtols" "$knee_repeats" "$ref" knee
+}
+
 # Solve time (column C of the results: 4 wall, 5 CPU) of a tool at error E, by log-log interpolation of its (error, time) points:
 # prints "time mark" with mark "=" (interpolated), "<" (its loosest run is already more
 # accurate: time is an upper bound) or ">" (never as accurate: its most accurate run's time).
@@ -414,7 +497,7 @@ report_case() {
 
 echo "run_peers.sh: $(date -u '+%Y-%m-%d %H:%M UTC'), $(uname -n), $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg)"
 echo "pneumo: $pneumo ($("$pneumo" --version 2>&1 | head -1)); SciPy ${scipy_version:-absent}; Octave ${octave_version:-absent}"
-echo "tolerances: atol = rtol/100 x nominal on every side; tank/chain output every $interval s, muscle every 2e-3 s"
+echo "tolerances: atol = rtol/100 x nominal on every side; tank/chain output every $interval s, muscle every 2e-3 s, knee every $knee_interval s"
 
 if [[ $accuracy -eq 1 ]]; then
   names=()
@@ -423,6 +506,7 @@ if [[ $accuracy -eq 1 ]]; then
       tank) accuracy_case "$case_tank"; names+=(tank) ;;
       chain) accuracy_case "$case_chain"; names+=("chain$chain_n") ;;
       muscle) muscle_case; names+=(muscle) ;;
+      knee) knee_case; names+=(knee) ;;
     esac
   done
   for name in "${names[@]}"; do report_case "$name"; done
