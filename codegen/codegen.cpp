@@ -79,6 +79,22 @@ std::string commentSafe(std::string text) {
   return text;
 }
 
+// The runtime's Scheme enumerator of a --scheme name (empty: not a scheme).
+std::string schemeEnumerator(const std::string& scheme) {
+  if (scheme == "sdirk3") return "Sdirk3";
+  if (scheme == "sdirk2") return "Sdirk2";
+  if (scheme == "bdf2") return "Bdf2";
+  if (scheme == "euler") return "ImplicitEuler";
+  return "";
+}
+
+std::string schemeDescription(const std::string& scheme) {
+  if (scheme == "sdirk3") return "3-stage order-3 L-stable SDIRK (Alexander)";
+  if (scheme == "sdirk2") return "2-stage order-2 L-stable SDIRK (Alexander)";
+  if (scheme == "bdf2") return "BDF2 (started by implicit Euler)";
+  return "implicit Euler";
+}
+
 void writeFile(const std::filesystem::path& path, const std::string& text) {
   std::filesystem::create_directories(path.parent_path());
   std::ofstream out(path, std::ios::binary);
@@ -97,9 +113,10 @@ class Generator {
     name_ = opt_.name.empty() ? identifier(fm_.name) : identifier(opt_.name);
     std::transform(name_.begin(), name_.end(), name_.begin(),
                    [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-    if (opt_.scheme != "bdf2" && opt_.scheme != "euler") {
+    if (schemeEnumerator(opt_.scheme).empty()) {
       throw ModelError({},
-                       "codegen: --scheme must be 'bdf2' or 'euler', not '" + opt_.scheme + "'");
+                       "codegen: --scheme must be 'sdirk3', 'sdirk2', 'bdf2' or 'euler', not '" +
+                           opt_.scheme + "'");
     }
     n_ = cm_.pattern.n;
     nv_ = fm_.variables.size();
@@ -111,6 +128,7 @@ class Generator {
     checkSamples();
     buildInitSystem();
     findModeRelations();
+    analyzeEvents();
     result_.name = name_;
     result_.directory = dir_;
     result_.step = step_;
@@ -282,6 +300,50 @@ class Generator {
                               str(opt_.modeRedos) + " times)");
   }
 
+  // What the event iteration can leave out: pre() of the variables that nothing reads, the
+  // confirming round when the relations and when-conditions read nothing that the when-clauses
+  // assign or reinit, the relations' second evaluation when they read no pre().
+  void analyzeEvents() {
+    const CompiledModel::Events& ev = cm_.events;
+    std::vector<const sym::Tape*> tapes = {
+        &cm_.residualTape, &cm_.jacobianTape, &cm_.outputTape,           &ev.relationTape,
+        &ev.whenTape,      &ev.sampleTape,    &cm_.initial.residualTape, &cm_.initial.jacobianTape};
+    std::set<int> assigned;
+    bool reinits = false;
+    for (const auto& clause : ev.clauses) {
+      for (const auto& branch : clause) {
+        for (const auto& a : branch.actions) {
+          if (a.kind == flat::WhenAction::Kind::Assign) assigned.insert(a.slot);
+          reinits = reinits || a.kind == flat::WhenAction::Kind::Reinit;
+          if (a.kind != flat::WhenAction::Kind::Terminate) tapes.push_back(&a.value);
+        }
+      }
+    }
+    std::set<int> preRead;
+    for (const sym::Tape* tape : tapes) {
+      for (const sym::Instr& in : tape->instructions()) {
+        if (in.op == sym::Op::Symbol && in.b == structure::kBankPre && in.c < nv_)
+          preRead.insert(static_cast<int>(in.c));
+      }
+    }
+    preVars_.assign(preRead.begin(), preRead.end());
+    // The banks the relations and when-conditions read.
+    auto reads = [&](const sym::Tape& tape, bool& pre, bool& changeable) {
+      for (const sym::Instr& in : tape.instructions()) {
+        if (in.op != sym::Op::Symbol) continue;
+        pre = pre || in.b == structure::kBankPre;
+        changeable = changeable || in.b == structure::kBankPre ||
+                     (in.b == structure::kBankParams && assigned.count(static_cast<int>(in.c))) ||
+                     (reinits && (in.b == structure::kBankY || in.b == structure::kBankYp));
+      }
+    };
+    bool relationsPre = false, relationsChangeable = false, whenPre = false, whenChangeable = false;
+    reads(ev.relationTape, relationsPre, relationsChangeable);
+    reads(ev.whenTape, whenPre, whenChangeable);
+    relationsReadPre_ = relationsPre;
+    confirmRound_ = relationsChangeable || whenChangeable;
+  }
+
   // Every sample() must fall on steps: interval and start multiples of the step.
   void checkSamples() {
     const std::size_t ns = fm_.samples.size();
@@ -402,10 +464,12 @@ class Generator {
   std::string unknownName(std::uint32_t k) const { return fm_.variables[cm_.unknownVar[k]].name; }
 
   // Statements of a tape whose outputs are assigned by assign(i, expr).
+  // With a shared scope, expressions printed before in the scope are reused (tape_printer.h).
   std::string printTape(const sym::Tape& tape, const Banks& banks, const std::string& indent,
-                        const std::function<std::string(std::size_t, const std::string&)>& assign) {
+                        const std::function<std::string(std::size_t, const std::string&)>& assign,
+                        SharedScope* shared = nullptr) {
     std::string out;
-    std::vector<std::string> outputs = printer_.print(tape, reader(banks), out, indent);
+    std::vector<std::string> outputs = printer_.print(tape, reader(banks), out, indent, shared);
     for (std::size_t i = 0; i < outputs.size(); ++i) out += indent + assign(i, outputs[i]) + "\n";
     return out;
   }
@@ -487,9 +551,8 @@ class Generator {
          (opt_.sourceFile.empty() ? "" : " from " + commentSafe(opt_.sourceFile)) + ".\n";
     h += "// Do not edit: change the model and generate again. Needs the runtime/ headers and a "
          "C++20 compiler.\n";
-    h += "//\n// Fixed step " + num(step_) + " s, " +
-         (opt_.scheme == "bdf2" ? "BDF2 (started by implicit Euler)" : "implicit Euler") + ", " +
-         str(opt_.newtonIterations) + " Newton iterations per step.\n";
+    h += "//\n// Fixed step " + num(step_) + " s, " + schemeDescription(opt_.scheme) + ", " +
+         str(opt_.newtonIterations) + " Newton iterations per Newton system.\n";
     h += "#pragma once\n\n#include \"runtime/fixed_step.h\"\n#include "
          "\"runtime/linear_solve.h\"\n\n";
     h += "namespace " + name_ + " {\n\n";
@@ -552,7 +615,12 @@ class Generator {
     h += "  static const int kLogColumns[" + dim(cols.size()) +
          "];  // variable index of each log column\n";
     h += "  static const int kInputVariables[" + dim(inputs.size()) + "];\n";
-    h += "  static const int kOutputVariables[" + dim(outputs.size()) + "];\n\n";
+    h += "  static const int kOutputVariables[" + dim(outputs.size()) + "];\n";
+    h += "  // Parameter-bank slot of each input.\n  static constexpr int kInputSlot[" +
+         dim(inputs.size()) + "] = {";
+    for (std::size_t k = 0; k < inputs.size(); ++k)
+      h += (k ? ", " : "") + str(cm_.varInfo[inputs[k]].parameter);
+    h += std::string(inputs.empty() ? "0" : "") + "};\n\n";
     h += "  Parameters par;\n\n";
     h += "  Model();\n";
     h += "  // Assignment copies the whole state (time, unknowns, discrete values, the\n"
@@ -573,8 +641,18 @@ class Generator {
     h += "  // Every flat variable at the current time (kNumVariables values); checks the "
          "assertions.\n";
     h += "  void variables(double* values);\n";
+    h += "  // Top-level output k (by position in kOutputVariables) as of the last step() or "
+         "init();\n"
+         "  // only the outputs are computed in step(), the other variables in variables().\n";
+    h += "  double output(int k) const { return k >= 0 && k < kNumOutputs ? outputs_[k] : 0.0; "
+         "}\n";
     h += "  // Top-level inputs, by position in kInputVariables.\n";
-    h += "  void setInput(int k, double value);\n";
+    // Inline: the rig's loop sets every input in every period.
+    h += "  void setInput(int k, double value) {\n"
+         "    if (k < 0 || k >= kNumInputs) return;\n    input_[k] = value;\n    inputSet_[k] = "
+         "true;\n";
+    if (!inputs.empty()) h += "    p_[kInputSlot[k]] = value;\n";
+    h += "  }\n";
     h += "  double input(int k) const;\n";
     h += "  // Retakes of a step whose mode relations changed (0 to kMaxModeRedos).\n";
     h += "  void setModeRedos(int n) {\n"
@@ -604,13 +682,15 @@ class Generator {
     h += "  bool substep();\n";
     h += "  bool explicitSubstep(double tNext);\n";
     h += "  void computeVariables(double t);\n";
-    h += "  void refreshPre();\n";
-    h += "  void relationValues(double t, double* out);\n";
-    h += "  bool updateRelations(double t);\n";
-    h += "  void conditions(double t, double* out);\n";
-    h += "  bool fireWhen(double t);\n";
-    h += "  bool handleEvent(bool initial);\n";
-    h += "  void projectConsistent();\n";
+    h += "  // The event helpers (inline: defined and used in the model's source only).\n";
+    h += "  inline void refreshPre();\n";
+    h += "  inline void computeOutputs();\n";
+    h += "  inline void relationValues(double t, double* out);\n";
+    h += "  inline bool updateRelations(double t, bool fresh = false);\n";
+    h += "  inline void conditions(double t, double* out);\n";
+    h += "  inline bool fireWhen(double t);\n";
+    h += "  inline bool handleEvent(bool initial, bool relationsFresh = false);\n";
+    h += "  void projectConsistent(int iterations);\n";
     h += "  void startValues();\n";
     h += "  void computeParameters();\n";
     h += "  bool scheduleSamples();\n";
@@ -632,6 +712,7 @@ class Generator {
     h += "  double rel_[" + dim(fm_.relations.size()) + "] = {};\n  double smp_[" +
          dim(fm_.samples.size()) + "] = {};\n";
     h += "  double initial_ = 0.0;\n";
+    h += "  double outputs_[" + dim(outputs.size()) + "] = {};\n";
     h += "  // When-conditions now and at the last event; start values of the unknowns.\n";
     h += "  double when_[" + dim(static_cast<std::size_t>(cm_.events.numConditions)) + "] = {};\n";
     h += "  double mem_[" + dim(static_cast<std::size_t>(cm_.events.numConditions)) + "] = {};\n";
@@ -708,8 +789,8 @@ class Generator {
             "), projLu_(" + (dense(n_) ? "kColPtr, kRowIdx" : "kProjLu, kColPtr, kRowIdx") +
             "), initLu_(" + (dense(st_.size()) ? "kInitColPtr, kInitRowIdx" : "kInitLu") +
             "), stepper_(lu_, kDifferential, kScale) {\n";
-    body += "  stepper_.options.scheme = pneumo::rt::Scheme::" +
-            std::string(opt_.scheme == "bdf2" ? "Bdf2" : "ImplicitEuler") + ";\n";
+    body +=
+        "  stepper_.options.scheme = pneumo::rt::Scheme::" + schemeEnumerator(opt_.scheme) + ";\n";
     body += "  stepper_.options.newtonIterations = " + str(opt_.newtonIterations) + ";\n";
     body += "  applyParameters();\n}\n\n";
 
@@ -744,28 +825,28 @@ class Generator {
     body += "  for (int a = 0; a < kNumAssertions; ++a) {\n";
     body += "    if (vars_[kNumVariables + a] == 0.0 && error_ == Error::None) {\n";
     body += "      error_ = Error::Assertion;\n      errorIndex_ = a;\n    }\n  }\n}\n\n";
-    body += "// pre(v) := v for every variable.\n";
-    body +=
-        "void Model::refreshPre() {\n  computeVariables(t_);\n  for (int k = 0; k < kNumVariables; "
-        "++k) pre_[k] = vars_[k];\n}\n\n";
+    body += emitPreAndOutputs(outputs);
 
     // Relations and conditions.
     body += "// The literal value of every event relation.\n";
-    body += "void Model::relationValues(double t, double* out) {\n  (void)t;\n  (void)out;\n";
+    body +=
+        "inline void Model::relationValues(double t, double* out) {\n  (void)t;\n  (void)out;\n";
     body += printTape(ev.relationTape, members, "  ", [](std::size_t i, const std::string& e) {
       return "out[" + str(i) + "] = " + e + ";";
     });
     body += "}\n\n";
     body += "// Relations take their literal values; true when one changed.\n";
+    body += "// fresh: relLiteral_ already holds the values at t.\n";
     body +=
-        "bool Model::updateRelations(double t) {\n  relationValues(t, relLiteral_);\n  bool "
-        "changed = false;\n";
+        "inline bool Model::updateRelations(double t, bool fresh) {\n  if (!fresh) "
+        "relationValues(t, "
+        "relLiteral_);\n  bool changed = false;\n";
     body +=
         "  for (int k = 0; k < kNumRelations; ++k) {\n    changed = changed || relLiteral_[k] != "
         "rel_[k];\n    rel_[k] = relLiteral_[k];\n  }\n";
     body += "  return changed;\n}\n\n";
     body += "// Every when-condition component.\n";
-    body += "void Model::conditions(double t, double* out) {\n  (void)t;\n  (void)out;\n";
+    body += "inline void Model::conditions(double t, double* out) {\n  (void)t;\n  (void)out;\n";
     body += printTape(ev.whenTape, members, "  ", [](std::size_t i, const std::string& e) {
       return "out[" + str(i) + "] = " + e + ";";
     });
@@ -781,16 +862,6 @@ class Generator {
     body += emitInit();
 
     // Inputs and stepping.
-    body += "void Model::setInput(int k, double value) {\n";
-    body +=
-        "  if (k < 0 || k >= kNumInputs) return;\n  input_[k] = value;\n  inputSet_[k] = true;\n";
-    if (!inputs.empty()) {
-      body += "  static const int kSlot[] = {";
-      for (std::size_t k = 0; k < inputs.size(); ++k)
-        body += (k ? ", " : "") + str(cm_.varInfo[inputs[k]].parameter);
-      body += "};\n  p_[kSlot[k]] = value;\n";
-    }
-    body += "}\n\n";
     body +=
         "double Model::input(int k) const { return k >= 0 && k < kNumInputs ? input_[k] : 0.0; "
         "}\n\n";
@@ -802,6 +873,7 @@ class Generator {
     body += "bool Model::step() {\n";
     body += "  bool ok = true;\n";
     body += "  for (int s = 0; s < substeps_; ++s) ok = substep() && ok;\n";
+    body += "  computeOutputs();\n";
     body += "  return ok;\n}\n\n";
     body += "bool Model::substep() {\n";
     body += "  if (error_ != Error::None || terminated_) return false;\n";
@@ -840,8 +912,11 @@ class Generator {
     body +=
         "  for (int k = 0; k < kNumRelations; ++k) crossed = crossed || relLiteral_[k] != "
         "rel_[k];\n";
-    body += "  if (due || crossed || switched) {\n    ++events_;\n    if (handleEvent(false)) {\n";
-    body += "      projectConsistent();\n      stepper_.restart(false);\n    }\n  }\n";
+    body +=
+        "  if (due || crossed || switched) {\n    ++events_;\n    if (handleEvent(false, true)) "
+        "{\n";
+    body += "      projectConsistent(stepper_.options.projectionIterations);\n";
+    body += "      stepper_.restart(false);\n    }\n  }\n";
     body += "  return converged && error_ == Error::None && !terminated_;\n}\n\n";
     body +=
         "// Explicit Euler (for comparison, not for the rig): the states move along y' of\n"
@@ -850,7 +925,7 @@ class Generator {
     body += "  for (int k = 0; k < kNumUnknowns; ++k) {\n";
     body += "    if (kDifferential[k]) y_[k] += h_ * yp_[k];\n  }\n";
     body += "  ++n_;\n  t_ = tNext;\n";
-    body += "  projectConsistent();\n";
+    body += "  projectConsistent(stepper_.options.newtonIterations);\n";
     body += "  bool finite = true;\n";
     body +=
         "  for (int k = 0; k < kNumUnknowns; ++k) finite = finite && std::isfinite(y_[k]) && "
@@ -866,8 +941,8 @@ class Generator {
         "  for (int k = 0; k < kNumRelations; ++k) crossed = crossed || relLiteral_[k] != "
         "rel_[k];\n";
     body +=
-        "  if ((due || crossed) && finite) {\n    ++events_;\n    if (handleEvent(false)) "
-        "projectConsistent();\n  }\n";
+        "  if ((due || crossed) && finite) {\n    ++events_;\n    if (handleEvent(false, true)) "
+        "projectConsistent(stepper_.options.newtonIterations);\n  }\n";
     body += "  return finite && error_ == Error::None && !terminated_;\n}\n\n";
 
     std::string s;
@@ -916,6 +991,40 @@ class Generator {
     put(name_ + "_model.cpp", s);
   }
 
+  // pre(v) := v for the variables whose pre() some equation reads (the others' pre() is never
+  // read), and the top-level outputs that step() computes.
+  std::string emitPreAndOutputs(const std::vector<int>& outputs) {
+    std::string s = "// pre(v) := v for every variable whose pre() is read (" +
+                    str(preVars_.size()) + " of " + str(nv_) + ").\n";
+    s += "inline void Model::refreshPre() {\n";
+    if (!preVars_.empty()) {
+      std::vector<sym::Ex> roots;
+      for (int v : preVars_) roots.push_back(cm_.outputExpr[static_cast<std::size_t>(v)]);
+      s += "  const double t = t_;\n  (void)t;\n  double now[" + dim(preVars_.size()) + "];\n";
+      s += printTape(tapeOf(roots), Banks{}, "  ", [](std::size_t i, const std::string& e) {
+        return "now[" + str(i) + "] = " + e + ";";
+      });
+      for (std::size_t i = 0; i < preVars_.size(); ++i) {
+        s += "  pre_[" + str(preVars_[i]) + "] = now[" + str(i) + "];  // " +
+             commentSafe(fm_.variables[preVars_[i]].name) + "\n";
+      }
+    }
+    s += "}\n\n";
+    s += "// The top-level outputs at (t_, y_, yp_).\n";
+    s += "inline void Model::computeOutputs() {\n";
+    if (!outputs.empty()) {
+      std::vector<sym::Ex> roots;
+      for (int v : outputs) roots.push_back(cm_.outputExpr[static_cast<std::size_t>(v)]);
+      s += "  const double t = t_;\n  (void)t;\n";
+      s += printTape(tapeOf(roots), Banks{}, "  ", [&](std::size_t i, const std::string& e) {
+        return "outputs_[" + str(i) + "] = " + e + ";  // " +
+               commentSafe(fm_.variables[outputs[i]].name);
+      });
+    }
+    s += "}\n\n";
+    return s;
+  }
+
   // When-clauses: branches that fire run their actions in order.
   std::string emitWhen() {
     const CompiledModel::Events& ev = cm_.events;
@@ -923,7 +1032,7 @@ class Generator {
         "// The when-clauses: a branch fires when one of its conditions became true since the "
         "last\n"
         "// event; only the first such branch of a clause. True when a value changed.\n";
-    s += "bool Model::fireWhen(double t) {\n  (void)t;\n  bool changed = false;\n";
+    s += "inline bool Model::fireWhen(double t) {\n  (void)t;\n  bool changed = false;\n";
     int reinit = 0;
     for (std::size_t c = 0; c < ev.clauses.size(); ++c) {
       const flat::WhenClause& clause = fm_.whenClauses[c];
@@ -938,37 +1047,50 @@ class Generator {
         }
         if (cond.empty()) cond = "false";
         s += std::string(b == 0 ? "  if (" : "  } else if (") + cond + ") {\n";
+        // The actions share one scope: what an earlier action computed (the reference, sin and
+        // cos of time) is reused until a value it read is assigned.
+        SharedScope scope;
+        int action = 0;
         for (const auto& a : branch.actions) {
           const std::string what = a.var >= 0 ? fm_.variables[a.var].name : std::string();
+          scope.prefix = std::string("a").append(str(action++)).append("_v");
           switch (a.kind) {
-            case flat::WhenAction::Kind::Assign:
-              s += "    // " + commentSafe(what) + " := ...\n    {\n";
-              s += printTape(a.value, Banks{}, "      ", [&](std::size_t, const std::string& e) {
-                return "const double value = " + e + ";\n      if (p_[" + str(a.slot) +
-                       "] != value) {\n        p_[" + str(a.slot) +
-                       "] = value;\n        changed = true;\n      }";
-              });
-              s += "    }\n";
+            case flat::WhenAction::Kind::Assign: {
+              s += "    // " + commentSafe(what) + " := ...\n";
+              s += printTape(
+                  a.value, Banks{}, "    ",
+                  [&](std::size_t, const std::string& e) {
+                    return "if (p_[" + str(a.slot) + "] != " + e + ") {\n      p_[" + str(a.slot) +
+                           "] = " + e + ";\n      changed = true;\n    }";
+                  },
+                  &scope);
+              const std::string written =
+                  reader(Banks{})(structure::kBankParams, static_cast<std::uint32_t>(a.slot));
+              scope.forget(written);
               break;
+            }
             case flat::WhenAction::Kind::Reinit:
-              s += "    // reinit(" + commentSafe(what) +
-                   ", ...), applied after this round\n    {\n";
-              s += printTape(a.value, Banks{}, "      ", [&](std::size_t, const std::string& e) {
-                return "reinitSlot_[numPendingReinits_] = " + str(a.slot) +
-                       ";\n      reinitValue_[numPendingReinits_++] = " + e +
-                       ";\n      changed = true;";
-              });
-              s += "    }\n";
+              s += "    // reinit(" + commentSafe(what) + ", ...), applied after this round\n";
+              s += printTape(
+                  a.value, Banks{}, "    ",
+                  [&](std::size_t, const std::string& e) {
+                    return "reinitSlot_[numPendingReinits_] = " + str(a.slot) +
+                           ";\n    reinitValue_[numPendingReinits_++] = " + e +
+                           ";\n    changed = true;";
+                  },
+                  &scope);
               ++reinit;
               break;
             case flat::WhenAction::Kind::Assert:
-              s += "    // assert(" + commentSafe(a.message) + ")\n    {\n";
-              s += printTape(a.value, Banks{}, "      ", [&](std::size_t, const std::string& e) {
-                return "if (" + e +
-                       " == 0.0 && error_ == Error::None) {\n        error_ = Error::Assertion;\n  "
-                       "      errorIndex_ = -1;\n      }";
-              });
-              s += "    }\n";
+              s += "    // assert(" + commentSafe(a.message) + ")\n";
+              s += printTape(
+                  a.value, Banks{}, "    ",
+                  [&](std::size_t, const std::string& e) {
+                    return "if (" + e +
+                           " == 0.0 && error_ == Error::None) {\n      error_ = Error::Assertion;\n"
+                           "      errorIndex_ = -1;\n    }";
+                  },
+                  &scope);
               break;
             case flat::WhenAction::Kind::Terminate:
               s += "    // terminate(" + commentSafe(a.message) + ")\n    terminated_ = true;\n";
@@ -988,14 +1110,21 @@ class Generator {
     s += "// Event iteration at t_: pre() := values, relations, when-clauses, until nothing "
          "changes.\n"
          "// smp_ holds the samples due now. True when the continuous integration must restart.\n";
-    s += "bool Model::handleEvent(bool initial) {\n";
+    s += "// relationsFresh: relLiteral_ already holds the relations at this instant's "
+         "tRelations.\n";
+    s += "inline bool Model::handleEvent(bool initial, bool relationsFresh) {\n";
     s += "  initial_ = initial ? 1.0 : 0.0;\n";
     s += "  // At an instant after the start, relations take the values just after it.\n";
     s += "  const double tRelations = initial ? t_ : t_ + " + literal(kTimeNudge) + " * h_;\n";
     s += "  bool restart = false, settled = false;\n";
     s += "  for (int it = 0; it < kMaxEventIterations && !settled; ++it) {\n";
     s += "    refreshPre();\n";
-    s += "    bool changed = updateRelations(tRelations);\n";
+    if (relationsReadPre_) {
+      s += "    (void)relationsFresh;\n    bool changed = updateRelations(tRelations);\n";
+    } else {
+      s += "    // The relations read no pre(): the values the caller computed stand in round 0.\n";
+      s += "    bool changed = updateRelations(tRelations, it == 0 && relationsFresh);\n";
+    }
     s += "    conditions(t_, when_);\n";
     s += "    // At the initial event the memory holds the conditions without initial() and "
          "samples.\n";
@@ -1011,7 +1140,15 @@ class Generator {
     s += "    // reinit() takes effect after the round, so every value used the left limit.\n";
     s += "    for (int q = 0; q < numPendingReinits_; ++q) y_[reinitSlot_[q]] = reinitValue_[q];\n";
     s += "    restart = restart || changed;\n";
-    s += "    settled = !changed;\n  }\n";
+    s += "    settled = !changed;\n";
+    if (!confirmRound_) {
+      s += "    // The relations and when-conditions read no pre() and nothing the when-clauses "
+           "assign or\n"
+           "    // reinit: a second round would find them as they are and fire nothing, so only "
+           "pre() follows.\n";
+      s += "    if (changed && !initial) {\n      refreshPre();\n      settled = true;\n    }\n";
+    }
+    s += "  }\n";
     s += "  if (!settled && error_ == Error::None) error_ = Error::EventIteration;\n";
     s +=
         "  // After the instant: samples and initial() are false again; remember the conditions.\n";
@@ -1032,8 +1169,8 @@ class Generator {
          "is\n"
          "// dF/dy' in state columns and dF/dy in algebraic ones (from the Jacobian at cj = 0 and "
          "1).\n";
-    s += "void Model::projectConsistent() {\n";
-    s += "  for (int it = 0; it < stepper_.options.newtonIterations; ++it) {\n";
+    s += "void Model::projectConsistent(int iterations) {\n";
+    s += "  for (int it = 0; it < iterations && it < pneumo::rt::kMaxNewtonIterations; ++it) {\n";
     s += "    residual(t_, y_, yp_, res_);\n";
     s += "    jacobian(t_, y_, yp_, 0.0, jac0_);\n";
     s += "    jacobian(t_, y_, yp_, 1.0, jac1_);\n";
@@ -1236,7 +1373,8 @@ class Generator {
     s += "  for (int k = 0; k < kNumSamples; ++k) smp_[k] = sampleOffset_[k] <= 0 && "
          "(-sampleOffset_[k]) % sampleEvery_[k] == 0 ? 1.0 : 0.0;\n";
     s += "  handleEvent(true);\n";
-    s += "  stepper_.restart(true);\n";
+    s += "  stepper_.reset(true);\n";
+    s += "  computeOutputs();\n";
     s += "  return error_ == Error::None;\n}\n\n";
     return s;
   }
@@ -1247,7 +1385,7 @@ class Generator {
     std::string s =
         R"cg(// @NAME@_sil: runs model @MODEL@ at its fixed step as fast as possible (software in the loop).
 // Generated by pneumo codegen. Usage: @NAME@_sil [--stop T] [--step DT] [--interval DT]
-//   [--scheme euler|bdf2|explicit] [--newton N] [--substeps M] [--mode-redos N] [--set NAME=VALUE ...] [-o OUT.csv]
+//   [--scheme sdirk3|sdirk2|bdf2|euler|explicit] [--newton N] [--full-newton] [--rescue N] [--project N] [--substeps M] [--mode-redos N] [--set NAME=VALUE ...] [-o OUT.csv]
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -1266,7 +1404,7 @@ double row[@NAME@::Model::kNumLogColumns > 0 ? @NAME@::Model::kNumLogColumns : 1
 const char* names[@NAME@::Model::kNumLogColumns > 0 ? @NAME@::Model::kNumLogColumns : 1];
 
 int usage(const char* message) {
-  std::fprintf(stderr, "@NAME@_sil: error: %s\nusage: @NAME@_sil [--stop T] [--step DT] [--interval DT] [--scheme euler|bdf2|explicit] [--newton N] [--substeps M] [--mode-redos N] [--set NAME=VALUE ...] [-o OUT.csv]\n", message);
+  std::fprintf(stderr, "@NAME@_sil: error: %s\nusage: @NAME@_sil [--stop T] [--step DT] [--interval DT] [--scheme sdirk3|sdirk2|bdf2|euler|explicit] [--newton N] [--full-newton] [--rescue N] [--project N] [--substeps M] [--mode-redos N] [--set NAME=VALUE ...] [-o OUT.csv]\n", message);
   return 2;
 }
 
@@ -1295,8 +1433,13 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "-h" || a == "--help") {
-      std::printf("usage: @NAME@_sil [--stop T] [--step DT] [--interval DT] [--scheme euler|bdf2|explicit] [--newton N] [--substeps M] [--mode-redos N] [--set NAME=VALUE ...] [-o OUT.csv]\n");
+      std::printf("usage: @NAME@_sil [--stop T] [--step DT] [--interval DT] [--scheme sdirk3|sdirk2|bdf2|euler|explicit] [--newton N] [--full-newton] [--rescue N] [--project N] [--substeps M] [--mode-redos N] [--set NAME=VALUE ...] [-o OUT.csv]\n");
       return 0;
+    }
+    // Re-evaluate and factorise the Newton matrix at every iteration (not once per step).
+    if (a == "--full-newton") {
+      model.stepOptions().refreshJacobian = true;
+      continue;
     }
     if (i + 1 >= argc) return usage(("option " + a + " needs a value").c_str());
     const char* v = argv[++i];
@@ -1309,10 +1452,19 @@ int main(int argc, char** argv) {
     } else if (a == "-o") {
       output = v;
     } else if (a == "--scheme") {
-      if (std::strcmp(v, "euler") != 0 && std::strcmp(v, "bdf2") != 0 && std::strcmp(v, "explicit") != 0) return usage("--scheme needs euler, bdf2 or explicit");
-      model.stepOptions().scheme = std::strcmp(v, "euler") == 0      ? pneumo::rt::Scheme::ImplicitEuler
-                                   : std::strcmp(v, "explicit") == 0 ? pneumo::rt::Scheme::ExplicitEuler
-                                                                     : pneumo::rt::Scheme::Bdf2;
+      const char* const schemes[] = {"euler", "bdf2", "explicit", "sdirk2", "sdirk3"};
+      int scheme = 0;
+      while (scheme < 5 && std::strcmp(v, schemes[scheme]) != 0) ++scheme;
+      if (scheme == 5) return usage("--scheme needs sdirk3, sdirk2, bdf2, euler or explicit");
+      model.stepOptions().scheme = static_cast<pneumo::rt::Scheme>(scheme + 1);
+    } else if (a == "--rescue") {
+      double it = 0.0;
+      if (!number(v, &it) || it < 0 || it > pneumo::rt::kMaxNewtonIterations) return usage("--rescue needs 0 to 50 iterations");
+      model.stepOptions().rescueIterations = static_cast<int>(it);
+    } else if (a == "--project") {
+      double it = 0.0;
+      if (!number(v, &it) || it < 0 || it > pneumo::rt::kMaxNewtonIterations) return usage("--project needs 0 to 50 iterations");
+      model.stepOptions().projectionIterations = static_cast<int>(it);
     } else if (a == "--substeps") {
       double m = 0.0;
       if (!number(v, &m) || m < 1 || m > @NAME@::Model::kMaxSubsteps) return usage("--substeps needs 1 to 64");
@@ -1699,6 +1851,10 @@ set_target_properties(@NAME@ PROPERTIES PREFIX "" CXX_VISIBILITY_PRESET hidden)
   std::vector<int> initColPtr_, initRowIdx_, initColOf_, initSource_;
   LuProgram stepLu_, projLu_, initLu_;
   int numReinits_ = 0;
+  // The event iteration's shortcuts (analyzeEvents): variables whose pre() is read, whether a
+  // confirming round can find something new, whether the relations read pre().
+  std::vector<int> preVars_;
+  bool confirmRound_ = true, relationsReadPre_ = true;
 };
 
 }  // namespace

@@ -20,10 +20,11 @@ struct Options {
   // C++ identifier of the model (namespace, file and target names); default:
   // the model name in lower case.
   std::string name;
-  // "bdf2" (default) or "euler".
-  std::string scheme = "bdf2";
-  // Newton iterations per step (fixed).
-  int newtonIterations = 3;
+  // "sdirk2" (default), "sdirk3", "bdf2" or "euler" (runtime/fixed_step.h).
+  std::string scheme = "sdirk2";
+  // Newton iterations per Newton system (per stage of the SDIRKs; fixed, on the Newton matrix
+  // factorised once per step).
+  int newtonIterations = 2;
   // Integration substeps per step() (fixed): the plant is integrated at step/substeps, the
   // sample rates stay multiples of the step.
   int substeps = 1;

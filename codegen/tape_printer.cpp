@@ -56,20 +56,37 @@ std::string TableRegistry::definitions() const {
   return s;
 }
 
+void SharedScope::forget(const std::string& read) {
+  for (auto it = names.begin(); it != names.end();) {
+    auto deps = reads.find(it->second);
+    if (deps != reads.end() && deps->second.count(read)) {
+      reads.erase(deps);
+      it = names.erase(it);
+    } else {
+      ++it;
+    }
+  }
+}
+
 std::vector<std::string> TapePrinter::print(const sym::Tape& tape, const BankReader& read,
-                                            std::string& out, const std::string& indent) {
-  // The current expression held by each work slot.
+                                            std::string& out, const std::string& indent,
+                                            SharedScope* shared) {
+  // The current expression held by each work slot, and (with a shared scope) the bank reads
+  // it depends on.
   std::vector<std::string> slot(tape.workSize());
+  std::vector<std::set<std::string>> depends(shared ? tape.workSize() : 0);
   const std::vector<double>& constants = tape.constants();
   const auto& code = tape.instructions();
   for (std::size_t i = 0; i < code.size(); ++i) {
     const sym::Instr& in = code[i];
     if (in.op == Op::Const) {
       slot[in.dst] = literal(constants[in.a]);
+      if (shared) depends[in.dst].clear();
       continue;
     }
     if (in.op == Op::Symbol) {
       slot[in.dst] = read(in.b, in.c);
+      if (shared) depends[in.dst] = {slot[in.dst]};
       continue;
     }
     const std::string a = slot[in.a];
@@ -209,6 +226,26 @@ std::vector<std::string> TapePrinter::print(const sym::Tape& tape, const BankRea
       case Op::Const:
       case Op::Symbol:
         throw std::logic_error("codegen: leaf handled above");
+    }
+    if (shared) {
+      std::set<std::string> deps = depends[in.a];
+      if (sym::arity(in.op) >= 2 || sym::isTableOp(in.op))
+        deps.insert(depends[in.b].begin(), depends[in.b].end());
+      if (sym::arity(in.op) >= 3 && !sym::isTableOp(in.op))
+        deps.insert(depends[in.c].begin(), depends[in.c].end());
+      auto known = shared->names.find(e);
+      if (known != shared->names.end()) {
+        slot[in.dst] = known->second;
+        depends[in.dst] = std::move(deps);
+        continue;
+      }
+      const std::string name = shared->prefix + std::to_string(i);
+      out += indent + "const double " + name + " = " + e + ";\n";
+      shared->names[e] = name;
+      shared->reads[name] = deps;
+      slot[in.dst] = name;
+      depends[in.dst] = std::move(deps);
+      continue;
     }
     const std::string name = std::string("v").append(std::to_string(i));
     out += indent + "const double " + name + " = " + e + ";\n";

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -32,6 +33,17 @@ class TableRegistry {
 // How the printed code reads a bank slot, e.g. "y[3]" with a comment naming the variable.
 using BankReader = std::function<std::string(std::uint32_t bank, std::uint32_t index)>;
 
+// Common subexpressions of several tapes printed into one C++ scope (the actions of a
+// when-branch): an expression printed before is reused by its name until a bank slot it reads
+// is written (forget). Names are prefix + the instruction's index; set a new prefix per tape.
+struct SharedScope {
+  std::string prefix = "s0_v";
+  std::map<std::string, std::string> names;            // expression -> name
+  std::map<std::string, std::set<std::string>> reads;  // name -> bank reads it depends on
+  // After the code writes the slot printed as `read`: expressions of it are stale.
+  void forget(const std::string& read);
+};
+
 class TapePrinter {
  public:
   explicit TapePrinter(TableRegistry& tables) : tables_(tables) {}
@@ -39,7 +51,7 @@ class TapePrinter {
   // Appends the statements of tape to out (each line starting with indent);
   // returns the C++ expression of each output.
   std::vector<std::string> print(const sym::Tape& tape, const BankReader& read, std::string& out,
-                                 const std::string& indent);
+                                 const std::string& indent, SharedScope* shared = nullptr);
 
  private:
   TableRegistry& tables_;

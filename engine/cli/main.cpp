@@ -63,7 +63,7 @@ commands:
   simulate  FILE.mo [--model NAME] [-L DIR] [--start T0] [--stop T] [--interval DT]
             [--rtol R] [--atol A] [--set NAME=VALUE ...] [--vars A,B,...] [-o OUT.csv] [--stats]
             [--init start|steady]
-  codegen   FILE.mo [--model NAME] [-L DIR] [--step DT] [--scheme bdf2|euler] [--newton N]
+  codegen   FILE.mo [--model NAME] [-L DIR] [--step DT] [--scheme sdirk3|sdirk2|bdf2|euler] [--newton N]
             [--dense-max N] -o DIR [--fmu]   fixed-step C++ for the rig (SIL and real-time
             builds), or an FMU; dense LU up to N unknowns (default 32), sparse above;
             [--substeps M] integration substeps per step; [--controller C --plant P] split
@@ -173,8 +173,13 @@ Arguments parseArguments(int argc, char** argv) {
     else if (a == "--strict-units") args.strictUnits = true;
     else if (a == "--step") args.codegen.step = parseNumber(a, value(a));
     else if (a == "--scheme") args.optimScheme = args.codegen.scheme = value(a);
-    else if (a == "--order") args.optim.order = static_cast<int>(parseNumber(a, value(a)));
-    else if (a == "--intervals") args.optim.intervals = static_cast<int>(parseNumber(a, value(a)));
+    else if (a == "--order") {
+      args.optim.order = static_cast<int>(parseNumber(a, value(a)));
+      if (args.optim.order < 1 || args.optim.order > 5) throw UsageError{"--order takes 1 to 5 collocation points per interval"};
+    } else if (a == "--intervals") {
+      args.optim.intervals = static_cast<int>(parseNumber(a, value(a)));
+      if (args.optim.intervals < 1) throw UsageError{"--intervals needs a positive number of mesh intervals"};
+    }
     else if (a == "--guess") args.optim.guessFile = value(a);
     else if (a == "--no-continuation") args.optim.meshContinuation = false;
     else if (a == "--ipopt") {
@@ -264,8 +269,9 @@ bool reportUnits(const pneumo::flat::Model& model, bool strict) {
 // `pneumo codegen`: the generated folder (and the FMU), with what the user should know.
 int runCodegen(const Arguments& args, const pneumo::structure::CompiledModel& model) {
   if (args.output == "-") throw UsageError{"codegen needs -o DIR, the folder to write"};
-  if (args.codegen.scheme != "bdf2" && args.codegen.scheme != "euler") {
-    throw UsageError{"--scheme must be 'bdf2' or 'euler', got '" + args.codegen.scheme + "'"};
+  const std::string& scheme = args.codegen.scheme;
+  if (scheme != "sdirk3" && scheme != "sdirk2" && scheme != "bdf2" && scheme != "euler") {
+    throw UsageError{"--scheme must be 'sdirk3', 'sdirk2', 'bdf2' or 'euler', got '" + scheme + "'"};
   }
   if (args.codegen.newtonIterations < 1 || args.codegen.newtonIterations > 50) {
     throw UsageError{"--newton needs a number of iterations from 1 to 50"};
@@ -313,13 +319,14 @@ int runOptimize(const Arguments& args, pneumo::structure::CompiledModel model) {
   pneumo::optim::OptimizeOptions options = args.optim;
   if (!args.optimScheme.empty()) options.scheme = args.optimScheme;
   if (args.sim.interval) options.interval = args.sim.interval;
-  if (options.scheme != "radau" && options.scheme != "trapezoidal") {
+  if (!options.scheme.empty() && options.scheme != "radau" && options.scheme != "trapezoidal") {
     throw UsageError{"--scheme must be 'radau' or 'trapezoidal' for optimize, got '" + options.scheme + "'"};
   }
-  if (options.order < 1 || options.order > 5) throw UsageError{"--order takes 1 to 5 collocation points per interval"};
-  if (options.intervals < 1) throw UsageError{"--intervals needs a positive number of mesh intervals"};
   std::string name = model.flat.name;
   pneumo::optim::Problem problem = pneumo::optim::buildProblem(std::move(model));
+  // What the command line leaves open comes from the model's annotations, then the defaults.
+  options = pneumo::optim::withModelSettings(problem, options);
+  if (!options.interval) options.interval = problem.settings.interval;
   std::printf("optimize: %s, %s collocation, %d intervals\n", name.c_str(),
               options.scheme == "radau" ? ("Radau IIA with " + std::to_string(options.order) + " points per interval").c_str()
                                         : "trapezoidal",

@@ -163,6 +163,9 @@ struct Optimization {
   bool finalTimeFree = false;
   std::optional<sym::Ex> finalTimeGuess, finalTimeMin, finalTimeMax;
   std::vector<OptimizationConstraint> constraints;
+  // The arguments of the class's annotation(__pneumo(...)): mesh settings, checked by pneumo
+  // optimize.
+  std::vector<lang::ElementModifier> settings;
 };
 
 struct Model {

@@ -1784,6 +1784,10 @@ class Flattener {
       c.rhs = optimizationExpr(*rhs, scope, "a constraint");
       opt.constraints.push_back(c);
     }
+    // The optimiser's settings, annotation(__pneumo(...)), are checked where they are used.
+    for (const lang::ElementModifier& arg : topClass_->annotation.args) {
+      if (arg.path.size() == 1 && arg.path[0] == "__pneumo") opt.settings = arg.mod->args;
+    }
   }
 
   Library& lib_;

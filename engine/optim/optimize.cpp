@@ -305,6 +305,14 @@ ModelError failure(Transcription& nlp, const std::vector<double>& x, Ipopt::Solv
   return ModelError(first, message, notes);
 }
 
+// Whether the user set an Ipopt option (--ipopt name=value).
+bool hasIpoptOption(const OptimizeOptions& options, const std::string& name) {
+  for (const auto& [key, value] : options.ipopt) {
+    if (key == name) return true;
+  }
+  return false;
+}
+
 }  // namespace
 
 OptimizeResult optimize(structure::CompiledModel model, const OptimizeOptions& options) {
@@ -312,7 +320,8 @@ OptimizeResult optimize(structure::CompiledModel model, const OptimizeOptions& o
   return optimize(problem, options);
 }
 
-OptimizeResult optimize(const Problem& problem, const OptimizeOptions& options) {
+OptimizeResult optimize(const Problem& problem, const OptimizeOptions& given) {
+  const OptimizeOptions options = withModelSettings(problem, given);
   auto t0 = std::chrono::steady_clock::now();
   OptimizeResult result;
   if (options.intervals < 1) throw ModelError({}, "--intervals needs at least 1 interval");
@@ -338,6 +347,12 @@ OptimizeResult optimize(const Problem& problem, const OptimizeOptions& options) 
     c.meshContinuation = false;
     c.printLevel = 0;
     c.log = nullptr;
+    // Ipopt's probing barrier oracle (Mehrotra's predictor) finds the coarse solution from a
+    // simulated start in far fewer and more even iteration counts than the quality function
+    // (the knee flexion on 15..50 intervals: 42-91 against 52-389 iterations); the fine solve
+    // keeps Ipopt's default. A user's own barrier options apply to both.
+    if (!hasIpoptOption(options, "mu_oracle") && !hasIpoptOption(options, "mu_strategy"))
+      c.ipopt.insert(c.ipopt.begin(), {"mu_oracle", "probing"});
     try {
       coarse = optimize(problem, c);
       result.coarseIterations = coarse->iterations;

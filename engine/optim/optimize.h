@@ -14,21 +14,26 @@
 namespace pneumo::optim {
 
 struct OptimizeOptions {
-  std::string scheme = "radau";  // or "trapezoidal"
-  int order = 3;                 // Radau collocation points per interval (1..5)
-  int intervals = 50;            // mesh intervals
+  // "radau" or "trapezoidal", Radau collocation points per interval (1..5), mesh intervals. Left
+  // empty (0), each is the model's annotation(__pneumo(...)) setting, else the default.
+  std::string scheme;
+  int order = 0;
+  int intervals = 0;
+  static constexpr const char* kDefaultScheme = "radau";
+  static constexpr int kDefaultOrder = 3, kDefaultIntervals = 50;
   // CSV (time, names...) with a starting trajectory; empty means a simulation with the inputs at
   // their start values.
   std::string guessFile;
   // Ipopt options, name and value as text (--ipopt name=value).
   std::vector<std::pair<std::string, std::string>> ipopt;
-  // Output interval of the trajectory; unset means the collocation points.
+  // Output interval of the trajectory; unset means the collocation points (pneumo optimize takes
+  // it from --interval, else from the model's annotation(experiment(Interval = ...))).
   std::optional<double> interval;
   int printLevel = 5;  // Ipopt's print_level (0 is silent)
   // Mesh continuation: without a guess file, a mesh finer than kCoarseIntervals starts from the
   // solution on kCoarseIntervals intervals.
   bool meshContinuation = true;
-  static constexpr int kCoarseIntervals = 50;
+  static constexpr int kCoarseIntervals = 10;
   // Told the NLP's size before the solve starts (one line of text), when set.
   std::function<void(const std::string&)> log;
 };
@@ -67,6 +72,10 @@ struct OptimizeResult {
   Trajectory trajectory;  // states, algebraics and inputs
   Trajectory inputs;      // the inputs alone, on the collocation points
 };
+
+// The options with the mesh (scheme, order, intervals) the caller left unset taken from the
+// model's annotation(__pneumo(...)), then the defaults.
+OptimizeOptions withModelSettings(const Problem& problem, OptimizeOptions options);
 
 // Solve. Throws lang::ModelError for a bad problem and when Ipopt fails (infeasible,
 // iteration limit, restoration failure, ...), naming the constraints most violated.

@@ -7,6 +7,7 @@
 #include <unordered_map>
 #include <unordered_set>
 
+#include "engine/optim/optimize.h"
 #include "engine/sim/simulate.h"
 
 namespace pneumo::optim {
@@ -45,6 +46,7 @@ class Builder {
     p_.parameters = sim::parameterValues(p_.model, {});
     classifyVariables();
     readHorizon();
+    readSettings();
     buildSubstitution();
     buildGroups();
     return std::move(p_);
@@ -179,6 +181,75 @@ class Builder {
               "' has no objective: add objective = ... (at finalTime) or "
               "objectiveIntegrand = ... (integrated over time) to its class modification");
     }
+  }
+
+  // annotation(__pneumo(scheme = "radau", order = 3, intervals = 50)): literals only, each once.
+  void readSettings() {
+    ModelSettings& m = p_.settings;
+    std::unordered_set<std::string> seen;
+    SourceLoc orderLoc;
+    const char* known =
+        "the settings are intervals, scheme and order, e.g. __pneumo(intervals = "
+        "100, scheme = \"radau\", order = 3)";
+    for (const lang::ElementModifier& arg : fm().optimization.settings) {
+      std::string key;
+      for (const std::string& part : arg.path) key += (key.empty() ? "" : ".") + part;
+      if (key != "intervals" && key != "scheme" && key != "order")
+        throw ModelError(arg.loc, "annotation __pneumo has no setting '" + key + "'; " + known);
+      if (!seen.insert(key).second)
+        throw ModelError(arg.loc, "__pneumo(" + key + " = ...) is given twice; keep one");
+      if (!arg.mod->args.empty() || !arg.mod->value)
+        throw ModelError(arg.loc, "__pneumo(" + key + ") needs a value: " + key + " = ...");
+      const lang::Expr& value = *arg.mod->value;
+      if (key == "scheme") {
+        if (value.kind != lang::ExprKind::String ||
+            (value.text != "radau" && value.text != "trapezoidal")) {
+          throw ModelError(value.loc,
+                           "__pneumo(scheme = ...) takes \"radau\" or \"trapezoidal\", in quotes");
+        }
+        m.scheme = value.text;
+        continue;
+      }
+      std::optional<double> number = literalNumber(value);
+      bool whole = number && std::isfinite(*number) && *number == std::floor(*number);
+      if (key == "intervals") {
+        if (!whole || *number < 1 || *number > 1e6)
+          throw ModelError(
+              value.loc,
+              "__pneumo(intervals = ...) takes a whole number of mesh intervals from 1 "
+              "to 1000000, e.g. intervals = 100");
+        m.intervals = static_cast<int>(*number);
+      } else {
+        if (!whole || *number < 1 || *number > 5)
+          throw ModelError(value.loc,
+                           "__pneumo(order = ...) takes 1 to 5 Radau collocation points per "
+                           "interval, e.g. order = 3");
+        m.order = static_cast<int>(*number);
+        orderLoc = arg.loc;
+      }
+    }
+    if (m.scheme == "trapezoidal" && m.order) {
+      throw ModelError(orderLoc,
+                       "__pneumo(order = ...) counts Radau points; the trapezoidal scheme has "
+                       "none: remove order or write scheme = \"radau\"");
+    }
+    if (fm().experiment.interval) {
+      if (!(*fm().experiment.interval > 0.0))
+        throw ModelError(fm().loc, "annotation(experiment(Interval = " +
+                                       num(*fm().experiment.interval) + ")) must be positive");
+      m.interval = fm().experiment.interval;
+    }
+  }
+
+  // A number written as a literal, with an optional sign.
+  static std::optional<double> literalNumber(const lang::Expr& e) {
+    if (e.kind == lang::ExprKind::Number) return e.number;
+    if (e.kind == lang::ExprKind::Unary && e.args.size() == 1) {
+      std::optional<double> inner = literalNumber(*e.args[0]);
+      if (!inner || e.unaryOp == lang::UnaryOp::Not) return std::nullopt;
+      return e.unaryOp == lang::UnaryOp::Neg ? -*inner : *inner;
+    }
+    return std::nullopt;
   }
 
   static std::string num(double v) {
@@ -439,10 +510,63 @@ class Builder {
       p_.outputs.expr.push_back(localize(g().symbol(flat::valueSymbol(v))));
     }
     localBounds();
+    pathRowsToBounds();
     for (LocalFunctions* grp : {&p_.dae, &p_.path, &p_.start, &p_.final, &p_.mayer, &p_.lagrange})
       differentiate(*grp);
     auto slotOf = [this](SymbolId s) { return slot(s); };
     p_.outputs.value = sym::Tape::compile(g(), p_.outputs.expr, slotOf);
+  }
+
+  // A path constraint on one decision variable alone, lower <= a v + b <= upper with a and b
+  // parameter expressions, is a bound of v at every point: Ipopt then needs neither a constraint
+  // row nor a slack for it (the knee problems' angle and pressure limits: 2400 rows and slacks
+  // at 200 intervals). Rows of any other form stay rows.
+  void pathRowsToBounds() {
+    LocalFunctions kept;
+    for (std::size_t r = 0; r < p_.path.size(); ++r) {
+      Ex e = p_.path.expr[r];
+      const RowSource& source = p_.path.source[r];
+      int local = -1;
+      SymbolId decision = 0;
+      bool affine = true;
+      for (SymbolId s : g().symbols(e)) {
+        int d = decisionIndex(s);
+        bool parameter = d < 0 && flat::isVarSymbol(s) && !flat::isDerSymbol(s) &&
+                         p_.model.varInfo[flat::varOfSymbol(s)].parameter >= 0;
+        if (d >= 0 && local < 0) {
+          local = d;
+          decision = s;
+        } else if (!parameter) {
+          affine = false;
+        }
+      }
+      Ex slope = affine && local >= 0 ? g().diff(e, decision) : e;
+      for (SymbolId s : g().symbols(slope)) affine = affine && decisionIndex(s) < 0;
+      double a = affine && local >= 0 ? parameterValue(slope, source.loc, source.what) : 0.0;
+      if (a == 0.0 || !std::isfinite(a)) {
+        kept.expr.push_back(e);
+        kept.source.push_back(source);
+        kept.lower.push_back(p_.path.lower[r]);
+        kept.upper.push_back(p_.path.upper[r]);
+        continue;
+      }
+      Ex offset = g().substitute(e, {{decision, g().constant(0.0)}});
+      double b = parameterValue(offset, source.loc, source.what);
+      double lo = (p_.path.lower[r] - b) / a, hi = (p_.path.upper[r] - b) / a;
+      if (a < 0.0) std::swap(lo, hi);
+      p_.localLower[local] = std::max(p_.localLower[local], lo);
+      p_.localUpper[local] = std::min(p_.localUpper[local], hi);
+      if (p_.localLower[local] > p_.localUpper[local]) {
+        throw ModelError(source.loc, source.what + " leaves no value of " + p_.localName[local] +
+                                         " within its bounds (" + num(p_.localLower[local]) +
+                                         " > " + num(p_.localUpper[local]) +
+                                         "); relax the constraint or the variable's min/max");
+      }
+    }
+    p_.path.expr = std::move(kept.expr);
+    p_.path.source = std::move(kept.source);
+    p_.path.lower = std::move(kept.lower);
+    p_.path.upper = std::move(kept.upper);
   }
 
   void localBounds() {
@@ -528,5 +652,14 @@ class Builder {
 }  // namespace
 
 Problem buildProblem(structure::CompiledModel model) { return Builder(std::move(model)).run(); }
+
+OptimizeOptions withModelSettings(const Problem& problem, OptimizeOptions options) {
+  const ModelSettings& m = problem.settings;
+  if (options.scheme.empty()) options.scheme = m.scheme.value_or(OptimizeOptions::kDefaultScheme);
+  if (options.order == 0) options.order = m.order.value_or(OptimizeOptions::kDefaultOrder);
+  if (options.intervals == 0)
+    options.intervals = m.intervals.value_or(OptimizeOptions::kDefaultIntervals);
+  return options;
+}
 
 }  // namespace pneumo::optim

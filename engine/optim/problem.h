@@ -6,6 +6,7 @@
 // derivatives, lowered to tapes once.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -48,6 +49,15 @@ struct LocalFunctions {
   std::size_t workSize() const;
 };
 
+// How the model asks to be solved: the mesh from annotation(__pneumo(scheme = "radau", order = 3,
+// intervals = 50)) and the output interval from annotation(experiment(Interval = ...)); unset
+// where the model says nothing. The caller's options win over these.
+struct ModelSettings {
+  std::optional<std::string> scheme;
+  std::optional<int> order, intervals;
+  std::optional<double> interval;
+};
+
 struct Problem {
   structure::CompiledModel model;
   std::string name;
@@ -79,6 +89,8 @@ struct Problem {
 
   // Parameter bank with the inputs at their start values.
   std::vector<double> parameters;
+
+  ModelSettings settings;
 
   // DAE residuals (every point), path constraints (every point), point constraints at the
   // start (with the initial equations and fixed start values) and at the end.

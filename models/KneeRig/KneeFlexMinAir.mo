@@ -33,4 +33,6 @@ constraint
   extensor.eps <= extensor.data.eps_max;
   flexor.p <= p_ambient + flexor.data.p_gauge_max;
   extensor.p <= p_ambient + extensor.data.p_gauge_max;
+  // The mesh pneumo optimize uses unless --scheme, --order or --intervals say otherwise
+  annotation(__pneumo(scheme = "radau", order = 3, intervals = 50));
 end KneeFlexMinAir;

@@ -2,7 +2,9 @@
    KneeFlexPlant) to 90 deg with zero velocity, as fast as the valves and muscles allow; the
    final time is free between 0.25 s and 1.5 s. Limits as in KneeFlexMinAir. A valve-effort
    term (1e-2 s per V^2 s, a quarter of the objective at the optimum) keeps the commands off
-   the bounds where the time hardly depends on them.
+   the bounds where the time hardly depends on them. The effort state's nominal, 0.1, is its
+   size at the optimum (0.137 s): with 0.01 the scaling made Ipopt take 213 iterations instead
+   of 117 on 20 intervals, and 333 instead of 164 on 50 (from the simulated start).
 
    The optimum is nearly bang-bang: the extensor valve vents at once, the flexor valve opens
    fully to pull, and the extensor closes at the end, braking the knee with the air the stretch
@@ -18,7 +20,7 @@ optimization KneeFlexMinTime(objective = finalTime + effort(finalTime), startTim
   parameter Pneumo.Types.Angle theta_final = 90*Pneumo.Constants.pi/180 "Flexion to reach";
   parameter Pneumo.Types.Angle theta_max = 95*Pneumo.Constants.pi/180
     "Largest angle on the way: a 5 deg overshoot, below the extensor's braid lock (97.6 deg, where its volume vanishes)";
-  Real effort(start = 0, fixed = true, nominal = 0.01) "Valve effort, weighted (s)";
+  Real effort(start = 0, fixed = true, nominal = 0.1) "Valve effort, weighted (s)";
 equation
   der(effort) = w_effort*((uF - 5)^2 + (uE - 5)^2);
 constraint

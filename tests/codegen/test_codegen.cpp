@@ -35,7 +35,7 @@ using namespace cgtest;
 TEST(Codegen, TankDischargeMatchesInterpreter) {
   Built& b = example("examples/tank/TankDischarge.mo", "tank");
   const Table ref = interpret(b.model, 1e-10);
-  // BDF2: the error shrinks as h^2; at 1 ms it is a few Pa out of 6 bar.
+  // SDIRK2 (the default): the error shrinks as h^2; at 1 ms it is below 1 Pa out of 6 bar.
   const double e1 = maxDiff(runSil(b.sil, stepArg(1e-3), "h1.csv"), ref, "tank.p");
   const double e2 = maxDiff(runSil(b.sil, stepArg(5e-4), "h2.csv"), ref, "tank.p");
   std::printf("tank.p: max error %.3g Pa at h = 1 ms, %.3g Pa at h = 0.5 ms (ratio %.2f)\n", e1, e2,
@@ -47,7 +47,9 @@ TEST(Codegen, TankDischargeMatchesInterpreter) {
   EXPECT_LT(maxDiff(runSil(b.sil, stepArg(1e-3), "h1.csv"), ref, "orifice.m_flow"), 1e-6);
 }
 
-TEST(Codegen, MassSpringDamperOrderOfBothSchemes) {
+// Each implicit scheme's order on a linear oscillator: halving h divides the error by about
+// 2^order (implicit Euler 1, BDF2 2, SDIRK2 2, SDIRK3 3).
+TEST(Codegen, MassSpringDamperOrderOfEachScheme) {
   Built& b = example("examples/mechanics/MassSpringDamper.mo", "msd");
   const Table ref = interpret(b.model, 1e-10);
   // Closed form x(t) = x0 e^(-zeta w0 t) (cos wd t + zeta w0 / wd sin wd t), x = s - 1.
@@ -62,8 +64,14 @@ TEST(Codegen, MassSpringDamperOrderOfBothSchemes) {
     }
     return worst;
   };
-  for (const char* scheme : {"euler", "bdf2"}) {
-    const std::string s = std::string("--scheme ") + scheme + " ";
+  struct Case {
+    const char* scheme;
+    int order;
+    double constant;  // the error at h is below constant * h^order (m / s^order)
+  };
+  for (const Case& k : {Case{"euler", 1, 20.0}, Case{"bdf2", 2, 50.0}, Case{"sdirk2", 2, 50.0},
+                        Case{"sdirk3", 3, 100.0}}) {
+    const std::string s = std::string("--scheme ") + k.scheme + " ";
     const Table t1 = runSil(b.sil, s + stepArg(1e-3), "a.csv"),
                 t2 = runSil(b.sil, s + stepArg(5e-4), "b.csv");
     const double e1 = exactError(t1), e2 = exactError(t2);
@@ -71,16 +79,11 @@ TEST(Codegen, MassSpringDamperOrderOfBothSchemes) {
     std::printf(
         "%s: mass.s error vs closed form %.3g (h = 1 ms), %.3g (h = 0.5 ms), ratio %.2f; vs IDA "
         "%.3g\n",
-        scheme, e1, e2, e1 / e2, d1);
-    if (std::string(scheme) == "euler") {
-      EXPECT_GT(e1 / e2, 1.7);
-      EXPECT_LT(e1 / e2, 2.3);
-      EXPECT_LT(d1, 20.0 * 1e-3);  // first order: C h with C = 20 m/s
-    } else {
-      EXPECT_GT(e1 / e2, 3.3);
-      EXPECT_LT(e1 / e2, 4.7);
-      EXPECT_LT(d1, 50.0 * 1e-3 * 1e-3);  // second order: C h^2 with C = 50 m/s^2
-    }
+        k.scheme, e1, e2, e1 / e2, d1);
+    const double expected = std::pow(2.0, k.order);
+    EXPECT_GT(e1 / e2, 0.85 * expected) << k.scheme;
+    EXPECT_LT(e1 / e2, 1.15 * expected) << k.scheme;
+    EXPECT_LT(d1, k.constant * std::pow(1e-3, k.order)) << k.scheme;
   }
 }
 
@@ -110,14 +113,19 @@ TEST(Codegen, BouncingBallMatchesInterpreter) {
 }
 
 // A stiff case: a 0.2 cm3 dead volume behind a valve (time constant below the 1 ms step).
-// Explicit Euler at 1 ms oscillates and diverges; BDF2 at 1 ms follows IDA.
-TEST(Codegen, StiffDeadVolumeExplicitEulerDivergesBdf2Matches) {
+// Explicit Euler at 1 ms oscillates and diverges; the L-stable schemes (SDIRK2, the default,
+// SDIRK3 and BDF2) at 1 ms follow IDA.
+TEST(Codegen, StiffDeadVolumeExplicitEulerDivergesImplicitSchemesMatch) {
   Built& b = example("tests/codegen/models/DeadVolume.mo", "deadvolume");
   const Table ref = interpret(b.model, 1e-10);
-  const Table bdf2 = runSil(b.sil, stepArg(1e-3), "bdf2.csv");
   const Table expl = runSil(b.sil, stepArg(1e-3) + " --scheme explicit", "explicit.csv");
   const double settled = ref.rows.back()[ref.col("dead.p")];
-  const double eBdf2 = maxDiff(bdf2, ref, "dead.p");
+  for (const char* scheme : {"sdirk2", "sdirk3", "bdf2"}) {
+    const Table t = runSil(b.sil, stepArg(1e-3) + " --scheme " + scheme, "implicit.csv");
+    const double e = maxDiff(t, ref, "dead.p");
+    std::printf("dead volume at h = 1 ms: %s max error %.3g Pa of %.4g Pa\n", scheme, e, settled);
+    EXPECT_LT(e, 5e-3 * settled) << scheme;
+  }
   // Explicit Euler: the largest deviation, and whether it left the physical range (p <= 0 or
   // not finite).
   const int c = expl.col("dead.p");
@@ -129,12 +137,9 @@ TEST(Codegen, StiffDeadVolumeExplicitEulerDivergesBdf2Matches) {
     if (std::isfinite(p))
       eExplicit = std::max(eExplicit, std::abs(p - ref.rows[k][ref.col("dead.p")]));
   }
-  std::printf(
-      "dead volume at h = 1 ms: BDF2 max error %.3g Pa of %.4g Pa; explicit Euler max "
-      "error %.3g Pa%s\n",
-      eBdf2, settled, eExplicit, unphysical ? ", pressure non-positive or not finite" : "");
+  std::printf("dead volume at h = 1 ms: explicit Euler max error %.3g Pa%s\n", eExplicit,
+              unphysical ? ", pressure non-positive or not finite" : "");
   EXPECT_GT(settled, 5e5);
-  EXPECT_LT(eBdf2, 5e-3 * settled);
   EXPECT_TRUE(unphysical);
   EXPECT_GT(eExplicit, settled);
 }
@@ -240,8 +245,9 @@ TEST(Codegen, StepAllocatesNothing) {
         << out;
     EXPECT_EQ(allocations, 0) << folder;
     EXPECT_EQ(steps, 1000);
-    // A bounded, known number of Newton iterations: exactly 3 per step.
-    EXPECT_EQ(newton, 3000) << folder;
+    // A bounded, known number of Newton iterations: SDIRK2, 2 stages of 2 iterations per step
+    // (these smooth models never need the rescue iterations, which are at most 3 per stage).
+    EXPECT_EQ(newton, 2 * 2 * 1000) << folder;
   }
 }
 

@@ -6,9 +6,9 @@
 // Tolerance (docs/codegen.md): knee angle within 0.1 deg and muscle pressures within 0.05 bar
 // (5000 Pa). The closed loops run the first 3 s of their 20 s experiments (the half period
 // of the 0.25 Hz reference in which the knee sweeps 10 -> 70 deg and the largest differences
-// arise), with 4 integration substeps per 1 ms step (the plant at 0.25 ms, the controllers
-// sampled every step, as on the rig). The open loop runs its full 5 s, the passive cases 3 s,
-// at 1 substep.
+// arise), the open loop its full 5 s, the passive cases 3 s; all with the default scheme
+// (SDIRK2, simplified Newton) at one integration step per 1 ms step, the controllers sampled
+// every step, as on the rig.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -30,6 +30,8 @@ constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
 struct KneeRun {
   Table ida, sil;
+  // Steps whose Newton iteration did not converge (the rig's supervisor trips on one).
+  long unconverged = -1;
 };
 
 // Generates, builds and runs one rig model with the given substeps; IDA up to stop.
@@ -52,23 +54,31 @@ KneeRun runKnee(const std::string& file, const std::string& folder, int substeps
   run.ida = sink.table;
   char args[64];
   std::snprintf(args, sizeof args, "--stop %g ", stop);
-  run.sil = runSil(sil, args + silArgs, folder + ".csv");
+  const fs::path csv = sil.parent_path() / (folder + ".csv");
+  std::string log;
+  EXPECT_EQ(shell(q(sil) + " " + args + silArgs + " -o " + q(csv), &log), 0) << log;
+  run.sil = readCsv(csv);
+  const std::size_t at = log.find(" unconverged");
+  const std::size_t from = log.rfind(", ", at);
+  if (at != std::string::npos && from != std::string::npos)
+    run.unconverged = std::stol(log.substr(from + 2, at - from - 2));
   return run;
 }
 
 void expectClosedLoopMatches(const std::string& controller) {
   const KneeRun run =
-      runKnee("KneeRig" + controller + ".mo", "knee" + controller, /*substeps=*/4, /*stop=*/3.0);
+      runKnee("KneeRig" + controller + ".mo", "knee" + controller, /*substeps=*/1, /*stop=*/3.0);
   const double angle = maxDiff(run.sil, run.ida, "theta_deg");
   const double pf = maxDiff(run.sil, run.ida, "rig.p_flexor_meas");
   const double pe = maxDiff(run.sil, run.ida, "rig.p_extensor_meas");
   std::printf(
-      "%s, 3 s, 1 ms step, 4 substeps: max error angle %.3g deg, p_flexor %.3g Pa, "
-      "p_extensor %.3g Pa\n",
-      controller.c_str(), angle, pf, pe);
+      "%s, 3 s, 1 ms step: max error angle %.3g deg, p_flexor %.3g Pa, "
+      "p_extensor %.3g Pa, %ld unconverged steps\n",
+      controller.c_str(), angle, pf, pe, run.unconverged);
   EXPECT_LT(angle, kAngleTolDeg);
   EXPECT_LT(pf, kPressureTolPa);
   EXPECT_LT(pe, kPressureTolPa);
+  EXPECT_EQ(run.unconverged, 0);
 }
 
 TEST(KneeSil, EpsmcMatchesIda) { expectClosedLoopMatches("EPSMC"); }
@@ -99,7 +109,9 @@ TEST(KneeSil, OpenLoopMatchesIda) {
 // the sparse LU's fixed pivots rely on; those steps fall back to the dense LU. And a cable
 // going taut inside a step is a mode switch: the step is taken again with the cable taut,
 // which makes the angle error several times smaller than holding the switch to the next step
-// (--mode-redos 0).
+// (--mode-redos 0). Held, SDIRK2 does not even converge (a stage sees a cable force of the
+// wrong mode; singular steps, the angle runs away); BDF2, restarted by implicit Euler at every
+// switch, drifts by hundredths of a degree.
 TEST(KneeSil, PassiveRigSealedAndVentedMatchesIda) {
   structure::CompiledModel model = compileExample("models/KneeRig/KneeRigPassive.mo");
   codegen::Options options;
@@ -132,9 +144,15 @@ TEST(KneeSil, PassiveRigSealedAndVentedMatchesIda) {
       ventedAngle = angle;
       const Table late = runSil(sil, "--stop 3 --mode-redos 0" + set, "late.csv");
       const double lateAngle = maxDiff(late, sink.table, "theta_deg");
-      std::printf("vented, cable switches held to the next step: max error angle %.3g deg\n",
-                  lateAngle);
+      const Table lateBdf2 =
+          runSil(sil, "--stop 3 --mode-redos 0 --scheme bdf2" + set, "latebdf2.csv");
+      const double lateBdf2Angle = maxDiff(lateBdf2, sink.table, "theta_deg");
+      std::printf(
+          "vented, cable switches held to the next step: max error angle %.3g deg (SDIRK2), "
+          "%.3g deg (BDF2)\n",
+          lateAngle, lateBdf2Angle);
       EXPECT_GT(lateAngle, 3.0 * ventedAngle);
+      EXPECT_GT(lateBdf2Angle, 3.0 * ventedAngle);
     }
   }
 }
@@ -165,7 +183,6 @@ TEST(KneeSil, ControllerPlantSplitRunsInLockstep) {
   structure::CompiledModel model = compileExample("models/KneeRig/KneeRigEPSMC.mo");
   codegen::Options options;
   options.step = 1e-3;
-  options.substeps = 4;
   options.name = "kneesplit";
   options.controller = "ctrl";
   options.plant = "rig";

@@ -1,9 +1,14 @@
 // The knee rig's trajectory-optimisation models (models/KneeRig/KneeFlex*.mo): the smooth plant
 // is index 1 and free of events (what direct collocation needs), its smooth restriction agrees
 // with the ISO 6358-1 law, it starts in the hand-solved static balance and conserves air, and
-// the replay model feeds a trajectory table's valve commands to it.
+// the replay model feeds a trajectory table's valve commands to it. Then the three problems,
+// solved on coarse meshes (minimum air, minimum time, gait feedforward), with their constraints
+// and the replays of their commands, and the minimum-air commands as feedforward on the library
+// rig with and without a PID (KneeFlexTracking).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -16,6 +21,8 @@
 #include <vector>
 
 #include "engine/cli/pipeline.h"
+#include "engine/optim/optimize.h"
+#include "engine/optim/problem.h"
 #include "engine/sim/simulate.h"
 #include "engine/structure/compiled_model.h"
 #include "tests/support/table_sink.h"
@@ -377,6 +384,258 @@ TEST(OptimRig, MinimumAirFlexionReachesNinetyDegreesAndItsReplayStaysWithinHalfA
               worst, worstGenerated);
   EXPECT_LT(worstGenerated, 0.5);
   EXPECT_NEAR(generated.rows.back()[generated.column("theta_deg")], 90.0, 0.5);
+  std::filesystem::remove_all(dir);
+}
+
+// pneumo optimize on a rig problem at a coarse mesh, quietly: the trajectory table and the
+// figures the command prints.
+struct RigSolution {
+  Csv trajectory;
+  double objective = 0, finalTime = 0;
+  std::string log;
+};
+
+RigSolution optimizeRig(const std::string& problem, int intervals,
+                        const std::filesystem::path& dir) {
+  std::filesystem::create_directories(dir);
+  const std::string csv = (dir / (problem + ".csv")).string(), log = (dir / "log.txt").string();
+  std::string command = std::string(PNEUMO_EXE) + " optimize " + kRigDir + "/" + problem +
+                        ".mo --model " + problem + " -L " + kRigDir + " --intervals " +
+                        std::to_string(intervals) + " --ipopt print_level=0 -o " + csv + " > " +
+                        log + " 2>&1";
+  RigSolution s;
+  int status = std::system(command.c_str());
+  s.log = slurp(log);
+  EXPECT_EQ(status, 0) << s.log;
+  EXPECT_NE(s.log.find("Ipopt: optimal solution found"), std::string::npos) << s.log;
+  std::size_t at = s.log.rfind("objective = "), tf = s.log.rfind("finalTime = ");
+  if (at == std::string::npos || tf == std::string::npos) {
+    ADD_FAILURE() << s.log;
+    return s;
+  }
+  s.objective = std::stod(s.log.substr(at + 12));
+  s.finalTime = std::stod(s.log.substr(tf + 12));
+  s.trajectory = readCsv(csv);
+  return s;
+}
+
+// The limits common to the rig problems, at every point of a trajectory: commands within 0-10 V,
+// muscle pressures up to the rated 6 bar gauge, contractions within the 25 % stroke, theta below
+// thetaMax.
+void expectRigLimits(const Csv& t, double thetaMax) {
+  const double tol = 1e-6;
+  for (const auto& r : t.rows) {
+    double time = r[0];
+    EXPECT_LE(r[t.column("theta")], thetaMax + tol) << "t = " << time;
+    for (const char* p : {"flexor.p", "extensor.p"})
+      EXPECT_LE(r[t.column(p)], 7.01325e5 * (1 + tol)) << p << ", t = " << time;
+    for (const char* e : {"flexor.eps", "extensor.eps"})
+      EXPECT_LE(r[t.column(e)], 0.25 + tol) << e << ", t = " << time;
+    for (const char* u : {"uF", "uE"}) {
+      EXPECT_GE(r[t.column(u)], -tol) << u << ", t = " << time;
+      EXPECT_LE(r[t.column(u)], 10 + tol) << u << ", t = " << time;
+    }
+  }
+}
+
+// Share of the horizon over which pred holds at both ends of a step between table rows.
+template <typename Pred>
+double shareOfTime(const Csv& t, Pred pred) {
+  double held = 0;
+  for (std::size_t k = 1; k < t.rows.size(); ++k) {
+    if (pred(t.rows[k - 1]) && pred(t.rows[k])) held += t.rows[k][0] - t.rows[k - 1][0];
+  }
+  return held / (t.rows.back()[0] - t.rows.front()[0]);
+}
+
+// The replay of a trajectory's valve commands through KneeFlexReplay (open loop, IDA at 1e-8).
+testing::TableSink replay(const std::string& csv, double stop, const std::string& orientation) {
+  structure::CompiledModel model = compileText("model R\n  extends KneeFlexReplay(inputFile = \"" +
+                                               csv + "\"" + orientation + ");\nend R;\n");
+  return run(model, stop, 0.005, {}, {"deviation_deg", "theta_deg"});
+}
+
+double largestDeviation(const testing::TableSink& sim) {
+  double worst = 0;
+  for (double d : sim.column("deviation_deg")) worst = std::max(worst, std::abs(d));
+  return worst;
+}
+
+// Minimum-time flexion, free final time in [0.25, 1.5] s, on 20 intervals (the default 50 takes
+// about 7 s; 20 gives the same final time within 1e-4 s).
+TEST(OptimRig, MinimumTimeFlexionIsNearlyBangBangAndItsReplayStaysWithinAQuarterDegree) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "optim_rig_mintime";
+  RigSolution s = optimizeRig("KneeFlexMinTime", 20, dir);
+  const Csv& t = s.trajectory;
+  ASSERT_GT(t.rows.size(), 20u) << s.log;
+  const double deg = std::numbers::pi / 180;
+  // The final time is an interior optimum: neither bound is active
+  EXPECT_GT(s.finalTime, 0.25 + 0.01);
+  EXPECT_LT(s.finalTime, 1.5 - 0.01);
+  EXPECT_NEAR(t.rows.back()[0], s.finalTime, 1e-9);
+  // The objective is the final time plus the weighted effort state at the end
+  EXPECT_NEAR(s.objective, s.finalTime + t.rows.back()[t.column("effort")], 1e-8);
+  // Flexed to 90 deg and at rest at the end, within the collocation tolerance
+  EXPECT_NEAR(t.rows.back()[t.column("theta")], 90 * deg, 1e-6);
+  EXPECT_NEAR(t.rows.back()[t.column("omega")], 0.0, 1e-6);
+  expectRigLimits(t, 95 * deg);
+  // Nearly bang-bang: the extensor valve vents fully (0 V) for most of the motion and the flexor
+  // valve is fully open (10 V) for a good part of it (measured 90 % and 40 %)
+  double vented =
+      shareOfTime(t, [&](const std::vector<double>& r) { return r[t.column("uE")] < 0.01; });
+  double open =
+      shareOfTime(t, [&](const std::vector<double>& r) { return r[t.column("uF")] > 9.99; });
+  EXPECT_GT(vented, 0.75);
+  EXPECT_GT(open, 0.3);
+  // Open-loop replay on the same plant over the optimal horizon: within 0.25 deg of the optimised
+  // angle throughout (measured 0.076 deg at 20 intervals, 0.031 deg at 30)
+  testing::TableSink sim = replay((dir / "KneeFlexMinTime.csv").string(), s.finalTime, "");
+  double worst = largestDeviation(sim);
+  std::printf("minimum time: tf = %.5f s, objective %.6f, replay within %.3g deg\n", s.finalTime,
+              s.objective, worst);
+  EXPECT_LT(worst, 0.25);
+  EXPECT_NEAR(sim.last("theta_deg"), 90.0, 0.25);
+  std::filesystem::remove_all(dir);
+}
+
+// The gait curve of knee_gait.csv (cycle fraction, angle in deg), linearly interpolated, read here
+// independently of the model's interpolateCsv.
+struct GaitCurve {
+  std::vector<double> cycle, angle;
+  explicit GaitCurve(const std::string& path) {
+    std::ifstream in(path);
+    for (std::string line; std::getline(in, line);) {
+      if (line.empty() || line[0] == '#' || !std::isdigit(static_cast<unsigned char>(line[0])))
+        continue;
+      std::stringstream row(line);
+      std::string c, a;
+      std::getline(row, c, ',');
+      std::getline(row, a, ',');
+      cycle.push_back(std::stod(c));
+      angle.push_back(std::stod(a));
+    }
+  }
+  double at(double fraction) const {
+    if (fraction <= cycle.front()) return angle.front();
+    for (std::size_t k = 1; k < cycle.size(); ++k) {
+      if (fraction <= cycle[k]) {
+        double w = (fraction - cycle[k - 1]) / (cycle[k] - cycle[k - 1]);
+        return angle[k - 1] + w * (angle[k] - angle[k - 1]);
+      }
+    }
+    return angle.back();
+  }
+};
+
+// Gait feedforward over a 2 s cycle on 30 intervals (the default 50 takes about 7 s; at 20 the
+// open-loop replay drifts by 2 deg because the commands are interpolated between points 33 ms
+// apart, at 30 by 0.5 deg).
+TEST(OptimRig, GaitFeedforwardTracksTheGaitCurveAndItsReplayStaysWithinOneDegree) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "optim_rig_gait";
+  RigSolution s = optimizeRig("KneeGaitFeedforward", 30, dir);
+  const Csv& t = s.trajectory;
+  ASSERT_GT(t.rows.size(), 30u) << s.log;
+  const double deg = std::numbers::pi / 180, period = 2.0;
+  const GaitCurve gait(kRigDir + "/knee_gait.csv");
+  ASSERT_GT(gait.cycle.size(), 100u);
+  EXPECT_NEAR(t.rows.back()[0], period, 1e-12);
+  EXPECT_NEAR(t.rows.front()[t.column("theta")], 5 * deg, 1e-9);
+  expectRigLimits(t, 90 * deg);
+  // Tracking error against the gait curve, RMS over the cycle (trapezoidal rule on the
+  // trajectory's points) and largest, and the objective recomputed from the table's columns
+  double squares = 0, worst = 0, objective = 0;
+  auto error = [&](const std::vector<double>& r) {
+    return r[t.column("theta")] / deg - gait.at(r[0] / period);
+  };
+  auto integrand = [&](const std::vector<double>& r) {
+    double e = error(r) * deg, uF = r[t.column("uF")] - 5, uE = r[t.column("uE")] - 5;
+    return e * e + 1e-5 * (uF * uF + uE * uE);
+  };
+  for (std::size_t k = 1; k < t.rows.size(); ++k) {
+    double dt = t.rows[k][0] - t.rows[k - 1][0], a = error(t.rows[k - 1]), b = error(t.rows[k]);
+    squares += dt * (a * a + b * b) / 2;
+    objective += dt * (integrand(t.rows[k - 1]) + integrand(t.rows[k])) / 2;
+    worst = std::max(worst, std::abs(b));
+  }
+  double rms = std::sqrt(squares / period);
+  // Measured: RMS 0.053 deg, largest 0.32 deg (at the start, where the curve's slope is
+  // discontinuous in the periodic spline's sampling)
+  EXPECT_LT(rms, 0.15);
+  EXPECT_LT(worst, 0.6);
+  EXPECT_NEAR(objective / s.objective, 1.0, 0.02);
+  // Open-loop replay of the commands over the cycle: within 1 deg of the optimised angle
+  // (measured 0.51 deg at 30 intervals, 0.26 deg at 50) and 0.5 deg RMS of the gait curve
+  testing::TableSink sim = replay((dir / "KneeGaitFeedforward.csv").string(), period,
+                                  ", theta_down = 0, theta_start = 5*Pneumo.Constants.pi/180");
+  double deviation = largestDeviation(sim);
+  double replaySquares = 0;
+  const std::vector<double>& theta = sim.column("theta_deg");
+  for (std::size_t k = 0; k < theta.size(); ++k) {
+    double e = theta[k] - gait.at(sim.times()[k] / period);
+    replaySquares += e * e;
+  }
+  double replayRms = std::sqrt(replaySquares / theta.size());
+  std::printf(
+      "gait: objective %.4g, tracking RMS %.3g deg (largest %.3g), replay within %.3g deg "
+      "of the optimum, %.3g deg RMS of the curve\n",
+      s.objective, rms, worst, deviation, replayRms);
+  EXPECT_LT(deviation, 1.0);
+  EXPECT_LT(replayRms, 0.5);
+  std::filesystem::remove_all(dir);
+}
+
+// The minimum-air problem states its mesh in annotation(__pneumo(...)): the defaults, so that
+// the command without options solves what the figures in docs/optimization.md were measured on.
+TEST(OptimRig, MinimumAirAnnotationKeepsTheDefaultMesh) {
+  lang::SourceManager sources;
+  optim::Problem p = optim::buildProblem(structure::compile(
+      flattenFile(sources, kRigDir + "/KneeFlexMinAir.mo", rigOptions("KneeFlexMinAir"))));
+  EXPECT_EQ(p.settings.scheme, std::string(optim::OptimizeOptions::kDefaultScheme));
+  EXPECT_EQ(p.settings.order, optim::OptimizeOptions::kDefaultOrder);
+  EXPECT_EQ(p.settings.intervals, optim::OptimizeOptions::kDefaultIntervals);
+  EXPECT_FALSE(p.settings.interval);
+  optim::OptimizeOptions resolved = optim::withModelSettings(p, {});
+  EXPECT_EQ(resolved.scheme, "radau");
+  EXPECT_EQ(resolved.order, 3);
+  EXPECT_EQ(resolved.intervals, 50);
+}
+
+// Largest |error_deg| and its RMS over a simulation's output rows.
+std::pair<double, double> errorFigures(const testing::TableSink& sim) {
+  double worst = 0, squares = 0;
+  const std::vector<double>& e = sim.column("error_deg");
+  for (double d : e) {
+    worst = std::max(worst, std::abs(d));
+    squares += d * d;
+  }
+  return {worst, std::sqrt(squares / e.size())};
+}
+
+// The minimum-air flexion (30 intervals) on the library rig, which has what the smooth plant
+// leaves out (spool dynamics, elastic cables that go slack, end fittings, end stops): the
+// optimal commands as feedforward, with and without the PID on the optimised angle.
+TEST(OptimRig, LibraryRigTracksTheMinimumAirFlexionBetterWithFeedbackThanFeedforwardAlone) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "optim_rig_tracking";
+  RigSolution s = optimizeRig("KneeFlexMinAir", 30, dir);
+  ASSERT_GT(s.trajectory.rows.size(), 30u) << s.log;
+  structure::CompiledModel model =
+      compileText("model T\n  extends KneeFlexTracking(inputFile = \"" +
+                  (dir / "KneeFlexMinAir.csv").string() + "\");\nend T;\n");
+  const std::vector<std::string> vars = {"error_deg", "theta_deg"};
+  testing::TableSink closed = run(model, 1.0, 0.005, {}, vars);
+  testing::TableSink open = run(model, 1.0, 0.005, {{"k_valve", 0}}, vars);
+  auto [closedMax, closedRms] = errorFigures(closed);
+  auto [openMax, openRms] = errorFigures(open);
+  std::printf(
+      "library rig: feedforward alone within %.3g deg (RMS %.3g), with the PID %.3g deg "
+      "(RMS %.3g)\n",
+      openMax, openRms, closedMax, closedRms);
+  // Measured: feedforward 0.71 deg (0.40 RMS), with the PID 0.21 deg (0.09 RMS)
+  EXPECT_LT(closedMax, 0.5);
+  EXPECT_LT(closedRms, 0.25);
+  EXPECT_LT(closedMax, 0.5 * openMax);
+  EXPECT_LT(closedRms, 0.5 * openRms);
+  EXPECT_NEAR(closed.last("theta_deg"), 90.0, 0.5);
   std::filesystem::remove_all(dir);
 }
 
