@@ -626,6 +626,17 @@ class Generator {
     h += "  // Assignment copies the whole state (time, unknowns, discrete values, the\n"
          "  // integrator's history, parameters): a saved copy restores the model exactly.\n";
     h += "  Model(const Model&) = delete;\n  Model& operator=(const Model&) = default;\n";
+    h += "  // Calls f on every value of that state (each a trivially copyable object or array; "
+         "the\n"
+         "  // LU factors and work arrays aside, each step recomputes them): the state as bytes.\n"
+         "  template <class F>\n  void visitState(F&& f) {\n"
+         "    f(par), f(y_), f(yp_), f(p_), f(pre_), f(rel_), f(smp_), f(initial_), f(outputs_);\n"
+         "    f(when_), f(mem_), f(start_), f(vars_), f(relLiteral_), f(reinitSlot_);\n"
+         "    f(reinitValue_), f(numPendingReinits_), f(substeps_), f(modeRedos_), "
+         "f(sampleEvery_);\n"
+         "    f(sampleOffset_), f(input_), f(inputSet_), f(t0_), f(t_), f(h_), f(n_), f(events_);\n"
+         "    f(initIterations_), f(errorIndex_), f(error_), f(terminated_);\n"
+         "    stepper_.visitState(f);\n  }\n";
     h += "  // Parameters, start values, initial equations and the initial event at startTime. "
          "False\n"
          "  // when the step does not fit the sample rates or the initialisation fails (see "

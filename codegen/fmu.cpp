@@ -87,7 +87,8 @@ std::string modelDescription(const FmuSpec& spec, const std::vector<std::string>
        "numberOfEventIndicators=\"0\">\n";
   x << "  <CoSimulation modelIdentifier=\"" << xml(spec.name)
     << "\" canHandleVariableCommunicationStepSize=\"true\" canInterpolateInputs=\"false\" "
-       "maxOutputDerivativeOrder=\"0\" canGetAndSetFMUstate=\"true\">\n";
+       "maxOutputDerivativeOrder=\"0\" canGetAndSetFMUstate=\"true\" "
+       "canSerializeFMUstate=\"true\">\n";
   x << "    <SourceFiles>\n";
   for (const std::string& f : sources) {
     if (f.size() > 4 && f.substr(f.size() - 4) == ".cpp" && f.find("_sil") == std::string::npos &&
@@ -192,8 +193,10 @@ std::string wrapper(const FmuSpec& spec, const std::string& guid) {
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstdint>
 #include <cstring>
 #include <new>
+#include <type_traits>
 
 #include "@NAME@_model.h"
 #include "fmi2/fmi2Functions.h"
@@ -292,6 +295,49 @@ fmi2Status setValues(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
     }
   }
   return fmi2OK;
+}
+
+// A serialised FMU state: kStateTag, the GUID's FNV-1a hash, then every value of the saved
+// state in the order visitState gives them (canSerializeFMUstate).
+constexpr char kStateTag[8] = {'p', 'n', 'e', 'u', 'm', 'o', 'S', '1'};
+std::uint64_t guidHash() {
+  std::uint64_t h = 1469598103934665603ull;
+  for (const char* c = kGuid; *c; ++c) h = (h ^ static_cast<unsigned char>(*c)) * 1099511628211ull;
+  return h;
+}
+template <class F>
+void visitSaved(SavedState& saved, F&& f) {
+  saved.model.visitState(f);
+  f(saved.phase), f(saved.dirty), f(saved.start);
+}
+struct ByteCount {
+  size_t bytes = 0;
+  template <class T>
+  void operator()(T&) {
+    static_assert(std::is_trivially_copyable_v<T>, "FMU state values must be plain data");
+    bytes += sizeof(T);
+  }
+};
+struct ByteWriter {
+  fmi2Byte* out;
+  template <class T>
+  void operator()(T& value) {
+    std::memcpy(out, &value, sizeof(T));
+    out += sizeof(T);
+  }
+};
+struct ByteReader {
+  const fmi2Byte* in;
+  template <class T>
+  void operator()(T& value) {
+    std::memcpy(&value, in, sizeof(T));
+    in += sizeof(T);
+  }
+};
+size_t serializedSize(SavedState& saved) {
+  ByteCount count;
+  visitSaved(saved, count);
+  return sizeof(kStateTag) + sizeof(std::uint64_t) + count.bytes;
 }
 
 }  // namespace
@@ -503,9 +549,51 @@ fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate* state) {
   }
   return fmi2OK;
 }
-fmi2Status fmi2SerializedFMUstateSize(fmi2Component, fmi2FMUstate, size_t*) { return fmi2Error; }
-fmi2Status fmi2SerializeFMUstate(fmi2Component, fmi2FMUstate, fmi2Byte[], size_t) { return fmi2Error; }
-fmi2Status fmi2DeSerializeFMUstate(fmi2Component, const fmi2Byte[], size_t, fmi2FMUstate*) { return fmi2Error; }
+fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_t* size) {
+  Instance* in = static_cast<Instance*>(c);
+  if (!in || !state || !size) return fmi2Error;
+  *size = serializedSize(*static_cast<SavedState*>(state));
+  return fmi2OK;
+}
+fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte bytes[], size_t size) {
+  Instance* in = static_cast<Instance*>(c);
+  if (!in || !state || !bytes) return fmi2Error;
+  SavedState& saved = *static_cast<SavedState*>(state);
+  if (size < serializedSize(saved)) {
+    return fail(in, "fmi2SerializeFMUstate: the buffer is smaller than fmi2SerializedFMUstateSize");
+  }
+  const std::uint64_t hash = guidHash();
+  std::memcpy(bytes, kStateTag, sizeof(kStateTag));
+  std::memcpy(bytes + sizeof(kStateTag), &hash, sizeof(hash));
+  visitSaved(saved, ByteWriter{bytes + sizeof(kStateTag) + sizeof(hash)});
+  return fmi2OK;
+}
+fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size_t size, fmi2FMUstate* state) {
+  Instance* in = static_cast<Instance*>(c);
+  if (!in || !bytes || !state) return fmi2Error;
+  std::uint64_t hash = 0;
+  if (size >= sizeof(kStateTag) + sizeof(hash)) std::memcpy(&hash, bytes + sizeof(kStateTag), sizeof(hash));
+  if (size < sizeof(kStateTag) + sizeof(hash) || std::memcmp(bytes, kStateTag, sizeof(kStateTag)) != 0 ||
+      hash != guidHash()) {
+    return fail(in, "fmi2DeSerializeFMUstate: the bytes are not a state of this FMU (another GUID)");
+  }
+  SavedState* saved = static_cast<SavedState*>(*state);
+  if (!saved) {
+    void* memory = in->allocateMemory(1, sizeof(SavedState));
+    if (!memory) return fail(in, "no memory for the FMU state");
+    saved = new (memory) SavedState();
+  }
+  if (size != serializedSize(*saved)) {
+    if (!*state) {
+      saved->~SavedState();
+      in->freeMemory(saved);
+    }
+    return fail(in, "fmi2DeSerializeFMUstate: the byte count is not fmi2SerializedFMUstateSize's");
+  }
+  visitSaved(*saved, ByteReader{bytes + sizeof(kStateTag) + sizeof(hash)});
+  *state = saved;
+  return fmi2OK;
+}
 fmi2Status fmi2GetDirectionalDerivative(fmi2Component, const fmi2ValueReference[], size_t, const fmi2ValueReference[], size_t,
                                         const fmi2Real[], fmi2Real[]) {
   return fmi2Error;

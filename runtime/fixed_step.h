@@ -123,6 +123,16 @@ class FixedStepDae {
   StepOptions options;
   StepStats stats;
 
+  // Calls f on every value operator= copies, each a trivially copyable object or array: a
+  // model's state as bytes (FMI's fmi2SerializeFMUstate). The Newton matrix is not part of it:
+  // every step factorises afresh.
+  template <class F>
+  void visitState(F&& f) {
+    f(options), f(stats), f(history_), f(ypValid_), f(slopeValid_), f(yPrev_);
+    f(savedY_), f(savedYp_), f(savedYPrev_), f(savedHistory_), f(savedYpValid_);
+    f(savedSlopeValid_), f(savedStats_);
+  }
+
   // The start of a run: no history, no previous step to extrapolate from.
   void reset(bool derivativesValid) {
     restart(derivativesValid);

@@ -314,12 +314,15 @@ TEST(Codegen, CmakeBuildRealTimeLoopAndSupervisor) {
     std::fputs("# the tank has no inputs or outputs\n", f);
     std::fclose(f);
   }
-  const std::string comedi = q(bin / (r.name + "_rt")) + " --device comedi:/dev/comedi-absent --duration 0.01";
+  const std::string comedi =
+      q(bin / (r.name + "_rt")) + " --device comedi:/dev/comedi-absent --duration 0.01";
   if (haveComedi) {
     EXPECT_EQ(shell(comedi + " --channels " + q(dir / "bad.map"), &log), 1) << log;
-    EXPECT_NE(log.find("bad.map:1: error: the model has no input 'tank.p'"), std::string::npos) << log;
+    EXPECT_NE(log.find("bad.map:1: error: the model has no input 'tank.p'"), std::string::npos)
+        << log;
     EXPECT_EQ(shell(comedi + " --channels " + q(dir / "empty.map"), &log), 1) << log;
-    EXPECT_NE(log.find("cannot open the Comedi device '/dev/comedi-absent'"), std::string::npos) << log;
+    EXPECT_NE(log.find("cannot open the Comedi device '/dev/comedi-absent'"), std::string::npos)
+        << log;
     EXPECT_EQ(shell(comedi, &log), 2) << log;
     EXPECT_NE(log.find("needs --channels MAP"), std::string::npos) << log;
   } else {
@@ -498,6 +501,9 @@ struct FmuHost {
   fmi2GetFMUstateTYPE* getState = nullptr;
   fmi2SetFMUstateTYPE* setState = nullptr;
   fmi2FreeFMUstateTYPE* freeState = nullptr;
+  fmi2SerializedFMUstateSizeTYPE* stateSize = nullptr;
+  fmi2SerializeFMUstateTYPE* serialize = nullptr;
+  fmi2DeSerializeFMUstateTYPE* deserialize = nullptr;
   fmi2FreeInstanceTYPE* freeInstance = nullptr;
 
   // Unpacks the archive and loads its binary; false (with a message) when that fails.
@@ -525,9 +531,13 @@ struct FmuHost {
     getState = reinterpret_cast<fmi2GetFMUstateTYPE*>(sym("fmi2GetFMUstate"));
     setState = reinterpret_cast<fmi2SetFMUstateTYPE*>(sym("fmi2SetFMUstate"));
     freeState = reinterpret_cast<fmi2FreeFMUstateTYPE*>(sym("fmi2FreeFMUstate"));
+    stateSize =
+        reinterpret_cast<fmi2SerializedFMUstateSizeTYPE*>(sym("fmi2SerializedFMUstateSize"));
+    serialize = reinterpret_cast<fmi2SerializeFMUstateTYPE*>(sym("fmi2SerializeFMUstate"));
+    deserialize = reinterpret_cast<fmi2DeSerializeFMUstateTYPE*>(sym("fmi2DeSerializeFMUstate"));
     freeInstance = reinterpret_cast<fmi2FreeInstanceTYPE*>(sym("fmi2FreeInstance"));
     return instantiate && setup && enter && exit && doStep && getReal && getState && setState &&
-           freeState && freeInstance;
+           freeState && stateSize && serialize && deserialize && freeInstance;
   }
   fmi2ValueReference vr(const std::string& name) const {
     const std::size_t at = description.find("name=\"" + name + "\" valueReference=\"");
@@ -600,8 +610,37 @@ TEST(Fmu, SteppedToStopTimeMatchesSilAndStateRestores) {
   double x = 0.0;
   ASSERT_EQ(host.getReal(c, refs, 1, &x), fmi2OK);
   EXPECT_EQ(x, trace[50][0]);
+  // The state as bytes (canSerializeFMUstate): serialised at t = 0.5 s, read back into a new
+  // state in a second instance, which then takes the same 150 steps value for value.
+  EXPECT_NE(host.description.find("canSerializeFMUstate=\"true\""), std::string::npos);
+  size_t size = 0;
+  ASSERT_EQ(host.stateSize(c, saved, &size), fmi2OK);
+  std::vector<fmi2Byte> bytes(size);
+  ASSERT_EQ(host.serialize(c, saved, bytes.data(), bytes.size()), fmi2OK);
+  EXPECT_EQ(host.serialize(c, saved, bytes.data(), bytes.size() - 1), fmi2Error);
   ASSERT_EQ(host.freeState(c, &saved), fmi2OK);
   EXPECT_EQ(saved, nullptr);
+  fmi2Component other = host.instantiate("pi2", fmi2CoSimulation, host.guid.c_str(), "", &callbacks,
+                                         fmi2False, fmi2False);
+  ASSERT_NE(other, nullptr);
+  fmi2FMUstate restored = nullptr;
+  EXPECT_EQ(host.deserialize(other, bytes.data(), bytes.size() - 1, &restored), fmi2Error);
+  std::vector<fmi2Byte> foreign = bytes;
+  foreign[0] = 'x';
+  EXPECT_EQ(host.deserialize(other, foreign.data(), foreign.size(), &restored), fmi2Error);
+  EXPECT_EQ(restored, nullptr);
+  ASSERT_EQ(host.deserialize(other, bytes.data(), bytes.size(), &restored), fmi2OK);
+  ASSERT_EQ(host.setState(other, restored), fmi2OK);
+  differing = 0;
+  for (int k = 50; k < steps; ++k) {
+    ASSERT_EQ(host.doStep(other, k * dt, dt, fmi2True), fmi2OK);
+    double v[3];
+    ASSERT_EQ(host.getReal(other, refs, 3, v), fmi2OK);
+    for (int i = 0; i < 3; ++i) differing += v[i] != trace[static_cast<std::size_t>(k)][i];
+  }
+  EXPECT_EQ(differing, 0);
+  ASSERT_EQ(host.freeState(other, &restored), fmi2OK);
+  host.freeInstance(other);
   host.freeInstance(c);
 }
 
