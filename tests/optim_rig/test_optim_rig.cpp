@@ -358,7 +358,7 @@ TEST(OptimRig, MinimumAirFlexionReachesNinetyDegreesAndItsReplayStaysWithinHalfA
   // The replay draws the same air within 1 %
   EXPECT_NEAR(sim.last("plant.airUsed") / air, 1.0, 0.01);
 
-  // The same replay as generated fixed-step code (BDF2, 1 ms): the optimal commands as the
+  // The same replay as generated fixed-step code (SDIRK2, 1 ms): the optimal commands as the
   // runtime's feedforward table. It stays within the same half degree of the optimised angle.
   const std::string replayFile = (dir / "Replay.mo").string();
   std::ofstream(replayFile) << "model Replay\n  extends KneeFlexReplay(inputFile = \"" << csv
@@ -380,7 +380,7 @@ TEST(OptimRig, MinimumAirFlexionReachesNinetyDegreesAndItsReplayStaysWithinHalfA
   for (const auto& r : generated.rows) {
     worstGenerated = std::max(worstGenerated, std::abs(r[generated.column("deviation_deg")]));
   }
-  std::printf("replay: IDA %.3g deg, generated BDF2 at 1 ms %.3g deg from the optimised angle\n",
+  std::printf("replay: IDA %.3g deg, generated SDIRK2 at 1 ms %.3g deg from the optimised angle\n",
               worst, worstGenerated);
   EXPECT_LT(worstGenerated, 0.5);
   EXPECT_NEAR(generated.rows.back()[generated.column("theta_deg")], 90.0, 0.5);
