@@ -62,7 +62,7 @@ commands:
   flatten   FILE.mo [--model NAME] [-L DIR]   print the flat model as Modelica-like text
   simulate  FILE.mo [--model NAME] [-L DIR] [--start T0] [--stop T] [--interval DT]
             [--rtol R] [--atol A] [--set NAME=VALUE ...] [--vars A,B,...] [-o OUT.csv] [--stats]
-            [--init start|steady]
+            [--init start|steady] [--error-test states|all]
   codegen   FILE.mo [--model NAME] [-L DIR] [--step DT] [--scheme sdirk3|sdirk2|bdf2|euler] [--newton N]
             [--dense-max N] -o DIR [--fmu]   fixed-step C++ for the rig (SIL and real-time
             builds), or an FMU; dense LU up to N unknowns (default 32), sparse above;
@@ -88,6 +88,10 @@ options:
   --init start|steady   (check, simulate) initial values from start values with fixed = true
                    and initial equations (start, the default), or a steady state: der(x) = 0
                    for every state instead of the states' start values (steady)
+  --error-test states|all   (simulate) the unknowns IDA's error test holds to the tolerances:
+                   the states only (each output row's algebraic values are then solved from
+                   the interpolated states), or all; default: states for index-1 models, all
+                   for index-reduced ones
   -o OUT.csv       write the result there (default: standard output); the file appears
                    only when the run is complete, OUT.csv.part holds the rows until then
   --stats          print timing and solver statistics on standard error
@@ -164,6 +168,12 @@ Arguments parseArguments(int argc, char** argv) {
       }
     } else if (a == "-o") args.output = value(a);
     else if (a == "--stats") args.stats = true;
+    else if (a == "--error-test") {
+      args.sim.errorTest = value(a);
+      if (args.sim.errorTest != "states" && args.sim.errorTest != "all") {
+        throw UsageError{"--error-test must be 'states' or 'all', got '" + args.sim.errorTest + "'"};
+      }
+    }
     else if (a == "--init") {
       args.sim.init = value(a);
       if (args.sim.init != "start" && args.sim.init != "steady") {

@@ -174,6 +174,7 @@ struct IdaSolver::Impl {
   // C callbacks; user data is the Impl.
   static int residualFn(realtype t, N_Vector yy, N_Vector yp, N_Vector rr, void* user);
   static int rootFn(realtype t, N_Vector yy, N_Vector yp, realtype* g, void* user);
+  static int weightFn(N_Vector yy, N_Vector ewt, void* user);
   static int jacobianFn(realtype t, realtype cj, N_Vector yy, N_Vector yp, N_Vector rr,
                         SUNMatrix jac, void* user, N_Vector tmp1, N_Vector tmp2, N_Vector tmp3);
   static void errorFn(int code, const char* module, const char* function, char* msg, void* user);
@@ -193,6 +194,13 @@ struct IdaSolver::Impl {
   std::string singularCause() const;
   std::string equationText(int row) const;
   IdaStats currentStats() const;
+  // With the algebraic unknowns out of the error test: makes the algebraic y and the y' that
+  // IDA interpolated at tt consistent with the interpolated differential y (Newton's method).
+  void projectAlgebraic(double tt);
+  // One Newton solve of projectAlgebraic() with the current factorisation; true if converged.
+  bool projectionNewton(double tt, double stepScale, int maxIterations);
+  // Evaluates and factorises the projection matrix at the current y, y'; false if singular.
+  bool factorProjection(double tt);
 
   DaeSystem& system;
   const SparsePattern& pattern;
@@ -225,6 +233,11 @@ struct IdaSolver::Impl {
   int numRoots = 0;
   std::vector<int> rootsFound;
 
+  // Projection of interpolated outputs (projectAlgebraic): whether its factorisation is usable,
+  // the Jacobian at cj = 0 and 1, and the interpolated values to fall back to.
+  bool projectionFactored = false;
+  std::vector<double> jacobianAt0, jacobianAt1, interpolatedY, interpolatedYp;
+
   // SUNDIALS objects, declared so that they are destroyed in the reverse order of creation.
   ContextPtr ctx;
   VectorPtr yy;
@@ -234,6 +247,12 @@ struct IdaSolver::Impl {
   MatrixPtr jac;
   LinearSolverPtr ls;
   IdaMemPtr mem;
+  // The projection's matrix dF/d(y algebraic, y' differential), KLU solver and vectors.
+  VectorPtr weights;
+  VectorPtr delta;
+  VectorPtr rhs;
+  MatrixPtr projectionMatrix;
+  LinearSolverPtr projectionSolver;
 };
 
 IdaSolver::Impl::Impl(DaeSystem& sys, double t0, std::span<const double> y0,
@@ -267,6 +286,10 @@ IdaSolver::Impl::Impl(DaeSystem& sys, double t0, std::span<const double> y0,
   std::copy(yp0.begin(), yp0.end(), N_VGetArrayPointer(yp.get()));
   double* idData = N_VGetArrayPointer(id.get());
   for (int i = 0; i < n; ++i) idData[i] = system.isDifferential(i) ? 1.0 : 0.0;
+  // Without states there is nothing left to test: all unknowns are tested then.
+  if (std::none_of(idData, idData + n, [](double v) { return v > 0.0; })) {
+    options.suppressAlgebraicFromErrorTest = false;
+  }
 
   // IDA memory; the error handler goes first so that nothing is ever printed.
   mem.reset(IDACreate(ctx.get()));
@@ -280,8 +303,11 @@ IdaSolver::Impl::Impl(DaeSystem& sys, double t0, std::span<const double> y0,
     rootsFound.assign(static_cast<std::size_t>(numRoots), 0);
   }
 
-  // Tolerances, scalar or per unknown.
-  if (options.atolPerVariable.empty()) {
+  // Tolerances, scalar or per unknown; with the algebraic unknowns out of the error test the
+  // weights come from weightFn.
+  if (options.suppressAlgebraicFromErrorTest) {
+    checkSetup(IDAWFtolerances(mem.get(), &Impl::weightFn), "IDAWFtolerances");
+  } else if (options.atolPerVariable.empty()) {
     checkSetup(IDASStolerances(mem.get(), options.rtol, options.atol), "IDASStolerances");
   } else {
     atol = makeVector();
@@ -332,6 +358,27 @@ int IdaSolver::Impl::residualFn(realtype tt, N_Vector yy, N_Vector yp, N_Vector 
     self.callbackError = std::current_exception();
     return -1;
   }
+}
+
+// Error weights 1 / (rtol |y| + atol), those of the differential unknowns times
+// sqrt(n / differential count): IDA's masked error norm still divides by all n unknowns, so
+// without the factor leaving the algebraic unknowns out would loosen the differential test.
+int IdaSolver::Impl::weightFn(N_Vector yy, N_Vector ewt, void* user) {
+  auto& self = *static_cast<Impl*>(user);
+  const double* y = N_VGetArrayPointer(yy);
+  const double* idData = N_VGetArrayPointer(self.id.get());
+  double* w = N_VGetArrayPointer(ewt);
+  int nd = 0;
+  for (int i = 0; i < self.n; ++i) nd += idData[i] > 0.0 ? 1 : 0;
+  const double scale = nd > 0 ? std::sqrt(static_cast<double>(self.n) / nd) : 1.0;
+  for (int i = 0; i < self.n; ++i) {
+    const double a =
+        self.options.atolPerVariable.empty() ? self.options.atol : self.options.atolPerVariable[i];
+    const double tol = self.options.rtol * std::abs(y[i]) + a;
+    if (!(tol > 0.0)) return -1;
+    w[i] = (idData[i] > 0.0 ? scale : 1.0) / tol;
+  }
+  return 0;
 }
 
 int IdaSolver::Impl::jacobianFn(realtype tt, realtype cj, N_Vector yy, N_Vector yp, N_Vector,
@@ -618,6 +665,128 @@ IdaStats IdaSolver::Impl::currentStats() const {
   return s;
 }
 
+// Newton iterations of one projection with the matrix of an earlier output, and with a fresh one.
+constexpr int kStaleProjectionIterations = 3;
+constexpr int kProjectionIterations = 10;
+// Converged when the weighted norm of a Newton update is below this (IDA's weights; y' scaled
+// by the last step size), i.e. well inside the local error test.
+constexpr double kProjectionTolerance = 1e-2;
+
+bool IdaSolver::Impl::factorProjection(double tt) {
+  const double* yv = N_VGetArrayPointer(yy.get());
+  const double* ypv = N_VGetArrayPointer(yp.get());
+  const int nnz = pattern.nonZeros();
+  if (!projectionMatrix) {
+    projectionMatrix.reset(SUNSparseMatrix(n, n, std::max(nnz, 1), CSC_MAT, ctx.get()));
+    if (!projectionMatrix) return false;
+    projectionSolver.reset(SUNLinSol_KLU(yy.get(), projectionMatrix.get(), ctx.get()));
+    if (!projectionSolver || SUNLinSolInitialize(projectionSolver.get()) != 0) return false;
+    delta.reset(N_VClone(yy.get()));
+    rhs.reset(N_VClone(yy.get()));
+    weights.reset(N_VClone(yy.get()));
+    jacobianAt0.resize(std::max(nnz, 1));
+    jacobianAt1.resize(std::max(nnz, 1));
+    if (!delta || !rhs || !weights) return false;
+  }
+  // Columns of algebraic unknowns are dF/dy (they have no y'), of differential ones dF/dy'.
+  system.jacobian(tt, yv, ypv, 0.0, jacobianAt0.data());
+  system.jacobian(tt, yv, ypv, 1.0, jacobianAt1.data());
+  SUNMatrix m = projectionMatrix.get();
+  std::copy(pattern.colPtr.begin(), pattern.colPtr.end(), SUNSparseMatrix_IndexPointers(m));
+  std::copy(pattern.rowIdx.begin(), pattern.rowIdx.begin() + nnz, SUNSparseMatrix_IndexValues(m));
+  double* values = SUNSparseMatrix_Data(m);
+  const double* idData = N_VGetArrayPointer(id.get());
+  for (int j = 0; j < n; ++j) {
+    for (int k = pattern.colPtr[j]; k < pattern.colPtr[j + 1]; ++k) {
+      values[k] = idData[j] > 0.0 ? jacobianAt1[k] - jacobianAt0[k] : jacobianAt0[k];
+      if (!std::isfinite(values[k])) return false;
+    }
+  }
+  const int flag = SUNLinSolSetup(projectionSolver.get(), m);
+  if (flag != 0 || SUNLinSol_KLUGetCommon(projectionSolver.get())->status == KLU_SINGULAR) {
+    SUNLinSolInitialize(projectionSolver.get());
+    return false;
+  }
+  return true;
+}
+
+bool IdaSolver::Impl::projectionNewton(double tt, double stepScale, int maxIterations) {
+  double* yv = N_VGetArrayPointer(yy.get());
+  double* ypv = N_VGetArrayPointer(yp.get());
+  const double* idData = N_VGetArrayPointer(id.get());
+  const double* w = N_VGetArrayPointer(weights.get());
+  double* d = N_VGetArrayPointer(delta.get());
+  double* r = N_VGetArrayPointer(rhs.get());
+  for (int iteration = 0; iteration < maxIterations; ++iteration) {
+    system.residual(tt, yv, ypv, r);
+    for (int i = 0; i < n; ++i) {
+      if (!std::isfinite(r[i])) return false;
+    }
+    if (SUNLinSolSolve(projectionSolver.get(), projectionMatrix.get(), delta.get(), rhs.get(),
+                       0.0) != 0) {
+      return false;
+    }
+    double sum = 0.0;
+    for (int i = 0; i < n; ++i) {
+      const bool differential = idData[i] > 0.0;
+      double& v = differential ? ypv[i] : yv[i];
+      v -= d[i];
+      const double scaled = d[i] * w[i] * (differential ? stepScale : 1.0);
+      sum += scaled * scaled;
+    }
+    const double norm = std::sqrt(sum / n);
+    if (!std::isfinite(norm)) return false;
+    if (norm <= kProjectionTolerance) return true;
+  }
+  return false;
+}
+
+void IdaSolver::Impl::projectAlgebraic(double tt) {
+  // At a step IDA's corrector has already solved the equations.
+  double tn = tt;
+  if (IDAGetCurrentTime(mem.get(), &tn) != IDA_SUCCESS || tn == tt) return;
+  const double* idData = N_VGetArrayPointer(id.get());
+  if (std::none_of(idData, idData + n, [](double v) { return v == 0.0; })) return;
+  double h = 0.0;
+  if (IDAGetLastStep(mem.get(), &h) != IDA_SUCCESS) h = 0.0;
+  double* yv = N_VGetArrayPointer(yy.get());
+  double* ypv = N_VGetArrayPointer(yp.get());
+  interpolatedY.assign(yv, yv + n);
+  interpolatedYp.assign(ypv, ypv + n);
+  const auto restore = [&]() {
+    std::copy(interpolatedY.begin(), interpolatedY.end(), yv);
+    std::copy(interpolatedYp.begin(), interpolatedYp.end(), ypv);
+  };
+  // The factorisation is kept between outputs and re-evaluated only when Newton stalls.
+  if (projectionFactored && weights && IDAGetErrWeights(mem.get(), weights.get()) == IDA_SUCCESS &&
+      projectionNewton(tt, std::abs(h), kStaleProjectionIterations)) {
+    return;
+  }
+  restore();
+  projectionFactored = factorProjection(tt);
+  if (projectionFactored && IDAGetErrWeights(mem.get(), weights.get()) == IDA_SUCCESS &&
+      projectionNewton(tt, std::abs(h), kProjectionIterations)) {
+    return;
+  }
+  // Far from consistent (a steep algebraic transition inside the step): start the algebraic
+  // unknowns from their values at the end of the step, which solve the equations there.
+  N_Vector atStep = nullptr;
+  if (IDAGetCurrentY(mem.get(), &atStep) == IDA_SUCCESS && atStep != nullptr) {
+    restore();
+    const double* ys = N_VGetArrayPointer(atStep);
+    for (int i = 0; i < n; ++i) {
+      if (idData[i] == 0.0) yv[i] = ys[i];
+    }
+    projectionFactored = factorProjection(tt);
+    if (projectionFactored && IDAGetErrWeights(mem.get(), weights.get()) == IDA_SUCCESS &&
+        projectionNewton(tt, std::abs(h), kProjectionIterations)) {
+      return;
+    }
+  }
+  // Not solvable here (e.g. at a kink): the interpolated values stand.
+  restore();
+}
+
 IdaSolver::IdaSolver(DaeSystem& system, double t0, std::span<const double> y0,
                      std::span<const double> yp0, const IdaOptions& options)
     : impl_(std::make_unique<Impl>(system, t0, y0, yp0, options)) {}
@@ -677,10 +846,12 @@ bool IdaSolver::advanceTo(double tout, double stopTime) {
   // A root stops the integration early: the caller handles the event at time().
   if (flag == IDA_ROOT_RETURN) {
     s.t = tret;
+    if (s.options.suppressAlgebraicFromErrorTest) s.projectAlgebraic(tret);
     s.checkSetup(IDAGetRootInfo(s.mem.get(), s.rootsFound.data()), "IDAGetRootInfo");
     return true;
   }
   s.t = tout;
+  if (s.options.suppressAlgebraicFromErrorTest) s.projectAlgebraic(tout);
   // IDA forgets a stop time once reached.
   if (tout == stopTime) s.stopTime = std::numeric_limits<double>::quiet_NaN();
   return false;
@@ -713,6 +884,8 @@ void IdaSolver::reinit(double t, std::span<const double> y, std::span<const doub
   double* idData = N_VGetArrayPointer(s.id.get());
   for (int i = 0; i < s.n; ++i) idData[i] = s.system.isDifferential(i) ? 1.0 : 0.0;
   s.checkSetup(IDASetId(s.mem.get(), s.id.get()), "IDASetId");
+  // The states or the equations may have changed: the projection's matrix is re-evaluated.
+  s.projectionFactored = false;
 }
 
 double IdaSolver::time() const { return impl_->t; }

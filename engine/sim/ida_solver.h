@@ -25,7 +25,12 @@ struct IdaOptions {
   double initialStep = 0.0;
   // Most internal steps between two outputs (IDASetMaxNumSteps).
   long maxSteps = 100000;
-  // Leave algebraic unknowns out of the local error test (IDASetSuppressAlg).
+  // Leave algebraic unknowns out of the local error test (IDASetSuppressAlg). The states'
+  // error weights are then multiplied by sqrt(n / states), since IDA's masked norm still
+  // divides by all n unknowns, so that the states are tested as in an ODE of the states alone;
+  // and at interpolated times (outputs, roots) advanceTo() solves F = 0 for the algebraic y and
+  // the states' y' with the states held (Newton, KLU factorisation kept between calls), so that
+  // y() and yp() are consistent there. Ignored when the system has no differential unknowns.
   bool suppressAlgebraicFromErrorTest = false;
 };
 

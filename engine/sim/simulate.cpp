@@ -757,6 +757,11 @@ SimulationResult simulate(const structure::CompiledModel& model, const Simulatio
   ida.rtol = result.rtol;
   ida.atol = result.atol;
   ida.atolPerVariable = dae.absoluteTolerances(result.atol);
+  if (!options.errorTest.empty() && options.errorTest != "states" && options.errorTest != "all") {
+    throw ModelError({}, "--error-test must be 'states' or 'all', not '" + options.errorTest + "'");
+  }
+  const bool statesOnly = options.errorTest.empty() ? model.report.index <= 1 : options.errorTest == "states";
+  ida.suppressAlgebraicFromErrorTest = statesOnly;
   sink.header(names);
   Run run(model, dae, result, sink, columns);
   if (options.init != "start" && options.init != "steady") {

@@ -20,6 +20,11 @@ struct SimulationOptions {
   std::vector<std::pair<std::string, double>> overrides;
   // Output columns; empty means every variable of the model.
   std::vector<std::string> vars;
+  // Which unknowns IDA's local error test covers (--error-test): "states" (the algebraic
+  // values of each output row are then solved from the interpolated states), "all", or ""
+  // for the default: states for index-1 models, all for index-reduced ones (whose algebraic
+  // unknowns include the dummy derivatives and the constrained coordinates).
+  std::string errorTest;
   // Initialisation: "start" (start values and initial equations) or "steady" (der(x) = 0).
   std::string init = "start";
   // Set asynchronously (e.g. by a signal handler) to the signal number to stop the run;

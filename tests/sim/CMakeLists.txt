@@ -1,6 +1,13 @@
-# Tests of the simulation stage: the IDA driver on hand-written DAE systems.
+# Tests of the simulation stage: the IDA driver on hand-written DAE systems, with and without
+# the algebraic unknowns in the error test.
 add_executable(test_sim
   ida_solver_test.cpp
+  suppress_algebraic_test.cpp
 )
 target_link_libraries(test_sim PRIVATE pneumo_sim GTest::gtest_main)
 gtest_discover_tests(test_sim)
+
+# simulate() on a small model, with and without the algebraic unknowns in the error test.
+add_executable(test_sim_models simulate_algebraic_test.cpp)
+target_link_libraries(test_sim_models PRIVATE pneumo_engine GTest::gtest_main)
+gtest_discover_tests(test_sim_models)

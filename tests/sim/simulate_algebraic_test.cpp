@@ -1,0 +1,87 @@
+// simulate() with the algebraic unknowns out of IDA's error test (the default) and in it
+// (SimulationOptions::errorTest), against closed forms.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "engine/cli/pipeline.h"
+#include "engine/lang/diagnostics.h"
+#include "engine/sim/simulate.h"
+#include "engine/structure/compiled_model.h"
+#include "tests/support/table_sink.h"
+
+namespace pneumo {
+namespace {
+
+// x = e^-t; z + z^3 = 10 sin(20 x) is nonlinear in z, so z stays an algebraic unknown of IDA.
+constexpr const char* kModel = R"(model ImplicitAlgebraic
+  Real x(start = 1, fixed = true);
+  Real z(start = 0);
+equation
+  der(x) = -x;
+  z + z^3 = 10*sin(20*x);
+end ImplicitAlgebraic;
+)";
+
+// The root of z + z^3 = c (increasing in z), by bisection: independent of the solver.
+double cubicRoot(double c) {
+  double lo = -10.0, hi = 10.0;
+  for (int i = 0; i < 200; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (mid + mid * mid * mid < c ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+struct ModelRun {
+  long steps = 0;
+  double stateError = 0.0, algebraicError = 0.0;
+};
+
+ModelRun simulateModel(const std::string& errorTest) {
+  lang::SourceManager sources;
+  structure::CompiledModel model =
+      structure::compile(flattenText(sources, "implicit.mo", kModel, {}));
+  sim::SimulationOptions options;
+  options.stop = 2.0;
+  options.interval = 0.002;
+  options.rtol = 1e-6;
+  options.errorTest = errorTest;
+  testing::TableSink sink;
+  const sim::SimulationResult result = sim::simulate(model, options, sink);
+  ModelRun run;
+  run.steps = result.stats.steps;
+  const std::vector<double>& x = sink.column("x");
+  const std::vector<double>& z = sink.column("z");
+  for (std::size_t i = 0; i < sink.times().size(); ++i) {
+    const double xExact = std::exp(-sink.times()[i]);
+    run.stateError = std::max(run.stateError, std::abs(x[i] - xExact));
+    run.algebraicError =
+        std::max(run.algebraicError, std::abs(z[i] - cubicRoot(10 * std::sin(20 * xExact))));
+  }
+  return run;
+}
+
+// Both ways z is as accurate as x allows (|dz/dx| <= 200, at z = 0); the states-only test
+// needs fewer steps.
+TEST(SimulateAlgebraic, StatesOnlyErrorTestKeepsAlgebraicOutputsAccurate) {
+  const ModelRun statesOnly = simulateModel("");
+  const ModelRun all = simulateModel("all");
+  EXPECT_LT(statesOnly.stateError, 2e-5);
+  EXPECT_LT(all.stateError, 2e-5);
+  EXPECT_LT(statesOnly.algebraicError, 200 * statesOnly.stateError + 1e-6);
+  EXPECT_LT(all.algebraicError, 200 * all.stateError + 1e-6);
+  EXPECT_LT(statesOnly.steps, all.steps);
+  // An index-1 model is tested on its states by default.
+  EXPECT_EQ(simulateModel("states").steps, statesOnly.steps);
+}
+
+TEST(SimulateAlgebraic, UnknownErrorTestIsAnError) {
+  EXPECT_THROW(simulateModel("some"), lang::ModelError);
+}
+
+}  // namespace
+}  // namespace pneumo
