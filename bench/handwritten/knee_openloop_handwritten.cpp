@@ -368,6 +368,21 @@ int run(int argc, char** argv) {
     throw std::runtime_error("write to " + output + " failed");
   }
   writeRow(0.0);
+  // IDA's counters start again at every IDAReInit: the totals add up each segment's.
+  long steps = 0, residuals = 0, jacobians = 0, errTestFails = 0, convFails = 0;
+  auto addCounters = [&] {
+    long v = 0;
+    check(IDAGetNumSteps(mem.get(), &v), "IDAGetNumSteps");
+    steps += v;
+    check(IDAGetNumResEvals(mem.get(), &v), "IDAGetNumResEvals");
+    residuals += v;
+    check(IDAGetNumJacEvals(mem.get(), &v), "IDAGetNumJacEvals");
+    jacobians += v;
+    check(IDAGetNumErrTestFails(mem.get(), &v), "IDAGetNumErrTestFails");
+    errTestFails += v;
+    check(IDAGetNumNonlinSolvConvFails(mem.get(), &v), "IDAGetNumNonlinSolvConvFails");
+    convFails += v;
+  };
   const std::array<double, 2> switches = {0.5, 1.5};
   std::size_t next = 0;
   const long outputs = std::lround(stop / interval);
@@ -383,6 +398,7 @@ int run(int argc, char** argv) {
       writeRow(tret);
       rig.setCommands(tret >= 0.5 && tret < 1.5 ? 7 : 5, 5);
       rig.rhs(y, N_VGetArrayPointer(yp.get()));
+      addCounters();
       check(IDAReInit(mem.get(), tret, yy.get(), yp.get()), "IDAReInit");
       ++next;
       writeRow(tret);
@@ -394,12 +410,7 @@ int run(int argc, char** argv) {
   }
   if (std::fflush(out.get()) != 0) throw std::runtime_error("write to " + output + " failed");
   const double simulateMs = msSince(simStart);
-  long steps = 0, residuals = 0, jacobians = 0, errTestFails = 0, convFails = 0;
-  check(IDAGetNumSteps(mem.get(), &steps), "IDAGetNumSteps");
-  check(IDAGetNumResEvals(mem.get(), &residuals), "IDAGetNumResEvals");
-  check(IDAGetNumJacEvals(mem.get(), &jacobians), "IDAGetNumJacEvals");
-  check(IDAGetNumErrTestFails(mem.get(), &errTestFails), "IDAGetNumErrTestFails");
-  check(IDAGetNumNonlinSolvConvFails(mem.get(), &convFails), "IDAGetNumNonlinSolvConvFails");
+  addCounters();
   std::printf(
       "handwritten: setup_ms=%.3f simulate_ms=%.3f steps=%ld residuals=%ld jacobians=%ld "
       "err_test_fails=%ld conv_fails=%ld\n",
