@@ -236,6 +236,7 @@ struct IdaSolver::Impl {
   // Projection of interpolated outputs (projectAlgebraic): whether its factorisation is usable,
   // the Jacobian at cj = 0 and 1, and the interpolated values to fall back to.
   bool projectionFactored = false;
+  long projections = 0;
   std::vector<double> jacobianAt0, jacobianAt1, interpolatedY, interpolatedYp;
 
   // SUNDIALS objects, declared so that they are destroyed in the reverse order of creation.
@@ -747,6 +748,7 @@ void IdaSolver::Impl::projectAlgebraic(double tt) {
   if (IDAGetCurrentTime(mem.get(), &tn) != IDA_SUCCESS || tn == tt) return;
   const double* idData = N_VGetArrayPointer(id.get());
   if (std::none_of(idData, idData + n, [](double v) { return v == 0.0; })) return;
+  ++projections;
   double h = 0.0;
   if (IDAGetLastStep(mem.get(), &h) != IDA_SUCCESS) h = 0.0;
   double* yv = N_VGetArrayPointer(yy.get());
@@ -830,7 +832,8 @@ bool IdaSolver::advanceTo(double tout, double stopTime) {
   s.beginCall(tout);
   // The stop time keeps IDA from stepping past it (the end, or the next event); between
   // outputs IDA steps freely and interpolates at tout.
-  if ((stopTime - tout) * dir < 0.0) throw std::invalid_argument("advanceTo: the stop time is before tout");
+  if ((stopTime - tout) * dir < 0.0)
+    throw std::invalid_argument("advanceTo: the stop time is before tout");
   if (stopTime != s.stopTime) {
     const int stopFlag = IDASetStopTime(s.mem.get(), stopTime);
     if (stopFlag < 0) s.fail(stopFlag, s.t, false);
@@ -851,7 +854,9 @@ bool IdaSolver::advanceTo(double tout, double stopTime) {
     return true;
   }
   s.t = tout;
-  if (s.options.suppressAlgebraicFromErrorTest) s.projectAlgebraic(tout);
+  if (s.options.suppressAlgebraicFromErrorTest && s.options.projectOutputs) {
+    s.projectAlgebraic(tout);
+  }
   // IDA forgets a stop time once reached.
   if (tout == stopTime) s.stopTime = std::numeric_limits<double>::quiet_NaN();
   return false;
@@ -907,6 +912,7 @@ IdaStats IdaSolver::stats() const {
   total.nonlinIters += current.nonlinIters;
   total.nonlinConvFails += current.nonlinConvFails;
   total.errTestFails += current.errTestFails;
+  total.outputProjections = impl_->projections;
   if (current.steps > 0) {
     total.lastOrder = current.lastOrder;
     total.lastStep = current.lastStep;

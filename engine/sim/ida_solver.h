@@ -32,6 +32,9 @@ struct IdaOptions {
   // the states' y' with the states held (Newton, KLU factorisation kept between calls), so that
   // y() and yp() are consistent there. Ignored when the system has no differential unknowns.
   bool suppressAlgebraicFromErrorTest = false;
+  // With suppressAlgebraicFromErrorTest: solve at interpolated output times too (false when
+  // nothing read there depends on the algebraic unknowns or y'); roots are always solved.
+  bool projectOutputs = true;
 };
 
 // Cumulative solver counters since construction (re-initialisations do not reset them).
@@ -42,6 +45,8 @@ struct IdaStats {
   long nonlinIters = 0;
   long nonlinConvFails = 0;
   long errTestFails = 0;
+  // Interpolated times at which the algebraic unknowns were solved (projectOutputs).
+  long outputProjections = 0;
   // Method order and step size of the last successful step.
   int lastOrder = 0;
   double lastStep = 0.0;

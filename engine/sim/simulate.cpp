@@ -762,6 +762,18 @@ SimulationResult simulate(const structure::CompiledModel& model, const Simulatio
   }
   const bool statesOnly = options.errorTest.empty() ? model.report.index <= 1 : options.errorTest == "states";
   ida.suppressAlgebraicFromErrorTest = statesOnly;
+  // Output rows between IDA's steps need the algebraic unknowns solved only when the columns,
+  // the assertions or the relations checked there (crossings) read them or a derivative.
+  const auto readsAlgebraic = [&dae](const sym::Tape& tape) {
+    for (const sym::Instr& in : tape.instructions()) {
+      if (in.op != sym::Op::Symbol) continue;
+      if (in.b == structure::kBankYp) return true;
+      if (in.b == structure::kBankY && !dae.isDifferential(static_cast<int>(in.c))) return true;
+    }
+    return false;
+  };
+  ida.projectOutputs = readsAlgebraic(dae.outputTape()) ||
+                       (!model.events.crossingRelations.empty() && readsAlgebraic(model.events.relationTape));
   sink.header(names);
   Run run(model, dae, result, sink, columns);
   if (options.init != "start" && options.init != "steady") {

@@ -107,6 +107,8 @@ class CompiledDae : public DaeSystem {
   void selectOutputs(const std::vector<int>& vars);
   // Values of the selected flat variables (default: all) followed by the assertion conditions.
   void outputs(double t, const double* y, const double* yp, std::vector<double>& out);
+  // The tape outputs() evaluates.
+  const sym::Tape& outputTape() const { return *outputTape_; }
   const std::vector<double>& parameters() const { return parameters_; }
 
  private:

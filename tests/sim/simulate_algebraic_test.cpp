@@ -79,6 +79,29 @@ TEST(SimulateAlgebraic, StatesOnlyErrorTestKeepsAlgebraicOutputsAccurate) {
   EXPECT_EQ(simulateModel("states").steps, statesOnly.steps);
 }
 
+// Output rows that read only states (and time) skip the algebraic solve between steps; the
+// states are the same values either way, and z, when asked for, is solved at every row.
+TEST(SimulateAlgebraic, RowsOfStatesAloneNeedNoAlgebraicSolve) {
+  lang::SourceManager sources;
+  structure::CompiledModel model =
+      structure::compile(flattenText(sources, "implicit.mo", kModel, {}));
+  auto run = [&](std::vector<std::string> vars, testing::TableSink& sink) {
+    sim::SimulationOptions options;
+    options.stop = 2.0;
+    options.interval = 0.002;
+    options.rtol = 1e-6;
+    options.vars = std::move(vars);
+    return sim::simulate(model, options, sink);
+  };
+  testing::TableSink statesSink, bothSink;
+  const sim::SimulationResult states = run({"x"}, statesSink);
+  const sim::SimulationResult both = run({"x", "z"}, bothSink);
+  EXPECT_EQ(states.stats.outputProjections, 0);
+  // Every row between steps (1001 rows, fewer steps) has its z solved.
+  EXPECT_GT(both.stats.outputProjections, 1001 - both.stats.steps - 2);
+  EXPECT_EQ(statesSink.column("x"), bothSink.column("x"));
+}
+
 TEST(SimulateAlgebraic, UnknownErrorTestIsAnError) {
   EXPECT_THROW(simulateModel("some"), lang::ModelError);
 }
