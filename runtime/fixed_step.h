@@ -252,6 +252,18 @@ class FixedStepDae {
     worst_ = (norm > worst_ || norm != norm) ? norm : worst_;
   }
 
+  // The solved step becomes y_{n+1}, y'_{n+1}; y_n is kept for the next predictor.
+  void accept(double* y, double* yp) {
+    for (int i = 0; i < N; ++i) {
+      yPrev_[i] = y[i];
+      y[i] = z_[i];
+      yp[i] = zp_[i];
+    }
+    history_ = 1;
+    ypValid_ = true;
+    slopeValid_ = true;
+  }
+
   // BDF2 or implicit Euler: y' = cj y + b.
   template <class Sys>
   void bdfStep(Sys& sys, double tNext, double h, double* y, double* yp) {
@@ -263,14 +275,7 @@ class FixedStepDae {
       z_[i] = y[i] + (differential_[i] && ypValid_ ? h * yp[i] : 0.0);
     }
     newton(sys, tNext, cj);
-    for (int i = 0; i < N; ++i) {
-      yPrev_[i] = y[i];
-      y[i] = z_[i];
-      yp[i] = zp_[i];
-    }
-    history_ = 1;
-    ypValid_ = true;
-    slopeValid_ = true;
+    accept(y, yp);
   }
 
   // A stiffly accurate SDIRK: stage i solves F(t_n + c_i h, Y_i, Y'_i) = 0 with
@@ -307,14 +312,7 @@ class FixedStepDae {
         stageYp_[s][i] = zp_[i];
       }
     }
-    for (int i = 0; i < N; ++i) {
-      yPrev_[i] = y[i];
-      y[i] = z_[i];
-      yp[i] = zp_[i];
-    }
-    history_ = 1;
-    ypValid_ = true;
-    slopeValid_ = true;
+    accept(y, yp);
   }
 
   Lu& lu_;
