@@ -376,33 +376,11 @@ class Generator {
   void buildInitSystem() {
     const structure::InitialProblem& ip = cm_.initial;
     st_ = structure::analyzeInitial(cm_, false);
-    const int m = st_.size();
-    std::vector<int> rowPos(static_cast<std::size_t>(ip.numRows(n_)), -1);
-    std::vector<int> colPos(static_cast<std::size_t>(ip.numColumns(n_)), -1);
-    for (std::size_t i = 0; i < st_.rows.size(); ++i) rowPos[st_.rows[i]] = static_cast<int>(i);
-    for (int j = 0; j < m; ++j) colPos[st_.columns[j]] = j;
-    struct Nz {
-      int col, row, src;
-    };
-    std::vector<Nz> nz;
-    for (std::size_t k = 0; k < ip.entryRow.size(); ++k) {
-      int r = rowPos[ip.entryRow[k]], c = colPos[ip.entryCol[k]];
-      if (r >= 0 && c >= 0) nz.push_back({c, r, static_cast<int>(k)});
-    }
-    int row = static_cast<int>(st_.rows.size());
-    for (int k : st_.startRows) nz.push_back({colPos[k], row++, -1});
-    for (int k : st_.steadyRows) nz.push_back({colPos[n_ + k], row++, -1});
-    std::sort(nz.begin(), nz.end(), [](const Nz& a, const Nz& b) {
-      return a.col != b.col ? a.col < b.col : a.row < b.row;
-    });
-    initColPtr_.assign(static_cast<std::size_t>(m) + 1, 0);
-    for (const Nz& e : nz) {
-      ++initColPtr_[e.col + 1];
-      initRowIdx_.push_back(e.row);
-      initColOf_.push_back(e.col);
-      initSource_.push_back(e.src);
-    }
-    for (int j = 0; j < m; ++j) initColPtr_[j + 1] += initColPtr_[j];
+    structure::InitialPattern pattern = structure::initialPattern(cm_, st_);
+    initColPtr_ = std::move(pattern.colPtr);
+    initRowIdx_ = std::move(pattern.rowIdx);
+    initColOf_ = std::move(pattern.colOf);
+    initSource_ = std::move(pattern.source);
     // Nominal sizes of the unknowns, and the start guess.
     sim::CompiledDae dae(cm_, defaults_);
     std::vector<double> start = dae.initialY();
@@ -418,7 +396,7 @@ class Generator {
         scale = std::abs(base) > 0.0 ? std::abs(base) : 1.0;
       initScale_.push_back(scale);
     }
-    for (const Nz& e : nz) initSample_.push_back(e.src >= 0 ? initSampleAll_[e.src] : 1.0);
+    for (int src : initSource_) initSample_.push_back(src >= 0 ? initSampleAll_[src] : 1.0);
   }
 
   double paramValue(sym::SymbolId s) const {
@@ -879,6 +857,20 @@ class Generator {
     body +=
         "// One fixed step with the discrete state held, then the events found at its end:\n"
         "// samples due at the new step, and relations whose value changed during it.\n";
+    // After a step: which samples are due at step n_ (smp_), and whether a relation changed
+    // over the step (evaluated just after t_): the same in the implicit and explicit substeps.
+    const std::string samplesDueAndRelationsCrossed =
+        "  bool due = false;\n"
+        "  for (int k = 0; k < kNumSamples; ++k) {\n"
+        "    const long m = n_ - sampleOffset_[k];\n"
+        "    smp_[k] = m >= 0 && m % sampleEvery_[k] == 0 ? 1.0 : 0.0;\n"
+        "    due = due || smp_[k] != 0.0;\n  }\n"
+        "  relationValues(t_ + " +
+        literal(kTimeNudge) +
+        " * h_, relLiteral_);\n"
+        "  bool crossed = false;\n"
+        "  for (int k = 0; k < kNumRelations; ++k) crossed = crossed || relLiteral_[k] != "
+        "rel_[k];\n";
     body +=
         "// One fixed step of the caller: substeps_ integration substeps, each with its events.\n";
     body += "bool Model::step() {\n";
@@ -913,16 +905,7 @@ class Generator {
     body += "    stepper_.rollback(y_, yp_);\n";
     body += "    converged = stepper_.step(*this, tNext, h_, y_, yp_);\n  }\n";
     body += "  ++n_;\n  t_ = tNext;\n";
-    body += "  bool due = false;\n";
-    body += "  for (int k = 0; k < kNumSamples; ++k) {\n";
-    body += "    const long m = n_ - sampleOffset_[k];\n";
-    body += "    smp_[k] = m >= 0 && m % sampleEvery_[k] == 0 ? 1.0 : 0.0;\n";
-    body += "    due = due || smp_[k] != 0.0;\n  }\n";
-    body += "  relationValues(t_ + " + literal(kTimeNudge) + " * h_, relLiteral_);\n";
-    body += "  bool crossed = false;\n";
-    body +=
-        "  for (int k = 0; k < kNumRelations; ++k) crossed = crossed || relLiteral_[k] != "
-        "rel_[k];\n";
+    body += samplesDueAndRelationsCrossed;
     body +=
         "  if (due || crossed || switched) {\n    ++events_;\n    if (handleEvent(false, true)) "
         "{\n";
@@ -941,16 +924,7 @@ class Generator {
     body +=
         "  for (int k = 0; k < kNumUnknowns; ++k) finite = finite && std::isfinite(y_[k]) && "
         "std::isfinite(yp_[k]);\n";
-    body += "  bool due = false;\n";
-    body += "  for (int k = 0; k < kNumSamples; ++k) {\n";
-    body += "    const long m = n_ - sampleOffset_[k];\n";
-    body += "    smp_[k] = m >= 0 && m % sampleEvery_[k] == 0 ? 1.0 : 0.0;\n";
-    body += "    due = due || smp_[k] != 0.0;\n  }\n";
-    body += "  relationValues(t_ + " + literal(kTimeNudge) + " * h_, relLiteral_);\n";
-    body += "  bool crossed = false;\n";
-    body +=
-        "  for (int k = 0; k < kNumRelations; ++k) crossed = crossed || relLiteral_[k] != "
-        "rel_[k];\n";
+    body += samplesDueAndRelationsCrossed;
     body +=
         "  if ((due || crossed) && finite) {\n    ++events_;\n    if (handleEvent(false, true)) "
         "projectConsistent(stepper_.options.newtonIterations);\n  }\n";

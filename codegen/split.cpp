@@ -96,13 +96,7 @@ class Splitter {
     for (std::size_t i = 0; i < m_.whenClauses.size(); ++i) {
       std::vector<Ex> roots;
       Reads r;
-      for (const flat::WhenBranch& b : m_.whenClauses[i].branches) {
-        roots.insert(roots.end(), b.conditions.begin(), b.conditions.end());
-        for (const flat::WhenAction& a : b.actions) {
-          roots.push_back(a.value);
-          if (a.var >= 0) r.vars.insert(a.var);
-        }
-      }
+      addWhen(static_cast<int>(i), roots, r);
       Reads more = readsOf(roots);
       r.vars.insert(more.vars.begin(), more.vars.end());
       place(r, [&](Part& p) { p.whens.push_back(static_cast<int>(i)); });
@@ -160,6 +154,17 @@ class Splitter {
   };
   enum class Channel { Input, Output };
 
+  // A when-clause's conditions and action values into roots; the variables it assigns into r.
+  void addWhen(int clause, std::vector<Ex>& roots, Reads& r) const {
+    for (const flat::WhenBranch& b : m_.whenClauses[clause].branches) {
+      roots.insert(roots.end(), b.conditions.begin(), b.conditions.end());
+      for (const flat::WhenAction& a : b.actions) {
+        roots.push_back(a.value);
+        if (a.var >= 0) r.vars.insert(a.var);
+      }
+    }
+  }
+
   Reads readsOf(const std::vector<Ex>& roots) const {
     Reads r;
     std::vector<Ex> todo = roots;
@@ -201,15 +206,7 @@ class Splitter {
       roots.push_back(m_.initialEquations[i].rhs);
     }
     for (int i : p.assertions) roots.push_back(m_.assertions[i].condition);
-    for (int i : p.whens) {
-      for (const flat::WhenBranch& b : m_.whenClauses[i].branches) {
-        roots.insert(roots.end(), b.conditions.begin(), b.conditions.end());
-        for (const flat::WhenAction& a : b.actions) {
-          roots.push_back(a.value);
-          if (a.var >= 0) r.vars.insert(a.var);
-        }
-      }
-    }
+    for (int i : p.whens) addWhen(i, roots, r);
     Reads more = readsOf(roots);
     r.vars.insert(more.vars.begin(), more.vars.end());
     r.relations = more.relations;

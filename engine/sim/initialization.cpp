@@ -238,34 +238,12 @@ class Solver {
 
   // CSC pattern over the compact rows (system rows, start rows, steady rows) and columns.
   void setUpPattern() {
-    std::vector<int> rowPos(static_cast<std::size_t>(ip_.numRows(n_)), -1);
-    std::vector<int> colPos(static_cast<std::size_t>(ip_.numColumns(n_)), -1);
-    for (std::size_t i = 0; i < st_.rows.size(); ++i) rowPos[st_.rows[i]] = static_cast<int>(i);
-    for (int j = 0; j < size_; ++j) colPos[st_.columns[j]] = j;
-    struct Nz {
-      int col, row, src;
-    };
-    std::vector<Nz> nz;
-    for (std::size_t k = 0; k < ip_.entryRow.size(); ++k) {
-      int r = rowPos[ip_.entryRow[k]], c = colPos[ip_.entryCol[k]];
-      if (r >= 0 && c >= 0) nz.push_back({c, r, static_cast<int>(k)});
-    }
-    int row = static_cast<int>(st_.rows.size());
-    for (int k : st_.startRows) nz.push_back({colPos[k], row++, -1});
-    for (int k : st_.steadyRows) nz.push_back({colPos[n_ + k], row++, -1});
-    std::sort(nz.begin(), nz.end(), [](const Nz& a, const Nz& b) {
-      return a.col != b.col ? a.col < b.col : a.row < b.row;
-    });
-    std::vector<int> colPtr(static_cast<std::size_t>(size_) + 1, 0), rowIdx;
-    for (const Nz& e : nz) {
-      ++colPtr[e.col + 1];
-      rowIdx.push_back(e.row);
-      source_.push_back(e.src);
-      nzColumn_.push_back(e.col);
-    }
-    std::partial_sum(colPtr.begin(), colPtr.end(), colPtr.begin());
-    rowIndex_ = rowIdx;
-    values_.resize(nz.size());
+    structure::InitialPattern pattern = structure::initialPattern(cm_, st_);
+    std::vector<int> colPtr = std::move(pattern.colPtr), rowIdx = pattern.rowIdx;
+    source_ = std::move(pattern.source);
+    nzColumn_ = std::move(pattern.colOf);
+    rowIndex_ = std::move(pattern.rowIdx);
+    values_.resize(rowIndex_.size());
     if (size_ > 0) lu_ = std::make_unique<SparseLu>(size_, std::move(colPtr), std::move(rowIdx));
   }
 

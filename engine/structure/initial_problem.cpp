@@ -425,6 +425,40 @@ Note initialRowNote(const CompiledModel& model, int row) {
   return {v.loc, "steady state (--init steady): der(" + v.name + ") = 0"};
 }
 
+InitialPattern initialPattern(const CompiledModel& model, const InitialStructure& st) {
+  const InitialProblem& ip = model.initial;
+  const int n = model.pattern.n;
+  const int m = st.size();
+  std::vector<int> rowPos(static_cast<std::size_t>(ip.numRows(n)), -1);
+  std::vector<int> colPos(static_cast<std::size_t>(ip.numColumns(n)), -1);
+  for (std::size_t i = 0; i < st.rows.size(); ++i) rowPos[st.rows[i]] = static_cast<int>(i);
+  for (int j = 0; j < m; ++j) colPos[st.columns[j]] = j;
+  struct Nz {
+    int col, row, src;
+  };
+  std::vector<Nz> nz;
+  for (std::size_t k = 0; k < ip.entryRow.size(); ++k) {
+    int r = rowPos[ip.entryRow[k]], c = colPos[ip.entryCol[k]];
+    if (r >= 0 && c >= 0) nz.push_back({c, r, static_cast<int>(k)});
+  }
+  int row = static_cast<int>(st.rows.size());
+  for (int k : st.startRows) nz.push_back({colPos[k], row++, -1});
+  for (int k : st.steadyRows) nz.push_back({colPos[n + k], row++, -1});
+  std::sort(nz.begin(), nz.end(), [](const Nz& a, const Nz& b) {
+    return a.col != b.col ? a.col < b.col : a.row < b.row;
+  });
+  InitialPattern p;
+  p.colPtr.assign(static_cast<std::size_t>(m) + 1, 0);
+  for (const Nz& e : nz) {
+    ++p.colPtr[e.col + 1];
+    p.rowIdx.push_back(e.row);
+    p.colOf.push_back(e.col);
+    p.source.push_back(e.src);
+  }
+  for (int j = 0; j < m; ++j) p.colPtr[j + 1] += p.colPtr[j];
+  return p;
+}
+
 InitialStructure analyzeInitial(const CompiledModel& model, bool steady) {
   const InitialProblem& ip = model.initial;
   const flat::Model& fm = model.flat;

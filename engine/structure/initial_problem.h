@@ -76,6 +76,14 @@ struct InitialStructure {
   int size() const { return static_cast<int>(columns.size()); }
 };
 
+// CSC pattern of the compact square system of an InitialStructure: rows are its system rows,
+// then the start rows, then the steady rows; columns its unknowns. Per entry its column and the
+// InitialProblem entry (entryRow/entryCol) it comes from, -1 for a start or steady row's 1.
+struct InitialPattern {
+  std::vector<int> colPtr, rowIdx, colOf, source;
+};
+InitialPattern initialPattern(const CompiledModel& model, const InitialStructure& st);
+
 // Fills model.initial from the compiled DAE, the initial equations and the
 // start attributes (run by compile()). Throws lang::ModelError for free
 // parameters that cannot be free and derivatives the initialisation lacks.

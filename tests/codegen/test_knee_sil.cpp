@@ -65,19 +65,28 @@ KneeRun runKnee(const std::string& file, const std::string& folder, int substeps
   return run;
 }
 
+// Largest differences of a fixed-step run from IDA: the knee angle (in deg after angleToDeg)
+// and both muscle pressures (Pa); printed after `what`, each expected below its tolerance.
+void expectMatches(const std::string& what, const Table& fixed, const Table& ida,
+                   const std::string& angleColumn, double angleToDeg = 1.0,
+                   double angleTolDeg = kAngleTolDeg, double pressureTolPa = kPressureTolPa,
+                   const std::string& flexorColumn = "rig.p_flexor_meas",
+                   const std::string& extensorColumn = "rig.p_extensor_meas") {
+  const double angle = maxDiff(fixed, ida, angleColumn) * angleToDeg;
+  const double pf = maxDiff(fixed, ida, flexorColumn);
+  const double pe = maxDiff(fixed, ida, extensorColumn);
+  std::printf("%s: max error angle %.3g deg, p_flexor %.3g Pa, p_extensor %.3g Pa\n", what.c_str(),
+              angle, pf, pe);
+  EXPECT_LT(angle, angleTolDeg) << what;
+  EXPECT_LT(pf, pressureTolPa) << what;
+  EXPECT_LT(pe, pressureTolPa) << what;
+}
+
 void expectClosedLoopMatches(const std::string& controller) {
   const KneeRun run =
       runKnee("KneeRig" + controller + ".mo", "knee" + controller, /*substeps=*/1, /*stop=*/3.0);
-  const double angle = maxDiff(run.sil, run.ida, "theta_deg");
-  const double pf = maxDiff(run.sil, run.ida, "rig.p_flexor_meas");
-  const double pe = maxDiff(run.sil, run.ida, "rig.p_extensor_meas");
-  std::printf(
-      "%s, 3 s, 1 ms step: max error angle %.3g deg, p_flexor %.3g Pa, "
-      "p_extensor %.3g Pa, %ld unconverged steps\n",
-      controller.c_str(), angle, pf, pe, run.unconverged);
-  EXPECT_LT(angle, kAngleTolDeg);
-  EXPECT_LT(pf, kPressureTolPa);
-  EXPECT_LT(pe, kPressureTolPa);
+  expectMatches(controller + ", 3 s, 1 ms step", run.sil, run.ida, "theta_deg");
+  std::printf("%s: %ld unconverged steps\n", controller.c_str(), run.unconverged);
   EXPECT_EQ(run.unconverged, 0);
 }
 
@@ -91,16 +100,7 @@ TEST(KneeSil, FuzzyMatchesIda) { expectClosedLoopMatches("FUZZY"); }
 // steps, so the fixed-step run follows IDA closely.
 TEST(KneeSil, OpenLoopMatchesIda) {
   const KneeRun run = runKnee("KneeRigOpenLoop.mo", "kneeopen", /*substeps=*/1, /*stop=*/5.0);
-  const double angle = maxDiff(run.sil, run.ida, "rig.theta_meas") / kDeg;
-  const double pf = maxDiff(run.sil, run.ida, "rig.p_flexor_meas");
-  const double pe = maxDiff(run.sil, run.ida, "rig.p_extensor_meas");
-  std::printf(
-      "open loop, 5 s, 1 ms step: max error angle %.3g deg, p_flexor %.3g Pa, p_extensor "
-      "%.3g Pa\n",
-      angle, pf, pe);
-  EXPECT_LT(angle, kAngleTolDeg);
-  EXPECT_LT(pf, kPressureTolPa);
-  EXPECT_LT(pe, kPressureTolPa);
+  expectMatches("open loop, 5 s, 1 ms step", run.sil, run.ida, "rig.theta_meas", 1.0 / kDeg);
 }
 
 // The passive rig (models/KneeRig/KneeRigPassive.mo), 3 s at 1 ms: sealed muscles as gas
@@ -130,18 +130,11 @@ TEST(KneeSil, PassiveRigSealedAndVentedMatchesIda) {
     sim::simulate(model, sim, sink);
     const std::string set = u == 5.0 ? "" : " --set u_valves=0";
     const Table t = runSil(sil, "--stop 3" + set, "passive.csv");
-    const double angle = maxDiff(t, sink.table, "theta_deg");
-    const double pf = maxDiff(t, sink.table, "rig.p_flexor_meas");
-    const double pe = maxDiff(t, sink.table, "rig.p_extensor_meas");
-    std::printf(
-        "passive rig, %s, 3 s, 1 ms step: max error angle %.3g deg, p_flexor %.3g Pa, "
-        "p_extensor %.3g Pa\n",
-        u == 5.0 ? "sealed" : "vented", angle, pf, pe);
-    EXPECT_LT(angle, kAngleTolDeg);
-    EXPECT_LT(pf, kPressureTolPa);
-    EXPECT_LT(pe, kPressureTolPa);
+    expectMatches(
+        std::string("passive rig, ") + (u == 5.0 ? "sealed" : "vented") + ", 3 s, 1 ms step", t,
+        sink.table, "theta_deg");
     if (u == 0.0) {
-      ventedAngle = angle;
+      ventedAngle = maxDiff(t, sink.table, "theta_deg");
       const Table late = runSil(sil, "--stop 3 --mode-redos 0" + set, "late.csv");
       const double lateAngle = maxDiff(late, sink.table, "theta_deg");
       const Table lateBdf2 =
@@ -160,16 +153,8 @@ TEST(KneeSil, PassiveRigSealedAndVentedMatchesIda) {
 // Passive: the plant with both valves closed (inputs at 5 V), the knee settling under gravity.
 TEST(KneeSil, PassivePlantMatchesIda) {
   const KneeRun run = runKnee("KneeRigPlant.mo", "kneeplant", /*substeps=*/1, /*stop=*/3.0);
-  const double angle = maxDiff(run.sil, run.ida, "theta") / kDeg;
-  const double pf = maxDiff(run.sil, run.ida, "p_flexor");
-  const double pe = maxDiff(run.sil, run.ida, "p_extensor");
-  std::printf(
-      "passive plant, 3 s, 1 ms step: max error angle %.3g deg, p_flexor %.3g Pa, "
-      "p_extensor %.3g Pa\n",
-      angle, pf, pe);
-  EXPECT_LT(angle, kAngleTolDeg);
-  EXPECT_LT(pf, kPressureTolPa);
-  EXPECT_LT(pe, kPressureTolPa);
+  expectMatches("passive plant, 3 s, 1 ms step", run.sil, run.ida, "theta", 1.0 / kDeg,
+                kAngleTolDeg, kPressureTolPa, "p_flexor", "p_extensor");
 }
 
 // Controller/plant split of the EPSMC closed loop at the plant component `rig`: the controller
@@ -226,16 +211,8 @@ TEST(KneeSil, ControllerPlantSplitRunsInLockstep) {
   sim.stop = 3.0;
   TableSink sink;
   sim::simulate(model, sim, sink);
-  const double angle = maxDiff(cosim, sink.table, "theta_deg");
-  const double pf = maxDiff(cosim, sink.table, "rig.p_flexor_meas");
-  const double pe = maxDiff(cosim, sink.table, "rig.p_extensor_meas");
-  std::printf(
-      "split EPSMC (controller | plant) vs IDA, 3 s: angle %.3g deg, p_flexor %.3g Pa, "
-      "p_extensor %.3g Pa\n",
-      angle, pf, pe);
-  EXPECT_LT(angle, 0.5);
-  EXPECT_LT(pf, 2e4);
-  EXPECT_LT(pe, 2e4);
+  expectMatches("split EPSMC (controller | plant) vs IDA, 3 s", cosim, sink.table, "theta_deg", 1.0,
+                /*angleTolDeg=*/0.5, /*pressureTolPa=*/2e4);
 }
 
 }  // namespace
