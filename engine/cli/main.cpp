@@ -241,8 +241,8 @@ void printCheck(const pneumo::structure::CompiledModel& model) {
     list("dummy derivatives", r.dummyDerivatives, "");
     for (const std::string& s : r.stateSelection) std::printf("  state selection: %s\n", s.c_str());
   }
-  std::printf("  alias elimination removed %d variables; %d more were solved explicitly\n", r.aliases,
-              r.eliminated);
+  std::printf("  alias elimination removed %d variables; %d more were solved explicitly (%d of them inside algebraic loops)\n",
+              r.aliases, r.eliminated, r.eliminatedInLoops);
   std::printf("  DAE for IDA: %d unknowns (%d states, %d algebraic), Jacobian %d non-zeros\n", r.daeSize,
               r.states, r.daeSize - r.states, r.jacobianNonZeros);
   int largest = 0;

@@ -241,6 +241,8 @@ class Compiler {
       map[valueSymbol(v)] = sign > 0 ? rootValue : g().neg(rootValue);
       map[derSymbol(v)] = sign > 0 ? rootDer : g().neg(rootDer);
       cm_.varInfo[v].role = VarRole::Alias;
+      cm_.varInfo[v].aliasRoot = root;
+      cm_.varInfo[v].aliasSign = sign;
     }
     if (!map.empty()) {
       for (std::size_t i = 0; i < residual_.size(); ++i) {
@@ -327,7 +329,8 @@ class Compiler {
     std::unordered_map<SymbolId, Ex> solved;
     for (const BltBlock& block : blocks) {
       cm_.report.blockSizes.push_back(static_cast<int>(block.equations.size()));
-      // Tear algebraic loops (IDA still solves them whole; codegen uses the tearing).
+      // Tear algebraic loops: IDA (and generated code) keep the tearing variables and those inner
+      // variables whose coefficient varies; the rest are solved explicitly in the tearing's order.
       cm_.report.blockTears.push_back(0);
       if (block.equations.size() > 1) {
         std::vector<Ex> rs;
@@ -340,7 +343,10 @@ class Compiler {
           xs.push_back(isState[vars.back()] ? derSymbol(vars.back()) : valueSymbol(vars.back()));
         }
         cm_.report.tornBlocks.push_back(tearBltBlock(g(), rs, xs, eqs, vars));
-        cm_.report.blockTears.back() = static_cast<int>(cm_.report.tornBlocks.back().tearVariables.size());
+        const TornBlock& torn = cm_.report.tornBlocks.back();
+        cm_.report.blockTears.back() = static_cast<int>(torn.tearVariables.size());
+        eliminateInner(torn, solved);
+        continue;
       }
       if (block.equations.size() == 1 && !isState[roots_[block.variables[0]]]) {
         int eq = equations_[block.equations[0]];
@@ -370,6 +376,28 @@ class Compiler {
                                       ") variable: give it an explicit equation ('" + var.name + " = ...;') or assign it in a when-equation");
       }
     }
+  }
+
+  // The inner equations of a torn loop solved for their variables in the tearing's order (each
+  // uses only tearing variables and inner variables before it, so none depends on its own
+  // variable); the residual equations, and inner equations whose coefficient varies or that
+  // determine a derivative, stay in the DAE with their variables.
+  void eliminateInner(const TornBlock& torn, std::unordered_map<SymbolId, Ex>& solved) {
+    for (auto [eq, var] : torn.inner) {
+      if (!isState_[var]) {
+        if (std::optional<Ex> x = solveExplicitly(residual_[eq], var, solved)) {
+          solved[valueSymbol(var)] = *x;
+          cm_.varInfo[var].role = VarRole::Eliminated;
+          ++cm_.report.eliminated;
+          ++cm_.report.eliminatedInLoops;
+          continue;
+        }
+      }
+      daeEquations_.push_back(eq);
+      daeVariables_.push_back(var);
+    }
+    daeEquations_.insert(daeEquations_.end(), torn.residualEquations.begin(), torn.residualEquations.end());
+    daeVariables_.insert(daeVariables_.end(), torn.tearVariables.begin(), torn.tearVariables.end());
   }
 
   // x from a residual linear in x with a coefficient free of unknowns, in terms of states,
@@ -451,11 +479,13 @@ class Compiler {
         if (!isUnknownSymbol(s)) continue;
         int col = cm_.varInfo[varOfSymbol(s)].unknown;
         Ex d = g().diff(residuals[row], s);
+        if (g().isZero(d)) continue;
         if (isDerSymbol(s)) d = g().mul(cj, d);
         auto [it, inserted] = columns[col].emplace(static_cast<int>(row), d);
         if (!inserted) it->second = g().add(it->second, d);
       }
     }
+    rejectCancelledRows(columns);
     cm_.pattern.n = static_cast<int>(daeVariables_.size());
     cm_.pattern.colPtr.push_back(0);
     std::vector<Ex> entries;
@@ -487,6 +517,25 @@ class Compiler {
     cm_.stateSetTape = sym::Tape::compile(g(), setEntries, slotOf);
     cm_.stateSets = std::move(ir_.sets);
     assembleEvents(finalMap, slotOf);
+  }
+
+  // A loop's equation whose unknowns cancel once the others are solved into it depends
+  // linearly on them; IDA would only find its Jacobian row empty.
+  void rejectCancelledRows(const std::vector<std::map<int, Ex>>& columns) {
+    std::vector<bool> used(daeEquations_.size(), false);
+    for (const auto& column : columns) {
+      for (const auto& entry : column) used[entry.first] = true;
+    }
+    for (std::size_t row = 0; row < used.size(); ++row) {
+      if (used[row]) continue;
+      int eq = daeEquations_[row];
+      const flat::Variable& v = fm().variables[daeVariables_[row]];
+      throw ModelError(fm().equations[eq].loc,
+                       "equation '" + equationText(eq) + "'" + equationWhere(eq) +
+                           " no longer involves any unknown once the other equations of its algebraic loop are solved into it: it "
+                           "depends linearly on them, so '" + v.name + "' is not determined; remove or change one of the dependent equations",
+                       {variableNote(daeVariables_[row])});
+    }
   }
 
   // Assignments in dependency order (a when-branch is a small sorted system), then the rest.

@@ -36,6 +36,8 @@ struct VarInfo {
   VarRole role = VarRole::Eliminated;
   int unknown = -1;    // index in y when role == Unknown
   int parameter = -1;  // index in the parameter bank when Parameter, Input or Discrete
+  int aliasRoot = -1;  // when Alias: the variable it equals aliasSign times
+  double aliasSign = 1.0;
 };
 
 // Sizes and decisions, for `pneumo check`.
@@ -45,6 +47,7 @@ struct StructureReport {
   int states = 0;              // variables appearing differentiated
   int aliases = 0;             // removed by alias elimination
   int eliminated = 0;          // solved explicitly and substituted
+  int eliminatedInLoops = 0;   // of those, inner variables of torn algebraic loops
   int daeSize = 0;             // unknowns left for IDA
   int jacobianNonZeros = 0;
   std::vector<int> blockSizes;  // BLT block sizes in evaluation order

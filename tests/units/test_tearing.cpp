@@ -8,6 +8,7 @@
 #include <memory>
 #include <string>
 #include <unordered_map>
+#include <unordered_set>
 #include <vector>
 
 #include "engine/cli/pipeline.h"
@@ -156,16 +157,12 @@ Compiled compileText(const std::string& text) {
   return c;
 }
 
-// Each torn block of m rebuilt from the flat equations (aliases and explicitly
-// solved variables substituted) and checked with checkTearing.
+// Each torn block of m rebuilt from the flat equations (aliases and the explicitly
+// solved variables outside the block substituted) and checked with checkTearing.
+// The tearing variables must be IDA unknowns; the inner variables are solved
+// explicitly (Eliminated) unless their coefficient varies.
 void expectValidBlocks(CompiledModel& m) {
   sym::Graph& g = m.flat.graph;
-  std::unordered_map<SymbolId, Ex> known;
-  for (std::size_t v = 0; v < m.flat.variables.size(); ++v) {
-    VarRole role = m.varInfo[v].role;
-    if (role == VarRole::Alias || role == VarRole::Eliminated)
-      known[flat::valueSymbol(v)] = m.outputExpr[v];
-  }
   for (std::size_t k = 0; k < m.report.tornBlocks.size(); ++k) {
     SCOPED_TRACE("loop " + std::to_string(k + 1));
     const TornBlock& b = m.report.tornBlocks[k];
@@ -178,13 +175,31 @@ void expectValidBlocks(CompiledModel& m) {
     vars.insert(vars.end(), b.tearVariables.begin(), b.tearVariables.end());
     ASSERT_EQ(static_cast<int>(eqs.size()), b.size);
     ASSERT_EQ(static_cast<int>(vars.size()), b.size);
+    // The block's own variables stay symbols, and so do their aliases.
+    std::unordered_set<int> inBlock(vars.begin(), vars.end());
+    std::unordered_map<SymbolId, Ex> known;
+    for (std::size_t v = 0; v < m.flat.variables.size(); ++v) {
+      const VarInfo& info = m.varInfo[v];
+      if ((info.role != VarRole::Alias && info.role != VarRole::Eliminated) ||
+          inBlock.count(static_cast<int>(v)))
+        continue;
+      Ex value = m.outputExpr[v];
+      if (info.role == VarRole::Alias && inBlock.count(info.aliasRoot)) {
+        Ex root = g.symbol(flat::valueSymbol(info.aliasRoot));
+        value = info.aliasSign > 0 ? root : g.neg(root);
+      }
+      known[flat::valueSymbol(v)] = value;
+    }
     std::vector<Ex> residuals;
     std::vector<SymbolId> unknowns;
     for (int e : eqs)
       residuals.push_back(
           g.substitute(g.sub(m.flat.equations[e].lhs, m.flat.equations[e].rhs), known));
-    for (int v : vars) {
+    for (int v : b.tearVariables)
       EXPECT_EQ(m.varInfo[v].role, VarRole::Unknown) << m.flat.variables[v].name;
+    for (int v : vars) {
+      EXPECT_TRUE(m.varInfo[v].role == VarRole::Unknown || m.varInfo[v].role == VarRole::Eliminated)
+          << m.flat.variables[v].name;
       bool state = m.varInfo[v].unknown >= 0 && m.differential[m.varInfo[v].unknown];
       unknowns.push_back(state ? flat::derSymbol(v) : flat::valueSymbol(v));
     }
@@ -206,7 +221,7 @@ TEST(TearingCompiled, InlineLinearLoop) {
 equation
   x = 2*y + time;
   y = z - 1;
-  z = 0.5*x + 3;
+  z = 0.25*x + 3;
 end Loop;
 )mo");
   const StructureReport& r = c.model->report;
@@ -223,6 +238,8 @@ end Loop;
     }
   }
   EXPECT_EQ(torn, 1);
+  // IDA solves the tearing variable alone.
+  EXPECT_EQ(r.daeSize, 1);
   expectValidBlocks(*c.model);
 }
 
@@ -287,6 +304,8 @@ end Bridge;
   EXPECT_EQ(r.tornBlocks[0].size, 12);
   EXPECT_EQ(r.tornBlocks[0].tearVariables.size(), 1u);
   EXPECT_EQ(r.tornBlocks[0].inner.size(), 11u);
+  EXPECT_EQ(r.eliminatedInLoops, 11);
+  EXPECT_EQ(r.daeSize, 1);
   expectValidBlocks(*c.model);
 }
 

@@ -1,0 +1,97 @@
+// Algebraic loops reach IDA torn: the inner variables of a loop are solved explicitly into the
+// residuals and only the tearing variables (and inner variables whose coefficient varies) stay
+// IDA unknowns. Checked against closed forms.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "engine/cli/pipeline.h"
+#include "engine/sim/simulate.h"
+#include "engine/structure/compiled_model.h"
+#include "tests/support/table_sink.h"
+
+namespace pneumo {
+namespace {
+
+// The loop {a, b, c} is linear with constant coefficients: a = 8 + 2x, b = 4 + x/2,
+// c = 5 + x/2; der(x) reads a, so x = e^-t only if a is right.
+constexpr const char* kLinearLoop = R"(model LinearLoop
+  Real x(start = 1, fixed = true);
+  Real a, b, c;
+equation
+  der(x) = -x + (a - 8 - 2*x);
+  a = 2*b + x;
+  b = c - 1;
+  c = 0.25*a + 3;
+end LinearLoop;
+)";
+
+// The loop {a, b}: (1 + x) a = b + 1 with b = a/2, so a = 1/(1/2 + x); a's coefficient
+// varies with the state x, so a cannot be solved explicitly and stays an IDA unknown.
+constexpr const char* kVaryingCoefficient = R"(model VaryingCoefficient
+  Real x(start = 1, fixed = true);
+  Real a, b;
+equation
+  der(x) = -x;
+  (1 + x)*a = b + 1;
+  b = 0.5*a;
+end VaryingCoefficient;
+)";
+
+struct LoopRun {
+  structure::CompiledModel model;
+  testing::TableSink sink;
+};
+
+void simulateText(LoopRun& run, const char* text) {
+  lang::SourceManager sources;
+  run.model = structure::compile(flattenText(sources, "loop.mo", text, {}));
+  sim::SimulationOptions options;
+  options.stop = 2.0;
+  options.interval = 0.01;
+  options.rtol = 1e-8;
+  sim::simulate(run.model, options, run.sink);
+}
+
+double largestError(const testing::TableSink& sink, const std::string& name,
+                    double (*exact)(double)) {
+  double error = 0.0;
+  const std::vector<double>& values = sink.column(name);
+  for (std::size_t i = 0; i < sink.times().size(); ++i) {
+    error = std::max(error, std::abs(values[i] - exact(std::exp(-sink.times()[i]))));
+  }
+  return error;
+}
+
+TEST(SimulateTornLoop, ConstantCoefficientLoopLeavesOneTearingVariable) {
+  LoopRun run;
+  simulateText(run, kLinearLoop);
+  const structure::StructureReport& r = run.model.report;
+  ASSERT_EQ(r.tornBlocks.size(), 1u);
+  EXPECT_EQ(r.tornBlocks[0].tearVariables.size(), 1u);
+  EXPECT_EQ(r.eliminatedInLoops, 2);
+  // x and the tearing variable.
+  EXPECT_EQ(r.daeSize, 2);
+  EXPECT_LT(largestError(run.sink, "x", [](double x) { return x; }), 1e-6);
+  EXPECT_LT(largestError(run.sink, "a", [](double x) { return 8 + 2 * x; }), 1e-6);
+  EXPECT_LT(largestError(run.sink, "b", [](double x) { return 4 + 0.5 * x; }), 1e-6);
+  EXPECT_LT(largestError(run.sink, "c", [](double x) { return 5 + 0.5 * x; }), 1e-6);
+}
+
+TEST(SimulateTornLoop, VaryingCoefficientStaysInTheDae) {
+  LoopRun run;
+  simulateText(run, kVaryingCoefficient);
+  const structure::StructureReport& r = run.model.report;
+  ASSERT_EQ(r.tornBlocks.size(), 1u);
+  const int a = run.model.flat.find("a");
+  ASSERT_GE(a, 0);
+  EXPECT_EQ(run.model.varInfo[a].role, structure::VarRole::Unknown);
+  EXPECT_LT(largestError(run.sink, "a", [](double x) { return 1 / (0.5 + x); }), 1e-6);
+  EXPECT_LT(largestError(run.sink, "b", [](double x) { return 0.5 / (0.5 + x); }), 1e-6);
+}
+
+}  // namespace
+}  // namespace pneumo
