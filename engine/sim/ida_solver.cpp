@@ -184,6 +184,8 @@ struct IdaSolver::Impl {
   void checkSetup(int flag, const char* call) const;
   void checkLsSetup(int flag, const char* call) const;
   // Clears the per-call diagnostics before an IDA call aiming at time target.
+  // y and y' at tt from IDA's interpolating polynomial of the last step.
+  void interpolate(double tt);
   void beginCall(double target);
   // Rethrows an exception a callback caught.
   void rethrowCallbackError();
@@ -211,6 +213,12 @@ struct IdaSolver::Impl {
   double direction = 0.0;
   // Stop time currently set in IDA (NaN when none).
   double stopTime = std::numeric_limits<double>::quiet_NaN();
+  // IDA takes single steps (IDA_ONE_STEP) and outputs are interpolated in between: the time up
+  // to which the steps taken have been searched for roots, and a root found beyond an output
+  // time, returned once the outputs before it are written.
+  double checkedTo = 0.0;
+  bool rootPending = false;
+  double rootTime = 0.0;
   // Counters of the integrations before the last reinit().
   IdaStats before;
 
@@ -258,7 +266,7 @@ struct IdaSolver::Impl {
 
 IdaSolver::Impl::Impl(DaeSystem& sys, double t0, std::span<const double> y0,
                       std::span<const double> yp0, const IdaOptions& opts)
-    : system(sys), pattern(sys.jacobianPattern()), options(opts), n(sys.size()), t(t0) {
+    : system(sys), pattern(sys.jacobianPattern()), options(opts), n(sys.size()), t(t0), checkedTo(t0) {
   // Validate the inputs before touching SUNDIALS.
   if (n <= 0) throw std::invalid_argument("IdaSolver: the system has no unknowns");
   if (static_cast<int>(y0.size()) != n || static_cast<int>(yp0.size()) != n) {
@@ -278,6 +286,8 @@ IdaSolver::Impl::Impl(DaeSystem& sys, double t0, std::span<const double> y0,
   const auto makeVector = [&]() {
     VectorPtr v(N_VNew_Serial(n, ctx.get()));
     if (!v) throw SolverError("could not allocate a SUNDIALS vector", t0);
+    // Fused operations (one pass for IDA's linear combinations of its history vectors).
+    N_VEnableFusedOps_Serial(v.get(), SUNTRUE);
     return v;
   };
   yy = makeVector();
@@ -457,6 +467,11 @@ void IdaSolver::Impl::checkLsSetup(int flag, const char* call) const {
   std::string msg = "could not set up IDA (" + std::string(call) + "): " + idaLsFlagName(flag);
   if (!lastIdaMessage.empty()) msg += " (" + lastIdaMessage + ")";
   throw SolverError(msg, t);
+}
+
+void IdaSolver::Impl::interpolate(double tt) {
+  checkSetup(IDAGetDky(mem.get(), tt, 0, yy.get()), "IDAGetDky");
+  checkSetup(IDAGetDky(mem.get(), tt, 1, yp.get()), "IDAGetDky");
 }
 
 void IdaSolver::Impl::beginCall(double target) {
@@ -839,20 +854,40 @@ bool IdaSolver::advanceTo(double tout, double stopTime) {
     if (stopFlag < 0) s.fail(stopFlag, s.t, false);
     s.stopTime = stopTime;
   }
-  realtype tret = s.t;
-  const int flag = IDASolve(s.mem.get(), tout, &tret, s.yy.get(), s.yp.get(), IDA_NORMAL);
-  s.rethrowCallbackError();
-  if (flag < 0) {
-    s.t = tret;
-    s.fail(flag, tret, false);
+  // Single steps until the steps searched for roots reach tout (IDA's normal mode would search
+  // and interpolate again at every output time, three interpolations and two root-function
+  // evaluations per output; rows between steps then cost one interpolation).
+  long steps = 0;
+  while (!s.rootPending && (tout - s.checkedTo) * dir > 0.0) {
+    if (steps == s.options.maxSteps) {
+      s.lastIdaMessage = "At t = " + timeText(s.checkedTo) + ", " + std::to_string(steps) + " steps taken before reaching tout.";
+      s.t = s.checkedTo;
+      s.fail(IDA_TOO_MUCH_WORK, s.t, false);
+    }
+    realtype tret = s.checkedTo;
+    const int flag = IDASolve(s.mem.get(), tout, &tret, s.yy.get(), s.yp.get(), IDA_ONE_STEP);
+    s.rethrowCallbackError();
+    if (flag < 0) {
+      s.t = tret;
+      s.fail(flag, tret, false);
+    }
+    ++steps;
+    s.checkedTo = tret;
+    if (flag == IDA_ROOT_RETURN) {
+      s.rootPending = true;
+      s.rootTime = tret;
+      s.checkSetup(IDAGetRootInfo(s.mem.get(), s.rootsFound.data()), "IDAGetRootInfo");
+    }
   }
-  // A root stops the integration early: the caller handles the event at time().
-  if (flag == IDA_ROOT_RETURN) {
-    s.t = tret;
-    if (s.options.suppressAlgebraicFromErrorTest) s.projectAlgebraic(tret);
-    s.checkSetup(IDAGetRootInfo(s.mem.get(), s.rootsFound.data()), "IDAGetRootInfo");
+  // A root at or before tout stops the integration early: the caller handles the event at time().
+  if (s.rootPending && (s.rootTime - tout) * dir <= 0.0) {
+    s.rootPending = false;
+    s.t = s.rootTime;
+    s.interpolate(s.rootTime);
+    if (s.options.suppressAlgebraicFromErrorTest) s.projectAlgebraic(s.rootTime);
     return true;
   }
+  s.interpolate(tout);
   s.t = tout;
   if (s.options.suppressAlgebraicFromErrorTest && s.options.projectOutputs) {
     s.projectAlgebraic(tout);
@@ -882,6 +917,8 @@ void IdaSolver::reinit(double t, std::span<const double> y, std::span<const doub
   std::copy(y.begin(), y.end(), N_VGetArrayPointer(s.yy.get()));
   std::copy(yp.begin(), yp.end(), N_VGetArrayPointer(s.yp.get()));
   s.t = t;
+  s.checkedTo = t;
+  s.rootPending = false;
   s.stopTime = std::numeric_limits<double>::quiet_NaN();
   s.beginCall(t);
   s.checkSetup(IDAReInit(s.mem.get(), t, s.yy.get(), s.yp.get()), "IDAReInit");
