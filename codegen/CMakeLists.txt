@@ -32,9 +32,10 @@ add_library(pneumo_codegen STATIC
   codegen.cpp
   fmu.cpp
   lu_program.cpp
+  native_tapes.cpp
   split.cpp
   tape_printer.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/embedded_files.cpp
 )
 target_include_directories(pneumo_codegen PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(pneumo_codegen PUBLIC pneumo_structure pneumo_sim)
+target_link_libraries(pneumo_codegen PUBLIC pneumo_structure pneumo_sim ${CMAKE_DL_LIBS})

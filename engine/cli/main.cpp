@@ -4,12 +4,14 @@
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
+#include <memory>
 #include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "codegen/codegen.h"
+#include "codegen/native_tapes.h"
 #include "codegen/split.h"
 #include "engine/cli/csv_writer.h"
 #include "engine/cli/pipeline.h"
@@ -62,7 +64,7 @@ commands:
   flatten   FILE.mo [--model NAME] [-L DIR]   print the flat model as Modelica-like text
   simulate  FILE.mo [--model NAME] [-L DIR] [--start T0] [--stop T] [--interval DT]
             [--rtol R] [--atol A] [--set NAME=VALUE ...] [--vars A,B,...] [-o OUT.csv] [--stats]
-            [--init start|steady] [--error-test states|all]
+            [--init start|steady] [--error-test states|all] [--compile]
   codegen   FILE.mo [--model NAME] [-L DIR] [--step DT] [--scheme sdirk3|sdirk2|bdf2|euler] [--newton N]
             [--dense-max N] -o DIR [--fmu]   fixed-step C++ for the rig (SIL and real-time
             builds), or an FMU; dense LU up to N unknowns (default 32), sparse above;
@@ -95,6 +97,9 @@ options:
   -o OUT.csv       write the result there (default: standard output); the file appears
                    only when the run is complete, OUT.csv.part holds the rows until then
   --stats          print timing and solver statistics on standard error
+  --compile        (simulate) compile the residual, Jacobian and root functions to native code
+                   with the system C++ compiler ($CXX, else c++; the same values bit for bit,
+                   faster), cached in $PNEUMO_CACHE, else $XDG_CACHE_HOME/pneumo or ~/.cache/pneumo
   --strict-units   (check, simulate) inconsistent units are errors (exit 1); by default
                    they are warnings on standard error
   -h, --help       show this help
@@ -117,6 +122,8 @@ struct Arguments {
   std::string output = "-";
   bool stats = false;
   bool strictUnits = false;
+  // simulate --compile: the residual, Jacobian and root functions as native code.
+  bool compileNative = false;
   // codegen: --step, --scheme, --newton, --fmu (-o is the output folder).
   pneumo::codegen::Options codegen;
   // optimize: --scheme (when given), --order, --intervals, --guess, --ipopt, --interval.
@@ -168,6 +175,7 @@ Arguments parseArguments(int argc, char** argv) {
       }
     } else if (a == "-o") args.output = value(a);
     else if (a == "--stats") args.stats = true;
+    else if (a == "--compile") args.compileNative = true;
     else if (a == "--error-test") {
       args.sim.errorTest = value(a);
       if (args.sim.errorTest != "states" && args.sim.errorTest != "all") {
@@ -398,8 +406,18 @@ int run(const Arguments& args, pneumo::lang::SourceManager& sources) {
   }
   if (args.command == "codegen") return runCodegen(args, model);
   if (args.command == "optimize") return runOptimize(args, std::move(model));
-  pneumo::CsvWriter csv(args.output);
   pneumo::sim::SimulationOptions options = args.sim;
+  // Native tapes, compiled or found in the cache; the interpreter when compiling fails.
+  std::unique_ptr<pneumo::codegen::NativeTapes> native;
+  if (args.compileNative) {
+    try {
+      native = pneumo::codegen::NativeTapes::build(model);
+      options.native = native->functions();
+    } catch (const std::runtime_error& e) {
+      std::fprintf(stderr, "pneumo: warning: %s; simulating with the tape interpreter instead\n", e.what());
+    }
+  }
+  pneumo::CsvWriter csv(args.output);
   options.interrupt = &interruptSignal;
   catchInterrupts();
   try {
@@ -408,10 +426,12 @@ int run(const Arguments& args, pneumo::lang::SourceManager& sources) {
     if (args.stats) {
       std::fprintf(stderr,
                    "stats: parse_to_ready_ms=%.3f simulate_ms=%.3f steps=%ld residuals=%ld jacobians=%ld "
-                   "rows=%ld dae_size=%d init_newton=%d init_homotopy_steps=%d output_projections=%ld\n",
+                   "rows=%ld dae_size=%d init_newton=%d init_homotopy_steps=%d output_projections=%ld "
+                   "native=%s compile_ms=%.3f\n",
                    readyMs, result.simulateMs, result.stats.steps, result.stats.residualEvals,
                    result.stats.jacobianEvals, result.rows, model.report.daeSize, result.initIterations,
-                   result.initHomotopySteps, result.stats.outputProjections);
+                   result.initHomotopySteps, result.stats.outputProjections,
+                   !native ? "no" : native->fromCache() ? "cached" : "compiled", native ? native->compileMs() : 0.0);
       std::string held;
       for (const std::string& name : result.initDefaultedStates) held += " " + name;
       if (!held.empty()) std::fprintf(stderr, "init: held at their start values (no fixed = true, no initial equation):%s\n", held.c_str());

@@ -231,14 +231,22 @@ void CompiledDae::residual(double t, const double* y, const double* yp, double* 
   if (interrupt_ && *interrupt_) throw Interrupted(t, static_cast<int>(*interrupt_));
   scalars_[0] = t;
   const double* banks[structure::kNumBanks] = {scalars_, y, yp, parameters_.data(), pre_.data(), relations_.data(), samples_.data()};
-  model_.residualTape.eval(banks, r, work_.data());
+  if (native_.residual) {
+    native_.residual(banks, r);
+  } else {
+    model_.residualTape.eval(banks, r, work_.data());
+  }
 }
 
 void CompiledDae::jacobian(double t, const double* y, const double* yp, double cj, double* values) {
   scalars_[0] = t;
   scalars_[1] = cj;
   const double* banks[structure::kNumBanks] = {scalars_, y, yp, parameters_.data(), pre_.data(), relations_.data(), samples_.data()};
-  model_.jacobianTape.eval(banks, values, work_.data());
+  if (native_.jacobian) {
+    native_.jacobian(banks, values);
+  } else {
+    model_.jacobianTape.eval(banks, values, work_.data());
+  }
 }
 
 void CompiledDae::eval(const sym::Tape& tape, double t, const double* y, const double* yp, double* out) {
@@ -248,7 +256,13 @@ void CompiledDae::eval(const sym::Tape& tape, double t, const double* y, const d
 }
 
 void CompiledDae::roots(double t, const double* y, const double* yp, double* g) {
-  eval(model_.events.crossingTape, t, y, yp, g);
+  if (native_.roots) {
+    scalars_[0] = t;
+    const double* banks[structure::kNumBanks] = {scalars_, y, yp, parameters_.data(), pre_.data(), relations_.data(), samples_.data()};
+    native_.roots(banks, g);
+  } else {
+    eval(model_.events.crossingTape, t, y, yp, g);
+  }
 }
 
 double CompiledDae::nominal(int i) const {
@@ -752,6 +766,7 @@ SimulationResult simulate(const structure::CompiledModel& model, const Simulatio
   for (int v : columns) names.push_back(fm.variables[v].name);
 
   CompiledDae dae(model, parameterValues(model, options.overrides));
+  dae.useNative(options.native);
   dae.selectOutputs(columns);
   IdaOptions ida;
   ida.rtol = result.rtol;

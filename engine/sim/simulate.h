@@ -13,6 +13,13 @@
 
 namespace pneumo::sim {
 
+// Native code for the hot tapes (codegen/native_tapes.h), called with the tape banks in
+// structure::Bank order; a null member leaves that tape to the interpreter.
+using NativeFn = void (*)(const double* const* banks, double* out);
+struct NativeFunctions {
+  NativeFn residual = nullptr, jacobian = nullptr, roots = nullptr;
+};
+
 struct SimulationOptions {
   // Unset values come from annotation(experiment(...)), then built-in defaults.
   std::optional<double> start, stop, interval, rtol, atol;
@@ -30,6 +37,8 @@ struct SimulationOptions {
   // Set asynchronously (e.g. by a signal handler) to the signal number to stop the run;
   // checked before every output step and in every residual evaluation.
   const volatile std::sig_atomic_t* interrupt = nullptr;
+  // The residual, Jacobian and root functions compiled to native code (simulate --compile).
+  NativeFunctions native;
 };
 
 // The run was stopped through SimulationOptions::interrupt; the rows up to time() were written.
@@ -96,6 +105,8 @@ class CompiledDae : public DaeSystem {
   // Which unknowns are states now (dynamic state selection changes them; state_selection.h).
   std::vector<bool>& differentialFlags() { return differential_; }
   void setInitial(bool initial) { scalars_[2] = initial ? 1.0 : 0.0; }
+  // Native code for the residual, Jacobian and root functions (the same values as their tapes).
+  void useNative(const NativeFunctions& native) { native_ = native; }
   // Residual evaluations throw Interrupted once *flag is set.
   void setInterrupt(const volatile std::sig_atomic_t* flag) { interrupt_ = flag; }
 
@@ -123,6 +134,7 @@ class CompiledDae : public DaeSystem {
   const sym::Tape* outputTape_ = nullptr;
   mutable std::vector<double> work_;
   const volatile std::sig_atomic_t* interrupt_ = nullptr;
+  NativeFunctions native_;
 };
 
 // Simulate and stream rows to sink. Throws lang::ModelError for bad options

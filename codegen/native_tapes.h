@@ -1,0 +1,56 @@
+// The simulation's hot tapes (residual, Jacobian, root functions) compiled to
+// native code with the system C++ compiler and loaded with dlopen, as
+// OpenModelica and Dymola compile a model before simulating it. The code is
+// the tape printed op for op (tape_printer.h) and compiled without
+// floating-point contraction, so it computes the interpreter's values bit for
+// bit, only faster. Shared objects are cached by a hash of their source and
+// compiler command, so a model is compiled once.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "engine/sim/simulate.h"
+#include "engine/structure/compiled_model.h"
+
+namespace pneumo::codegen {
+
+struct NativeOptions {
+  // The compiler (default: $CXX, else c++).
+  std::string compiler;
+  // Where shared objects are kept (default: $PNEUMO_CACHE, else $XDG_CACHE_HOME/pneumo, else
+  // ~/.cache/pneumo, else the system temporary folder).
+  std::string cacheDir;
+};
+
+// A loaded shared object with the model's native tapes; unloaded on destruction.
+class NativeTapes {
+ public:
+  ~NativeTapes();
+  NativeTapes(const NativeTapes&) = delete;
+  NativeTapes& operator=(const NativeTapes&) = delete;
+
+  const sim::NativeFunctions& functions() const { return functions_; }
+  // True when the shared object came from the cache (nothing was compiled).
+  bool fromCache() const { return fromCache_; }
+  double compileMs() const { return compileMs_; }
+  const std::string& path() const { return path_; }
+
+  // Compiles (or finds in the cache) and loads the native tapes of model. Throws
+  // std::runtime_error naming the compiler command and its first error lines when it fails.
+  static std::unique_ptr<NativeTapes> build(const structure::CompiledModel& model,
+                                            const NativeOptions& options = {});
+
+ private:
+  NativeTapes() = default;
+  void* handle_ = nullptr;
+  sim::NativeFunctions functions_;
+  bool fromCache_ = false;
+  double compileMs_ = 0.0;
+  std::string path_;
+};
+
+// The C++ source of the native tapes (for tests and for reading).
+std::string nativeTapeSource(const structure::CompiledModel& model);
+
+}  // namespace pneumo::codegen
