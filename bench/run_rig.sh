@@ -2,7 +2,8 @@
 # Times 20 s of the open-loop knee rig (models/KneeRig/KneeRigOpenLoop.mo) in pneumo against
 # the same equations hand-written for IDA + KLU (bench/handwritten/knee_openloop_handwritten.cpp),
 # both at rtol 1e-6 with pneumo's nominal-scaled absolute tolerances, the median of N runs each;
-# prints wall time, real-time factor, IDA statistics, the pneumo/hand-written ratio and the
+# prints wall time, real-time factor, IDA statistics, the pneumo/hand-written ratio (with the tape
+# interpreter and with simulate --compile) and the
 # largest relative difference of the two solutions (knee angle and both muscle pressures).
 #
 # usage: bench/run_rig.sh [BUILD_DIR] [--repeats N] [--max-diff X]
@@ -22,7 +23,7 @@ while [[ $# -gt 0 ]]; do
   case $1 in
     --repeats) repeats=${2:?--repeats needs a value}; shift ;;
     --max-diff) max_diff=${2:?--max-diff needs a value}; shift ;;
-    -h | --help) awk 'NR >= 2 && NR <= 9 { sub(/^# ?/, ""); print }' "$0"; exit 0 ;;
+    -h | --help) awk 'NR >= 2 && NR <= 10 { sub(/^# ?/, ""); print }' "$0"; exit 0 ;;
     -*) die "unknown option '$1' (see --help)" ;;
     *) build=$1 ;;
   esac
@@ -40,25 +41,42 @@ mkdir -p "$work"
 model=$root/models/KneeRig/KneeRigOpenLoop.mo
 
 "$hw" --check-jacobian > /dev/null || die "the hand-written Jacobian does not match finite differences"
-pn_ms=() hw_ms=()
+# The native tapes are compiled once, into a cache of this run, before the timed runs.
+export PNEUMO_CACHE=$work/cache
+rm -rf "$PNEUMO_CACHE"
+vars=rig.shank.phi,rig.flexor.p,rig.extensor.p
+compile_line=$("$pneumo" simulate "$model" --stop 20 --vars "$vars" -o "$work/pneumo-native.csv" --compile \
+  --stats 2>&1 >/dev/null | grep '^stats:') || die "pneumo --compile failed"
+pn_ms=() nat_ms=() hw_ms=()
 for _ in $(seq "$repeats"); do
-  pn_line=$("$pneumo" simulate "$model" --stop 20 --vars rig.shank.phi,rig.flexor.p,rig.extensor.p \
+  pn_line=$("$pneumo" simulate "$model" --stop 20 --vars "$vars" \
     -o "$work/pneumo.csv" --stats 2>&1 >/dev/null | grep '^stats:') || die "pneumo failed"
   pn_ms+=("$(field "$pn_line" simulate_ms)")
+  nat_line=$("$pneumo" simulate "$model" --stop 20 --vars "$vars" --compile \
+    -o "$work/pneumo-native.csv" --stats 2>&1 >/dev/null | grep '^stats:') || die "pneumo --compile failed"
+  nat_ms+=("$(field "$nat_line" simulate_ms)")
   hw_line=$("$hw" --stop 20 -o "$work/handwritten.csv") || die "the hand-written program failed"
   hw_ms+=("$(field "$hw_line" simulate_ms)")
 done
 pn=$(median "${pn_ms[@]}")
+nat=$(median "${nat_ms[@]}")
 h=$(median "${hw_ms[@]}")
 diff=$(compare_csv "$work/handwritten.csv" "$work/pneumo.csv")
-printf '%-12s %10s %9s %7s %9s %9s\n' side ms rt_factor steps residuals jacobians
-for side in pneumo handwritten; do
-  if [[ $side == pneumo ]]; then line=$pn_line ms=$pn; else line=$hw_line ms=$h; fi
+cmp -s "$work/pneumo.csv" "$work/pneumo-native.csv" || die "pneumo --compile wrote other values than the tape interpreter"
+printf '%-16s %10s %9s %7s %9s %9s\n' side ms rt_factor steps residuals jacobians
+for side in pneumo pneumo-compiled handwritten; do
+  case $side in
+    pneumo) line=$pn_line ms=$pn ;;
+    pneumo-compiled) line=$nat_line ms=$nat ;;
+    *) line=$hw_line ms=$h ;;
+  esac
   awk -v s="$side" -v ms="$ms" -v st="$(field "$line" steps)" -v re="$(field "$line" residuals)" \
     -v ja="$(field "$line" jacobians)" \
-    'BEGIN { printf "%-12s %10.1f %9.0f %7d %9d %9d\n", s, ms, 20000 / ms, st, re, ja }'
+    'BEGIN { printf "%-16s %10.1f %9.0f %7d %9d %9d\n", s, ms, 20000 / ms, st, re, ja }'
 done
-echo "ratio pneumo/handwritten: $(ratio "$pn" "$h") (median of $repeats runs; dae_size $(field "$pn_line" dae_size) vs 12 states)"
+echo "ratio pneumo/handwritten: $(ratio "$pn" "$h") (tape interpreter), $(ratio "$nat" "$h") (--compile, the same values" \
+  "bit for bit; compiling took $(field "$compile_line" compile_ms) ms once); median of $repeats runs;" \
+  "dae_size $(field "$pn_line" dae_size) vs 12 states"
 echo "largest relative difference (final row, all rows, column): $diff"
 echo "rt_factor = 20 s of simulated time / wall time"
 worst=$(awk '{ print $2 }' <<< "$diff")

@@ -34,22 +34,26 @@ void CsvWriter::header(const std::vector<std::string>& names) {
   std::fputc('\n', file_);
 }
 
-void CsvWriter::write(double v) {
+void CsvWriter::append(double v) {
   char buffer[32];
   auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, v);
-  std::fwrite(buffer, 1, static_cast<std::size_t>(end - buffer), file_);
+  line_.insert(line_.end(), buffer, end);
 }
 
 void CsvWriter::row(double time, const std::vector<double>& values) {
-  write(time);
+  line_.clear();
+  append(time);
   for (double v : values) {
-    std::fputc(',', file_);
-    write(v);
+    line_.push_back(',');
+    append(v);
   }
-  std::fputc('\n', file_);
+  line_.push_back('\n');
+  std::fwrite(line_.data(), 1, line_.size(), file_);
   lastTime_ = time;
   ++rows_;
-  // Stream: a stopped run keeps what it had, flushed at least every 0.1 s.
+  // Stream: a stopped run keeps what it had, flushed at least every 0.1 s (the clock is read
+  // every 16 rows).
+  if (rows_ % 16 != 0) return;
   auto now = std::chrono::steady_clock::now();
   if (now - lastFlush_ > std::chrono::milliseconds(100)) {
     std::fflush(file_);

@@ -31,7 +31,8 @@ class CsvWriter : public sim::RowSink {
   long rows() const { return rows_; }
 
  private:
-  void write(double v);
+  // Appends the shortest text that reads back as v to line_.
+  void append(double v);
 
   std::string path_, partial_;
   std::FILE* file_ = nullptr;
@@ -39,6 +40,8 @@ class CsvWriter : public sim::RowSink {
   double lastTime_ = 0.0;
   long rows_ = 0;
   std::chrono::steady_clock::time_point lastFlush_;
+  // The row being formatted, written with one call.
+  std::vector<char> line_;
 };
 
 }  // namespace pneumo

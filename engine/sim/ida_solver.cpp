@@ -184,8 +184,12 @@ struct IdaSolver::Impl {
   void checkSetup(int flag, const char* call) const;
   void checkLsSetup(int flag, const char* call) const;
   // Clears the per-call diagnostics before an IDA call aiming at time target.
-  // y and y' at tt from IDA's interpolating polynomial of the last step.
+  // y at tt from IDA's interpolating polynomial of the last step; y' there on demand
+  // (ensureYp), as most output rows read values only.
   void interpolate(double tt);
+  void ensureYp();
+  bool ypStale = false;
+  double ypTime = 0.0;
   void beginCall(double target);
   // Rethrows an exception a callback caught.
   void rethrowCallbackError();
@@ -471,7 +475,14 @@ void IdaSolver::Impl::checkLsSetup(int flag, const char* call) const {
 
 void IdaSolver::Impl::interpolate(double tt) {
   checkSetup(IDAGetDky(mem.get(), tt, 0, yy.get()), "IDAGetDky");
-  checkSetup(IDAGetDky(mem.get(), tt, 1, yp.get()), "IDAGetDky");
+  ypStale = true;
+  ypTime = tt;
+}
+
+void IdaSolver::Impl::ensureYp() {
+  if (!ypStale) return;
+  ypStale = false;
+  checkSetup(IDAGetDky(mem.get(), ypTime, 1, yp.get()), "IDAGetDky");
 }
 
 void IdaSolver::Impl::beginCall(double target) {
@@ -758,6 +769,7 @@ bool IdaSolver::Impl::projectionNewton(double tt, double stepScale, int maxItera
 }
 
 void IdaSolver::Impl::projectAlgebraic(double tt) {
+  ensureYp();
   // At a step IDA's corrector has already solved the equations.
   double tn = tt;
   if (IDAGetCurrentTime(mem.get(), &tn) != IDA_SUCCESS || tn == tt) return;
@@ -865,6 +877,7 @@ bool IdaSolver::advanceTo(double tout, double stopTime) {
       s.fail(IDA_TOO_MUCH_WORK, s.t, false);
     }
     realtype tret = s.checkedTo;
+    s.ypStale = false;
     const int flag = IDASolve(s.mem.get(), tout, &tret, s.yy.get(), s.yp.get(), IDA_ONE_STEP);
     s.rethrowCallbackError();
     if (flag < 0) {
@@ -919,6 +932,7 @@ void IdaSolver::reinit(double t, std::span<const double> y, std::span<const doub
   s.t = t;
   s.checkedTo = t;
   s.rootPending = false;
+  s.ypStale = false;
   s.stopTime = std::numeric_limits<double>::quiet_NaN();
   s.beginCall(t);
   s.checkSetup(IDAReInit(s.mem.get(), t, s.yy.get(), s.yp.get()), "IDAReInit");
@@ -937,6 +951,7 @@ std::span<const double> IdaSolver::y() const {
 }
 
 std::span<const double> IdaSolver::yp() const {
+  impl_->ensureYp();
   return {N_VGetArrayPointer(impl_->yp.get()), static_cast<std::size_t>(impl_->n)};
 }
 

@@ -429,6 +429,8 @@ class Run {
  private:
   const double* y() const { return solver_ ? solver_->y().data() : nullptr; }
   const double* yp() const { return solver_ ? solver_->yp().data() : nullptr; }
+  // y' for a tape that reads it; none otherwise (the solver interpolates y' only on demand).
+  const double* ypFor(const sym::Tape& tape) const { return tape.readsBank(structure::kBankYp) ? yp() : nullptr; }
   double firstTarget() const { return std::min(result_.stop, result_.start + result_.interval); }
 
   // A root of a crossing relation at tr: left-limit row, event, right-limit row.
@@ -509,7 +511,7 @@ class Run {
     timeRoots_.assign(n, std::numeric_limits<double>::infinity());
     if (n == 0) return;
     std::vector<double> parts(2 * n);
-    dae_.eval(ev_.timeRelationTape, t, y(), yp(), parts.data());
+    dae_.eval(ev_.timeRelationTape, t, y(), ypFor(ev_.timeRelationTape), parts.data());
     for (std::size_t k = 0; k < n; ++k) {
       double slope = parts[2 * k], offset = parts[2 * k + 1];
       if (slope == 0.0) continue;
@@ -520,7 +522,7 @@ class Run {
   std::vector<int> timeRelationsDueAt(double t) {
     std::vector<int> overrides(model_.flat.relations.size(), 0);
     std::vector<double> parts(2 * ev_.timeRelations.size());
-    if (!parts.empty()) dae_.eval(ev_.timeRelationTape, t, y(), yp(), parts.data());
+    if (!parts.empty()) dae_.eval(ev_.timeRelationTape, t, y(), ypFor(ev_.timeRelationTape), parts.data());
     for (std::size_t k = 0; k < ev_.timeRelations.size(); ++k) {
       if (sameTime(timeRoots_[k], t)) overrides[ev_.timeRelations[k]] = afterCrossing(ev_.timeRelations[k], parts[2 * k] > 0 ? 1 : -1);
     }
@@ -546,7 +548,7 @@ class Run {
   bool missedCrossing(double t) {
     std::vector<double>& rel = dae_.relationBank();
     literal_.resize(rel.size());
-    dae_.eval(ev_.relationTape, t, y(), yp(), literal_.data());
+    dae_.eval(ev_.relationTape, t, y(), ypFor(ev_.relationTape), literal_.data());
     bool missed = false;
     literalOverrides_.assign(rel.size(), 0);
     for (int k : ev_.crossingRelations) {
@@ -685,7 +687,7 @@ class Run {
 
   // One output row, after checking the model's assertions.
   void emit(double t) {
-    dae_.outputs(t, y(), yp(), out_);
+    dae_.outputs(t, y(), ypFor(dae_.outputTape()), out_);
     std::size_t numColumns = columns_.size();
     for (std::size_t a = numColumns; a < out_.size(); ++a) {
       if (out_[a] == 0.0) {

@@ -143,6 +143,7 @@ Tape Tape::compile(const Graph& g, std::span<const Ex> roots,
       const InputSlot s = slotOf(n.symbol);
       in.b = s.bank;
       in.c = s.index;
+      t.banksRead_ |= s.bank < 64 ? std::uint64_t{1} << s.bank : 0;
     } else {
       // A lookup names its table in c (operands use a and b).
       if (isTableOp(n.op)) {

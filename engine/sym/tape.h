@@ -47,6 +47,8 @@ class Tape {
   void eval(const double* const* inputs, double* outputs, double* work) const;
 
   std::size_t workSize() const { return workSize_; }
+  // True when some instruction reads inputs[bank].
+  bool readsBank(std::uint32_t bank) const { return bank >= 64 || (banksRead_ >> bank & 1u) != 0; }
   std::size_t numOutputs() const { return outputSlots_.size(); }
   const std::vector<Instr>& instructions() const { return code_; }
   const std::vector<double>& constants() const { return constants_; }
@@ -60,6 +62,8 @@ class Tape {
   std::vector<double> constants_;
   std::vector<std::uint32_t> outputSlots_;
   std::size_t workSize_ = 0;
+  // Bit b set when an instruction reads inputs[b].
+  std::uint64_t banksRead_ = 0;
   // Tables the lookups read (an instruction's c field indexes them).
   std::vector<std::shared_ptr<const Table>> tables_;
 };
