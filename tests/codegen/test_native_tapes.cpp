@@ -1,0 +1,143 @@
+// simulate --compile: the residual, Jacobian and root-function tapes compiled to native code
+// (codegen/native_tapes.h) compute the tape interpreter's values bit for bit, simulate to the
+// same rows, are found in the cache the second time, and report a missing or failing compiler.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "codegen/native_tapes.h"
+#include "tests/codegen/harness.h"
+
+namespace pneumo {
+namespace {
+
+using namespace cgtest;
+
+codegen::NativeOptions cacheIn(const std::string& name) {
+  codegen::NativeOptions options;
+  options.compiler = PNEUMO_CXX;
+  options.cacheDir = (kWork / ("native-" + name)).string();
+  std::filesystem::remove_all(options.cacheDir);
+  return options;
+}
+
+// Tape and native function at the same banks.
+void expectSameValues(const sym::Tape& tape, sim::NativeFn native, const double* const* banks) {
+  std::vector<double> interpreted(tape.numOutputs()), compiled(tape.numOutputs(), -1.0);
+  std::vector<double> work(std::max<std::size_t>(tape.workSize(), 1));
+  tape.eval(banks, interpreted.data(), work.data());
+  native(banks, compiled.data());
+  for (std::size_t i = 0; i < interpreted.size(); ++i) {
+    // Bit for bit (NaN compares by being NaN on both sides).
+    if (std::isnan(interpreted[i])) {
+      EXPECT_TRUE(std::isnan(compiled[i])) << "output " << i;
+    } else {
+      EXPECT_EQ(interpreted[i], compiled[i]) << "output " << i;
+    }
+  }
+}
+
+// The open-loop knee rig: stream mixing, ISO 6358 orifices, the muscle's force table, the
+// cable and end-stop relations.
+TEST(NativeTapes, KneeRigTapesMatchTheInterpreterBitForBit) {
+  structure::CompiledModel model = compileExample("models/KneeRig/KneeRigOpenLoop.mo");
+  std::unique_ptr<codegen::NativeTapes> native =
+      codegen::NativeTapes::build(model, cacheIn("knee"));
+  ASSERT_FALSE(native->fromCache());
+  sim::CompiledDae dae(model, sim::parameterValues(model, {}));
+  std::vector<double> y = dae.initialY(), yp(y.size(), 0.0);
+  std::mt19937 random(7);
+  std::uniform_real_distribution<double> spread(0.5, 1.5);
+  for (int trial = 0; trial < 20; ++trial) {
+    SCOPED_TRACE("trial " + std::to_string(trial));
+    // Start values, then random points around them (and y' of either sign).
+    if (trial > 0) {
+      for (std::size_t i = 0; i < y.size(); ++i) {
+        y[i] = (y[i] == 0.0 ? 1e-3 : y[i]) * spread(random);
+        yp[i] = spread(random) - 1.0;
+      }
+    }
+    double scalars[3] = {0.1 * trial, spread(random), 0.0};
+    const double* banks[structure::kNumBanks] = {scalars,
+                                                 y.data(),
+                                                 yp.data(),
+                                                 dae.parameterBank().data(),
+                                                 dae.preBank().data(),
+                                                 dae.relationBank().data(),
+                                                 dae.sampleBank().data()};
+    expectSameValues(model.residualTape, native->functions().residual, banks);
+    expectSameValues(model.jacobianTape, native->functions().jacobian, banks);
+    expectSameValues(model.events.crossingTape, native->functions().roots, banks);
+  }
+}
+
+TEST(NativeTapes, SimulationWritesTheSameRows) {
+  structure::CompiledModel model = compileExample("models/KneeRig/KneeRigOpenLoop.mo");
+  std::unique_ptr<codegen::NativeTapes> native =
+      codegen::NativeTapes::build(model, cacheIn("knee-sim"));
+  sim::SimulationOptions options;
+  options.stop = 2.0;
+  options.vars = {"rig.shank.phi", "rig.flexor.p", "rig.extensor.p", "rig.valveF.pathPA.m_flow"};
+  TableSink interpreted, compiled;
+  const sim::SimulationResult a = sim::simulate(model, options, interpreted);
+  options.native = native->functions();
+  const sim::SimulationResult b = sim::simulate(model, options, compiled);
+  EXPECT_EQ(a.stats.steps, b.stats.steps);
+  EXPECT_EQ(a.stats.residualEvals, b.stats.residualEvals);
+  ASSERT_EQ(interpreted.table.rows.size(), compiled.table.rows.size());
+  for (std::size_t r = 0; r < interpreted.table.rows.size(); ++r) {
+    ASSERT_EQ(interpreted.table.rows[r], compiled.table.rows[r]) << "row " << r;
+  }
+}
+
+TEST(NativeTapes, SecondBuildComesFromTheCache) {
+  structure::CompiledModel model = compileExample("examples/tank/TankCharge.mo");
+  codegen::NativeOptions options = cacheIn("tank");
+  std::unique_ptr<codegen::NativeTapes> first = codegen::NativeTapes::build(model, options);
+  std::unique_ptr<codegen::NativeTapes> second = codegen::NativeTapes::build(model, options);
+  EXPECT_FALSE(first->fromCache());
+  EXPECT_TRUE(second->fromCache());
+  EXPECT_EQ(first->path(), second->path());
+  // Only the finished shared object is left in the cache.
+  int files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(options.cacheDir)) {
+    EXPECT_EQ(entry.path().extension(), ".so") << entry.path();
+    ++files;
+  }
+  EXPECT_EQ(files, 1);
+}
+
+TEST(NativeTapes, MissingOrFailingCompilerIsReported) {
+  structure::CompiledModel model = compileExample("examples/tank/TankCharge.mo");
+  codegen::NativeOptions missing = cacheIn("missing");
+  missing.compiler = "/nonexistent/c++";
+  try {
+    codegen::NativeTapes::build(model, missing);
+    FAIL() << "expected a runtime_error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(
+        std::string(e.what()).find("could not be started (is a C++ compiler installed? set CXX)"),
+        std::string::npos)
+        << e.what();
+  }
+  codegen::NativeOptions failing = cacheIn("failing");
+  failing.compiler = "false";
+  try {
+    codegen::NativeTapes::build(model, failing);
+    FAIL() << "expected a runtime_error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("failed with status 1"), std::string::npos) << e.what();
+  }
+  // Nothing half-made is left to be loaded later.
+  for (const auto& entry : std::filesystem::directory_iterator(failing.cacheDir)) {
+    EXPECT_NE(entry.path().extension(), ".so") << entry.path();
+  }
+}
+
+}  // namespace
+}  // namespace pneumo
