@@ -24,6 +24,9 @@
 #   --no-growth        skip the growth table;  --no-accuracy  skip the comparison of the cases
 #   --install          apt-get install octave and python3-scipy when they are missing
 #   --keep             keep the working directory (models, CSVs, raw results)
+#   --compile          run pneumo with simulate --compile (native residual, Jacobian and root
+#                      functions; compiled once per model into the working directory's cache,
+#                      outside the timed simulation)
 # Environment: PNEUMO (pneumo binary), PYTHON (default /usr/bin/python3, Debian's, which has
 # python3-scipy), OCTAVE (default octave-cli). A missing peer is skipped with a message.
 # Exit status: 0 ok, 1 a program is missing or failed, 3 a solution disagrees with the reference.
@@ -33,6 +36,7 @@ root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 # field, median, ratio.
 source "$root/bench/common.sh"
 peers_dir=$root/bench/peers
+pneumo_flags=()
 build=build repeats=3 rtols="1e-3 1e-4 1e-5 1e-6 1e-7 1e-8 1e-9" headline=1e-6 chain_n=50
 muscle_rtols="1e-4 1e-5 1e-6 1e-7 1e-8" muscle_repeats=1
 knee_rtols="1e-4 1e-5 1e-6 1e-7 1e-8" knee_repeats=1 knee_stop=5
@@ -68,7 +72,8 @@ while [[ $# -gt 0 ]]; do
     --no-accuracy) accuracy=0 ;;
     --install) install=1 ;;
     --keep) keep=1 ;;
-    -h | --help) awk 'NR >= 8 && NR <= 29 { sub(/^# ?/, ""); print }' "$0"; exit 0 ;;
+    --compile) pneumo_flags=(--compile) ;;
+    -h | --help) awk 'NR >= 8 && NR <= 32 { sub(/^# ?/, ""); print }' "$0"; exit 0 ;;
     -*) die "unknown option '$1' (see --help)" ;;
     *) build=$1 ;;
   esac
@@ -133,6 +138,8 @@ else
 fi
 
 work=$(mktemp -d "${TMPDIR:-/tmp}/pneumo-peers.XXXXXX")
+# simulate --compile keeps its shared objects here.
+export PNEUMO_CACHE=$work/cache
 if [[ $keep -eq 1 ]]; then echo "working directory: $work"; else trap 'rm -rf "$work"' EXIT; fi
 results=$work/results.txt
 : >"$results"
@@ -210,7 +217,7 @@ rss_timer=()
 pneumo_run() {
   local model=$1 vars=$2 stop=$3 dt=$4 rtol=$5 out=$6 report=$7 rename=${8:-}
   measured "$report" "${rss_timer[@]}" "$pneumo" simulate "$model" --stop "$stop" --interval "$dt" --rtol "$rtol" \
-    --atol "$(atol_of "$rtol")" --vars "$vars" -o "$out" --stats 2>&1 >/dev/null | grep '^stats:'
+    --atol "$(atol_of "$rtol")" --vars "$vars" -o "$out" --stats "${pneumo_flags[@]}" 2>&1 >/dev/null | grep '^stats:'
   [[ $rename == rename ]] && sed -i '1s/_p\(,\|$\)/.p\1/g' "$out"
   return 0
 }

@@ -103,9 +103,10 @@ std::string nativeTapeSource(const structure::CompiledModel& model) {
   const BankReader read = [](std::uint32_t bank, std::uint32_t index) {
     return "in[" + std::to_string(bank) + "][" + std::to_string(index) + "]";
   };
-  // One function per tape: out[i] = root i.
+  // One function per tape: out[i] = root i; tapes too long to compile quickly stay interpreted.
   std::string functions;
   const auto emit = [&](const char* name, const sym::Tape& tape) {
+    if (tape.instructions().size() > kMaxNativeInstructions) return;
     std::string body;
     const std::vector<std::string> outputs = printer.print(tape, read, body, "  ");
     functions +=
@@ -184,16 +185,19 @@ std::unique_ptr<NativeTapes> NativeTapes::build(const structure::CompiledModel& 
   }
   tapes->handle_ = dlopen(tapes->path_.c_str(), RTLD_NOW | RTLD_LOCAL);
   if (!tapes->handle_) throw std::runtime_error("cannot load '" + tapes->path_ + "': " + dlerror());
-  const auto symbol = [&](const char* name) {
+  const auto symbol = [&](const char* name, const sym::Tape& tape) -> sim::NativeFn {
+    if (tape.instructions().size() > kMaxNativeInstructions) return nullptr;
     void* f = dlsym(tapes->handle_, name);
     if (!f)
       throw std::runtime_error("'" + tapes->path_ + "' has no " + name +
                                " (delete it to recompile)");
+    tapes->compiled_ +=
+        std::string(tapes->compiled_.empty() ? "" : "+") + (name + std::strlen("pneumo_native_"));
     return reinterpret_cast<sim::NativeFn>(f);
   };
-  tapes->functions_.residual = symbol(kResidual);
-  tapes->functions_.jacobian = symbol(kJacobian);
-  tapes->functions_.roots = symbol(kRoots);
+  tapes->functions_.residual = symbol(kResidual, model.residualTape);
+  tapes->functions_.jacobian = symbol(kJacobian, model.jacobianTape);
+  tapes->functions_.roots = symbol(kRoots, model.events.crossingTape);
   tapes->compileMs_ =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count();
   return tapes;

@@ -15,6 +15,10 @@
 
 namespace pneumo::codegen {
 
+// Tapes longer than this stay interpreted: the compiler's time grows faster than the
+// instructions of straight-line code (a 60 000-instruction Jacobian takes it 30 s).
+constexpr std::size_t kMaxNativeInstructions = 20000;
+
 struct NativeOptions {
   // The compiler (default: $CXX, else c++).
   std::string compiler;
@@ -35,6 +39,8 @@ class NativeTapes {
   bool fromCache() const { return fromCache_; }
   double compileMs() const { return compileMs_; }
   const std::string& path() const { return path_; }
+  // The tapes compiled, e.g. "residual+jacobian+roots" ("" when none was short enough).
+  const std::string& compiled() const { return compiled_; }
 
   // Compiles (or finds in the cache) and loads the native tapes of model. Throws
   // std::runtime_error naming the compiler command and its first error lines when it fails.
@@ -48,6 +54,7 @@ class NativeTapes {
   bool fromCache_ = false;
   double compileMs_ = 0.0;
   std::string path_;
+  std::string compiled_;
 };
 
 // The C++ source of the native tapes (for tests and for reading).
