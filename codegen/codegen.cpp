@@ -464,6 +464,7 @@ class Generator {
   }
 
   bool dense(int size) const { return size <= opt_.denseThreshold; }
+  bool stepDense_ = true;
 
   std::vector<int> logColumns() const {
     std::vector<int> cols;
@@ -491,7 +492,7 @@ class Generator {
   }
 
   std::string stepLuType() const {
-    return dense(n_)
+    return stepDense_
                ? "pneumo::rt::DenseLu<kNumUnknowns>"
                : "pneumo::rt::SparseLuDenseFallback<kNumUnknowns, " + str(stepLu_.nnzLu) + ">";
   }
@@ -502,16 +503,33 @@ class Generator {
 
   // ---- The model header -----------------------------------------------------
 
+  // The step's Newton matrix (and the projection's, of the same pattern): dense up to the
+  // threshold, unless the sparse elimination with its fixed pivots needs fewer than half the
+  // multiply-adds of the dense one (n^3/3), as for the knee rig's 22 unknowns and 98 entries.
+  void chooseStepLu() {
+    stepDense_ = dense(n_);
+    if (!stepDense_ || n_ < 8) return;
+    try {
+      const LuProgram p = buildLuProgram(n_, cm_.pattern.colPtr, cm_.pattern.rowIdx, stepSample_);
+      const double sparseOps = static_cast<double>(p.updateDst.size() + p.nnzLu);
+      const double denseOps = static_cast<double>(n_) * n_ * n_ / 3.0;
+      stepDense_ = 2.0 * sparseOps >= denseOps;
+    } catch (const std::runtime_error&) {
+      // A structurally singular pattern keeps the dense LU with partial pivoting.
+    }
+  }
+
   void emitHeader() {
-    if (!dense(n_))
+    chooseStepLu();
+    if (!stepDense_)
       stepLu_ = buildLuProgram(n_, cm_.pattern.colPtr, cm_.pattern.rowIdx, stepSample_);
-    if (!dense(n_))
+    if (!stepDense_)
       projLu_ = buildLuProgram(n_, cm_.pattern.colPtr, cm_.pattern.rowIdx, projSample_);
     if (!dense(st_.size()))
       initLu_ = buildLuProgram(st_.size(), initColPtr_, initRowIdx_, initSample_);
     result_.notes.push_back(
         "Newton matrix: " + str(n_) + " unknowns, " + str(cm_.pattern.nonZeros()) + " entries, " +
-        (dense(n_) ? "dense LU with partial pivoting"
+        (stepDense_ ? "dense LU with partial pivoting"
                    : "sparse LU with fixed pivots (" + str(stepLu_.nnzLu) +
                          " entries with fill), a dense LU where a fixed pivot vanishes"));
     const std::vector<int> inputs = topLevel(flat::Causality::Input),
@@ -690,7 +708,7 @@ class Generator {
     h += "  void initJacobian(const double* z, double* values);\n\n";
     h += "  using StepLu = " + stepLuType() + ";\n";
     h += "  using ProjLu = " +
-         std::string(dense(n_) ? "pneumo::rt::DenseLu<kNumUnknowns>"
+         std::string(stepDense_ ? "pneumo::rt::DenseLu<kNumUnknowns>"
                                : "pneumo::rt::SparseLuDenseFallback<kNumUnknowns, " +
                                      str(projLu_.nnzLu) + ">") +
          ";  // the projection after events\n";
@@ -774,8 +792,8 @@ class Generator {
             intList(outputs) + "};\n\n";
 
     body += "Model::Model() : lu_(" +
-            std::string(dense(n_) ? "kColPtr, kRowIdx" : "kStepLu, kColPtr, kRowIdx") +
-            "), projLu_(" + (dense(n_) ? "kColPtr, kRowIdx" : "kProjLu, kColPtr, kRowIdx") +
+            std::string(stepDense_ ? "kColPtr, kRowIdx" : "kStepLu, kColPtr, kRowIdx") +
+            "), projLu_(" + (stepDense_ ? "kColPtr, kRowIdx" : "kProjLu, kColPtr, kRowIdx") +
             "), initLu_(" + (dense(st_.size()) ? "kInitColPtr, kInitRowIdx" : "kInitLu") +
             "), stepper_(lu_, kDifferential, kScale) {\n";
     body +=
@@ -966,8 +984,8 @@ class Generator {
     for (std::size_t j = 0; j < initScale_.size(); ++j)
       s += (j ? ", " : "") + literal(initScale_[j]);
     s += std::string(initScale_.empty() ? "1.0" : "") + "};\n";
-    if (!dense(n_)) s += emitLuProgram(stepLu_, "kStepLu");
-    if (!dense(n_)) s += emitLuProgram(projLu_, "kProjLu");
+    if (!stepDense_) s += emitLuProgram(stepLu_, "kStepLu");
+    if (!stepDense_) s += emitLuProgram(projLu_, "kProjLu");
     if (!dense(st_.size())) s += emitLuProgram(initLu_, "kInitLu");
     s += tables_.definitions();
     s += "\n}  // namespace\n\n";

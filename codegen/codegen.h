@@ -33,7 +33,8 @@ struct Options {
   // this many times (0: relations act from the next step on).
   int modeRedos = 2;
   // Systems of at most this many unknowns use a dense LU with partial
-  // pivoting; larger ones a sparse LU with the pivot order fixed here.
+  // pivoting (unless the sparse elimination needs fewer than half its
+  // multiply-adds); larger ones a sparse LU with the pivot order fixed here.
   int denseThreshold = 32;
   // Also write the FMI 2.0 co-simulation wrapper and modelDescription.xml.
   bool fmu = false;

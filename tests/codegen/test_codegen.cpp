@@ -47,6 +47,25 @@ TEST(Codegen, TankDischargeMatchesInterpreter) {
   EXPECT_LT(maxDiff(runSil(b.sil, stepArg(1e-3), "h1.csv"), ref, "orifice.m_flow"), 1e-6);
 }
 
+// The Newton matrix's LU: dense for a small system, sparse with fixed pivots for the knee rig
+// (22 unknowns, 98 entries: the sparse elimination needs far fewer than the dense n^3/3).
+TEST(Codegen, NewtonMatrixLuIsSparseWhenItNeedsFewerOperations) {
+  const auto note = [](const codegen::Result& r) {
+    for (const std::string& n : r.notes) {
+      if (n.rfind("Newton matrix:", 0) == 0) return n;
+    }
+    return std::string("no Newton matrix note");
+  };
+  const codegen::Result knee =
+      generate(compileExample("models/KneeRig/KneeRigOpenLoop.mo"), "knee");
+  EXPECT_NE(note(knee).find("22 unknowns, 98 entries, sparse LU with fixed pivots"),
+            std::string::npos)
+      << note(knee);
+  const codegen::Result msd =
+      generate(compileExample("examples/mechanics/MassSpringDamper.mo"), "msd");
+  EXPECT_NE(note(msd).find("dense LU with partial pivoting"), std::string::npos) << note(msd);
+}
+
 // Each implicit scheme's order on a linear oscillator: halving h divides the error by about
 // 2^order (implicit Euler 1, BDF2 2, SDIRK2 2, SDIRK3 3).
 TEST(Codegen, MassSpringDamperOrderOfEachScheme) {
