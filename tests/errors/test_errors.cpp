@@ -359,7 +359,8 @@ end M;
 )mo",
                             2, 31, "has no element 'VV' to modify");
   ASSERT_TRUE(out.error);
-  EXPECT_TRUE(contains(out.error->message(), "its elements are: port, m_flow,") && contains(out.error->message(), ", V"))
+  EXPECT_TRUE(contains(out.error->message(), "its elements are: port, m_flow,") &&
+              contains(out.error->message(), ", V"))
       << out.error->message();
 }
 
@@ -593,7 +594,8 @@ end M;
 // Two volumes joined without a restriction are a valid index-2 model now (tests/index); what
 // index reduction cannot do is differentiate an input.
 TEST(StructureErrors, IndexReductionCannotDifferentiateAnInput) {
-  Outcome out = expectError(R"mo(model M
+  Outcome out = expectError(
+      R"mo(model M
   input Real u;
   Real x, v, f;
 equation
@@ -602,7 +604,7 @@ equation
   x = u;
 end M;
 )mo",
-                            7, 3, "has to be differentiated for index reduction, but it depends on the input 'u'");
+      7, 3, "has to be differentiated for index reduction, but it depends on the input 'u'");
   ASSERT_TRUE(out.error);
   EXPECT_TRUE(contains(out.error->message(), "equation 'x = u'")) << out.error->message();
 }
@@ -760,6 +762,40 @@ TEST_F(Cli, HelpPrintsUsage) {
   EXPECT_EQ(out_.rfind("usage: pneumo", 0), 0u) << out_;
   EXPECT_TRUE(contains(out_, "exit codes: 0 success, 1 model or input error, 2 usage error"));
   EXPECT_TRUE(err_.empty()) << err_;
+}
+
+// simulate --compile: native tapes compiled once, then from the cache; the same CSV as the
+// interpreter either way.
+TEST_F(Cli, CompileWritesTheSameRowsAndUsesItsCache) {
+  ::setenv("PNEUMO_CACHE", (dir_ / "cache").c_str(), 1);
+  const std::string model = example("TankDischarge.mo") + " --stop 1";
+  ASSERT_EQ(run("simulate " + model + " -o interpreted.csv"), 0) << err_;
+  ASSERT_EQ(run("simulate " + model + " --compile --stats -o compiled.csv"), 0) << err_;
+  EXPECT_TRUE(contains(err_, "native=compiled native_tapes=residual+jacobian+roots")) << err_;
+  ASSERT_EQ(run("simulate " + model + " --compile --stats -o cached.csv"), 0) << err_;
+  EXPECT_TRUE(contains(err_, "native=cached")) << err_;
+  EXPECT_EQ(slurp(dir_ / "compiled.csv"), slurp(dir_ / "interpreted.csv"));
+  EXPECT_EQ(slurp(dir_ / "cached.csv"), slurp(dir_ / "interpreted.csv"));
+  ::unsetenv("PNEUMO_CACHE");
+}
+
+// Without a working compiler the run warns and simulates with the interpreter (exit 0).
+TEST_F(Cli, CompileWithoutACompilerWarnsAndInterprets) {
+  ::setenv("PNEUMO_CACHE", (dir_ / "cache").c_str(), 1);
+  ::setenv("CXX", "/nonexistent/c++", 1);
+  const std::string model = example("TankDischarge.mo") + " --stop 1";
+  ASSERT_EQ(run("simulate " + model + " -o interpreted.csv"), 0) << err_;
+  ASSERT_EQ(run("simulate " + model + " --compile --stats -o out.csv"), 0) << err_;
+  EXPECT_EQ(err_.rfind("pneumo: warning: compiling the native tapes: '/nonexistent/c++ -O2", 0), 0u)
+      << err_;
+  EXPECT_TRUE(contains(err_,
+                       "could not be started (is a C++ compiler installed? set CXX); simulating "
+                       "with the tape interpreter instead"))
+      << err_;
+  EXPECT_TRUE(contains(err_, "native=no")) << err_;
+  EXPECT_EQ(slurp(dir_ / "out.csv"), slurp(dir_ / "interpreted.csv"));
+  ::unsetenv("CXX");
+  ::unsetenv("PNEUMO_CACHE");
 }
 
 TEST_F(Cli, BadModelFileIsAModelError) {
