@@ -262,7 +262,13 @@ void printCheck(const pneumo::structure::CompiledModel& model) {
   // Each loop's size and tearing variables (at most 12 loops and 8 names per loop listed).
   for (std::size_t k = 0; k < r.tornBlocks.size() && k < 12; ++k) {
     const pneumo::structure::TornBlock& b = r.tornBlocks[k];
-    std::printf("    loop %zu: %d equations, %zu solved explicitly, tearing:", k + 1, b.size, b.inner.size());
+    if (b.torn) {
+      std::printf("    loop %zu: %d equations, %zu solved explicitly, tearing:", k + 1, b.size, b.inner.size());
+    } else {
+      std::printf("    loop %zu: %d equations, kept whole for IDA (its %zu explicit equations would couple every tearing "
+                  "variable to the others), tearing:",
+                  k + 1, b.size, b.inner.size());
+    }
     for (std::size_t j = 0; j < b.tearVariables.size() && j < 8; ++j) {
       std::printf(" %s", model.flat.variables[b.tearVariables[j]].name.c_str());
     }

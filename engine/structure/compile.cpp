@@ -2,6 +2,7 @@
 #include <functional>
 #include <map>
 #include <sstream>
+#include <span>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -345,7 +346,7 @@ class Compiler {
         cm_.report.tornBlocks.push_back(tearBltBlock(g(), rs, xs, eqs, vars));
         const TornBlock& torn = cm_.report.tornBlocks.back();
         cm_.report.blockTears.back() = static_cast<int>(torn.tearVariables.size());
-        eliminateInner(torn, solved);
+        eliminateInner(torn, rs, eqs, vars, solved);
         continue;
       }
       if (block.equations.size() == 1 && !isState[roots_[block.variables[0]]]) {
@@ -381,15 +382,20 @@ class Compiler {
   // The inner equations of a torn loop solved for their variables in the tearing's order (each
   // uses only tearing variables and inner variables before it, so none depends on its own
   // variable); the residual equations, and inner equations whose coefficient varies or that
-  // determine a derivative, stay in the DAE with their variables.
-  void eliminateInner(const TornBlock& torn, std::unordered_map<SymbolId, Ex>& solved) {
+  // determine a derivative, stay in the DAE with their variables. When the torn residuals would
+  // reference more unknowns than the whole block does (a chain of stream mixings couples every
+  // tearing variable to every other: the Jacobian would grow with the square of the chain), the
+  // elimination is undone and the block goes to the DAE whole.
+  void eliminateInner(const TornBlock& torn, std::span<const Ex> blockResiduals, std::span<const int> blockEquations,
+                      std::span<const int> blockVariables, std::unordered_map<SymbolId, Ex>& solved) {
+    const std::size_t firstDae = daeEquations_.size();
+    std::vector<int> eliminated;
     for (auto [eq, var] : torn.inner) {
       if (!isState_[var]) {
         if (std::optional<Ex> x = solveExplicitly(residual_[eq], var, solved)) {
           solved[valueSymbol(var)] = *x;
           cm_.varInfo[var].role = VarRole::Eliminated;
-          ++cm_.report.eliminated;
-          ++cm_.report.eliminatedInLoops;
+          eliminated.push_back(var);
           continue;
         }
       }
@@ -398,6 +404,35 @@ class Compiler {
     }
     daeEquations_.insert(daeEquations_.end(), torn.residualEquations.begin(), torn.residualEquations.end());
     daeVariables_.insert(daeVariables_.end(), torn.tearVariables.begin(), torn.tearVariables.end());
+    // Incidences of the whole block against those of the torn residuals (stopping once larger).
+    std::size_t whole = 0;
+    for (Ex r : blockResiduals) whole += unknownsIn(r);
+    std::size_t tornCount = 0;
+    for (std::size_t k = firstDae; k < daeEquations_.size() && tornCount <= whole; ++k) {
+      tornCount += unknownsIn(g().substitute(residual_[daeEquations_[k]], solved));
+    }
+    if (tornCount <= whole) {
+      cm_.report.eliminated += static_cast<int>(eliminated.size());
+      cm_.report.eliminatedInLoops += static_cast<int>(eliminated.size());
+      return;
+    }
+    cm_.report.tornBlocks.back().torn = false;
+    for (int var : eliminated) {
+      solved.erase(valueSymbol(var));
+      solvedVaries_.erase(valueSymbol(var));
+      cm_.varInfo[var].role = VarRole::Unknown;
+    }
+    daeEquations_.resize(firstDae);
+    daeVariables_.resize(firstDae);
+    daeEquations_.insert(daeEquations_.end(), blockEquations.begin(), blockEquations.end());
+    daeVariables_.insert(daeVariables_.end(), blockVariables.begin(), blockVariables.end());
+  }
+
+  // How many distinct unknowns (values or derivatives) e references.
+  std::size_t unknownsIn(Ex e) {
+    std::size_t count = 0;
+    for (SymbolId s : g().symbols(e)) count += isUnknownSymbol(s) ? 1 : 0;
+    return count;
   }
 
   // x from a residual linear in x with a coefficient free of unknowns, in terms of states,

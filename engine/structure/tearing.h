@@ -57,6 +57,9 @@ struct TornBlock {
   std::vector<int> residualEquations;
   // (flat equation, flat variable) solved explicitly, in evaluation order.
   std::vector<std::pair<int, int>> inner;
+  // False when the block went to the DAE whole because its torn residuals would reference more
+  // unknowns than the block's equations do (compile.cpp).
+  bool torn = true;
 };
 
 // tearBlock over one BLT block, mapped to flat indices (flatEquations[i] is

@@ -332,6 +332,65 @@ end Series;
   expectValidBlocks(*c.model);
 }
 
+// The chain of n volumes joined by ISO 6358 orifices with stream temperature
+// (bench/models/gen_chain.sh): three ports meet at every volume, so the flows and the mixed
+// enthalpies form one loop along the chain.
+std::string volumeChain(int n) {
+  std::string text = "model Chain\n  Pneumo.Sources.FixedPressure supply(p = 6e5);\n";
+  for (int i = 1; i <= n + 1; ++i) {
+    text += "  Pneumo.Restrictions.OrificeISO6358 orifice_" + std::to_string(i) + "(C = 4e-9);\n";
+    if (i <= n) text += "  Pneumo.Chambers.Volume volume_" + std::to_string(i) + "(V = 1e-5);\n";
+  }
+  text +=
+      "  Pneumo.Sources.FixedPressure exhaust(p = 1e5);\nequation\n  connect(supply.port, "
+      "orifice_1.port_a);\n";
+  for (int i = 1; i <= n; ++i) {
+    const std::string v = "volume_" + std::to_string(i) + ".port";
+    text += "  connect(orifice_" + std::to_string(i) + ".port_b, " + v + ");\n";
+    text += "  connect(" + v + ", orifice_" + std::to_string(i + 1) + ".port_a);\n";
+  }
+  return text + "  connect(orifice_" + std::to_string(n + 1) +
+         ".port_b, exhaust.port);\nend Chain;\n";
+}
+
+// Torn, the chain's residuals each reference every tearing variable (a Jacobian growing with
+// n^2: 2850 entries at n = 50, 41400 at n = 200): from a few volumes on, the torn residuals
+// reference more unknowns than the loop's equations and the loop goes to IDA whole, so the
+// Jacobian grows linearly. At 8 volumes the torn form is still the smaller one.
+TEST(TearingCompiled, StreamChainLoopStaysWholeAndLinear) {
+  Compiled few = compileText(volumeChain(8));
+  EXPECT_TRUE(few.model->report.tornBlocks.at(0).torn);
+  EXPECT_EQ(few.model->report.daeSize, 8 + 9);
+  expectValidBlocks(*few.model);
+  Compiled small = compileText(volumeChain(16));
+  Compiled large = compileText(volumeChain(32));
+  for (const Compiled* c : {&small, &large}) {
+    const StructureReport& r = c->model->report;
+    ASSERT_EQ(r.tornBlocks.size(), 1u);
+    EXPECT_FALSE(r.tornBlocks[0].torn);
+    EXPECT_EQ(r.eliminatedInLoops, 0);
+    expectValidBlocks(*c->model);
+  }
+  EXPECT_EQ(small.model->report.daeSize, 7 * 16 + 1);
+  EXPECT_EQ(large.model->report.daeSize, 7 * 32 + 1);
+  EXPECT_LT(large.model->report.jacobianNonZeros, 2.1 * small.model->report.jacobianNonZeros);
+}
+
+// The knee rig's valve loop (26 equations: the valves' flows and upstream temperatures through
+// the stream mixing at their ports) is torn to 10 variables for IDA.
+TEST(TearingCompiled, KneeRigValveLoopIsTorn) {
+  lang::SourceManager sources;
+  CompiledModel m = compile(flattenFile(
+      sources, std::string(PNEUMO_SOURCE_DIR) + "/models/KneeRig/KneeRigOpenLoop.mo", {}));
+  ASSERT_EQ(m.report.tornBlocks.size(), 1u);
+  EXPECT_TRUE(m.report.tornBlocks[0].torn);
+  EXPECT_EQ(m.report.tornBlocks[0].size, 26);
+  EXPECT_EQ(m.report.tornBlocks[0].tearVariables.size(), 10u);
+  EXPECT_EQ(m.report.eliminatedInLoops, 16);
+  EXPECT_EQ(m.report.daeSize, 22);
+  expectValidBlocks(m);
+}
+
 TEST(TearingCompiled, ExamplesHaveValidBlocks) {
   for (const char* file :
        {"tank/TankCharge.mo", "mechanics/MassSpringDamper.mo", "control/FirstOrderLag.mo"}) {
