@@ -18,6 +18,8 @@ CsvWriter::CsvWriter(std::string path) : path_(std::move(path)) {
     throw lang::ModelError({}, "cannot write '" + partial_ + "': " + std::strerror(errno) +
                                    "; check that the folder exists and is writable, or choose another -o");
   }
+  // Rows go out in 256 KiB writes (flushed at least every 0.1 s, see row()).
+  std::setvbuf(file_, nullptr, _IOFBF, 1 << 18);
   lastFlush_ = std::chrono::steady_clock::now();
 }
 
