@@ -1,6 +1,7 @@
 #include "engine/structure/tearing.h"
 
 #include <algorithm>
+#include <optional>
 #include <queue>
 #include <tuple>
 #include <unordered_map>
@@ -96,6 +97,70 @@ std::string blockRegular(const BlockGraph& bg, int numVars) {
            "block itself is structurally singular)";
   }
   return "";
+}
+
+// The inner sequence with the tearing variables tears known: every equation with one unknown
+// left that is solvable for it is made explicit, first come first served; empty when some
+// unknown is left over.
+std::optional<std::vector<std::pair<int, int>>> propagate(const BlockGraph& bg, int nv,
+                                                          const std::vector<int>& tears) {
+  const int n = static_cast<int>(bg.eqVars.size());
+  std::vector<char> known(nv, 0), assigned(n, 0);
+  std::vector<int> remaining(n);
+  for (int i = 0; i < n; ++i) remaining[i] = static_cast<int>(bg.eqVars[i].size());
+  std::vector<int> queue;
+  int numKnown = 0;
+  auto markKnown = [&](int v) {
+    known[v] = 1;
+    ++numKnown;
+    for (int e : bg.varEqs[v]) {
+      if (!assigned[e] && --remaining[e] == 1) queue.push_back(e);
+    }
+  };
+  for (int i = 0; i < n; ++i) {
+    if (remaining[i] == 1) queue.push_back(i);
+  }
+  for (int v : tears) markKnown(v);
+  std::vector<std::pair<int, int>> inner;
+  for (std::size_t head = 0; head < queue.size(); ++head) {
+    int e = queue[head];
+    if (assigned[e] || remaining[e] != 1) continue;
+    int v = -1;
+    for (int u : bg.eqVars[e]) {
+      if (!known[u]) v = u;
+    }
+    if (v < 0 || !edgeSolvable(bg, e, v)) continue;
+    assigned[e] = 1;
+    inner.push_back({e, v});
+    markKnown(v);
+  }
+  if (numKnown < nv) return std::nullopt;
+  return inner;
+}
+
+// Greedy tearing can pick a variable that the others would determine anyway: each tearing
+// variable, last first, is dropped when the rest still make every other unknown explicit.
+// Blocks with many tearing variables are left as they are (the pass costs tears x incidences).
+void dropRedundantTears(const BlockGraph& bg, int nv, Tearing& t) {
+  constexpr std::size_t kMaxTears = 64;
+  if (t.tearVariables.size() < 2 || t.tearVariables.size() > kMaxTears) return;
+  bool dropped = false;
+  for (std::size_t k = t.tearVariables.size(); k-- > 0;) {
+    std::vector<int> fewer = t.tearVariables;
+    fewer.erase(fewer.begin() + static_cast<long>(k));
+    if (std::optional<std::vector<std::pair<int, int>>> inner = propagate(bg, nv, fewer)) {
+      t.tearVariables = std::move(fewer);
+      t.inner = std::move(*inner);
+      dropped = true;
+    }
+  }
+  if (!dropped) return;
+  std::vector<char> assigned(bg.eqVars.size(), 0);
+  for (const auto& [e, v] : t.inner) assigned[e] = 1;
+  t.residualEquations.clear();
+  for (std::size_t i = 0; i < assigned.size(); ++i) {
+    if (!assigned[i]) t.residualEquations.push_back(static_cast<int>(i));
+  }
 }
 
 }  // namespace
@@ -199,6 +264,7 @@ Tearing tearBlock(sym::Graph& g, std::span<const Ex> residuals,
   for (int i = 0; i < n; ++i) {
     if (!assigned[i]) t.residualEquations.push_back(i);
   }
+  dropRedundantTears(bg, nv, t);
   return t;
 }
 

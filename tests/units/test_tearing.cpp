@@ -377,7 +377,8 @@ TEST(TearingCompiled, StreamChainLoopStaysWholeAndLinear) {
 }
 
 // The knee rig's valve loop (26 equations: the valves' flows and upstream temperatures through
-// the stream mixing at their ports) is torn to 10 variables for IDA.
+// the stream mixing at their ports) is torn to 6 variables for IDA (10 before redundant tearing
+// variables were dropped).
 TEST(TearingCompiled, KneeRigValveLoopIsTorn) {
   lang::SourceManager sources;
   CompiledModel m = compile(flattenFile(
@@ -385,9 +386,9 @@ TEST(TearingCompiled, KneeRigValveLoopIsTorn) {
   ASSERT_EQ(m.report.tornBlocks.size(), 1u);
   EXPECT_TRUE(m.report.tornBlocks[0].torn);
   EXPECT_EQ(m.report.tornBlocks[0].size, 26);
-  EXPECT_EQ(m.report.tornBlocks[0].tearVariables.size(), 10u);
-  EXPECT_EQ(m.report.eliminatedInLoops, 16);
-  EXPECT_EQ(m.report.daeSize, 22);
+  EXPECT_EQ(m.report.tornBlocks[0].tearVariables.size(), 6u);
+  EXPECT_EQ(m.report.eliminatedInLoops, 20);
+  EXPECT_EQ(m.report.daeSize, 18);
   expectValidBlocks(m);
 }
 
