@@ -23,7 +23,7 @@ struct IdaOptions {
   double maxStep = 0.0;
   // First step size; 0 lets IDA choose.
   double initialStep = 0.0;
-  // Most internal steps between two outputs (IDASetMaxNumSteps).
+  // Most internal steps between two outputs (advanceTo() counts IDA's single steps).
   long maxSteps = 100000;
   // Leave algebraic unknowns out of the local error test (IDASetSuppressAlg). The states'
   // error weights are then multiplied by sqrt(n / states), since IDA's masked norm still
@@ -91,8 +91,10 @@ class IdaSolver {
   // std::invalid_argument. Throws SolverError when IDA fails.
   // Returns true when a root function crossed zero first: time() is then the root.
   bool advanceTo(double tout);
-  // Integrate to tout without stepping past stopTime (>= tout): IDA may step beyond tout
-  // and interpolate, which is much cheaper when outputs are dense.
+  // Integrate to tout without stepping past stopTime (>= tout): IDA takes single steps
+  // (IDA_ONE_STEP), possibly beyond tout, and y is interpolated at tout (y' only when yp() is
+  // read), which is much cheaper when outputs are dense. A root found in a step that ends
+  // beyond tout is returned by the call whose tout reaches it.
   bool advanceTo(double tout, double stopTime);
   // After advanceTo returned true: per root function, +1 (rising), -1 (falling) or 0.
   const std::vector<int>& rootsFound() const;
