@@ -12,7 +12,10 @@
 // safe value (default 0 V: the MPYE valves vent both muscles) is what safeState() writes.
 // A counter of `bits` width (default 32) is read as a signed two's-complement count.
 // Every model input must be mapped; unmapped outputs are not written.
-#pragma once
+// Include guard, not #pragma once: generated folders carry their own copies of these
+// headers, and a program built from two of them (a controller and a plant) must see one.
+#ifndef PNEUMO_RUNTIME_CHANNEL_MAP_H_
+#define PNEUMO_RUNTIME_CHANNEL_MAP_H_
 
 #include <cstdio>
 #include <sstream>
@@ -186,3 +189,5 @@ inline double outputVolts(const Channel& c, double value, double lo, double hi) 
 }
 
 }  // namespace pneumo::rt
+
+#endif  // PNEUMO_RUNTIME_CHANNEL_MAP_H_

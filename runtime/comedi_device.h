@@ -5,7 +5,10 @@
 // (PNEUMO_HAVE_COMEDI, set by the generated CMakeLists.txt when it finds libcomedi).
 // open() prepares everything (ranges, maxdata); read(), write() and safeState() then
 // call comedi_data_read/comedi_data_write only: no allocation, no locks.
-#pragma once
+// Include guard, not #pragma once: generated folders carry their own copies of these
+// headers, and a program built from two of them (a controller and a plant) must see one.
+#ifndef PNEUMO_RUNTIME_COMEDI_DEVICE_H_
+#define PNEUMO_RUNTIME_COMEDI_DEVICE_H_
 
 #include <comedilib.h>
 
@@ -107,3 +110,5 @@ class ComediDevice final : public Device {
 };
 
 }  // namespace pneumo::rt
+
+#endif  // PNEUMO_RUNTIME_COMEDI_DEVICE_H_

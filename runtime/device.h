@@ -2,7 +2,10 @@
 // (analog outputs for valve voltages; encoder counts and analog inputs for
 // angles, pressures and forces), and a simulated device for tests and the
 // SIL build. Channels carry physical values (scaling lives in the device).
-#pragma once
+// Include guard, not #pragma once: generated folders carry their own copies of these
+// headers, and a program built from two of them (a controller and a plant) must see one.
+#ifndef PNEUMO_RUNTIME_DEVICE_H_
+#define PNEUMO_RUNTIME_DEVICE_H_
 
 namespace pneumo::rt {
 
@@ -65,3 +68,5 @@ class SimulatedDevice final : public Device {
 };
 
 }  // namespace pneumo::rt
+
+#endif  // PNEUMO_RUNTIME_DEVICE_H_

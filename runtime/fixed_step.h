@@ -14,7 +14,10 @@
 // (simplified Newton, the default) or at every iteration (refreshJacobian).
 // Nothing allocates, throws or locks; every loop is bounded by N, the stage
 // count or the iteration count.
-#pragma once
+// Include guard, not #pragma once: generated folders carry their own copies of these
+// headers, and a program built from two of them (a controller and a plant) must see one.
+#ifndef PNEUMO_RUNTIME_FIXED_STEP_H_
+#define PNEUMO_RUNTIME_FIXED_STEP_H_
 
 #include <cmath>
 
@@ -343,3 +346,5 @@ class FixedStepDae {
 };
 
 }  // namespace pneumo::rt
+
+#endif  // PNEUMO_RUNTIME_FIXED_STEP_H_

@@ -6,7 +6,10 @@
 // Both read the matrix in compressed sparse column (CSC) order on the
 // model's known pattern. Every loop is bounded by sizes known at compile
 // time; nothing allocates, throws or locks.
-#pragma once
+// Include guard, not #pragma once: generated folders carry their own copies of these
+// headers, and a program built from two of them (a controller and a plant) must see one.
+#ifndef PNEUMO_RUNTIME_LINEAR_SOLVE_H_
+#define PNEUMO_RUNTIME_LINEAR_SOLVE_H_
 
 #include <cmath>
 
@@ -216,3 +219,5 @@ class SparseLuDenseFallback {
 };
 
 }  // namespace pneumo::rt
+
+#endif  // PNEUMO_RUNTIME_LINEAR_SOLVE_H_

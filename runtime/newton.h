@@ -2,7 +2,10 @@
 // halvings, for the initialisation of generated models (not the real-time
 // path: step() uses fixed_step.h). Allocation-free: work arrays have sizes
 // fixed at compile time.
-#pragma once
+// Include guard, not #pragma once: generated folders carry their own copies of these
+// headers, and a program built from two of them (a controller and a plant) must see one.
+#ifndef PNEUMO_RUNTIME_NEWTON_H_
+#define PNEUMO_RUNTIME_NEWTON_H_
 
 #include <cmath>
 
@@ -86,3 +89,5 @@ NewtonResult dampedNewton(Lu& lu, const int* rowIdx, const int* colOf, const dou
 }
 
 }  // namespace pneumo::rt
+
+#endif  // PNEUMO_RUNTIME_NEWTON_H_

@@ -1,7 +1,10 @@
 // The real-time loop: a periodic task on absolute deadlines
 // (clock_nanosleep on CLOCK_MONOTONIC with TIMER_ABSTIME), counting overruns,
 // with optional SCHED_FIFO priority and locked memory (Linux).
-#pragma once
+// Include guard, not #pragma once: generated folders carry their own copies of these
+// headers, and a program built from two of them (a controller and a plant) must see one.
+#ifndef PNEUMO_RUNTIME_REALTIME_H_
+#define PNEUMO_RUNTIME_REALTIME_H_
 
 #include <sched.h>
 #include <sys/mman.h>
@@ -87,3 +90,5 @@ LoopStats runPeriodic(const LoopOptions& options, Task&& task) {
 }
 
 }  // namespace pneumo::rt
+
+#endif  // PNEUMO_RUNTIME_REALTIME_H_

@@ -15,7 +15,10 @@
 //      logged.
 // So a fault seen in period k puts the device in the safe state in period k, and the log
 // holds every period up to and including k. Nothing allocates, throws or locks.
-#pragma once
+// Include guard, not #pragma once: generated folders carry their own copies of these
+// headers, and a program built from two of them (a controller and a plant) must see one.
+#ifndef PNEUMO_RUNTIME_RIG_LOOP_H_
+#define PNEUMO_RUNTIME_RIG_LOOP_H_
 
 #include "runtime/device.h"
 #include "runtime/ring_log.h"
@@ -96,3 +99,5 @@ class RigLoop {
 };
 
 }  // namespace pneumo::rt
+
+#endif  // PNEUMO_RUNTIME_RIG_LOOP_H_

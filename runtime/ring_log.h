@@ -3,7 +3,10 @@
 // thread between periods drains them to a file (single consumer). Lock-free
 // with acquire/release atomics; a row pushed into a full ring is dropped
 // and counted, never waited for.
-#pragma once
+// Include guard, not #pragma once: generated folders carry their own copies of these
+// headers, and a program built from two of them (a controller and a plant) must see one.
+#ifndef PNEUMO_RUNTIME_RING_LOG_H_
+#define PNEUMO_RUNTIME_RING_LOG_H_
 
 #include <atomic>
 #include <cstdio>
@@ -66,3 +69,5 @@ class RingLog {
 };
 
 }  // namespace pneumo::rt
+
+#endif  // PNEUMO_RUNTIME_RING_LOG_H_

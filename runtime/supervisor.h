@@ -12,7 +12,10 @@
 // output channel `witness` is driven more than `band` away from its centre value
 // (an encoder whose count stays fixed while a valve is commanded open). A
 // joint at rest with its valves closed does not trip it.
-#pragma once
+// Include guard, not #pragma once: generated folders carry their own copies of these
+// headers, and a program built from two of them (a controller and a plant) must see one.
+#ifndef PNEUMO_RUNTIME_SUPERVISOR_H_
+#define PNEUMO_RUNTIME_SUPERVISOR_H_
 
 #include <cmath>
 
@@ -205,3 +208,5 @@ class Supervisor {
 };
 
 }  // namespace pneumo::rt
+
+#endif  // PNEUMO_RUNTIME_SUPERVISOR_H_

@@ -1,6 +1,9 @@
 // The numeric semantics of the engine's tape operations, for generated code:
 // the same results as the interpreter (engine/sym/tape.cpp), op for op.
-#pragma once
+// Include guard, not #pragma once: generated folders carry their own copies of these
+// headers, and a program built from two of them (a controller and a plant) must see one.
+#ifndef PNEUMO_RUNTIME_TAPE_OPS_H_
+#define PNEUMO_RUNTIME_TAPE_OPS_H_
 
 #include <cmath>
 
@@ -99,3 +102,5 @@ inline double tableEval(const Table& t, int op, double a, double b) {
 }
 
 }  // namespace pneumo::rt
+
+#endif  // PNEUMO_RUNTIME_TAPE_OPS_H_
