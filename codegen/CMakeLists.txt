@@ -30,6 +30,7 @@ add_custom_command(
 
 add_library(pneumo_codegen STATIC
   codegen.cpp
+  compiler.cpp
   fmu.cpp
   lu_program.cpp
   native_tapes.cpp

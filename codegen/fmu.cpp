@@ -1,7 +1,5 @@
 #include "codegen/fmu.h"
 
-#include <sys/wait.h>
-
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -14,6 +12,7 @@
 #include <stdexcept>
 
 #include "codegen/codegen.h"
+#include "codegen/compiler.h"
 #include "codegen/tape_printer.h"
 
 namespace pneumo::codegen {
@@ -55,17 +54,8 @@ std::string num(double v) {
   return buf;
 }
 
-// 64-bit FNV-1a, for the GUID.
-std::uint64_t fnv(const std::string& text, std::uint64_t h = 1469598103934665603ull) {
-  for (unsigned char ch : text) {
-    h ^= ch;
-    h *= 1099511628211ull;
-  }
-  return h;
-}
-
 std::string guidOf(const std::string& text) {
-  const std::uint64_t a = fnv(text), b = fnv(text, a ^ 0x9e3779b97f4a7c15ull);
+  const std::uint64_t a = fnv1a(text), b = fnv1a(text, a ^ 0x9e3779b97f4a7c15ull);
   char buf[48];
   std::snprintf(buf, sizeof buf, "{%08x-%04x-%04x-%04x-%012llx}", static_cast<unsigned>(a >> 32),
                 static_cast<unsigned>((a >> 16) & 0xffff), static_cast<unsigned>(a & 0xffff),
@@ -728,23 +718,18 @@ std::string packageFmu(const Result& result) {
   namespace fs = std::filesystem;
   const fs::path dir = result.directory;
   const std::string& name = result.name;
-  const char* cxx = std::getenv("CXX");
-  const std::string compiler = cxx && *cxx ? cxx : "c++";
+  const std::string compiler = systemCompiler();
   const fs::path so = dir / "binaries" / "linux64" / (name + ".so");
   fs::create_directories(so.parent_path());
-  auto quote = [](const fs::path& p) { return std::string("'").append(p.string()).append("'"); };
-  const std::string command =
-      compiler + " -std=c++20 -O2 -fPIC -shared -fvisibility=hidden -Wall -Wextra -Werror -I " +
-      quote(dir) + " " + quote(dir / (name + "_fmu.cpp")) + " " +
-      quote(dir / (name + "_model.cpp")) + " -o " + quote(so) + " 2>&1";
-  std::string output;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (!pipe) throw std::runtime_error("cannot run the C++ compiler '" + compiler + "'");
-  char buf[4096];
-  for (std::size_t got; (got = std::fread(buf, 1, sizeof buf, pipe)) > 0;) output.append(buf, got);
-  const int status = pclose(pipe);
-  if (status != 0) {
-    throw std::runtime_error("building the FMU library failed (" + command + "):\n" + output);
+  std::vector<std::string> command = {compiler, "-std=c++20", "-O2", "-fPIC", "-shared"};
+  command.insert(command.end(), {"-fvisibility=hidden", "-Wall", "-Wextra", "-Werror", "-I"});
+  command.insert(command.end(), {dir.string(), (dir / (name + "_fmu.cpp")).string(),
+                                 (dir / (name + "_model.cpp")).string(), "-o", so.string()});
+  const CommandResult built = runCommand(command);
+  if (built.status < 0) throw std::runtime_error("cannot run the C++ compiler '" + compiler + "'");
+  if (built.status != 0) {
+    throw std::runtime_error("building the FMU library failed (" + commandLine(command) + "):\n" +
+                             built.output);
   }
   // The FMI layout: description, binary, sources.
   std::vector<std::pair<std::string, std::string>> entries;

@@ -1,60 +1,56 @@
 #include "codegen/native_tapes.h"
 
 #include <dlfcn.h>
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/stat.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <stdexcept>
 #include <vector>
 
 #include "codegen/codegen.h"
+#include "codegen/compiler.h"
 #include "codegen/tape_printer.h"
-
-extern char** environ;
 
 namespace pneumo::codegen {
 
 namespace {
 
-// Symbols of the shared object, one per tape.
-constexpr const char* kResidual = "pneumo_native_residual";
-constexpr const char* kJacobian = "pneumo_native_jacobian";
-constexpr const char* kRoots = "pneumo_native_roots";
+// The tapes compiled, each as the function pneumo_native_<name>.
+struct NativeTape {
+  const char* name;
+  const sym::Tape& (*tape)(const structure::CompiledModel&);
+  sim::NativeFn sim::NativeFunctions::*function;
+};
+constexpr NativeTape kTapes[] = {
+    {"residual",
+     [](const structure::CompiledModel& m) -> const sym::Tape& { return m.residualTape; },
+     &sim::NativeFunctions::residual},
+    {"jacobian",
+     [](const structure::CompiledModel& m) -> const sym::Tape& { return m.jacobianTape; },
+     &sim::NativeFunctions::jacobian},
+    {"roots",
+     [](const structure::CompiledModel& m) -> const sym::Tape& { return m.events.crossingTape; },
+     &sim::NativeFunctions::roots},
+};
 // No contraction into fused multiply-adds: the interpreter's values, bit for bit.
 constexpr const char* kFlags[] = {"-O2", "-fPIC", "-shared", "-ffp-contract=off", "-fno-math-errno",
                                   "-w"};
+
+bool compilable(const sym::Tape& tape) {
+  return tape.instructions().size() <= kMaxNativeInstructions;
+}
+
+std::string symbolName(const NativeTape& t) { return std::string("pneumo_native_") + t.name; }
 
 std::string runtimeFile(const std::string& name) {
   for (const auto& [file, text] : runtimeFiles()) {
     if (file == name) return text;
   }
   throw std::logic_error("pneumo internal error: " + name + " is not embedded");
-}
-
-// 64-bit FNV-1a: a cache key, not a security measure.
-std::uint64_t fnv1a(const std::string& s) {
-  std::uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : s) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  return h;
-}
-
-std::string envOr(const char* name, const std::string& fallback) {
-  const char* v = std::getenv(name);
-  return v && *v ? std::string(v) : fallback;
 }
 
 std::string defaultCacheDir() {
@@ -65,34 +61,16 @@ std::string defaultCacheDir() {
   return (std::filesystem::temp_directory_path() / "pneumo").string();
 }
 
-// The first lines of a compiler log, for the error message.
-std::string headOf(const std::string& path, int lines) {
-  std::ifstream in(path);
-  std::string line, out;
-  for (int k = 0; k < lines && std::getline(in, line); ++k) out += "\n  " + line;
-  return out;
-}
-
-// Runs argv with standard error into logPath; the exit status, or -1 when it could not start.
-int run(const std::vector<std::string>& argv, const std::string& logPath) {
-  std::vector<char*> args;
-  for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-  args.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
-  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, logPath.c_str(),
-                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  pid_t pid = 0;
-  const int spawned = posix_spawnp(&pid, args[0], &actions, nullptr, args.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (spawned != 0) return -1;
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0) {
-    if (errno != EINTR) return -1;
+// The first lines of a compiler's output, for the error message.
+std::string headOf(const std::string& text, int lines) {
+  std::string out;
+  std::size_t start = 0;
+  for (int k = 0; k < lines && start < text.size(); ++k) {
+    const std::size_t end = std::min(text.find('\n', start), text.size());
+    out += "\n  " + text.substr(start, end - start);
+    start = end + 1;
   }
-  return WIFEXITED(status) ? WEXITSTATUS(status)
-                           : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+  return out;
 }
 
 }  // namespace
@@ -105,20 +83,18 @@ std::string nativeTapeSource(const structure::CompiledModel& model) {
   };
   // One function per tape: out[i] = root i; tapes too long to compile quickly stay interpreted.
   std::string functions;
-  const auto emit = [&](const char* name, const sym::Tape& tape) {
-    if (tape.instructions().size() > kMaxNativeInstructions) return;
+  for (const NativeTape& t : kTapes) {
+    const sym::Tape& tape = t.tape(model);
+    if (!compilable(tape)) continue;
     std::string body;
     const std::vector<std::string> outputs = printer.print(tape, read, body, "  ");
     functions +=
-        "extern \"C\" void " + std::string(name) + "(const double* const* in, double* out) {\n";
+        "extern \"C\" void " + symbolName(t) + "(const double* const* in, double* out) {\n";
     functions += "  (void)in;\n" + body;
     for (std::size_t i = 0; i < outputs.size(); ++i)
       functions += "  out[" + std::to_string(i) + "] = " + outputs[i] + ";\n";
     functions += "}\n\n";
-  };
-  emit(kResidual, model.residualTape);
-  emit(kJacobian, model.jacobianTape);
-  emit(kRoots, model.events.crossingTape);
+  }
   std::string src =
       "// Generated by pneumo: the residual, Jacobian and root-function tapes of model '" +
       model.flat.name +
@@ -135,7 +111,7 @@ NativeTapes::~NativeTapes() {
 std::unique_ptr<NativeTapes> NativeTapes::build(const structure::CompiledModel& model,
                                                 const NativeOptions& options) {
   const auto begin = std::chrono::steady_clock::now();
-  const std::string compiler = options.compiler.empty() ? envOr("CXX", "c++") : options.compiler;
+  const std::string compiler = options.compiler.empty() ? systemCompiler() : options.compiler;
   const std::string dir = options.cacheDir.empty() ? defaultCacheDir() : options.cacheDir;
   const std::string source = nativeTapeSource(model);
   std::string key = compiler;
@@ -155,7 +131,7 @@ std::unique_ptr<NativeTapes> NativeTapes::build(const structure::CompiledModel& 
     // Compiled under a private name and renamed when complete: a concurrent run never loads half a
     // file.
     const std::string stem = dir + "/pneumo-" + hex + "." + std::to_string(getpid());
-    const std::string cpp = stem + ".cpp", so = stem + ".so", log = stem + ".log";
+    const std::string cpp = stem + ".cpp", so = stem + ".so";
     {
       std::ofstream out(cpp);
       out << source;
@@ -166,38 +142,32 @@ std::unique_ptr<NativeTapes> NativeTapes::build(const structure::CompiledModel& 
     std::vector<std::string> argv{compiler};
     for (const char* f : kFlags) argv.push_back(f);
     argv.insert(argv.end(), {"-o", so, cpp});
-    const int status = run(argv, log);
-    if (status != 0) {
-      std::string cmd;
-      for (const std::string& a : argv) cmd += (cmd.empty() ? "" : " ") + a;
-      const std::string why =
-          status < 0 ? "could not be started (is a C++ compiler installed? set CXX)"
-                     : "failed with status " + std::to_string(status) + ":" + headOf(log, 8);
-      for (const std::string& f : {so, cpp, log}) std::filesystem::remove(f, ec);
-      throw std::runtime_error("compiling the native tapes: '" + cmd + "' " + why);
+    const CommandResult built = runCommand(argv);
+    std::filesystem::remove(cpp, ec);
+    if (built.status != 0) {
+      const std::string why = built.status < 0
+                                  ? "could not be started (is a C++ compiler installed? set CXX)"
+                                  : "failed with status " + std::to_string(built.status) + ":" +
+                                        headOf(built.output, 8);
+      std::filesystem::remove(so, ec);
+      throw std::runtime_error("compiling the native tapes: '" + commandLine(argv) + "' " + why);
     }
     std::filesystem::rename(so, tapes->path_, ec);
     if (ec)
       throw std::runtime_error("cannot move the compiled tapes to '" + tapes->path_ +
                                "': " + ec.message());
-    std::filesystem::remove(cpp, ec);
-    std::filesystem::remove(log, ec);
   }
   tapes->handle_ = dlopen(tapes->path_.c_str(), RTLD_NOW | RTLD_LOCAL);
   if (!tapes->handle_) throw std::runtime_error("cannot load '" + tapes->path_ + "': " + dlerror());
-  const auto symbol = [&](const char* name, const sym::Tape& tape) -> sim::NativeFn {
-    if (tape.instructions().size() > kMaxNativeInstructions) return nullptr;
-    void* f = dlsym(tapes->handle_, name);
+  for (const NativeTape& t : kTapes) {
+    if (!compilable(t.tape(model))) continue;
+    void* f = dlsym(tapes->handle_, symbolName(t).c_str());
     if (!f)
-      throw std::runtime_error("'" + tapes->path_ + "' has no " + name +
+      throw std::runtime_error("'" + tapes->path_ + "' has no " + symbolName(t) +
                                " (delete it to recompile)");
-    tapes->compiled_ +=
-        std::string(tapes->compiled_.empty() ? "" : "+") + (name + std::strlen("pneumo_native_"));
-    return reinterpret_cast<sim::NativeFn>(f);
-  };
-  tapes->functions_.residual = symbol(kResidual, model.residualTape);
-  tapes->functions_.jacobian = symbol(kJacobian, model.jacobianTape);
-  tapes->functions_.roots = symbol(kRoots, model.events.crossingTape);
+    tapes->functions_.*t.function = reinterpret_cast<sim::NativeFn>(f);
+    tapes->compiled_ += std::string(tapes->compiled_.empty() ? "" : "+") + t.name;
+  }
   tapes->compileMs_ =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count();
   return tapes;

@@ -183,13 +183,16 @@ struct IdaSolver::Impl {
   // Throws SolverError when a setup call of IDA failed.
   void checkSetup(int flag, const char* call) const;
   void checkLsSetup(int flag, const char* call) const;
-  // Clears the per-call diagnostics before an IDA call aiming at time target.
   // y at tt from IDA's interpolating polynomial of the last step; y' there on demand
   // (ensureYp), as most output rows read values only.
   void interpolate(double tt);
   void ensureYp();
   bool ypStale = false;
   double ypTime = 0.0;
+  // Sets IDA's id vector (1 for differential unknowns) and differentialCount from the system.
+  void setDifferential();
+  int differentialCount = 0;
+  // Clears the per-call diagnostics before an IDA call aiming at time target.
   void beginCall(double target);
   // Rethrows an exception a callback caught.
   void rethrowCallbackError();
@@ -299,12 +302,9 @@ IdaSolver::Impl::Impl(DaeSystem& sys, double t0, std::span<const double> y0,
   id = makeVector();
   std::copy(y0.begin(), y0.end(), N_VGetArrayPointer(yy.get()));
   std::copy(yp0.begin(), yp0.end(), N_VGetArrayPointer(yp.get()));
-  double* idData = N_VGetArrayPointer(id.get());
-  for (int i = 0; i < n; ++i) idData[i] = system.isDifferential(i) ? 1.0 : 0.0;
+  setDifferential();
   // Without states there is nothing left to test: all unknowns are tested then.
-  if (std::none_of(idData, idData + n, [](double v) { return v > 0.0; })) {
-    options.suppressAlgebraicFromErrorTest = false;
-  }
+  if (differentialCount == 0) options.suppressAlgebraicFromErrorTest = false;
 
   // IDA memory; the error handler goes first so that nothing is ever printed.
   mem.reset(IDACreate(ctx.get()));
@@ -383,8 +383,7 @@ int IdaSolver::Impl::weightFn(N_Vector yy, N_Vector ewt, void* user) {
   const double* y = N_VGetArrayPointer(yy);
   const double* idData = N_VGetArrayPointer(self.id.get());
   double* w = N_VGetArrayPointer(ewt);
-  int nd = 0;
-  for (int i = 0; i < self.n; ++i) nd += idData[i] > 0.0 ? 1 : 0;
+  const int nd = self.differentialCount;
   const double scale = nd > 0 ? std::sqrt(static_cast<double>(self.n) / nd) : 1.0;
   for (int i = 0; i < self.n; ++i) {
     const double a =
@@ -477,6 +476,15 @@ void IdaSolver::Impl::interpolate(double tt) {
   checkSetup(IDAGetDky(mem.get(), tt, 0, yy.get()), "IDAGetDky");
   ypStale = true;
   ypTime = tt;
+}
+
+void IdaSolver::Impl::setDifferential() {
+  double* idData = N_VGetArrayPointer(id.get());
+  differentialCount = 0;
+  for (int i = 0; i < n; ++i) {
+    idData[i] = system.isDifferential(i) ? 1.0 : 0.0;
+    differentialCount += system.isDifferential(i) ? 1 : 0;
+  }
 }
 
 void IdaSolver::Impl::ensureYp() {
@@ -773,8 +781,7 @@ void IdaSolver::Impl::projectAlgebraic(double tt) {
   // At a step IDA's corrector has already solved the equations.
   double tn = tt;
   if (IDAGetCurrentTime(mem.get(), &tn) != IDA_SUCCESS || tn == tt) return;
-  const double* idData = N_VGetArrayPointer(id.get());
-  if (std::none_of(idData, idData + n, [](double v) { return v == 0.0; })) return;
+  if (differentialCount == n) return;
   ++projections;
   double h = 0.0;
   if (IDAGetLastStep(mem.get(), &h) != IDA_SUCCESS) h = 0.0;
@@ -786,31 +793,28 @@ void IdaSolver::Impl::projectAlgebraic(double tt) {
     std::copy(interpolatedY.begin(), interpolatedY.end(), yv);
     std::copy(interpolatedYp.begin(), interpolatedYp.end(), ypv);
   };
+  // Newton from the current values with the current factorisation, IDA's weights.
+  const auto converges = [&](int iterations) {
+    return projectionFactored && IDAGetErrWeights(mem.get(), weights.get()) == IDA_SUCCESS &&
+           projectionNewton(tt, std::abs(h), iterations);
+  };
   // The factorisation is kept between outputs and re-evaluated only when Newton stalls.
-  if (projectionFactored && weights && IDAGetErrWeights(mem.get(), weights.get()) == IDA_SUCCESS &&
-      projectionNewton(tt, std::abs(h), kStaleProjectionIterations)) {
-    return;
-  }
+  if (converges(kStaleProjectionIterations)) return;
   restore();
   projectionFactored = factorProjection(tt);
-  if (projectionFactored && IDAGetErrWeights(mem.get(), weights.get()) == IDA_SUCCESS &&
-      projectionNewton(tt, std::abs(h), kProjectionIterations)) {
-    return;
-  }
+  if (converges(kProjectionIterations)) return;
   // Far from consistent (a steep algebraic transition inside the step): start the algebraic
   // unknowns from their values at the end of the step, which solve the equations there.
   N_Vector atStep = nullptr;
   if (IDAGetCurrentY(mem.get(), &atStep) == IDA_SUCCESS && atStep != nullptr) {
     restore();
     const double* ys = N_VGetArrayPointer(atStep);
+    const double* idData = N_VGetArrayPointer(id.get());
     for (int i = 0; i < n; ++i) {
       if (idData[i] == 0.0) yv[i] = ys[i];
     }
     projectionFactored = factorProjection(tt);
-    if (projectionFactored && IDAGetErrWeights(mem.get(), weights.get()) == IDA_SUCCESS &&
-        projectionNewton(tt, std::abs(h), kProjectionIterations)) {
-      return;
-    }
+    if (converges(kProjectionIterations)) return;
   }
   // Not solvable here (e.g. at a kink): the interpolated values stand.
   restore();
@@ -937,8 +941,7 @@ void IdaSolver::reinit(double t, std::span<const double> y, std::span<const doub
   s.beginCall(t);
   s.checkSetup(IDAReInit(s.mem.get(), t, s.yy.get(), s.yp.get()), "IDAReInit");
   // Which unknowns are differential may have changed (dynamic state selection).
-  double* idData = N_VGetArrayPointer(s.id.get());
-  for (int i = 0; i < s.n; ++i) idData[i] = s.system.isDifferential(i) ? 1.0 : 0.0;
+  s.setDifferential();
   s.checkSetup(IDASetId(s.mem.get(), s.id.get()), "IDASetId");
   // The states or the equations may have changed: the projection's matrix is re-evaluated.
   s.projectionFactored = false;

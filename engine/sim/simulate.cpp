@@ -230,36 +230,35 @@ Interrupted::Interrupted(double time, int signal)
 void CompiledDae::residual(double t, const double* y, const double* yp, double* r) {
   if (interrupt_ && *interrupt_) throw Interrupted(t, static_cast<int>(*interrupt_));
   scalars_[0] = t;
-  const double* banks[structure::kNumBanks] = {scalars_, y, yp, parameters_.data(), pre_.data(), relations_.data(), samples_.data()};
+  const Banks banks = banksAt(y, yp);
   if (native_.residual) {
-    native_.residual(banks, r);
+    native_.residual(banks.data(), r);
   } else {
-    model_.residualTape.eval(banks, r, work_.data());
+    model_.residualTape.eval(banks.data(), r, work_.data());
   }
 }
 
 void CompiledDae::jacobian(double t, const double* y, const double* yp, double cj, double* values) {
   scalars_[0] = t;
   scalars_[1] = cj;
-  const double* banks[structure::kNumBanks] = {scalars_, y, yp, parameters_.data(), pre_.data(), relations_.data(), samples_.data()};
+  const Banks banks = banksAt(y, yp);
   if (native_.jacobian) {
-    native_.jacobian(banks, values);
+    native_.jacobian(banks.data(), values);
   } else {
-    model_.jacobianTape.eval(banks, values, work_.data());
+    model_.jacobianTape.eval(banks.data(), values, work_.data());
   }
 }
 
 void CompiledDae::eval(const sym::Tape& tape, double t, const double* y, const double* yp, double* out) {
   scalars_[0] = t;
-  const double* banks[structure::kNumBanks] = {scalars_, y, yp, parameters_.data(), pre_.data(), relations_.data(), samples_.data()};
-  tape.eval(banks, out, work_.data());
+  const Banks banks = banksAt(y, yp);
+  tape.eval(banks.data(), out, work_.data());
 }
 
 void CompiledDae::roots(double t, const double* y, const double* yp, double* g) {
   if (native_.roots) {
     scalars_[0] = t;
-    const double* banks[structure::kNumBanks] = {scalars_, y, yp, parameters_.data(), pre_.data(), relations_.data(), samples_.data()};
-    native_.roots(banks, g);
+    native_.roots(banksAt(y, yp).data(), g);
   } else {
     eval(model_.events.crossingTape, t, y, yp, g);
   }
@@ -321,9 +320,9 @@ void CompiledDae::selectOutputs(const std::vector<int>& vars) {
 
 void CompiledDae::outputs(double t, const double* y, const double* yp, std::vector<double>& out) {
   scalars_[0] = t;
-  const double* banks[structure::kNumBanks] = {scalars_, y, yp, parameters_.data(), pre_.data(), relations_.data(), samples_.data()};
+  const Banks banks = banksAt(y, yp);
   out.resize(outputTape_->numOutputs());
-  outputTape_->eval(banks, out.data(), work_.data());
+  outputTape_->eval(banks.data(), out.data(), work_.data());
 }
 
 namespace {

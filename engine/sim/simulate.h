@@ -1,6 +1,7 @@
 // Running a compiled model: parameters, initial values, IDA, output rows.
 #pragma once
 
+#include <array>
 #include <csignal>
 #include <optional>
 #include <stdexcept>
@@ -124,6 +125,11 @@ class CompiledDae : public DaeSystem {
 
  private:
   double evalParameterExpr(sym::Ex e) const;
+  // The tape input banks (structure::Bank order) at y, y' with the current discrete state.
+  using Banks = std::array<const double*, structure::kNumBanks>;
+  Banks banksAt(const double* y, const double* yp) const {
+    return {scalars_, y, yp, parameters_.data(), pre_.data(), relations_.data(), samples_.data()};
+  }
 
   const structure::CompiledModel& model_;
   std::vector<double> parameters_;

@@ -330,8 +330,8 @@ class Compiler {
     std::unordered_map<SymbolId, Ex> solved;
     for (const BltBlock& block : blocks) {
       cm_.report.blockSizes.push_back(static_cast<int>(block.equations.size()));
-      // Tear algebraic loops: IDA (and generated code) keep the tearing variables and those inner
-      // variables whose coefficient varies; the rest are solved explicitly in the tearing's order.
+      // Tear algebraic loops: IDA (and generated code) keep the tearing variables, and the inner
+      // variables that cannot be solved explicitly, unless the torn form is the denser one.
       cm_.report.blockTears.push_back(0);
       if (block.equations.size() > 1) {
         std::vector<Ex> rs;
@@ -352,9 +352,7 @@ class Compiler {
       if (block.equations.size() == 1 && !isState[roots_[block.variables[0]]]) {
         int eq = equations_[block.equations[0]];
         int var = roots_[block.variables[0]];
-        if (std::optional<Ex> x = solveExplicitly(residual_[eq], var, solved)) {
-          solved[valueSymbol(var)] = *x;
-          cm_.varInfo[var].role = VarRole::Eliminated;
+        if (eliminate(eq, var, solved)) {
           ++cm_.report.eliminated;
           continue;
         }
@@ -391,13 +389,9 @@ class Compiler {
     const std::size_t firstDae = daeEquations_.size();
     std::vector<int> eliminated;
     for (auto [eq, var] : torn.inner) {
-      if (!isState_[var]) {
-        if (std::optional<Ex> x = solveExplicitly(residual_[eq], var, solved)) {
-          solved[valueSymbol(var)] = *x;
-          cm_.varInfo[var].role = VarRole::Eliminated;
-          eliminated.push_back(var);
-          continue;
-        }
+      if (!isState_[var] && eliminate(eq, var, solved)) {
+        eliminated.push_back(var);
+        continue;
       }
       daeEquations_.push_back(eq);
       daeVariables_.push_back(var);
@@ -426,6 +420,15 @@ class Compiler {
     daeVariables_.resize(firstDae);
     daeEquations_.insert(daeEquations_.end(), blockEquations.begin(), blockEquations.end());
     daeVariables_.insert(daeVariables_.end(), blockVariables.begin(), blockVariables.end());
+  }
+
+  // Solves equation eq for the algebraic variable var into solved when it is explicit in it.
+  bool eliminate(int eq, int var, std::unordered_map<SymbolId, Ex>& solved) {
+    std::optional<Ex> x = solveExplicitly(residual_[eq], var, solved);
+    if (!x) return false;
+    solved[valueSymbol(var)] = *x;
+    cm_.varInfo[var].role = VarRole::Eliminated;
+    return true;
   }
 
   // How many distinct unknowns (values or derivatives) e references.

@@ -615,14 +615,18 @@ TEST(Fmu, SteppedToStopTimeMatchesSilAndStateRestores) {
   // Back to t = 0.5 s: the same 150 steps again, value for value.
   ASSERT_NE(saved, nullptr);
   ASSERT_EQ(host.setState(c, saved), fmi2OK);
-  int differing = 0;
-  for (int k = 50; k < steps; ++k) {
-    ASSERT_EQ(host.doStep(c, k * dt, dt, fmi2True), fmi2OK);
-    double v[3];
-    ASSERT_EQ(host.getReal(c, refs, 3, v), fmi2OK);
-    for (int i = 0; i < 3; ++i) differing += v[i] != trace[static_cast<std::size_t>(k)][i];
-  }
-  EXPECT_EQ(differing, 0);
+  // Steps from t = 0.5 s to the end: how many values differ from the first run's.
+  const auto replayDiffering = [&](fmi2Component component) {
+    int differing = 0;
+    for (int k = 50; k < steps; ++k) {
+      EXPECT_EQ(host.doStep(component, k * dt, dt, fmi2True), fmi2OK);
+      double v[3];
+      EXPECT_EQ(host.getReal(component, refs, 3, v), fmi2OK);
+      for (int i = 0; i < 3; ++i) differing += v[i] != trace[static_cast<std::size_t>(k)][i];
+    }
+    return differing;
+  };
+  EXPECT_EQ(replayDiffering(c), 0);
   // Restoring twice from the same state works too; then the state is freed.
   ASSERT_EQ(host.setState(c, saved), fmi2OK);
   ASSERT_EQ(host.doStep(c, 50 * dt, dt, fmi2True), fmi2OK);
@@ -650,14 +654,7 @@ TEST(Fmu, SteppedToStopTimeMatchesSilAndStateRestores) {
   EXPECT_EQ(restored, nullptr);
   ASSERT_EQ(host.deserialize(other, bytes.data(), bytes.size(), &restored), fmi2OK);
   ASSERT_EQ(host.setState(other, restored), fmi2OK);
-  differing = 0;
-  for (int k = 50; k < steps; ++k) {
-    ASSERT_EQ(host.doStep(other, k * dt, dt, fmi2True), fmi2OK);
-    double v[3];
-    ASSERT_EQ(host.getReal(other, refs, 3, v), fmi2OK);
-    for (int i = 0; i < 3; ++i) differing += v[i] != trace[static_cast<std::size_t>(k)][i];
-  }
-  EXPECT_EQ(differing, 0);
+  EXPECT_EQ(replayDiffering(other), 0);
   ASSERT_EQ(host.freeState(other, &restored), fmi2OK);
   host.freeInstance(other);
   host.freeInstance(c);

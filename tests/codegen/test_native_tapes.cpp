@@ -112,27 +112,29 @@ TEST(NativeTapes, SecondBuildComesFromTheCache) {
   EXPECT_EQ(files, 1);
 }
 
+// The message NativeTapes::build throws with this compiler ("" when it does not throw).
+std::string buildError(const structure::CompiledModel& model,
+                       const codegen::NativeOptions& options) {
+  try {
+    codegen::NativeTapes::build(model, options);
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "";
+}
+
 TEST(NativeTapes, MissingOrFailingCompilerIsReported) {
   structure::CompiledModel model = compileExample("examples/tank/TankCharge.mo");
   codegen::NativeOptions missing = cacheIn("missing");
   missing.compiler = "/nonexistent/c++";
-  try {
-    codegen::NativeTapes::build(model, missing);
-    FAIL() << "expected a runtime_error";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(
-        std::string(e.what()).find("could not be started (is a C++ compiler installed? set CXX)"),
-        std::string::npos)
-        << e.what();
-  }
+  const std::string notStarted = buildError(model, missing);
+  EXPECT_NE(notStarted.find("could not be started (is a C++ compiler installed? set CXX)"),
+            std::string::npos)
+      << notStarted;
   codegen::NativeOptions failing = cacheIn("failing");
   failing.compiler = "false";
-  try {
-    codegen::NativeTapes::build(model, failing);
-    FAIL() << "expected a runtime_error";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("failed with status 1"), std::string::npos) << e.what();
-  }
+  const std::string failed = buildError(model, failing);
+  EXPECT_NE(failed.find("failed with status 1"), std::string::npos) << failed;
   // Nothing half-made is left to be loaded later.
   for (const auto& entry : std::filesystem::directory_iterator(failing.cacheDir)) {
     EXPECT_NE(entry.path().extension(), ".so") << entry.path();

@@ -38,6 +38,26 @@ std::string example(const std::string& name) {
   return std::string(PNEUMO_SOURCE_DIR) + "/examples/optim/" + name;
 }
 
+// The double integrator x'' = u from rest at 0 to rest at 1 in 1 s with the integral of u^2 as
+// objective; u's attributes and the class annotation vary.
+std::string doubleIntegrator(const std::string& name, const std::string& uAttributes,
+                             const std::string& annotation = "") {
+  return "optimization " + name +
+         "(objectiveIntegrand = u^2, startTime = 0, finalTime = 1)\n"
+         "  input Real u(" +
+         uAttributes +
+         ");\n"
+         "  Real x(start = 0, fixed = true);\n"
+         "  Real v(start = 0, fixed = true);\n"
+         "equation\n"
+         "  der(x) = v;\n"
+         "  der(v) = u;\n"
+         "constraint\n"
+         "  x(finalTime) = 1;\n"
+         "  v(finalTime) = 0;\n" +
+         (annotation.empty() ? "" : "  annotation(" + annotation + ");\n") + "end " + name + ";\n";
+}
+
 optim::Problem problemFromFile(const std::string& path) {
   return optim::buildProblem(structure::compile(flattenFile(sources(), path, {})));
 }
@@ -389,18 +409,7 @@ TEST_F(OptimizeCommand, AnEarlierTrajectoryIsAStartingGuess) {
 }
 
 TEST_F(OptimizeCommand, InfeasibleProblemNamesTheConstraintAndExitsWithOne) {
-  std::ofstream(dir_ / "Infeasible.mo")
-      << "optimization Infeasible(objectiveIntegrand = u^2, startTime = 0, finalTime = 1)\n"
-         "  input Real u(min = -1, max = 1);\n"
-         "  Real x(start = 0, fixed = true);\n"
-         "  Real v(start = 0, fixed = true);\n"
-         "equation\n"
-         "  der(x) = v;\n"
-         "  der(v) = u;\n"
-         "constraint\n"
-         "  x(finalTime) = 1;\n"
-         "  v(finalTime) = 0;\n"
-         "end Infeasible;\n";
+  std::ofstream(dir_ / "Infeasible.mo") << doubleIntegrator("Infeasible", "min = -1, max = 1");
   EXPECT_EQ(run("optimize Infeasible.mo --intervals 10 --ipopt print_level=0"), 1);
   // |u| <= 1 moves the mass at most 1/4 in 1 s from rest to rest.
   EXPECT_NE(err_.find("Infeasible.mo:9:3: error: optimization failed after"), std::string::npos)
@@ -522,20 +531,7 @@ TEST(FlatText, TheFlatTextOfAProblemIsTheSameProblem) {
 // --- Mesh settings in the model: annotation(__pneumo(...)) ------------------------
 
 std::string annotated(const std::string& annotation) {
-  return "optimization DI(objectiveIntegrand = u^2, startTime = 0, finalTime = 1)\n"
-         "  input Real u(start = 0);\n"
-         "  Real x(start = 0, fixed = true);\n"
-         "  Real v(start = 0, fixed = true);\n"
-         "equation\n"
-         "  der(x) = v;\n"
-         "  der(v) = u;\n"
-         "constraint\n"
-         "  x(finalTime) = 1;\n"
-         "  v(finalTime) = 0;\n"
-         "  annotation(" +
-         annotation +
-         ");\n"
-         "end DI;\n";
+  return doubleIntegrator("DI", "start = 0", annotation);
 }
 
 TEST(ModelSettings, TheAnnotationChoosesTheMeshAndTheCallerOverridesIt) {
