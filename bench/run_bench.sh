@@ -4,7 +4,8 @@
 # The chain runs twice: chainN with the orifices' isothermal option (useStreamTemperature =
 # false), the same equations as the hand-written program, and chainNs with the library's
 # default stream temperature, whose inStream() mixing at every volume port forms one algebraic
-# loop; with isothermal volumes its solution is the same (every enthalpy is cp*T0).
+# loop; with isothermal volumes its solution is the same (every enthalpy is cp*T0). chainNt
+# has the library defaults and Chambers.VolumeTwoPort: no three-way connections, no loop.
 #
 # usage: bench/run_bench.sh [BUILD_DIR] [--handwritten-only] [--repeats N] [--n-volumes N]
 #   BUILD_DIR           CMake build directory (default: build)
@@ -115,6 +116,8 @@ mkdir -p "$work"
   >"$work/VolumeChain$n_volumes.mo"
 "$root/bench/models/gen_chain.sh" "$n_volumes" "${orifice_args[@]}" "${chain_gen_args[@]}" \
   --stop "$chain_stop" --interval "$interval" --rtol "$rtol" >"$work/VolumeChain${n_volumes}s.mo"
+"$root/bench/models/gen_chain.sh" "$n_volumes" "${orifice_args[@]}" "${chain_gen_args[@]}" \
+  --stop "$chain_stop" --interval "$interval" --rtol "$rtol" --two-port >"$work/VolumeChain${n_volumes}t.mo"
 
 # Analytic Jacobians of the hand-written programs against finite differences.
 for exe in "$hw_tank" "$hw_chain"; do
@@ -171,7 +174,7 @@ printf 'orifice: C=%s b=%s m=%s pr_lam=%s (%s)\n\n' "$C" "$b" "$m" "$pr_lam" "$o
 rows=()
 counts=()
 mismatches=()
-for case_name in tank chain chain_stream; do
+for case_name in tank chain chain_stream chain_two_port; do
   if [[ $case_name == tank ]]; then
     label=tank
     run_case tank "$hw_tank" "$work/Tank.mo" "$tank_stop" "${orifice_args[@]}" \
@@ -180,9 +183,13 @@ for case_name in tank chain chain_stream; do
     label="chain$n_volumes"
     run_case "$label" "$hw_chain" "$work/VolumeChain$n_volumes.mo" "$chain_stop" \
       "${orifice_args[@]}" "${chain_args[@]}"
-  else
+  elif [[ $case_name == chain_stream ]]; then
     label="chain${n_volumes}s"
     run_case "$label" "$hw_chain" "$work/VolumeChain${n_volumes}s.mo" "$chain_stop" \
+      "${orifice_args[@]}" "${chain_args[@]}"
+  else
+    label="chain${n_volumes}t"
+    run_case "$label" "$hw_chain" "$work/VolumeChain${n_volumes}t.mo" "$chain_stop" \
       "${orifice_args[@]}" "${chain_args[@]}"
   fi
   # Agreement of the two solutions: a number pair when comparable, else the reason.

@@ -3,8 +3,8 @@
 # the same models written by hand for GNU Octave (ode15s, ode15i) and SciPy (solve_ivp with
 # BDF, Radau, LSODA), and the hand-written C++ IDA + KLU programs of bench/handwritten. Then
 # the cost growth of the volume chain for n = 1, 10, 100, 1000. Builds nothing itself.
-# Cases: tank, chain, muscle (examples/pneumatics/MuscleLift.mo) and knee (the open-loop knee
-# rig models/KneeRig/KneeRigOpenLoop.mo).
+# Cases: tank, chain (three pneumo models: library, library with two-port volumes, flat), muscle
+# (examples/pneumatics/MuscleLift.mo) and knee (the open-loop rig models/KneeRig/KneeRigOpenLoop.mo).
 #
 # usage: bench/run_peers.sh [BUILD_DIR] [options]
 #   BUILD_DIR          CMake build directory with pneumo and bench_{tank,chain}_handwritten
@@ -184,7 +184,8 @@ muscle_vars=valve.x,valve.v,muscle.p,muscle.T,load.s,load.v
 knee_model=$root/models/KneeRig/KneeRigOpenLoop.mo
 knee_vars=rig.shank.phi,rig.flexor.p,rig.extensor.p knee_interval=5e-3
 
-# Writes the pneumo models of a case: NAME.mo (library) and NAME_flat.mo (flat equations).
+# Writes the pneumo models of a case: NAME.mo (library), NAME_flat.mo (flat equations) and, for
+# a chain, NAME_2port.mo (library, Chambers.VolumeTwoPort: no three-way connections).
 write_model() {
   local name=$1 n=$2 V=$3 p0=$4 p_up=$5 p_down=$6 stop=$7 names=volume
   if [[ $p_down == nan ]]; then
@@ -195,6 +196,8 @@ write_model() {
   else
     "$root/bench/models/gen_chain.sh" "$n" --V "$V" --p-start "$p0" --p-supply "$p_up" \
       --p-exhaust "$p_down" --stop "$stop" --interval "$interval" >"$work/$name.mo"
+    "$root/bench/models/gen_chain.sh" "$n" --V "$V" --p-start "$p0" --p-supply "$p_up" \
+      --p-exhaust "$p_down" --stop "$stop" --interval "$interval" --two-port >"$work/${name}_2port.mo"
   fi
   "$peers_dir/gen_flat_chain.sh" "$n" "$V" "$p0" "$p_up" "$p_down" "$stop" "$names" >"$work/${name}_flat.mo"
 }
@@ -279,12 +282,15 @@ solve_cpu() { awk -v a="$1" -v b="$2" 'BEGIN { d = a - b; printf "%.3f\n", (d > 
 # Times pneumo (library and flat model) and the C++ on one rtol of a tank/chain case.
 time_native() {
   local name=$1 n=$2 V=$3 p0=$4 p_up=$5 p_down=$6 stop=$7 pattern=$8 rtol=$9 ref=${10}
-  local variant tool model vars rename k line out sims walls cpus readies setups
-  for variant in library flat; do
+  local variant tool model vars rename k line out sims walls cpus readies setups variants=(library flat)
+  [[ $p_down != nan ]] && variants+=(two-port)
+  for variant in "${variants[@]}"; do
     tool=pneumo model=$work/$name.mo rename=""
     vars=$(column_names "$n" "$pattern")
     if [[ $variant == flat ]]; then
       tool="pneumo-flat" model=$work/${name}_flat.mo rename=rename vars=${vars//.p/_p}
+    elif [[ $variant == two-port ]]; then
+      tool="pneumo-2port" model=$work/${name}_2port.mo
     fi
     sims=() walls=() cpus=() readies=()
     out=$work/${name}_${tool}_$rtol.csv
@@ -493,6 +499,7 @@ report_case() {
   echo "(solve: measured inside the tool; solve_cpu for pneumo and the C++: whole process minus a run stopped after one output interval)"
   equal_accuracy "$name" pneumo
   equal_accuracy "$name" pneumo-flat
+  equal_accuracy "$name" pneumo-2port
   # Every solution must be close to the reference (loose tolerances included).
   local bad
   bad=$(awk -v name="$name" '$1 == name && ($8 == "nan" || $8 > 2e-2) { print $2 " " $3 }' "$results")
@@ -560,9 +567,10 @@ if [[ $growth -eq 1 ]]; then
     eqs=$("$pneumo" check "$work/g$n.mo" | awk 'NR == 1 { for (i = 1; i < NF; i++) if ($(i + 1) ~ /^equations/) { print $i; break } }')
     vars=$(column_names "$n" volume_%d.p)
     # Medians over --growth-repeats runs of every column.
-    lib=() flat=() hw=()
+    lib=() flat=() hw=() two=()
     for ((k = 0; k < growth_repeats; k++)); do
       lib+=("$(growth_pneumo "$work/g$n.mo" "$vars" "$work/g${n}_pn.csv")")
+      two+=("$(growth_pneumo "$work/g${n}_2port.mo" "$vars" "$work/g${n}_2port.csv")")
       flat+=("$(growth_pneumo "$work/g${n}_flat.mo" "${vars//.p/_p}" "$work/g${n}_flat.csv" rename)")
       hw_cmd "$n" 1e-5 1e5 6e5 1e5 2 1e-6 "$work/g${n}_hw.csv"
       line=$(measured "$work/usage" "${rss_timer[@]}" "${hw_argv[@]}")
@@ -571,6 +579,7 @@ if [[ $growth -eq 1 ]]; then
     read -r lib_ready lib_sim lib_steps lib_cpu lib_rss lib_dae <<<"$(column_medians "${lib[@]}")"
     read -r flat_ready flat_sim flat_steps flat_cpu flat_rss _ <<<"$(column_medians "${flat[@]}")"
     read -r hw_sim hw_steps hw_rss <<<"$(column_medians "${hw[@]}")"
+    read -r two_ready two_sim two_steps two_cpu two_rss two_dae <<<"$(column_medians "${two[@]}")"
     scipy_ms=- oct_ms=-
     if [[ " ${peers[*]} " == *" scipy/BDF "* ]]; then
       scipy_ms=$(field "$(peer_run scipy/BDF "g$n" "$n" 1e-5 1e5 6e5 1e5 2 volume_%d.p 1e-6 "$growth_repeats" "$work/g${n}_py")" solve_ms)
@@ -578,7 +587,7 @@ if [[ $growth -eq 1 ]]; then
     if [[ " ${peers[*]} " == *" octave/ode15s "* ]]; then
       oct_ms=$(field "$(peer_run octave/ode15s "g$n" "$n" 1e-5 1e5 6e5 1e5 2 volume_%d.p 1e-6 "$growth_repeats" "$work/g${n}_oct")" solve_ms)
     fi
-    echo "$n $eqs $lib_ready $lib_sim $lib_steps $lib_dae $lib_rss $flat_ready $flat_sim $flat_steps $flat_rss $hw_sim $hw_steps $hw_rss $scipy_ms $oct_ms $lib_cpu $flat_cpu" >>"$growth_file"
+    echo "$n $eqs $lib_ready $lib_sim $lib_steps $lib_dae $lib_rss $flat_ready $flat_sim $flat_steps $flat_rss $hw_sim $hw_steps $hw_rss $scipy_ms $oct_ms $lib_cpu $flat_cpu $two_ready $two_sim $two_steps $two_cpu $two_rss $two_dae" >>"$growth_file"
   done
   interval=1e-3 rss_timer=()
 
@@ -595,11 +604,22 @@ if [[ $growth -eq 1 ]]; then
       "$lc" "$(exponent "${prev[0]:-}" "${prev[3]:-}" "$n" "$lc")" "$(mb "$lrss")"
     prev=("$n" "$lr" "$ls" "$lc")
   done <"$growth_file"
+  echo "-- pneumo, library model with two-port volumes (gen_chain.sh --two-port: Chambers.VolumeTwoPort, no three-way connections)"
+  printf '%6s %6s %10s %6s %10s %6s %7s %9s %10s %6s %8s %8s\n' n DAE ready_ms exp sim_ms exp steps us/step/n cpu_ms exp peak_MB sim/hw
+  prev=()
+  while read -r n _ _ _ _ _ _ _ _ _ _ hs _ _ _ _ _ _ tr ts tst tc trss td; do
+    printf '%6s %6s %10s %6s %10s %6s %7s %9s %10s %6s %8s %8s\n' "$n" "$td" "$tr" \
+      "$(exponent "${prev[0]:-}" "${prev[1]:-}" "$n" "$tr")" "$ts" \
+      "$(exponent "${prev[0]:-}" "${prev[2]:-}" "$n" "$ts")" "$tst" \
+      "$(awk -v t="$ts" -v s="$tst" -v n="$n" 'BEGIN { printf "%.2f", t * 1e3 / s / n }')" \
+      "$tc" "$(exponent "${prev[0]:-}" "${prev[3]:-}" "$n" "$tc")" "$(mb "$trss")" "$(ratio "$ts" "$hs")"
+    prev=("$n" "$tr" "$ts" "$tc")
+  done <"$growth_file"
   echo "-- the same equations: pneumo on the flat model (gen_flat_chain.sh), hand-written C++, SciPy BDF and Octave ode15s (solve only)"
   printf '%6s %10s %6s %10s %6s %7s %9s %6s %8s | %9s %7s %8s %7s | %10s %10s\n' n flat_ready exp flat_sim exp steps cpu_ms exp peak_MB \
     hw_sim_ms steps peak_MB flat/hw scipy_BDF oct_ode15s
   prev=()
-  while read -r n _ _ _ _ _ _ fr fs fst frss hs hst hrss py oc _ fc; do
+  while read -r n _ _ _ _ _ _ fr fs fst frss hs hst hrss py oc _ fc _; do
     printf '%6s %10s %6s %10s %6s %7s %9s %6s %8s | %9s %7s %8s %7s | %10s %10s\n' "$n" "$fr" \
       "$(exponent "${prev[0]:-}" "${prev[1]:-}" "$n" "$fr")" "$fs" \
       "$(exponent "${prev[0]:-}" "${prev[2]:-}" "$n" "$fs")" "$fst" \

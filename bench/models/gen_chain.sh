@@ -4,11 +4,14 @@
 #
 # usage: gen_chain.sh N [--C v] [--b v] [--m v] [--pr-lam v] [--V v] [--p-start v]
 #                       [--p-supply v] [--p-exhaust v] [--stop v] [--interval v] [--rtol v]
-#                       [--stream-temperature true|false]
+#                       [--stream-temperature true|false] [--two-port]
 # The defaults match bench_chain_handwritten; run_bench.sh passes every value explicitly.
 # --stream-temperature false gives the orifices useStreamTemperature = false (upstream
 # temperature the constant T = T0 instead of the mixed stream enthalpy); the default, true,
 # keeps the library default.
+# --two-port builds the chain of Chambers.VolumeTwoPort (orifice_i -> port_a, port_b ->
+# orifice_i+1), as a Modelica.Fluid user gives a volume one port per connection; the default
+# joins each Chambers.Volume and its two orifices in one three-member connection.
 set -euo pipefail
 
 usage() {
@@ -25,9 +28,14 @@ if [[ ! $n =~ ^[1-9][0-9]*$ ]]; then
 fi
 
 C=4e-9 b=0.3 m=0.5 pr_lam=0.999 V=1e-5 p_start=1e5 p_supply=6e5 p_exhaust=1e5
-stop=2 interval=1e-3 rtol=1e-6 stream_temperature=true
+stop=2 interval=1e-3 rtol=1e-6 stream_temperature=true two_port=0
 number='^[-+]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][-+]?[0-9]+)?$'
 while [[ $# -gt 0 ]]; do
+  if [[ $1 == --two-port ]]; then
+    two_port=1
+    shift
+    continue
+  fi
   [[ $# -ge 2 ]] || usage
   if [[ $1 == --stream-temperature ]]; then
     [[ $2 == true || $2 == false ]] ||
@@ -57,21 +65,24 @@ done
 # Declarations, in flow order.
 orifice="C = $C, b = $b, m = $m, pr_lam = $pr_lam"
 [[ $stream_temperature == false ]] && orifice+=", useStreamTemperature = false"
+volume=Volume port_in=port port_out=port
+[[ $two_port -eq 1 ]] && volume=VolumeTwoPort port_in=port_a port_out=port_b
 echo "model VolumeChain$n \"Chain of $n volumes joined by ISO 6358 orifices (generated)\""
 echo "  Pneumo.Sources.FixedPressure supply(p = $p_supply);"
 for ((i = 1; i <= n; i++)); do
   echo "  Pneumo.Restrictions.OrificeISO6358 orifice_$i($orifice);"
-  echo "  Pneumo.Chambers.Volume volume_$i(V = $V, p_start = $p_start);"
+  echo "  Pneumo.Chambers.$volume volume_$i(V = $V, p_start = $p_start);"
 done
 echo "  Pneumo.Restrictions.OrificeISO6358 orifice_$((n + 1))($orifice);"
 echo "  Pneumo.Sources.FixedPressure exhaust(p = $p_exhaust);"
 
-# Connections: every volume port meets the orifice before and the orifice after it.
+# Connections: every volume meets the orifice before and the orifice after it (at one port,
+# or with --two-port at port_a and port_b).
 echo "equation"
 echo "  connect(supply.port, orifice_1.port_a);"
 for ((i = 1; i <= n; i++)); do
-  echo "  connect(orifice_$i.port_b, volume_$i.port);"
-  echo "  connect(volume_$i.port, orifice_$((i + 1)).port_a);"
+  echo "  connect(orifice_$i.port_b, volume_$i.$port_in);"
+  echo "  connect(volume_$i.$port_out, orifice_$((i + 1)).port_a);"
 done
 echo "  connect(orifice_$((n + 1)).port_b, exhaust.port);"
 echo "  annotation(experiment(StartTime = 0, StopTime = $stop, Interval = $interval,"

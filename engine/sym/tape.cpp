@@ -196,9 +196,50 @@ void Tape::eval(const double* const* inputs, double* outputs, double* work) cons
       case Op::Table2DdXY:
         work[in.dst] = tableOp(*tables_[in.c], in.op, work[in.a], work[in.b]);
         break;
-      default:
-        work[in.dst] = apply(in.op, work[in.a], work[in.b], work[in.c]);
-        break;
+// One case per op, each with its op a constant, so that the loop dispatches through a single
+// jump table instead of a second switch inside apply().
+#define PNEUMO_TAPE_CASE(OP)                                                      \
+  case Op::OP:                                                                    \
+    work[in.dst] = apply(Op::OP, work[in.a], work[in.b], work[in.c]);             \
+    break;
+      PNEUMO_TAPE_CASE(Neg)
+      PNEUMO_TAPE_CASE(Add)
+      PNEUMO_TAPE_CASE(Sub)
+      PNEUMO_TAPE_CASE(Mul)
+      PNEUMO_TAPE_CASE(Div)
+      PNEUMO_TAPE_CASE(Pow)
+      PNEUMO_TAPE_CASE(Sqrt)
+      PNEUMO_TAPE_CASE(Exp)
+      PNEUMO_TAPE_CASE(Log)
+      PNEUMO_TAPE_CASE(Log10)
+      PNEUMO_TAPE_CASE(Sin)
+      PNEUMO_TAPE_CASE(Cos)
+      PNEUMO_TAPE_CASE(Tan)
+      PNEUMO_TAPE_CASE(Asin)
+      PNEUMO_TAPE_CASE(Acos)
+      PNEUMO_TAPE_CASE(Atan)
+      PNEUMO_TAPE_CASE(Sinh)
+      PNEUMO_TAPE_CASE(Cosh)
+      PNEUMO_TAPE_CASE(Tanh)
+      PNEUMO_TAPE_CASE(Abs)
+      PNEUMO_TAPE_CASE(Sign)
+      PNEUMO_TAPE_CASE(Floor)
+      PNEUMO_TAPE_CASE(Ceil)
+      PNEUMO_TAPE_CASE(Atan2)
+      PNEUMO_TAPE_CASE(Homotopy)
+      PNEUMO_TAPE_CASE(Min)
+      PNEUMO_TAPE_CASE(Max)
+      PNEUMO_TAPE_CASE(Lt)
+      PNEUMO_TAPE_CASE(Le)
+      PNEUMO_TAPE_CASE(Gt)
+      PNEUMO_TAPE_CASE(Ge)
+      PNEUMO_TAPE_CASE(Eq)
+      PNEUMO_TAPE_CASE(Ne)
+      PNEUMO_TAPE_CASE(And)
+      PNEUMO_TAPE_CASE(Or)
+      PNEUMO_TAPE_CASE(Not)
+      PNEUMO_TAPE_CASE(IfElse)
+#undef PNEUMO_TAPE_CASE
     }
   }
   for (std::size_t i = 0; i < outputSlots_.size(); ++i) outputs[i] = work[outputSlots_[i]];

@@ -349,19 +349,21 @@ TEST(PneuOrifice, TubeSteadyFlowIsTheSeriesOfItsTwoHalves) {
 
 std::string tankModel(const std::string& thermo, double V, double pStart, double TStart, double C,
                       double b, double pBoundary, double TBoundary, bool charge,
-                      const std::string& extra = "") {
+                      const std::string& extra = "", bool twoPort = false) {
+  // A two-port volume is used through port_a, with port_b left unconnected (closed).
+  const std::string port = twoPort ? "tank.port_a" : "tank.port";
   std::ostringstream s;
   s.precision(17);
   s << "model TankBench\n"
-    << "  Pneumo.Chambers.Volume tank(V = " << V << ", p_start = " << pStart << ", T_start = " << TStart
+    << "  Pneumo.Chambers." << (twoPort ? "VolumeTwoPort" : "Volume") << " tank(V = " << V << ", p_start = " << pStart << ", T_start = " << TStart
     << ", thermo = Pneumo.Types.Thermo." << thermo << extra << ");\n"
     << "  Pneumo.Restrictions.OrificeISO6358 orifice(C = " << C << ", b = " << b << ");\n"
     << "  Pneumo.Sources.FixedPressure boundary(p = " << pBoundary << ", T = " << TBoundary << ");\n"
     << "equation\n";
   if (charge) {
-    s << "  connect(boundary.port, orifice.port_a);\n  connect(orifice.port_b, tank.port);\n";
+    s << "  connect(boundary.port, orifice.port_a);\n  connect(orifice.port_b, " << port << ");\n";
   } else {
-    s << "  connect(tank.port, orifice.port_a);\n  connect(orifice.port_b, boundary.port);\n";
+    s << "  connect(" << port << ", orifice.port_a);\n  connect(orifice.port_b, boundary.port);\n";
   }
   s << "end TankBench;\n";
   return s.str();
@@ -431,49 +433,102 @@ TEST(PneuChamber, AdiabaticDischargeIsIsentropicWithClosedFormChokedPhase) {
   EXPECT_NEAR(table.last("tank.T"), Tend, 1e-5 * Tend);
 }
 
+// The same for the one-port Volume and for VolumeTwoPort filled through port_a.
 TEST(PneuChamber, AdiabaticChargeMatchesEnergyBalance) {
-  const double V = 1e-4, p0 = 1e5, T0c = 293.15, ps = 6e5, Ts = 320.0, C = 4e-9, b = 0.3;
-  auto loaded = loadText("TankBench.mo", tankModel("Adiabatic", V, p0, T0c, C, b, ps, Ts, true));
-  TableSink table = run(*loaded, 1.0, 0.001, {"tank.p", "tank.T", "tank.m"});
-  const double k = kKappa;
-  // dU/dt = cp Ts mdot with U = p V/(k - 1): dp/dt = k R Ts mdot / V; dm/dt = mdot
-  const double mdotChoked = C * kRho0 * ps * std::sqrt(kT0 / Ts);
-  const double m0 = p0 * V / (kR * T0c);
-  const double tChokedEnd = (b * ps - p0) / (k * kR * Ts * mdotChoked / V);
-  Rhs f = [&](double, const State& y) {
-    // Arriving gas: the supply's when filling; the blend of the laminar band also uses the tank's
-    double mdot = isoMassFlow2(C, b, 0.5, 0.999, ps, y[0], Ts, y[0] * V / (kR * y[1]));
-    return State{k * kR * Ts * mdot / V, mdot};
-  };
-  double eChoked = 0, eRk = 0, eT = 0;
-  State y = {p0, m0};
-  double tPrev = 0;
-  for (std::size_t i = 0; i < table.times().size(); ++i) {
-    double t = table.times()[i];
-    y = rk4(f, y, tPrev, t, 200);
-    tPrev = t;
-    double p = table.column("tank.p")[i], T = table.column("tank.T")[i];
-    if (t <= tChokedEnd) {
-      double pc = p0 + k * kR * Ts * mdotChoked / V * t;
-      double Tc = pc * V / (kR * (m0 + mdotChoked * t));
-      eChoked = std::max({eChoked, std::abs(p - pc) / pc, std::abs(T - Tc) / Tc});
+  for (bool twoPort : {false, true}) {
+    SCOPED_TRACE(twoPort ? "VolumeTwoPort" : "Volume");
+    const double V = 1e-4, p0 = 1e5, T0c = 293.15, ps = 6e5, Ts = 320.0, C = 4e-9, b = 0.3;
+    auto loaded = loadText("TankBench.mo", tankModel("Adiabatic", V, p0, T0c, C, b, ps, Ts, true, "", twoPort));
+    TableSink table = run(*loaded, 1.0, 0.001, {"tank.p", "tank.T", "tank.m"});
+    const double k = kKappa;
+    // dU/dt = cp Ts mdot with U = p V/(k - 1): dp/dt = k R Ts mdot / V; dm/dt = mdot
+    const double mdotChoked = C * kRho0 * ps * std::sqrt(kT0 / Ts);
+    const double m0 = p0 * V / (kR * T0c);
+    const double tChokedEnd = (b * ps - p0) / (k * kR * Ts * mdotChoked / V);
+    Rhs f = [&](double, const State& y) {
+      // Arriving gas: the supply's when filling; the blend of the laminar band also uses the tank's
+      double mdot = isoMassFlow2(C, b, 0.5, 0.999, ps, y[0], Ts, y[0] * V / (kR * y[1]));
+      return State{k * kR * Ts * mdot / V, mdot};
+    };
+    double eChoked = 0, eRk = 0, eT = 0;
+    State y = {p0, m0};
+    double tPrev = 0;
+    for (std::size_t i = 0; i < table.times().size(); ++i) {
+      double t = table.times()[i];
+      y = rk4(f, y, tPrev, t, 200);
+      tPrev = t;
+      double p = table.column("tank.p")[i], T = table.column("tank.T")[i];
+      if (t <= tChokedEnd) {
+        double pc = p0 + k * kR * Ts * mdotChoked / V * t;
+        double Tc = pc * V / (kR * (m0 + mdotChoked * t));
+        eChoked = std::max({eChoked, std::abs(p - pc) / pc, std::abs(T - Tc) / Tc});
+      }
+      eRk = std::max(eRk, std::abs(p - y[0]) / y[0]);
+      double Tref = y[0] * V / (kR * y[1]);
+      eT = std::max(eT, std::abs(T - Tref) / Tref);
     }
-    eRk = std::max(eRk, std::abs(p - y[0]) / y[0]);
-    double Tref = y[0] * V / (kR * y[1]);
-    eT = std::max(eT, std::abs(T - Tref) / Tref);
+    // Final state closed form: p = ps, m = m0 + (ps - p0) V/(k R Ts)
+    double Tfinal = ps / (p0 / T0c + (ps - p0) / (k * Ts));
+    double eFinal = std::abs(table.last("tank.T") - Tfinal) / Tfinal;
+    report("adiabatic charge, choked phase p and T vs closed form", eChoked);
+    report("adiabatic charge, p vs RK4 of the energy balance", eRk);
+    report("adiabatic charge, T vs RK4", eT);
+    report("adiabatic charge, final T vs ps/(p0/T0 + (ps-p0)/(k Ts)) (" + std::to_string(Tfinal) + " K)", eFinal);
+    EXPECT_GT(tChokedEnd, 0.01);
+    EXPECT_LT(eChoked, 1e-6);
+    EXPECT_LT(eRk, 1e-6);
+    EXPECT_LT(eT, 1e-6);
+    EXPECT_LT(eFinal, 1e-5);
   }
-  // Final state closed form: p = ps, m = m0 + (ps - p0) V/(k R Ts)
-  double Tfinal = ps / (p0 / T0c + (ps - p0) / (k * Ts));
-  double eFinal = std::abs(table.last("tank.T") - Tfinal) / Tfinal;
-  report("adiabatic charge, choked phase p and T vs closed form", eChoked);
-  report("adiabatic charge, p vs RK4 of the energy balance", eRk);
-  report("adiabatic charge, T vs RK4", eT);
-  report("adiabatic charge, final T vs ps/(p0/T0 + (ps-p0)/(k Ts)) (" + std::to_string(Tfinal) + " K)", eFinal);
-  EXPECT_GT(tChokedEnd, 0.01);
-  EXPECT_LT(eChoked, 1e-6);
-  EXPECT_LT(eRk, 1e-6);
-  EXPECT_LT(eT, 1e-6);
-  EXPECT_LT(eFinal, 1e-5);
+}
+
+// Gas through an adiabatic two-port volume, from a supply at 6 bar and 320 K to the exhaust:
+// the volume's mass changes by what its ports pass, and it settles where both orifices pass
+// the same flow, at the supply's temperature (steady, rigid and adiabatic: cp Ts m_in = cp T
+// m_out with m_in = m_out; the temperature settles with a time constant of about 0.35 s).
+TEST(PneuChamber, FlowThroughTwoPortVolumeConservesMassAndSettlesAtSupplyTemperature) {
+  const double ps = 6e5, Ts = 320.0, pe = 1e5, C1 = 4e-9, C2 = 3e-9, b = 0.3;
+  auto loaded = loadText("FlowThrough.mo",
+                         "model FlowThrough\n"
+                         "  Pneumo.Sources.FixedPressure supply(p = 6e5, T = 320);\n"
+                         "  Pneumo.Restrictions.OrificeISO6358 inlet(C = 4e-9, b = 0.3);\n"
+                         "  Pneumo.Chambers.VolumeTwoPort v(V = 1e-4, p_start = 1e5, thermo = Pneumo.Types.Thermo.Adiabatic);\n"
+                         "  Pneumo.Restrictions.OrificeISO6358 outlet(C = 3e-9, b = 0.3);\n"
+                         "  Pneumo.Sources.FixedPressure exhaust(p = 1e5);\n"
+                         "equation\n"
+                         "  connect(supply.port, inlet.port_a);\n"
+                         "  connect(inlet.port_b, v.port_a);\n"
+                         "  connect(v.port_b, outlet.port_a);\n"
+                         "  connect(outlet.port_b, exhaust.port);\n"
+                         "end FlowThrough;\n");
+  TableSink table = run(*loaded, 8.0, 5e-4, {"v.m", "v.m_flow_a", "v.m_flow_b", "v.p", "v.T", "inlet.m_flow"});
+  // Mass: m(t) - m(0) against the trapezoidal integral of the port flows
+  const std::vector<double>& t = table.times();
+  const std::vector<double>& m = table.column("v.m");
+  const std::vector<double>& inflow = table.column("v.m_flow_a");
+  const std::vector<double>& outflow = table.column("v.m_flow_b");
+  double integral = 0, eMass = 0, eFlow = 0;
+  for (std::size_t i = 1; i < t.size(); ++i) {
+    integral += 0.5 * (t[i] - t[i - 1]) * (inflow[i] + outflow[i] + inflow[i - 1] + outflow[i - 1]);
+    eMass = std::max(eMass, std::abs(m[i] - m[0] - integral));
+    eFlow = std::max(eFlow, std::abs(inflow[i] - table.column("inlet.m_flow")[i]));
+  }
+  const double gain = *std::max_element(m.begin(), m.end()) - m[0];
+  // Steady state: the pressure where the two ISO 6358 flows at Ts are equal
+  const double pSteady = bisect(
+      [&](double p) { return isoMassFlow(C1, b, 0.5, 0.999, ps, p, Ts) - isoMassFlow(C2, b, 0.5, 0.999, p, pe, Ts); },
+      pe, ps);
+  const double ePressure = std::abs(table.last("v.p") - pSteady) / pSteady;
+  const double eTemperature = std::abs(table.last("v.T") - Ts) / Ts;
+  report("two-port volume: max |m - m0 - integral of the port flows| / mass gain", eMass / gain);
+  report("two-port volume: steady p vs equal ISO 6358 flows at Ts", ePressure);
+  report("two-port volume: steady T vs the supply's 320 K", eTemperature);
+  EXPECT_GT(gain, 1e-4);
+  EXPECT_LT(eMass / gain, 1e-4);
+  EXPECT_EQ(eFlow, 0.0);
+  EXPECT_LT(ePressure, 1e-6);
+  EXPECT_LT(eTemperature, 1e-6);
+  EXPECT_NEAR(inflow.back(), -outflow.back(), 1e-9 * inflow.back());
 }
 
 TEST(PneuChamber, PolytropicDischargeChokedPhaseClosedForm) {

@@ -359,8 +359,8 @@ end M;
 )mo",
                             2, 31, "has no element 'VV' to modify");
   ASSERT_TRUE(out.error);
-  EXPECT_TRUE(contains(out.error->message(), "its elements are: port, m_flow,") &&
-              contains(out.error->message(), ", V"))
+  EXPECT_TRUE(contains(out.error->message(), "its elements are: thermo, T_start,") &&
+              contains(out.error->message(), ", m_flow, H_flow, Q_flow, port, V"))
       << out.error->message();
 }
 
@@ -422,7 +422,7 @@ equation
   y = tank.nosuch;
 end M;
 )mo",
-              5, 7, "'tank' has no element 'nosuch'; its elements are: port,");
+              5, 7, "'tank' has no element 'nosuch'; its elements are: thermo, T_start,");
 }
 
 TEST(NameErrors, ComponentUsedAsAVariable) {

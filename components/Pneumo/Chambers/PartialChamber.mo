@@ -1,55 +1,14 @@
 within Pneumo.Chambers;
-partial model PartialChamber "Gas chamber of uniform state: mass balance and a selectable energy balance; the extending model sets the gas volume V_gas and its rate dVdt"
-  extends Pneumo.Interfaces.PartialOnePort;
-  parameter Pneumo.Types.Thermo thermo = Pneumo.Types.Thermo.Isothermal
-    "Thermodynamic model: Isothermal, Adiabatic, Polytropic or HeatTransfer";
-  parameter Pneumo.Types.Temperature T_start = Pneumo.Media.Air.T0
-    "Initial gas temperature, constant when isothermal (default: ISO 6358-1 reference temperature)";
-  parameter Pneumo.Types.AbsolutePressure p_start = 1e5 "Initial absolute pressure";
-  parameter Real n(unit = "1", min = 1) = 1.2
-    "Polytropic index (thermo = Polytropic): between 1 (isothermal) and kappa = 1.4 (isentropic); 1.2 is the compromise of Richer and Hurmuzlu 2000";
-  parameter Real h_wall(unit = "W/(m2.K)", min = 0) = 20
-    "Convective heat transfer coefficient gas-wall (thermo = HeatTransfer; engineering estimate for a small pneumatic chamber, verify)";
-  parameter Real A_wall(unit = "m2", min = 0) = 0.01257
-    "Wall area for heat transfer (thermo = HeatTransfer; default: inner surface of a 20 mm x 200 mm muscle, pi*0.02*0.2)";
-  parameter Pneumo.Types.Temperature T_wall = T_start "Wall temperature (thermo = HeatTransfer), constant";
-  Pneumo.Types.AbsolutePressure p(start = p_start, fixed = true) "Gas pressure (state)";
-  Pneumo.Types.Temperature T(start = T_start) "Gas temperature (a state for Adiabatic and HeatTransfer)";
-  Pneumo.Types.Mass m "Gas mass";
-  Real U(unit = "J") "Internal energy of the gas, m*cv*T";
-  Pneumo.Types.Volume V_gas "Gas volume";
-  Real dVdt(unit = "m3/s") "Rate of change of the gas volume";
-  Pneumo.Types.HeatFlowRate H_flow "Enthalpy flow into the chamber through the port";
-  Pneumo.Types.HeatFlowRate Q_flow "Heat flow from the wall into the gas (for Isothermal and Polytropic: the heat the assumption implies)";
-initial equation
-  // The temperature is a state only when the energy balance is solved
-  if thermo == Pneumo.Types.Thermo.Adiabatic or thermo == Pneumo.Types.Thermo.HeatTransfer then
-    T = T_start;
-  end if;
+partial model PartialChamber "Gas chamber of uniform state with one port: mass balance and a selectable energy balance; the extending model sets the gas volume V_gas and its rate dVdt"
+  extends Pneumo.Chambers.PartialLumpedVolume;
+  Pneumo.Interfaces.GasPort port "Gas port";
 equation
+  // Flow through the port, positive into the chamber
+  port.m_flow = m_flow;
   // Uniform pressure: the port sees the chamber pressure
   port.p = p;
   // Gas leaving the chamber has the chamber's enthalpy
   port.h_outflow = Pneumo.Media.Air.cp*T;
-  // Ideal gas law and internal energy
-  m = p*V_gas/(Pneumo.Media.Air.R*T);
-  U = m*Pneumo.Media.Air.cv*T;
   // Enthalpy carried in by the flow: the arriving enthalpy when filling, the chamber's own when emptying
   H_flow = noEvent(if m_flow > 0 then m_flow*inStream(port.h_outflow) else m_flow*Pneumo.Media.Air.cp*T);
-  if thermo == Pneumo.Types.Thermo.Isothermal then
-    // Constant temperature; mass balance dm/dt = m_flow written for p
-    T = T_start;
-    V_gas*der(p) = Pneumo.Media.Air.R*T*m_flow - p*dVdt;
-    Q_flow = Pneumo.Media.Air.cv*T*m_flow - H_flow + p*dVdt;
-  elseif thermo == Pneumo.Types.Thermo.Polytropic then
-    // p/rho^n constant: temperature from pressure; mass balance written for p
-    T = T_start*(p/p_start)^((n - 1)/n);
-    V_gas*der(p) = n*(Pneumo.Media.Air.R*T*m_flow - p*dVdt);
-    Q_flow = Pneumo.Media.Air.cv*(T*m_flow + m*T*(n - 1)/n*der(p)/p) - H_flow + p*dVdt;
-  else
-    // Energy balance dU/dt = H_flow + Q_flow - p dV/dt with mass balance dm/dt = m_flow, written for p and T
-    Q_flow = if thermo == Pneumo.Types.Thermo.HeatTransfer then h_wall*A_wall*(T_wall - T) else 0;
-    V_gas*der(p) = (Pneumo.Media.Air.kappa - 1)*(H_flow + Q_flow) - Pneumo.Media.Air.kappa*p*dVdt;
-    m*Pneumo.Media.Air.cv*der(T) = H_flow + Q_flow - p*dVdt - Pneumo.Media.Air.cv*T*m_flow;
-  end if;
 end PartialChamber;

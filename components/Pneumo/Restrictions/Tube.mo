@@ -17,13 +17,13 @@ model Tube "Pneumatic tube or line: its gas volume between two ISO 6358-1 restri
   Pneumo.Types.MassFlowRate m_flow_a "Mass flow rate into the tube at port_a";
   Pneumo.Types.MassFlowRate m_flow_b "Mass flow rate into the tube at port_b";
   Pneumo.Restrictions.OrificeISO6358 resistance_a(C = 1.41421356237310*C, b = b, m = m) "First half of the tube's resistance";
-  Pneumo.Chambers.Volume volume(V = 3.14159265358979*d^2/4*L, thermo = thermo, p_start = p_start, T_start = T_start) "Gas volume of the tube";
+  Pneumo.Chambers.VolumeTwoPort volume(V = 3.14159265358979*d^2/4*L, thermo = thermo, p_start = p_start, T_start = T_start) "Gas volume of the tube";
   Pneumo.Restrictions.OrificeISO6358 resistance_b(C = 1.41421356237310*C, b = b, m = m) "Second half of the tube's resistance";
 equation
   // port_a - resistance - volume - resistance - port_b
   connect(port_a, resistance_a.port_a);
-  connect(resistance_a.port_b, volume.port);
-  connect(volume.port, resistance_b.port_a);
+  connect(resistance_a.port_b, volume.port_a);
+  connect(volume.port_b, resistance_b.port_a);
   connect(resistance_b.port_b, port_b);
   m_flow_a = port_a.m_flow;
   m_flow_b = port_b.m_flow;
