@@ -769,9 +769,12 @@ TEST_F(Cli, HelpPrintsUsage) {
 // impacts before 3.7 s (closed form in the model) each make h < 0 true and then false again.
 TEST_F(Cli, StatsCountTheEvents) {
   const std::string events = std::string(PNEUMO_SOURCE_DIR) + "/examples/events/";
-  ASSERT_EQ(run("simulate " + quote(events + "SampledPI.mo") + " --stop 0.995 --stats -o sampled.csv"), 0) << err_;
+  ASSERT_EQ(
+      run("simulate " + quote(events + "SampledPI.mo") + " --stop 0.995 --stats -o sampled.csv"), 0)
+      << err_;
   EXPECT_TRUE(contains(err_, " time_events=99 state_events=0\n")) << err_;
-  ASSERT_EQ(run("simulate " + quote(events + "BouncingBall.mo") + " --stats -o ball.csv"), 0) << err_;
+  ASSERT_EQ(run("simulate " + quote(events + "BouncingBall.mo") + " --stats -o ball.csv"), 0)
+      << err_;
   EXPECT_TRUE(contains(err_, " time_events=0 state_events=22\n")) << err_;
 }
 
