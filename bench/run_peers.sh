@@ -12,9 +12,9 @@
 #   --repeats N        timed runs per tool, tolerance and case; medians (default: 3)
 #   --rtols "R ..."    tolerance ladder of the tank and chain (default: 1e-3 .. 1e-9)
 #   --muscle-rtols "R ..."  ladder of the muscle rig (default: 1e-4 .. 1e-8)
-#   --muscle-repeats N timed runs of the peers on the muscle rig (default: 1; they are slow)
+#   --muscle-repeats N timed runs of the peers on the muscle rig (default: 3; medians)
 #   --knee-rtols "R ..."  ladder of the knee rig (default: 1e-4 .. 1e-8)
-#   --knee-repeats N   timed runs of the peers on the knee rig (default: 1)
+#   --knee-repeats N   timed runs of the peers on the knee rig (default: 3; medians)
 #   --knee-stop S      simulated time of the knee rig (default: 5, the experiment's)
 #   --headline R       pneumo's tolerance for the equal-accuracy ratios (default: 1e-6)
 #   --chain-n N        volumes of the chain case (default: 50)
@@ -38,8 +38,8 @@ source "$root/bench/common.sh"
 peers_dir=$root/bench/peers
 pneumo_flags=()
 build=build repeats=3 rtols="1e-3 1e-4 1e-5 1e-6 1e-7 1e-8 1e-9" headline=1e-6 chain_n=50
-muscle_rtols="1e-4 1e-5 1e-6 1e-7 1e-8" muscle_repeats=1
-knee_rtols="1e-4 1e-5 1e-6 1e-7 1e-8" knee_repeats=1 knee_stop=5
+muscle_rtols="1e-4 1e-5 1e-6 1e-7 1e-8" muscle_repeats=3
+knee_rtols="1e-4 1e-5 1e-6 1e-7 1e-8" knee_repeats=3 knee_stop=5
 sizes="1 10 100 1000" growth_repeats=3 cases="tank chain muscle knee" growth=1 accuracy=1 install=0 keep=0
 python=${PYTHON:-/usr/bin/python3}
 octave=${OCTAVE:-octave-cli}
