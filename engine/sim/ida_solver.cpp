@@ -173,7 +173,6 @@ struct IdaSolver::Impl {
 
   // C callbacks; user data is the Impl.
   static int residualFn(realtype t, N_Vector yy, N_Vector yp, N_Vector rr, void* user);
-  static int rootFn(realtype t, N_Vector yy, N_Vector yp, realtype* g, void* user);
   static int weightFn(N_Vector yy, N_Vector ewt, void* user);
   static int jacobianFn(realtype t, realtype cj, N_Vector yy, N_Vector yp, N_Vector rr,
                         SUNMatrix jac, void* user, N_Vector tmp1, N_Vector tmp2, N_Vector tmp3);
@@ -247,6 +246,23 @@ struct IdaSolver::Impl {
   // Root functions and, after a root return, which of them crossed (+1 rising, -1 falling).
   int numRoots = 0;
   std::vector<int> rootsFound;
+  // The driver searches the steps for roots itself, on IDA's y(tn) after each single step and
+  // on the step's interpolant when a sign changes (IDA's own root finding interpolates the
+  // solution at every step's end once more): g at checkedTo (gLo), at the end of the last step
+  // (gEnd, valid while that step's remainder beyond a root is still to be searched) and the
+  // roots that are exactly zero at checkedTo, left out until they move off zero.
+  std::vector<double> gLo, gEnd, gHi, gMid;
+  std::vector<char> rootActive;
+  bool gLoStale = true;
+  double stepEnd = 0.0;
+  VectorPtr rootY, rootYp;
+  // Evaluates the root functions at tt on the last step's interpolant into g.
+  void rootsOnInterpolant(double tt, std::vector<double>& g);
+  // g at checkedTo from the current y, y'; roots at zero there are inactive.
+  void startRootSearch();
+  // Searches (checkedTo, tEnd] for the first root, with gEnd the root functions at tEnd; on a
+  // root sets rootPending, rootTime, rootsFound and moves checkedTo to it. True on a root.
+  bool searchRoots(double tEnd);
 
   // Projection of interpolated outputs (projectAlgebraic): whether its factorisation is usable,
   // the Jacobian at cj = 0 and 1, and the interpolated values to fall back to.
@@ -314,8 +330,15 @@ IdaSolver::Impl::Impl(DaeSystem& sys, double t0, std::span<const double> y0,
   checkSetup(IDASetUserData(mem.get(), this), "IDASetUserData");
   numRoots = sys.numRoots();
   if (numRoots > 0) {
-    checkSetup(IDARootInit(mem.get(), numRoots, &Impl::rootFn), "IDARootInit");
-    rootsFound.assign(static_cast<std::size_t>(numRoots), 0);
+    const auto roots = static_cast<std::size_t>(numRoots);
+    rootsFound.assign(roots, 0);
+    gLo.assign(roots, 0.0);
+    gEnd.assign(roots, 0.0);
+    gHi.assign(roots, 0.0);
+    gMid.assign(roots, 0.0);
+    rootActive.assign(roots, 0);
+    rootY = makeVector();
+    rootYp = makeVector();
   }
 
   // Tolerances, scalar or per unknown; with the algebraic unknowns out of the error test the
@@ -835,15 +858,99 @@ void IdaSolver::calcConsistentInitialConditions(double tout1) {
   s.checkSetup(IDAGetConsistentIC(s.mem.get(), s.yy.get(), s.yp.get()), "IDAGetConsistentIC");
 }
 
-int IdaSolver::Impl::rootFn(realtype t, N_Vector yy, N_Vector yp, realtype* g, void* user) {
-  auto* self = static_cast<Impl*>(user);
-  try {
-    self->system.roots(t, N_VGetArrayPointer(yy), N_VGetArrayPointer(yp), g);
-  } catch (...) {
-    self->callbackError = std::current_exception();
-    return -1;
+void IdaSolver::Impl::rootsOnInterpolant(double tt, std::vector<double>& g) {
+  checkSetup(IDAGetDky(mem.get(), tt, 0, rootY.get()), "IDAGetDky");
+  checkSetup(IDAGetDky(mem.get(), tt, 1, rootYp.get()), "IDAGetDky");
+  system.roots(tt, N_VGetArrayPointer(rootY.get()), N_VGetArrayPointer(rootYp.get()), g.data());
+}
+
+void IdaSolver::Impl::startRootSearch() {
+  ensureYp();
+  system.roots(checkedTo, N_VGetArrayPointer(yy.get()), N_VGetArrayPointer(yp.get()), gLo.data());
+  for (std::size_t i = 0; i < gLo.size(); ++i) rootActive[i] = gLo[i] != 0.0;
+  stepEnd = checkedTo;
+  gLoStale = false;
+}
+
+bool IdaSolver::Impl::searchRoots(double tEnd) {
+  const std::size_t m = gLo.size();
+  // A sign change, or reaching zero, of an active root function between lo and hi.
+  const auto crossed = [&](std::size_t i, const std::vector<double>& lo, const std::vector<double>& hi) {
+    return rootActive[i] && hi[i] != lo[i] && (hi[i] == 0.0 || (lo[i] < 0.0) != (hi[i] < 0.0));
+  };
+  bool any = false;
+  for (std::size_t i = 0; i < m && !any; ++i) any = crossed(i, gLo, gEnd);
+  if (!any) {
+    // No root: a function that was zero at the start takes part again once it is not.
+    gLo = gEnd;
+    for (std::size_t i = 0; i < m; ++i) rootActive[i] = rootActive[i] || gLo[i] != 0.0;
+    checkedTo = tEnd;
+    return false;
   }
-  return 0;
+  // Illinois iteration on the step's interpolant, as IDA's IDARootfind: the bracket (lo, hi]
+  // shrinks to the time tolerance around the first root of the functions that change sign.
+  double lo = checkedTo, hi = tEnd, h = 0.0;
+  if (IDAGetLastStep(mem.get(), &h) != IDA_SUCCESS) h = 0.0;
+  const double ttol = (std::abs(tEnd) + std::abs(h)) * std::numeric_limits<double>::epsilon() * 100.0;
+  gHi = gEnd;
+  std::vector<double> gAtLo = gLo;
+  // The function whose linear estimate puts its root first.
+  const auto leading = [&]() {
+    std::size_t best = m;
+    double bestFraction = 0.0;
+    for (std::size_t i = 0; i < m; ++i) {
+      if (!crossed(i, gAtLo, gHi)) continue;
+      const double fraction = std::abs(gHi[i] / (gHi[i] - gAtLo[i]));
+      if (best == m || fraction > bestFraction) {
+        best = i;
+        bestFraction = fraction;
+      }
+    }
+    return best;
+  };
+  std::size_t lead = leading();
+  int side = 0, previousSide = 0;
+  double alpha = 1.0;
+  while (std::abs(hi - lo) > ttol && gHi[lead] != 0.0) {
+    alpha = side == previousSide && side != 0 ? (side == 2 ? alpha * 2.0 : alpha * 0.5) : 1.0;
+    double mid = hi - (hi - lo) * gHi[lead] / (gHi[lead] - alpha * gAtLo[lead]);
+    // Keep the trial point off the ends of the bracket.
+    const double span = std::abs(hi - lo);
+    if (std::abs(mid - lo) < 0.5 * ttol) {
+      const double fraction = span / ttol > 5.0 ? 0.1 : 0.5 / (span / ttol);
+      mid = lo + fraction * (hi - lo);
+    }
+    if (std::abs(hi - mid) < 0.5 * ttol) {
+      const double fraction = span / ttol > 5.0 ? 0.1 : 0.5 / (span / ttol);
+      mid = hi - fraction * (hi - lo);
+    }
+    rootsOnInterpolant(mid, gMid);
+    previousSide = side;
+    bool left = false;
+    for (std::size_t i = 0; i < m && !left; ++i) left = crossed(i, gAtLo, gMid);
+    if (left) {
+      // A root in (lo, mid].
+      hi = mid;
+      gHi = gMid;
+      side = 1;
+      lead = leading();
+    } else {
+      lo = mid;
+      gAtLo = gMid;
+      side = 2;
+    }
+  }
+  // The root is reported at hi, where the functions have crossed (or reached zero).
+  for (std::size_t i = 0; i < m; ++i) {
+    rootsFound[i] = crossed(i, gAtLo, gHi) ? (gHi[i] > gAtLo[i] ? 1 : -1) : 0;
+  }
+  rootPending = true;
+  rootTime = hi;
+  checkedTo = hi;
+  gLo = gHi;
+  // A function exactly at zero at the root takes part again once it moves off zero.
+  for (std::size_t i = 0; i < m; ++i) rootActive[i] = rootActive[i] && gLo[i] != 0.0;
+  return true;
 }
 
 bool IdaSolver::advanceTo(double tout) { return advanceTo(tout, tout); }
@@ -874,6 +981,13 @@ bool IdaSolver::advanceTo(double tout, double stopTime) {
   // and interpolate again at every output time, three interpolations and two root-function
   // evaluations per output; rows between steps then cost one interpolation).
   long steps = 0;
+  if (s.numRoots > 0 && s.gLoStale) s.startRootSearch();
+  // The rest of the last step beyond a root returned before is searched first, on its
+  // interpolant (the event may have changed the root functions: g at its end is evaluated again).
+  if (s.numRoots > 0 && !s.rootPending && (s.stepEnd - s.checkedTo) * dir > 0.0) {
+    s.rootsOnInterpolant(s.stepEnd, s.gEnd);
+    s.searchRoots(s.stepEnd);
+  }
   while (!s.rootPending && (tout - s.checkedTo) * dir > 0.0) {
     if (steps == s.options.maxSteps) {
       s.lastIdaMessage = "At t = " + timeText(s.checkedTo) + ", " + std::to_string(steps) + " steps taken before reaching tout.";
@@ -889,11 +1003,13 @@ bool IdaSolver::advanceTo(double tout, double stopTime) {
       s.fail(flag, tret, false);
     }
     ++steps;
-    s.checkedTo = tret;
-    if (flag == IDA_ROOT_RETURN) {
-      s.rootPending = true;
-      s.rootTime = tret;
-      s.checkSetup(IDAGetRootInfo(s.mem.get(), s.rootsFound.data()), "IDAGetRootInfo");
+    if (s.numRoots > 0) {
+      // IDA returned y and y' at the step's end tret: the root functions there.
+      s.system.roots(tret, N_VGetArrayPointer(s.yy.get()), N_VGetArrayPointer(s.yp.get()), s.gEnd.data());
+      s.stepEnd = tret;
+      s.searchRoots(tret);
+    } else {
+      s.checkedTo = tret;
     }
   }
   // A root at or before tout stops the integration early: the caller handles the event at time().
@@ -936,6 +1052,7 @@ void IdaSolver::reinit(double t, std::span<const double> y, std::span<const doub
   s.t = t;
   s.checkedTo = t;
   s.rootPending = false;
+  s.gLoStale = true;
   s.ypStale = false;
   s.stopTime = std::numeric_limits<double>::quiet_NaN();
   s.beginCall(t);

@@ -94,7 +94,8 @@ class IdaSolver {
   // Integrate to tout without stepping past stopTime (>= tout): IDA takes single steps
   // (IDA_ONE_STEP), possibly beyond tout, and y is interpolated at tout (y' only when yp() is
   // read), which is much cheaper when outputs are dense. A root found in a step that ends
-  // beyond tout is returned by the call whose tout reaches it.
+  // beyond tout is returned by the call whose tout reaches it. Roots are searched on y(tn)
+  // after each step, then on the step's interpolant (Illinois, IDA's tolerance).
   bool advanceTo(double tout, double stopTime);
   // After advanceTo returned true: per root function, +1 (rising), -1 (falling) or 0.
   const std::vector<int>& rootsFound() const;

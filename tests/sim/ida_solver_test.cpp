@@ -519,6 +519,58 @@ TEST(IdaSolver, AdvanceToHitsOutputTimesExactlyWithoutOvershoot) {
   EXPECT_THROW(solver.advanceTo(0.5), std::invalid_argument);
 }
 
+// y' = -y from y = 1 with root functions of t and of y: t - 0.3 (rising at 0.3), y - 0.5
+// (falling at ln 2), y - (0.5 - 1e-9) (falling 2e-9 later, inside the same step), y - 0.25
+// (falling at ln 4) and y - 1, which is zero at the start and so never reported.
+class DecayWithRoots : public LambdaDae {
+ public:
+  DecayWithRoots() : LambdaDae(decay(1.0)) {}
+  int numRoots() const override { return 5; }
+  void roots(double t, const double* y, const double*, double* g) override {
+    g[0] = t - 0.3;
+    g[1] = y[0] - 0.5;
+    g[2] = y[0] - (0.5 - 1e-9);
+    g[3] = y[0] - 0.25;
+    g[4] = y[0] - 1.0;
+  }
+};
+
+// Roots come back one at a time, in order, at their closed-form times and with their
+// directions, including two in the same step without a restart between them.
+TEST(IdaSolver, RootsAreReturnedInOrderAtTheirTimes) {
+  DecayWithRoots dae;
+  IdaOptions options;
+  options.rtol = 1e-10;
+  options.atol = 1e-12;
+  const std::vector<double> y0{1.0}, yp0{-1.0};
+  IdaSolver solver(dae, 0.0, y0, yp0, options);
+  // The closed-form time, the function and its direction; at the root the function is zero on
+  // the step's interpolant (the root's location), and the time is as accurate as the solution.
+  struct Expected {
+    double time;
+    int function, direction;
+    double threshold;
+  };
+  const std::vector<Expected> expected = {{0.3, 0, 1, 0.0},
+                                          {std::log(2.0), 1, -1, 0.5},
+                                          {-std::log(0.5 - 1e-9), 2, -1, 0.5 - 1e-9},
+                                          {std::log(4.0), 3, -1, 0.25}};
+  double previous = 0.0;
+  for (const Expected& e : expected) {
+    ASSERT_TRUE(solver.advanceTo(2.0)) << "no root near t = " << e.time;
+    EXPECT_NEAR(solver.time(), e.time, 1e-9);
+    if (e.function > 0) {
+      EXPECT_NEAR(solver.y()[0], e.threshold, 1e-14);
+    }
+    for (int i = 0; i < 5; ++i)
+      EXPECT_EQ(solver.rootsFound()[i], i == e.function ? e.direction : 0) << i;
+    EXPECT_GT(solver.time(), previous);
+    previous = solver.time();
+  }
+  EXPECT_FALSE(solver.advanceTo(2.0));
+  EXPECT_EQ(solver.time(), 2.0);
+}
+
 TEST(IdaSolver, ReinitRestartsAfterAJumpAndKeepsCounting) {
   const double k = 1.0;
   LambdaDae dae = decay(k);
