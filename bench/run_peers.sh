@@ -555,6 +555,36 @@ column_medians() {
     }'
 }
 mb() { awk -v k="$1" 'BEGIN { if (k == "") print "-"; else printf "%.1f", k / 1024 }'; }
+# One table of a pneumo model's growth from growth.txt, a row per size: pneumo_growth_table
+# READY SIM STEPS DAE RSS CPU EQS HW, the 1-based fields of those columns; EQS (the flat
+# equation count) and HW (hand-written simulate time, for sim/hw) are 0 to leave the column out.
+pneumo_growth_table() {
+  local ready=$1 sim=$2 steps=$3 dae=$4 rss=$5 cpu=$6 eqs=$7 hw=$8
+  local -a names=(n) widths=(6) cells f prev=()
+  [[ $eqs -gt 0 ]] && names+=(flat_eqs) widths+=(8)
+  names+=(DAE ready_ms exp sim_ms exp steps us/step/n cpu_ms exp peak_MB) widths+=(6 10 6 10 6 7 9 10 6 8)
+  [[ $hw -gt 0 ]] && names+=(sim/hw) widths+=(8)
+  # Right-aligned cells in the widths above, one space apart.
+  print_cells() {
+    local i line=""
+    for ((i = 0; i < ${#widths[@]}; i++)); do line+=$(printf ' %*s' "${widths[i]}" "${cells[i]}"); done
+    echo "${line:1}"
+  }
+  cells=("${names[@]}")
+  print_cells
+  while read -r -a f; do
+    local n=${f[0]} r=${f[ready - 1]} t=${f[sim - 1]} st=${f[steps - 1]} c=${f[cpu - 1]}
+    cells=("$n")
+    [[ $eqs -gt 0 ]] && cells+=("${f[eqs - 1]}")
+    cells+=("${f[dae - 1]}" "$r" "$(exponent "${prev[0]:-}" "${prev[1]:-}" "$n" "$r")" "$t"
+      "$(exponent "${prev[0]:-}" "${prev[2]:-}" "$n" "$t")" "$st"
+      "$(awk -v t="$t" -v s="$st" -v n="$n" 'BEGIN { printf "%.2f", t * 1e3 / s / n }')"
+      "$c" "$(exponent "${prev[0]:-}" "${prev[3]:-}" "$n" "$c")" "$(mb "${f[rss - 1]:-}")")
+    [[ $hw -gt 0 ]] && cells+=("$(ratio "$t" "${f[hw - 1]}")")
+    print_cells
+    prev=("$n" "$r" "$t" "$c")
+  done <"$growth_file"
+}
 
 if [[ $growth -eq 1 ]]; then
   growth_file=$work/growth.txt
@@ -594,27 +624,9 @@ if [[ $growth -eq 1 ]]; then
   echo
   echo "== growth: chain of n volumes, 0..2 s, rtol 1e-6, atol 1e-8 x nominal, output every 1e-2 s (all n pressures)"
   echo "-- pneumo, library model (components/Pneumo, gen_chain.sh); compile = parse_to_ready"
-  printf '%6s %8s %6s %10s %6s %10s %6s %7s %9s %10s %6s %8s\n' n flat_eqs DAE ready_ms exp sim_ms exp steps us/step/n cpu_ms exp peak_MB
-  prev=()
-  while read -r n eqs lr ls lst ld lrss _ _ _ _ _ _ _ _ _ lc _; do
-    printf '%6s %8s %6s %10s %6s %10s %6s %7s %9s %10s %6s %8s\n' "$n" "$eqs" "$ld" "$lr" \
-      "$(exponent "${prev[0]:-}" "${prev[1]:-}" "$n" "$lr")" "$ls" \
-      "$(exponent "${prev[0]:-}" "${prev[2]:-}" "$n" "$ls")" "$lst" \
-      "$(awk -v t="$ls" -v s="$lst" -v n="$n" 'BEGIN { printf "%.2f", t * 1e3 / s / n }')" \
-      "$lc" "$(exponent "${prev[0]:-}" "${prev[3]:-}" "$n" "$lc")" "$(mb "$lrss")"
-    prev=("$n" "$lr" "$ls" "$lc")
-  done <"$growth_file"
+  pneumo_growth_table 3 4 5 6 7 17 2 0
   echo "-- pneumo, library model with two-port volumes (gen_chain.sh --two-port: Chambers.VolumeTwoPort, no three-way connections)"
-  printf '%6s %6s %10s %6s %10s %6s %7s %9s %10s %6s %8s %8s\n' n DAE ready_ms exp sim_ms exp steps us/step/n cpu_ms exp peak_MB sim/hw
-  prev=()
-  while read -r n _ _ _ _ _ _ _ _ _ _ hs _ _ _ _ _ _ tr ts tst tc trss td; do
-    printf '%6s %6s %10s %6s %10s %6s %7s %9s %10s %6s %8s %8s\n' "$n" "$td" "$tr" \
-      "$(exponent "${prev[0]:-}" "${prev[1]:-}" "$n" "$tr")" "$ts" \
-      "$(exponent "${prev[0]:-}" "${prev[2]:-}" "$n" "$ts")" "$tst" \
-      "$(awk -v t="$ts" -v s="$tst" -v n="$n" 'BEGIN { printf "%.2f", t * 1e3 / s / n }')" \
-      "$tc" "$(exponent "${prev[0]:-}" "${prev[3]:-}" "$n" "$tc")" "$(mb "$trss")" "$(ratio "$ts" "$hs")"
-    prev=("$n" "$tr" "$ts" "$tc")
-  done <"$growth_file"
+  pneumo_growth_table 19 20 21 24 23 22 0 12
   echo "-- the same equations: pneumo on the flat model (gen_flat_chain.sh), hand-written C++, SciPy BDF and Octave ode15s (solve only)"
   printf '%6s %10s %6s %10s %6s %7s %9s %6s %8s | %9s %7s %8s %7s | %10s %10s\n' n flat_ready exp flat_sim exp steps cpu_ms exp peak_MB \
     hw_sim_ms steps peak_MB flat/hw scipy_BDF oct_ode15s

@@ -248,10 +248,10 @@ struct IdaSolver::Impl {
   std::vector<int> rootsFound;
   // The driver searches the steps for roots itself, on IDA's y(tn) after each single step and
   // on the step's interpolant when a sign changes (IDA's own root finding interpolates the
-  // solution at every step's end once more): g at checkedTo (gLo), at the end of the last step
-  // (gEnd, valid while that step's remainder beyond a root is still to be searched) and the
-  // roots that are exactly zero at checkedTo, left out until they move off zero.
-  std::vector<double> gLo, gEnd, gHi, gMid;
+  // solution at every step's end once more): g at checkedTo (gLo), at the end stepEnd of the
+  // last step (gEnd, valid while that step's remainder beyond a root is still to be searched)
+  // and the roots that are exactly zero at checkedTo, left out until they move off zero.
+  std::vector<double> gLo, gEnd;
   std::vector<char> rootActive;
   bool gLoStale = true;
   double stepEnd = 0.0;
@@ -260,9 +260,9 @@ struct IdaSolver::Impl {
   void rootsOnInterpolant(double tt, std::vector<double>& g);
   // g at checkedTo from the current y, y'; roots at zero there are inactive.
   void startRootSearch();
-  // Searches (checkedTo, tEnd] for the first root, with gEnd the root functions at tEnd; on a
-  // root sets rootPending, rootTime, rootsFound and moves checkedTo to it. True on a root.
-  bool searchRoots(double tEnd);
+  // Searches (checkedTo, stepEnd] for the first root, with gEnd the root functions at stepEnd;
+  // on a root sets rootPending, rootTime, rootsFound and moves checkedTo to it.
+  void searchRoots();
 
   // Projection of interpolated outputs (projectAlgebraic): whether its factorisation is usable,
   // the Jacobian at cj = 0 and 1, and the interpolated values to fall back to.
@@ -334,8 +334,6 @@ IdaSolver::Impl::Impl(DaeSystem& sys, double t0, std::span<const double> y0,
     rootsFound.assign(roots, 0);
     gLo.assign(roots, 0.0);
     gEnd.assign(roots, 0.0);
-    gHi.assign(roots, 0.0);
-    gMid.assign(roots, 0.0);
     rootActive.assign(roots, 0);
     rootY = makeVector();
     rootYp = makeVector();
@@ -872,7 +870,7 @@ void IdaSolver::Impl::startRootSearch() {
   gLoStale = false;
 }
 
-bool IdaSolver::Impl::searchRoots(double tEnd) {
+void IdaSolver::Impl::searchRoots() {
   const std::size_t m = gLo.size();
   // A sign change, or reaching zero, of an active root function between lo and hi.
   const auto crossed = [&](std::size_t i, const std::vector<double>& lo, const std::vector<double>& hi) {
@@ -882,18 +880,17 @@ bool IdaSolver::Impl::searchRoots(double tEnd) {
   for (std::size_t i = 0; i < m && !any; ++i) any = crossed(i, gLo, gEnd);
   if (!any) {
     // No root: a function that was zero at the start takes part again once it is not.
-    gLo = gEnd;
+    std::swap(gLo, gEnd);
     for (std::size_t i = 0; i < m; ++i) rootActive[i] = rootActive[i] || gLo[i] != 0.0;
-    checkedTo = tEnd;
-    return false;
+    checkedTo = stepEnd;
+    return;
   }
   // Illinois iteration on the step's interpolant, as IDA's IDARootfind: the bracket (lo, hi]
   // shrinks to the time tolerance around the first root of the functions that change sign.
-  double lo = checkedTo, hi = tEnd, h = 0.0;
+  double lo = checkedTo, hi = stepEnd, h = 0.0;
   if (IDAGetLastStep(mem.get(), &h) != IDA_SUCCESS) h = 0.0;
-  const double ttol = (std::abs(tEnd) + std::abs(h)) * std::numeric_limits<double>::epsilon() * 100.0;
-  gHi = gEnd;
-  std::vector<double> gAtLo = gLo;
+  const double ttol = (std::abs(stepEnd) + std::abs(h)) * std::numeric_limits<double>::epsilon() * 100.0;
+  std::vector<double> gAtLo = gLo, gHi = gEnd, gMid(m);
   // The function whose linear estimate puts its root first.
   const auto leading = [&]() {
     std::size_t best = m;
@@ -916,14 +913,9 @@ bool IdaSolver::Impl::searchRoots(double tEnd) {
     double mid = hi - (hi - lo) * gHi[lead] / (gHi[lead] - alpha * gAtLo[lead]);
     // Keep the trial point off the ends of the bracket.
     const double span = std::abs(hi - lo);
-    if (std::abs(mid - lo) < 0.5 * ttol) {
-      const double fraction = span / ttol > 5.0 ? 0.1 : 0.5 / (span / ttol);
-      mid = lo + fraction * (hi - lo);
-    }
-    if (std::abs(hi - mid) < 0.5 * ttol) {
-      const double fraction = span / ttol > 5.0 ? 0.1 : 0.5 / (span / ttol);
-      mid = hi - fraction * (hi - lo);
-    }
+    const double fraction = span / ttol > 5.0 ? 0.1 : 0.5 / (span / ttol);
+    if (std::abs(mid - lo) < 0.5 * ttol) mid = lo + fraction * (hi - lo);
+    if (std::abs(hi - mid) < 0.5 * ttol) mid = hi - fraction * (hi - lo);
     rootsOnInterpolant(mid, gMid);
     previousSide = side;
     bool left = false;
@@ -950,7 +942,6 @@ bool IdaSolver::Impl::searchRoots(double tEnd) {
   gLo = gHi;
   // A function exactly at zero at the root takes part again once it moves off zero.
   for (std::size_t i = 0; i < m; ++i) rootActive[i] = rootActive[i] && gLo[i] != 0.0;
-  return true;
 }
 
 bool IdaSolver::advanceTo(double tout) { return advanceTo(tout, tout); }
@@ -986,7 +977,7 @@ bool IdaSolver::advanceTo(double tout, double stopTime) {
   // interpolant (the event may have changed the root functions: g at its end is evaluated again).
   if (s.numRoots > 0 && !s.rootPending && (s.stepEnd - s.checkedTo) * dir > 0.0) {
     s.rootsOnInterpolant(s.stepEnd, s.gEnd);
-    s.searchRoots(s.stepEnd);
+    s.searchRoots();
   }
   while (!s.rootPending && (tout - s.checkedTo) * dir > 0.0) {
     if (steps == s.options.maxSteps) {
@@ -1007,7 +998,7 @@ bool IdaSolver::advanceTo(double tout, double stopTime) {
       // IDA returned y and y' at the step's end tret: the root functions there.
       s.system.roots(tret, N_VGetArrayPointer(s.yy.get()), N_VGetArrayPointer(s.yp.get()), s.gEnd.data());
       s.stepEnd = tret;
-      s.searchRoots(tret);
+      s.searchRoots();
     } else {
       s.checkedTo = tret;
     }
