@@ -9,6 +9,12 @@ field() {
   }' <<<"$1"
 }
 
+# Solve time of a pneumo or hand-written stats line: simulate_ms minus write_ms, the time spent
+# formatting and writing CSV rows (the peers write their CSV outside their timing).
+solve_of() {
+  awk -v s="$(field "$1" simulate_ms)" -v w="$(field "$1" write_ms)" 'BEGIN { printf "%.3f\n", s - w }'
+}
+
 # Median of the arguments.
 median() {
   printf '%s\n' "$@" | sort -g | awk '

@@ -270,9 +270,11 @@ peer_run() {
 }
 
 # Appends "case tool rtol solve_ms solve_cpu_ms wall_ms cpu_ms error extra..." to the results.
-# solve_ms: wall time measured inside the tool; solve_cpu_ms: CPU time of the solve (inside the
-# peers; whole process minus a set-up-only run for pneumo and the C++); wall_ms and cpu_ms: the
-# whole process. Medians of the repeats.
+# solve_ms: wall time measured inside the tool, without formatting and writing the CSV rows (the
+# peers write them after their timing; pneumo and the C++ report that time as write_ms, subtracted
+# by solve_of); solve_cpu_ms: CPU time of the solve (inside the peers; whole process minus a
+# set-up-only run for pneumo and the C++, CSV included); wall_ms and cpu_ms: the whole process.
+# Medians of the repeats.
 record() { echo "$*" >>"$results"; }
 
 # Solve CPU time: the median whole-process CPU of the full runs minus that of the same
@@ -298,7 +300,7 @@ time_native() {
     for ((k = 0; k < repeats; k++)); do
       line=$(pneumo_run "$model" "$vars" "$stop" "$interval" "$rtol" "$out" "$work/usage" $rename) ||
         die "pneumo failed on $model"
-      sims+=("$(field "$line" simulate_ms)") readies+=("$(field "$line" parse_to_ready_ms)")
+      sims+=("$(solve_of "$line")") readies+=("$(field "$line" parse_to_ready_ms)")
       walls+=("$(field "$(cat "$work/usage")" wall_ms)") cpus+=("$(field "$(cat "$work/usage")" cpu_ms)")
       pneumo_run "$model" "$vars" "$interval" "$interval" "$rtol" "$work/setup.csv" "$work/usage" $rename >/dev/null
       setups+=("$(field "$(cat "$work/usage")" cpu_ms)")
@@ -311,7 +313,7 @@ time_native() {
     hw_cmd "$n" "$V" "$p0" "$p_up" "$p_down" "$stop" "$rtol" "$out"
     line=$(measured "$work/usage" "${hw_argv[@]}") ||
       die "hand-written program failed on $name"
-    sims+=("$(field "$line" simulate_ms)")
+    sims+=("$(solve_of "$line")")
     walls+=("$(field "$(cat "$work/usage")" wall_ms)") cpus+=("$(field "$(cat "$work/usage")" cpu_ms)")
     hw_cmd "$n" "$V" "$p0" "$p_up" "$p_down" "$interval" "$rtol" "$work/setup.csv"
     measured "$work/usage" "${hw_argv[@]}" >/dev/null
@@ -387,7 +389,7 @@ muscle_case() {
     for ((k = 0; k < repeats; k++)); do
       line=$(pneumo_run "$muscle_model" "$muscle_vars" 4 2e-3 "$rtol" "$out" "$work/usage") ||
         die "pneumo failed on $muscle_model"
-      sims+=("$(field "$line" simulate_ms)") readies+=("$(field "$line" parse_to_ready_ms)")
+      sims+=("$(solve_of "$line")") readies+=("$(field "$line" parse_to_ready_ms)")
       walls+=("$(field "$(cat "$work/usage")" wall_ms)") cpus+=("$(field "$(cat "$work/usage")" cpu_ms)")
       pneumo_run "$muscle_model" "$muscle_vars" 2e-3 2e-3 "$rtol" "$work/setup.csv" "$work/usage" >/dev/null
       setups+=("$(field "$(cat "$work/usage")" cpu_ms)")
@@ -419,7 +421,7 @@ knee_case() {
     for ((k = 0; k < repeats; k++)); do
       line=$(pneumo_run "$knee_model" "$knee_vars" "$knee_stop" "$dt" "$rtol" "$out" "$work/usage") ||
         die "pneumo failed on $knee_model"
-      sims+=("$(field "$line" simulate_ms)") readies+=("$(field "$line" parse_to_ready_ms)")
+      sims+=("$(solve_of "$line")") readies+=("$(field "$line" parse_to_ready_ms)")
       walls+=("$(field "$(cat "$work/usage")" wall_ms)") cpus+=("$(field "$(cat "$work/usage")" cpu_ms)")
       pneumo_run "$knee_model" "$knee_vars" "$dt" "$dt" "$rtol" "$work/setup.csv" "$work/usage" >/dev/null
       setups+=("$(field "$(cat "$work/usage")" cpu_ms)")
@@ -431,7 +433,7 @@ knee_case() {
       hw_argv=("$hw_knee" --interval "$dt" --rtol "$rtol" --atol "$(atol_of "$rtol")")
       line=$(measured "$work/usage" "${hw_argv[@]}" --stop "$knee_stop" -o "$out") ||
         die "the hand-written program failed on the knee at rtol $rtol"
-      sims+=("$(field "$line" simulate_ms)")
+      sims+=("$(solve_of "$line")")
       walls+=("$(field "$(cat "$work/usage")" wall_ms)") cpus+=("$(field "$(cat "$work/usage")" cpu_ms)")
       measured "$work/usage" "${hw_argv[@]}" --stop "$dt" -o "$work/setup.csv" >/dev/null
       setups+=("$(field "$(cat "$work/usage")" cpu_ms)")
@@ -496,7 +498,8 @@ report_case() {
   awk -v name="$name" '$1 == name {
     extra = ""; for (i = 9; i <= NF; i++) extra = extra " " $i
     printf "%-15s %-6s %10.3f %10s %10s %10s %10s %s\n", $2, $3, $4, $5, $6, $7, $8, extra }' "$results"
-  echo "(solve: measured inside the tool; solve_cpu for pneumo and the C++: whole process minus a run stopped after one output interval)"
+  echo "(solve: measured inside the tool, without writing the CSV text: the peers write it after their timing, pneumo and the C++ report it as write_ms and it is subtracted;"
+  echo " solve_cpu for pneumo and the C++: whole process minus a run stopped after one output interval; process: the whole process, CSV included)"
   equal_accuracy "$name" pneumo
   equal_accuracy "$name" pneumo-flat
   equal_accuracy "$name" pneumo-2port
@@ -533,7 +536,7 @@ peak_kb() { [[ -s $work/rss ]] && field "$(tail -1 "$work/rss")" rss_kb; return 
 growth_pneumo() {
   local line
   line=$(pneumo_run "$1" "$2" 2 1e-2 1e-6 "$3" "$work/usage" "${4:-}")
-  echo "$(field "$line" parse_to_ready_ms) $(field "$line" simulate_ms) $(field "$line" steps) $(field "$(cat "$work/usage")" cpu_ms) $(peak_kb) $(field "$line" dae_size)"
+  echo "$(field "$line" parse_to_ready_ms) $(solve_of "$line") $(field "$line" steps) $(field "$(cat "$work/usage")" cpu_ms) $(peak_kb) $(field "$line" dae_size)"
 }
 # Local exponent ln(b/a)/ln(n/m), or nothing for the first size.
 exponent() {
@@ -604,7 +607,7 @@ if [[ $growth -eq 1 ]]; then
       flat+=("$(growth_pneumo "$work/g${n}_flat.mo" "${vars//.p/_p}" "$work/g${n}_flat.csv" rename)")
       hw_cmd "$n" 1e-5 1e5 6e5 1e5 2 1e-6 "$work/g${n}_hw.csv"
       line=$(measured "$work/usage" "${rss_timer[@]}" "${hw_argv[@]}")
-      hw+=("$(field "$line" simulate_ms) $(field "$line" steps) $(peak_kb)")
+      hw+=("$(solve_of "$line") $(field "$line" steps) $(peak_kb)")
     done
     read -r lib_ready lib_sim lib_steps lib_cpu lib_rss lib_dae <<<"$(column_medians "${lib[@]}")"
     read -r flat_ready flat_sim flat_steps flat_cpu flat_rss _ <<<"$(column_medians "${flat[@]}")"

@@ -301,7 +301,10 @@ void simulate(const Model& model, const SolverOptions& opt) {
   // Integration and output loop: one row at t = 0 and at every output time; IDA never steps
   // past the stop time, either the end time or, with tstopEachOutput, the next output time.
   const auto simStart = std::chrono::steady_clock::now();
+  // Of the simulation time, the time spent formatting and writing rows (as pneumo's write_ms).
+  double writeMs = 0.0;
   const auto writeRow = [&](double t) {
+    const auto written = std::chrono::steady_clock::now();
     line.clear();
     appendNumber(line, t);
     for (int i = 0; i < n; ++i) {
@@ -312,6 +315,7 @@ void simulate(const Model& model, const SolverOptions& opt) {
     if (std::fwrite(line.data(), 1, line.size(), out.get()) != line.size()) {
       throw std::runtime_error("write to " + opt.output + " failed");
     }
+    writeMs += msSince(written);
   };
   if (std::fwrite(line.data(), 1, line.size(), out.get()) != line.size()) {
     throw std::runtime_error("write to " + opt.output + " failed");
@@ -335,8 +339,10 @@ void simulate(const Model& model, const SolverOptions& opt) {
   check(IDAGetNumSteps(mem.get(), &steps), "IDAGetNumSteps");
   check(IDAGetNumResEvals(mem.get(), &residuals), "IDAGetNumResEvals");
   check(IDAGetNumJacEvals(mem.get(), &jacobians), "IDAGetNumJacEvals");
-  std::printf("handwritten: setup_ms=%.3f simulate_ms=%.3f steps=%ld residuals=%ld jacobians=%ld\n",
-              setupMs, simulateMs, steps, residuals, jacobians);
+  std::printf(
+      "handwritten: setup_ms=%.3f simulate_ms=%.3f write_ms=%.3f steps=%ld residuals=%ld "
+      "jacobians=%ld\n",
+      setupMs, simulateMs, writeMs, steps, residuals, jacobians);
 }
 
 // Larger of two errors, NaN winning so that a NaN fails the check.

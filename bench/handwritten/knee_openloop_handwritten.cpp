@@ -134,7 +134,10 @@ int run(int argc, char** argv) {
 
   // Output rows as pneumo writes them: every interval, and both sides of each switch.
   std::string line = "time,rig.shank.phi,rig.flexor.p,rig.extensor.p\n";
+  // Of the simulation time, the time spent formatting and writing rows (as pneumo's write_ms).
+  double writeMs = 0.0;
   const auto writeRow = [&](double t) {
+    const auto written = std::chrono::steady_clock::now();
     line.clear();
     appendNumber(line, t);
     for (int k : {kPhi, P, kSide + P}) {
@@ -145,6 +148,7 @@ int run(int argc, char** argv) {
     if (std::fwrite(line.data(), 1, line.size(), out.get()) != line.size()) {
       throw std::runtime_error("write to " + output + " failed");
     }
+    writeMs += msSince(written);
   };
   const auto simStart = std::chrono::steady_clock::now();
   if (std::fwrite(line.data(), 1, line.size(), out.get()) != line.size()) {
@@ -195,9 +199,9 @@ int run(int argc, char** argv) {
   const double simulateMs = msSince(simStart);
   addCounters();
   std::printf(
-      "handwritten: setup_ms=%.3f simulate_ms=%.3f steps=%ld residuals=%ld jacobians=%ld "
-      "err_test_fails=%ld conv_fails=%ld\n",
-      setupMs, simulateMs, steps, residuals, jacobians, errTestFails, convFails);
+      "handwritten: setup_ms=%.3f simulate_ms=%.3f write_ms=%.3f steps=%ld residuals=%ld "
+      "jacobians=%ld err_test_fails=%ld conv_fails=%ld\n",
+      setupMs, simulateMs, writeMs, steps, residuals, jacobians, errTestFails, convFails);
   return 0;
 }
 

@@ -96,7 +96,8 @@ options:
                    for index-reduced ones
   -o OUT.csv       write the result there (default: standard output); the file appears
                    only when the run is complete, OUT.csv.part holds the rows until then
-  --stats          print timing and solver statistics on standard error
+  --stats          print timing and solver statistics on standard error (simulate_ms
+                   includes write_ms, the time spent formatting and writing the rows)
   --compile        (simulate) compile the residual, Jacobian and root functions to native code
                    with the system C++ compiler ($CXX, else c++; the same values bit for bit,
                    faster), cached in $PNEUMO_CACHE, else $XDG_CACHE_HOME/pneumo or ~/.cache/pneumo
@@ -431,10 +432,10 @@ int run(const Arguments& args, pneumo::lang::SourceManager& sources) {
     csv.commit();
     if (args.stats) {
       std::fprintf(stderr,
-                   "stats: parse_to_ready_ms=%.3f simulate_ms=%.3f steps=%ld residuals=%ld jacobians=%ld "
+                   "stats: parse_to_ready_ms=%.3f simulate_ms=%.3f write_ms=%.3f steps=%ld residuals=%ld jacobians=%ld "
                    "rows=%ld dae_size=%d init_newton=%d init_homotopy_steps=%d output_projections=%ld "
                    "native=%s native_tapes=%s compile_ms=%.3f time_events=%ld state_events=%ld\n",
-                   readyMs, result.simulateMs, result.stats.steps, result.stats.residualEvals,
+                   readyMs, result.simulateMs, result.writeMs, result.stats.steps, result.stats.residualEvals,
                    result.stats.jacobianEvals, result.rows, model.report.daeSize, result.initIterations,
                    result.initHomotopySteps, result.stats.outputProjections,
                    !native ? "no" : native->fromCache() ? "cached" : "compiled",

@@ -703,7 +703,9 @@ class Run {
                                     ": the expression that computes it divides by zero, or takes sqrt or log of a negative number, there");
       }
     }
+    const auto written = std::chrono::steady_clock::now();
     sink_.row(t, row_);
+    result_.writeMs += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - written).count();
     ++result_.rows;
   }
 

@@ -70,6 +70,8 @@ struct SimulationResult {
   double start = 0.0, stop = 0.0, interval = 0.0, rtol = 0.0, atol = 0.0;
   long rows = 0;
   double simulateMs = 0.0;
+  // Of simulateMs, the time the sink took for the rows (formatting and writing the CSV text).
+  double writeMs = 0.0;
   // Newton iterations and homotopy steps of the initialisation, and the states it held at
   // their start values for want of fixed = true or an initial equation.
   int initIterations = 0, initHomotopySteps = 0;

@@ -778,6 +778,20 @@ TEST_F(Cli, StatsCountTheEvents) {
   EXPECT_TRUE(contains(err_, " time_events=0 state_events=22\n")) << err_;
 }
 
+// --stats splits the time spent formatting and writing the rows (write_ms) out of simulate_ms,
+// as benchmarks against tools that keep their results in memory need it.
+TEST_F(Cli, StatsSplitOutTheTimeSpentWritingRows) {
+  ASSERT_EQ(run("simulate " + example("TankDischarge.mo") + " --stop 1 --stats -o tank.csv"), 0)
+      << err_;
+  const auto value = [&](const std::string& key) {
+    const std::size_t at = err_.find(" " + key + "=");
+    return at == std::string::npos ? -1.0 : std::stod(err_.substr(at + key.size() + 2));
+  };
+  const double simulateMs = value("simulate_ms"), writeMs = value("write_ms");
+  EXPECT_GT(writeMs, 0.0) << err_;
+  EXPECT_LE(writeMs, simulateMs) << err_;
+}
+
 // simulate --compile: native tapes compiled once, then from the cache; the same CSV as the
 // interpreter either way.
 TEST_F(Cli, CompileWritesTheSameRowsAndUsesItsCache) {
