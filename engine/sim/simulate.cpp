@@ -220,6 +220,10 @@ CompiledDae::CompiledDae(const structure::CompiledModel& model, std::vector<doub
     }
   }
   work_.resize(std::max<std::size_t>(work, 1));
+  model.residualTape.prepare(residualCache_);
+  model.jacobianTape.prepare(jacobianCache_);
+  ev.crossingTape.prepare(rootsCache_);
+  model.outputTape.prepare(outputsCache_);
 }
 
 Interrupted::Interrupted(double time, int signal)
@@ -234,7 +238,7 @@ void CompiledDae::residual(double t, const double* y, const double* yp, double* 
   if (native_.residual) {
     native_.residual(banks.data(), r);
   } else {
-    model_.residualTape.eval(banks.data(), r, work_.data());
+    model_.residualTape.evalCached(banks.data(), r, residualCache_);
   }
 }
 
@@ -245,7 +249,7 @@ void CompiledDae::jacobian(double t, const double* y, const double* yp, double c
   if (native_.jacobian) {
     native_.jacobian(banks.data(), values);
   } else {
-    model_.jacobianTape.eval(banks.data(), values, work_.data());
+    model_.jacobianTape.evalCached(banks.data(), values, jacobianCache_);
   }
 }
 
@@ -260,7 +264,8 @@ void CompiledDae::roots(double t, const double* y, const double* yp, double* g) 
     scalars_[0] = t;
     native_.roots(banksAt(y, yp).data(), g);
   } else {
-    eval(model_.events.crossingTape, t, y, yp, g);
+    scalars_[0] = t;
+    model_.events.crossingTape.evalCached(banksAt(y, yp).data(), g, rootsCache_);
   }
 }
 
@@ -311,10 +316,11 @@ void CompiledDae::selectOutputs(const std::vector<int>& vars) {
   for (int v : vars) roots.push_back(model_.outputExpr[v]);
   std::size_t numVars = model_.flat.variables.size();
   for (std::size_t a = numVars; a < model_.outputExpr.size(); ++a) roots.push_back(model_.outputExpr[a]);
-  selectedOutputs_ = sym::Tape::compile(model_.flat.graph, roots, [this](sym::SymbolId s) {
-    return structure::slotOf(model_, s);
-  });
+  selectedOutputs_ = sym::Tape::compile(
+      model_.flat.graph, roots, [this](sym::SymbolId s) { return structure::slotOf(model_, s); },
+      structure::kInvariantBanks);
   outputTape_ = &selectedOutputs_;
+  outputTape_->prepare(outputsCache_);
   work_.resize(std::max(work_.size(), selectedOutputs_.workSize()));
 }
 
@@ -322,7 +328,7 @@ void CompiledDae::outputs(double t, const double* y, const double* yp, std::vect
   scalars_[0] = t;
   const Banks banks = banksAt(y, yp);
   out.resize(outputTape_->numOutputs());
-  outputTape_->eval(banks.data(), out.data(), work_.data());
+  outputTape_->evalCached(banks.data(), out.data(), outputsCache_);
 }
 
 namespace {

@@ -141,6 +141,8 @@ class CompiledDae : public DaeSystem {
   sym::Tape selectedOutputs_;
   const sym::Tape* outputTape_ = nullptr;
   mutable std::vector<double> work_;
+  // The hot tapes' own work arrays, which keep their parameter-only values between calls.
+  sym::TapeCache residualCache_, jacobianCache_, rootsCache_, outputsCache_;
   const volatile std::sig_atomic_t* interrupt_ = nullptr;
   NativeFunctions native_;
 };

@@ -507,7 +507,7 @@ class Compiler {
       residuals.push_back(g().substitute(residual_[eq], solved_));
       cm_.residualOrigin.push_back(eq);
     }
-    cm_.residualTape = sym::Tape::compile(g(), residuals, slotOf);
+    cm_.residualTape = sym::Tape::compile(g(), residuals, slotOf, kInvariantBanks);
     cm_.residualExpr = residuals;
     // Jacobian entries column by column.
     std::vector<std::map<int, Ex>> columns(daeVariables_.size());
@@ -534,7 +534,7 @@ class Compiler {
       }
       cm_.pattern.colPtr.push_back(static_cast<int>(cm_.pattern.rowIdx.size()));
     }
-    cm_.jacobianTape = sym::Tape::compile(g(), entries, slotOf);
+    cm_.jacobianTape = sym::Tape::compile(g(), entries, slotOf, kInvariantBanks);
     cm_.report.daeSize = cm_.pattern.n;
     cm_.report.jacobianNonZeros = cm_.pattern.nonZeros();
     // Every variable's value, then the assertion conditions.
@@ -548,7 +548,7 @@ class Compiler {
                                    : g().substitute(value, finalMap));
     }
     for (const flat::Assertion& a : fm().assertions) cm_.outputExpr.push_back(g().substitute(a.condition, finalMap));
-    cm_.outputTape = sym::Tape::compile(g(), cm_.outputExpr, slotOf);
+    cm_.outputTape = sym::Tape::compile(g(), cm_.outputExpr, slotOf, kInvariantBanks);
     // The selection matrices of index reduction's state sets (state_sets.h).
     std::vector<Ex> setEntries;
     for (Ex e : ir_.entries) setEntries.push_back(g().substitute(e, finalMap));
@@ -681,7 +681,7 @@ class Compiler {
       ev.clauses.push_back(std::move(branches));
     }
     ev.relationTape = sym::Tape::compile(g(), literal, slotOf);
-    ev.crossingTape = sym::Tape::compile(g(), crossing, slotOf);
+    ev.crossingTape = sym::Tape::compile(g(), crossing, slotOf, kInvariantBanks);
     ev.timeRelationTape = sym::Tape::compile(g(), timeParts, slotOf);
     ev.sampleTape = sym::Tape::compile(g(), samples, slotOf);
     ev.whenTape = sym::Tape::compile(g(), when, slotOf);

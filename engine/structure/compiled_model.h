@@ -26,6 +26,10 @@ enum Bank : std::uint32_t {
   kBankSamples = 6,    // 1 while a sample() instant is being handled
   kNumBanks = 7
 };
+// The bank whose values change rarely (parameters, and discrete variables at events): the hot
+// tapes are compiled with their instructions on it first, which Tape::evalCached skips while
+// it is unchanged.
+constexpr std::uint64_t kInvariantBanks = std::uint64_t{1} << kBankParams;
 // kBankScalars holds time (0), the Jacobian factor cj (1) and initial() (2).
 constexpr sym::SymbolId kCjSymbol = 0xFFFFFFF0u;
 

@@ -1,5 +1,7 @@
 #include "engine/sym/tape.h"
 
+#include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -111,17 +113,56 @@ namespace {
 double applyOp(Op op, double a, double b, double c) { return apply(op, a, b, c); }
 
 Tape Tape::compile(const Graph& g, std::span<const Ex> roots,
-                   const std::function<InputSlot(SymbolId)>& slotOf) {
-  const std::vector<Ex> order = g.topoOrder(roots);
+                   const std::function<InputSlot(SymbolId)>& slotOf, std::uint64_t invariantBanks) {
+  std::vector<Ex> order = g.topoOrder(roots);
   constexpr std::size_t kForever = std::numeric_limits<std::size_t>::max();
 
-  // Position in the order of each node's last reader; roots live to the end. Dense over the
-  // graph's nodes: cheaper than hashing every node of a large model's tapes.
+  // Where each symbol lives, and which nodes depend on constants and invariant banks only.
+  std::vector<InputSlot> symbolSlot(order.size());
+  std::vector<char> invariant(invariantBanks != 0 ? g.size() : 0, 0);
+  std::size_t numInvariant = 0;
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    const Node& n = g.node(order[i]);
+    if (n.op == Op::Symbol) symbolSlot[i] = slotOf(n.symbol);
+    if (invariant.empty()) continue;
+    bool constant = n.op == Op::Const;
+    if (n.op == Op::Symbol) {
+      constant = symbolSlot[i].bank < 64 && (invariantBanks >> symbolSlot[i].bank & 1u) != 0;
+    } else if (n.op != Op::Const) {
+      const Ex operands[3] = {n.a, n.b, n.c};
+      constant = true;
+      for (int k = 0; k < arity(n.op); ++k) constant = constant && invariant[operands[k]] != 0;
+    }
+    invariant[order[i]] = constant ? 1 : 0;
+    numInvariant += constant ? 1 : 0;
+  }
+  // The invariant nodes first, each part in its topological order (still a topological order).
+  if (numInvariant > 0) {
+    std::vector<std::size_t> position(order.size());
+    std::size_t front = 0, back = numInvariant;
+    for (std::size_t i = 0; i < order.size(); ++i)
+      position[i] = invariant[order[i]] ? front++ : back++;
+    std::vector<Ex> reordered(order.size());
+    std::vector<InputSlot> reorderedSlots(order.size());
+    for (std::size_t i = 0; i < order.size(); ++i) {
+      reordered[position[i]] = order[i];
+      reorderedSlots[position[i]] = symbolSlot[i];
+    }
+    order.swap(reordered);
+    symbolSlot.swap(reorderedSlots);
+  }
+
+  // Position in the order of each node's last reader; roots live to the end, and so do the
+  // invariant values that later instructions read (evalCached computes them once). Dense over
+  // the graph's nodes: cheaper than hashing every node of a large model's tapes.
   std::vector<std::size_t> lastUse(g.size(), 0);
   for (std::size_t i = 0; i < order.size(); ++i) {
     const Node& n = g.node(order[i]);
     const Ex operands[3] = {n.a, n.b, n.c};
-    for (int k = 0; k < arity(n.op); ++k) lastUse[operands[k]] = i;
+    for (int k = 0; k < arity(n.op); ++k) {
+      const bool keep = !invariant.empty() && i >= numInvariant && invariant[operands[k]] != 0;
+      lastUse[operands[k]] = keep ? kForever : i;
+    }
   }
   for (Ex r : roots) lastUse[r] = kForever;
 
@@ -140,14 +181,16 @@ Tape Tape::compile(const Graph& g, std::span<const Ex> roots,
       in.a = static_cast<std::uint32_t>(t.constants_.size());
       t.constants_.push_back(n.value);
     } else if (n.op == Op::Symbol) {
-      const InputSlot s = slotOf(n.symbol);
+      const InputSlot s = symbolSlot[i];
       in.b = s.bank;
       in.c = s.index;
       t.banksRead_ |= s.bank < 64 ? std::uint64_t{1} << s.bank : 0;
+      if (i < numInvariant) t.invariantReads_.push_back(s);
     } else {
       // A lookup names its table in c (operands use a and b).
       if (isTableOp(n.op)) {
-        auto [it, added] = tableIndex.try_emplace(n.symbol, static_cast<std::uint32_t>(t.tables_.size()));
+        auto [it, added] =
+            tableIndex.try_emplace(n.symbol, static_cast<std::uint32_t>(t.tables_.size()));
         if (added) t.tables_.push_back(g.tablePtr(n.symbol));
         in.c = it->second;
       }
@@ -175,12 +218,46 @@ Tape Tape::compile(const Graph& g, std::span<const Ex> roots,
 
   t.outputSlots_.reserve(roots.size());
   for (Ex r : roots) t.outputSlots_.push_back(slot[r]);
+  t.invariantEnd_ = numInvariant;
   return t;
 }
 
 void Tape::eval(const double* const* inputs, double* outputs, double* work) const {
+  run(0, code_.size(), inputs, work);
+  for (std::size_t i = 0; i < outputSlots_.size(); ++i) outputs[i] = work[outputSlots_[i]];
+}
+
+void Tape::prepare(TapeCache& cache) const {
+  cache.work.assign(std::max<std::size_t>(workSize_, 1), 0.0);
+  cache.seen.assign(invariantReads_.size(), 0);
+  cache.primed = false;
+}
+
+void Tape::evalCached(const double* const* inputs, double* outputs, TapeCache& cache) const {
+  if (cache.seen.size() != invariantReads_.size() || cache.work.size() < workSize_) prepare(cache);
+  // The invariant part again only when one of its inputs changed.
+  bool stale = !cache.primed;
+  for (std::size_t k = 0; k < invariantReads_.size(); ++k) {
+    const std::uint64_t bits =
+        std::bit_cast<std::uint64_t>(inputs[invariantReads_[k].bank][invariantReads_[k].index]);
+    if (bits != cache.seen[k]) {
+      cache.seen[k] = bits;
+      stale = true;
+    }
+  }
+  double* work = cache.work.data();
+  if (stale) run(0, invariantEnd_, inputs, work);
+  cache.primed = true;
+  run(invariantEnd_, code_.size(), inputs, work);
+  for (std::size_t i = 0; i < outputSlots_.size(); ++i) outputs[i] = work[outputSlots_[i]];
+}
+
+void Tape::run(std::size_t begin, std::size_t end, const double* const* inputs,
+               double* work) const {
   const double* constants = constants_.data();
-  for (const Instr& in : code_) {
+  const Instr* const last = code_.data() + end;
+  for (const Instr* it = code_.data() + begin; it != last; ++it) {
+    const Instr& in = *it;
     switch (in.op) {
       case Op::Const:
         work[in.dst] = constants[in.a];
@@ -198,51 +275,50 @@ void Tape::eval(const double* const* inputs, double* outputs, double* work) cons
         break;
 // One case per op, each with its op a constant, so that the loop dispatches through a single
 // jump table instead of a second switch inside apply().
-#define PNEUMO_TAPE_CASE(OP)                                                      \
-  case Op::OP:                                                                    \
-    work[in.dst] = apply(Op::OP, work[in.a], work[in.b], work[in.c]);             \
+#define PNEUMO_TAPE_CASE(OP)                                          \
+  case Op::OP:                                                        \
+    work[in.dst] = apply(Op::OP, work[in.a], work[in.b], work[in.c]); \
     break;
-      PNEUMO_TAPE_CASE(Neg)
-      PNEUMO_TAPE_CASE(Add)
-      PNEUMO_TAPE_CASE(Sub)
-      PNEUMO_TAPE_CASE(Mul)
-      PNEUMO_TAPE_CASE(Div)
-      PNEUMO_TAPE_CASE(Pow)
-      PNEUMO_TAPE_CASE(Sqrt)
-      PNEUMO_TAPE_CASE(Exp)
-      PNEUMO_TAPE_CASE(Log)
-      PNEUMO_TAPE_CASE(Log10)
-      PNEUMO_TAPE_CASE(Sin)
-      PNEUMO_TAPE_CASE(Cos)
-      PNEUMO_TAPE_CASE(Tan)
-      PNEUMO_TAPE_CASE(Asin)
-      PNEUMO_TAPE_CASE(Acos)
-      PNEUMO_TAPE_CASE(Atan)
-      PNEUMO_TAPE_CASE(Sinh)
-      PNEUMO_TAPE_CASE(Cosh)
-      PNEUMO_TAPE_CASE(Tanh)
-      PNEUMO_TAPE_CASE(Abs)
-      PNEUMO_TAPE_CASE(Sign)
-      PNEUMO_TAPE_CASE(Floor)
-      PNEUMO_TAPE_CASE(Ceil)
-      PNEUMO_TAPE_CASE(Atan2)
-      PNEUMO_TAPE_CASE(Homotopy)
-      PNEUMO_TAPE_CASE(Min)
-      PNEUMO_TAPE_CASE(Max)
-      PNEUMO_TAPE_CASE(Lt)
-      PNEUMO_TAPE_CASE(Le)
-      PNEUMO_TAPE_CASE(Gt)
-      PNEUMO_TAPE_CASE(Ge)
-      PNEUMO_TAPE_CASE(Eq)
-      PNEUMO_TAPE_CASE(Ne)
-      PNEUMO_TAPE_CASE(And)
-      PNEUMO_TAPE_CASE(Or)
-      PNEUMO_TAPE_CASE(Not)
-      PNEUMO_TAPE_CASE(IfElse)
+        PNEUMO_TAPE_CASE(Neg)
+        PNEUMO_TAPE_CASE(Add)
+        PNEUMO_TAPE_CASE(Sub)
+        PNEUMO_TAPE_CASE(Mul)
+        PNEUMO_TAPE_CASE(Div)
+        PNEUMO_TAPE_CASE(Pow)
+        PNEUMO_TAPE_CASE(Sqrt)
+        PNEUMO_TAPE_CASE(Exp)
+        PNEUMO_TAPE_CASE(Log)
+        PNEUMO_TAPE_CASE(Log10)
+        PNEUMO_TAPE_CASE(Sin)
+        PNEUMO_TAPE_CASE(Cos)
+        PNEUMO_TAPE_CASE(Tan)
+        PNEUMO_TAPE_CASE(Asin)
+        PNEUMO_TAPE_CASE(Acos)
+        PNEUMO_TAPE_CASE(Atan)
+        PNEUMO_TAPE_CASE(Sinh)
+        PNEUMO_TAPE_CASE(Cosh)
+        PNEUMO_TAPE_CASE(Tanh)
+        PNEUMO_TAPE_CASE(Abs)
+        PNEUMO_TAPE_CASE(Sign)
+        PNEUMO_TAPE_CASE(Floor)
+        PNEUMO_TAPE_CASE(Ceil)
+        PNEUMO_TAPE_CASE(Atan2)
+        PNEUMO_TAPE_CASE(Homotopy)
+        PNEUMO_TAPE_CASE(Min)
+        PNEUMO_TAPE_CASE(Max)
+        PNEUMO_TAPE_CASE(Lt)
+        PNEUMO_TAPE_CASE(Le)
+        PNEUMO_TAPE_CASE(Gt)
+        PNEUMO_TAPE_CASE(Ge)
+        PNEUMO_TAPE_CASE(Eq)
+        PNEUMO_TAPE_CASE(Ne)
+        PNEUMO_TAPE_CASE(And)
+        PNEUMO_TAPE_CASE(Or)
+        PNEUMO_TAPE_CASE(Not)
+        PNEUMO_TAPE_CASE(IfElse)
 #undef PNEUMO_TAPE_CASE
     }
   }
-  for (std::size_t i = 0; i < outputSlots_.size(); ++i) outputs[i] = work[outputSlots_[i]];
 }
 
 }  // namespace pneumo::sym

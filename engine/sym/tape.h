@@ -33,18 +33,39 @@ struct Instr {
   std::uint32_t a, b, c;
 };
 
+// A caller's state for Tape::evalCached: its own work array, in which the instructions on
+// constants and invariant banks keep their values between calls, and the bit patterns of the
+// invariant inputs they were computed from.
+struct TapeCache {
+  std::vector<double> work;
+  std::vector<std::uint64_t> seen;
+  bool primed = false;
+};
+
 class Tape {
  public:
   Tape() = default;
 
   // Lower the roots (shared subexpressions are computed once). slotOf tells
-  // where each symbol reached from the roots lives.
+  // where each symbol reached from the roots lives. Instructions whose value
+  // depends only on constants and on the banks set in invariantBanks (bit b
+  // for inputs[b], banks that change rarely, such as parameters) come first,
+  // and their results keep their work slots, so evalCached can skip them.
   static Tape compile(const Graph& g, std::span<const Ex> roots,
-                      const std::function<InputSlot(SymbolId)>& slotOf);
+                      const std::function<InputSlot(SymbolId)>& slotOf,
+                      std::uint64_t invariantBanks = 0);
 
   // Evaluate all roots: outputs[i] = value of roots[i]. work must hold
   // workSize() doubles. Allocation-free.
   void eval(const double* const* inputs, double* outputs, double* work) const;
+  // The same values as eval(), but the invariant instructions run only when an
+  // invariant input differs (bit for bit) from the last call with this cache.
+  // Allocation-free once cache is prepared (prepare(cache)).
+  void evalCached(const double* const* inputs, double* outputs, TapeCache& cache) const;
+  // Sizes cache for this tape and marks it unprimed.
+  void prepare(TapeCache& cache) const;
+  // The leading instructions that depend on constants and invariant banks only.
+  std::size_t numInvariant() const { return invariantEnd_; }
 
   std::size_t workSize() const { return workSize_; }
   // True when some instruction reads inputs[bank].
@@ -58,10 +79,17 @@ class Tape {
   const std::vector<std::uint32_t>& outputSlots() const { return outputSlots_; }
 
  private:
+  // Runs code_[begin, end) on work.
+  void run(std::size_t begin, std::size_t end, const double* const* inputs, double* work) const;
+
   std::vector<Instr> code_;
   std::vector<double> constants_;
   std::vector<std::uint32_t> outputSlots_;
   std::size_t workSize_ = 0;
+  // code_[0, invariantEnd_) depends on constants and invariant banks only.
+  std::size_t invariantEnd_ = 0;
+  // The invariant inputs those instructions read.
+  std::vector<InputSlot> invariantReads_;
   // Bit b set when an instruction reads inputs[b].
   std::uint64_t banksRead_ = 0;
   // Tables the lookups read (an instruction's c field indexes them).

@@ -1,7 +1,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <random>
 #include <string>
 #include <utility>
@@ -176,6 +178,62 @@ TEST(TapeTest, RandomExpressionsAgreeWithGraphEvaluation) {
   for (std::size_t i = 0; i < roots.size(); ++i) {
     EXPECT_TRUE(sameValue(out[i], g.evaluate(roots[i], symbolValue))) << i;
   }
+}
+
+// Bank 1 declared invariant: the instructions on constants and bank 1 alone come first, and
+// evalCached reruns them only when a bank-1 value changes. Its values are eval()'s, bit for
+// bit, whichever bank changes between calls (NaN inputs included).
+TEST(TapeTest, CachedEvaluationSkipsInvariantInstructionsAndMatchesEval) {
+  Graph g;
+  const std::vector<double> x = {0.7, -1.3, 2.1, 0.25};
+  RandomExpressions gen(g, x);
+  std::vector<Ex> roots;
+  for (int i = 0; i < 300; ++i) roots.push_back(gen.make(5).e);
+  auto slotOf = [](SymbolId id) { return InputSlot{id % 2, id / 2}; };
+  const Tape plain = Tape::compile(g, roots, slotOf);
+  const Tape hoisted = Tape::compile(g, roots, slotOf, std::uint64_t{1} << 1);
+  EXPECT_EQ(plain.numInvariant(), 0u);
+  EXPECT_GT(hoisted.numInvariant(), hoisted.instructions().size() / 10);
+  EXPECT_EQ(hoisted.instructions().size(), plain.instructions().size());
+  // The invariant part reads no input of bank 0.
+  for (std::size_t i = 0; i < hoisted.numInvariant(); ++i) {
+    const Instr& in = hoisted.instructions()[i];
+    EXPECT_FALSE(in.op == Op::Symbol && in.b == 0) << i;
+  }
+
+  double bank0[] = {x[0], x[2]}, bank1[] = {x[1], x[3]};
+  const double* banks[] = {bank0, bank1};
+  std::vector<double> work(plain.workSize()), want(roots.size()), got(roots.size());
+  TapeCache cache;
+  hoisted.prepare(cache);
+  const auto bitsEqual = [&] {
+    plain.eval(banks, want.data(), work.data());
+    hoisted.evalCached(banks, got.data(), cache);
+    for (std::size_t i = 0; i < roots.size(); ++i) {
+      if (std::bit_cast<std::uint64_t>(got[i]) != std::bit_cast<std::uint64_t>(want[i]) &&
+          !(std::isnan(got[i]) && std::isnan(want[i])))
+        return false;
+    }
+    return true;
+  };
+  EXPECT_TRUE(bitsEqual());
+  // The varying bank alone, several times (the invariant values come from the cache).
+  for (double v : {1.5, -0.25, 3.0}) {
+    bank0[0] = v;
+    bank0[1] = -v;
+    EXPECT_TRUE(bitsEqual()) << v;
+  }
+  // The invariant bank changes: its instructions run again.
+  for (double v : {0.4, -2.0, std::nan(""), 0.4}) {
+    bank1[1] = v;
+    EXPECT_TRUE(bitsEqual()) << v;
+    bank0[0] += 0.5;
+    EXPECT_TRUE(bitsEqual()) << v;
+  }
+  // A cache prepared for another tape is resized, not overrun.
+  TapeCache small;
+  hoisted.evalCached(banks, got.data(), small);
+  EXPECT_GE(small.work.size(), hoisted.workSize());
 }
 
 TEST(TapeTest, DeepChainOfAdditions) {
