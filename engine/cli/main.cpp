@@ -254,6 +254,11 @@ void printCheck(const pneumo::structure::CompiledModel& model) {
               r.aliases, r.eliminated, r.eliminatedInLoops);
   std::printf("  DAE for IDA: %d unknowns (%d states, %d algebraic), Jacobian %d non-zeros\n", r.daeSize,
               r.states, r.daeSize - r.states, r.jacobianNonZeros);
+  // Tape lengths, and how many instructions depend on parameters alone (run once per parameter set).
+  std::printf("  tapes: residual %zu instructions (%zu on parameters alone, computed once per parameter set), "
+              "Jacobian %zu (%zu)\n",
+              model.residualTape.instructions().size(), model.residualTape.numInvariant(),
+              model.jacobianTape.instructions().size(), model.jacobianTape.numInvariant());
   int largest = 0;
   for (int s : r.blockSizes) largest = std::max(largest, s);
   int tears = 0;

@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -848,6 +849,21 @@ TEST_F(Cli, MissingFileIsAModelError) {
 TEST_F(Cli, CheckOfTheExampleSucceeds) {
   EXPECT_EQ(run("check " + example("TankDischarge.mo")), 0) << err_;
   EXPECT_TRUE(contains(out_, "model TankDischarge: balanced")) << out_;
+}
+
+// check reports the tapes' lengths and their instructions on parameters alone (the orifice's
+// constants), which simulate computes once per parameter set.
+TEST_F(Cli, CheckReportsTheParameterOnlyInstructions) {
+  ASSERT_EQ(run("check " + example("TankDischarge.mo")), 0) << err_;
+  const std::string key = "  tapes: residual ";
+  const std::size_t at = out_.find(key);
+  ASSERT_NE(at, std::string::npos) << out_;
+  std::size_t total = 0, invariant = 0;
+  ASSERT_EQ(
+      std::sscanf(out_.c_str() + at + key.size(), "%zu instructions (%zu", &total, &invariant), 2)
+      << out_;
+  EXPECT_GT(invariant, 0u) << out_;
+  EXPECT_LT(invariant, total) << out_;
 }
 
 TEST_F(Cli, SimulateWritesTheCsvFile) {
