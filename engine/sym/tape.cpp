@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -252,73 +253,107 @@ void Tape::evalCached(const double* const* inputs, double* outputs, TapeCache& c
   for (std::size_t i = 0; i < outputSlots_.size(); ++i) outputs[i] = work[outputSlots_[i]];
 }
 
+// Every op in the order of its enum value: the interpreter's jump table.
+// clang-format off
+#define PNEUMO_TAPE_OPS(X)                                                                  \
+  X(Const) X(Symbol)                                                                        \
+  X(Neg) X(Add) X(Sub) X(Mul) X(Div) X(Pow)                                                 \
+  X(Sqrt) X(Exp) X(Log) X(Log10) X(Sin) X(Cos) X(Tan) X(Asin) X(Acos) X(Atan)               \
+  X(Sinh) X(Cosh) X(Tanh) X(Abs) X(Sign) X(Floor) X(Ceil)                                   \
+  X(Atan2) X(Min) X(Max)                                                                    \
+  X(Lt) X(Le) X(Gt) X(Ge) X(Eq) X(Ne) X(And) X(Or) X(Not)                                   \
+  X(IfElse) X(Homotopy)                                                                     \
+  X(Table1D) X(Table1DSlope) X(Table2D) X(Table2DdX) X(Table2DdY) X(Table2DdXY)
+// clang-format on
+
+namespace {
+#define PNEUMO_TAPE_OP_VALUE(OP) Op::OP,
+constexpr Op kOpOrder[] = {PNEUMO_TAPE_OPS(PNEUMO_TAPE_OP_VALUE)};
+#undef PNEUMO_TAPE_OP_VALUE
+constexpr bool listedInEnumOrder() {
+  for (std::size_t i = 0; i < std::size(kOpOrder); ++i) {
+    if (static_cast<std::size_t>(kOpOrder[i]) != i) return false;
+  }
+  return std::size(kOpOrder) == static_cast<std::size_t>(Op::Table2DdXY) + 1;
+}
+static_assert(listedInEnumOrder(), "PNEUMO_TAPE_OPS must list every Op in enum order");
+}  // namespace
+
+// Threaded dispatch (GCC's and Clang's labels as values): each op's code ends with its own
+// indirect jump to the next op's, which the branch predictor learns per op, where one shared
+// jump of a switch mispredicts far more often.
 void Tape::run(std::size_t begin, std::size_t end, const double* const* inputs,
                double* work) const {
+  if (begin == end) return;
+#define PNEUMO_TAPE_LABEL(OP) &&op_##OP,
+  static const void* const kJump[] = {PNEUMO_TAPE_OPS(PNEUMO_TAPE_LABEL)};
+#undef PNEUMO_TAPE_LABEL
   const double* constants = constants_.data();
+  const Instr* it = code_.data() + begin;
   const Instr* const last = code_.data() + end;
-  for (const Instr* it = code_.data() + begin; it != last; ++it) {
-    const Instr& in = *it;
-    switch (in.op) {
-      case Op::Const:
-        work[in.dst] = constants[in.a];
-        break;
-      case Op::Symbol:
-        work[in.dst] = inputs[in.b][in.c];
-        break;
-      case Op::Table1D:
-      case Op::Table1DSlope:
-      case Op::Table2D:
-      case Op::Table2DdX:
-      case Op::Table2DdY:
-      case Op::Table2DdXY:
-        work[in.dst] = tableOp(*tables_[in.c], in.op, work[in.a], work[in.b]);
-        break;
-// One case per op, each with its op a constant, so that the loop dispatches through a single
-// jump table instead of a second switch inside apply().
-#define PNEUMO_TAPE_CASE(OP)                                          \
-  case Op::OP:                                                        \
-    work[in.dst] = apply(Op::OP, work[in.a], work[in.b], work[in.c]); \
-    break;
-        PNEUMO_TAPE_CASE(Neg)
-        PNEUMO_TAPE_CASE(Add)
-        PNEUMO_TAPE_CASE(Sub)
-        PNEUMO_TAPE_CASE(Mul)
-        PNEUMO_TAPE_CASE(Div)
-        PNEUMO_TAPE_CASE(Pow)
-        PNEUMO_TAPE_CASE(Sqrt)
-        PNEUMO_TAPE_CASE(Exp)
-        PNEUMO_TAPE_CASE(Log)
-        PNEUMO_TAPE_CASE(Log10)
-        PNEUMO_TAPE_CASE(Sin)
-        PNEUMO_TAPE_CASE(Cos)
-        PNEUMO_TAPE_CASE(Tan)
-        PNEUMO_TAPE_CASE(Asin)
-        PNEUMO_TAPE_CASE(Acos)
-        PNEUMO_TAPE_CASE(Atan)
-        PNEUMO_TAPE_CASE(Sinh)
-        PNEUMO_TAPE_CASE(Cosh)
-        PNEUMO_TAPE_CASE(Tanh)
-        PNEUMO_TAPE_CASE(Abs)
-        PNEUMO_TAPE_CASE(Sign)
-        PNEUMO_TAPE_CASE(Floor)
-        PNEUMO_TAPE_CASE(Ceil)
-        PNEUMO_TAPE_CASE(Atan2)
-        PNEUMO_TAPE_CASE(Homotopy)
-        PNEUMO_TAPE_CASE(Min)
-        PNEUMO_TAPE_CASE(Max)
-        PNEUMO_TAPE_CASE(Lt)
-        PNEUMO_TAPE_CASE(Le)
-        PNEUMO_TAPE_CASE(Gt)
-        PNEUMO_TAPE_CASE(Ge)
-        PNEUMO_TAPE_CASE(Eq)
-        PNEUMO_TAPE_CASE(Ne)
-        PNEUMO_TAPE_CASE(And)
-        PNEUMO_TAPE_CASE(Or)
-        PNEUMO_TAPE_CASE(Not)
-        PNEUMO_TAPE_CASE(IfElse)
+#define PNEUMO_TAPE_NEXT    \
+  if (++it == last) return; \
+  goto* kJump[static_cast<int>(it->op)];
+  goto* kJump[static_cast<int>(it->op)];
+op_Const:
+  work[it->dst] = constants[it->a];
+  PNEUMO_TAPE_NEXT
+op_Symbol:
+  work[it->dst] = inputs[it->b][it->c];
+  PNEUMO_TAPE_NEXT
+op_Table1D:
+op_Table1DSlope:
+op_Table2D:
+op_Table2DdX:
+op_Table2DdY:
+op_Table2DdXY:
+  work[it->dst] = tableOp(*tables_[it->c], it->op, work[it->a], work[it->b]);
+  PNEUMO_TAPE_NEXT
+// Each op's code with its op a constant, so apply() folds to the one operation.
+#define PNEUMO_TAPE_CASE(OP)                                                      \
+  op_##OP : work[it->dst] = apply(Op::OP, work[it->a], work[it->b], work[it->c]); \
+  PNEUMO_TAPE_NEXT
+  PNEUMO_TAPE_CASE(Neg)
+  PNEUMO_TAPE_CASE(Add)
+  PNEUMO_TAPE_CASE(Sub)
+  PNEUMO_TAPE_CASE(Mul)
+  PNEUMO_TAPE_CASE(Div)
+  PNEUMO_TAPE_CASE(Pow)
+  PNEUMO_TAPE_CASE(Sqrt)
+  PNEUMO_TAPE_CASE(Exp)
+  PNEUMO_TAPE_CASE(Log)
+  PNEUMO_TAPE_CASE(Log10)
+  PNEUMO_TAPE_CASE(Sin)
+  PNEUMO_TAPE_CASE(Cos)
+  PNEUMO_TAPE_CASE(Tan)
+  PNEUMO_TAPE_CASE(Asin)
+  PNEUMO_TAPE_CASE(Acos)
+  PNEUMO_TAPE_CASE(Atan)
+  PNEUMO_TAPE_CASE(Sinh)
+  PNEUMO_TAPE_CASE(Cosh)
+  PNEUMO_TAPE_CASE(Tanh)
+  PNEUMO_TAPE_CASE(Abs)
+  PNEUMO_TAPE_CASE(Sign)
+  PNEUMO_TAPE_CASE(Floor)
+  PNEUMO_TAPE_CASE(Ceil)
+  PNEUMO_TAPE_CASE(Atan2)
+  PNEUMO_TAPE_CASE(Min)
+  PNEUMO_TAPE_CASE(Max)
+  PNEUMO_TAPE_CASE(Lt)
+  PNEUMO_TAPE_CASE(Le)
+  PNEUMO_TAPE_CASE(Gt)
+  PNEUMO_TAPE_CASE(Ge)
+  PNEUMO_TAPE_CASE(Eq)
+  PNEUMO_TAPE_CASE(Ne)
+  PNEUMO_TAPE_CASE(And)
+  PNEUMO_TAPE_CASE(Or)
+  PNEUMO_TAPE_CASE(Not)
+  PNEUMO_TAPE_CASE(IfElse)
+  PNEUMO_TAPE_CASE(Homotopy)
 #undef PNEUMO_TAPE_CASE
-    }
-  }
+#undef PNEUMO_TAPE_NEXT
 }
+
+#undef PNEUMO_TAPE_OPS
 
 }  // namespace pneumo::sym
