@@ -260,11 +260,10 @@ void CompiledDae::eval(const sym::Tape& tape, double t, const double* y, const d
 }
 
 void CompiledDae::roots(double t, const double* y, const double* yp, double* g) {
+  scalars_[0] = t;
   if (native_.roots) {
-    scalars_[0] = t;
     native_.roots(banksAt(y, yp).data(), g);
   } else {
-    scalars_[0] = t;
     model_.events.crossingTape.evalCached(banksAt(y, yp).data(), g, rootsCache_);
   }
 }
@@ -321,7 +320,6 @@ void CompiledDae::selectOutputs(const std::vector<int>& vars) {
       structure::kInvariantBanks);
   outputTape_ = &selectedOutputs_;
   outputTape_->prepare(outputsCache_);
-  work_.resize(std::max(work_.size(), selectedOutputs_.workSize()));
 }
 
 void CompiledDae::outputs(double t, const double* y, const double* yp, std::vector<double>& out) {

@@ -118,39 +118,25 @@ Tape Tape::compile(const Graph& g, std::span<const Ex> roots,
   std::vector<Ex> order = g.topoOrder(roots);
   constexpr std::size_t kForever = std::numeric_limits<std::size_t>::max();
 
-  // Where each symbol lives, and which nodes depend on constants and invariant banks only.
-  std::vector<InputSlot> symbolSlot(order.size());
+  // Which nodes depend on constants and invariant banks only. They go first, each part in its
+  // topological order (so still a topological order).
   std::vector<char> invariant(invariantBanks != 0 ? g.size() : 0, 0);
   std::size_t numInvariant = 0;
-  for (std::size_t i = 0; i < order.size(); ++i) {
-    const Node& n = g.node(order[i]);
-    if (n.op == Op::Symbol) symbolSlot[i] = slotOf(n.symbol);
-    if (invariant.empty()) continue;
-    bool constant = n.op == Op::Const;
-    if (n.op == Op::Symbol) {
-      constant = symbolSlot[i].bank < 64 && (invariantBanks >> symbolSlot[i].bank & 1u) != 0;
-    } else if (n.op != Op::Const) {
-      const Ex operands[3] = {n.a, n.b, n.c};
-      constant = true;
-      for (int k = 0; k < arity(n.op); ++k) constant = constant && invariant[operands[k]] != 0;
+  if (!invariant.empty()) {
+    for (Ex x : order) {
+      const Node& n = g.node(x);
+      bool constant = true;
+      if (n.op == Op::Symbol) {
+        const std::uint32_t bank = slotOf(n.symbol).bank;
+        constant = bank < 64 && (invariantBanks >> bank & 1u) != 0;
+      } else {
+        const Ex operands[3] = {n.a, n.b, n.c};
+        for (int k = 0; k < arity(n.op); ++k) constant = constant && invariant[operands[k]] != 0;
+      }
+      invariant[x] = constant ? 1 : 0;
+      numInvariant += constant ? 1 : 0;
     }
-    invariant[order[i]] = constant ? 1 : 0;
-    numInvariant += constant ? 1 : 0;
-  }
-  // The invariant nodes first, each part in its topological order (still a topological order).
-  if (numInvariant > 0) {
-    std::vector<std::size_t> position(order.size());
-    std::size_t front = 0, back = numInvariant;
-    for (std::size_t i = 0; i < order.size(); ++i)
-      position[i] = invariant[order[i]] ? front++ : back++;
-    std::vector<Ex> reordered(order.size());
-    std::vector<InputSlot> reorderedSlots(order.size());
-    for (std::size_t i = 0; i < order.size(); ++i) {
-      reordered[position[i]] = order[i];
-      reorderedSlots[position[i]] = symbolSlot[i];
-    }
-    order.swap(reordered);
-    symbolSlot.swap(reorderedSlots);
+    std::stable_partition(order.begin(), order.end(), [&](Ex x) { return invariant[x] != 0; });
   }
 
   // Position in the order of each node's last reader; roots live to the end, and so do the
@@ -182,7 +168,7 @@ Tape Tape::compile(const Graph& g, std::span<const Ex> roots,
       in.a = static_cast<std::uint32_t>(t.constants_.size());
       t.constants_.push_back(n.value);
     } else if (n.op == Op::Symbol) {
-      const InputSlot s = symbolSlot[i];
+      const InputSlot s = slotOf(n.symbol);
       in.b = s.bank;
       in.c = s.index;
       t.banksRead_ |= s.bank < 64 ? std::uint64_t{1} << s.bank : 0;
@@ -253,17 +239,19 @@ void Tape::evalCached(const double* const* inputs, double* outputs, TapeCache& c
   for (std::size_t i = 0; i < outputSlots_.size(); ++i) outputs[i] = work[outputSlots_[i]];
 }
 
-// Every op in the order of its enum value: the interpreter's jump table.
+// The ops apply() computes, and the table lookups, each list in enum order.
 // clang-format off
-#define PNEUMO_TAPE_OPS(X)                                                                  \
-  X(Const) X(Symbol)                                                                        \
+#define PNEUMO_TAPE_APPLY_OPS(X)                                                            \
   X(Neg) X(Add) X(Sub) X(Mul) X(Div) X(Pow)                                                 \
   X(Sqrt) X(Exp) X(Log) X(Log10) X(Sin) X(Cos) X(Tan) X(Asin) X(Acos) X(Atan)               \
   X(Sinh) X(Cosh) X(Tanh) X(Abs) X(Sign) X(Floor) X(Ceil)                                   \
   X(Atan2) X(Min) X(Max)                                                                    \
   X(Lt) X(Le) X(Gt) X(Ge) X(Eq) X(Ne) X(And) X(Or) X(Not)                                   \
-  X(IfElse) X(Homotopy)                                                                     \
+  X(IfElse) X(Homotopy)
+#define PNEUMO_TAPE_TABLE_OPS(X) \
   X(Table1D) X(Table1DSlope) X(Table2D) X(Table2DdX) X(Table2DdY) X(Table2DdXY)
+// Every op in the order of its enum value: the interpreter's jump table.
+#define PNEUMO_TAPE_OPS(X) X(Const) X(Symbol) PNEUMO_TAPE_APPLY_OPS(X) PNEUMO_TAPE_TABLE_OPS(X)
 // clang-format on
 
 namespace {
@@ -301,59 +289,22 @@ op_Const:
 op_Symbol:
   work[it->dst] = inputs[it->b][it->c];
   PNEUMO_TAPE_NEXT
-op_Table1D:
-op_Table1DSlope:
-op_Table2D:
-op_Table2DdX:
-op_Table2DdY:
-op_Table2DdXY:
+#define PNEUMO_TAPE_TABLE_LABEL(OP) op_##OP:
+  PNEUMO_TAPE_TABLE_OPS(PNEUMO_TAPE_TABLE_LABEL)
+#undef PNEUMO_TAPE_TABLE_LABEL
   work[it->dst] = tableOp(*tables_[it->c], it->op, work[it->a], work[it->b]);
   PNEUMO_TAPE_NEXT
 // Each op's code with its op a constant, so apply() folds to the one operation.
 #define PNEUMO_TAPE_CASE(OP)                                                      \
   op_##OP : work[it->dst] = apply(Op::OP, work[it->a], work[it->b], work[it->c]); \
   PNEUMO_TAPE_NEXT
-  PNEUMO_TAPE_CASE(Neg)
-  PNEUMO_TAPE_CASE(Add)
-  PNEUMO_TAPE_CASE(Sub)
-  PNEUMO_TAPE_CASE(Mul)
-  PNEUMO_TAPE_CASE(Div)
-  PNEUMO_TAPE_CASE(Pow)
-  PNEUMO_TAPE_CASE(Sqrt)
-  PNEUMO_TAPE_CASE(Exp)
-  PNEUMO_TAPE_CASE(Log)
-  PNEUMO_TAPE_CASE(Log10)
-  PNEUMO_TAPE_CASE(Sin)
-  PNEUMO_TAPE_CASE(Cos)
-  PNEUMO_TAPE_CASE(Tan)
-  PNEUMO_TAPE_CASE(Asin)
-  PNEUMO_TAPE_CASE(Acos)
-  PNEUMO_TAPE_CASE(Atan)
-  PNEUMO_TAPE_CASE(Sinh)
-  PNEUMO_TAPE_CASE(Cosh)
-  PNEUMO_TAPE_CASE(Tanh)
-  PNEUMO_TAPE_CASE(Abs)
-  PNEUMO_TAPE_CASE(Sign)
-  PNEUMO_TAPE_CASE(Floor)
-  PNEUMO_TAPE_CASE(Ceil)
-  PNEUMO_TAPE_CASE(Atan2)
-  PNEUMO_TAPE_CASE(Min)
-  PNEUMO_TAPE_CASE(Max)
-  PNEUMO_TAPE_CASE(Lt)
-  PNEUMO_TAPE_CASE(Le)
-  PNEUMO_TAPE_CASE(Gt)
-  PNEUMO_TAPE_CASE(Ge)
-  PNEUMO_TAPE_CASE(Eq)
-  PNEUMO_TAPE_CASE(Ne)
-  PNEUMO_TAPE_CASE(And)
-  PNEUMO_TAPE_CASE(Or)
-  PNEUMO_TAPE_CASE(Not)
-  PNEUMO_TAPE_CASE(IfElse)
-  PNEUMO_TAPE_CASE(Homotopy)
+  PNEUMO_TAPE_APPLY_OPS(PNEUMO_TAPE_CASE)
 #undef PNEUMO_TAPE_CASE
 #undef PNEUMO_TAPE_NEXT
 }
 
 #undef PNEUMO_TAPE_OPS
+#undef PNEUMO_TAPE_TABLE_OPS
+#undef PNEUMO_TAPE_APPLY_OPS
 
 }  // namespace pneumo::sym
