@@ -206,11 +206,13 @@ Tape Tape::compile(const Graph& g, std::span<const Ex> roots,
   t.outputSlots_.reserve(roots.size());
   for (Ex r : roots) t.outputSlots_.push_back(slot[r]);
   t.invariantEnd_ = numInvariant;
+  t.thread();
   return t;
 }
 
 void Tape::eval(const double* const* inputs, double* outputs, double* work) const {
-  run(0, code_.size(), inputs, work);
+  run(0, inputs, work);
+  run(invariantEnd_ + 1, inputs, work);
   for (std::size_t i = 0; i < outputSlots_.size(); ++i) outputs[i] = work[outputSlots_[i]];
 }
 
@@ -222,20 +224,23 @@ void Tape::prepare(TapeCache& cache) const {
 
 void Tape::evalCached(const double* const* inputs, double* outputs, TapeCache& cache) const {
   if (cache.seen.size() != invariantReads_.size() || cache.work.size() < workSize_) prepare(cache);
-  // The invariant part again only when one of its inputs changed.
-  bool stale = !cache.primed;
-  for (std::size_t k = 0; k < invariantReads_.size(); ++k) {
-    const std::uint64_t bits =
-        std::bit_cast<std::uint64_t>(inputs[invariantReads_[k].bank][invariantReads_[k].index]);
-    if (bits != cache.seen[k]) {
-      cache.seen[k] = bits;
-      stale = true;
-    }
+  // The invariant part again only when one of its inputs changed: one branch-free pass to find
+  // out, a second to remember the new values.
+  const auto bitsOf = [&](const InputSlot& s) {
+    return std::bit_cast<std::uint64_t>(inputs[s.bank][s.index]);
+  };
+  std::uint64_t changed = 0;
+  for (std::size_t k = 0; k < invariantReads_.size(); ++k)
+    changed |= bitsOf(invariantReads_[k]) ^ cache.seen[k];
+  const bool stale = !cache.primed || changed != 0;
+  if (changed != 0) {
+    for (std::size_t k = 0; k < invariantReads_.size(); ++k)
+      cache.seen[k] = bitsOf(invariantReads_[k]);
   }
   double* work = cache.work.data();
-  if (stale) run(0, invariantEnd_, inputs, work);
+  if (stale) run(0, inputs, work);
   cache.primed = true;
-  run(invariantEnd_, code_.size(), inputs, work);
+  run(invariantEnd_ + 1, inputs, work);
   for (std::size_t i = 0; i < outputSlots_.size(); ++i) outputs[i] = work[outputSlots_[i]];
 }
 
@@ -267,40 +272,103 @@ constexpr bool listedInEnumOrder() {
 static_assert(listedInEnumOrder(), "PNEUMO_TAPE_OPS must list every Op in enum order");
 }  // namespace
 
-// Threaded dispatch (GCC's and Clang's labels as values): each op's code ends with its own
-// indirect jump to the next op's, which the branch predictor learns per op, where one shared
-// jump of a switch mispredicts far more often.
-void Tape::run(std::size_t begin, std::size_t end, const double* const* inputs,
-               double* work) const {
-  if (begin == end) return;
-#define PNEUMO_TAPE_LABEL(OP) &&op_##OP,
-  static const void* const kJump[] = {PNEUMO_TAPE_OPS(PNEUMO_TAPE_LABEL)};
-#undef PNEUMO_TAPE_LABEL
-  const double* constants = constants_.data();
-  const Instr* it = code_.data() + begin;
-  const Instr* const last = code_.data() + end;
-#define PNEUMO_TAPE_NEXT    \
-  if (++it == last) return; \
-  goto* kJump[static_cast<int>(it->op)];
-  goto* kJump[static_cast<int>(it->op)];
+namespace {
+
+// How an instruction takes the previous instruction's result: the interpreter keeps it in a
+// register, so a chain of operations does not wait on each store and reload.
+enum Operand : std::size_t { kFromWork, kAFromLast, kBFromLast, kCFromLast, kNumOperandForms };
+
+// Runs threaded code from ip to its end marker. Direct threading (GCC's and Clang's labels as
+// values): each instruction holds the address of its op's code, and each op's code ends with
+// its own indirect jump to the next instruction's, which the branch predictor learns per op,
+// and no bounds check: the code ends with an end marker. Every op has a form per Operand.
+// With ip == nullptr it runs nothing and returns the addresses, indexed by
+// op * kNumOperandForms + form, with the end marker's last.
+const void* const* interpret(const ThreadedInstr* ip, const double* constants,
+                             const std::shared_ptr<const Table>* tables,
+                             const double* const* inputs, double* work) {
+#define PNEUMO_TAPE_LABELS(OP) &&op_##OP, &&op_##OP##_a, &&op_##OP##_b, &&op_##OP##_c,
+  static const void* const kCode[] = {PNEUMO_TAPE_OPS(PNEUMO_TAPE_LABELS) && op_End};
+#undef PNEUMO_TAPE_LABELS
+  if (ip == nullptr) return kCode;
+  // The previous instruction's result.
+  double last = 0.0;
+#define PNEUMO_TAPE_NEXT \
+  work[ip->dst] = last;  \
+  ++ip;                  \
+  goto * ip->code;
+  goto * ip->code;
+// Leaves and lookups read no previous result: their forms share one body.
 op_Const:
-  work[it->dst] = constants[it->a];
+op_Const_a:
+op_Const_b:
+op_Const_c:
+  last = constants[ip->a];
   PNEUMO_TAPE_NEXT
 op_Symbol:
-  work[it->dst] = inputs[it->b][it->c];
+op_Symbol_a:
+op_Symbol_b:
+op_Symbol_c:
+  last = inputs[ip->b][ip->c];
   PNEUMO_TAPE_NEXT
-#define PNEUMO_TAPE_TABLE_LABEL(OP) op_##OP:
-  PNEUMO_TAPE_TABLE_OPS(PNEUMO_TAPE_TABLE_LABEL)
-#undef PNEUMO_TAPE_TABLE_LABEL
-  work[it->dst] = tableOp(*tables_[it->c], it->op, work[it->a], work[it->b]);
+#define PNEUMO_TAPE_TABLE_CASE(OP)                                        \
+  op_##OP : op_##OP##_a : op_##OP##_b : op_##OP##_c                       \
+      : last = tableOp(*tables[ip->c], Op::OP, work[ip->a], work[ip->b]); \
   PNEUMO_TAPE_NEXT
-// Each op's code with its op a constant, so apply() folds to the one operation.
-#define PNEUMO_TAPE_CASE(OP)                                                      \
-  op_##OP : work[it->dst] = apply(Op::OP, work[it->a], work[it->b], work[it->c]); \
+  PNEUMO_TAPE_TABLE_OPS(PNEUMO_TAPE_TABLE_CASE)
+#undef PNEUMO_TAPE_TABLE_CASE
+// Each op's code with its op a constant, so apply() folds to the one operation (and the loads
+// of operands it does not take are dropped), in each operand form.
+#define PNEUMO_TAPE_CASE(OP)                                             \
+  op_##OP : last = apply(Op::OP, work[ip->a], work[ip->b], work[ip->c]); \
+  PNEUMO_TAPE_NEXT                                                       \
+  op_##OP##_a : last = apply(Op::OP, last, work[ip->b], work[ip->c]);    \
+  PNEUMO_TAPE_NEXT                                                       \
+  op_##OP##_b : last = apply(Op::OP, work[ip->a], last, work[ip->c]);    \
+  PNEUMO_TAPE_NEXT                                                       \
+  op_##OP##_c : last = apply(Op::OP, work[ip->a], work[ip->b], last);    \
   PNEUMO_TAPE_NEXT
   PNEUMO_TAPE_APPLY_OPS(PNEUMO_TAPE_CASE)
 #undef PNEUMO_TAPE_CASE
 #undef PNEUMO_TAPE_NEXT
+op_End:
+  return nullptr;
+}
+
+// The form in which in takes the result of prev (nullptr: none).
+Operand operandForm(const Instr& in, const Instr* prev) {
+  if (prev == nullptr || in.op == Op::Const || in.op == Op::Symbol || isTableOp(in.op))
+    return kFromWork;
+  const int k = arity(in.op);
+  if (k >= 1 && in.a == prev->dst) return kAFromLast;
+  if (k >= 2 && in.b == prev->dst) return kBFromLast;
+  if (k >= 3 && in.c == prev->dst) return kCFromLast;
+  return kFromWork;
+}
+
+}  // namespace
+
+void Tape::thread() {
+  const void* const* codeOf = interpret(nullptr, nullptr, nullptr, nullptr, nullptr);
+  const void* const end = codeOf[std::size(kOpOrder) * kNumOperandForms];
+  threaded_.clear();
+  threaded_.reserve(code_.size() + 2);
+  for (std::size_t i = 0; i < code_.size(); ++i) {
+    if (i == invariantEnd_) threaded_.push_back({end, 0, 0, 0, 0});
+    const Instr& in = code_[i];
+    // Each part starts without a previous result.
+    const Instr* prev = i == 0 || i == invariantEnd_ ? nullptr : &code_[i - 1];
+    const std::size_t form =
+        static_cast<std::size_t>(in.op) * kNumOperandForms + operandForm(in, prev);
+    threaded_.push_back({codeOf[form], in.dst, in.a, in.b, in.c});
+  }
+  if (invariantEnd_ == code_.size()) threaded_.push_back({end, 0, 0, 0, 0});
+  threaded_.push_back({end, 0, 0, 0, 0});
+}
+
+void Tape::run(std::size_t begin, const double* const* inputs, double* work) const {
+  if (threaded_.empty()) return;
+  interpret(threaded_.data() + begin, constants_.data(), tables_.data(), inputs, work);
 }
 
 #undef PNEUMO_TAPE_OPS

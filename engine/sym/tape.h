@@ -33,6 +33,13 @@ struct Instr {
   std::uint32_t a, b, c;
 };
 
+// One instruction as the interpreter runs it: the address of its op's code (direct threading),
+// then the fields of its Instr. Tapes build these themselves.
+struct ThreadedInstr {
+  const void* code;
+  std::uint32_t dst, a, b, c;
+};
+
 // A caller's state for Tape::evalCached: its own work array, in which the instructions on
 // constants and invariant banks keep their values between calls, and the bit patterns of the
 // invariant inputs they were computed from.
@@ -79,10 +86,14 @@ class Tape {
   const std::vector<std::uint32_t>& outputSlots() const { return outputSlots_; }
 
  private:
-  // Runs code_[begin, end) on work.
-  void run(std::size_t begin, std::size_t end, const double* const* inputs, double* work) const;
+  // Translates code_ into threaded_.
+  void thread();
+  // Runs threaded_ from position begin to its next end marker on work.
+  void run(std::size_t begin, const double* const* inputs, double* work) const;
 
   std::vector<Instr> code_;
+  // code_ as the interpreter runs it: the invariant part, an end marker, the rest, an end marker.
+  std::vector<ThreadedInstr> threaded_;
   std::vector<double> constants_;
   std::vector<std::uint32_t> outputSlots_;
   std::size_t workSize_ = 0;

@@ -236,6 +236,45 @@ TEST(TapeTest, CachedEvaluationSkipsInvariantInstructionsAndMatchesEval) {
   EXPECT_GE(small.work.size(), hoisted.workSize());
 }
 
+// The interpreter keeps each result in a register for the next instruction: an operand that is
+// the previous result, in any position (both positions of x * x, the condition or either branch
+// of a selection), gives the value the graph evaluates, for non-commutative ops too.
+TEST(TapeTest, OperandsThatAreThePreviousResultInEveryPosition) {
+  Graph g;
+  const Ex x = g.symbol(0), y = g.symbol(1), z = g.symbol(2);
+  const double values[] = {0.7, -1.3, 2.5};
+  auto symbolValue = [&](SymbolId id) { return values[id]; };
+  const Ex last = g.sub(x, y);
+  std::vector<Ex> cases;
+  for (Op op : {Op::Sub, Op::Div, Op::Pow, Op::Atan2, Op::Min, Op::Lt, Op::Mul}) {
+    cases.push_back(g.make(op, last, z));
+    cases.push_back(g.make(op, z, last));
+    // (x - y) - (x - y) simplifies to 0.
+    if (op != Op::Sub) cases.push_back(g.make(op, last, last));
+  }
+  cases.push_back(g.make(Op::Sqrt, g.make(Op::Abs, last)));
+  cases.push_back(g.ifElse(g.make(Op::Gt, x, z), y, z));
+  cases.push_back(g.ifElse(z, last, y));
+  cases.push_back(g.ifElse(z, y, last));
+  const double* banks[] = {values};
+  for (const Ex e : cases) {
+    const Tape t = Tape::compile(g, {&e, 1}, test::bankZero);
+    const std::vector<Instr>& code = t.instructions();
+    // The root reads the instruction just before it.
+    ASSERT_GE(code.size(), 2u);
+    const Instr& root = code.back();
+    const std::uint32_t previous = code[code.size() - 2].dst;
+    const int k = arity(root.op);
+    EXPECT_TRUE(root.a == previous || (k >= 2 && root.b == previous) ||
+                (k >= 3 && root.c == previous))
+        << g.toString(e, test::symbolName);
+    std::vector<double> work(t.workSize());
+    double out = 0.0;
+    t.eval(banks, &out, work.data());
+    EXPECT_TRUE(sameValue(out, g.evaluate(e, symbolValue))) << g.toString(e, test::symbolName);
+  }
+}
+
 TEST(TapeTest, DeepChainOfAdditions) {
   // x + sum_i y*sin(c_i + x) with 50000 terms, built left to right.
   Graph g;
