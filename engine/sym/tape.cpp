@@ -277,60 +277,67 @@ namespace {
 // How an instruction takes the previous instruction's result: the interpreter keeps it in a
 // register, so a chain of operations does not wait on each store and reload.
 enum Operand : std::size_t { kFromWork, kAFromLast, kBFromLast, kCFromLast, kNumOperandForms };
+// Each op's code, per operand form, stores its result in the work array (kKeep) or not, when
+// only the next instruction reads it, from the register (kDrop).
+enum Result : std::size_t { kKeep, kDrop, kNumResultForms };
+constexpr std::size_t kFormsPerOp = std::size_t{kNumOperandForms} * kNumResultForms;
 
 // Runs threaded code from ip to its end marker. Direct threading (GCC's and Clang's labels as
 // values): each instruction holds the address of its op's code, and each op's code ends with
 // its own indirect jump to the next instruction's, which the branch predictor learns per op,
-// and no bounds check: the code ends with an end marker. Every op has a form per Operand.
-// With ip == nullptr it runs nothing and returns the addresses, indexed by
-// op * kNumOperandForms + form, with the end marker's last.
+// and no bounds check: the code ends with an end marker. Every op has a form per Operand and
+// Result. With ip == nullptr it runs nothing and returns the addresses, indexed by
+// (op * kNumOperandForms + operand form) * kNumResultForms + result form, then the end marker's.
 const void* const* interpret(const ThreadedInstr* ip, const double* constants,
                              const std::shared_ptr<const Table>* tables,
                              const double* const* inputs, double* work) {
-#define PNEUMO_TAPE_LABELS(OP) &&op_##OP, &&op_##OP##_a, &&op_##OP##_b, &&op_##OP##_c,
+#define PNEUMO_TAPE_LABELS(OP)                                                         \
+  &&op_##OP##_w, &&op_##OP##_w_drop, &&op_##OP##_a, &&op_##OP##_a_drop, &&op_##OP##_b, \
+      &&op_##OP##_b_drop, &&op_##OP##_c, &&op_##OP##_c_drop,
   static const void* const kCode[] = {PNEUMO_TAPE_OPS(PNEUMO_TAPE_LABELS) && op_End};
 #undef PNEUMO_TAPE_LABELS
   if (ip == nullptr) return kCode;
   // The previous instruction's result.
   double last = 0.0;
-#define PNEUMO_TAPE_NEXT \
-  work[ip->dst] = last;  \
-  ++ip;                  \
+  // LABEL computes last = VALUE and stores it; LABEL_drop only computes it.
+#define PNEUMO_TAPE_BODY(LABEL, VALUE) \
+  LABEL:                               \
+  last = (VALUE);                      \
+  work[ip->dst] = last;                \
+  ++ip;                                \
+  goto * ip->code;                     \
+  LABEL##_drop : last = (VALUE);       \
+  ++ip;                                \
   goto * ip->code;
   goto * ip->code;
-// Leaves and lookups read no previous result: their forms share one body.
-op_Const:
-op_Const_a:
-op_Const_b:
-op_Const_c:
-  last = constants[ip->a];
-  PNEUMO_TAPE_NEXT
-op_Symbol:
-op_Symbol_a:
-op_Symbol_b:
-op_Symbol_c:
-  last = inputs[ip->b][ip->c];
-  PNEUMO_TAPE_NEXT
-#define PNEUMO_TAPE_TABLE_CASE(OP)                                        \
-  op_##OP : op_##OP##_a : op_##OP##_b : op_##OP##_c                       \
-      : last = tableOp(*tables[ip->c], Op::OP, work[ip->a], work[ip->b]); \
-  PNEUMO_TAPE_NEXT
+// Leaves and lookups read no previous result: their operand forms share one body.
+#define PNEUMO_TAPE_SHARED(OP)              \
+  op_##OP##_a : goto op_##OP##_w;           \
+  op_##OP##_b : goto op_##OP##_w;           \
+  op_##OP##_c : goto op_##OP##_w;           \
+  op_##OP##_a_drop : goto op_##OP##_w_drop; \
+  op_##OP##_b_drop : goto op_##OP##_w_drop; \
+  op_##OP##_c_drop : goto op_##OP##_w_drop;
+  PNEUMO_TAPE_BODY(op_Const_w, constants[ip->a])
+  PNEUMO_TAPE_SHARED(Const)
+  PNEUMO_TAPE_BODY(op_Symbol_w, inputs[ip->b][ip->c])
+  PNEUMO_TAPE_SHARED(Symbol)
+#define PNEUMO_TAPE_TABLE_CASE(OP)                                                         \
+  PNEUMO_TAPE_BODY(op_##OP##_w, tableOp(*tables[ip->c], Op::OP, work[ip->a], work[ip->b])) \
+  PNEUMO_TAPE_SHARED(OP)
   PNEUMO_TAPE_TABLE_OPS(PNEUMO_TAPE_TABLE_CASE)
 #undef PNEUMO_TAPE_TABLE_CASE
+#undef PNEUMO_TAPE_SHARED
 // Each op's code with its op a constant, so apply() folds to the one operation (and the loads
 // of operands it does not take are dropped), in each operand form.
-#define PNEUMO_TAPE_CASE(OP)                                             \
-  op_##OP : last = apply(Op::OP, work[ip->a], work[ip->b], work[ip->c]); \
-  PNEUMO_TAPE_NEXT                                                       \
-  op_##OP##_a : last = apply(Op::OP, last, work[ip->b], work[ip->c]);    \
-  PNEUMO_TAPE_NEXT                                                       \
-  op_##OP##_b : last = apply(Op::OP, work[ip->a], last, work[ip->c]);    \
-  PNEUMO_TAPE_NEXT                                                       \
-  op_##OP##_c : last = apply(Op::OP, work[ip->a], work[ip->b], last);    \
-  PNEUMO_TAPE_NEXT
+#define PNEUMO_TAPE_CASE(OP)                                                          \
+  PNEUMO_TAPE_BODY(op_##OP##_w, apply(Op::OP, work[ip->a], work[ip->b], work[ip->c])) \
+  PNEUMO_TAPE_BODY(op_##OP##_a, apply(Op::OP, last, work[ip->b], work[ip->c]))        \
+  PNEUMO_TAPE_BODY(op_##OP##_b, apply(Op::OP, work[ip->a], last, work[ip->c]))        \
+  PNEUMO_TAPE_BODY(op_##OP##_c, apply(Op::OP, work[ip->a], work[ip->b], last))
   PNEUMO_TAPE_APPLY_OPS(PNEUMO_TAPE_CASE)
 #undef PNEUMO_TAPE_CASE
-#undef PNEUMO_TAPE_NEXT
+#undef PNEUMO_TAPE_BODY
 op_End:
   return nullptr;
 }
@@ -346,21 +353,50 @@ Operand operandForm(const Instr& in, const Instr* prev) {
   return kFromWork;
 }
 
+// The work slots instruction in reads from the work array in form f (at most 3).
+int slotsRead(const Instr& in, Operand f, std::uint32_t* slots) {
+  const int k = arity(in.op);
+  const std::uint32_t operands[3] = {in.a, in.b, in.c};
+  int n = 0;
+  for (int j = 0; j < k; ++j) {
+    if (static_cast<std::size_t>(f) != static_cast<std::size_t>(j) + 1) slots[n++] = operands[j];
+  }
+  return n;
+}
+
 }  // namespace
 
 void Tape::thread() {
   const void* const* codeOf = interpret(nullptr, nullptr, nullptr, nullptr, nullptr);
-  const void* const end = codeOf[std::size(kOpOrder) * kNumOperandForms];
+  const void* const end = codeOf[std::size(kOpOrder) * kFormsPerOp];
+  // How each instruction takes its operands; each part starts without a previous result.
+  std::vector<Operand> form(code_.size(), kFromWork);
+  for (std::size_t i = 1; i < code_.size(); ++i) {
+    if (i != invariantEnd_) form[i] = operandForm(code_[i], &code_[i - 1]);
+  }
+  // Which results some instruction reads from the work array, or the caller does (roots).
+  std::vector<char> stored(code_.size(), 0);
+  std::vector<std::size_t> writer(workSize_, code_.size());
+  for (std::size_t i = 0; i < code_.size(); ++i) {
+    std::uint32_t slots[3];
+    const int n = slotsRead(code_[i], form[i], slots);
+    for (int j = 0; j < n; ++j) {
+      if (writer[slots[j]] < code_.size()) stored[writer[slots[j]]] = 1;
+    }
+    writer[code_[i].dst] = i;
+  }
+  for (std::uint32_t slot : outputSlots_) {
+    if (writer[slot] < code_.size()) stored[writer[slot]] = 1;
+  }
   threaded_.clear();
   threaded_.reserve(code_.size() + 2);
   for (std::size_t i = 0; i < code_.size(); ++i) {
     if (i == invariantEnd_) threaded_.push_back({end, 0, 0, 0, 0});
     const Instr& in = code_[i];
-    // Each part starts without a previous result.
-    const Instr* prev = i == 0 || i == invariantEnd_ ? nullptr : &code_[i - 1];
-    const std::size_t form =
-        static_cast<std::size_t>(in.op) * kNumOperandForms + operandForm(in, prev);
-    threaded_.push_back({codeOf[form], in.dst, in.a, in.b, in.c});
+    const std::size_t op = static_cast<std::size_t>(in.op);
+    const std::size_t code =
+        (op * kNumOperandForms + form[i]) * kNumResultForms + (stored[i] ? kKeep : kDrop);
+    threaded_.push_back({codeOf[code], in.dst, in.a, in.b, in.c});
   }
   if (invariantEnd_ == code_.size()) threaded_.push_back({end, 0, 0, 0, 0});
   threaded_.push_back({end, 0, 0, 0, 0});
