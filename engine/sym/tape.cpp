@@ -255,6 +255,10 @@ void Tape::evalCached(const double* const* inputs, double* outputs, TapeCache& c
   X(IfElse) X(Homotopy)
 #define PNEUMO_TAPE_TABLE_OPS(X) \
   X(Table1D) X(Table1DSlope) X(Table2D) X(Table2DdX) X(Table2DdY) X(Table2DdXY)
+// The ops fused in pairs (the first's only reader the second), in the order fusedIndex numbers
+// them; PNEUMO_TAPE_FUSABLE_SECOND(X, OP1) pairs OP1 with each.
+#define PNEUMO_TAPE_FUSABLE(X) X(Add) X(Sub) X(Mul) X(Div)
+#define PNEUMO_TAPE_FUSABLE_SECOND(X, OP1) X(OP1, Add) X(OP1, Sub) X(OP1, Mul) X(OP1, Div)
 // Every op in the order of its enum value: the interpreter's jump table.
 #define PNEUMO_TAPE_OPS(X) X(Const) X(Symbol) PNEUMO_TAPE_APPLY_OPS(X) PNEUMO_TAPE_TABLE_OPS(X)
 // clang-format on
@@ -294,7 +298,16 @@ const void* const* interpret(const ThreadedInstr* ip, const double* constants,
 #define PNEUMO_TAPE_LABELS(OP)                                                         \
   &&op_##OP##_w, &&op_##OP##_w_drop, &&op_##OP##_a, &&op_##OP##_a_drop, &&op_##OP##_b, \
       &&op_##OP##_b_drop, &&op_##OP##_c, &&op_##OP##_c_drop,
-  static const void* const kCode[] = {PNEUMO_TAPE_OPS(PNEUMO_TAPE_LABELS) && op_End};
+#define PNEUMO_TAPE_FUSED_LABELS(OP1, OP2)                                                    \
+  &&fused_##OP1##_w_##OP2##_a, &&fused_##OP1##_w_##OP2##_a_drop, &&fused_##OP1##_w_##OP2##_b, \
+      &&fused_##OP1##_w_##OP2##_b_drop, &&fused_##OP1##_a_##OP2##_a,                          \
+      &&fused_##OP1##_a_##OP2##_a_drop, &&fused_##OP1##_a_##OP2##_b,                          \
+      &&fused_##OP1##_a_##OP2##_b_drop,
+#define PNEUMO_TAPE_FUSED_LABELS_OF(OP1) PNEUMO_TAPE_FUSABLE_SECOND(PNEUMO_TAPE_FUSED_LABELS, OP1)
+  static const void* const kCode[] = {PNEUMO_TAPE_OPS(PNEUMO_TAPE_LABELS) && op_End,
+                                      PNEUMO_TAPE_FUSABLE(PNEUMO_TAPE_FUSED_LABELS_OF)};
+#undef PNEUMO_TAPE_FUSED_LABELS_OF
+#undef PNEUMO_TAPE_FUSED_LABELS
 #undef PNEUMO_TAPE_LABELS
   if (ip == nullptr) return kCode;
   // The previous instruction's result.
@@ -338,6 +351,33 @@ const void* const* interpret(const ThreadedInstr* ip, const double* constants,
   PNEUMO_TAPE_APPLY_OPS(PNEUMO_TAPE_CASE)
 #undef PNEUMO_TAPE_CASE
 #undef PNEUMO_TAPE_BODY
+// A fused pair: the first instruction's value goes to the second in the register only, and
+// one dispatch runs both (the second instruction's fields are at ip[1]).
+#define PNEUMO_TAPE_FUSED_BODY(LABEL, FIRST, SECOND) \
+  LABEL:                                             \
+  last = (FIRST);                                    \
+  last = (SECOND);                                   \
+  work[ip[1].dst] = last;                            \
+  ip += 2;                                           \
+  goto * ip->code;                                   \
+  LABEL##_drop : last = (FIRST);                     \
+  last = (SECOND);                                   \
+  ip += 2;                                           \
+  goto * ip->code;
+#define PNEUMO_TAPE_FUSED_CASE(OP1, OP2)                                                           \
+  PNEUMO_TAPE_FUSED_BODY(fused_##OP1##_w_##OP2##_a, apply(Op::OP1, work[ip->a], work[ip->b], 0.0), \
+                         apply(Op::OP2, last, work[ip[1].b], 0.0))                                 \
+  PNEUMO_TAPE_FUSED_BODY(fused_##OP1##_w_##OP2##_b, apply(Op::OP1, work[ip->a], work[ip->b], 0.0), \
+                         apply(Op::OP2, work[ip[1].a], last, 0.0))                                 \
+  PNEUMO_TAPE_FUSED_BODY(fused_##OP1##_a_##OP2##_a, apply(Op::OP1, last, work[ip->b], 0.0),        \
+                         apply(Op::OP2, last, work[ip[1].b], 0.0))                                 \
+  PNEUMO_TAPE_FUSED_BODY(fused_##OP1##_a_##OP2##_b, apply(Op::OP1, last, work[ip->b], 0.0),        \
+                         apply(Op::OP2, work[ip[1].a], last, 0.0))
+#define PNEUMO_TAPE_FUSED_CASES_OF(OP1) PNEUMO_TAPE_FUSABLE_SECOND(PNEUMO_TAPE_FUSED_CASE, OP1)
+  PNEUMO_TAPE_FUSABLE(PNEUMO_TAPE_FUSED_CASES_OF)
+#undef PNEUMO_TAPE_FUSED_CASES_OF
+#undef PNEUMO_TAPE_FUSED_CASE
+#undef PNEUMO_TAPE_FUSED_BODY
 op_End:
   return nullptr;
 }
@@ -362,6 +402,23 @@ int slotsRead(const Instr& in, Operand f, std::uint32_t* slots) {
     if (static_cast<std::size_t>(f) != static_cast<std::size_t>(j) + 1) slots[n++] = operands[j];
   }
   return n;
+}
+
+// The position of op in PNEUMO_TAPE_FUSABLE, or -1.
+constexpr std::size_t kNumFusable = 4;
+int fusedIndex(Op op) {
+  switch (op) {
+    case Op::Add:
+      return 0;
+    case Op::Sub:
+      return 1;
+    case Op::Mul:
+      return 2;
+    case Op::Div:
+      return 3;
+    default:
+      return -1;
+  }
 }
 
 }  // namespace
@@ -390,13 +447,34 @@ void Tape::thread() {
   }
   threaded_.clear();
   threaded_.reserve(code_.size() + 2);
+  const auto codeFor = [&](std::size_t i) {
+    const std::size_t op = static_cast<std::size_t>(code_[i].op);
+    return codeOf[(op * kNumOperandForms + form[i]) * kNumResultForms +
+                  (stored[i] ? kKeep : kDrop)];
+  };
+  const void* const* fusedCodeOf = codeOf + std::size(kOpOrder) * kFormsPerOp + 1;
   for (std::size_t i = 0; i < code_.size(); ++i) {
     if (i == invariantEnd_) threaded_.push_back({end, 0, 0, 0, 0});
     const Instr& in = code_[i];
-    const std::size_t op = static_cast<std::size_t>(in.op);
-    const std::size_t code =
-        (op * kNumOperandForms + form[i]) * kNumResultForms + (stored[i] ? kKeep : kDrop);
-    threaded_.push_back({codeOf[code], in.dst, in.a, in.b, in.c});
+    threaded_.push_back({codeFor(i), in.dst, in.a, in.b, in.c});
+    // The next instruction, in the same part, takes this one's value from the register only.
+    if (i + 1 == code_.size() || i + 1 == invariantEnd_ || stored[i]) continue;
+    const int first = fusedIndex(in.op), second = fusedIndex(code_[i + 1].op);
+    const Operand f = form[i], g = form[i + 1];
+    if (first < 0 || second < 0 || (f != kFromWork && f != kAFromLast) ||
+        (g != kAFromLast && g != kBFromLast)) {
+      continue;
+    }
+    const std::size_t fused =
+        (((static_cast<std::size_t>(first) * kNumFusable + static_cast<std::size_t>(second)) * 2 +
+          (f == kAFromLast ? 1 : 0)) *
+             2 +
+         (g == kBFromLast ? 1 : 0)) *
+            kNumResultForms +
+        (stored[i + 1] ? kKeep : kDrop);
+    threaded_.back().code = fusedCodeOf[fused];
+    const Instr& next = code_[++i];
+    threaded_.push_back({codeFor(i), next.dst, next.a, next.b, next.c});
   }
   if (invariantEnd_ == code_.size()) threaded_.push_back({end, 0, 0, 0, 0});
   threaded_.push_back({end, 0, 0, 0, 0});
@@ -408,6 +486,8 @@ void Tape::run(std::size_t begin, const double* const* inputs, double* work) con
 }
 
 #undef PNEUMO_TAPE_OPS
+#undef PNEUMO_TAPE_FUSABLE_SECOND
+#undef PNEUMO_TAPE_FUSABLE
 #undef PNEUMO_TAPE_TABLE_OPS
 #undef PNEUMO_TAPE_APPLY_OPS
 

@@ -238,7 +238,8 @@ TEST(TapeTest, CachedEvaluationSkipsInvariantInstructionsAndMatchesEval) {
 
 // The interpreter keeps each result in a register for the next instruction: an operand that is
 // the previous result, in any position (both positions of x * x, the condition or either branch
-// of a selection), gives the value the graph evaluates, for non-commutative ops too.
+// of a selection), gives the value the graph evaluates, for non-commutative ops too, and so do
+// the pairs of arithmetic ops it runs as one.
 TEST(TapeTest, OperandsThatAreThePreviousResultInEveryPosition) {
   Graph g;
   const Ex x = g.symbol(0), y = g.symbol(1), z = g.symbol(2);
@@ -253,6 +254,18 @@ TEST(TapeTest, OperandsThatAreThePreviousResultInEveryPosition) {
     if (op != Op::Sub) cases.push_back(g.make(op, last, last));
   }
   cases.push_back(g.make(Op::Sqrt, g.make(Op::Abs, last)));
+  // Pairs of arithmetic ops, which run as one instruction: the first reading the value before
+  // it or not, the second reading the first as either operand.
+  const Op arithmetic[] = {Op::Add, Op::Sub, Op::Mul, Op::Div};
+  for (Op first : arithmetic) {
+    for (Op second : arithmetic) {
+      // Operands loaded before the pair, so that each reads the instruction just before it.
+      for (const Ex a : {g.make(first, x, z), g.make(first, last, x)}) {
+        cases.push_back(g.make(second, a, x));
+        cases.push_back(g.make(second, x, a));
+      }
+    }
+  }
   cases.push_back(g.ifElse(g.make(Op::Gt, x, z), y, z));
   cases.push_back(g.ifElse(z, last, y));
   cases.push_back(g.ifElse(z, y, last));
