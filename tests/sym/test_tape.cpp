@@ -254,18 +254,6 @@ TEST(TapeTest, OperandsThatAreThePreviousResultInEveryPosition) {
     if (op != Op::Sub) cases.push_back(g.make(op, last, last));
   }
   cases.push_back(g.make(Op::Sqrt, g.make(Op::Abs, last)));
-  // Pairs of arithmetic ops, which run as one instruction: the first reading the value before
-  // it or not, the second reading the first as either operand.
-  const Op arithmetic[] = {Op::Add, Op::Sub, Op::Mul, Op::Div};
-  for (Op first : arithmetic) {
-    for (Op second : arithmetic) {
-      // Operands loaded before the pair, so that each reads the instruction just before it.
-      for (const Ex a : {g.make(first, x, z), g.make(first, last, x)}) {
-        cases.push_back(g.make(second, a, x));
-        cases.push_back(g.make(second, x, a));
-      }
-    }
-  }
   cases.push_back(g.ifElse(g.make(Op::Gt, x, z), y, z));
   cases.push_back(g.ifElse(z, last, y));
   cases.push_back(g.ifElse(z, y, last));
@@ -285,6 +273,34 @@ TEST(TapeTest, OperandsThatAreThePreviousResultInEveryPosition) {
     double out = 0.0;
     t.eval(banks, &out, work.data());
     EXPECT_TRUE(sameValue(out, g.evaluate(e, symbolValue))) << g.toString(e, test::symbolName);
+  }
+  // Pairs of arithmetic ops and selections (the arithmetic pairs run as one instruction): the
+  // first reading the value before it or not, the second reading the first as each of its
+  // operands. A root before them loads the symbols, so that the first reads nothing from the
+  // instruction before it.
+  const Ex before = g.mul(g.mul(x, y), z);
+  const auto make = [&](Op op, Ex a, Ex b) {
+    return op == Op::IfElse ? g.ifElse(a, b, y) : g.make(op, a, b);
+  };
+  for (Op first : {Op::Add, Op::Sub, Op::Mul, Op::Div, Op::IfElse}) {
+    for (Op second : {Op::Add, Op::Sub, Op::Mul, Op::Div, Op::IfElse}) {
+      std::vector<Ex> pairs;
+      for (const Ex a : {make(first, x, z), make(first, last, x)}) {
+        pairs.push_back(make(second, a, x));
+        pairs.push_back(make(second, x, a));
+        // A false condition, so that the selection returns the pair's first.
+        if (second == Op::IfElse) pairs.push_back(g.ifElse(g.make(Op::Lt, z, x), z, a));
+      }
+      for (const Ex e : pairs) {
+        const Ex roots[] = {before, e};
+        const Tape t = Tape::compile(g, roots, test::bankZero);
+        std::vector<double> work(t.workSize());
+        double out[2] = {0.0, 0.0};
+        t.eval(banks, out, work.data());
+        EXPECT_TRUE(sameValue(out[1], g.evaluate(e, symbolValue)))
+            << g.toString(e, test::symbolName);
+      }
+    }
   }
 }
 
