@@ -298,11 +298,15 @@ const void* const* interpret(const ThreadedInstr* ip, const double* constants,
 #define PNEUMO_TAPE_LABELS(OP)                                                         \
   &&op_##OP##_w, &&op_##OP##_w_drop, &&op_##OP##_a, &&op_##OP##_a_drop, &&op_##OP##_b, \
       &&op_##OP##_b_drop, &&op_##OP##_c, &&op_##OP##_c_drop,
+// Per pair: the first in form w, a or b, the second taking it as a or b, each storing its
+// result or not.
 #define PNEUMO_TAPE_FUSED_LABELS(OP1, OP2)                                                    \
   &&fused_##OP1##_w_##OP2##_a, &&fused_##OP1##_w_##OP2##_a_drop, &&fused_##OP1##_w_##OP2##_b, \
       &&fused_##OP1##_w_##OP2##_b_drop, &&fused_##OP1##_a_##OP2##_a,                          \
       &&fused_##OP1##_a_##OP2##_a_drop, &&fused_##OP1##_a_##OP2##_b,                          \
-      &&fused_##OP1##_a_##OP2##_b_drop,
+      &&fused_##OP1##_a_##OP2##_b_drop, &&fused_##OP1##_b_##OP2##_a,                          \
+      &&fused_##OP1##_b_##OP2##_a_drop, &&fused_##OP1##_b_##OP2##_b,                          \
+      &&fused_##OP1##_b_##OP2##_b_drop,
 #define PNEUMO_TAPE_FUSED_LABELS_OF(OP1) PNEUMO_TAPE_FUSABLE_SECOND(PNEUMO_TAPE_FUSED_LABELS, OP1)
   static const void* const kCode[] = {PNEUMO_TAPE_OPS(PNEUMO_TAPE_LABELS) && op_End,
                                       PNEUMO_TAPE_FUSABLE(PNEUMO_TAPE_FUSED_LABELS_OF)};
@@ -372,6 +376,10 @@ const void* const* interpret(const ThreadedInstr* ip, const double* constants,
   PNEUMO_TAPE_FUSED_BODY(fused_##OP1##_a_##OP2##_a, apply(Op::OP1, last, work[ip->b], 0.0),        \
                          apply(Op::OP2, last, work[ip[1].b], 0.0))                                 \
   PNEUMO_TAPE_FUSED_BODY(fused_##OP1##_a_##OP2##_b, apply(Op::OP1, last, work[ip->b], 0.0),        \
+                         apply(Op::OP2, work[ip[1].a], last, 0.0))                                 \
+  PNEUMO_TAPE_FUSED_BODY(fused_##OP1##_b_##OP2##_a, apply(Op::OP1, work[ip->a], last, 0.0),        \
+                         apply(Op::OP2, last, work[ip[1].b], 0.0))                                 \
+  PNEUMO_TAPE_FUSED_BODY(fused_##OP1##_b_##OP2##_b, apply(Op::OP1, work[ip->a], last, 0.0),        \
                          apply(Op::OP2, work[ip[1].a], last, 0.0))
 #define PNEUMO_TAPE_FUSED_CASES_OF(OP1) PNEUMO_TAPE_FUSABLE_SECOND(PNEUMO_TAPE_FUSED_CASE, OP1)
   PNEUMO_TAPE_FUSABLE(PNEUMO_TAPE_FUSED_CASES_OF)
@@ -461,17 +469,15 @@ void Tape::thread() {
     if (i + 1 == code_.size() || i + 1 == invariantEnd_ || stored[i]) continue;
     const int first = fusedIndex(in.op), second = fusedIndex(code_[i + 1].op);
     const Operand f = form[i], g = form[i + 1];
-    if (first < 0 || second < 0 || (f != kFromWork && f != kAFromLast) ||
-        (g != kAFromLast && g != kBFromLast)) {
+    // The first in form w, a or b; the second takes it as a or b.
+    if (first < 0 || second < 0 || f == kCFromLast || (g != kAFromLast && g != kBFromLast)) {
       continue;
     }
+    const std::size_t pair =
+        static_cast<std::size_t>(first) * kNumFusable + static_cast<std::size_t>(second);
+    const std::size_t forms = static_cast<std::size_t>(f) * 2 + (g == kBFromLast ? 1 : 0);
     const std::size_t fused =
-        (((static_cast<std::size_t>(first) * kNumFusable + static_cast<std::size_t>(second)) * 2 +
-          (f == kAFromLast ? 1 : 0)) *
-             2 +
-         (g == kBFromLast ? 1 : 0)) *
-            kNumResultForms +
-        (stored[i + 1] ? kKeep : kDrop);
+        (pair * 6 + forms) * kNumResultForms + (stored[i + 1] ? kKeep : kDrop);
     threaded_.back().code = fusedCodeOf[fused];
     const Instr& next = code_[++i];
     threaded_.push_back({codeFor(i), next.dst, next.a, next.b, next.c});

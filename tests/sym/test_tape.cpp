@@ -242,8 +242,8 @@ TEST(TapeTest, CachedEvaluationSkipsInvariantInstructionsAndMatchesEval) {
 // the pairs of arithmetic ops it runs as one.
 TEST(TapeTest, OperandsThatAreThePreviousResultInEveryPosition) {
   Graph g;
-  const Ex x = g.symbol(0), y = g.symbol(1), z = g.symbol(2);
-  const double values[] = {0.7, -1.3, 2.5};
+  const Ex x = g.symbol(0), y = g.symbol(1), z = g.symbol(2), w = g.symbol(3);
+  const double values[] = {0.7, -1.3, 2.5, 0.3};
   auto symbolValue = [&](SymbolId id) { return values[id]; };
   const Ex last = g.sub(x, y);
   std::vector<Ex> cases;
@@ -275,9 +275,9 @@ TEST(TapeTest, OperandsThatAreThePreviousResultInEveryPosition) {
     EXPECT_TRUE(sameValue(out, g.evaluate(e, symbolValue))) << g.toString(e, test::symbolName);
   }
   // Pairs of arithmetic ops and selections (the arithmetic pairs run as one instruction): the
-  // first reading the value before it or not, the second reading the first as each of its
-  // operands. A root before them loads the symbols, so that the first reads nothing from the
-  // instruction before it.
+  // first reading the value before it as either operand or not at all, the second reading the
+  // first as each of its operands. A root before them loads the symbols, so that the first reads
+  // nothing from the instruction before it.
   const Ex before = g.mul(g.mul(x, y), z);
   const auto make = [&](Op op, Ex a, Ex b) {
     return op == Op::IfElse ? g.ifElse(a, b, y) : g.make(op, a, b);
@@ -285,7 +285,9 @@ TEST(TapeTest, OperandsThatAreThePreviousResultInEveryPosition) {
   for (Op first : {Op::Add, Op::Sub, Op::Mul, Op::Div, Op::IfElse}) {
     for (Op second : {Op::Add, Op::Sub, Op::Mul, Op::Div, Op::IfElse}) {
       std::vector<Ex> pairs;
-      for (const Ex a : {make(first, x, z), make(first, last, x)}) {
+      // The value before the first comes from ops that are never paired (sqrt, a load of w).
+      const Ex unpaired = g.make(Op::Sqrt, z);
+      for (const Ex a : {make(first, x, z), make(first, unpaired, x), make(first, x, w)}) {
         pairs.push_back(make(second, a, x));
         pairs.push_back(make(second, x, a));
         // A false condition, so that the selection returns the pair's first.
