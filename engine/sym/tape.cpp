@@ -259,6 +259,16 @@ void Tape::evalCached(const double* const* inputs, double* outputs, TapeCache& c
 // them; PNEUMO_TAPE_FUSABLE_SECOND(X, OP1) pairs OP1 with each.
 #define PNEUMO_TAPE_FUSABLE(X) X(Add) X(Sub) X(Mul) X(Div)
 #define PNEUMO_TAPE_FUSABLE_SECOND(X, OP1) X(OP1, Add) X(OP1, Sub) X(OP1, Mul) X(OP1, Div)
+// The forms of a pair, in the order pairForm numbers them: the first's operand form (w, a, b)
+// and result (keep, drop), then the second's; a dropped first is read by the second (a, b).
+#define PNEUMO_TAPE_SECOND_FORMS(X, OP1, F1, OP2)                                             \
+  X(OP1, F1, keep, OP2, w, keep) X(OP1, F1, keep, OP2, w, drop) X(OP1, F1, keep, OP2, a, keep) \
+  X(OP1, F1, keep, OP2, a, drop) X(OP1, F1, keep, OP2, b, keep) X(OP1, F1, keep, OP2, b, drop) \
+  X(OP1, F1, drop, OP2, a, keep) X(OP1, F1, drop, OP2, a, drop) X(OP1, F1, drop, OP2, b, keep) \
+  X(OP1, F1, drop, OP2, b, drop)
+#define PNEUMO_TAPE_PAIR_FORMS(X, OP1, OP2)                                        \
+  PNEUMO_TAPE_SECOND_FORMS(X, OP1, w, OP2) PNEUMO_TAPE_SECOND_FORMS(X, OP1, a, OP2) \
+  PNEUMO_TAPE_SECOND_FORMS(X, OP1, b, OP2)
 // Every op in the order of its enum value: the interpreter's jump table.
 #define PNEUMO_TAPE_OPS(X) X(Const) X(Symbol) PNEUMO_TAPE_APPLY_OPS(X) PNEUMO_TAPE_TABLE_OPS(X)
 // clang-format on
@@ -298,20 +308,15 @@ const void* const* interpret(const ThreadedInstr* ip, const double* constants,
 #define PNEUMO_TAPE_LABELS(OP)                                                         \
   &&op_##OP##_w, &&op_##OP##_w_drop, &&op_##OP##_a, &&op_##OP##_a_drop, &&op_##OP##_b, \
       &&op_##OP##_b_drop, &&op_##OP##_c, &&op_##OP##_c_drop,
-// Per pair: the first in form w, a or b, the second taking it as a or b, each storing its
-// result or not.
-#define PNEUMO_TAPE_FUSED_LABELS(OP1, OP2)                                                    \
-  &&fused_##OP1##_w_##OP2##_a, &&fused_##OP1##_w_##OP2##_a_drop, &&fused_##OP1##_w_##OP2##_b, \
-      &&fused_##OP1##_w_##OP2##_b_drop, &&fused_##OP1##_a_##OP2##_a,                          \
-      &&fused_##OP1##_a_##OP2##_a_drop, &&fused_##OP1##_a_##OP2##_b,                          \
-      &&fused_##OP1##_a_##OP2##_b_drop, &&fused_##OP1##_b_##OP2##_a,                          \
-      &&fused_##OP1##_b_##OP2##_a_drop, &&fused_##OP1##_b_##OP2##_b,                          \
-      &&fused_##OP1##_b_##OP2##_b_drop,
+#define PNEUMO_TAPE_FUSED_LABEL(OP1, F1, S1, OP2, F2, S2) \
+  &&fused_##OP1##_##F1##_##S1##_##OP2##_##F2##_##S2,
+#define PNEUMO_TAPE_FUSED_LABELS(OP1, OP2) PNEUMO_TAPE_PAIR_FORMS(PNEUMO_TAPE_FUSED_LABEL, OP1, OP2)
 #define PNEUMO_TAPE_FUSED_LABELS_OF(OP1) PNEUMO_TAPE_FUSABLE_SECOND(PNEUMO_TAPE_FUSED_LABELS, OP1)
   static const void* const kCode[] = {PNEUMO_TAPE_OPS(PNEUMO_TAPE_LABELS) && op_End,
                                       PNEUMO_TAPE_FUSABLE(PNEUMO_TAPE_FUSED_LABELS_OF)};
 #undef PNEUMO_TAPE_FUSED_LABELS_OF
 #undef PNEUMO_TAPE_FUSED_LABELS
+#undef PNEUMO_TAPE_FUSED_LABEL
 #undef PNEUMO_TAPE_LABELS
   if (ip == nullptr) return kCode;
   // The previous instruction's result.
@@ -355,37 +360,40 @@ const void* const* interpret(const ThreadedInstr* ip, const double* constants,
   PNEUMO_TAPE_APPLY_OPS(PNEUMO_TAPE_CASE)
 #undef PNEUMO_TAPE_CASE
 #undef PNEUMO_TAPE_BODY
-// A fused pair: the first instruction's value goes to the second in the register only, and
-// one dispatch runs both (the second instruction's fields are at ip[1]).
-#define PNEUMO_TAPE_FUSED_BODY(LABEL, FIRST, SECOND) \
-  LABEL:                                             \
-  last = (FIRST);                                    \
-  last = (SECOND);                                   \
-  work[ip[1].dst] = last;                            \
-  ip += 2;                                           \
-  goto * ip->code;                                   \
-  LABEL##_drop : last = (FIRST);                     \
-  last = (SECOND);                                   \
-  ip += 2;                                           \
+// A pair run as one instruction (its second's fields at ip[1]): the first in operand form F1
+// (w, a, b), stored or not (S1: keep, drop), then the second in form F2, where a or b is the
+// first's value and w reads nothing from it.
+#define PNEUMO_TAPE_FIRST_w(OP) apply(Op::OP, work[ip->a], work[ip->b], 0.0)
+#define PNEUMO_TAPE_FIRST_a(OP) apply(Op::OP, last, work[ip->b], 0.0)
+#define PNEUMO_TAPE_FIRST_b(OP) apply(Op::OP, work[ip->a], last, 0.0)
+#define PNEUMO_TAPE_SECOND_w(OP) apply(Op::OP, work[ip[1].a], work[ip[1].b], 0.0)
+#define PNEUMO_TAPE_SECOND_a(OP) apply(Op::OP, last, work[ip[1].b], 0.0)
+#define PNEUMO_TAPE_SECOND_b(OP) apply(Op::OP, work[ip[1].a], last, 0.0)
+#define PNEUMO_TAPE_STORE_FIRST_keep work[ip->dst] = last;
+#define PNEUMO_TAPE_STORE_FIRST_drop
+#define PNEUMO_TAPE_STORE_SECOND_keep work[ip[1].dst] = last;
+#define PNEUMO_TAPE_STORE_SECOND_drop
+#define PNEUMO_TAPE_FUSED_BODY(OP1, F1, S1, OP2, F2, S2)                                \
+  fused_##OP1##_##F1##_##S1##_##OP2##_##F2##_##S2 : last = PNEUMO_TAPE_FIRST_##F1(OP1); \
+  PNEUMO_TAPE_STORE_FIRST_##S1 last = PNEUMO_TAPE_SECOND_##F2(OP2);                     \
+  PNEUMO_TAPE_STORE_SECOND_##S2 ip += 2;                                                \
   goto * ip->code;
-#define PNEUMO_TAPE_FUSED_CASE(OP1, OP2)                                                           \
-  PNEUMO_TAPE_FUSED_BODY(fused_##OP1##_w_##OP2##_a, apply(Op::OP1, work[ip->a], work[ip->b], 0.0), \
-                         apply(Op::OP2, last, work[ip[1].b], 0.0))                                 \
-  PNEUMO_TAPE_FUSED_BODY(fused_##OP1##_w_##OP2##_b, apply(Op::OP1, work[ip->a], work[ip->b], 0.0), \
-                         apply(Op::OP2, work[ip[1].a], last, 0.0))                                 \
-  PNEUMO_TAPE_FUSED_BODY(fused_##OP1##_a_##OP2##_a, apply(Op::OP1, last, work[ip->b], 0.0),        \
-                         apply(Op::OP2, last, work[ip[1].b], 0.0))                                 \
-  PNEUMO_TAPE_FUSED_BODY(fused_##OP1##_a_##OP2##_b, apply(Op::OP1, last, work[ip->b], 0.0),        \
-                         apply(Op::OP2, work[ip[1].a], last, 0.0))                                 \
-  PNEUMO_TAPE_FUSED_BODY(fused_##OP1##_b_##OP2##_a, apply(Op::OP1, work[ip->a], last, 0.0),        \
-                         apply(Op::OP2, last, work[ip[1].b], 0.0))                                 \
-  PNEUMO_TAPE_FUSED_BODY(fused_##OP1##_b_##OP2##_b, apply(Op::OP1, work[ip->a], last, 0.0),        \
-                         apply(Op::OP2, work[ip[1].a], last, 0.0))
+#define PNEUMO_TAPE_FUSED_CASE(OP1, OP2) PNEUMO_TAPE_PAIR_FORMS(PNEUMO_TAPE_FUSED_BODY, OP1, OP2)
 #define PNEUMO_TAPE_FUSED_CASES_OF(OP1) PNEUMO_TAPE_FUSABLE_SECOND(PNEUMO_TAPE_FUSED_CASE, OP1)
   PNEUMO_TAPE_FUSABLE(PNEUMO_TAPE_FUSED_CASES_OF)
 #undef PNEUMO_TAPE_FUSED_CASES_OF
 #undef PNEUMO_TAPE_FUSED_CASE
 #undef PNEUMO_TAPE_FUSED_BODY
+#undef PNEUMO_TAPE_STORE_SECOND_drop
+#undef PNEUMO_TAPE_STORE_SECOND_keep
+#undef PNEUMO_TAPE_STORE_FIRST_drop
+#undef PNEUMO_TAPE_STORE_FIRST_keep
+#undef PNEUMO_TAPE_SECOND_b
+#undef PNEUMO_TAPE_SECOND_a
+#undef PNEUMO_TAPE_SECOND_w
+#undef PNEUMO_TAPE_FIRST_b
+#undef PNEUMO_TAPE_FIRST_a
+#undef PNEUMO_TAPE_FIRST_w
 op_End:
   return nullptr;
 }
@@ -429,6 +437,14 @@ int fusedIndex(Op op) {
   }
 }
 
+// The position of a pair's forms in PNEUMO_TAPE_PAIR_FORMS (first's operand form f and whether
+// it is stored, then the second's). A first that is not stored is read by the second.
+constexpr std::size_t kPairForms = 30;
+std::size_t pairForm(Operand f, bool storeFirst, Operand g, bool storeSecond) {
+  const std::size_t second = static_cast<std::size_t>(g) * 2 + (storeSecond ? 0 : 1);
+  return static_cast<std::size_t>(f) * 10 + (storeFirst ? second : 6 + second - 2);
+}
+
 }  // namespace
 
 void Tape::thread() {
@@ -465,19 +481,16 @@ void Tape::thread() {
     if (i == invariantEnd_) threaded_.push_back({end, 0, 0, 0, 0});
     const Instr& in = code_[i];
     threaded_.push_back({codeFor(i), in.dst, in.a, in.b, in.c});
-    // The next instruction, in the same part, takes this one's value from the register only.
-    if (i + 1 == code_.size() || i + 1 == invariantEnd_ || stored[i]) continue;
+    // Two arithmetic instructions in the same part run as one: the first in form w, a or b.
+    if (i + 1 == code_.size() || i + 1 == invariantEnd_) continue;
     const int first = fusedIndex(in.op), second = fusedIndex(code_[i + 1].op);
     const Operand f = form[i], g = form[i + 1];
-    // The first in form w, a or b; the second takes it as a or b.
-    if (first < 0 || second < 0 || f == kCFromLast || (g != kAFromLast && g != kBFromLast)) {
-      continue;
-    }
+    // (A first that is not stored is always read by the second.)
+    if (first < 0 || second < 0 || f == kCFromLast || (!stored[i] && g == kFromWork)) continue;
     const std::size_t pair =
         static_cast<std::size_t>(first) * kNumFusable + static_cast<std::size_t>(second);
-    const std::size_t forms = static_cast<std::size_t>(f) * 2 + (g == kBFromLast ? 1 : 0);
     const std::size_t fused =
-        (pair * 6 + forms) * kNumResultForms + (stored[i + 1] ? kKeep : kDrop);
+        pair * kPairForms + pairForm(f, stored[i] != 0, g, stored[i + 1] != 0);
     threaded_.back().code = fusedCodeOf[fused];
     const Instr& next = code_[++i];
     threaded_.push_back({codeFor(i), next.dst, next.a, next.b, next.c});
@@ -492,6 +505,8 @@ void Tape::run(std::size_t begin, const double* const* inputs, double* work) con
 }
 
 #undef PNEUMO_TAPE_OPS
+#undef PNEUMO_TAPE_PAIR_FORMS
+#undef PNEUMO_TAPE_SECOND_FORMS
 #undef PNEUMO_TAPE_FUSABLE_SECOND
 #undef PNEUMO_TAPE_FUSABLE
 #undef PNEUMO_TAPE_TABLE_OPS

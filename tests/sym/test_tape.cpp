@@ -274,10 +274,10 @@ TEST(TapeTest, OperandsThatAreThePreviousResultInEveryPosition) {
     t.eval(banks, &out, work.data());
     EXPECT_TRUE(sameValue(out, g.evaluate(e, symbolValue))) << g.toString(e, test::symbolName);
   }
-  // Pairs of arithmetic ops and selections (the arithmetic pairs run as one instruction): the
-  // first reading the value before it as either operand or not at all, the second reading the
-  // first as each of its operands. A root before them loads the symbols, so that the first reads
-  // nothing from the instruction before it.
+  // Pairs of arithmetic ops and selections (adjacent arithmetic ops run as one instruction): the
+  // first reading the value before it as either operand or not at all, stored or not, the
+  // second reading the first as each of its operands or not at all. A root before them loads the
+  // symbols, so that the first reads nothing from the instruction before it.
   const Ex before = g.mul(g.mul(x, y), z);
   const auto make = [&](Op op, Ex a, Ex b) {
     return op == Op::IfElse ? g.ifElse(a, b, y) : g.make(op, a, b);
@@ -290,6 +290,9 @@ TEST(TapeTest, OperandsThatAreThePreviousResultInEveryPosition) {
       for (const Ex a : {make(first, x, z), make(first, unpaired, x), make(first, x, w)}) {
         pairs.push_back(make(second, a, x));
         pairs.push_back(make(second, x, a));
+        // The first read again later (so stored), and a second that does not read it.
+        pairs.push_back(g.add(make(second, a, x), a));
+        pairs.push_back(g.sub(a, make(second, x, z)));
         // A false condition, so that the selection returns the pair's first.
         if (second == Op::IfElse) pairs.push_back(g.ifElse(g.make(Op::Lt, z, x), z, a));
       }
