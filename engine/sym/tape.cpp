@@ -160,7 +160,37 @@ Tape Tape::compile(const Graph& g, std::span<const Ex> roots,
   std::vector<std::uint32_t> slot(g.size(), 0);
   std::vector<std::uint32_t> freeSlots;
   std::unordered_map<std::uint32_t, std::uint32_t> tableIndex;
+  const auto newSlot = [&] {
+    if (freeSlots.empty()) return static_cast<std::uint32_t>(t.workSize_++);
+    const std::uint32_t s = freeSlots.back();
+    freeSlots.pop_back();
+    return s;
+  };
+  // A division by an invariant value becomes a multiplication by its reciprocal, computed with
+  // the invariant instructions (as -freciprocal-math: at most one more rounding; zeros,
+  // infinities and NaNs give the division's results). The divisors, in order of first use.
+  const auto dividesByInvariant = [&](const Node& n) {
+    return n.op == Op::Div && !invariant.empty() && invariant[n.b] != 0;
+  };
+  std::vector<Ex> divisors;
+  std::unordered_map<Ex, std::uint32_t> reciprocalSlot;
+  for (std::size_t i = numInvariant; i < order.size(); ++i) {
+    const Node& n = g.node(order[i]);
+    if (dividesByInvariant(n) && reciprocalSlot.emplace(n.b, 0).second) divisors.push_back(n.b);
+  }
+  std::size_t numReciprocals = 0;
   for (std::size_t i = 0; i < order.size(); ++i) {
+    // The reciprocals close the invariant part; their slots are never freed.
+    if (i == numInvariant && !divisors.empty()) {
+      const std::uint32_t one = newSlot();
+      t.code_.push_back({Op::Const, one, static_cast<std::uint32_t>(t.constants_.size()), 0, 0});
+      t.constants_.push_back(1.0);
+      for (Ex d : divisors) {
+        reciprocalSlot[d] = newSlot();
+        t.code_.push_back({Op::Div, reciprocalSlot[d], one, slot[d], 0});
+      }
+      numReciprocals = divisors.size() + 1;
+    }
     const Ex x = order[i];
     const Node& n = g.node(x);
     Instr in{n.op, 0, 0, 0, 0};
@@ -192,20 +222,20 @@ Tape Tape::compile(const Graph& g, std::span<const Ex> roots,
         if (!repeated && lastUse[operands[j]] == i) freeSlots.push_back(*fields[j]);
       }
       if (isTableOp(n.op)) in.c = tableField;
+      // (The divisor's slot is kept: the reciprocal's instruction read it.)
+      if (i >= numInvariant && dividesByInvariant(n)) {
+        in.op = Op::Mul;
+        in.b = reciprocalSlot[n.b];
+      }
     }
-    if (freeSlots.empty()) {
-      in.dst = static_cast<std::uint32_t>(t.workSize_++);
-    } else {
-      in.dst = freeSlots.back();
-      freeSlots.pop_back();
-    }
+    in.dst = newSlot();
     slot[x] = in.dst;
     t.code_.push_back(in);
   }
 
   t.outputSlots_.reserve(roots.size());
   for (Ex r : roots) t.outputSlots_.push_back(slot[r]);
-  t.invariantEnd_ = numInvariant;
+  t.invariantEnd_ = numInvariant + numReciprocals;
   t.thread();
   return t;
 }

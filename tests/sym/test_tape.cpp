@@ -4,6 +4,7 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <random>
 #include <string>
 #include <utility>
@@ -194,7 +195,8 @@ TEST(TapeTest, CachedEvaluationSkipsInvariantInstructionsAndMatchesEval) {
   const Tape hoisted = Tape::compile(g, roots, slotOf, std::uint64_t{1} << 1);
   EXPECT_EQ(plain.numInvariant(), 0u);
   EXPECT_GT(hoisted.numInvariant(), hoisted.instructions().size() / 10);
-  EXPECT_EQ(hoisted.instructions().size(), plain.instructions().size());
+  // The same instructions, and the reciprocals of the invariant divisors.
+  EXPECT_GE(hoisted.instructions().size(), plain.instructions().size());
   // The invariant part reads no input of bank 0.
   for (std::size_t i = 0; i < hoisted.numInvariant(); ++i) {
     const Instr& in = hoisted.instructions()[i];
@@ -206,13 +208,20 @@ TEST(TapeTest, CachedEvaluationSkipsInvariantInstructionsAndMatchesEval) {
   std::vector<double> work(plain.workSize()), want(roots.size()), got(roots.size());
   TapeCache cache;
   hoisted.prepare(cache);
+  std::vector<double> hoistedWork(hoisted.workSize()), plainValues(roots.size());
+  // evalCached gives eval's values bit for bit, and those of the tape without invariants up to
+  // the rounding of a reciprocal.
   const auto bitsEqual = [&] {
-    plain.eval(banks, want.data(), work.data());
+    hoisted.eval(banks, want.data(), hoistedWork.data());
     hoisted.evalCached(banks, got.data(), cache);
+    plain.eval(banks, plainValues.data(), work.data());
     for (std::size_t i = 0; i < roots.size(); ++i) {
       if (std::bit_cast<std::uint64_t>(got[i]) != std::bit_cast<std::uint64_t>(want[i]) &&
           !(std::isnan(got[i]) && std::isnan(want[i])))
         return false;
+      EXPECT_TRUE(sameValue(want[i], plainValues[i]) ||
+                  std::abs(want[i] - plainValues[i]) <= 1e-9 * std::abs(plainValues[i]))
+          << i << ": " << want[i] << " vs " << plainValues[i];
     }
     return true;
   };
@@ -304,6 +313,44 @@ TEST(TapeTest, OperandsThatAreThePreviousResultInEveryPosition) {
         t.eval(banks, out, work.data());
         EXPECT_TRUE(sameValue(out[1], g.evaluate(e, symbolValue)))
             << g.toString(e, test::symbolName);
+      }
+    }
+  }
+}
+
+// Divisions by an invariant value run as multiplications by its reciprocal, computed with the
+// invariant instructions: within one rounding of the division, and the division's results for
+// zeros, infinities and NaNs in either place.
+TEST(TapeTest, DivisionsByInvariantsMultiplyByTheReciprocal) {
+  Graph g;
+  const Ex x = g.symbol(0), c = g.symbol(1);
+  // Bank 0 varies (x), bank 1 is invariant (c); c appears in two divisions, one reciprocal.
+  auto slotOf = [](SymbolId id) { return InputSlot{id, 0}; };
+  const Ex roots[] = {g.div(x, c), g.div(g.add(x, g.constant(1.0)), c), g.div(c, x)};
+  const Tape t = Tape::compile(g, roots, slotOf, std::uint64_t{1} << 1);
+  int variantDivisions = 0, invariantDivisions = 0;
+  for (std::size_t i = 0; i < t.instructions().size(); ++i) {
+    if (t.instructions()[i].op != Op::Div) continue;
+    (i < t.numInvariant() ? invariantDivisions : variantDivisions) += 1;
+  }
+  EXPECT_EQ(invariantDivisions, 1);  // 1 / c
+  EXPECT_EQ(variantDivisions, 1);    // c / x
+  const double inf = std::numeric_limits<double>::infinity(), nan = std::nan("");
+  const double specials[] = {0.0, -0.0, 1.0, -3.0, 0.1, 7e-300, 1e300, inf, -inf, nan};
+  TapeCache cache;
+  for (double cv : specials) {
+    for (double xv : specials) {
+      const double bank0[] = {xv}, bank1[] = {cv};
+      const double* banks[] = {bank0, bank1};
+      double out[3];
+      t.evalCached(banks, out, cache);
+      const double want[] = {xv / cv, (xv + 1.0) / cv, cv / xv};
+      for (int k = 0; k < 3; ++k) {
+        const bool close = std::abs(out[k] - want[k]) <= 2.3e-16 * std::abs(want[k]);
+        EXPECT_TRUE(sameValue(out[k], want[k]) || close)
+            << k << ": x = " << xv << ", c = " << cv << ": " << out[k] << " vs " << want[k];
+        EXPECT_EQ(std::signbit(out[k]), std::signbit(want[k]))
+            << k << ": x = " << xv << ", c = " << cv;
       }
     }
   }
