@@ -1,8 +1,8 @@
 #include "engine/sym/tape.h"
 
 #include <algorithm>
-#include <bit>
 #include <cmath>
+#include <cstring>
 #include <iterator>
 #include <limits>
 #include <stdexcept>
@@ -179,6 +179,7 @@ Tape Tape::compile(const Graph& g, std::span<const Ex> roots,
     if (dividesByInvariant(n) && reciprocalSlot.emplace(n.b, 0).second) divisors.push_back(n.b);
   }
   std::size_t numReciprocals = 0;
+  std::vector<InputSlot> invariantReads;
   for (std::size_t i = 0; i < order.size(); ++i) {
     // The reciprocals close the invariant part; their slots are never freed.
     if (i == numInvariant && !divisors.empty()) {
@@ -202,7 +203,7 @@ Tape Tape::compile(const Graph& g, std::span<const Ex> roots,
       in.b = s.bank;
       in.c = s.index;
       t.banksRead_ |= s.bank < 64 ? std::uint64_t{1} << s.bank : 0;
-      if (i < numInvariant) t.invariantReads_.push_back(s);
+      if (i < numInvariant) invariantReads.push_back(s);
     } else {
       // A lookup names its table in c (operands use a and b).
       if (isTableOp(n.op)) {
@@ -236,6 +237,18 @@ Tape Tape::compile(const Graph& g, std::span<const Ex> roots,
   t.outputSlots_.reserve(roots.size());
   for (Ex r : roots) t.outputSlots_.push_back(slot[r]);
   t.invariantEnd_ = numInvariant + numReciprocals;
+  // One span per invariant bank read.
+  std::sort(invariantReads.begin(), invariantReads.end(), [](InputSlot p, InputSlot q) {
+    return p.bank != q.bank ? p.bank < q.bank : p.index < q.index;
+  });
+  for (const InputSlot& r : invariantReads) {
+    if (t.invariantSpans_.empty() || t.invariantSpans_.back().bank != r.bank) {
+      t.invariantSpans_.push_back({r.bank, r.index, 1});
+    } else {
+      t.invariantSpans_.back().count = r.index - t.invariantSpans_.back().first + 1;
+    }
+  }
+  for (const Span& span : t.invariantSpans_) t.invariantSpanTotal_ += span.count;
   t.thread();
   return t;
 }
@@ -248,24 +261,24 @@ void Tape::eval(const double* const* inputs, double* outputs, double* work) cons
 
 void Tape::prepare(TapeCache& cache) const {
   cache.work.assign(std::max<std::size_t>(workSize_, 1), 0.0);
-  cache.seen.assign(invariantReads_.size(), 0);
+  cache.seen.assign(invariantSpanTotal_, 0.0);
   cache.primed = false;
 }
 
 void Tape::evalCached(const double* const* inputs, double* outputs, TapeCache& cache) const {
-  if (cache.seen.size() != invariantReads_.size() || cache.work.size() < workSize_) prepare(cache);
-  // The invariant part again only when one of its inputs changed: one branch-free pass to find
-  // out, a second to remember the new values.
-  const auto bitsOf = [&](const InputSlot& s) {
-    return std::bit_cast<std::uint64_t>(inputs[s.bank][s.index]);
-  };
-  std::uint64_t changed = 0;
-  for (std::size_t k = 0; k < invariantReads_.size(); ++k)
-    changed |= bitsOf(invariantReads_[k]) ^ cache.seen[k];
-  const bool stale = !cache.primed || changed != 0;
-  if (changed != 0) {
-    for (std::size_t k = 0; k < invariantReads_.size(); ++k)
-      cache.seen[k] = bitsOf(invariantReads_[k]);
+  if (cache.seen.size() != invariantSpanTotal_ || cache.work.size() < workSize_) prepare(cache);
+  // The invariant part again only when one of its inputs changed, bit for bit: each span of
+  // invariant inputs against its copy from the last call.
+  bool stale = !cache.primed;
+  double* seen = cache.seen.data();
+  for (const Span& span : invariantSpans_) {
+    const double* now = inputs[span.bank] + span.first;
+    const std::size_t bytes = span.count * sizeof(double);
+    if (std::memcmp(now, seen, bytes) != 0) {
+      std::memcpy(seen, now, bytes);
+      stale = true;
+    }
+    seen += span.count;
   }
   double* work = cache.work.data();
   if (stale) run(0, inputs, work);

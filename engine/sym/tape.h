@@ -45,7 +45,7 @@ struct ThreadedInstr {
 // invariant inputs they were computed from.
 struct TapeCache {
   std::vector<double> work;
-  std::vector<std::uint64_t> seen;
+  std::vector<double> seen;
   bool primed = false;
 };
 
@@ -99,8 +99,13 @@ class Tape {
   std::size_t workSize_ = 0;
   // code_[0, invariantEnd_) depends on constants and invariant banks only.
   std::size_t invariantEnd_ = 0;
-  // The invariant inputs those instructions read.
-  std::vector<InputSlot> invariantReads_;
+  // The invariant inputs those instructions read: per bank, the span of indices from the
+  // first read to the last (compared as a whole, which is cheaper than one read at a time).
+  struct Span {
+    std::uint32_t bank, first, count;
+  };
+  std::vector<Span> invariantSpans_;
+  std::size_t invariantSpanTotal_ = 0;
   // Bit b set when an instruction reads inputs[b].
   std::uint64_t banksRead_ = 0;
   // Tables the lookups read (an instruction's c field indexes them).
