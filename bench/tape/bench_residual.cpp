@@ -5,6 +5,7 @@
 //   bench_residual models/KneeRig/KneeRigOpenLoop.mo --benchmark_repetitions=5
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -51,31 +52,33 @@ void useNative(bool native) {
   s.dae->useNative(native ? s.native->functions() : pneumo::sim::NativeFunctions{});
 }
 
-void residual(benchmark::State& state) {
+// Times call(dae) in the mode of argument 0 (0: the tape interpreter, 1: native code).
+template <typename Call>
+void timeCalls(benchmark::State& state, Call call) {
   Subject& s = subject();
   useNative(state.range(0) != 0);
   for (auto _ : state) {
-    s.dae->residual(0.0, s.y.data(), s.yp.data(), s.out.data());
+    call(*s.dae, s);
     benchmark::DoNotOptimize(s.out.data());
   }
+}
+
+void residual(benchmark::State& state) {
+  timeCalls(state, [](pneumo::sim::CompiledDae& dae, Subject& s) {
+    dae.residual(0.0, s.y.data(), s.yp.data(), s.out.data());
+  });
 }
 
 void jacobian(benchmark::State& state) {
-  Subject& s = subject();
-  useNative(state.range(0) != 0);
-  for (auto _ : state) {
-    s.dae->jacobian(0.0, s.y.data(), s.yp.data(), 1e3, s.out.data());
-    benchmark::DoNotOptimize(s.out.data());
-  }
+  timeCalls(state, [](pneumo::sim::CompiledDae& dae, Subject& s) {
+    dae.jacobian(0.0, s.y.data(), s.yp.data(), 1e3, s.out.data());
+  });
 }
 
 void roots(benchmark::State& state) {
-  Subject& s = subject();
-  useNative(state.range(0) != 0);
-  for (auto _ : state) {
-    s.dae->roots(0.0, s.y.data(), s.yp.data(), s.out.data());
-    benchmark::DoNotOptimize(s.out.data());
-  }
+  timeCalls(state, [](pneumo::sim::CompiledDae& dae, Subject& s) {
+    dae.roots(0.0, s.y.data(), s.yp.data(), s.out.data());
+  });
 }
 
 }  // namespace
