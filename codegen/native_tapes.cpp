@@ -3,6 +3,7 @@
 #include <dlfcn.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -73,6 +74,46 @@ std::string headOf(const std::string& text, int lines) {
   return out;
 }
 
+// The body of a tape's native function: the parameter-only instructions inside
+// `if (recompute)`, which keeps in kept[] the values the others read; then the others and the
+// outputs.
+std::string partedBody(TapePrinter& printer, const sym::Tape& tape, const BankReader& read) {
+  const std::size_t invariantEnd = tape.numInvariant(), end = tape.instructions().size();
+  std::vector<std::string> slot(tape.workSize());
+  std::string invariant, rest;
+  printer.printRange(tape, 0, invariantEnd, read, invariant, "    ", slot);
+  // The slots the rest reads (or returns) before writing them hold parameter-only values.
+  std::vector<char> written(tape.workSize(), 0), readFirst(tape.workSize(), 0);
+  for (std::size_t i = invariantEnd; i < end; ++i) {
+    const sym::Instr& in = tape.instructions()[i];
+    const std::uint32_t operands[3] = {in.a, in.b, in.c};
+    for (int k = 0; k < sym::arity(in.op); ++k) {
+      if (!written[operands[k]]) readFirst[operands[k]] = 1;
+    }
+    written[in.dst] = 1;
+  }
+  for (std::uint32_t s : tape.outputSlots()) {
+    if (!written[s]) readFirst[s] = 1;
+  }
+  // Computed ones (named v<i>) are kept; literals and bank reads are printed again.
+  std::size_t numKept = 0;
+  for (std::size_t s = 0; s < slot.size(); ++s) {
+    const bool named = slot[s].size() >= 2 && slot[s][0] == 'v' &&
+                       std::isdigit(static_cast<unsigned char>(slot[s][1]));
+    if (!readFirst[s] || !named) continue;
+    const std::string kept = "kept[" + std::to_string(numKept++) + "]";
+    invariant += "    " + kept + " = " + slot[s] + ";\n";
+    slot[s] = kept;
+  }
+  printer.printRange(tape, invariantEnd, end, read, rest, "  ", slot);
+  std::string body;
+  if (!invariant.empty()) body += "  if (recompute) {\n" + invariant + "  }\n";
+  body += "  (void)recompute;\n" + rest;
+  for (std::size_t i = 0; i < tape.outputSlots().size(); ++i)
+    body += "  out[" + std::to_string(i) + "] = " + slot[tape.outputSlots()[i]] + ";\n";
+  return body;
+}
+
 }  // namespace
 
 std::string nativeTapeSource(const structure::CompiledModel& model) {
@@ -86,13 +127,9 @@ std::string nativeTapeSource(const structure::CompiledModel& model) {
   for (const NativeTape& t : kTapes) {
     const sym::Tape& tape = t.tape(model);
     if (!compilable(tape)) continue;
-    std::string body;
-    const std::vector<std::string> outputs = printer.print(tape, read, body, "  ");
-    functions +=
-        "extern \"C\" void " + symbolName(t) + "(const double* const* in, double* out) {\n";
-    functions += "  (void)in;\n" + body;
-    for (std::size_t i = 0; i < outputs.size(); ++i)
-      functions += "  out[" + std::to_string(i) + "] = " + outputs[i] + ";\n";
+    functions += "extern \"C\" void " + symbolName(t) +
+                 "(const double* const* in, double* out, double* kept, int recompute) {\n";
+    functions += "  (void)in;\n  (void)kept;\n" + partedBody(printer, tape, read);
     functions += "}\n\n";
   }
   std::string src =

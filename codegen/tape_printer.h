@@ -52,8 +52,17 @@ class TapePrinter {
   // returns the C++ expression of each output.
   std::vector<std::string> print(const sym::Tape& tape, const BankReader& read, std::string& out,
                                  const std::string& indent, SharedScope* shared = nullptr);
+  // The statements of instructions [begin, end) only. slot holds the C++ expression of each work
+  // slot (workSize() entries, empty for none yet) and is updated, so that a second range can
+  // continue where a first one stopped.
+  void printRange(const sym::Tape& tape, std::size_t begin, std::size_t end, const BankReader& read,
+                  std::string& out, const std::string& indent, std::vector<std::string>& slot);
 
  private:
+  // The C++ expression of a computed instruction, its operands taken from slot.
+  std::string expression(const sym::Tape& tape, const sym::Instr& in,
+                         const std::vector<std::string>& slot);
+
   TableRegistry& tables_;
 };
 

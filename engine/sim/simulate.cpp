@@ -224,6 +224,9 @@ CompiledDae::CompiledDae(const structure::CompiledModel& model, std::vector<doub
   model.jacobianTape.prepare(jacobianCache_);
   ev.crossingTape.prepare(rootsCache_);
   model.outputTape.prepare(outputsCache_);
+  model.residualTape.prepare(nativeResidualCache_);
+  model.jacobianTape.prepare(nativeJacobianCache_);
+  ev.crossingTape.prepare(nativeRootsCache_);
 }
 
 Interrupted::Interrupted(double time, int signal)
@@ -236,7 +239,8 @@ void CompiledDae::residual(double t, const double* y, const double* yp, double* 
   scalars_[0] = t;
   const Banks banks = banksAt(y, yp);
   if (native_.residual) {
-    native_.residual(banks.data(), r);
+    const bool recompute = model_.residualTape.refreshInvariants(banks.data(), nativeResidualCache_);
+    native_.residual(banks.data(), r, nativeResidualCache_.work.data(), recompute ? 1 : 0);
   } else {
     model_.residualTape.evalCached(banks.data(), r, residualCache_);
   }
@@ -247,7 +251,8 @@ void CompiledDae::jacobian(double t, const double* y, const double* yp, double c
   scalars_[1] = cj;
   const Banks banks = banksAt(y, yp);
   if (native_.jacobian) {
-    native_.jacobian(banks.data(), values);
+    const bool recompute = model_.jacobianTape.refreshInvariants(banks.data(), nativeJacobianCache_);
+    native_.jacobian(banks.data(), values, nativeJacobianCache_.work.data(), recompute ? 1 : 0);
   } else {
     model_.jacobianTape.evalCached(banks.data(), values, jacobianCache_);
   }
@@ -262,7 +267,9 @@ void CompiledDae::eval(const sym::Tape& tape, double t, const double* y, const d
 void CompiledDae::roots(double t, const double* y, const double* yp, double* g) {
   scalars_[0] = t;
   if (native_.roots) {
-    native_.roots(banksAt(y, yp).data(), g);
+    const Banks banks = banksAt(y, yp);
+    const bool recompute = model_.events.crossingTape.refreshInvariants(banks.data(), nativeRootsCache_);
+    native_.roots(banks.data(), g, nativeRootsCache_.work.data(), recompute ? 1 : 0);
   } else {
     model_.events.crossingTape.evalCached(banksAt(y, yp).data(), g, rootsCache_);
   }

@@ -15,8 +15,11 @@
 namespace pneumo::sim {
 
 // Native code for the hot tapes (codegen/native_tapes.h), called with the tape banks in
-// structure::Bank order; a null member leaves that tape to the interpreter.
-using NativeFn = void (*)(const double* const* banks, double* out);
+// structure::Bank order; a null member leaves that tape to the interpreter. out = the tape's
+// outputs; kept holds its values on parameters alone between calls (the tape's workSize()
+// doubles), computed again when recompute is nonzero (the first call, and whenever an input
+// they read has changed: Tape::refreshInvariants).
+using NativeFn = void (*)(const double* const* banks, double* out, double* kept, int recompute);
 struct NativeFunctions {
   NativeFn residual = nullptr, jacobian = nullptr, roots = nullptr;
 };
@@ -143,6 +146,8 @@ class CompiledDae : public DaeSystem {
   mutable std::vector<double> work_;
   // The hot tapes' own work arrays, which keep their parameter-only values between calls.
   sym::TapeCache residualCache_, jacobianCache_, rootsCache_, outputsCache_;
+  // The same for the native functions (their parameter-only values and the inputs they came from).
+  sym::TapeCache nativeResidualCache_, nativeJacobianCache_, nativeRootsCache_;
   const volatile std::sig_atomic_t* interrupt_ = nullptr;
   NativeFunctions native_;
 };

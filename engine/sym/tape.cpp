@@ -259,16 +259,25 @@ void Tape::eval(const double* const* inputs, double* outputs, double* work) cons
   for (std::size_t i = 0; i < outputSlots_.size(); ++i) outputs[i] = work[outputSlots_[i]];
 }
 
+namespace {
+// Invariant parts up to this many instructions (reciprocals included) run at every call.
+constexpr std::size_t kAlwaysRerunInvariants = 32;
+}  // namespace
+
 void Tape::prepare(TapeCache& cache) const {
   cache.work.assign(std::max<std::size_t>(workSize_, 1), 0.0);
   cache.seen.assign(invariantSpanTotal_, 0.0);
   cache.primed = false;
 }
 
-void Tape::evalCached(const double* const* inputs, double* outputs, TapeCache& cache) const {
+bool Tape::refreshInvariants(const double* const* inputs, TapeCache& cache) const {
   if (cache.seen.size() != invariantSpanTotal_ || cache.work.size() < workSize_) prepare(cache);
-  // The invariant part again only when one of its inputs changed, bit for bit: each span of
-  // invariant inputs against its copy from the last call.
+  // A few instructions cost less to run again than their inputs cost to compare.
+  if (invariantEnd_ <= kAlwaysRerunInvariants) {
+    cache.primed = true;
+    return true;
+  }
+  // Each span of invariant inputs against its copy from the last call.
   bool stale = !cache.primed;
   double* seen = cache.seen.data();
   for (const Span& span : invariantSpans_) {
@@ -280,9 +289,15 @@ void Tape::evalCached(const double* const* inputs, double* outputs, TapeCache& c
     }
     seen += span.count;
   }
+  cache.primed = true;
+  return stale;
+}
+
+void Tape::evalCached(const double* const* inputs, double* outputs, TapeCache& cache) const {
+  // The invariant part again only when one of its inputs changed.
+  const bool stale = refreshInvariants(inputs, cache);
   double* work = cache.work.data();
   if (stale) run(0, inputs, work);
-  cache.primed = true;
   run(invariantEnd_ + 1, inputs, work);
   for (std::size_t i = 0; i < outputSlots_.size(); ++i) outputs[i] = work[outputSlots_[i]];
 }

@@ -69,6 +69,11 @@ class Tape {
   // invariant input differs (bit for bit) from the last call with this cache.
   // Allocation-free once cache is prepared (prepare(cache)).
   void evalCached(const double* const* inputs, double* outputs, TapeCache& cache) const;
+  // Whether the invariant instructions must run again for inputs: the cache is unprimed, an
+  // invariant input differs bit for bit from the last call, or they are so few that running
+  // them costs less than comparing. Remembers the inputs and marks the cache primed. For
+  // callers that run this tape's instructions some other way (native code).
+  bool refreshInvariants(const double* const* inputs, TapeCache& cache) const;
   // Sizes cache for this tape and marks it unprimed.
   void prepare(TapeCache& cache) const;
   // The leading instructions that depend on constants and invariant banks only.

@@ -26,12 +26,16 @@ codegen::NativeOptions cacheIn(const std::string& name) {
   return options;
 }
 
-// Tape and native function at the same banks.
-void expectSameValues(const sym::Tape& tape, sim::NativeFn native, const double* const* banks) {
+// Tape and native function at the same banks. cache carries the native function's
+// parameter-only values from call to call; they are computed again when refreshInvariants
+// says an input of theirs changed.
+void expectSameValues(const sym::Tape& tape, sim::NativeFn native, const double* const* banks,
+                      sym::TapeCache& cache) {
   std::vector<double> interpreted(tape.numOutputs()), compiled(tape.numOutputs(), -1.0);
   std::vector<double> work(std::max<std::size_t>(tape.workSize(), 1));
   tape.eval(banks, interpreted.data(), work.data());
-  native(banks, compiled.data());
+  const bool recompute = tape.refreshInvariants(banks, cache);
+  native(banks, compiled.data(), cache.work.data(), recompute ? 1 : 0);
   for (std::size_t i = 0; i < interpreted.size(); ++i) {
     // Bit for bit (NaN compares by being NaN on both sides).
     if (std::isnan(interpreted[i])) {
@@ -53,8 +57,15 @@ TEST(NativeTapes, KneeRigTapesMatchTheInterpreterBitForBit) {
   std::vector<double> y = dae.initialY(), yp(y.size(), 0.0);
   std::mt19937 random(7);
   std::uniform_real_distribution<double> spread(0.5, 1.5);
+  // The parameter-only values are kept from one trial to the next, until trial 10 changes the
+  // parameters.
+  sym::TapeCache residualKept, jacobianKept, rootsKept;
+  int recomputed = 0;
   for (int trial = 0; trial < 20; ++trial) {
     SCOPED_TRACE("trial " + std::to_string(trial));
+    if (trial == 10) {
+      for (double& p : dae.parameterBank()) p *= 1.001;
+    }
     // Start values, then random points around them (and y' of either sign).
     if (trial > 0) {
       for (std::size_t i = 0; i < y.size(); ++i) {
@@ -70,10 +81,14 @@ TEST(NativeTapes, KneeRigTapesMatchTheInterpreterBitForBit) {
                                                  dae.preBank().data(),
                                                  dae.relationBank().data(),
                                                  dae.sampleBank().data()};
-    expectSameValues(model.residualTape, native->functions().residual, banks);
-    expectSameValues(model.jacobianTape, native->functions().jacobian, banks);
-    expectSameValues(model.events.crossingTape, native->functions().roots, banks);
+    sym::TapeCache probe = residualKept;
+    recomputed += model.residualTape.refreshInvariants(banks, probe) ? 1 : 0;
+    expectSameValues(model.residualTape, native->functions().residual, banks, residualKept);
+    expectSameValues(model.jacobianTape, native->functions().jacobian, banks, jacobianKept);
+    expectSameValues(model.events.crossingTape, native->functions().roots, banks, rootsKept);
   }
+  // Computed at the first trial and when the parameters changed, reused at the others.
+  EXPECT_EQ(recomputed, 2);
 }
 
 TEST(NativeTapes, SimulationWritesTheSameRows) {
