@@ -313,7 +313,7 @@ void Tape::evalCached(const double* const* inputs, double* outputs, TapeCache& c
   X(IfElse) X(Homotopy)
 #define PNEUMO_TAPE_TABLE_OPS(X) \
   X(Table1D) X(Table1DSlope) X(Table2D) X(Table2DdX) X(Table2DdY) X(Table2DdXY)
-// The ops fused in pairs (the first's only reader the second), in the order fusedIndex numbers
+// The ops of which any two adjacent instructions run as one, in the order fusedIndex numbers
 // them; PNEUMO_TAPE_FUSABLE_SECOND(X, OP1) pairs OP1 with each.
 #define PNEUMO_TAPE_FUSABLE(X) X(Add) X(Sub) X(Mul) X(Div)
 #define PNEUMO_TAPE_FUSABLE_SECOND(X, OP1) X(OP1, Add) X(OP1, Sub) X(OP1, Mul) X(OP1, Div)
@@ -353,13 +353,18 @@ enum Operand : std::size_t { kFromWork, kAFromLast, kBFromLast, kCFromLast, kNum
 // only the next instruction reads it, from the register (kDrop).
 enum Result : std::size_t { kKeep, kDrop, kNumResultForms };
 constexpr std::size_t kFormsPerOp = std::size_t{kNumOperandForms} * kNumResultForms;
+// The ops in PNEUMO_TAPE_FUSABLE, and the forms of each pair (PNEUMO_TAPE_PAIR_FORMS).
+constexpr std::size_t kNumFusable = 4;
+constexpr std::size_t kPairForms = 30;
 
 // Runs threaded code from ip to its end marker. Direct threading (GCC's and Clang's labels as
 // values): each instruction holds the address of its op's code, and each op's code ends with
 // its own indirect jump to the next instruction's, which the branch predictor learns per op,
 // and no bounds check: the code ends with an end marker. Every op has a form per Operand and
-// Result. With ip == nullptr it runs nothing and returns the addresses, indexed by
-// (op * kNumOperandForms + operand form) * kNumResultForms + result form, then the end marker's.
+// Result, and any two adjacent arithmetic instructions run as one. With ip == nullptr it runs
+// nothing and returns the addresses, indexed by (op * kNumOperandForms + operand form) *
+// kNumResultForms + result form, then the end marker's, then the pairs' (pair * kPairForms +
+// pairForm).
 const void* const* interpret(const ThreadedInstr* ip, const double* constants,
                              const std::shared_ptr<const Table>* tables,
                              const double* const* inputs, double* work) {
@@ -376,6 +381,8 @@ const void* const* interpret(const ThreadedInstr* ip, const double* constants,
 #undef PNEUMO_TAPE_FUSED_LABELS
 #undef PNEUMO_TAPE_FUSED_LABEL
 #undef PNEUMO_TAPE_LABELS
+  static_assert(std::size(kCode) ==
+                std::size(kOpOrder) * kFormsPerOp + 1 + kNumFusable * kNumFusable * kPairForms);
   if (ip == nullptr) return kCode;
   // The previous instruction's result.
   double last = 0.0;
@@ -479,7 +486,6 @@ int slotsRead(const Instr& in, Operand f, std::uint32_t* slots) {
 }
 
 // The position of op in PNEUMO_TAPE_FUSABLE, or -1.
-constexpr std::size_t kNumFusable = 4;
 int fusedIndex(Op op) {
   switch (op) {
     case Op::Add:
@@ -497,7 +503,6 @@ int fusedIndex(Op op) {
 
 // The position of a pair's forms in PNEUMO_TAPE_PAIR_FORMS (first's operand form f and whether
 // it is stored, then the second's). A first that is not stored is read by the second.
-constexpr std::size_t kPairForms = 30;
 std::size_t pairForm(Operand f, bool storeFirst, Operand g, bool storeSecond) {
   const std::size_t second = static_cast<std::size_t>(g) * 2 + (storeSecond ? 0 : 1);
   return static_cast<std::size_t>(f) * 10 + (storeFirst ? second : 6 + second - 2);
