@@ -91,13 +91,15 @@ TEST(NativeTapes, KneeRigTapesMatchTheInterpreterBitForBit) {
   EXPECT_EQ(recomputed, 2);
 }
 
-TEST(NativeTapes, SimulationWritesTheSameRows) {
-  structure::CompiledModel model = compileExample("models/KneeRig/KneeRigOpenLoop.mo");
+// Simulates file to stop interpreted and natively: the same IDA statistics and rows.
+void expectSameRows(const std::string& file, const std::string& cacheName, double stop,
+                    std::vector<std::string> vars) {
+  structure::CompiledModel model = compileExample(file);
   std::unique_ptr<codegen::NativeTapes> native =
-      codegen::NativeTapes::build(model, cacheIn("knee-sim"));
+      codegen::NativeTapes::build(model, cacheIn(cacheName));
   sim::SimulationOptions options;
-  options.stop = 2.0;
-  options.vars = {"rig.shank.phi", "rig.flexor.p", "rig.extensor.p", "rig.valveF.pathPA.m_flow"};
+  options.stop = stop;
+  options.vars = std::move(vars);
   TableSink interpreted, compiled;
   const sim::SimulationResult a = sim::simulate(model, options, interpreted);
   options.native = native->functions();
@@ -108,6 +110,18 @@ TEST(NativeTapes, SimulationWritesTheSameRows) {
   for (std::size_t r = 0; r < interpreted.table.rows.size(); ++r) {
     ASSERT_EQ(interpreted.table.rows[r], compiled.table.rows[r]) << "row " << r;
   }
+}
+
+TEST(NativeTapes, SimulationWritesTheSameRows) {
+  expectSameRows("models/KneeRig/KneeRigOpenLoop.mo", "knee-sim", 2.0,
+                 {"rig.shank.phi", "rig.flexor.p", "rig.extensor.p", "rig.valveF.pathPA.m_flow"});
+}
+
+// The sampled EPSMC controller changes its discrete variables, which the native functions'
+// kept parameter-only values read, at every sample (1 kHz): they must be recomputed each time.
+TEST(NativeTapes, SampledControllerWritesTheSameRows) {
+  expectSameRows("models/KneeRig/KneeRigEPSMC.mo", "epsmc-sim", 0.2,
+                 {"theta_deg", "rig.u_flexor", "rig.u_extensor", "rig.flexor.p"});
 }
 
 TEST(NativeTapes, SecondBuildComesFromTheCache) {
