@@ -214,50 +214,49 @@ std::string TapePrinter::expression(const sym::Tape& tape, const sym::Instr& in,
 std::vector<std::string> TapePrinter::print(const sym::Tape& tape, const BankReader& read,
                                             std::string& out, const std::string& indent,
                                             SharedScope* shared) {
-  // The current expression held by each work slot, and (with a shared scope) the bank reads
-  // it depends on.
+  // The current expression held by each work slot.
   std::vector<std::string> slot(tape.workSize());
-  std::vector<std::set<std::string>> depends(shared ? tape.workSize() : 0);
+  std::vector<std::string> outputs;
+  if (!shared) {
+    printRange(tape, 0, tape.instructions().size(), read, out, indent, slot);
+    for (std::uint32_t s : tape.outputSlots()) outputs.push_back(slot[s]);
+    return outputs;
+  }
+  // With a shared scope: the bank reads each slot's expression depends on.
+  std::vector<std::set<std::string>> depends(tape.workSize());
   const std::vector<double>& constants = tape.constants();
   const auto& code = tape.instructions();
   for (std::size_t i = 0; i < code.size(); ++i) {
     const sym::Instr& in = code[i];
     if (in.op == Op::Const) {
       slot[in.dst] = literal(constants[in.a]);
-      if (shared) depends[in.dst].clear();
+      depends[in.dst].clear();
       continue;
     }
     if (in.op == Op::Symbol) {
       slot[in.dst] = read(in.b, in.c);
-      if (shared) depends[in.dst] = {slot[in.dst]};
+      depends[in.dst] = {slot[in.dst]};
       continue;
     }
     const std::string e = expression(tape, in, slot);
-    if (shared) {
-      std::set<std::string> deps = depends[in.a];
-      if (sym::arity(in.op) >= 2 || sym::isTableOp(in.op))
-        deps.insert(depends[in.b].begin(), depends[in.b].end());
-      if (sym::arity(in.op) >= 3 && !sym::isTableOp(in.op))
-        deps.insert(depends[in.c].begin(), depends[in.c].end());
-      auto known = shared->names.find(e);
-      if (known != shared->names.end()) {
-        slot[in.dst] = known->second;
-        depends[in.dst] = std::move(deps);
-        continue;
-      }
-      const std::string name = shared->prefix + std::to_string(i);
-      out += indent + "const double " + name + " = " + e + ";\n";
-      shared->names[e] = name;
-      shared->reads[name] = deps;
-      slot[in.dst] = name;
+    std::set<std::string> deps = depends[in.a];
+    if (sym::arity(in.op) >= 2 || sym::isTableOp(in.op))
+      deps.insert(depends[in.b].begin(), depends[in.b].end());
+    if (sym::arity(in.op) >= 3 && !sym::isTableOp(in.op))
+      deps.insert(depends[in.c].begin(), depends[in.c].end());
+    auto known = shared->names.find(e);
+    if (known != shared->names.end()) {
+      slot[in.dst] = known->second;
       depends[in.dst] = std::move(deps);
       continue;
     }
-    const std::string name = std::string("v").append(std::to_string(i));
+    const std::string name = shared->prefix + std::to_string(i);
     out += indent + "const double " + name + " = " + e + ";\n";
+    shared->names[e] = name;
+    shared->reads[name] = deps;
     slot[in.dst] = name;
+    depends[in.dst] = std::move(deps);
   }
-  std::vector<std::string> outputs;
   for (std::uint32_t s : tape.outputSlots()) outputs.push_back(slot[s]);
   return outputs;
 }

@@ -220,13 +220,12 @@ CompiledDae::CompiledDae(const structure::CompiledModel& model, std::vector<doub
     }
   }
   work_.resize(std::max<std::size_t>(work, 1));
-  model.residualTape.prepare(residualCache_);
-  model.jacobianTape.prepare(jacobianCache_);
-  ev.crossingTape.prepare(rootsCache_);
+  for (auto [tape, caches] : {std::pair{&model.residualTape, &residualCache_}, std::pair{&model.jacobianTape, &jacobianCache_},
+                              std::pair{&ev.crossingTape, &rootsCache_}}) {
+    tape->prepare(caches->interpreted);
+    tape->prepare(caches->native);
+  }
   model.outputTape.prepare(outputsCache_);
-  model.residualTape.prepare(nativeResidualCache_);
-  model.jacobianTape.prepare(nativeJacobianCache_);
-  ev.crossingTape.prepare(nativeRootsCache_);
 }
 
 Interrupted::Interrupted(double time, int signal)
@@ -237,24 +236,22 @@ Interrupted::Interrupted(double time, int signal)
 void CompiledDae::residual(double t, const double* y, const double* yp, double* r) {
   if (interrupt_ && *interrupt_) throw Interrupted(t, static_cast<int>(*interrupt_));
   scalars_[0] = t;
-  const Banks banks = banksAt(y, yp);
-  if (native_.residual) {
-    const bool recompute = model_.residualTape.refreshInvariants(banks.data(), nativeResidualCache_);
-    native_.residual(banks.data(), r, nativeResidualCache_.work.data(), recompute ? 1 : 0);
-  } else {
-    model_.residualTape.evalCached(banks.data(), r, residualCache_);
-  }
+  evalHot(model_.residualTape, native_.residual, residualCache_, banksAt(y, yp), r);
 }
 
 void CompiledDae::jacobian(double t, const double* y, const double* yp, double cj, double* values) {
   scalars_[0] = t;
   scalars_[1] = cj;
-  const Banks banks = banksAt(y, yp);
-  if (native_.jacobian) {
-    const bool recompute = model_.jacobianTape.refreshInvariants(banks.data(), nativeJacobianCache_);
-    native_.jacobian(banks.data(), values, nativeJacobianCache_.work.data(), recompute ? 1 : 0);
+  evalHot(model_.jacobianTape, native_.jacobian, jacobianCache_, banksAt(y, yp), values);
+}
+
+void CompiledDae::evalHot(const sym::Tape& tape, NativeFn native, HotCaches& caches, const Banks& banks,
+                          double* out) {
+  if (native) {
+    const bool recompute = tape.refreshInvariants(banks.data(), caches.native);
+    native(banks.data(), out, caches.native.work.data(), recompute ? 1 : 0);
   } else {
-    model_.jacobianTape.evalCached(banks.data(), values, jacobianCache_);
+    tape.evalCached(banks.data(), out, caches.interpreted);
   }
 }
 
@@ -266,13 +263,7 @@ void CompiledDae::eval(const sym::Tape& tape, double t, const double* y, const d
 
 void CompiledDae::roots(double t, const double* y, const double* yp, double* g) {
   scalars_[0] = t;
-  if (native_.roots) {
-    const Banks banks = banksAt(y, yp);
-    const bool recompute = model_.events.crossingTape.refreshInvariants(banks.data(), nativeRootsCache_);
-    native_.roots(banks.data(), g, nativeRootsCache_.work.data(), recompute ? 1 : 0);
-  } else {
-    model_.events.crossingTape.evalCached(banksAt(y, yp).data(), g, rootsCache_);
-  }
+  evalHot(model_.events.crossingTape, native_.roots, rootsCache_, banksAt(y, yp), g);
 }
 
 double CompiledDae::nominal(int i) const {

@@ -144,10 +144,15 @@ class CompiledDae : public DaeSystem {
   sym::Tape selectedOutputs_;
   const sym::Tape* outputTape_ = nullptr;
   mutable std::vector<double> work_;
-  // The hot tapes' own work arrays, which keep their parameter-only values between calls.
-  sym::TapeCache residualCache_, jacobianCache_, rootsCache_, outputsCache_;
-  // The same for the native functions (their parameter-only values and the inputs they came from).
-  sym::TapeCache nativeResidualCache_, nativeJacobianCache_, nativeRootsCache_;
+  // A hot tape's parameter-only values between calls, for the interpreter and for its native
+  // function (each with the inputs they came from: a run may switch between the two).
+  struct HotCaches {
+    sym::TapeCache interpreted, native;
+  };
+  // out = tape at banks, by its native function when there is one.
+  void evalHot(const sym::Tape& tape, NativeFn native, HotCaches& caches, const Banks& banks, double* out);
+  HotCaches residualCache_, jacobianCache_, rootsCache_;
+  sym::TapeCache outputsCache_;
   const volatile std::sig_atomic_t* interrupt_ = nullptr;
   NativeFunctions native_;
 };

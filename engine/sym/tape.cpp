@@ -334,6 +334,7 @@ void Tape::evalCached(const double* const* inputs, double* outputs, TapeCache& c
 namespace {
 #define PNEUMO_TAPE_OP_VALUE(OP) Op::OP,
 constexpr Op kOpOrder[] = {PNEUMO_TAPE_OPS(PNEUMO_TAPE_OP_VALUE)};
+constexpr Op kFusable[] = {PNEUMO_TAPE_FUSABLE(PNEUMO_TAPE_OP_VALUE)};
 #undef PNEUMO_TAPE_OP_VALUE
 constexpr bool listedInEnumOrder() {
   for (std::size_t i = 0; i < std::size(kOpOrder); ++i) {
@@ -354,7 +355,7 @@ enum Operand : std::size_t { kFromWork, kAFromLast, kBFromLast, kCFromLast, kNum
 enum Result : std::size_t { kKeep, kDrop, kNumResultForms };
 constexpr std::size_t kFormsPerOp = std::size_t{kNumOperandForms} * kNumResultForms;
 // The ops in PNEUMO_TAPE_FUSABLE, and the forms of each pair (PNEUMO_TAPE_PAIR_FORMS).
-constexpr std::size_t kNumFusable = 4;
+constexpr std::size_t kNumFusable = std::size(kFusable);
 constexpr std::size_t kPairForms = 30;
 
 // Runs threaded code from ip to its end marker. Direct threading (GCC's and Clang's labels as
@@ -487,18 +488,10 @@ int slotsRead(const Instr& in, Operand f, std::uint32_t* slots) {
 
 // The position of op in PNEUMO_TAPE_FUSABLE, or -1.
 int fusedIndex(Op op) {
-  switch (op) {
-    case Op::Add:
-      return 0;
-    case Op::Sub:
-      return 1;
-    case Op::Mul:
-      return 2;
-    case Op::Div:
-      return 3;
-    default:
-      return -1;
+  for (std::size_t i = 0; i < kNumFusable; ++i) {
+    if (kFusable[i] == op) return static_cast<int>(i);
   }
+  return -1;
 }
 
 // The position of a pair's forms in PNEUMO_TAPE_PAIR_FORMS (first's operand form f and whether
