@@ -153,6 +153,9 @@ std::string TapePrinter::expression(const sym::Tape& tape, const sym::Instr& in,
     case Op::Max:
       e = "pneumo::rt::tmax(" + a + ", " + b + ")";
       break;
+    case Op::PositiveMax:
+      e = "pneumo::rt::tpositivemax(" + a + ", " + b + ")";
+      break;
     case Op::Lt:
       e = "(" + a + " < " + b + " ? 1.0 : 0.0)";
       break;

@@ -20,6 +20,12 @@ inline double tsign(double a) { return a > 0.0 ? 1.0 : a < 0.0 ? -1.0 : a; }
 // Ties pick b; a NaN in a propagates.
 inline double tmin(double a, double b) { return (std::isnan(a) || a < b) ? a : b; }
 inline double tmax(double a, double b) { return (std::isnan(a) || a > b) ? a : b; }
+// A smooth max(a, 0) with width b: (a + sqrt(a^2 + b^2))/2, written without cancellation for a < 0.
+inline double tpositivemax(double a, double b) {
+  const double eps2 = b * b;
+  const double r = std::sqrt(a * a + eps2);
+  return a >= 0.0 ? 0.5 * (a + r) : (0.5 * eps2) / (r - a);
+}
 
 // A linear 1-D table y(x) (n breakpoints), or a bilinear 2-D table z(x, y)
 // with z stored row by row (x index major); held at the end values outside.

@@ -1574,13 +1574,10 @@ class Flattener {
     Ex num = g.zero(), den = g.zero();
     Ex eps = g.constant(1e-7);
     for (const auto& [rate, value] : others) {
-      // w = (rate + sqrt(rate^2 + eps^2))/2, a smooth max(rate, 0). Where the member draws
-      // from the node (rate < 0) the same value is written eps^2/(2 (sqrt(rate^2 + eps^2) - rate)):
-      // the sum would cancel to a few digits (w ~ eps^2/(4 |rate|)), and its finite differences
-      // drown in rounding.
-      Ex root = g.make(Op::Sqrt, g.add(g.mul(rate, rate), g.mul(eps, eps)));
-      Ex w = g.ifElse(g.make(Op::Ge, rate, g.zero()), g.mul(g.constant(0.5), g.add(rate, root)),
-                      g.div(g.mul(g.constant(0.5), g.mul(eps, eps)), g.sub(root, rate)));
+      // w = (rate + sqrt(rate^2 + eps^2))/2, a smooth max(rate, 0), one op (engine/sym/expr.h):
+      // where the member draws from the node (rate < 0) it is computed without the sum's
+      // cancellation, whose finite differences would drown in rounding.
+      Ex w = g.make(Op::PositiveMax, rate, eps);
       num = g.add(num, g.mul(w, value));
       den = g.add(den, w);
     }

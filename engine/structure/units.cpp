@@ -826,6 +826,7 @@ class Checker {
         return unify(operand(n.a), operand(n.b), operands, e);
       case Op::Min:
       case Op::Max:
+      case Op::PositiveMax:
         return unify(
             operand(n.a), operand(n.b),
             [&] { return std::string("the arguments of ") + sym::opName(n.op); }, e);

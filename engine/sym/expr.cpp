@@ -19,8 +19,8 @@ namespace {
 constexpr const char* kOpNames[] = {
     "const", "symbol", "-",    "+",     "-",    "*",     "/",    "^",    "sqrt", "exp",
     "log",   "log10",  "sin",  "cos",   "tan",  "asin",  "acos", "atan", "sinh", "cosh",
-    "tanh",  "abs",    "sign", "floor", "ceil", "atan2", "min",  "max",  "<",    "<=",
-    ">",     ">=",     "==",   "<>",    "and",  "or",    "not",  "if",   "homotopy",
+    "tanh",  "abs",    "sign", "floor", "ceil", "atan2", "min",  "max",  "positiveMax",
+    "<",     "<=",     ">",    ">=",    "==",   "<>",    "and",  "or",   "not",  "if",   "homotopy",
     "table1D", "table1DSlope", "table2D", "table2DdX", "table2DdY", "table2DdXY",
 };
 static_assert(std::size(kOpNames) == static_cast<std::size_t>(Op::Table2DdXY) + 1);
@@ -126,6 +126,12 @@ Ex chainRule(Graph& g, Ex e, const Node& n, Ex da, Ex db, Ex dc) {
     // max(a, b) - min(a, b) differentiates like a - b (as in an orifice's p_up - p_dn).
     case Op::Max:
       return g.ifElse(g.make(Op::Ge, a, b), da, db);
+    // d/dx = w/r and d/deps = eps/(2 r) with r = sqrt(x^2 + eps^2): exact on both branches,
+    // without the cancellation of (1 + x/r)/2 for x < 0.
+    case Op::PositiveMax: {
+      Ex r = g.make(Op::Sqrt, g.add(g.mul(a, a), g.mul(b, b)));
+      return g.div(g.add(g.mul(e, da), g.mul(g.mul(g.constant(0.5), b), db)), r);
+    }
     case Op::IfElse:
       return g.ifElse(a, db, dc);
     case Op::Homotopy:
@@ -254,6 +260,7 @@ int arity(Op op) {
     case Op::Table2DdXY:
     case Op::Min:
     case Op::Max:
+    case Op::PositiveMax:
     case Op::Add:
     case Op::Sub:
     case Op::Mul:

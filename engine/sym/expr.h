@@ -54,6 +54,10 @@ enum class Op : std::uint8_t {
   Atan2,
   Min,
   Max,
+  // positiveMax(x, eps): a smooth max(x, 0), (x + sqrt(x^2 + eps^2))/2, the flow weight of
+  // Modelica's stream mixing (written eps^2/(2 (sqrt(x^2 + eps^2) - x)) for x < 0, where the
+  // sum would cancel).
+  PositiveMax,
   // Relations and logic: values are 1.0 (true) or 0.0 (false).
   Lt,
   Le,

@@ -76,6 +76,12 @@ namespace {
       return std::isnan(a) || a < b ? a : b;
     case Op::Max:
       return std::isnan(a) || a > b ? a : b;
+    // The same operations as the expanded form flatten wrote before this op: bit for bit.
+    case Op::PositiveMax: {
+      const double eps2 = b * b;
+      const double r = std::sqrt(a * a + eps2);
+      return a >= 0.0 ? 0.5 * (a + r) : (0.5 * eps2) / (r - a);
+    }
     case Op::Lt:
       return a < b ? 1.0 : 0.0;
     case Op::Le:
@@ -308,7 +314,7 @@ void Tape::evalCached(const double* const* inputs, double* outputs, TapeCache& c
   X(Neg) X(Add) X(Sub) X(Mul) X(Div) X(Pow)                                                 \
   X(Sqrt) X(Exp) X(Log) X(Log10) X(Sin) X(Cos) X(Tan) X(Asin) X(Acos) X(Atan)               \
   X(Sinh) X(Cosh) X(Tanh) X(Abs) X(Sign) X(Floor) X(Ceil)                                   \
-  X(Atan2) X(Min) X(Max)                                                                    \
+  X(Atan2) X(Min) X(Max) X(PositiveMax)                                                     \
   X(Lt) X(Le) X(Gt) X(Ge) X(Eq) X(Ne) X(And) X(Or) X(Not)                                   \
   X(IfElse) X(Homotopy)
 #define PNEUMO_TAPE_TABLE_OPS(X) \

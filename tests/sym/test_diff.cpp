@@ -118,6 +118,27 @@ TEST_F(DiffTest, StepFunctionsAwayFromJumps) {
   }
 }
 
+// The stream-mixing weight positiveMax(x, eps) with the flattener's eps = 1e-7 kg/s: where a
+// member draws from its node (x << -eps) the weight is eps^2/(4 |x|) and its slope
+// eps^2/(4 x^2), both far below the rounding of x + sqrt(x^2 + eps^2). The derivative must keep
+// them to a few ulps, against the closed forms in long double.
+TEST_F(DiffTest, PositiveMaxSlopeKeepsItsDigitsFarFromZero) {
+  const Ex w = g.make(Op::PositiveMax, x, c(1e-7));
+  const Ex dw = g.diff(w, 0);
+  for (double xv : {-1e3, -1.0, -1e-5, -1e-7, 0.0, 1e-7, 1e-5, 1.0, 1e3}) {
+    SCOPED_TRACE(xv);
+    const long double e = 1e-7L, xl = xv, r = std::sqrt(xl * xl + e * e);
+    const long double weight = xl >= 0 ? (xl + r) / 2 : e * e / (2 * (r - xl));
+    const long double slope = weight / r;
+    const double at[] = {xv, 0.0};
+    auto valueOf = [&](SymbolId id) { return at[id]; };
+    EXPECT_NEAR(g.evaluate(w, valueOf), static_cast<double>(weight),
+                4e-16 * static_cast<double>(weight));
+    EXPECT_NEAR(g.evaluate(dw, valueOf), static_cast<double>(slope),
+                4e-16 * static_cast<double>(slope));
+  }
+}
+
 TEST_F(DiffTest, BinaryOpsMatchFiniteDifferences) {
   for (Op op : {Op::Add, Op::Sub, Op::Mul}) {
     SCOPED_TRACE(opName(op));
@@ -130,6 +151,8 @@ TEST_F(DiffTest, BinaryOpsMatchFiniteDifferences) {
   SCOPED_TRACE("atan2");
   checkDerivatives(g.make(Op::Atan2, p, q), {-2, 2}, {-2, 2},
                    [](double xv, double) { return std::abs(xv) > 0.1; });
+  SCOPED_TRACE("positiveMax");
+  checkDerivatives(g.make(Op::PositiveMax, p, q), {-2, 2}, {0.2, 2});
   for (Op op : {Op::Min, Op::Max}) {
     SCOPED_TRACE(opName(op));
     checkDerivatives(g.make(op, p, q), {-2, 2}, {-2, 2}, [](double xv, double yv) {

@@ -1,7 +1,10 @@
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <limits>
+#include <random>
 #include <stdexcept>
 #include <vector>
 
@@ -161,6 +164,8 @@ TEST_F(ExprTest, OpTables) {
   EXPECT_EQ(arity(Op::Ceil), 1);
   EXPECT_EQ(arity(Op::Not), 1);
   EXPECT_EQ(arity(Op::Atan2), 2);
+  EXPECT_EQ(arity(Op::PositiveMax), 2);
+  EXPECT_STREQ(opName(Op::PositiveMax), "positiveMax");
   EXPECT_EQ(arity(Op::Or), 2);
   EXPECT_EQ(arity(Op::IfElse), 3);
   EXPECT_STREQ(opName(Op::Sin), "sin");
@@ -194,7 +199,30 @@ TEST(ApplyOpTest, Semantics) {
   EXPECT_TRUE(std::isnan(applyOp(Op::Min, nan, 3, 0)));
   EXPECT_TRUE(std::isnan(applyOp(Op::Max, 3, nan, 0)));
   EXPECT_TRUE(std::isnan(applyOp(Op::Sign, nan, 0, 0)));
+  EXPECT_EQ(applyOp(Op::PositiveMax, 0, 2, 0), 1.0);
+  EXPECT_EQ(applyOp(Op::PositiveMax, 3, 4, 0), 4.0);
+  EXPECT_EQ(applyOp(Op::PositiveMax, -3, 4, 0), 1.0);
+  EXPECT_TRUE(std::isnan(applyOp(Op::PositiveMax, nan, 1, 0)));
   EXPECT_THROW(applyOp(Op::Const, 0, 0, 0), std::invalid_argument);
+}
+
+// positiveMax is one op for what the flattener wrote as an expression before: the same
+// operations, so the same values bit for bit (and the same simulations).
+TEST_F(ExprTest, PositiveMaxIsTheExpandedFormBitForBit) {
+  const Ex eps = g.constant(1e-7);
+  const Ex root = g.make(Op::Sqrt, g.add(g.mul(x, x), g.mul(eps, eps)));
+  const Ex expanded = g.ifElse(g.make(Op::Ge, x, g.zero()), g.mul(g.constant(0.5), g.add(x, root)),
+                               g.div(g.mul(g.constant(0.5), g.mul(eps, eps)), g.sub(root, x)));
+  const Ex op = g.make(Op::PositiveMax, x, eps);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> exponent(-12.0, 4.0);
+  std::vector<double> at = {0.0, -0.0, 1e-7, -1e-7, 1e300, -1e300, 5e-324};
+  for (int i = 0; i < 2000; ++i) at.push_back((i % 2 ? -1.0 : 1.0) * std::pow(10.0, exponent(rng)));
+  for (double v : at) {
+    auto valueOf = [&](SymbolId) { return v; };
+    const double a = g.evaluate(op, valueOf), b = g.evaluate(expanded, valueOf);
+    EXPECT_EQ(std::bit_cast<std::uint64_t>(a), std::bit_cast<std::uint64_t>(b)) << v;
+  }
 }
 
 TEST_F(ExprTest, ToStringArithmetic) {
