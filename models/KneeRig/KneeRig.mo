@@ -3,7 +3,8 @@
    A 7 bar (absolute) supply feeds two FESTO MPYE-5-M5-010-B proportional
    valves (Pneumo.Valves.ProportionalValve3Way), each filling and venting one
    FESTO DMSP-20-200N muscle (Pneumo.Actuators.Muscle, Tondu-Lopez force,
-   isothermal chamber). Each muscle is fixed to the thigh at one end; at the
+   isothermal chamber; the valve paths then take their upstream temperature
+   from the supply or the muscle, see streamTemperature). Each muscle is fixed to the thigh at one end; at the
    other a small end fitting (50 g) carries a force sensor and a 3 mm steel
    cable wound on the 30 mm pulley at the knee. The flexor cable turns the
    knee towards flexion (+theta), the extensor towards extension. The shank
@@ -28,6 +29,8 @@ model KneeRig "Knee exoskeleton: supply, two MPYE valves, two DMSP-20 muscles on
   parameter Real eps_extensor0(unit = "1") = 0.15 "Extensor contraction at theta = 0";
   parameter Pneumo.Types.AbsolutePressure p_muscle_start = 2.5e5 "Initial pressure of both muscles";
   parameter Pneumo.Types.Mass m_end = 0.05 "End fitting between muscle and cable (with the force sensor)";
+  parameter Boolean streamTemperature = flexor.thermo <> Pneumo.Types.Thermo.Isothermal or extensor.thermo <> Pneumo.Types.Thermo.Isothermal
+    "= true: the valve paths take their upstream temperature from the arriving gas (the library default); = false, the default while both muscles are isothermal: from the supply when filling and from the muscle when venting, the only temperatures such a rig has, without the algebraic loop of the valves' stream mixing";
   Pneumo.Interfaces.RealInput u_flexor "Flexor valve command (V)";
   Pneumo.Interfaces.RealInput u_extensor "Extensor valve command (V)";
   Pneumo.Interfaces.RealOutput theta_meas "Measured knee angle (rad)";
@@ -38,8 +41,12 @@ model KneeRig "Knee exoskeleton: supply, two MPYE valves, two DMSP-20 muscles on
   // Air supply and exhaust
   Pneumo.Sources.FixedPressure supply(p = p_supply) "Compressed-air supply";
   Pneumo.Sources.Atmosphere exhaust "Valve exhausts";
-  Pneumo.Valves.ProportionalValve3Way valveF "Flexor valve (MPYE-5-M5-010-B)";
-  Pneumo.Valves.ProportionalValve3Way valveE "Extensor valve (MPYE-5-M5-010-B)";
+  Pneumo.Valves.ProportionalValve3Way valveF(
+    pathPA(useStreamTemperature = streamTemperature, T = supply.T),
+    pathAR(useStreamTemperature = streamTemperature, T = flexor.T_start)) "Flexor valve (MPYE-5-M5-010-B)";
+  Pneumo.Valves.ProportionalValve3Way valveE(
+    pathPA(useStreamTemperature = streamTemperature, T = supply.T),
+    pathAR(useStreamTemperature = streamTemperature, T = extensor.T_start)) "Extensor valve (MPYE-5-M5-010-B)";
   // Muscles, fixed to the thigh at flange_a
   Pneumo.Actuators.Muscle flexor(p_start = p_muscle_start) "Flexor DMSP-20-200N";
   Pneumo.Actuators.Muscle extensor(p_start = p_muscle_start) "Extensor DMSP-20-200N";

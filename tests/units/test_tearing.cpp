@@ -395,19 +395,45 @@ TEST(TearingCompiled, StreamChainLoopStaysWholeAndLinear) {
   EXPECT_LT(large.model->report.jacobianNonZeros, 2.1 * small.model->report.jacobianNonZeros);
 }
 
-// The knee rig's valve loop (26 equations: the valves' flows and upstream temperatures through
-// the stream mixing at their ports) is torn to 6 variables for IDA (10 before redundant tearing
-// variables were dropped).
+// The knee rig's valve loop with the valve paths reading the stream temperature (26 equations:
+// the valves' flows and upstream temperatures through the stream mixing at their ports) is torn
+// to 6 variables for IDA (10 before redundant tearing variables were dropped).
 TEST(TearingCompiled, KneeRigValveLoopIsTorn) {
   lang::SourceManager sources;
-  CompiledModel m = compile(flattenFile(
-      sources, std::string(PNEUMO_SOURCE_DIR) + "/models/KneeRig/KneeRigOpenLoop.mo", {}));
+  LoadOptions load;
+  load.libraryPaths = {std::string(PNEUMO_SOURCE_DIR) + "/models/KneeRig"};
+  CompiledModel m = compile(flattenText(sources, "streams.mo",
+                                        "model Streams\n"
+                                        "  KneeRig rig(streamTemperature = true);\n"
+                                        "equation\n"
+                                        "  rig.u_flexor = 7;\n"
+                                        "  rig.u_extensor = 5;\n"
+                                        "end Streams;\n",
+                                        load));
   ASSERT_EQ(m.report.tornBlocks.size(), 1u);
   EXPECT_TRUE(m.report.tornBlocks[0].torn);
   EXPECT_EQ(m.report.tornBlocks[0].size, 26);
   EXPECT_EQ(m.report.tornBlocks[0].tearVariables.size(), 6u);
   EXPECT_EQ(m.report.eliminatedInLoops, 20);
   EXPECT_EQ(m.report.daeSize, 18);
+  expectValidBlocks(m);
+}
+
+// With its isothermal muscles (the default) the rig's valve paths take their upstream
+// temperature from the supply and the muscles: the flows leave the loop, and what remains are
+// the two linear loops of the enthalpies mixed at the valves' ports (4 equations, one tearing
+// variable each).
+TEST(TearingCompiled, IsothermalKneeRigKeepsOnlyTheEnthalpyLoops) {
+  lang::SourceManager sources;
+  CompiledModel m = compile(flattenFile(
+      sources, std::string(PNEUMO_SOURCE_DIR) + "/models/KneeRig/KneeRigOpenLoop.mo", {}));
+  ASSERT_EQ(m.report.tornBlocks.size(), 2u);
+  for (const TornBlock& b : m.report.tornBlocks) {
+    EXPECT_TRUE(b.torn);
+    EXPECT_EQ(b.size, 4);
+    EXPECT_EQ(b.tearVariables.size(), 1u);
+  }
+  EXPECT_EQ(m.report.daeSize, 14);
   expectValidBlocks(m);
 }
 
