@@ -262,13 +262,17 @@ void printCheck(const pneumo::structure::CompiledModel& model) {
   int largest = 0;
   for (int s : r.blockSizes) largest = std::max(largest, s);
   int tears = 0;
-  for (const pneumo::structure::TornBlock& b : r.tornBlocks) tears += static_cast<int>(b.tearVariables.size());
+  for (const pneumo::structure::TornBlock& b : r.tornBlocks) {
+    if (!b.closedForm) tears += static_cast<int>(b.tearVariables.size());
+  }
   std::printf("  BLT: %zu blocks, largest %d; algebraic loops: %zu, torn to %d iteration variable%s\n",
               r.blockSizes.size(), largest, r.tornBlocks.size(), tears, tears == 1 ? "" : "s");
   // Each loop's size and tearing variables (at most 12 loops and 8 names per loop listed).
   for (std::size_t k = 0; k < r.tornBlocks.size() && k < 12; ++k) {
     const pneumo::structure::TornBlock& b = r.tornBlocks[k];
-    if (b.torn) {
+    if (b.closedForm) {
+      std::printf("    loop %zu: %d equations, linear in one variable, solved in closed form:", k + 1, b.size);
+    } else if (b.torn) {
       std::printf("    loop %zu: %d equations, %zu solved explicitly, tearing:", k + 1, b.size, b.inner.size());
     } else {
       std::printf("    loop %zu: %d equations, kept whole for IDA (its %zu explicit equations would couple every tearing "

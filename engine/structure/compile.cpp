@@ -328,7 +328,9 @@ class Compiler {
     const std::vector<bool>& isState = isState_;
     std::vector<BltBlock> blocks = bltDecomposition(inc, m);
     std::unordered_map<SymbolId, Ex> solved;
-    for (const BltBlock& block : blocks) {
+    const std::vector<char> needed = blocksTheStatesNeed(inc, blocks);
+    for (std::size_t b = 0; b < blocks.size(); ++b) {
+      const BltBlock& block = blocks[b];
       cm_.report.blockSizes.push_back(static_cast<int>(block.equations.size()));
       // Tear algebraic loops: IDA (and generated code) keep the tearing variables, and the inner
       // variables that cannot be solved explicitly, unless the torn form is the denser one.
@@ -347,6 +349,7 @@ class Compiler {
         const TornBlock& torn = cm_.report.tornBlocks.back();
         cm_.report.blockTears.back() = static_cast<int>(torn.tearVariables.size());
         eliminateInner(torn, rs, eqs, vars, solved);
+        solveLinearLoop(needed[b] != 0, solved);
         continue;
       }
       if (block.equations.size() == 1 && !isState[roots_[block.variables[0]]]) {
@@ -420,6 +423,78 @@ class Compiler {
     daeVariables_.resize(firstDae);
     daeEquations_.insert(daeEquations_.end(), blockEquations.begin(), blockEquations.end());
     daeVariables_.insert(daeVariables_.end(), blockVariables.begin(), blockVariables.end());
+  }
+
+  // Which BLT blocks the state derivatives depend on, directly or through other blocks (the
+  // blocks come in dependency order), or the blocks of dynamic state selection read; the others
+  // only feed outputs.
+  std::vector<char> blocksTheStatesNeed(const Incidence& inc, const std::vector<BltBlock>& blocks) {
+    std::vector<int> blockOf(roots_.size(), -1);
+    for (std::size_t b = 0; b < blocks.size(); ++b) {
+      for (int v : blocks[b].variables) blockOf[v] = static_cast<int>(b);
+    }
+    std::vector<char> needed(blocks.size(), 0);
+    std::unordered_map<int, int> column;
+    for (std::size_t j = 0; j < roots_.size(); ++j) column[roots_[j]] = static_cast<int>(j);
+    for (int e : ir_.dynamicEquations) {
+      for (SymbolId s : g().symbols(residual_[e])) {
+        if (!isUnknownSymbol(s)) continue;
+        auto it = column.find(static_cast<int>(varOfSymbol(s)));
+        if (it != column.end()) needed[blockOf[it->second]] = 1;
+      }
+    }
+    for (std::size_t b = blocks.size(); b-- > 0;) {
+      for (int v : blocks[b].variables) needed[b] = needed[b] || isState_[roots_[v]];
+      if (!needed[b]) continue;
+      for (int e : blocks[b].equations) {
+        for (int v : inc.adj[e]) needed[blockOf[v]] = 1;
+      }
+    }
+    return needed;
+  }
+
+  // A torn loop left with one tearing variable t whose residual R is linear in it (the loops of
+  // mixed enthalpies: each outflow a flow-weighted mean of others) is solved in closed form,
+  // t = -R(0)/R', when every inner equation was solved explicitly: IDA does not carry t. R' must
+  // be free of unknowns, as for single equations, unless no state depends on the loop: then a
+  // vanishing R' can only spoil outputs (a mixing loop's R' = 1 - its product of mixing fractions,
+  // never zero while some member feeds it).
+  void solveLinearLoop(bool statesNeedIt, std::unordered_map<SymbolId, Ex>& solved) {
+    TornBlock& torn = cm_.report.tornBlocks.back();
+    if (!torn.torn || torn.tearVariables.size() != 1 || daeVariables_.empty() ||
+        daeVariables_.back() != torn.tearVariables[0])
+      return;
+    const int t = torn.tearVariables[0];
+    if (isState_[t]) return;
+    for (const auto& [eq, var] : torn.inner) {
+      if (cm_.varInfo[var].role != VarRole::Eliminated) return;
+    }
+    const SymbolId x = valueSymbol(t);
+    const Ex r = g().substitute(residual_[torn.residualEquations[0]], solved);
+    const Ex slope = g().diff(r, x);
+    if (g().isZero(slope)) return;
+    bool varies = false;
+    for (SymbolId s : g().symbols(slope)) {
+      if (s == x) return;
+      varies = varies || isUnknownSymbol(s);
+    }
+    if (varies && statesNeedIt) return;
+    const Ex value = g().neg(g().div(g().substitute(r, {{x, g().zero()}}), slope));
+    bool valueVaries = false;
+    for (SymbolId s : g().symbols(value)) valueVaries = valueVaries || isUnknownSymbol(s);
+    const std::unordered_map<SymbolId, Ex> closed{{x, value}};
+    for (const auto& [eq, var] : torn.inner) {
+      Ex& inner = solved[valueSymbol(var)];
+      inner = g().substitute(inner, closed);
+    }
+    solved[x] = value;
+    solvedVaries_[x] = valueVaries;
+    cm_.varInfo[t].role = VarRole::Eliminated;
+    daeEquations_.pop_back();
+    daeVariables_.pop_back();
+    torn.closedForm = true;
+    ++cm_.report.eliminated;
+    ++cm_.report.eliminatedInLoops;
   }
 
   // Solves equation eq for the algebraic variable var into solved when it is explicit in it.

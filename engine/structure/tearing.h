@@ -60,6 +60,9 @@ struct TornBlock {
   // False when the block went to the DAE whole because its torn residuals would reference more
   // unknowns than the block's equations do (compile.cpp).
   bool torn = true;
+  // True when the loop was linear in its one tearing variable and solved in closed form
+  // (compile.cpp): that variable is not an IDA unknown either.
+  bool closedForm = false;
 };
 
 // tearBlock over one BLT block, mapped to flat indices (flatEquations[i] is

@@ -48,7 +48,7 @@ TEST(Codegen, TankDischargeMatchesInterpreter) {
 }
 
 // The Newton matrix's LU: dense for a small system, sparse with fixed pivots for the knee rig
-// (14 unknowns, 48 entries: the sparse elimination needs far fewer than the dense n^3/3).
+// (12 unknowns, 38 entries: the sparse elimination needs far fewer than the dense n^3/3).
 TEST(Codegen, NewtonMatrixLuIsSparseWhenItNeedsFewerOperations) {
   const auto note = [](const codegen::Result& r) {
     for (const std::string& n : r.notes) {
@@ -58,7 +58,7 @@ TEST(Codegen, NewtonMatrixLuIsSparseWhenItNeedsFewerOperations) {
   };
   const codegen::Result knee =
       generate(compileExample("models/KneeRig/KneeRigOpenLoop.mo"), "knee");
-  EXPECT_NE(note(knee).find("14 unknowns, 48 entries, sparse LU with fixed pivots"),
+  EXPECT_NE(note(knee).find("12 unknowns, 38 entries, sparse LU with fixed pivots"),
             std::string::npos)
       << note(knee);
   const codegen::Result msd =

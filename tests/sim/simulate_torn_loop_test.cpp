@@ -1,6 +1,7 @@
 // Algebraic loops reach IDA torn: the inner variables of a loop are solved explicitly into the
 // residuals and only the tearing variables (and inner variables whose coefficient varies) stay
-// IDA unknowns. Checked against closed forms.
+// IDA unknowns; a loop linear in its one tearing variable is solved in closed form when the
+// slope is constant or no state depends on the loop. Checked against closed forms.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -30,15 +31,27 @@ end LinearLoop;
 )";
 
 // The loop {a, b}: (1 + x) a = b + 1 with b = a/2, so a = 1/(1/2 + x); a's coefficient
-// varies with the state x, so a cannot be solved explicitly and stays an IDA unknown.
+// varies with the state x. der(x) = -x (1/2 + x) a = -x reads a: a stays an IDA unknown.
 constexpr const char* kVaryingCoefficient = R"(model VaryingCoefficient
+  Real x(start = 1, fixed = true);
+  Real a, b;
+equation
+  der(x) = -x*(0.5 + x)*a;
+  (1 + x)*a = b + 1;
+  b = 0.5*a;
+end VaryingCoefficient;
+)";
+
+// The same loop with der(x) = -x: no state depends on it, so it is solved in closed form,
+// a = -R(0)/R' with R' = 1/2 + x.
+constexpr const char* kVaryingCoefficientOutputsOnly = R"(model VaryingCoefficientOutputsOnly
   Real x(start = 1, fixed = true);
   Real a, b;
 equation
   der(x) = -x;
   (1 + x)*a = b + 1;
   b = 0.5*a;
-end VaryingCoefficient;
+end VaryingCoefficientOutputsOnly;
 )";
 
 struct LoopRun {
@@ -66,29 +79,49 @@ double largestError(const testing::TableSink& sink, const std::string& name,
   return error;
 }
 
-TEST(SimulateTornLoop, ConstantCoefficientLoopLeavesOneTearingVariable) {
+TEST(SimulateTornLoop, ConstantCoefficientLoopIsSolvedInClosedForm) {
   LoopRun run;
   simulateText(run, kLinearLoop);
   const structure::StructureReport& r = run.model.report;
   ASSERT_EQ(r.tornBlocks.size(), 1u);
   EXPECT_EQ(r.tornBlocks[0].tearVariables.size(), 1u);
-  EXPECT_EQ(r.eliminatedInLoops, 2);
-  // x and the tearing variable.
-  EXPECT_EQ(r.daeSize, 2);
+  EXPECT_TRUE(r.tornBlocks[0].closedForm);
+  EXPECT_EQ(r.eliminatedInLoops, 3);
+  // x alone.
+  EXPECT_EQ(r.daeSize, 1);
   EXPECT_LT(largestError(run.sink, "x", [](double x) { return x; }), 1e-6);
   EXPECT_LT(largestError(run.sink, "a", [](double x) { return 8 + 2 * x; }), 1e-6);
   EXPECT_LT(largestError(run.sink, "b", [](double x) { return 4 + 0.5 * x; }), 1e-6);
   EXPECT_LT(largestError(run.sink, "c", [](double x) { return 5 + 0.5 * x; }), 1e-6);
 }
 
-TEST(SimulateTornLoop, VaryingCoefficientStaysInTheDae) {
+TEST(SimulateTornLoop, VaryingCoefficientTheStatesNeedStaysInTheDae) {
   LoopRun run;
   simulateText(run, kVaryingCoefficient);
   const structure::StructureReport& r = run.model.report;
   ASSERT_EQ(r.tornBlocks.size(), 1u);
+  EXPECT_FALSE(r.tornBlocks[0].closedForm);
   const int a = run.model.flat.find("a");
   ASSERT_GE(a, 0);
   EXPECT_EQ(run.model.varInfo[a].role, structure::VarRole::Unknown);
+  EXPECT_EQ(r.daeSize, 2);
+  EXPECT_LT(largestError(run.sink, "x", [](double x) { return x; }), 1e-6);
+  EXPECT_LT(largestError(run.sink, "a", [](double x) { return 1 / (0.5 + x); }), 1e-6);
+  EXPECT_LT(largestError(run.sink, "b", [](double x) { return 0.5 / (0.5 + x); }), 1e-6);
+}
+
+TEST(SimulateTornLoop, VaryingCoefficientOnlyOutputsReadIsSolvedInClosedForm) {
+  LoopRun run;
+  simulateText(run, kVaryingCoefficientOutputsOnly);
+  const structure::StructureReport& r = run.model.report;
+  ASSERT_EQ(r.tornBlocks.size(), 1u);
+  EXPECT_TRUE(r.tornBlocks[0].closedForm);
+  EXPECT_EQ(r.daeSize, 1);
+  for (const char* name : {"a", "b"}) {
+    const int v = run.model.flat.find(name);
+    ASSERT_GE(v, 0);
+    EXPECT_EQ(run.model.varInfo[v].role, structure::VarRole::Eliminated) << name;
+  }
   EXPECT_LT(largestError(run.sink, "a", [](double x) { return 1 / (0.5 + x); }), 1e-6);
   EXPECT_LT(largestError(run.sink, "b", [](double x) { return 0.5 / (0.5 + x); }), 1e-6);
 }

@@ -195,8 +195,10 @@ void expectValidBlocks(CompiledModel& m) {
     for (int e : eqs)
       residuals.push_back(
           g.substitute(g.sub(m.flat.equations[e].lhs, m.flat.equations[e].rhs), known));
+    // A loop solved in closed form leaves its tearing variable to the outputs as well.
     for (int v : b.tearVariables)
-      EXPECT_EQ(m.varInfo[v].role, VarRole::Unknown) << m.flat.variables[v].name;
+      EXPECT_EQ(m.varInfo[v].role, b.closedForm ? VarRole::Eliminated : VarRole::Unknown)
+          << m.flat.variables[v].name;
     for (int v : vars) {
       EXPECT_TRUE(m.varInfo[v].role == VarRole::Unknown || m.varInfo[v].role == VarRole::Eliminated)
           << m.flat.variables[v].name;
@@ -238,8 +240,10 @@ end Loop;
     }
   }
   EXPECT_EQ(torn, 1);
-  // IDA solves the tearing variable alone.
-  EXPECT_EQ(r.daeSize, 1);
+  // The loop is linear in its tearing variable with a constant slope: solved in closed form,
+  // nothing is left for IDA.
+  EXPECT_TRUE(r.tornBlocks[0].closedForm);
+  EXPECT_EQ(r.daeSize, 0);
   expectValidBlocks(*c.model);
 }
 
@@ -304,8 +308,10 @@ end Bridge;
   EXPECT_EQ(r.tornBlocks[0].size, 12);
   EXPECT_EQ(r.tornBlocks[0].tearVariables.size(), 1u);
   EXPECT_EQ(r.tornBlocks[0].inner.size(), 11u);
-  EXPECT_EQ(r.eliminatedInLoops, 11);
-  EXPECT_EQ(r.daeSize, 1);
+  // Linear with constant coefficients: the guessed potential itself is solved in closed form.
+  EXPECT_TRUE(r.tornBlocks[0].closedForm);
+  EXPECT_EQ(r.eliminatedInLoops, 12);
+  EXPECT_EQ(r.daeSize, 0);
   expectValidBlocks(*c.model);
 }
 
@@ -422,7 +428,8 @@ TEST(TearingCompiled, KneeRigValveLoopIsTorn) {
 // With its isothermal muscles (the default) the rig's valve paths take their upstream
 // temperature from the supply and the muscles: the flows leave the loop, and what remains are
 // the two linear loops of the enthalpies mixed at the valves' ports (4 equations, one tearing
-// variable each).
+// variable each), which no state reads: they are solved in closed form, and IDA has the 12
+// states of the hand-written program.
 TEST(TearingCompiled, IsothermalKneeRigKeepsOnlyTheEnthalpyLoops) {
   lang::SourceManager sources;
   CompiledModel m = compile(flattenFile(
@@ -430,10 +437,11 @@ TEST(TearingCompiled, IsothermalKneeRigKeepsOnlyTheEnthalpyLoops) {
   ASSERT_EQ(m.report.tornBlocks.size(), 2u);
   for (const TornBlock& b : m.report.tornBlocks) {
     EXPECT_TRUE(b.torn);
+    EXPECT_TRUE(b.closedForm);
     EXPECT_EQ(b.size, 4);
     EXPECT_EQ(b.tearVariables.size(), 1u);
   }
-  EXPECT_EQ(m.report.daeSize, 14);
+  EXPECT_EQ(m.report.daeSize, 12);
   expectValidBlocks(m);
 }
 
