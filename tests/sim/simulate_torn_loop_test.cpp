@@ -54,6 +54,17 @@ equation
 end VaryingCoefficientOutputsOnly;
 )";
 
+// The same loop with a slope that vanishes from t = 1 on: a = 1/(1 - t) is infinite there.
+constexpr const char* kVanishingSlope = R"(model VanishingSlope
+  Real x(start = 1, fixed = true);
+  Real a, b;
+equation
+  der(x) = -x;
+  (max(0, 1 - time) + 0.5)*a = b + 1;
+  b = 0.5*a;
+end VanishingSlope;
+)";
+
 struct LoopRun {
   structure::CompiledModel model;
   testing::TableSink sink;
@@ -124,6 +135,23 @@ TEST(SimulateTornLoop, VaryingCoefficientOnlyOutputsReadIsSolvedInClosedForm) {
   }
   EXPECT_LT(largestError(run.sink, "a", [](double x) { return 1 / (0.5 + x); }), 1e-6);
   EXPECT_LT(largestError(run.sink, "b", [](double x) { return 0.5 / (0.5 + x); }), 1e-6);
+}
+
+// A closed form whose slope vanishes gives no false rows: the run stops at the first row with
+// an infinite value, naming the variable and the time, after the rows before it.
+TEST(SimulateTornLoop, AVanishingSlopeStopsTheRunNamingTheVariableAndTheTime) {
+  LoopRun run;
+  try {
+    simulateText(run, kVanishingSlope);
+    FAIL() << "the run went through";
+  } catch (const lang::ModelError& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find("'a' is Inf at t = 1:"), std::string::npos) << message;
+  }
+  EXPECT_TRUE(run.model.report.tornBlocks.at(0).closedForm);
+  ASSERT_GE(run.sink.times().size(), 100u);
+  EXPECT_LT(run.sink.times().back(), 1.0);
+  EXPECT_LT(largestError(run.sink, "x", [](double x) { return x; }), 1e-6);
 }
 
 }  // namespace
