@@ -1,5 +1,6 @@
-// The numeric semantics of the engine's tape operations, for generated code:
-// the same results as the interpreter (engine/sym/tape.cpp), op for op.
+// The numeric semantics of the engine's tape operations that are more than one C++ operation,
+// for generated code and for the interpreter (engine/sym/tape.cpp, which calls these): the same
+// results op for op.
 // Include guard, not #pragma once: generated folders carry their own copies of these
 // headers, and a program built from two of them (a controller and a plant) must see one.
 #ifndef PNEUMO_RUNTIME_TAPE_OPS_H_
@@ -9,7 +10,7 @@
 
 namespace pneumo::rt {
 
-// Squares and square roots take the fast path, as in the interpreter.
+// Squares and square roots, far more common than general powers, take a fast path.
 inline double tpow(double a, double b) {
   if (b == 2.0) return a * a;
   if (b == 0.5) return std::sqrt(a);
@@ -20,7 +21,8 @@ inline double tsign(double a) { return a > 0.0 ? 1.0 : a < 0.0 ? -1.0 : a; }
 // Ties pick b; a NaN in a propagates.
 inline double tmin(double a, double b) { return (std::isnan(a) || a < b) ? a : b; }
 inline double tmax(double a, double b) { return (std::isnan(a) || a > b) ? a : b; }
-// A smooth max(a, 0) with width b: (a + sqrt(a^2 + b^2))/2, written without cancellation for a < 0.
+// A smooth max(a, 0) with width b: (a + sqrt(a^2 + b^2))/2, written without cancellation for
+// a < 0 (the operations of the expanded form the flattener wrote before the op, bit for bit).
 inline double tpositivemax(double a, double b) {
   const double eps2 = b * b;
   const double r = std::sqrt(a * a + eps2);

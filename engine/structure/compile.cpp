@@ -264,8 +264,8 @@ class Compiler {
     for (int v : unknowns_) {
       if (cm_.varInfo[v].role == VarRole::Unknown && !dynamicVariable_.count(v)) roots_.push_back(v);
     }
-    std::unordered_map<int, int> column;
-    for (std::size_t j = 0; j < roots_.size(); ++j) column[roots_[j]] = static_cast<int>(j);
+    column_.clear();
+    for (std::size_t j = 0; j < roots_.size(); ++j) column_[roots_[j]] = static_cast<int>(j);
     std::vector<bool> isState(fm().variables.size(), false);
     for (int e : equations_) {
       for (SymbolId s : g().symbols(residual_[e])) {
@@ -284,7 +284,7 @@ class Compiler {
         int v = static_cast<int>(varOfSymbol(s));
         // States are known in the matching; their derivatives are what an equation determines.
         if (isState[v] != isDerSymbol(s)) continue;
-        int c = column.at(v);
+        int c = column_.at(v);
         if (std::find(inc.adj[i].begin(), inc.adj[i].end(), c) == inc.adj[i].end()) inc.adj[i].push_back(c);
       }
     }
@@ -434,13 +434,11 @@ class Compiler {
       for (int v : blocks[b].variables) blockOf[v] = static_cast<int>(b);
     }
     std::vector<char> needed(blocks.size(), 0);
-    std::unordered_map<int, int> column;
-    for (std::size_t j = 0; j < roots_.size(); ++j) column[roots_[j]] = static_cast<int>(j);
     for (int e : ir_.dynamicEquations) {
       for (SymbolId s : g().symbols(residual_[e])) {
         if (!isUnknownSymbol(s)) continue;
-        auto it = column.find(static_cast<int>(varOfSymbol(s)));
-        if (it != column.end()) needed[blockOf[it->second]] = 1;
+        auto it = column_.find(static_cast<int>(varOfSymbol(s)));
+        if (it != column_.end()) needed[blockOf[it->second]] = 1;
       }
     }
     for (std::size_t b = blocks.size(); b-- > 0;) {
@@ -473,22 +471,17 @@ class Compiler {
     const Ex r = g().substitute(residual_[torn.residualEquations[0]], solved);
     const Ex slope = g().diff(r, x);
     if (g().isZero(slope)) return;
-    bool varies = false;
-    for (SymbolId s : g().symbols(slope)) {
-      if (s == x) return;
-      varies = varies || isUnknownSymbol(s);
-    }
-    if (varies && statesNeedIt) return;
+    const std::vector<SymbolId> slopeSymbols = g().symbols(slope);
+    if (std::find(slopeSymbols.begin(), slopeSymbols.end(), x) != slopeSymbols.end()) return;
+    if (statesNeedIt && unknownsIn(slope) > 0) return;
     const Ex value = g().neg(g().div(g().substitute(r, {{x, g().zero()}}), slope));
-    bool valueVaries = false;
-    for (SymbolId s : g().symbols(value)) valueVaries = valueVaries || isUnknownSymbol(s);
     const std::unordered_map<SymbolId, Ex> closed{{x, value}};
     for (const auto& [eq, var] : torn.inner) {
       Ex& inner = solved[valueSymbol(var)];
       inner = g().substitute(inner, closed);
     }
     solved[x] = value;
-    solvedVaries_[x] = valueVaries;
+    solvedVaries_[x] = unknownsIn(value) > 0;
     cm_.varInfo[t].role = VarRole::Eliminated;
     daeEquations_.pop_back();
     daeVariables_.pop_back();
@@ -771,6 +764,8 @@ class Compiler {
   std::unordered_map<SymbolId, Ex> aliasMap_;
   std::vector<int> equations_;
   std::vector<int> roots_;
+  // The matching problem's column of each variable in roots_.
+  std::unordered_map<int, int> column_;
   std::vector<bool> isState_;
   std::vector<int> daeEquations_, daeVariables_;
   std::unordered_map<SymbolId, Ex> solved_;

@@ -9,6 +9,8 @@
 #include <string>
 #include <unordered_map>
 
+#include "runtime/tape_ops.h"
+
 namespace pneumo::sym {
 
 namespace {
@@ -27,11 +29,9 @@ namespace {
       return a * b;
     case Op::Div:
       return a / b;
+    // The ops with more to them than one C++ operation share the generated code's definitions.
     case Op::Pow:
-      // Squares and square roots are far more common than general powers.
-      if (b == 2.0) return a * a;
-      if (b == 0.5) return std::sqrt(a);
-      return std::pow(a, b);
+      return rt::tpow(a, b);
     case Op::Sqrt:
       return std::sqrt(a);
     case Op::Exp:
@@ -60,9 +60,8 @@ namespace {
       return std::tanh(a);
     case Op::Abs:
       return std::fabs(a);
-    // Zero and NaN map to themselves.
     case Op::Sign:
-      return a > 0.0 ? 1.0 : a < 0.0 ? -1.0 : a;
+      return rt::tsign(a);
     case Op::Floor:
       return std::floor(a);
     case Op::Ceil:
@@ -71,17 +70,13 @@ namespace {
       return std::atan2(a, b);
     case Op::Homotopy:
       return a;
-    // Ties pick b (as the derivative does); a NaN operand propagates.
+    // Ties pick b (as the derivative does).
     case Op::Min:
-      return std::isnan(a) || a < b ? a : b;
+      return rt::tmin(a, b);
     case Op::Max:
-      return std::isnan(a) || a > b ? a : b;
-    // The same operations as the expanded form flatten wrote before this op: bit for bit.
-    case Op::PositiveMax: {
-      const double eps2 = b * b;
-      const double r = std::sqrt(a * a + eps2);
-      return a >= 0.0 ? 0.5 * (a + r) : (0.5 * eps2) / (r - a);
-    }
+      return rt::tmax(a, b);
+    case Op::PositiveMax:
+      return rt::tpositivemax(a, b);
     case Op::Lt:
       return a < b ? 1.0 : 0.0;
     case Op::Le:

@@ -30,47 +30,34 @@ equation
 end LinearLoop;
 )";
 
-// The loop {a, b}: (1 + x) a = b + 1 with b = a/2, so a = 1/(1/2 + x); a's coefficient
-// varies with the state x. der(x) = -x (1/2 + x) a = -x reads a: a stays an IDA unknown.
-constexpr const char* kVaryingCoefficient = R"(model VaryingCoefficient
-  Real x(start = 1, fixed = true);
-  Real a, b;
-equation
-  der(x) = -x*(0.5 + x)*a;
-  (1 + x)*a = b + 1;
-  b = 0.5*a;
-end VaryingCoefficient;
-)";
+// The loop {a, b}: coefficient*a = b + 1 with b = a/2, a's coefficient varying with the state
+// x or the time, under der(x) = derX.
+std::string varyingLoop(const std::string& name, const std::string& derX,
+                        const std::string& coefficient) {
+  return "model " + name + "\n  Real x(start = 1, fixed = true);\n  Real a, b;\nequation\n" +
+         "  der(x) = " + derX + ";\n  (" + coefficient + ")*a = b + 1;\n  b = 0.5*a;\nend " + name +
+         ";\n";
+}
+
+// (1 + x) a = b + 1, so a = 1/(1/2 + x). der(x) = -x (1/2 + x) a = -x reads a: a stays an IDA
+// unknown.
+const std::string kVaryingCoefficient =
+    varyingLoop("VaryingCoefficient", "-x*(0.5 + x)*a", "1 + x");
 
 // The same loop with der(x) = -x: no state depends on it, so it is solved in closed form,
 // a = -R(0)/R' with R' = 1/2 + x.
-constexpr const char* kVaryingCoefficientOutputsOnly = R"(model VaryingCoefficientOutputsOnly
-  Real x(start = 1, fixed = true);
-  Real a, b;
-equation
-  der(x) = -x;
-  (1 + x)*a = b + 1;
-  b = 0.5*a;
-end VaryingCoefficientOutputsOnly;
-)";
+const std::string kVaryingCoefficientOutputsOnly =
+    varyingLoop("VaryingCoefficientOutputsOnly", "-x", "1 + x");
 
-// The same loop with a slope that vanishes from t = 1 on: a = 1/(1 - t) is infinite there.
-constexpr const char* kVanishingSlope = R"(model VanishingSlope
-  Real x(start = 1, fixed = true);
-  Real a, b;
-equation
-  der(x) = -x;
-  (max(0, 1 - time) + 0.5)*a = b + 1;
-  b = 0.5*a;
-end VanishingSlope;
-)";
+// A slope that vanishes from t = 1 on: a = 1/(1 - t) is infinite there.
+const std::string kVanishingSlope = varyingLoop("VanishingSlope", "-x", "max(0, 1 - time) + 0.5");
 
 struct LoopRun {
   structure::CompiledModel model;
   testing::TableSink sink;
 };
 
-void simulateText(LoopRun& run, const char* text) {
+void simulateText(LoopRun& run, const std::string& text) {
   lang::SourceManager sources;
   run.model = structure::compile(flattenText(sources, "loop.mo", text, {}));
   sim::SimulationOptions options;
