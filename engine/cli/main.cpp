@@ -64,7 +64,7 @@ commands:
   flatten   FILE.mo [--model NAME] [-L DIR]   print the flat model as Modelica-like text
   simulate  FILE.mo [--model NAME] [-L DIR] [--start T0] [--stop T] [--interval DT]
             [--rtol R] [--atol A] [--set NAME=VALUE ...] [--vars A,B,...] [-o OUT.csv] [--stats]
-            [--init start|steady] [--error-test states|all] [--compile]
+            [--init start|steady] [--error-test states|all] [--compile] [--vector-kernels pneumo|sundials]
   codegen   FILE.mo [--model NAME] [-L DIR] [--step DT] [--scheme sdirk3|sdirk2|bdf2|euler] [--newton N]
             [--dense-max N] -o DIR [--fmu]   fixed-step C++ for the rig (SIL and real-time
             builds), or an FMU; dense LU up to N unknowns (default 32), sparse above;
@@ -94,6 +94,9 @@ options:
                    the states only (each output row's algebraic values are then solved from
                    the interpolated states), or all; default: states for index-1 models, all
                    for index-reduced ones
+  --vector-kernels pneumo|sundials   (simulate) IDA's vector arithmetic: pneumo's optimised
+                   kernels (the default) or SUNDIALS' own serial vector operations, which
+                   give the same results bit for bit, more slowly
   -o OUT.csv       write the result there (default: standard output); the file appears
                    only when the run is complete, OUT.csv.part holds the rows until then
   --stats          print timing and solver statistics on standard error (simulate_ms
@@ -181,6 +184,12 @@ Arguments parseArguments(int argc, char** argv) {
       args.sim.errorTest = value(a);
       if (args.sim.errorTest != "states" && args.sim.errorTest != "all") {
         throw UsageError{"--error-test must be 'states' or 'all', got '" + args.sim.errorTest + "'"};
+      }
+    }
+    else if (a == "--vector-kernels") {
+      args.sim.vectorKernels = value(a);
+      if (args.sim.vectorKernels != "pneumo" && args.sim.vectorKernels != "sundials") {
+        throw UsageError{"--vector-kernels must be 'pneumo' or 'sundials', got '" + args.sim.vectorKernels + "'"};
       }
     }
     else if (a == "--init") {

@@ -1,6 +1,7 @@
 # The simulation stage: the IDA driver (more sources join this list later).
 add_library(pneumo_sim STATIC
   ida_solver.cpp
+  serial_kernels.cpp
   simulate.cpp
   initialization.cpp
   state_selection.cpp

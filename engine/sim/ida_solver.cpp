@@ -2,6 +2,8 @@
 // DaeSystem, and failure messages a user can act on.
 #include "engine/sim/ida_solver.h"
 
+#include "engine/sim/serial_kernels.h"
+
 #include <ida/ida.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
@@ -311,6 +313,7 @@ IdaSolver::Impl::Impl(DaeSystem& sys, double t0, std::span<const double> y0,
     if (!v) throw SolverError("could not allocate a SUNDIALS vector", t0);
     // Fused operations (one pass for IDA's linear combinations of its history vectors).
     N_VEnableFusedOps_Serial(v.get(), SUNTRUE);
+    if (options.optimizedVectorKernels) useOptimizedSerialKernels(v.get());
     return v;
   };
   yy = makeVector();

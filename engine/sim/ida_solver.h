@@ -35,6 +35,10 @@ struct IdaOptions {
   // With suppressAlgebraicFromErrorTest: solve at interpolated output times too (false when
   // nothing read there depends on the algebraic unknowns or y'); roots are always solved.
   bool projectOutputs = true;
+  // Vector arithmetic by the optimised kernels of serial_kernels.h (the same results bit for
+  // bit as SUNDIALS' serial vector, which Debian builds without optimisation); false keeps
+  // the library's own (simulate --vector-kernels sundials).
+  bool optimizedVectorKernels = true;
 };
 
 // Cumulative solver counters since construction (re-initialisations do not reset them).

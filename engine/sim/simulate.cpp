@@ -782,6 +782,10 @@ SimulationResult simulate(const structure::CompiledModel& model, const Simulatio
   }
   const bool statesOnly = options.errorTest.empty() ? model.report.index <= 1 : options.errorTest == "states";
   ida.suppressAlgebraicFromErrorTest = statesOnly;
+  if (options.vectorKernels != "pneumo" && options.vectorKernels != "sundials") {
+    throw ModelError({}, "--vector-kernels must be 'pneumo' or 'sundials', not '" + options.vectorKernels + "'");
+  }
+  ida.optimizedVectorKernels = options.vectorKernels == "pneumo";
   // Output rows between IDA's steps need the algebraic unknowns solved only when the columns,
   // the assertions or the relations checked there (crossings) read them or a derivative.
   const auto readsAlgebraic = [&dae](const sym::Tape& tape) {

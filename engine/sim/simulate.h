@@ -38,6 +38,9 @@ struct SimulationOptions {
   std::string errorTest;
   // Initialisation: "start" (start values and initial equations) or "steady" (der(x) = 0).
   std::string init = "start";
+  // Vector arithmetic inside IDA (--vector-kernels): "pneumo" (optimised kernels, the same
+  // results bit for bit) or "sundials" (the library's serial vector operations).
+  std::string vectorKernels = "pneumo";
   // Set asynchronously (e.g. by a signal handler) to the signal number to stop the run;
   // checked before every output step and in every residual evaluation.
   const volatile std::sig_atomic_t* interrupt = nullptr;

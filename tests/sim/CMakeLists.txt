@@ -1,14 +1,17 @@
 # Tests of the simulation stage: the IDA driver on hand-written DAE systems, with and without
-# the algebraic unknowns in the error test.
+# the algebraic unknowns in the error test, and its vector kernels against SUNDIALS' own.
 add_executable(test_sim
   ida_solver_test.cpp
   suppress_algebraic_test.cpp
+  serial_kernels_test.cpp
 )
 target_link_libraries(test_sim PRIVATE pneumo_sim GTest::gtest_main)
 gtest_discover_tests(test_sim)
 
-# simulate() on small models: with and without the algebraic unknowns in the error test, and
-# with algebraic loops torn for IDA.
-add_executable(test_sim_models simulate_algebraic_test.cpp simulate_torn_loop_test.cpp)
+# simulate() on small models: with and without the algebraic unknowns in the error test, with
+# algebraic loops torn for IDA, and with either vector kernels.
+add_executable(test_sim_models simulate_algebraic_test.cpp simulate_torn_loop_test.cpp
+                               simulate_kernels_test.cpp)
 target_link_libraries(test_sim_models PRIVATE pneumo_engine GTest::gtest_main)
+target_compile_definitions(test_sim_models PRIVATE PNEUMO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(test_sim_models)
