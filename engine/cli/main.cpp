@@ -281,6 +281,9 @@ void printCheck(const pneumo::structure::CompiledModel& model) {
     const pneumo::structure::TornBlock& b = r.tornBlocks[k];
     if (b.closedForm) {
       std::printf("    loop %zu: %d equations, linear in one variable, solved in closed form:", k + 1, b.size);
+    } else if (b.torn && b.maxFill > 0) {
+      std::printf("    loop %zu: %d equations, %zu solved explicitly, each from at most %d tearing variables, tearing:",
+                  k + 1, b.size, b.inner.size(), b.maxFill);
     } else if (b.torn) {
       std::printf("    loop %zu: %d equations, %zu solved explicitly, tearing:", k + 1, b.size, b.inner.size());
     } else {

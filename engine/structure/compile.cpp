@@ -30,6 +30,10 @@ namespace {
 
 // At most this many equations or variables are listed in one message.
 constexpr std::size_t kMaxListed = 12;
+// A loop whose torn form is denser than the loop itself is torn again with each inner variable
+// depending on at most this many tearing variables (tearing.h, maxFill) before it goes to IDA
+// whole.
+constexpr int kMaxFill = 4;
 
 class Compiler {
  public:
@@ -346,9 +350,20 @@ class Compiler {
           xs.push_back(isState[vars.back()] ? derSymbol(vars.back()) : valueSymbol(vars.back()));
         }
         cm_.report.tornBlocks.push_back(tearBltBlock(g(), rs, xs, eqs, vars));
-        const TornBlock& torn = cm_.report.tornBlocks.back();
+        bool kept = eliminateInner(cm_.report.tornBlocks.back(), rs, solved);
+        // Too dense torn: again with each inner variable in at most kMaxFill tearing variables.
+        if (!kept && cm_.report.tornBlocks.back().tearVariables.size() > static_cast<std::size_t>(kMaxFill)) {
+          cm_.report.tornBlocks.back() = tearBltBlock(g(), rs, xs, eqs, vars, kMaxFill);
+          kept = eliminateInner(cm_.report.tornBlocks.back(), rs, solved);
+        }
+        TornBlock& torn = cm_.report.tornBlocks.back();
         cm_.report.blockTears.back() = static_cast<int>(torn.tearVariables.size());
-        eliminateInner(torn, rs, eqs, vars, solved);
+        if (!kept) {
+          torn.torn = false;
+          daeEquations_.insert(daeEquations_.end(), eqs.begin(), eqs.end());
+          daeVariables_.insert(daeVariables_.end(), vars.begin(), vars.end());
+          continue;
+        }
         solveLinearLoop(needed[b] != 0, solved);
         continue;
       }
@@ -386,10 +401,14 @@ class Compiler {
   // determine a derivative, stay in the DAE with their variables. When the torn residuals would
   // reference more unknowns than the whole block does (a chain of stream mixings couples every
   // tearing variable to every other: the Jacobian would grow with the square of the chain), the
-  // elimination is undone and the block goes to the DAE whole.
-  void eliminateInner(const TornBlock& torn, std::span<const Ex> blockResiduals, std::span<const int> blockEquations,
-                      std::span<const int> blockVariables, std::unordered_map<SymbolId, Ex>& solved) {
+  // elimination is undone and false returned.
+  bool eliminateInner(const TornBlock& torn, std::span<const Ex> blockResiduals,
+                      std::unordered_map<SymbolId, Ex>& solved) {
     const std::size_t firstDae = daeEquations_.size();
+    // Incidences of the whole block (before any of its variables is eliminated) against those of
+    // the torn residuals (stopping once larger).
+    std::size_t whole = 0;
+    for (Ex r : blockResiduals) whole += unknownsIn(r);
     std::vector<int> eliminated;
     for (auto [eq, var] : torn.inner) {
       if (!isState_[var] && eliminate(eq, var, solved)) {
@@ -401,9 +420,6 @@ class Compiler {
     }
     daeEquations_.insert(daeEquations_.end(), torn.residualEquations.begin(), torn.residualEquations.end());
     daeVariables_.insert(daeVariables_.end(), torn.tearVariables.begin(), torn.tearVariables.end());
-    // Incidences of the whole block against those of the torn residuals (stopping once larger).
-    std::size_t whole = 0;
-    for (Ex r : blockResiduals) whole += unknownsIn(r);
     std::size_t tornCount = 0;
     for (std::size_t k = firstDae; k < daeEquations_.size() && tornCount <= whole; ++k) {
       tornCount += unknownsIn(g().substitute(residual_[daeEquations_[k]], solved));
@@ -411,9 +427,8 @@ class Compiler {
     if (tornCount <= whole) {
       cm_.report.eliminated += static_cast<int>(eliminated.size());
       cm_.report.eliminatedInLoops += static_cast<int>(eliminated.size());
-      return;
+      return true;
     }
-    cm_.report.tornBlocks.back().torn = false;
     for (int var : eliminated) {
       solved.erase(valueSymbol(var));
       solvedVaries_.erase(valueSymbol(var));
@@ -421,8 +436,7 @@ class Compiler {
     }
     daeEquations_.resize(firstDae);
     daeVariables_.resize(firstDae);
-    daeEquations_.insert(daeEquations_.end(), blockEquations.begin(), blockEquations.end());
-    daeVariables_.insert(daeVariables_.end(), blockVariables.begin(), blockVariables.end());
+    return false;
   }
 
   // Which BLT blocks the state derivatives depend on, directly or through other blocks (the

@@ -1,6 +1,7 @@
 #include "engine/structure/tearing.h"
 
 #include <algorithm>
+#include <iterator>
 #include <optional>
 #include <queue>
 #include <tuple>
@@ -99,11 +100,45 @@ std::string blockRegular(const BlockGraph& bg, int numVars) {
   return "";
 }
 
+// The tearing variables each known unknown depends on, through the inner equations solved so
+// far, kept up to a limit (0: no limit, nothing tracked). An inner variable that would depend on
+// more is torn instead.
+class FillLimit {
+ public:
+  FillLimit(int limit, int nv) : limit_(limit), deps_(limit > 0 ? nv : 0) {}
+
+  void tear(int v) {
+    if (limit_ > 0) deps_[v] = {v};
+  }
+
+  // Whether solving equation e for v keeps v within the limit; records v's dependencies if so.
+  bool solve(const BlockGraph& bg, int e, int v) {
+    if (limit_ <= 0) return true;
+    std::vector<int> merged;
+    for (int u : bg.eqVars[e]) {
+      if (u == v) continue;
+      std::vector<int> next;
+      std::set_union(merged.begin(), merged.end(), deps_[u].begin(), deps_[u].end(),
+                     std::back_inserter(next));
+      merged = std::move(next);
+      if (static_cast<int>(merged.size()) > limit_) return false;
+    }
+    deps_[v] = std::move(merged);
+    return true;
+  }
+
+ private:
+  int limit_;
+  std::vector<std::vector<int>> deps_;
+};
+
 // The inner sequence with the tearing variables tears known: every equation with one unknown
 // left that is solvable for it is made explicit, first come first served; empty when some
-// unknown is left over.
+// unknown is left over or an inner variable would depend on more than maxFill tearing variables.
 std::optional<std::vector<std::pair<int, int>>> propagate(const BlockGraph& bg, int nv,
-                                                          const std::vector<int>& tears) {
+                                                          const std::vector<int>& tears,
+                                                          int maxFill) {
+  FillLimit fill(maxFill, nv);
   const int n = static_cast<int>(bg.eqVars.size());
   std::vector<char> known(nv, 0), assigned(n, 0);
   std::vector<int> remaining(n);
@@ -120,7 +155,10 @@ std::optional<std::vector<std::pair<int, int>>> propagate(const BlockGraph& bg, 
   for (int i = 0; i < n; ++i) {
     if (remaining[i] == 1) queue.push_back(i);
   }
-  for (int v : tears) markKnown(v);
+  for (int v : tears) {
+    fill.tear(v);
+    markKnown(v);
+  }
   std::vector<std::pair<int, int>> inner;
   for (std::size_t head = 0; head < queue.size(); ++head) {
     int e = queue[head];
@@ -130,6 +168,7 @@ std::optional<std::vector<std::pair<int, int>>> propagate(const BlockGraph& bg, 
       if (!known[u]) v = u;
     }
     if (v < 0 || !edgeSolvable(bg, e, v)) continue;
+    if (!fill.solve(bg, e, v)) return std::nullopt;
     assigned[e] = 1;
     inner.push_back({e, v});
     markKnown(v);
@@ -141,14 +180,14 @@ std::optional<std::vector<std::pair<int, int>>> propagate(const BlockGraph& bg, 
 // Greedy tearing can pick a variable that the others would determine anyway: each tearing
 // variable, last first, is dropped when the rest still make every other unknown explicit.
 // Blocks with many tearing variables are left as they are (the pass costs tears x incidences).
-void dropRedundantTears(const BlockGraph& bg, int nv, Tearing& t) {
+void dropRedundantTears(const BlockGraph& bg, int nv, int maxFill, Tearing& t) {
   constexpr std::size_t kMaxTears = 64;
   if (t.tearVariables.size() < 2 || t.tearVariables.size() > kMaxTears) return;
   bool dropped = false;
   for (std::size_t k = t.tearVariables.size(); k-- > 0;) {
     std::vector<int> fewer = t.tearVariables;
     fewer.erase(fewer.begin() + static_cast<long>(k));
-    if (std::optional<std::vector<std::pair<int, int>>> inner = propagate(bg, nv, fewer)) {
+    if (std::optional<std::vector<std::pair<int, int>>> inner = propagate(bg, nv, fewer, maxFill)) {
       t.tearVariables = std::move(fewer);
       t.inner = std::move(*inner);
       dropped = true;
@@ -170,12 +209,13 @@ bool solvableFor(sym::Graph& g, Ex r, SymbolId x, std::span<const SymbolId> unkn
                   flatSymbols(g, r));
 }
 
-Tearing tearBlock(sym::Graph& g, std::span<const Ex> residuals,
-                  std::span<const SymbolId> unknowns) {
+Tearing tearBlock(sym::Graph& g, std::span<const Ex> residuals, std::span<const SymbolId> unknowns,
+                  int maxFill) {
   const int n = static_cast<int>(residuals.size());
   const int nv = static_cast<int>(unknowns.size());
   BlockGraph bg = blockGraph(g, residuals, unknowns);
   Tearing t;
+  FillLimit fill(maxFill, nv);
   std::vector<int> remaining(n);
   std::vector<char> known(nv, 0), assigned(n, 0);
   for (int i = 0; i < n; ++i) remaining[i] = static_cast<int>(bg.eqVars[i].size());
@@ -235,6 +275,13 @@ Tearing tearBlock(sym::Graph& g, std::span<const Ex> residuals,
       if (assigned[e] || remaining[e] != 1) continue;
       int v = lastUnknown(e);
       if (v < 0 || !edgeSolvable(bg, e, v)) continue;
+      // Over the fill limit: v is torn and e, with every unknown known, becomes a residual.
+      if (!fill.solve(bg, e, v)) {
+        t.tearVariables.push_back(v);
+        fill.tear(v);
+        markKnown(v);
+        continue;
+      }
       assigned[e] = 1;
       t.inner.push_back({e, v});
       for (int u : bg.eqVars[e]) --occurrences[u];
@@ -259,12 +306,13 @@ Tearing tearBlock(sym::Graph& g, std::span<const Ex> residuals,
       if (!known[v] && occ == occurrences[v] && cau == causal[v]) best = v;
     }
     t.tearVariables.push_back(best);
+    fill.tear(best);
     markKnown(best);
   }
   for (int i = 0; i < n; ++i) {
     if (!assigned[i]) t.residualEquations.push_back(i);
   }
-  dropRedundantTears(bg, nv, t);
+  dropRedundantTears(bg, nv, maxFill, t);
   return t;
 }
 
@@ -320,10 +368,11 @@ std::string checkTearing(sym::Graph& g, std::span<const Ex> residuals,
 
 TornBlock tearBltBlock(sym::Graph& g, std::span<const Ex> residuals,
                        std::span<const SymbolId> unknowns, std::span<const int> flatEquations,
-                       std::span<const int> flatVariables) {
-  Tearing t = tearBlock(g, residuals, unknowns);
+                       std::span<const int> flatVariables, int maxFill) {
+  Tearing t = tearBlock(g, residuals, unknowns, maxFill);
   TornBlock block;
   block.size = static_cast<int>(residuals.size());
+  block.maxFill = maxFill;
   for (int v : t.tearVariables) block.tearVariables.push_back(flatVariables[v]);
   for (int e : t.residualEquations) block.residualEquations.push_back(flatEquations[e]);
   for (const auto& [e, v] : t.inner) block.inner.push_back({flatEquations[e], flatVariables[v]});

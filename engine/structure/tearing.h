@@ -38,8 +38,12 @@ bool solvableFor(sym::Graph& g, sym::Ex r, sym::SymbolId x,
 // the lowest index) becomes a tearing variable. Deterministic, O(E log E) for
 // E incidences (plus the symbolic derivatives). The torn system is regular
 // whenever the block is: det J = det A det S with A the triangular inner part.
+// With maxFill > 0, an unknown that would be made explicit from equations depending on more
+// than maxFill tearing variables (through the inner equations before it) is torn instead, its
+// equation a residual: more tearing variables, but each inner variable and residual in few of
+// them, so a long chain of mixings gives a banded torn system instead of a dense one.
 Tearing tearBlock(sym::Graph& g, std::span<const sym::Ex> residuals,
-                  std::span<const sym::SymbolId> unknowns);
+                  std::span<const sym::SymbolId> unknowns, int maxFill = 0);
 
 // "" when t is a valid tearing of the block: every equation is inner or a
 // residual and every unknown inner or torn, exactly once; each inner equation
@@ -58,8 +62,10 @@ struct TornBlock {
   // (flat equation, flat variable) solved explicitly, in evaluation order.
   std::vector<std::pair<int, int>> inner;
   // False when the block went to the DAE whole because its torn residuals would reference more
-  // unknowns than the block's equations do (compile.cpp).
+  // unknowns than the block's equations do, with and without a fill limit (compile.cpp).
   bool torn = true;
+  // The fill limit of the tearing kept (tearBlock's maxFill; 0 for none).
+  int maxFill = 0;
   // True when the loop was linear in its one tearing variable and solved in closed form
   // (compile.cpp): that variable is not an IDA unknown either.
   bool closedForm = false;
@@ -69,6 +75,6 @@ struct TornBlock {
 // the flat equation of residuals[i], flatVariables[j] the variable of unknowns[j]).
 TornBlock tearBltBlock(sym::Graph& g, std::span<const sym::Ex> residuals,
                        std::span<const sym::SymbolId> unknowns, std::span<const int> flatEquations,
-                       std::span<const int> flatVariables);
+                       std::span<const int> flatVariables, int maxFill = 0);
 
 }  // namespace pneumo::structure

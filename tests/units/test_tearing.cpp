@@ -5,7 +5,9 @@
 // inner equations in a valid order.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <memory>
+#include <set>
 #include <string>
 #include <unordered_map>
 #include <unordered_set>
@@ -378,26 +380,51 @@ TEST(TearingCompiled, TwoPortVolumeChainHasNoLoopAndOnlyThePressures) {
   }
 }
 
-// Torn, the chain's residuals each reference every tearing variable (a Jacobian growing with
-// n^2: 2850 entries at n = 50, 41400 at n = 200): from a few volumes on, the torn residuals
-// reference more unknowns than the loop's equations and the loop goes to IDA whole, so the
-// Jacobian grows linearly. At 8 volumes the torn form is still the smaller one.
-TEST(TearingCompiled, StreamChainLoopStaysWholeAndLinear) {
+// The tearing variables each inner variable of block b depends on, through the inner equations
+// before it, computed from the flat equations (independently of tearing.cpp's bookkeeping).
+std::size_t largestFill(CompiledModel& m, const TornBlock& b) {
+  std::unordered_map<int, std::set<int>> deps;
+  for (int t : b.tearVariables) deps[t] = {t};
+  std::size_t largest = 0;
+  for (const auto& [e, v] : b.inner) {
+    std::set<int> mine;
+    const flat::Equation& eq = m.flat.equations[e];
+    for (SymbolId s : m.flat.graph.symbols(m.flat.graph.sub(eq.lhs, eq.rhs))) {
+      if (!flat::isVarSymbol(s)) continue;
+      auto it = deps.find(static_cast<int>(flat::varOfSymbol(s)));
+      if (it != deps.end() && it->first != v) mine.insert(it->second.begin(), it->second.end());
+    }
+    largest = std::max(largest, mine.size());
+    deps[v] = std::move(mine);
+  }
+  return largest;
+}
+
+// Torn plainly, the chain's mixed enthalpies follow each other from one end to the other, so
+// every residual references every tearing variable (a Jacobian growing with n^2: 2850 entries
+// at n = 50, 41400 at n = 200). Up to a few volumes that is still smaller than the loop itself;
+// beyond, the loop is torn again with each inner variable from at most 4 tearing variables:
+// more of them, but a banded Jacobian that grows linearly, and fewer unknowns than the whole
+// loop (7n + 1).
+TEST(TearingCompiled, StreamChainLoopIsTornWithBoundedFill) {
   Compiled few = compileText(volumeChain(8));
-  EXPECT_TRUE(few.model->report.tornBlocks.at(0).torn);
+  ASSERT_EQ(few.model->report.tornBlocks.size(), 1u);
+  EXPECT_TRUE(few.model->report.tornBlocks[0].torn);
+  EXPECT_EQ(few.model->report.tornBlocks[0].maxFill, 0);
   EXPECT_EQ(few.model->report.daeSize, 8 + 9);
   expectValidBlocks(*few.model);
-  Compiled small = compileText(volumeChain(16));
-  Compiled large = compileText(volumeChain(32));
+  Compiled small = compileText(volumeChain(32));
+  Compiled large = compileText(volumeChain(64));
   for (const Compiled* c : {&small, &large}) {
     const StructureReport& r = c->model->report;
     ASSERT_EQ(r.tornBlocks.size(), 1u);
-    EXPECT_FALSE(r.tornBlocks[0].torn);
-    EXPECT_EQ(r.eliminatedInLoops, 0);
+    EXPECT_TRUE(r.tornBlocks[0].torn);
+    EXPECT_EQ(r.tornBlocks[0].maxFill, 4);
+    EXPECT_LE(largestFill(*c->model, r.tornBlocks[0]), 4u);
     expectValidBlocks(*c->model);
   }
-  EXPECT_EQ(small.model->report.daeSize, 7 * 16 + 1);
-  EXPECT_EQ(large.model->report.daeSize, 7 * 32 + 1);
+  EXPECT_LT(small.model->report.daeSize, 4 * 32);
+  EXPECT_LT(large.model->report.daeSize, 4 * 64);
   EXPECT_LT(large.model->report.jacobianNonZeros, 2.1 * small.model->report.jacobianNonZeros);
 }
 
