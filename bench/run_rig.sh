@@ -3,8 +3,9 @@
 # the same equations hand-written for IDA + KLU (bench/handwritten/knee_openloop_handwritten.cpp),
 # both at rtol 1e-6 with pneumo's nominal-scaled absolute tolerances, the median of N runs each;
 # prints wall time, real-time factor, IDA statistics, the pneumo/hand-written ratio (with the tape
-# interpreter and with simulate --compile) and the
-# largest relative difference of the two solutions (knee angle and both muscle pressures).
+# interpreter and with simulate --compile), the ratios against the hand-written program with
+# pneumo's vector kernels (--pneumo-kernels; pneumo's own lead is then its equations' code alone)
+# and the largest relative difference of the two solutions (knee angle and both muscle pressures).
 #
 # usage: bench/run_rig.sh [BUILD_DIR] [--repeats N] [--max-diff X]
 # Exit status: 0 ok, 1 a program is missing or failed, 3 the two sides disagree.
@@ -47,7 +48,7 @@ rm -rf "$PNEUMO_CACHE"
 vars=rig.shank.phi,rig.flexor.p,rig.extensor.p
 compile_line=$("$pneumo" simulate "$model" --stop 20 --vars "$vars" -o "$work/pneumo-native.csv" --compile \
   --stats 2>&1 >/dev/null | grep '^stats:') || die "pneumo --compile failed"
-pn_ms=() nat_ms=() hw_ms=()
+pn_ms=() nat_ms=() hw_ms=() hwk_ms=()
 for _ in $(seq "$repeats"); do
   pn_line=$("$pneumo" simulate "$model" --stop 20 --vars "$vars" \
     -o "$work/pneumo.csv" --stats 2>&1 >/dev/null | grep '^stats:') || die "pneumo failed"
@@ -57,26 +58,35 @@ for _ in $(seq "$repeats"); do
   nat_ms+=("$(field "$nat_line" simulate_ms)")
   hw_line=$("$hw" --stop 20 -o "$work/handwritten.csv") || die "the hand-written program failed"
   hw_ms+=("$(field "$hw_line" simulate_ms)")
+  hwk_line=$("$hw" --stop 20 --pneumo-kernels -o "$work/handwritten-kernels.csv") ||
+    die "the hand-written program failed with --pneumo-kernels"
+  hwk_ms+=("$(field "$hwk_line" simulate_ms)")
 done
 pn=$(median "${pn_ms[@]}")
 nat=$(median "${nat_ms[@]}")
 h=$(median "${hw_ms[@]}")
+hk=$(median "${hwk_ms[@]}")
+cmp -s "$work/handwritten.csv" "$work/handwritten-kernels.csv" ||
+  die "the hand-written program wrote other values with pneumo's vector kernels"
 diff=$(compare_csv "$work/handwritten.csv" "$work/pneumo.csv")
 cmp -s "$work/pneumo.csv" "$work/pneumo-native.csv" || die "pneumo --compile wrote other values than the tape interpreter"
-printf '%-16s %10s %9s %7s %9s %9s\n' side ms rt_factor steps residuals jacobians
-for side in pneumo pneumo-compiled handwritten; do
+printf '%-20s %10s %9s %7s %9s %9s\n' side ms rt_factor steps residuals jacobians
+for side in pneumo pneumo-compiled handwritten handwritten-kernels; do
   case $side in
     pneumo) line=$pn_line ms=$pn ;;
     pneumo-compiled) line=$nat_line ms=$nat ;;
+    handwritten-kernels) line=$hwk_line ms=$hk ;;
     *) line=$hw_line ms=$h ;;
   esac
   awk -v s="$side" -v ms="$ms" -v st="$(field "$line" steps)" -v re="$(field "$line" residuals)" \
     -v ja="$(field "$line" jacobians)" \
-    'BEGIN { printf "%-16s %10.1f %9.0f %7d %9d %9d\n", s, ms, 20000 / ms, st, re, ja }'
+    'BEGIN { printf "%-20s %10.1f %9.0f %7d %9d %9d\n", s, ms, 20000 / ms, st, re, ja }'
 done
 echo "ratio pneumo/handwritten: $(ratio "$pn" "$h") (tape interpreter), $(ratio "$nat" "$h") (--compile, the same values" \
   "bit for bit; compiling took $(field "$compile_line" compile_ms) ms once); median of $repeats runs;" \
   "dae_size $(field "$pn_line" dae_size) vs 12 states"
+echo "ratio pneumo/handwritten with pneumo's vector kernels (--pneumo-kernels, the same values bit for bit):" \
+  "$(ratio "$pn" "$hk") (tape interpreter), $(ratio "$nat" "$hk") (--compile)"
 echo "largest relative difference (final row, all rows, column): $diff"
 echo "rt_factor = 20 s of simulated time / wall time"
 worst=$(awk '{ print $2 }' <<< "$diff")

@@ -29,6 +29,7 @@
 #include <utility>
 #include <vector>
 
+#include "engine/sim/serial_kernels.h"
 #include "orifice_iso6358.h"
 
 namespace pneumo::bench {
@@ -88,6 +89,8 @@ struct SolverOptions {
   bool tstopEachOutput = false;
   std::string output;
   bool checkJacobian = false;
+  // Vector arithmetic by pneumo's optimised kernels instead of SUNDIALS' own.
+  bool pneumoKernels = false;
 };
 
 // Appends the shortest round-trip decimal form of v.
@@ -127,6 +130,8 @@ class OptionParser {
             "compare the analytic Jacobian to finite differences, exit 0/1");
     addFlag("--tstop-each-output", &s->tstopEachOutput,
             "stop IDA at every output time instead of interpolating (pneumo's driver)");
+    addFlag("--pneumo-kernels", &s->pneumoKernels,
+            "vector arithmetic by pneumo's kernels (engine/sim/serial_kernels.h), not SUNDIALS'");
     add("--C", &o->C, "orifice sonic conductance, m3/(s Pa)");
     add("--b", &o->b, "orifice critical pressure ratio");
     add("--m", &o->m, "orifice subsonic index");
@@ -268,6 +273,11 @@ void simulate(const Model& model, const SolverOptions& opt) {
   VectorPtr yp(checkPtr(N_VNew_Serial(n, ctx.get()), "N_VNew_Serial"));
   VectorPtr atol(checkPtr(N_VNew_Serial(n, ctx.get()), "N_VNew_Serial"));
   VectorPtr id(checkPtr(N_VNew_Serial(n, ctx.get()), "N_VNew_Serial"));
+  if (opt.pneumoKernels) {
+    for (N_Vector v : {yy.get(), yp.get(), atol.get(), id.get()}) {
+      pneumo::sim::useOptimizedSerialKernels(v);
+    }
+  }
 
   // Consistent initial values: p(0) given, p'(0) = f(p(0)), so no IDACalcIC.
   const std::vector<double> p0 = model.initialState();

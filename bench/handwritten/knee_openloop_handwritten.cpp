@@ -78,7 +78,7 @@ std::vector<double> nominals() {
 int run(int argc, char** argv) {
   double stop = 20, interval = 0.005, rtol = 1e-6, atol = 1e-6;
   std::string output;
-  bool checkJac = false;
+  bool checkJac = false, pneumoKernels = false;
   OptionParser parser("bench_knee_openloop_handwritten");
   parser.add("--stop", &stop, "stop time, s");
   parser.add("--interval", &interval, "output interval, s");
@@ -87,6 +87,8 @@ int run(int argc, char** argv) {
   parser.add("-o", &output, "output CSV file");
   parser.addFlag("--check-jacobian", &checkJac,
                  "compare the analytic Jacobian to finite differences, exit 0/1");
+  parser.addFlag("--pneumo-kernels", &pneumoKernels,
+                 "vector arithmetic by pneumo's kernels (engine/sim/serial_kernels.h), not SUNDIALS'");
   if (!parser.parse(argc, argv)) return 2;
 
   KneeRig rig;
@@ -114,6 +116,11 @@ int run(int argc, char** argv) {
   VectorPtr yp(checkPtr(N_VNew_Serial(kN, ctx.get()), "N_VNew_Serial"));
   VectorPtr atolv(checkPtr(N_VNew_Serial(kN, ctx.get()), "N_VNew_Serial"));
   VectorPtr id(checkPtr(N_VNew_Serial(kN, ctx.get()), "N_VNew_Serial"));
+  if (pneumoKernels) {
+    for (N_Vector v : {yy.get(), yp.get(), atolv.get(), id.get()}) {
+      pneumo::sim::useOptimizedSerialKernels(v);
+    }
+  }
   double* y = N_VGetArrayPointer(yy.get());
   std::copy(y0.begin(), y0.end(), y);
   rig.rhs(y, N_VGetArrayPointer(yp.get()));

@@ -1,7 +1,12 @@
+# IDA's vector arithmetic, compiled with optimisation (serial_kernels.h); its own library so that
+# the hand-written benchmark programs can use it too.
+add_library(pneumo_serial_kernels STATIC serial_kernels.cpp)
+target_include_directories(pneumo_serial_kernels PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(pneumo_serial_kernels PUBLIC SUNDIALS::nvecserial)
+
 # The simulation stage: the IDA driver (more sources join this list later).
 add_library(pneumo_sim STATIC
   ida_solver.cpp
-  serial_kernels.cpp
   simulate.cpp
   initialization.cpp
   state_selection.cpp
@@ -13,6 +18,7 @@ target_link_libraries(pneumo_sim
     SUNDIALS::nvecserial
     SUNDIALS::sunmatrixsparse
     SUNDIALS::sunlinsolklu
+    pneumo_serial_kernels
     pneumo_structure
   PRIVATE
     # klu.h and libklu, for the initialisation's Newton method.
