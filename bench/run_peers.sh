@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Benchmarks pneumo against the tools a user would pick instead, in one run on one machine:
 # the same models written by hand for GNU Octave (ode15s, ode15i) and SciPy (solve_ivp with
-# BDF, Radau, LSODA), and the hand-written C++ IDA + KLU programs of bench/handwritten. Then
+# BDF, Radau, LSODA), and the hand-written C++ IDA + KLU programs of bench/handwritten (as
+# written, with SUNDIALS' vector kernels, and as C++/IDA+KLU/pn-kern with pneumo's). Then
 # the cost growth of the volume chain for n = 1, 10, 100, 1000. Builds nothing itself.
 # Cases: tank, chain (three pneumo models: library, library with two-port volumes, flat), muscle
 # (examples/pneumatics/MuscleLift.mo) and knee (the open-loop rig models/KneeRig/KneeRigOpenLoop.mo).
@@ -307,19 +308,23 @@ time_native() {
     done
     record "$name $tool $rtol $(median "${sims[@]}") $(solve_cpu "$(median "${cpus[@]}")" "$(median "${setups[@]}")") $(median "${walls[@]}") $(median "${cpus[@]}") $(error_of "$ref" "$out") ready_ms=$(median "${readies[@]}") steps=$(field "$line" steps) dae=$(field "$line" dae_size)"
   done
-  sims=() walls=() cpus=() setups=()
-  out=$work/${name}_cxx_$rtol.csv
-  for ((k = 0; k < repeats; k++)); do
-    hw_cmd "$n" "$V" "$p0" "$p_up" "$p_down" "$stop" "$rtol" "$out"
-    line=$(measured "$work/usage" "${hw_argv[@]}") ||
-      die "hand-written program failed on $name"
-    sims+=("$(solve_of "$line")")
-    walls+=("$(field "$(cat "$work/usage")" wall_ms)") cpus+=("$(field "$(cat "$work/usage")" cpu_ms)")
-    hw_cmd "$n" "$V" "$p0" "$p_up" "$p_down" "$interval" "$rtol" "$work/setup.csv"
-    measured "$work/usage" "${hw_argv[@]}" >/dev/null
-    setups+=("$(field "$(cat "$work/usage")" cpu_ms)")
+  # The C++ with SUNDIALS' vector kernels, and with pneumo's (--pneumo-kernels).
+  local kernels suffix
+  for kernels in "" --pneumo-kernels; do
+    sims=() walls=() cpus=() setups=() suffix=${kernels:+-kernels}
+    out=$work/${name}_cxx${suffix}_$rtol.csv
+    for ((k = 0; k < repeats; k++)); do
+      hw_cmd "$n" "$V" "$p0" "$p_up" "$p_down" "$stop" "$rtol" "$out"
+      line=$(measured "$work/usage" "${hw_argv[@]}" $kernels) ||
+        die "hand-written program failed on $name"
+      sims+=("$(solve_of "$line")")
+      walls+=("$(field "$(cat "$work/usage")" wall_ms)") cpus+=("$(field "$(cat "$work/usage")" cpu_ms)")
+      hw_cmd "$n" "$V" "$p0" "$p_up" "$p_down" "$interval" "$rtol" "$work/setup.csv"
+      measured "$work/usage" "${hw_argv[@]}" $kernels >/dev/null
+      setups+=("$(field "$(cat "$work/usage")" cpu_ms)")
+    done
+    record "$name C++/IDA+KLU${suffix:+/pn-kern} $rtol $(median "${sims[@]}") $(solve_cpu "$(median "${cpus[@]}")" "$(median "${setups[@]}")") $(median "${walls[@]}") $(median "${cpus[@]}") $(error_of "$ref" "$out") steps=$(field "$line" steps)"
   done
-  record "$name C++/IDA+KLU $rtol $(median "${sims[@]}") $(solve_cpu "$(median "${cpus[@]}")" "$(median "${setups[@]}")") $(median "${walls[@]}") $(median "${cpus[@]}") $(error_of "$ref" "$out") steps=$(field "$line" steps)"
 }
 
 # Times every peer on a case: the ladder in one process (solve times inside the tool), then
@@ -402,7 +407,7 @@ muscle_case() {
 # Work-precision runs of the open-loop knee rig (models/KneeRig/KneeRigOpenLoop.mo): pneumo on
 # the library model, the hand-written C++ (bench_knee_openloop_handwritten) and the peers.
 knee_case() {
-  local ref=$work/knee_ref.csv line k rtol sims walls cpus readies out setups hw_argv
+  local ref=$work/knee_ref.csv line k rtol sims walls cpus readies out setups hw_argv kernels suffix
   local dt=$knee_interval
   "$hw_knee" --check-jacobian >/dev/null || die "the knee's hand-written Jacobian does not match finite differences"
   pneumo_run "$knee_model" "$knee_vars" "$knee_stop" "$dt" "$knee_ref_rtol" "$ref" "$work/usage" >/dev/null
@@ -427,18 +432,20 @@ knee_case() {
       setups+=("$(field "$(cat "$work/usage")" cpu_ms)")
     done
     record "knee pneumo $rtol $(median "${sims[@]}") $(solve_cpu "$(median "${cpus[@]}")" "$(median "${setups[@]}")") $(median "${walls[@]}") $(median "${cpus[@]}") $(error_of "$ref" "$out") ready_ms=$(median "${readies[@]}") steps=$(field "$line" steps) dae=$(field "$line" dae_size)"
-    sims=() walls=() cpus=() setups=()
-    out=$work/knee_cxx_$rtol.csv
-    for ((k = 0; k < repeats; k++)); do
-      hw_argv=("$hw_knee" --interval "$dt" --rtol "$rtol" --atol "$(atol_of "$rtol")")
-      line=$(measured "$work/usage" "${hw_argv[@]}" --stop "$knee_stop" -o "$out") ||
-        die "the hand-written program failed on the knee at rtol $rtol"
-      sims+=("$(solve_of "$line")")
-      walls+=("$(field "$(cat "$work/usage")" wall_ms)") cpus+=("$(field "$(cat "$work/usage")" cpu_ms)")
-      measured "$work/usage" "${hw_argv[@]}" --stop "$dt" -o "$work/setup.csv" >/dev/null
-      setups+=("$(field "$(cat "$work/usage")" cpu_ms)")
+    for kernels in "" --pneumo-kernels; do
+      sims=() walls=() cpus=() setups=() suffix=${kernels:+-kernels}
+      out=$work/knee_cxx${suffix}_$rtol.csv
+      for ((k = 0; k < repeats; k++)); do
+        hw_argv=("$hw_knee" --interval "$dt" --rtol "$rtol" --atol "$(atol_of "$rtol")" $kernels)
+        line=$(measured "$work/usage" "${hw_argv[@]}" --stop "$knee_stop" -o "$out") ||
+          die "the hand-written program failed on the knee at rtol $rtol"
+        sims+=("$(solve_of "$line")")
+        walls+=("$(field "$(cat "$work/usage")" wall_ms)") cpus+=("$(field "$(cat "$work/usage")" cpu_ms)")
+        measured "$work/usage" "${hw_argv[@]}" --stop "$dt" -o "$work/setup.csv" >/dev/null
+        setups+=("$(field "$(cat "$work/usage")" cpu_ms)")
+      done
+      record "knee C++/IDA+KLU${suffix:+/pn-kern} $rtol $(median "${sims[@]}") $(solve_cpu "$(median "${cpus[@]}")" "$(median "${setups[@]}")") $(median "${walls[@]}") $(median "${cpus[@]}") $(error_of "$ref" "$out") steps=$(field "$line" steps)"
     done
-    record "knee C++/IDA+KLU $rtol $(median "${sims[@]}") $(solve_cpu "$(median "${cpus[@]}")" "$(median "${setups[@]}")") $(median "${walls[@]}") $(median "${cpus[@]}") $(error_of "$ref" "$out") steps=$(field "$line" steps)"
   done
   time_peers knee "$knee_rtols" "$knee_repeats" "$ref" knee
 }
@@ -472,7 +479,7 @@ equal_accuracy() {
   read -r _ _ _ ms scpu wall cpu err _ <<<"$line"
   echo
   echo "== $name: at equal accuracy with $base at rtol $headline (error $err; solve $ms ms wall, $scpu ms CPU; whole process $wall ms wall, $cpu ms CPU)"
-  printf '%-15s %10s %8s %10s %8s %12s %8s  %s\n' tool solve_ms ratio solve_cpu ratio process_cpu ratio "(ratio = tool / $base)"
+  printf '%-20s %10s %8s %10s %8s %12s %8s  %s\n' tool solve_ms ratio solve_cpu ratio process_cpu ratio "(ratio = tool / $base)"
   local tool at atc note w c tools
   read -r -a tools <<<"$(awk -v name="$name" '$1 == name && !seen[$2]++ { printf "%s ", $2 }' "$results")"
   for tool in "${tools[@]}"; do
@@ -485,7 +492,7 @@ equal_accuracy() {
       *) note="" ;;
     esac
     read -r w c <<<"$(awk -v name="$name" -v t="$tool" -v r="$headline" '$1 == name && $2 == t && $3 == r { print $6, $7 }' "$results")"
-    printf '%-15s %10s %8s %10s %8s %12s %8s  %s\n' "$tool" "${at[0]}" "$(ratio "${at[0]}" "$ms")" \
+    printf '%-20s %10s %8s %10s %8s %12s %8s  %s\n' "$tool" "${at[0]}" "$(ratio "${at[0]}" "$ms")" \
       "${atc[0]}" "$(ratio "${atc[0]}" "$scpu")" "${c:--}" "$(ratio "${c:--}" "$cpu")" "$note"
   done
 }
@@ -494,7 +501,7 @@ report_case() {
   local name=$1
   echo
   echo "== $name: work-precision (error: largest |x - x_ref| / max|x_ref| over all rows and columns)"
-  printf '%-15s %-6s %10s %10s %10s %10s %10s  %s\n' tool rtol solve_ms solve_cpu process_ms process_cpu error notes
+  printf '%-20s %-6s %10s %10s %10s %10s %10s  %s\n' tool rtol solve_ms solve_cpu process_ms process_cpu error notes
   awk -v name="$name" '$1 == name {
     extra = ""; for (i = 9; i <= NF; i++) extra = extra " " $i
     printf "%-15s %-6s %10.3f %10s %10s %10s %10s %s\n", $2, $3, $4, $5, $6, $7, $8, extra }' "$results"
