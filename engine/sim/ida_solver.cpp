@@ -1088,6 +1088,10 @@ IdaStats IdaSolver::stats() const {
 
 const std::vector<std::string>& IdaSolver::warnings() const { return impl_->warnings; }
 
+bool IdaSolver::usesOptimizedVectorKernels() const {
+  return usesOptimizedSerialKernels(impl_->yy.get());
+}
+
 JacobianCheck checkJacobian(DaeSystem& system, double t, std::span<const double> y,
                             std::span<const double> yp, double cj) {
   const int n = system.size();

@@ -120,6 +120,9 @@ class IdaSolver {
   // IDA warnings received so far (at most the first 100), e.g. "t + h = t on the next step".
   const std::vector<std::string>& warnings() const;
 
+  // Whether IDA's vectors run on pneumo's kernels (IdaOptions::optimizedVectorKernels).
+  bool usesOptimizedVectorKernels() const;
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;

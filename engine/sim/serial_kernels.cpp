@@ -277,4 +277,9 @@ void useOptimizedSerialKernels(N_Vector v) {
   ops->nvdotprodmultilocal = opDotProdMulti;
 }
 
+bool usesOptimizedSerialKernels(N_Vector v) {
+  return v->ops->nvlinearsum == opLinearSum && v->ops->nvwrmsnormmask == opWrmsNormMask &&
+         v->ops->nvlinearcombination == opLinearCombination;
+}
+
 }  // namespace pneumo::sim

@@ -19,4 +19,7 @@ namespace pneumo::sim {
 // SUNDIALS' own. v must be a serial vector (N_VNew_Serial or N_VMake_Serial).
 void useOptimizedSerialKernels(N_Vector v);
 
+// Whether v's operation table holds these kernels.
+bool usesOptimizedSerialKernels(N_Vector v);
+
 }  // namespace pneumo::sim

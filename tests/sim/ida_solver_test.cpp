@@ -141,6 +141,24 @@ TEST(IdaSolver, ScalarDecayMatchesExponential) {
   }
 }
 
+// IDA's vectors run on pneumo's kernels unless told otherwise, with the same solution bit for bit.
+TEST(IdaSolver, VectorKernelsArePneumosByDefaultAndGiveTheSameSolution) {
+  LambdaDae dae = decay(2.0);
+  const std::vector<double> y0{1.0}, yp0{-2.0};
+  IdaOptions library;
+  library.optimizedVectorKernels = false;
+  IdaSolver ours(dae, 0.0, y0, yp0, IdaOptions{});
+  IdaSolver theirs(dae, 0.0, y0, yp0, library);
+  EXPECT_TRUE(ours.usesOptimizedVectorKernels());
+  EXPECT_FALSE(theirs.usesOptimizedVectorKernels());
+  for (double t : {0.5, 1.0, 2.0}) {
+    ours.advanceTo(t);
+    theirs.advanceTo(t);
+    EXPECT_EQ(ours.y()[0], theirs.y()[0]) << "t = " << t;
+    EXPECT_EQ(ours.stats().steps, theirs.stats().steps) << "t = " << t;
+  }
+}
+
 TEST(IdaSolver, ConsistentInitialConditionsFixAlgebraicAndDerivatives) {
   LambdaDae dae = semiExplicit();
   IdaOptions options;
