@@ -1,5 +1,5 @@
 # Benchmarks: pneumo against hand-written IDA + KLU programs.
-foreach(part handwritten tape)
+foreach(part handwritten tape kernels)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt")
     add_subdirectory(${part})
   endif()
