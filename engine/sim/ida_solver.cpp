@@ -2,8 +2,6 @@
 // DaeSystem, and failure messages a user can act on.
 #include "engine/sim/ida_solver.h"
 
-#include "engine/sim/serial_kernels.h"
-
 #include <ida/ida.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
@@ -19,6 +17,8 @@
 #include <numeric>
 #include <type_traits>
 #include <utility>
+
+#include "engine/sim/serial_kernels.h"
 
 namespace pneumo::sim {
 namespace {

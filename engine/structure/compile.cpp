@@ -349,14 +349,13 @@ class Compiler {
           rs.push_back(g().substitute(residual_[eqs.back()], solved));
           xs.push_back(isState[vars.back()] ? derSymbol(vars.back()) : valueSymbol(vars.back()));
         }
-        cm_.report.tornBlocks.push_back(tearBltBlock(g(), rs, xs, eqs, vars));
-        bool kept = eliminateInner(cm_.report.tornBlocks.back(), rs, solved);
+        TornBlock& torn = cm_.report.tornBlocks.emplace_back(tearBltBlock(g(), rs, xs, eqs, vars));
+        bool kept = eliminateInner(torn, rs, solved);
         // Too dense torn: again with each inner variable in at most kMaxFill tearing variables.
-        if (!kept && cm_.report.tornBlocks.back().tearVariables.size() > static_cast<std::size_t>(kMaxFill)) {
-          cm_.report.tornBlocks.back() = tearBltBlock(g(), rs, xs, eqs, vars, kMaxFill);
-          kept = eliminateInner(cm_.report.tornBlocks.back(), rs, solved);
+        if (!kept && torn.tearVariables.size() > static_cast<std::size_t>(kMaxFill)) {
+          torn = tearBltBlock(g(), rs, xs, eqs, vars, kMaxFill);
+          kept = eliminateInner(torn, rs, solved);
         }
-        TornBlock& torn = cm_.report.tornBlocks.back();
         cm_.report.blockTears.back() = static_cast<int>(torn.tearVariables.size());
         if (!kept) {
           torn.torn = false;

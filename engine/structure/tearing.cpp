@@ -1,7 +1,6 @@
 #include "engine/structure/tearing.h"
 
 #include <algorithm>
-#include <iterator>
 #include <optional>
 #include <queue>
 #include <tuple>
@@ -116,13 +115,11 @@ class FillLimit {
     if (limit_ <= 0) return true;
     std::vector<int> merged;
     for (int u : bg.eqVars[e]) {
-      if (u == v) continue;
-      std::vector<int> next;
-      std::set_union(merged.begin(), merged.end(), deps_[u].begin(), deps_[u].end(),
-                     std::back_inserter(next));
-      merged = std::move(next);
-      if (static_cast<int>(merged.size()) > limit_) return false;
+      if (u != v) merged.insert(merged.end(), deps_[u].begin(), deps_[u].end());
     }
+    std::sort(merged.begin(), merged.end());
+    merged.erase(std::unique(merged.begin(), merged.end()), merged.end());
+    if (static_cast<int>(merged.size()) > limit_) return false;
     deps_[v] = std::move(merged);
     return true;
   }

@@ -1,6 +1,6 @@
 // A whole simulation with pneumo's vector kernels writes the same rows bit for bit as with
-// SUNDIALS' own: the open-loop knee rig (12 unknowns, the algebraic ones out of the error test,
-// valve events) and the three-way volume chain (algebraic unknowns in the error test).
+// SUNDIALS' own: the open-loop knee rig (12 states, the time events of its valve commands) and
+// a three-way volume chain (a torn loop: algebraic unknowns beside the states).
 #include <gtest/gtest.h>
 
 #include <bit>
@@ -12,6 +12,7 @@
 #include "engine/sim/simulate.h"
 #include "engine/structure/compiled_model.h"
 #include "tests/support/table_sink.h"
+#include "tests/support/volume_chain.h"
 
 namespace pneumo {
 namespace {
@@ -51,26 +52,9 @@ TEST(SimulateKernels, KneeRigRowsAreTheSameBitForBitWithEitherKernels) {
 }
 
 TEST(SimulateKernels, ThreeWayChainRowsAreTheSameBitForBitWithEitherKernels) {
-  std::string text = "model Chain\n";
-  text +=
-      "  Pneumo.Sources.FixedPressure supply(p = 6e5);\n  Pneumo.Sources.FixedPressure exhaust(p = "
-      "1e5);\n";
-  for (int i = 1; i <= 4; ++i) {
-    text += "  Pneumo.Restrictions.OrificeISO6358 orifice_" + std::to_string(i) +
-            "(C = 4e-9, b = 0.3);\n";
-  }
-  for (int i = 1; i <= 3; ++i)
-    text += "  Pneumo.Chambers.Volume volume_" + std::to_string(i) + "(V = 1e-5, p_start = 1e5);\n";
-  text += "equation\n  connect(supply.port, orifice_1.port_a);\n";
-  for (int i = 1; i <= 3; ++i) {
-    const std::string s = std::to_string(i), next = std::to_string(i + 1);
-    text += "  connect(orifice_" + s + ".port_b, volume_" + s + ".port);\n";
-    text += "  connect(volume_" + s + ".port, orifice_" + next + ".port_a);\n";
-  }
-  text += "  connect(orifice_4.port_b, exhaust.port);\nend Chain;\n";
   lang::SourceManager sources;
   const structure::CompiledModel model =
-      structure::compile(flattenText(sources, "chain.mo", text, {}));
+      structure::compile(flattenText(sources, "chain.mo", testing::volumeChain(3), {}));
   const std::vector<std::string> names = {"volume_1.p", "volume_3.p", "orifice_2.port_a.m_flow"};
   const auto ours = rows(model, "pneumo", 1.0, names);
   const auto library = rows(model, "sundials", 1.0, names);

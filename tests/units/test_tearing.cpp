@@ -16,9 +16,12 @@
 #include "engine/cli/pipeline.h"
 #include "engine/structure/compiled_model.h"
 #include "engine/structure/tearing.h"
+#include "tests/support/volume_chain.h"
 
 namespace pneumo::structure {
 namespace {
+
+using pneumo::testing::volumeChain;
 
 using sym::Ex;
 using sym::Op;
@@ -338,32 +341,6 @@ end Series;
   const std::string& name = c.model->flat.variables[b.tearVariables[0]].name;
   EXPECT_TRUE(name == "o1.port_b.p" || name == "o2.port_a.p") << name;
   expectValidBlocks(*c.model);
-}
-
-// The chain of n volumes joined by ISO 6358 orifices with stream temperature
-// (bench/models/gen_chain.sh): three ports meet at every volume, so the flows and the mixed
-// enthalpies form one loop along the chain. With two-port volumes (gen_chain.sh --two-port)
-// every connection joins two ports and the chain has no loop.
-std::string volumeChain(int n, bool twoPort = false) {
-  const std::string volume = twoPort ? "VolumeTwoPort" : "Volume";
-  std::string text = "model Chain\n  Pneumo.Sources.FixedPressure supply(p = 6e5);\n";
-  for (int i = 1; i <= n + 1; ++i) {
-    text += "  Pneumo.Restrictions.OrificeISO6358 orifice_" + std::to_string(i) + "(C = 4e-9);\n";
-    if (i <= n)
-      text += "  Pneumo.Chambers." + volume + " volume_" + std::to_string(i) + "(V = 1e-5);\n";
-  }
-  text +=
-      "  Pneumo.Sources.FixedPressure exhaust(p = 1e5);\nequation\n  connect(supply.port, "
-      "orifice_1.port_a);\n";
-  for (int i = 1; i <= n; ++i) {
-    const std::string v = "volume_" + std::to_string(i);
-    text += "  connect(orifice_" + std::to_string(i) + ".port_b, " + v +
-            (twoPort ? ".port_a" : ".port") + ");\n";
-    text += "  connect(" + v + (twoPort ? ".port_b" : ".port") + ", orifice_" +
-            std::to_string(i + 1) + ".port_a);\n";
-  }
-  return text + "  connect(orifice_" + std::to_string(n + 1) +
-         ".port_b, exhaust.port);\nend Chain;\n";
 }
 
 // Two-port volumes: no loop, and IDA gets the n pressures alone, as the hand-written program
