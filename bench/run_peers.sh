@@ -4,7 +4,8 @@
 # BDF, Radau, LSODA), and the hand-written C++ IDA + KLU programs of bench/handwritten (as
 # written, with SUNDIALS' vector kernels, and as C++/IDA+KLU/pn-kern with pneumo's). Then
 # the cost growth of the volume chain for n = 1, 10, 100, 1000. Builds nothing itself.
-# Cases: tank, chain (three pneumo models: library, library with two-port volumes, flat), muscle
+# Cases: tank, chain (four pneumo models: library, the same with a constant upstream temperature,
+# library with two-port volumes, flat), muscle
 # (examples/pneumatics/MuscleLift.mo) and knee (the open-loop rig models/KneeRig/KneeRigOpenLoop.mo).
 #
 # usage: bench/run_peers.sh [BUILD_DIR] [options]
@@ -186,7 +187,9 @@ knee_model=$root/models/KneeRig/KneeRigOpenLoop.mo
 knee_vars=rig.shank.phi,rig.flexor.p,rig.extensor.p knee_interval=5e-3
 
 # Writes the pneumo models of a case: NAME.mo (library), NAME_flat.mo (flat equations) and, for
-# a chain, NAME_2port.mo (library, Chambers.VolumeTwoPort: no three-way connections).
+# a chain, NAME_T0.mo (library, three-way connections, the orifices' upstream temperature the
+# constant T0 as in the peers' equations: useStreamTemperature = false) and NAME_2port.mo
+# (library, Chambers.VolumeTwoPort: no three-way connections).
 write_model() {
   local name=$1 n=$2 V=$3 p0=$4 p_up=$5 p_down=$6 stop=$7 names=volume
   if [[ $p_down == nan ]]; then
@@ -197,6 +200,9 @@ write_model() {
   else
     "$root/bench/models/gen_chain.sh" "$n" --V "$V" --p-start "$p0" --p-supply "$p_up" \
       --p-exhaust "$p_down" --stop "$stop" --interval "$interval" >"$work/$name.mo"
+    "$root/bench/models/gen_chain.sh" "$n" --V "$V" --p-start "$p0" --p-supply "$p_up" \
+      --p-exhaust "$p_down" --stop "$stop" --interval "$interval" --stream-temperature false \
+      >"$work/${name}_T0.mo"
     "$root/bench/models/gen_chain.sh" "$n" --V "$V" --p-start "$p0" --p-supply "$p_up" \
       --p-exhaust "$p_down" --stop "$stop" --interval "$interval" --two-port >"$work/${name}_2port.mo"
   fi
@@ -286,12 +292,14 @@ solve_cpu() { awk -v a="$1" -v b="$2" 'BEGIN { d = a - b; printf "%.3f\n", (d > 
 time_native() {
   local name=$1 n=$2 V=$3 p0=$4 p_up=$5 p_down=$6 stop=$7 pattern=$8 rtol=$9 ref=${10}
   local variant tool model vars rename k line out sims walls cpus readies setups variants=(library flat)
-  [[ $p_down != nan ]] && variants+=(two-port)
+  [[ $p_down != nan ]] && variants+=(constant-temperature two-port)
   for variant in "${variants[@]}"; do
     tool=pneumo model=$work/$name.mo rename=""
     vars=$(column_names "$n" "$pattern")
     if [[ $variant == flat ]]; then
       tool="pneumo-flat" model=$work/${name}_flat.mo rename=rename vars=${vars//.p/_p}
+    elif [[ $variant == constant-temperature ]]; then
+      tool="pneumo-T0" model=$work/${name}_T0.mo
     elif [[ $variant == two-port ]]; then
       tool="pneumo-2port" model=$work/${name}_2port.mo
     fi
@@ -509,6 +517,7 @@ report_case() {
   echo " solve_cpu for pneumo and the C++: whole process minus a run stopped after one output interval; process: the whole process, CSV included)"
   equal_accuracy "$name" pneumo
   equal_accuracy "$name" pneumo-flat
+  equal_accuracy "$name" pneumo-T0
   equal_accuracy "$name" pneumo-2port
   # Every solution must be close to the reference (loose tolerances included).
   local bad

@@ -251,7 +251,7 @@ class Generator {
       y0_ = r.y;
       yp0_ = r.yp;
       params0_ = r.parameters;
-      dae.parameterBank() = r.parameters;
+      dae.setParameters(r.parameters);
     } catch (const std::exception& e) {
       result_.notes.push_back(
           std::string("the interpreter's initialisation failed at code generation (") + e.what() +

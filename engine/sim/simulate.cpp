@@ -1,6 +1,7 @@
 #include "engine/sim/simulate.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -20,6 +21,12 @@ using lang::ModelError;
 using structure::VarRole;
 
 namespace {
+
+// A parameter bank version no other bank has had (CompiledDae::parameterVersion).
+std::uint64_t newParameterVersion() {
+  static std::atomic<std::uint64_t> last{0};
+  return ++last;
+}
 
 // Evaluate a parameter expression given already-known parameter slots.
 double evalWithParameters(const structure::CompiledModel& model, sym::Ex e,
@@ -205,6 +212,7 @@ std::vector<double> parameterValues(const structure::CompiledModel& model,
 CompiledDae::CompiledDae(const structure::CompiledModel& model, std::vector<double> parameters)
     : model_(model),
       parameters_(std::move(parameters)),
+      parameterVersion_(newParameterVersion()),
       pre_(model.flat.variables.size(), 0.0),
       relations_(model.flat.relations.size(), 0.0),
       samples_(model.flat.samples.size(), 0.0),
@@ -228,6 +236,16 @@ CompiledDae::CompiledDae(const structure::CompiledModel& model, std::vector<doub
   model.outputTape.prepare(outputsCache_);
 }
 
+void CompiledDae::setParameters(std::vector<double> values) {
+  parameters_ = std::move(values);
+  parameterVersion_ = newParameterVersion();
+}
+
+void CompiledDae::setParameter(std::size_t slot, double value) {
+  parameters_.at(slot) = value;
+  parameterVersion_ = newParameterVersion();
+}
+
 Interrupted::Interrupted(double time, int signal)
     : std::runtime_error("interrupted by signal " + std::to_string(signal) + " at t = " + shortNumber(time)),
       time_(time),
@@ -248,10 +266,10 @@ void CompiledDae::jacobian(double t, const double* y, const double* yp, double c
 void CompiledDae::evalHot(const sym::Tape& tape, NativeFn native, HotCaches& caches, const Banks& banks,
                           double* out) {
   if (native) {
-    const bool recompute = tape.refreshInvariants(banks.data(), caches.native);
+    const bool recompute = tape.refreshInvariants(banks.data(), caches.native, parameterVersion_);
     native(banks.data(), out, caches.native.work.data(), recompute ? 1 : 0);
   } else {
-    tape.evalCached(banks.data(), out, caches.interpreted);
+    tape.evalCached(banks.data(), out, caches.interpreted, parameterVersion_);
   }
 }
 
@@ -324,7 +342,7 @@ void CompiledDae::outputs(double t, const double* y, const double* yp, std::vect
   scalars_[0] = t;
   const Banks banks = banksAt(y, yp);
   out.resize(outputTape_->numOutputs());
-  outputTape_->evalCached(banks.data(), out.data(), outputsCache_);
+  outputTape_->evalCached(banks.data(), out.data(), outputsCache_, parameterVersion_);
 }
 
 namespace {
@@ -354,10 +372,10 @@ class Run {
     // Consistent y, y' and free parameters at t0, with the discrete state as it stands (initialization.h).
     init.time = t0;
     init.eventBanks = {dae_.preBank().data(), dae_.relationBank().data(), dae_.sampleBank().data()};
-    InitResult consistent = initialize(model_, dae_.parameterBank(), init);
+    InitResult consistent = initialize(model_, dae_.parameters(), init);
     y = consistent.y;
     yp = consistent.yp;
-    dae_.parameterBank() = consistent.parameters;
+    dae_.setParameters(consistent.parameters);
     result_.initIterations = consistent.newtonIterations;
     result_.initHomotopySteps = consistent.homotopySteps;
     result_.initDefaultedStates = consistent.defaultedStates;
@@ -593,7 +611,7 @@ class Run {
     ypv.assign(yp(), yp() + dae_.size());
     if (initial) memory_.assign(static_cast<std::size_t>(ev_.numConditions), 0.0);
     bool restart = false;
-    std::vector<double>& params = dae_.parameterBank();
+    const std::vector<double>& params = dae_.parameters();
     std::vector<std::pair<int, double>>& reinits = reinits_;
     reinits.clear();
     for (int iteration = 0;; ++iteration) {
@@ -624,7 +642,7 @@ class Run {
             switch (action.kind) {
               case flat::WhenAction::Kind::Assign:
                 if (params[action.slot] != value) {
-                  params[action.slot] = value;
+                  dae_.setParameter(action.slot, value);
                   changedVars_.push_back(action.var);
                 }
                 break;

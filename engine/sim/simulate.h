@@ -3,6 +3,7 @@
 
 #include <array>
 #include <csignal>
+#include <cstdint>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -106,8 +107,11 @@ class CompiledDae : public DaeSystem {
 
   // Evaluate any of the model's tapes at (t, y, y') with the current discrete state.
   void eval(const sym::Tape& tape, double t, const double* y, const double* yp, double* out);
-  // The discrete state read by every tape.
-  std::vector<double>& parameterBank() { return parameters_; }
+  // The discrete state read by every tape: parameters, top-level inputs and discrete variables.
+  // Changed only through setParameters and setParameter, which give the bank a new version, so
+  // the hot tapes compare their parameter-only inputs only after a change.
+  void setParameters(std::vector<double> values);
+  void setParameter(std::size_t slot, double value);
   std::vector<double>& preBank() { return pre_; }
   std::vector<double>& relationBank() { return relations_; }
   std::vector<double>& sampleBank() { return samples_; }
@@ -130,6 +134,8 @@ class CompiledDae : public DaeSystem {
   // The tape outputs() evaluates.
   const sym::Tape& outputTape() const { return *outputTape_; }
   const std::vector<double>& parameters() const { return parameters_; }
+  // The version of the parameter bank (a new number after every change; never 0).
+  std::uint64_t parameterVersion() const { return parameterVersion_; }
 
  private:
   double evalParameterExpr(sym::Ex e) const;
@@ -141,6 +147,7 @@ class CompiledDae : public DaeSystem {
 
   const structure::CompiledModel& model_;
   std::vector<double> parameters_;
+  std::uint64_t parameterVersion_;
   double scalars_[3] = {0.0, 0.0, 0.0};
   std::vector<double> pre_, relations_, samples_;
   std::vector<bool> differential_;

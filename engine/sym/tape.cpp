@@ -269,6 +269,7 @@ void Tape::prepare(TapeCache& cache) const {
   cache.work.assign(std::max<std::size_t>(workSize_, 1), 0.0);
   cache.seen.assign(invariantSpanTotal_, 0.0);
   cache.primed = false;
+  cache.version = 0;
 }
 
 bool Tape::refreshInvariants(const double* const* inputs, TapeCache& cache) const {
@@ -291,16 +292,33 @@ bool Tape::refreshInvariants(const double* const* inputs, TapeCache& cache) cons
     seen += span.count;
   }
   cache.primed = true;
+  cache.version = 0;
   return stale;
 }
 
-void Tape::evalCached(const double* const* inputs, double* outputs, TapeCache& cache) const {
-  // The invariant part again only when one of its inputs changed.
+bool Tape::refreshInvariants(const double* const* inputs, TapeCache& cache,
+                             std::uint64_t version) const {
+  // Unchanged since the last comparison: only a tape that always reruns its invariants does.
+  const bool sized = cache.seen.size() == invariantSpanTotal_ && cache.work.size() >= workSize_;
+  if (version != 0 && cache.primed && cache.version == version && sized)
+    return invariantEnd_ <= kAlwaysRerunInvariants;
   const bool stale = refreshInvariants(inputs, cache);
+  cache.version = version;
+  return stale;
+}
+
+void Tape::evalCached(const double* const* inputs, double* outputs, TapeCache& cache,
+                      std::uint64_t version) const {
+  // The invariant part again only when one of its inputs changed.
+  const bool stale = refreshInvariants(inputs, cache, version);
   double* work = cache.work.data();
   if (stale) run(0, inputs, work);
   run(invariantEnd_ + 1, inputs, work);
   for (std::size_t i = 0; i < outputSlots_.size(); ++i) outputs[i] = work[outputSlots_[i]];
+}
+
+void Tape::evalCached(const double* const* inputs, double* outputs, TapeCache& cache) const {
+  evalCached(inputs, outputs, cache, 0);
 }
 
 // The ops apply() computes, and the table lookups, each list in enum order.

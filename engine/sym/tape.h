@@ -47,6 +47,8 @@ struct TapeCache {
   std::vector<double> work;
   std::vector<double> seen;
   bool primed = false;
+  // The caller's number for the state of the invariant banks at the last comparison (0: none).
+  std::uint64_t version = 0;
 };
 
 class Tape {
@@ -74,6 +76,13 @@ class Tape {
   // them costs less than comparing. Remembers the inputs and marks the cache primed. For
   // callers that run this tape's instructions some other way (native code).
   bool refreshInvariants(const double* const* inputs, TapeCache& cache) const;
+  // The same, for a caller that numbers the states of its invariant banks and gives every
+  // change a new version (never 0): a cache last compared at this version is not compared
+  // again. Both forms may be mixed on one cache.
+  bool refreshInvariants(const double* const* inputs, TapeCache& cache,
+                         std::uint64_t version) const;
+  void evalCached(const double* const* inputs, double* outputs, TapeCache& cache,
+                  std::uint64_t version) const;
   // Sizes cache for this tape and marks it unprimed.
   void prepare(TapeCache& cache) const;
   // The leading instructions that depend on constants and invariant banks only.

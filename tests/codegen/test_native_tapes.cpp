@@ -64,7 +64,9 @@ TEST(NativeTapes, KneeRigTapesMatchTheInterpreterBitForBit) {
   for (int trial = 0; trial < 20; ++trial) {
     SCOPED_TRACE("trial " + std::to_string(trial));
     if (trial == 10) {
-      for (double& p : dae.parameterBank()) p *= 1.001;
+      std::vector<double> scaled = dae.parameters();
+      for (double& p : scaled) p *= 1.001;
+      dae.setParameters(scaled);
     }
     // Start values, then random points around them (and y' of either sign).
     if (trial > 0) {
@@ -77,7 +79,7 @@ TEST(NativeTapes, KneeRigTapesMatchTheInterpreterBitForBit) {
     const double* banks[structure::kNumBanks] = {scalars,
                                                  y.data(),
                                                  yp.data(),
-                                                 dae.parameterBank().data(),
+                                                 dae.parameters().data(),
                                                  dae.preBank().data(),
                                                  dae.relationBank().data(),
                                                  dae.sampleBank().data()};

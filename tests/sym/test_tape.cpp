@@ -245,6 +245,58 @@ TEST(TapeTest, CachedEvaluationSkipsInvariantInstructionsAndMatchesEval) {
   EXPECT_GE(small.work.size(), hoisted.workSize());
 }
 
+// A caller that numbers its invariant banks' states: at the version of the last comparison the
+// invariant inputs are not compared again (a change the caller did not number is not seen: the
+// contract), a new version compares them, version 0 and the plain form always compare, and the
+// forms mix on one cache.
+TEST(TapeTest, VersionedCacheComparesTheInvariantBankOnlyAtANewVersion) {
+  Graph g;
+  const Ex x = g.symbol(0), p = g.symbol(1);
+  // Enough invariant instructions that the tape compares rather than reruns them.
+  Ex invariant = p;
+  for (int i = 0; i < 40; ++i)
+    invariant = g.add(g.mul(invariant, g.constant(1.0 + i * 1e-3)), g.constant(0.5));
+  const std::vector<Ex> roots = {g.add(x, invariant)};
+  auto slotOf = [](SymbolId id) { return InputSlot{id, 0}; };
+  const Tape tape = Tape::compile(g, roots, slotOf, std::uint64_t{1} << 1);
+  ASSERT_GT(tape.numInvariant(), 32u);
+  double bank0[] = {1.0}, bank1[] = {2.0};
+  const double* banks[] = {bank0, bank1};
+  const auto fresh = [&] {
+    std::vector<double> work(tape.workSize());
+    double value = 0.0;
+    tape.eval(banks, &value, work.data());
+    return value;
+  };
+  TapeCache cache;
+  tape.prepare(cache);
+  double got = 0.0;
+  tape.evalCached(banks, &got, cache, 7);
+  EXPECT_EQ(got, fresh());
+  const double atTwo = got - bank0[0];
+  // The same version: the invariant value is kept, even where the bank was changed behind it.
+  bank1[0] = 3.0;
+  tape.evalCached(banks, &got, cache, 7);
+  EXPECT_EQ(got - bank0[0], atTwo);
+  EXPECT_FALSE(tape.refreshInvariants(banks, cache, 7));
+  // A new version compares, and recomputes what changed.
+  tape.evalCached(banks, &got, cache, 8);
+  EXPECT_EQ(got, fresh());
+  // Version 0 always compares; so does the plain form, after which the old version compares too.
+  bank1[0] = 4.0;
+  tape.evalCached(banks, &got, cache, 0);
+  EXPECT_EQ(got, fresh());
+  bank1[0] = 5.0;
+  tape.evalCached(banks, &got, cache);
+  EXPECT_EQ(got, fresh());
+  bank1[0] = 6.0;
+  tape.evalCached(banks, &got, cache, 8);
+  EXPECT_EQ(got, fresh());
+  // prepare() forgets the version.
+  tape.prepare(cache);
+  EXPECT_TRUE(tape.refreshInvariants(banks, cache, 8));
+}
+
 // The interpreter keeps each result in a register for the next instruction: an operand that is
 // the previous result, in any position (both positions of x * x, the condition or either branch
 // of a selection), gives the value the graph evaluates, for non-commutative ops too, and so do
