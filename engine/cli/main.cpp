@@ -454,10 +454,10 @@ int run(const Arguments& args, pneumo::lang::SourceManager& sources) {
     if (args.stats) {
       std::fprintf(stderr,
                    "stats: parse_to_ready_ms=%.3f simulate_ms=%.3f write_ms=%.3f steps=%ld residuals=%ld jacobians=%ld "
-                   "rows=%ld dae_size=%d init_newton=%d init_homotopy_steps=%d output_projections=%ld "
+                   "lu_factorizations=%ld rows=%ld dae_size=%d init_newton=%d init_homotopy_steps=%d output_projections=%ld "
                    "native=%s native_tapes=%s compile_ms=%.3f time_events=%ld state_events=%ld\n",
                    readyMs, result.simulateMs, result.writeMs, result.stats.steps, result.stats.residualEvals,
-                   result.stats.jacobianEvals, result.rows, model.report.daeSize, result.initIterations,
+                   result.stats.jacobianEvals, result.stats.luFactorizations, result.rows, model.report.daeSize, result.initIterations,
                    result.initHomotopySteps, result.stats.outputProjections,
                    !native ? "no" : native->fromCache() ? "cached" : "compiled",
                    native && !native->compiled().empty() ? native->compiled().c_str() : "none",

@@ -180,6 +180,7 @@ struct IdaSolver::Impl {
                         SUNMatrix jac, void* user, N_Vector tmp1, N_Vector tmp2, N_Vector tmp3);
   static void errorFn(int code, const char* module, const char* function, char* msg, void* user);
   static int kluSetupFn(SUNLinearSolver ls, SUNMatrix jac);
+  static int kluInitializeFn(SUNLinearSolver ls);
 
   // Throws SolverError when a setup call of IDA failed.
   void checkSetup(int flag, const char* call) const;
@@ -270,6 +271,8 @@ struct IdaSolver::Impl {
   // the Jacobian at cj = 0 and 1, and the interpolated values to fall back to.
   bool projectionFactored = false;
   long projections = 0;
+  // Setups that factored from scratch (IdaStats::luFactorizations).
+  long luFactorizations = 0;
   std::vector<double> jacobianAt0, jacobianAt1, interpolatedY, interpolatedYp;
 
   // SUNDIALS objects, declared so that they are destroyed in the reverse order of creation.
@@ -373,6 +376,9 @@ IdaSolver::Impl::Impl(DaeSystem& sys, double t0, std::span<const double> y0,
   ls.reset(SUNLinSol_KLU(yy.get(), jac.get(), ctx.get()));
   if (!ls) throw SolverError("could not create the KLU linear solver", t0);
   ls->ops->setup = &Impl::kluSetupFn;
+  ls->ops->initialize = &Impl::kluInitializeFn;
+  // KLU's user data (for a user ordering function; COLAMD ignores it) finds the solver.
+  SUNLinSol_KLUGetCommon(ls.get())->user_data = this;
   checkLsSetup(IDASetLinearSolver(mem.get(), ls.get(), jac.get()), "IDASetLinearSolver");
   checkLsSetup(IDASetJacFn(mem.get(), &Impl::jacobianFn), "IDASetJacFn");
 }
@@ -469,7 +475,22 @@ void IdaSolver::Impl::errorFn(int code, const char*, const char*, char* msg, voi
   }
 }
 
+// IDA initialises its linear solver at every IDAReInit (each event's restart), and KLU's own
+// initialisation then analyses the pattern and factors from scratch at the next setup. The
+// pattern never changes, so a solver that has factors keeps them and the next setup refactors
+// with their pivot order (SUNLinSolSetup_KLU factors afresh when the result looks
+// ill-conditioned; after a failure kluSetupFn starts afresh, and first_factorize stays set).
+int IdaSolver::Impl::kluInitializeFn(SUNLinearSolver ls) {
+  if (SUNLinSol_KLUGetSymbolic(ls) == nullptr || SUNLinSol_KLUGetNumeric(ls) == nullptr)
+    return SUNLinSolInitialize_KLU(ls);
+  static_cast<SUNLinearSolverContent_KLU>(ls->content)->last_flag = SUNLS_SUCCESS;
+  return SUNLS_SUCCESS;
+}
+
 int IdaSolver::Impl::kluSetupFn(SUNLinearSolver ls, SUNMatrix jac) {
+  Impl& self = *static_cast<Impl*>(SUNLinSol_KLUGetCommon(ls)->user_data);
+  const auto* content = static_cast<SUNLinearSolverContent_KLU>(ls->content);
+  if (content->first_factorize != 0) ++self.luFactorizations;
   const int flag = SUNLinSolSetup_KLU(ls, jac);
   // KLU may report a zero pivot only as a warning status, leaving a partial factorization.
   const bool singular = flag == 0 && SUNLinSol_KLUGetCommon(ls)->status == KLU_SINGULAR;
@@ -1079,6 +1100,7 @@ IdaStats IdaSolver::stats() const {
   total.nonlinConvFails += current.nonlinConvFails;
   total.errTestFails += current.errTestFails;
   total.outputProjections = impl_->projections;
+  total.luFactorizations = impl_->luFactorizations;
   if (current.steps > 0) {
     total.lastOrder = current.lastOrder;
     total.lastStep = current.lastStep;

@@ -49,6 +49,9 @@ struct IdaStats {
   long nonlinIters = 0;
   long nonlinConvFails = 0;
   long errTestFails = 0;
+  // KLU factorizations from scratch (ordering analysed, pivots chosen); every other setup
+  // refactors with the pivot order kept from the last one, across restarts too.
+  long luFactorizations = 0;
   // Interpolated times at which the algebraic unknowns were solved (projectOutputs).
   long outputProjections = 0;
   // Method order and step size of the last successful step.

@@ -608,6 +608,86 @@ TEST(IdaSolver, ReinitRestartsAfterAJumpAndKeepsCounting) {
   EXPECT_GT(solver.stats().steps, stepsBefore);
 }
 
+// x' = -x + z1 with [s 1; 1 s] (z1, z2) = (1, 2): z1 = (s - 2)/(s^2 - 1). The coefficient s
+// jumps at restarts (a sampled input), so the Jacobian's values change while its pattern stays.
+struct SwitchedCoupling {
+  double s = 1e3;
+  LambdaDae dae() {
+    return LambdaDae(
+        {"x", "z1", "z2"}, {true, false, false},
+        patternFrom(3, {{0, 0}, {0, 1}, {1, 1}, {1, 2}, {2, 1}, {2, 2}}),
+        [this](double, const double* y, const double* yp, double* r) {
+          r[0] = yp[0] + y[0] - y[1];
+          r[1] = s * y[1] + y[2] - 1.0;
+          r[2] = y[1] + s * y[2] - 2.0;
+        },
+        [this](double, const double*, const double*, double cj, std::vector<double>& d) {
+          d[0] = 1.0 + cj;
+          d[1] = -1.0;
+          d[4] = s;
+          d[5] = 1.0;
+          d[7] = 1.0;
+          d[8] = s;
+        });
+  }
+  double z1() const { return (s - 2.0) / (s * s - 1.0); }
+};
+
+// x after a segment of length h from x0 with z1 constant: z1 + (x0 - z1) e^-h.
+double coupledX(double x0, double z1, double h) { return z1 + (x0 - z1) * std::exp(-h); }
+
+// Restarts keep KLU's ordering and pivots: one factorization from scratch for twenty segments,
+// every later setup a refactorization, and the solution still the closed form.
+TEST(IdaSolver, RestartsRefactorWithTheKeptPivotOrder) {
+  SwitchedCoupling coupling;
+  LambdaDae dae = coupling.dae();
+  IdaOptions options;
+  options.rtol = 1e-8;
+  options.atol = 1e-12;
+  double x = 1.0;
+  std::vector<double> y0{x, coupling.z1(), 0.0}, yp0{0.0, 0.0, 0.0};
+  IdaSolver solver(dae, 0.0, y0, yp0, options);
+  solver.calcConsistentInitialConditions(0.1);
+  for (int segment = 0; segment < 20; ++segment) {
+    const double t = 0.1 * (segment + 1);
+    solver.advanceTo(t);
+    x = coupledX(x, coupling.z1(), 0.1);
+    EXPECT_NEAR(solver.y()[0], x, 1e-6) << "t = " << t;
+    EXPECT_NEAR(solver.y()[1], coupling.z1(), 1e-9) << "t = " << t;
+    // A new coefficient of the same sign and size: the kept pivots still fit.
+    coupling.s = segment % 2 == 0 ? 2e3 : 1e3;
+    const std::vector<double> y(solver.y().begin(), solver.y().end()), yp(y.size(), 0.0);
+    solver.reinit(t, y, yp);
+    solver.calcConsistentInitialConditions(t + 0.1);
+  }
+  EXPECT_EQ(solver.stats().luFactorizations, 1);
+  EXPECT_GT(solver.stats().jacobianEvals, 20);
+}
+
+// A pivot order kept from s = 1000 (the diagonal) does not fit s = 0 (a zero diagonal): the
+// refactorization fails, the matrix is factored afresh, and the run goes on with the closed
+// form's z1 = 2.
+TEST(IdaSolver, APivotOrderThatNoLongerFitsIsFactoredAfresh) {
+  SwitchedCoupling coupling;
+  LambdaDae dae = coupling.dae();
+  IdaOptions options;
+  options.rtol = 1e-8;
+  options.atol = 1e-12;
+  std::vector<double> y0{1.0, coupling.z1(), 0.0}, yp0{0.0, 0.0, 0.0};
+  IdaSolver solver(dae, 0.0, y0, yp0, options);
+  solver.calcConsistentInitialConditions(0.5);
+  solver.advanceTo(0.5);
+  const double x = coupledX(1.0, coupling.z1(), 0.5);
+  coupling.s = 0.0;
+  const std::vector<double> y(solver.y().begin(), solver.y().end()), yp(y.size(), 0.0);
+  solver.reinit(0.5, y, yp);
+  solver.calcConsistentInitialConditions(1.0);
+  solver.advanceTo(1.0);
+  EXPECT_NEAR(solver.y()[1], 2.0, 1e-9);
+  EXPECT_NEAR(solver.y()[0], coupledX(x, 2.0, 0.5), 1e-6);
+  EXPECT_EQ(solver.stats().luFactorizations, 2);
+}
+
 TEST(IdaSolver, CallbackExceptionsPropagateUnchanged) {
   LambdaDae dae(
       {"x"}, {true}, patternFrom(1, {{0, 0}}),
