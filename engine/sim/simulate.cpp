@@ -234,6 +234,40 @@ CompiledDae::CompiledDae(const structure::CompiledModel& model, std::vector<doub
     tape->prepare(caches->native);
   }
   model.outputTape.prepare(outputsCache_);
+  // The pre() values the simulation reads: an event iteration refreshes only these.
+  std::vector<const sym::Tape*> tapes = {&model.residualTape,     &model.jacobianTape,     &model.outputTape,
+                                         &model.stateSetTape,     &ev.relationTape,        &ev.crossingTape,
+                                         &ev.timeRelationTape,    &ev.sampleTape,          &ev.whenTape};
+  for (const auto& branches : ev.clauses) {
+    for (const auto& branch : branches) {
+      for (const auto& action : branch.actions) tapes.push_back(&action.value);
+    }
+  }
+  for (const sym::Tape* tape : tapes) {
+    for (std::uint32_t v : tape->indicesRead(structure::kBankPre)) preRead_.push_back(v);
+  }
+  std::sort(preRead_.begin(), preRead_.end());
+  preRead_.erase(std::unique(preRead_.begin(), preRead_.end()), preRead_.end());
+  std::vector<sym::Ex> roots;
+  for (std::uint32_t v : preRead_) roots.push_back(model.outputExpr[v]);
+  preTape_ = sym::Tape::compile(
+      model.flat.graph, roots, [&model](sym::SymbolId s) { return structure::slotOf(model, s); },
+      structure::kInvariantBanks);
+  preTape_.prepare(preCache_);
+  preValues_.resize(preRead_.size());
+}
+
+void CompiledDae::refreshPre(double t, const double* y, const double* yp, bool all) {
+  scalars_[0] = t;
+  const Banks banks = banksAt(y, yp);
+  if (all) {
+    std::vector<double> values(model_.outputTape.numOutputs());
+    model_.outputTape.eval(banks.data(), values.data(), work_.data());
+    std::copy(values.begin(), values.begin() + static_cast<long>(pre_.size()), pre_.begin());
+    return;
+  }
+  preTape_.evalCached(banks.data(), preValues_.data(), preCache_, parameterVersion_);
+  for (std::size_t k = 0; k < preRead_.size(); ++k) pre_[preRead_[k]] = preValues_[k];
 }
 
 void CompiledDae::setParameters(std::vector<double> values) {
@@ -367,7 +401,7 @@ class Run {
     std::vector<double> yp(y.size(), 0.0);
     evalSamples();
     // The discrete state at the start: start values, relations as they stand.
-    refreshPre(t0, y.data(), yp.data());
+    refreshPre(t0, y.data(), yp.data(), true);
     evaluateRelations(t0, y.data(), yp.data(), {});
     // Consistent y, y' and free parameters at t0, with the discrete state as it stands (initialization.h).
     init.time = t0;
@@ -556,11 +590,8 @@ class Run {
   }
 
   // pre(v) = the value of every variable now.
-  void refreshPre(double t, const double* yv, const double* ypv) {
-    values_.resize(model_.outputTape.numOutputs());
-    dae_.eval(model_.outputTape, t, yv, ypv, values_.data());
-    std::copy(values_.begin(), values_.begin() + static_cast<long>(dae_.preBank().size()), dae_.preBank().begin());
-  }
+  // pre() of every variable at the start; in an event iteration, of those the tapes read.
+  void refreshPre(double t, const double* yv, const double* ypv, bool all = false) { dae_.refreshPre(t, yv, ypv, all); }
 
   // True when a crossing relation's literal value differs from its held value; the
   // literal values are then left in literalOverrides_.
@@ -741,7 +772,7 @@ class Run {
   std::chrono::steady_clock::time_point begin_;
   std::vector<double> sampleStart_, sampleInterval_, timeRoots_;
   std::vector<long> sampleNext_;
-  std::vector<double> values_, literal_, literalAtStart_, when_, memory_, out_, row_;
+  std::vector<double> literal_, literalAtStart_, when_, memory_, out_, row_;
   std::vector<int> literalOverrides_;
   std::vector<double> yEvent_, ypEvent_;
   std::vector<std::pair<int, double>> reinits_;

@@ -127,6 +127,9 @@ class CompiledDae : public DaeSystem {
   std::vector<double> initialY() const;
   // atol * nominal per unknown.
   std::vector<double> absoluteTolerances(double atol) const;
+  // pre(v) = v at (t, y, y'): for every flat variable (all), or only for those whose pre() one
+  // of the simulation's tapes reads (an event iteration).
+  void refreshPre(double t, const double* y, const double* yp, bool all);
   // Restrict outputs() to these flat variables (then the assertion conditions).
   void selectOutputs(const std::vector<int>& vars);
   // Values of the selected flat variables (default: all) followed by the assertion conditions.
@@ -163,6 +166,11 @@ class CompiledDae : public DaeSystem {
   void evalHot(const sym::Tape& tape, NativeFn native, HotCaches& caches, const Banks& banks, double* out);
   HotCaches residualCache_, jacobianCache_, rootsCache_;
   sym::TapeCache outputsCache_;
+  // The variables whose pre() the simulation's tapes read, and their values' tape.
+  std::vector<std::uint32_t> preRead_;
+  sym::Tape preTape_;
+  sym::TapeCache preCache_;
+  std::vector<double> preValues_;
   const volatile std::sig_atomic_t* interrupt_ = nullptr;
   NativeFunctions native_;
 };

@@ -265,6 +265,16 @@ namespace {
 constexpr std::size_t kAlwaysRerunInvariants = 32;
 }  // namespace
 
+std::vector<std::uint32_t> Tape::indicesRead(std::uint32_t bank) const {
+  std::vector<std::uint32_t> indices;
+  for (const Instr& in : code_) {
+    if (in.op == Op::Symbol && in.b == bank) indices.push_back(in.c);
+  }
+  std::sort(indices.begin(), indices.end());
+  indices.erase(std::unique(indices.begin(), indices.end()), indices.end());
+  return indices;
+}
+
 void Tape::prepare(TapeCache& cache) const {
   cache.work.assign(std::max<std::size_t>(workSize_, 1), 0.0);
   cache.seen.assign(invariantSpanTotal_, 0.0);

@@ -91,6 +91,8 @@ class Tape {
   std::size_t workSize() const { return workSize_; }
   // True when some instruction reads inputs[bank].
   bool readsBank(std::uint32_t bank) const { return bank >= 64 || (banksRead_ >> bank & 1u) != 0; }
+  // The indices of inputs[bank] that some instruction reads, ascending.
+  std::vector<std::uint32_t> indicesRead(std::uint32_t bank) const;
   std::size_t numOutputs() const { return outputSlots_.size(); }
   const std::vector<Instr>& instructions() const { return code_; }
   const std::vector<double>& constants() const { return constants_; }

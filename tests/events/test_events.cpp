@@ -226,5 +226,46 @@ TEST(Events, TimeEventsAreHitExactly) {
   EXPECT_NEAR(table.column("x").back(), 0.7, 1e-6);
 }
 
+// An event iteration refreshes the pre() values the tapes read, of every kind of variable:
+// pre(v) of an eliminated algebraic v (its left limit, 2 e^-t at the sample) and pre() of a
+// discrete counter, against the closed forms on every row between two samples.
+TEST(Events, SamplesHoldThePreValuesOfAlgebraicAndDiscreteVariables) {
+  lang::SourceManager sources;
+  structure::CompiledModel model = structure::compile(flattenText(sources, "held.mo",
+                                                                  "model HeldSamples\n"
+                                                                  "  Real x(start = 1, fixed = true);\n"
+                                                                  "  Real v;\n"
+                                                                  "  discrete Real held(start = 0, fixed = true);\n"
+                                                                  "  discrete Real count(start = 0, fixed = true);\n"
+                                                                  "equation\n"
+                                                                  "  der(x) = -x;\n"
+                                                                  "  v = 2*x;\n"
+                                                                  "  when sample(0.1, 0.1) then\n"
+                                                                  "    held = pre(v);\n"
+                                                                  "    count = pre(count) + 1;\n"
+                                                                  "  end when;\n"
+                                                                  "end HeldSamples;\n",
+                                                                  {}));
+  TableSink table;
+  sim::SimulationOptions options;
+  options.stop = 0.95;
+  options.interval = 0.01;
+  options.rtol = 1e-9;
+  options.atol = 1e-12;
+  sim::simulate(model, options, table);
+  const std::vector<double>& held = table.column("held");
+  const std::vector<double>& count = table.column("count");
+  int checked = 0;
+  for (std::size_t i = 0; i < table.times().size(); ++i) {
+    const double t = table.times()[i];
+    const double samples = std::floor(t / 0.1 + 1e-9);
+    if (std::abs(t - 0.1 * samples) < 1e-6) continue;  // an event row: either limit
+    EXPECT_EQ(count[i], samples) << "t = " << t;
+    EXPECT_NEAR(held[i], samples == 0 ? 0.0 : 2.0 * std::exp(-0.1 * samples), 1e-7) << "t = " << t;
+    ++checked;
+  }
+  EXPECT_GT(checked, 80);
+}
+
 }  // namespace
 }  // namespace pneumo
