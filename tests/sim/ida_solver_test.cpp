@@ -636,56 +636,61 @@ struct SwitchedCoupling {
 // x after a segment of length h from x0 with z1 constant: z1 + (x0 - z1) e^-h.
 double coupledX(double x0, double z1, double h) { return z1 + (x0 - z1) * std::exp(-h); }
 
+// The coupling integrated from x = 1 at t = 0, tightly; restart() sets a new s at the current
+// time and restarts there from the values reached.
+struct SwitchedCouplingRun {
+  SwitchedCoupling coupling;
+  LambdaDae dae = coupling.dae();
+  IdaSolver solver;
+  SwitchedCouplingRun()
+      : solver(dae, 0.0, std::vector<double>{1.0, coupling.z1(), 0.0}, std::vector<double>(3, 0.0),
+               tight()) {
+    solver.calcConsistentInitialConditions(0.1);
+  }
+  static IdaOptions tight() {
+    IdaOptions options;
+    options.rtol = 1e-8;
+    options.atol = 1e-12;
+    return options;
+  }
+  void restart(double s, double next) {
+    coupling.s = s;
+    const std::vector<double> y(solver.y().begin(), solver.y().end()), yp(y.size(), 0.0);
+    solver.reinit(solver.time(), y, yp);
+    solver.calcConsistentInitialConditions(next);
+  }
+};
+
 // Restarts keep KLU's ordering and pivots: one factorization from scratch for twenty segments,
 // every later setup a refactorization, and the solution still the closed form.
 TEST(IdaSolver, RestartsRefactorWithTheKeptPivotOrder) {
-  SwitchedCoupling coupling;
-  LambdaDae dae = coupling.dae();
-  IdaOptions options;
-  options.rtol = 1e-8;
-  options.atol = 1e-12;
+  SwitchedCouplingRun run;
   double x = 1.0;
-  std::vector<double> y0{x, coupling.z1(), 0.0}, yp0{0.0, 0.0, 0.0};
-  IdaSolver solver(dae, 0.0, y0, yp0, options);
-  solver.calcConsistentInitialConditions(0.1);
   for (int segment = 0; segment < 20; ++segment) {
     const double t = 0.1 * (segment + 1);
-    solver.advanceTo(t);
-    x = coupledX(x, coupling.z1(), 0.1);
-    EXPECT_NEAR(solver.y()[0], x, 1e-6) << "t = " << t;
-    EXPECT_NEAR(solver.y()[1], coupling.z1(), 1e-9) << "t = " << t;
+    run.solver.advanceTo(t);
+    x = coupledX(x, run.coupling.z1(), 0.1);
+    EXPECT_NEAR(run.solver.y()[0], x, 1e-6) << "t = " << t;
+    EXPECT_NEAR(run.solver.y()[1], run.coupling.z1(), 1e-9) << "t = " << t;
     // A new coefficient of the same sign and size: the kept pivots still fit.
-    coupling.s = segment % 2 == 0 ? 2e3 : 1e3;
-    const std::vector<double> y(solver.y().begin(), solver.y().end()), yp(y.size(), 0.0);
-    solver.reinit(t, y, yp);
-    solver.calcConsistentInitialConditions(t + 0.1);
+    run.restart(segment % 2 == 0 ? 2e3 : 1e3, t + 0.1);
   }
-  EXPECT_EQ(solver.stats().luFactorizations, 1);
-  EXPECT_GT(solver.stats().jacobianEvals, 20);
+  EXPECT_EQ(run.solver.stats().luFactorizations, 1);
+  EXPECT_GT(run.solver.stats().jacobianEvals, 20);
 }
 
 // A pivot order kept from s = 1000 (the diagonal) does not fit s = 0 (a zero diagonal): the
 // refactorization fails, the matrix is factored afresh, and the run goes on with the closed
 // form's z1 = 2.
 TEST(IdaSolver, APivotOrderThatNoLongerFitsIsFactoredAfresh) {
-  SwitchedCoupling coupling;
-  LambdaDae dae = coupling.dae();
-  IdaOptions options;
-  options.rtol = 1e-8;
-  options.atol = 1e-12;
-  std::vector<double> y0{1.0, coupling.z1(), 0.0}, yp0{0.0, 0.0, 0.0};
-  IdaSolver solver(dae, 0.0, y0, yp0, options);
-  solver.calcConsistentInitialConditions(0.5);
-  solver.advanceTo(0.5);
-  const double x = coupledX(1.0, coupling.z1(), 0.5);
-  coupling.s = 0.0;
-  const std::vector<double> y(solver.y().begin(), solver.y().end()), yp(y.size(), 0.0);
-  solver.reinit(0.5, y, yp);
-  solver.calcConsistentInitialConditions(1.0);
-  solver.advanceTo(1.0);
-  EXPECT_NEAR(solver.y()[1], 2.0, 1e-9);
-  EXPECT_NEAR(solver.y()[0], coupledX(x, 2.0, 0.5), 1e-6);
-  EXPECT_EQ(solver.stats().luFactorizations, 2);
+  SwitchedCouplingRun run;
+  run.solver.advanceTo(0.5);
+  const double x = coupledX(1.0, run.coupling.z1(), 0.5);
+  run.restart(0.0, 1.0);
+  run.solver.advanceTo(1.0);
+  EXPECT_NEAR(run.solver.y()[1], 2.0, 1e-9);
+  EXPECT_NEAR(run.solver.y()[0], coupledX(x, 2.0, 0.5), 1e-6);
+  EXPECT_EQ(run.solver.stats().luFactorizations, 2);
 }
 
 TEST(IdaSolver, CallbackExceptionsPropagateUnchanged) {
