@@ -235,9 +235,9 @@ CompiledDae::CompiledDae(const structure::CompiledModel& model, std::vector<doub
   }
   model.outputTape.prepare(outputsCache_);
   // The pre() values the simulation reads: an event iteration refreshes only these.
-  std::vector<const sym::Tape*> tapes = {&model.residualTape,     &model.jacobianTape,     &model.outputTape,
-                                         &model.stateSetTape,     &ev.relationTape,        &ev.crossingTape,
-                                         &ev.timeRelationTape,    &ev.sampleTape,          &ev.whenTape};
+  std::vector<const sym::Tape*> tapes = {&model.residualTape,  &model.jacobianTape, &model.outputTape,
+                                         &model.stateSetTape,  &ev.relationTape,     &ev.crossingTape,
+                                         &ev.timeRelationTape, &ev.sampleTape,       &ev.whenTape};
   for (const auto& branches : ev.clauses) {
     for (const auto& branch : branches) {
       for (const auto& action : branch.actions) tapes.push_back(&action.value);
@@ -589,8 +589,8 @@ class Run {
     return next;
   }
 
-  // pre(v) = the value of every variable now.
-  // pre() of every variable at the start; in an event iteration, of those the tapes read.
+  // pre(v) = the value of v now: of every variable at the start, in an event iteration of those
+  // whose pre() a tape reads.
   void refreshPre(double t, const double* yv, const double* ypv, bool all = false) { dae_.refreshPre(t, yv, ypv, all); }
 
   // True when a crossing relation's literal value differs from its held value; the
