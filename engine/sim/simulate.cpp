@@ -219,22 +219,7 @@ CompiledDae::CompiledDae(const structure::CompiledModel& model, std::vector<doub
       differential_(model.differential),
       outputTape_(&model.outputTape) {
   const structure::CompiledModel::Events& ev = model.events;
-  std::size_t work = std::max({model.residualTape.workSize(), model.jacobianTape.workSize(), model.outputTape.workSize(),
-                               ev.relationTape.workSize(), ev.crossingTape.workSize(), ev.timeRelationTape.workSize(),
-                               ev.sampleTape.workSize(), ev.whenTape.workSize()});
-  for (const auto& branches : ev.clauses) {
-    for (const auto& branch : branches) {
-      for (const auto& action : branch.actions) work = std::max(work, action.value.workSize());
-    }
-  }
-  work_.resize(std::max<std::size_t>(work, 1));
-  for (auto [tape, caches] : {std::pair{&model.residualTape, &residualCache_}, std::pair{&model.jacobianTape, &jacobianCache_},
-                              std::pair{&ev.crossingTape, &rootsCache_}}) {
-    tape->prepare(caches->interpreted);
-    tape->prepare(caches->native);
-  }
-  model.outputTape.prepare(outputsCache_);
-  // The pre() values the simulation reads: an event iteration refreshes only these.
+  // Every tape of the simulation: the shared work array fits each, and their pre() reads.
   std::vector<const sym::Tape*> tapes = {&model.residualTape,  &model.jacobianTape, &model.outputTape,
                                          &model.stateSetTape,  &ev.relationTape,     &ev.crossingTape,
                                          &ev.timeRelationTape, &ev.sampleTape,       &ev.whenTape};
@@ -243,6 +228,16 @@ CompiledDae::CompiledDae(const structure::CompiledModel& model, std::vector<doub
       for (const auto& action : branch.actions) tapes.push_back(&action.value);
     }
   }
+  std::size_t work = 1;
+  for (const sym::Tape* tape : tapes) work = std::max(work, tape->workSize());
+  work_.resize(work);
+  for (auto [tape, caches] : {std::pair{&model.residualTape, &residualCache_}, std::pair{&model.jacobianTape, &jacobianCache_},
+                              std::pair{&ev.crossingTape, &rootsCache_}}) {
+    tape->prepare(caches->interpreted);
+    tape->prepare(caches->native);
+  }
+  model.outputTape.prepare(outputsCache_);
+  // The pre() values the simulation reads: an event iteration refreshes only these.
   for (const sym::Tape* tape : tapes) {
     for (std::uint32_t v : tape->indicesRead(structure::kBankPre)) preRead_.push_back(v);
   }
@@ -401,7 +396,8 @@ class Run {
     std::vector<double> yp(y.size(), 0.0);
     evalSamples();
     // The discrete state at the start: start values, relations as they stand.
-    refreshPre(t0, y.data(), yp.data(), true);
+    // pre() of every variable (the initialisation reads them).
+    dae_.refreshPre(t0, y.data(), yp.data(), true);
     evaluateRelations(t0, y.data(), yp.data(), {});
     // Consistent y, y' and free parameters at t0, with the discrete state as it stands (initialization.h).
     init.time = t0;
@@ -589,10 +585,6 @@ class Run {
     return next;
   }
 
-  // pre(v) = the value of v now: of every variable at the start, in an event iteration of those
-  // whose pre() a tape reads.
-  void refreshPre(double t, const double* yv, const double* ypv, bool all = false) { dae_.refreshPre(t, yv, ypv, all); }
-
   // True when a crossing relation's literal value differs from its held value; the
   // literal values are then left in literalOverrides_.
   bool missedCrossing(double t) {
@@ -652,7 +644,7 @@ class Run {
                               " keep changing; likely cause: a when-condition that its own assignments toggle",
                           t);
       }
-      refreshPre(t, yv.data(), ypv.data());
+      dae_.refreshPre(t, yv.data(), ypv.data(), false);
       bool changed = evaluateRelations(t, yv.data(), ypv.data(), overrides, iteration == 0);
       when_.resize(ev_.whenTape.numOutputs());
       dae_.eval(ev_.whenTape, t, yv.data(), ypv.data(), when_.data());
