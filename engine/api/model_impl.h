@@ -1,0 +1,48 @@
+// What a pneumo::Model holds, and the translation of the engine's exceptions into
+// pneumo::Error (shared by the API's source files; not a public header).
+#pragma once
+
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "codegen/native_tapes.h"
+#include "engine/lang/diagnostics.h"
+#include "engine/structure/compiled_model.h"
+#include "pneumo/model.h"
+
+namespace pneumo {
+
+struct Model::Impl {
+  // Owns the source files the compiled model's locations point into.
+  std::unique_ptr<lang::SourceManager> sources = std::make_unique<lang::SourceManager>();
+  structure::CompiledModel compiled;
+  // Model::setParameter values, in the order set (one entry per name).
+  std::vector<std::pair<std::string, double>> overrides;
+  std::vector<Diagnostic> unitWarnings;
+  // The model file (or the name given to Model::fromString), for generated code's comments.
+  std::string sourcePath;
+  std::unique_ptr<codegen::NativeTapes> native;
+};
+
+namespace api {
+
+// The ErrorKind a lang::ModelError becomes, by the call it escaped from.
+enum class Stage { Load, Parameter, Run };
+
+// Rethrows the exception being handled as a pneumo::Error (call inside a catch block).
+// instancePath names the component or variable the call was about, if any; model, when given,
+// finds the variable declared at the error's location when the call named none.
+[[noreturn]] void rethrowAsError(Stage stage, const structure::CompiledModel* model = nullptr,
+                                 const std::string& instancePath = {});
+
+// A pneumo::Error about an option (ErrorKind::Option).
+[[noreturn]] void throwOptionError(const std::string& message);
+
+// The whole text of a diagnostic at loc, as the command line prints it.
+Diagnostic diagnosticAt(const lang::SourceLoc& loc, const std::string& kind,
+                        const std::string& message);
+
+}  // namespace api
+}  // namespace pneumo

@@ -1,0 +1,150 @@
+// pneumo::Model::simulate: the engine's run (sim::simulate) with its rows kept as columns or
+// handed to a callback.
+#include <exception>
+
+#include "engine/api/model_impl.h"
+#include "engine/sim/simulate.h"
+#include "pneumo/model.h"
+
+namespace pneumo {
+
+int Table::find(std::string_view name) const {
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    if (names[k] == name) return static_cast<int>(k);
+  }
+  return -1;
+}
+
+const std::vector<double>& Table::column(std::string_view name) const {
+  if (name == "time") return time;
+  int k = find(name);
+  if (k < 0) {
+    std::string near;
+    for (const std::string& n : names) {
+      if (n.find(name) != std::string::npos || std::string(name).find(n) != std::string::npos) {
+        near += (near.empty() ? "" : ", ") + n;
+      }
+    }
+    throw Error(ErrorKind::Option,
+                "the result has no column '" + std::string(name) + "'" +
+                    (near.empty() ? "" : "; columns with a similar name: " + near),
+                {}, 0, 0, std::string(name));
+  }
+  return columns[k];
+}
+
+namespace {
+
+// A row callback asked the run to stop at time.
+struct StopRequested : std::exception {
+  explicit StopRequested(double t) : time(t) {}
+  const char* what() const noexcept override { return "the row callback stopped the run"; }
+  double time;
+};
+
+// Keeps every row, column by column.
+class TableSink : public sim::RowSink {
+ public:
+  explicit TableSink(Table& table) : table_(table) {}
+  void header(const std::vector<std::string>& names) override {
+    table_.names = names;
+    table_.columns.assign(names.size(), {});
+  }
+  void row(double time, const std::vector<double>& values) override {
+    table_.time.push_back(time);
+    for (std::size_t k = 0; k < table_.columns.size(); ++k) table_.columns[k].push_back(values[k]);
+  }
+
+ private:
+  Table& table_;
+};
+
+// Hands every row to the user's callbacks.
+class CallbackSink : public sim::RowSink {
+ public:
+  CallbackSink(const RowCallback& onRow, const ColumnsCallback& onColumns)
+      : onRow_(onRow), onColumns_(onColumns) {}
+  void header(const std::vector<std::string>& names) override {
+    width_ = names.size();
+    if (onColumns_) onColumns_(names);
+  }
+  void row(double time, const std::vector<double>& values) override {
+    if (onRow_ && !onRow_(time, std::span<const double>(values.data(), width_)))
+      throw StopRequested(time);
+  }
+
+ private:
+  const RowCallback& onRow_;
+  const ColumnsCallback& onColumns_;
+  std::size_t width_ = 0;
+};
+
+sim::SimulationOptions engineOptions(const Model::Impl& impl, const SimulationOptions& o) {
+  sim::SimulationOptions s;
+  s.start = o.start;
+  s.stop = o.stop;
+  s.interval = o.interval;
+  s.rtol = o.rtol;
+  s.atol = o.atol;
+  s.overrides = impl.overrides;
+  s.overrides.insert(s.overrides.end(), o.parameters.begin(), o.parameters.end());
+  s.vars = o.variables;
+  s.errorTest = o.errorTest == ErrorTest::States ? "states"
+                : o.errorTest == ErrorTest::All  ? "all"
+                                                 : "";
+  s.init = o.init == InitMode::Steady ? "steady" : "start";
+  s.vectorKernels = o.vectorKernels == VectorKernels::Sundials ? "sundials" : "pneumo";
+  if (o.native && impl.native) s.native = impl.native->functions();
+  return s;
+}
+
+RunStats statsOf(const sim::SimulationResult& r, bool native) {
+  RunStats s;
+  s.start = r.start;
+  s.stop = r.stop;
+  s.interval = r.interval;
+  s.rtol = r.rtol;
+  s.atol = r.atol;
+  s.rows = r.rows;
+  s.steps = r.stats.steps;
+  s.residualEvaluations = r.stats.residualEvals;
+  s.jacobianEvaluations = r.stats.jacobianEvals;
+  s.luFactorizations = r.stats.luFactorizations;
+  s.timeEvents = r.timeEvents;
+  s.stateEvents = r.stateEvents;
+  s.initIterations = r.initIterations;
+  s.initHomotopySteps = r.initHomotopySteps;
+  s.initDefaultedStates = r.initDefaultedStates;
+  s.terminated = r.terminated;
+  s.simulateMs = r.simulateMs;
+  s.native = native;
+  return s;
+}
+
+RunStats run(const Model::Impl& impl, const SimulationOptions& options, sim::RowSink& sink) {
+  sim::SimulationOptions engine = engineOptions(impl, options);
+  try {
+    return statsOf(sim::simulate(impl.compiled, engine, sink), engine.native.residual != nullptr);
+  } catch (const StopRequested& stop) {
+    throw Error(ErrorKind::Stopped, stop.what(), {}, 0, 0, {}, {}, {}, stop.time);
+  } catch (...) {
+    api::rethrowAsError(api::Stage::Run, &impl.compiled);
+  }
+}
+
+}  // namespace
+
+SimulationResult Model::simulate(const SimulationOptions& options) const {
+  SimulationResult result;
+  TableSink sink(result.table);
+  result.stats = run(*impl_, options, sink);
+  return result;
+}
+
+RunStats Model::simulate(const SimulationOptions& options, const RowCallback& onRow,
+                         const ColumnsCallback& onColumns) const {
+  CallbackSink sink(onRow, onColumns);
+  return run(*impl_, options, sink);
+}
+
+}  // namespace pneumo
