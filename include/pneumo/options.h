@@ -14,10 +14,10 @@ namespace pneumo {
 // Loading a model (`-L DIR`, `--model NAME`, `--strict-units`).
 struct ModelOptions {
   // The class to use; empty: the last top-level model (or optimization) of the text.
-  std::string modelName;
+  std::string modelName{};
   // Library folders searched after the bundled components/ (package Pneumo). The folder of the
   // model file is searched last (classes in files next to it, one class per file).
-  std::vector<std::string> libraryPaths;
+  std::vector<std::string> libraryPaths{};
   // Search the bundled component library (set PNEUMO_COMPONENTS to use another copy).
   bool bundledLibrary = true;
   // Inconsistent units are errors (thrown by the load) instead of warnings
@@ -41,18 +41,19 @@ enum class ErrorTest {
 // IDA's vector arithmetic (`--vector-kernels`): the same values bit for bit either way.
 enum class VectorKernels { Pneumo, Sundials };
 
-// A simulation (`pneumo simulate`).
+// A simulation (`pneumo simulate`). Every member has a default, so designated initializers
+// such as {.stop = 1.0, .variables = {"tank.p"}} name only what differs.
 struct SimulationOptions {
   // Time span, output interval and tolerances; unset: the model's
   // annotation(experiment(...)), else 0, 1, (stop - start) / 500 and 1e-6 (atol = rtol; atol
   // is scaled by each variable's nominal).
-  std::optional<double> start, stop, interval, rtol, atol;
+  std::optional<double> start{}, stop{}, interval{}, rtol{}, atol{};
   // Output columns by dotted name (any flat variable, alias-eliminated ones included); empty:
   // every variable of the model, in declaration order.
-  std::vector<std::string> variables;
+  std::vector<std::string> variables{};
   // Parameter values for this run only, applied after those set with Model::setParameter
   // (`--set NAME=VALUE`). They let several threads run one model with different values.
-  std::vector<std::pair<std::string, double>> parameters;
+  std::vector<std::pair<std::string, double>> parameters{};
   InitMode init = InitMode::Start;
   ErrorTest errorTest = ErrorTest::Default;
   VectorKernels vectorKernels = VectorKernels::Pneumo;
@@ -67,10 +68,10 @@ enum class CodegenScheme { Sdirk2, Sdirk3, Bdf2, Euler };
 // Code generation (`pneumo codegen`).
 struct CodegenOptions {
   // The fixed step in seconds; unset: the experiment Interval, at most 1 ms.
-  std::optional<double> step;
+  std::optional<double> step{};
   // C++ identifier of the model (namespace, file and target names); empty: the name of the
   // output folder, else the model name in lower case.
-  std::string name;
+  std::string name{};
   CodegenScheme scheme = CodegenScheme::Sdirk2;
   // Newton iterations per Newton system, 1 to 50 (`--newton`).
   int newtonIterations = 2;
@@ -82,7 +83,7 @@ struct CodegenOptions {
   // compiler).
   bool fmu = false;
   // Controller/plant split: both component names, or neither (`--controller`, `--plant`).
-  std::string controller, plant;
+  std::string controller{}, plant{};
 };
 
 // Collocation scheme of an optimisation (`pneumo optimize --scheme`).
@@ -101,18 +102,18 @@ struct OptimizeOptions {
   int intervals = 0;
   // A CSV table (time, names...) with a starting trajectory; empty: a simulation with the
   // inputs at their start values.
-  std::string guessFile;
+  std::string guessFile{};
   // Start a fine mesh from the solution on a coarse one (off: `--no-continuation`).
   bool meshContinuation = true;
   // Ipopt options by name (`--ipopt NAME=VALUE`).
-  std::vector<std::pair<std::string, std::string>> ipopt;
+  std::vector<std::pair<std::string, std::string>> ipopt{};
   // Output interval of the trajectory; unset: the model's experiment Interval, else the
   // collocation points.
-  std::optional<double> interval;
+  std::optional<double> interval{};
   // Ipopt's print_level: 0 (the default here) prints nothing; the command line uses 5.
   int printLevel = 0;
   // Called with pneumo's lines about the problem (its size, the guess) when set.
-  std::function<void(const std::string&)> log;
+  std::function<void(const std::string&)> log{};
 };
 
 }  // namespace pneumo

@@ -361,4 +361,34 @@ TEST(ApiThreads, TwoThreadsSimulatingOneModelGiveTheSerialResults) {
   }
 }
 
+// The example of docs/api.md, with the model's path from the source tree; returns p(1 s).
+double documentedExample(const std::string& path) {
+  try {
+    pneumo::Model tank = pneumo::Model::fromFile(path);
+    for (const pneumo::ParameterInfo& p : tank.parameters()) {
+      std::printf("%-14s %-10g %-8s %s\n", p.name.c_str(), p.value, p.unit.c_str(),
+                  p.description.c_str());
+    }
+    tank.setParameter("tank.V", 2e-4);  // a 0.2 l tank instead of 0.1 l
+    pneumo::SimulationResult r =
+        tank.simulate({.stop = 1.0, .variables = {"tank.p", "orifice.m_flow"}});
+    const std::vector<double>& p = r.table.column("tank.p");
+    std::printf("p(%g s) = %g Pa after %ld steps\n", r.table.time.back(), p.back(), r.stats.steps);
+    return p.back();
+  } catch (const pneumo::Error& e) {
+    std::fprintf(stderr, "%s\n", e.what());  // file:line:col: error: message
+    return -1;
+  }
+}
+
+TEST(ApiExample, TheDocumentedExampleRuns) {
+  const std::string path = source("examples/tank/TankDischarge.mo");
+  double bigTank = documentedExample(path);
+  // The doubled volume discharges more slowly: at 1 s it is still above the default tank's
+  // pressure there.
+  pneumo::Model tank = pneumo::Model::fromFile(path);
+  pneumo::SimulationResult r = tank.simulate({.stop = 1.0, .variables = {"tank.p"}});
+  EXPECT_GT(bigTank, r.table.column("tank.p").back());
+}
+
 }  // namespace
