@@ -83,7 +83,7 @@ CodegenResult Model::generateCode(const std::string& directory,
     out.notes = r.notes;
     if (options.fmu) out.fmu = codegen::packageFmu(r);
   } catch (...) {
-    api::rethrowAsError(api::Stage::Run, &impl_->compiled);
+    api::rethrowAsError(api::Stage::Run, impl_->compiled);
   }
   return out;
 }
@@ -123,7 +123,7 @@ OptimizationResult Model::optimize(const OptimizeOptions& options) const {
     out.inputs = tableOf(r.inputs);
     out.notes = r.notes;
   } catch (...) {
-    api::rethrowAsError(api::Stage::Run, &impl_->compiled);
+    api::rethrowAsError(api::Stage::Run, impl_->compiled);
   }
   return out;
 }

@@ -38,14 +38,14 @@ namespace {
 
 bool startsWith(const std::string& s, const std::string& prefix) { return s.rfind(prefix, 0) == 0; }
 
-// The flat variable declared at loc when there is exactly one, else "".
-std::string variableDeclaredAt(const structure::CompiledModel* model, const lang::SourceLoc& loc) {
-  if (!model || !loc.valid()) return {};
+// The one instance path placed at loc, else "".
+std::string instanceAt(const Places* places, const lang::SourceLoc& loc) {
+  if (!places || !loc.valid()) return {};
   std::string found;
-  for (const flat::Variable& v : model->flat.variables) {
-    if (v.loc.file != loc.file || v.loc.line != loc.line || v.loc.col != loc.col) continue;
+  for (const auto& [at, path] : *places) {
+    if (at.file != loc.file || at.line != loc.line || at.col != loc.col || path == found) continue;
     if (!found.empty()) return {};
-    found = v.name;
+    found = path;
   }
   return found;
 }
@@ -60,8 +60,19 @@ ErrorKind kindOf(Stage stage, const lang::ModelError& e) {
 
 }  // namespace
 
-void rethrowAsError(Stage stage, const structure::CompiledModel* model,
-                    const std::string& instancePath) {
+Places placesOf(const flat::Model& model) {
+  Places places;
+  for (const flat::Variable& v : model.variables) {
+    places.emplace_back(v.loc, v.name);
+    if (v.bindingLoc.valid()) places.emplace_back(v.bindingLoc, v.name);
+  }
+  for (const flat::Equation& e : model.equations) {
+    if (!e.origin.empty()) places.emplace_back(e.loc, e.origin);
+  }
+  return places;
+}
+
+void rethrowAsError(Stage stage, const Places* places, const std::string& instancePath) {
   try {
     throw;
   } catch (const Error&) {
@@ -73,7 +84,7 @@ void rethrowAsError(Stage stage, const structure::CompiledModel* model,
                        static_cast<int>(n.loc.col), n.message});
     }
     const bool placed = e.loc().valid();
-    std::string path = instancePath.empty() ? variableDeclaredAt(model, e.loc()) : instancePath;
+    std::string path = instancePath.empty() ? instanceAt(places, e.loc()) : instancePath;
     std::string formatted = e.format();
     while (!formatted.empty() && formatted.back() == '\n') formatted.pop_back();
     throw Error(kindOf(stage, e), e.message(), placed ? e.loc().file->path : std::string(),
@@ -89,6 +100,12 @@ void rethrowAsError(Stage stage, const structure::CompiledModel* model,
   } catch (...) {
     throw Error(ErrorKind::Internal, "an unknown exception", {}, 0, 0, instancePath);
   }
+}
+
+void rethrowAsError(Stage stage, const structure::CompiledModel& model,
+                    const std::string& instancePath) {
+  const Places places = placesOf(model.flat);
+  rethrowAsError(stage, &places, instancePath);
 }
 
 void throwOptionError(const std::string& message) { throw Error(ErrorKind::Option, message); }

@@ -31,7 +31,13 @@ void compileInto(Model::Impl& impl, flat::Model flat, const ModelOptions& option
   for (const units::UnitIssue& issue : issues) {
     impl.unitWarnings.push_back(api::diagnosticAt(issue.loc, "warning", issue.message));
   }
-  impl.compiled = structure::compile(std::move(flat));
+  // Structure errors point into the flat model's equations and declarations.
+  const api::Places places = api::placesOf(flat);
+  try {
+    impl.compiled = structure::compile(std::move(flat));
+  } catch (...) {
+    api::rethrowAsError(api::Stage::Load, &places);
+  }
 }
 
 // A parameter the user sees (not the selection coefficients index reduction adds, named $...).
@@ -114,7 +120,7 @@ std::vector<ParameterInfo> Model::parameters() const {
       list.push_back(std::move(p));
     }
   } catch (...) {
-    api::rethrowAsError(api::Stage::Parameter, &m);
+    api::rethrowAsError(api::Stage::Parameter, m);
   }
   return list;
 }
@@ -129,7 +135,7 @@ double Model::parameter(const std::string& name) const {
   try {
     return sim::parameterValues(m, impl_->overrides)[m.varInfo[var].parameter];
   } catch (...) {
-    api::rethrowAsError(api::Stage::Parameter, &m, name);
+    api::rethrowAsError(api::Stage::Parameter, m, name);
   }
 }
 
@@ -149,7 +155,7 @@ void Model::setParameter(const std::string& name, double value) {
     // Every check a run makes on the values (names, bounds, assertions), before keeping them.
     sim::parameterValues(impl_->compiled, overrides);
   } catch (...) {
-    api::rethrowAsError(api::Stage::Parameter, &impl_->compiled, name);
+    api::rethrowAsError(api::Stage::Parameter, impl_->compiled, name);
   }
   impl_->overrides = std::move(overrides);
 }
@@ -193,7 +199,7 @@ CheckReport Model::check(InitMode init) const {
     sim::parameterValues(m, impl_->overrides);
     structure::analyzeInitial(m, init == InitMode::Steady);
   } catch (...) {
-    api::rethrowAsError(api::Stage::Run, &m);
+    api::rethrowAsError(api::Stage::Run, m);
   }
   const structure::StructureReport& r = m.report;
   CheckReport c;

@@ -31,10 +31,19 @@ namespace api {
 // The ErrorKind a lang::ModelError becomes, by the call it escaped from.
 enum class Stage { Load, Parameter, Run };
 
+// Instance paths by source location: each flat variable's declaration and binding, and each
+// equation's component (the equations of the top level have none).
+using Places = std::vector<std::pair<lang::SourceLoc, std::string>>;
+Places placesOf(const flat::Model& model);
+
 // Rethrows the exception being handled as a pneumo::Error (call inside a catch block).
-// instancePath names the component or variable the call was about, if any; model, when given,
-// finds the variable declared at the error's location when the call named none.
-[[noreturn]] void rethrowAsError(Stage stage, const structure::CompiledModel* model = nullptr,
+// instancePath names the component or variable the call was about, if any; otherwise places,
+// when given, names the one instance at the error's location (none when several instances of
+// a class share it).
+[[noreturn]] void rethrowAsError(Stage stage, const Places* places = nullptr,
+                                 const std::string& instancePath = {});
+// The same with the places of a compiled model.
+[[noreturn]] void rethrowAsError(Stage stage, const structure::CompiledModel& model,
                                  const std::string& instancePath = {});
 
 // A pneumo::Error about an option (ErrorKind::Option).

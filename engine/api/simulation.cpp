@@ -128,7 +128,7 @@ RunStats run(const Model::Impl& impl, const SimulationOptions& options, sim::Row
   } catch (const StopRequested& stop) {
     throw Error(ErrorKind::Stopped, stop.what(), {}, 0, 0, {}, {}, {}, stop.time);
   } catch (...) {
-    api::rethrowAsError(api::Stage::Run, &impl.compiled);
+    api::rethrowAsError(api::Stage::Run, impl.compiled);
   }
 }
 

@@ -44,10 +44,12 @@ class Error : public std::runtime_error {
   const std::string& file() const { return file_; }
   int line() const { return line_; }
   int column() const { return column_; }
-  // The component or variable the error is about ("tank.p", "rig.valveF"), when pneumo knows
-  // it: the name a call was given, the parameter a value error is about, the variable declared
-  // at the error's location. Empty for errors the flattener reports while instantiating (their
-  // message names the class), and for errors about the model as a whole.
+  // The component or variable the error is about ("part", "v.k"), when pneumo knows it: the
+  // name a call was given (setParameter, parameter), else the one instance whose declaration,
+  // binding or equation is at the error's location. Empty when several instances of a class
+  // share that place, for errors about the model as a whole, and for errors the flattener
+  // reports while instantiating (it does not record the instance yet; the message names the
+  // class or the modifier).
   const std::string& instancePath() const { return instancePath_; }
   // Secondary locations (the other declaration of a duplicate, ...).
   const std::vector<ErrorNote>& notes() const { return notes_; }

@@ -196,6 +196,36 @@ TEST(ApiErrors, ABadModelThrowsWithItsLocation) {
   EXPECT_THROW(pneumo::Model::fromFile(source("examples/no_such_model.mo")), pneumo::Error);
 }
 
+TEST(ApiErrors, AnErrorInsideAComponentNamesItsInstance) {
+  // A loop whose second equation is twice the first: numerically singular, inside part.
+  const char* text =
+      "model Outer\n  model Part\n    Real x(start = 0);\n    Real y(start = 0);\n"
+      "  equation\n    x + y = time;\n    2*x + 2*y = 2*time + 1;\n  end Part;\n"
+      "  Part part;\nend Outer;\n";
+  try {
+    pneumo::Model::fromString(text, "outer.mo");
+    FAIL() << "the model loaded";
+  } catch (const pneumo::Error& e) {
+    EXPECT_EQ(e.kind(), pneumo::ErrorKind::Model);
+    EXPECT_EQ(e.file(), "outer.mo");
+    EXPECT_GE(e.line(), 6);
+    EXPECT_LE(e.line(), 7);
+    EXPECT_EQ(e.instancePath(), "part") << e.what();
+  }
+  // A parameter outside its bounds in the model text: the parameter's path.
+  try {
+    pneumo::Model m = pneumo::Model::fromString(
+        "model B\n  model Valve\n    parameter Real k(min = 0, max = 1) = 2;\n  end Valve;\n"
+        "  Valve v;\n  Real x(start = 1, fixed = true);\nequation\n  der(x) = -x;\nend B;\n",
+        "b.mo");
+    m.simulate({});
+    FAIL() << "the run started";
+  } catch (const pneumo::Error& e) {
+    EXPECT_EQ(e.instancePath(), "v.k") << e.what();
+    EXPECT_EQ(e.line(), 3);
+  }
+}
+
 TEST(ApiErrors, BadRunOptionsAndColumns) {
   pneumo::Model m = pneumo::Model::fromString(kLag, "lag.mo");
   pneumo::SimulationOptions o;
