@@ -1,0 +1,154 @@
+// Connections: connect() statements grouped into connection sets, giving equal
+// potentials, zero-sum flows and the stream sets.
+#include <algorithm>
+#include <numeric>
+
+#include "engine/flatten/flattener.h"
+
+namespace pneumo::flat::detail {
+
+// The scalar leaves of a connector, with their names relative to it.
+void Flattener::connectorLeaves(Instance& c, const std::string& prefix,
+                                std::vector<std::pair<std::string, Instance*>>& out) {
+  if (c.isBuiltin) {
+    out.push_back({prefix, &c});
+    return;
+  }
+  for (auto& child : c.children) {
+    connectorLeaves(*child, prefix.empty() ? child->name : prefix + "." + child->name, out);
+  }
+}
+
+Instance* Flattener::connectorOf(const ComponentRef& ref, Scope scope, bool* outside) {
+  std::size_t consumed = 0;
+  Instance* inst = resolveInstance(ref, scope, &consumed);
+  if (!inst) {
+    throw ModelError(ref.loc,
+                     "unknown connector '" + ref.str() +
+                         "' in connect(); components here are: " + scope.inst->childNames());
+  }
+  if (!inst->isConnector) {
+    throw ModelError(ref.loc,
+                     "'" + ref.str() + "' is not a connector (" +
+                         (inst->isBuiltin ? std::string(typeWord(inst->builtin)) : inst->typeName) +
+                         "); connect() joins connectors such as port_a or flange");
+  }
+  Instance* first = scope.inst->find(ref.parts[0].name);
+  *outside = first->isConnector;
+  return inst;
+}
+
+std::size_t Flattener::findSet(std::size_t k) {
+  while (parentSet_[k] != k) {
+    parentSet_[k] = parentSet_[parentSet_[k]];
+    k = parentSet_[k];
+  }
+  return k;
+}
+
+void Flattener::generateConnections() {
+  std::size_t n = model_.variables.size() * 2;
+  parentSet_.resize(n);
+  std::iota(parentSet_.begin(), parentSet_.end(), 0);
+  std::vector<bool> inSet(n, false);
+  std::vector<SourceLoc> setLoc(n);
+  std::vector<std::string> setOrigin(n);
+  for (const PendingConnect& pc : connects_) {
+    bool outA = false, outB = false;
+    Instance* a = connectorOf(pc.a, pc.scope, &outA);
+    Instance* b = connectorOf(pc.b, pc.scope, &outB);
+    if (a == b) throw ModelError(pc.loc, "connect() joins '" + pc.a.str() + "' to itself");
+    std::vector<std::pair<std::string, Instance*>> la, lb;
+    connectorLeaves(*a, "", la);
+    connectorLeaves(*b, "", lb);
+    auto describe = [](Instance* c) {
+      return c->isBuiltin ? std::string(typeWord(c->builtin)) : c->typeName;
+    };
+    bool compatible = la.size() == lb.size();
+    for (std::size_t i = 0; compatible && i < la.size(); ++i) {
+      const Variable& va = model_.variables[la[i].second->var];
+      const Variable& vb = model_.variables[lb[i].second->var];
+      compatible = la[i].first == lb[i].first && va.isFlow == vb.isFlow &&
+                   va.isStream == vb.isStream && (isNumeric(va.type) == isNumeric(vb.type));
+    }
+    if (!compatible) {
+      throw ModelError(
+          pc.loc, "connect(" + pc.a.str() + ", " + pc.b.str() + "): incompatible connectors: '" +
+                      pc.a.str() + "' is " + describe(a) + " and '" + pc.b.str() + "' is " +
+                      describe(b) +
+                      "; both sides need the same variables with the same flow prefixes");
+    }
+    if (a->isBuiltin && b->isBuiltin && !outA && !outB && a->causality == lang::Causality::Output &&
+        b->causality == lang::Causality::Output) {
+      throw ModelError(pc.loc, "connect(" + pc.a.str() + ", " + pc.b.str() +
+                                   ") joins two outputs; connect an output to an input");
+    }
+    for (std::size_t i = 0; i < la.size(); ++i) {
+      std::size_t ka = static_cast<std::size_t>(la[i].second->var) * 2 + (outA ? 1 : 0);
+      std::size_t kb = static_cast<std::size_t>(lb[i].second->var) * 2 + (outB ? 1 : 0);
+      inSet[ka] = inSet[kb] = true;
+      std::size_t ra = findSet(ka), rb = findSet(kb);
+      if (ra != rb) parentSet_[std::max(ra, rb)] = std::min(ra, rb);
+      if (!setLoc[ka].valid()) setLoc[ka] = pc.loc, setOrigin[ka] = pc.scope.inst->path;
+      if (!setLoc[kb].valid()) setLoc[kb] = pc.loc, setOrigin[kb] = pc.scope.inst->path;
+    }
+  }
+  // Group the elements of each set, in variable order for determinism.
+  std::map<std::size_t, std::vector<std::size_t>> sets;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (inSet[k]) sets[findSet(k)].push_back(k);
+  }
+  sym::Graph& g = model_.graph;
+  streamSets_.clear();
+  for (const auto& [root, elems] : sets) {
+    for (std::size_t k : elems) streamSetOf_[k] = root;
+  }
+  streamSets_ = sets;
+  for (const auto& [root, elems] : sets) {
+    std::size_t first = elems.front() / 2;
+    const Variable& v0 = model_.variables[first];
+    SourceLoc loc = setLoc[elems.front()];
+    std::string origin = setOrigin[elems.front()];
+    if (v0.isStream) {
+      // Stream variables are related through inStream(); only the stream variable of an
+      // outside connector gets an equation: the mix of what the rest of the set sends out
+      // (Modelica spec 15.2).
+      for (std::size_t k : elems) {
+        if (k % 2 == 1) outsideStreams_.push_back({k, loc, origin});
+      }
+      continue;
+    }
+    if (v0.isFlow) {
+      // Flows sum to zero: + for inside connectors, - for outside ones.
+      Ex sum = g.zero();
+      for (std::size_t k : elems) {
+        Ex term = g.symbol(valueSymbol(k / 2));
+        sum = (k % 2 == 0) ? g.add(sum, term) : g.sub(sum, term);
+      }
+      model_.equations.push_back(Equation{sum, g.zero(), loc, origin, "connect"});
+    } else {
+      // Potentials are equal.
+      std::vector<std::size_t> vars;
+      for (std::size_t k : elems) {
+        if (std::find(vars.begin(), vars.end(), k / 2) == vars.end()) vars.push_back(k / 2);
+      }
+      for (std::size_t i = 1; i < vars.size(); ++i) {
+        model_.equations.push_back(
+            Equation{g.symbol(valueSymbol(vars[0])), g.symbol(valueSymbol(vars[i])),
+                     setLoc[elems[i < elems.size() ? i : 0]], origin, "connect"});
+      }
+    }
+  }
+  // A flow variable of an inside connector that is connected nowhere is zero.
+  for (Instance* leaf : leaves_) {
+    const Variable& v = model_.variables[leaf->var];
+    if (!v.isFlow) continue;
+    std::size_t k = static_cast<std::size_t>(leaf->var) * 2;
+    if (inSet[k]) continue;
+    model_.equations.push_back(Equation{g.symbol(valueSymbol(leaf->var)), g.zero(), leaf->loc,
+                                        leaf->parent->parent ? leaf->parent->parent->path : "",
+                                        "unconnected flow"});
+  }
+}
+
+}  // namespace pneumo::flat::detail

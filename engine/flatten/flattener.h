@@ -1,0 +1,231 @@
+// The flattener's shared state, private to engine/flatten/: the instance tree,
+// merged modifications, and the Flattener class whose passes live in one file
+// each (listed at the declarations below). The public entry is flatten.h.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <optional>
+#include <set>
+#include <string>
+#include <unordered_map>
+#include <unordered_set>
+#include <utility>
+#include <vector>
+
+#include "engine/flatten/flat_model.h"
+#include "engine/flatten/library.h"
+
+namespace pneumo::flat::detail {
+
+using lang::ClassDef;
+using lang::ComponentRef;
+using lang::ConnectorKind;
+using lang::EquationKind;
+using lang::EquationPtr;
+using lang::Expr;
+using lang::ExprKind;
+using lang::ExprPtr;
+using lang::ModelError;
+using lang::SourceLoc;
+using sym::Ex;
+using sym::Op;
+
+struct Instance;
+
+// Where names in an expression are resolved: the instance whose components
+// are visible, and the class (with its enclosing classes) the text is in.
+struct Scope {
+  Instance* inst = nullptr;
+  ClassDef* lexical = nullptr;
+};
+
+// A merged modification: value, attributes and nested element modifiers.
+struct Mod {
+  ExprPtr value;
+  Scope scope;
+  SourceLoc loc;
+  bool final = false;
+  std::map<std::string, Mod> sub;
+  std::map<std::string, SourceLoc> subLoc;
+};
+
+// One node of the instance tree.
+struct Instance {
+  std::string name;
+  std::string path;
+  Instance* parent = nullptr;
+  ClassDef* cls = nullptr;  // long class of a composite instance
+  ClassDef* declaredIn = nullptr;
+  bool isBuiltin = false;
+  BaseType builtin = BaseType::Real;
+  ClassDef* enumClass = nullptr;
+  std::string typeName;
+  lang::Variability variability = lang::Variability::Continuous;
+  lang::Causality causality = lang::Causality::None;
+  ConnectorKind connector = ConnectorKind::None;
+  bool isConnector = false;
+  std::vector<std::unique_ptr<Instance>> children;
+  std::map<std::string, Instance*> byName;
+  Mod mod;
+  SourceLoc loc;
+  std::string description;
+  std::vector<std::pair<EquationPtr, ClassDef*>> equations, initialEquations;
+  int var = -1;
+
+  Instance* find(const std::string& n) const {
+    auto it = byName.find(n);
+    return it == byName.end() ? nullptr : it->second;
+  }
+  std::string childNames() const {
+    std::string s;
+    for (const auto& c : children) s += (s.empty() ? "" : ", ") + c->name;
+    return s.empty() ? "none" : s;
+  }
+};
+
+// A typed expression value during translation.
+struct Value {
+  Ex ex = 0;
+  BaseType type = BaseType::Real;
+  std::string enumName;
+};
+
+inline const char* typeWord(BaseType t) { return baseTypeName(t); }
+
+inline bool isNumeric(BaseType t) { return t == BaseType::Real || t == BaseType::Integer; }
+
+struct PendingConnect {
+  ComponentRef a, b;
+  Scope scope;
+  SourceLoc loc;
+};
+
+class Flattener {
+ public:
+  Flattener(Library& lib, ClassDef* top) : lib_(lib), topClass_(top) {}
+
+  // Flatten the top class: instantiate, translate, connect, read the annotations.
+  Model run();
+
+ private:
+  // --- Driver (flatten.cpp): the order of the passes, experiment annotation
+  void readExperiment();
+
+  // --- Instantiation (instantiate.cpp): class lookup, modifiers, the instance tree
+  ClassDef* resolveClass(const ComponentRef& typeName, ClassDef* scope, bool* builtin,
+                         BaseType* type);
+  void elaborateClass(Instance& inst, ClassDef* cls, Mod mod);
+  void makeLeaf(Instance& inst, BaseType type, ClassDef* enumClass, const Mod& mod);
+  void addElements(Instance& inst, ClassDef* cls, const Mod& mod);
+  void addComponent(Instance& inst, ClassDef* cls, const lang::ComponentClause& clause,
+                    const lang::ComponentDecl& decl, const Mod& mod);
+
+  // --- Variables (variables.cpp): scalar variables, their attributes and bindings
+  void createVariables(Instance& inst);
+  void translateAttributes();
+  Value bindingValue(Instance& leaf);
+  void checkAssignable(const Instance& leaf, const Value& val, const SourceLoc& loc);
+
+  // --- Expressions (expressions.cpp): translation to the symbolic graph, name lookup, structural
+  // evaluation
+  bool isParameterSymbol(sym::SymbolId s) const;
+  bool isTimeVarying(Ex e) const;
+  bool isBooleanParameterCondition(Ex e) const;
+  double evaluateStructural(Ex e, const SourceLoc& loc, const std::string& what);
+  Value translate(const Expr& e, Scope scope);
+  void requireNumeric(const Value& v, const SourceLoc& loc, const std::string& what);
+  void requireType(const Value& v, BaseType t, const SourceLoc& loc, const std::string& what);
+  Value translateBinary(const Expr& e, Scope scope);
+  Value leafValue(Instance& leaf, const SourceLoc& loc);
+  Instance* resolveInstance(const ComponentRef& ref, Scope scope, std::size_t* consumed);
+  Value translateRef(const ComponentRef& ref, Scope scope);
+  std::optional<Value> classConstant(const ComponentRef& ref, Scope scope);
+  std::optional<Value> constantOf(ClassDef* cls, const std::string& name, const SourceLoc& loc);
+
+  // --- Built-in functions (builtins.cpp): calls, der(), pre(), CSV tables
+  Value translateCall(const Expr& e, Scope scope);
+  static std::string builtinName(const ClassDef& fn);
+  std::pair<std::string, SourceLoc> stringValue(const Expr& e, Scope scope, int depth = 0);
+  std::string resolveFile(const std::string& name, const SourceLoc& loc);
+  std::vector<std::vector<double>> readCsv(const std::string& path, const SourceLoc& loc,
+                                           bool gridHeader = false);
+  static void requireIncreasing(const std::vector<double>& v, const std::string& what,
+                                const SourceLoc& loc);
+  Value tableCall(const Expr& e, Scope scope, const std::string& builtin);
+  std::size_t preVariable(const Expr& arg, Scope scope);
+  Value translateDer(const Expr& arg, Scope scope);
+
+  // --- Equations (equations.cpp): equation sections, when, if, assert
+  void collectEquations(Instance& inst);
+  void addEquation(const lang::Equation& eq, Scope scope, std::vector<Equation>& out, bool initial);
+  void addWhen(const lang::Equation& eq, Scope scope);
+  WhenAction whenAction(const lang::Equation& eq, Scope scope);
+  void addAssertion(const Expr& call, Scope scope);
+  void addIfEquation(const lang::Equation& eq, Scope scope, std::vector<Equation>& out,
+                     bool initial);
+
+  // --- Connections (connections.cpp): connection sets, potential and flow equations
+  void connectorLeaves(Instance& c, const std::string& prefix,
+                       std::vector<std::pair<std::string, Instance*>>& out);
+  Instance* connectorOf(const ComponentRef& ref, Scope scope, bool* outside);
+  std::size_t findSet(std::size_t k);
+  void generateConnections();
+
+  // --- Stream variables (streams.cpp): inStream() of the stream connection sets
+  std::optional<Ex> mixOfOthers(std::size_t key, int depth);
+  Ex inStreamValue(std::size_t var, int depth);
+  Ex outsideStreamValue(std::size_t key);
+  void addOutsideStreamEquations();
+  std::size_t flowOfStream(std::size_t v);
+  void resolveInStreams();
+
+  // --- Optimization problems (optimica.cpp): objective, constraints, free parameters
+  std::optional<Value> pointValue(const Expr& e, Scope scope);
+  Ex optimizationExpr(const Expr& e, Scope scope, const std::string& what);
+  Ex optimizationParameter(const Expr& e, const std::string& what);
+  void readOptimization();
+
+  // Translate with relations as plain values that generate no events: noEvent(), smooth(),
+  // when-branches, assertions and optimization expressions.
+  template <typename F>
+  Value withoutEvents(F translateInner) {
+    ++noEventDepth_;
+    Value v = translateInner();
+    --noEventDepth_;
+    return v;
+  }
+
+  Library& lib_;
+  ClassDef* topClass_;
+  Model model_;
+  Instance root_;
+  std::vector<Instance*> leaves_;
+  std::vector<PendingConnect> connects_;
+  std::vector<std::size_t> parentSet_;
+  std::unordered_map<int, Value> bindingCache_;
+  std::unordered_set<int> bindingInProgress_;
+  std::unordered_set<std::size_t> evalGuard_;
+  std::map<std::string, Value> constantCache_;
+  std::set<std::string> constantGuard_;
+  int inheritDepth_ = 0;
+  int noEventDepth_ = 0;
+  // Set while translating an optimization's objective and constraints (finalTime, x(finalTime)).
+  bool optimizationContext_ = false;
+  std::vector<std::pair<EquationPtr, ClassDef*>> constraints_;
+  std::map<Ex, std::size_t> relationIndex_;
+  std::map<std::size_t, std::vector<std::size_t>> streamSets_;
+  std::unordered_map<std::size_t, std::size_t> streamSetOf_;
+  std::unordered_map<std::size_t, Ex> inStreamMemo_;
+  struct OutsideStream {
+    std::size_t key;
+    SourceLoc loc;
+    std::string origin;
+  };
+  std::vector<OutsideStream> outsideStreams_;
+  std::map<std::string, std::uint32_t> tableIds_;
+};
+
+}  // namespace pneumo::flat::detail

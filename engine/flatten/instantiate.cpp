@@ -1,0 +1,293 @@
+// Instantiation: class lookup, merging of modifications (outer wins, final
+// guarded), and the instance tree of components, extends and short classes.
+#include "engine/flatten/flattener.h"
+
+namespace pneumo::flat::detail {
+
+namespace {
+
+// outer wins over inner, recursively.
+Mod merge(const Mod& outer, const Mod& inner) {
+  Mod result = inner;
+  if (inner.final && outer.value) {
+    throw ModelError(outer.loc, "cannot modify a 'final' element",
+                     {{inner.loc, "declared final here"}});
+  }
+  if (outer.value) {
+    result.value = outer.value;
+    result.scope = outer.scope;
+    result.loc = outer.loc;
+  }
+  for (const auto& [name, m] : outer.sub) {
+    auto it = result.sub.find(name);
+    if (it == result.sub.end()) {
+      result.sub[name] = m;
+      result.subLoc[name] = outer.subLoc.at(name);
+    } else {
+      it->second = merge(m, it->second);
+      result.subLoc[name] = outer.subLoc.at(name);
+    }
+  }
+  return result;
+}
+
+Mod toMod(const lang::Modification& m, Scope scope) {
+  Mod mod;
+  mod.value = m.value;
+  mod.scope = scope;
+  mod.loc = m.value ? m.value->loc : m.loc;
+  for (const lang::ElementModifier& arg : m.args) {
+    // a.b.c = v becomes nested single-element modifiers.
+    Mod leaf = toMod(*arg.mod, scope);
+    leaf.final = arg.final;
+    if (!leaf.value && leaf.sub.empty()) leaf.loc = arg.loc;
+    for (std::size_t i = arg.path.size(); i-- > 1;) {
+      Mod wrap;
+      wrap.scope = scope;
+      wrap.loc = arg.loc;
+      wrap.sub[arg.path[i]] = leaf;
+      wrap.subLoc[arg.path[i]] = arg.loc;
+      leaf = wrap;
+    }
+    auto it = mod.sub.find(arg.path[0]);
+    if (it != mod.sub.end()) {
+      if (leaf.value && it->second.value) {
+        throw ModelError(arg.loc,
+                         "'" + arg.path[0] + "' is modified twice in the same modification",
+                         {{mod.subLoc[arg.path[0]], "first modified here"}});
+      }
+      it->second = merge(leaf, it->second);
+    } else {
+      mod.sub[arg.path[0]] = leaf;
+      mod.subLoc[arg.path[0]] = arg.loc;
+    }
+  }
+  return mod;
+}
+
+const std::set<std::string> kRealAttributes = {"start",       "fixed",    "min",         "max",
+                                               "nominal",     "unit",     "displayUnit", "quantity",
+                                               "stateSelect", "unbounded"};
+
+}  // namespace
+
+// Resolve a type name seen from a class, or report it as unknown.
+ClassDef* Flattener::resolveClass(const ComponentRef& typeName, ClassDef* scope, bool* builtin,
+                                  BaseType* type) {
+  *builtin = false;
+  std::vector<std::string> parts;
+  for (const auto& p : typeName.parts) parts.push_back(p.name);
+  if (parts.size() == 1) {
+    static const std::map<std::string, BaseType> builtins = {{"Real", BaseType::Real},
+                                                             {"Integer", BaseType::Integer},
+                                                             {"Boolean", BaseType::Boolean},
+                                                             {"String", BaseType::String}};
+    auto it = builtins.find(parts[0]);
+    if (it != builtins.end()) {
+      *builtin = true;
+      *type = it->second;
+      return nullptr;
+    }
+  }
+  ClassDef* cls = lib_.lookup(typeName.global ? nullptr : scope, parts);
+  if (!cls) {
+    std::string hint =
+        parts.size() == 1
+            ? " (library classes are written with their full name, e.g. Pneumo.Chambers.Volume)"
+            : "";
+    throw ModelError(typeName.loc, "unknown class '" + typeName.str() + "'" + hint);
+  }
+  return cls;
+}
+
+// Fill inst from class cls under the merged modification mod.
+void Flattener::elaborateClass(Instance& inst, ClassDef* cls, Mod mod) {
+  // Follow short class definitions (type X = Real(...), connector C = input Real).
+  for (int depth = 0; cls && cls->isShort; ++depth) {
+    if (depth > 50)
+      throw ModelError(cls->loc, "short class definitions form a cycle at '" + cls->name + "'");
+    const lang::ComponentClause& base = cls->shortBase;
+    if (!base.dims.empty()) {
+      throw ModelError(base.loc, "array types are not supported yet: declare scalar components");
+    }
+    if (cls->restriction == lang::Restriction::Connector) inst.isConnector = true;
+    if (base.causality != lang::Causality::None) inst.causality = base.causality;
+    if (base.variability != lang::Variability::Continuous &&
+        inst.variability == lang::Variability::Continuous) {
+      inst.variability = base.variability;
+    }
+    if (base.connector != ConnectorKind::None) inst.connector = base.connector;
+    mod = merge(mod, toMod(base.decls[0].mod, Scope{nullptr, cls->parent}));
+    bool builtin = false;
+    BaseType type = BaseType::Real;
+    ClassDef* next = resolveClass(base.typeName, cls->parent, &builtin, &type);
+    if (builtin) {
+      makeLeaf(inst, type, nullptr, mod);
+      return;
+    }
+    cls = next;
+  }
+  if (cls->isEnumeration) {
+    makeLeaf(inst, BaseType::Enumeration, cls, mod);
+    return;
+  }
+  if (cls->restriction == lang::Restriction::Function) {
+    throw ModelError(inst.loc,
+                     "'" + cls->name + "' is a function and cannot be instantiated as a component");
+  }
+  if (cls->restriction == lang::Restriction::Package) {
+    throw ModelError(inst.loc,
+                     "'" + cls->name + "' is a package and cannot be instantiated as a component");
+  }
+  // A component of its own class (directly or through its members) would never end.
+  for (const Instance* outer = inst.parent; outer; outer = outer->parent) {
+    if (outer->cls == cls) {
+      std::string name = Library::fullName(cls);
+      throw ModelError(inst.loc,
+                       "class '" + name + "' contains itself: component '" + inst.path + "' is a " +
+                           name + " inside " +
+                           (outer->path.empty() ? "the model '" + model_.name + "'"
+                                                : "'" + outer->path + "', also a " + name) +
+                           "; a class cannot contain an instance of itself");
+    }
+  }
+  inst.cls = cls;
+  if (cls->restriction == lang::Restriction::Connector) inst.isConnector = true;
+  if (inst.isConnector && inst.connector == ConnectorKind::Flow) {
+    throw ModelError(
+        inst.loc,
+        "'flow' applies to the variables of a connector, not to the connector '" + inst.name + "'");
+  }
+  addElements(inst, cls, mod);
+  // Every modifier must name an element.
+  for (const auto& [name, m] : mod.sub) {
+    if (!inst.find(name)) {
+      throw ModelError(mod.subLoc.at(name),
+                       "'" + (inst.path.empty() ? model_.name : inst.path) + "' (" +
+                           Library::fullName(cls) + ") has no element '" + name +
+                           "' to modify; its elements are: " + inst.childNames());
+    }
+  }
+}
+
+void Flattener::makeLeaf(Instance& inst, BaseType type, ClassDef* enumClass, const Mod& mod) {
+  inst.isBuiltin = true;
+  inst.builtin = type;
+  inst.enumClass = enumClass;
+  inst.mod = mod;
+  for (const auto& [name, m] : mod.sub) {
+    // Optimica's free and initialGuess belong to the variables of an optimization class.
+    if ((name == "free" || name == "initialGuess") && type == BaseType::Real) {
+      if (topClass_->restriction != lang::Restriction::Optimization) {
+        throw ModelError(mod.subLoc.at(name),
+                         "attribute '" + name + "' of '" + inst.path +
+                             "' belongs to optimization problems (Optimica): declare it in an "
+                             "'optimization' class and run pneumo optimize");
+      }
+      if (!m.sub.empty())
+        throw ModelError(mod.subLoc.at(name),
+                         "attribute '" + name + "' takes a value, not a modification");
+      continue;
+    }
+    if (!kRealAttributes.count(name)) {
+      throw ModelError(mod.subLoc.at(name),
+                       "'" + name + "' is not an attribute of " + std::string(typeWord(type)) +
+                           " variable '" + inst.path +
+                           "'; attributes are start, fixed, min, max, nominal, unit, displayUnit");
+    }
+    if (!m.sub.empty()) {
+      throw ModelError(mod.subLoc.at(name),
+                       "attribute '" + name + "' takes a value, not a modification");
+    }
+  }
+}
+
+void Flattener::addElements(Instance& inst, ClassDef* cls, const Mod& mod) {
+  if (++inheritDepth_ > 100)
+    throw ModelError(cls->loc, "'extends' forms a cycle through '" + cls->name + "'");
+  for (const lang::ExtendsClause& ext : cls->extends) {
+    bool builtin = false;
+    BaseType type = BaseType::Real;
+    ClassDef* base = resolveClass(ext.base, cls->parent ? cls->parent : cls, &builtin, &type);
+    if (builtin) {
+      throw ModelError(ext.loc, "extending the built-in type '" + ext.base.str() +
+                                    "' is not supported; use 'type X = " + ext.base.str() +
+                                    "(...)'");
+    }
+    while (base->isShort) {
+      bool b2 = false;
+      base = resolveClass(base->shortBase.typeName, base->parent, &b2, &type);
+      if (b2)
+        throw ModelError(
+            ext.loc, "extending a built-in type through '" + ext.base.str() + "' is not supported");
+    }
+    if (base->restriction == lang::Restriction::Connector) inst.isConnector = true;
+    addElements(inst, base, merge(mod, toMod(ext.mod, Scope{&inst, cls})));
+  }
+  for (const lang::ComponentClause& clause : cls->components) {
+    for (const lang::ComponentDecl& decl : clause.decls) addComponent(inst, cls, clause, decl, mod);
+  }
+  for (const EquationPtr& eq : cls->equations) inst.equations.push_back({eq, cls});
+  for (const EquationPtr& eq : cls->initialEquations) inst.initialEquations.push_back({eq, cls});
+  if (!cls->constraints.empty() && cls->restriction == lang::Restriction::Optimization &&
+      &inst == &root_) {
+    for (const EquationPtr& eq : cls->constraints) constraints_.push_back({eq, cls});
+  } else if (!cls->constraints.empty()) {
+    throw ModelError(cls->constraints.front()->loc,
+                     "'constraint' sections belong to optimization problems (pneumo optimize), not "
+                     "to simulation models");
+  }
+  --inheritDepth_;
+}
+
+void Flattener::addComponent(Instance& inst, ClassDef* cls, const lang::ComponentClause& clause,
+                             const lang::ComponentDecl& decl, const Mod& mod) {
+  if (Instance* existing = inst.find(decl.name)) {
+    throw ModelError(decl.loc,
+                     "'" + decl.name + "' is declared twice in '" +
+                         (inst.path.empty() ? model_.name : inst.path) + "'",
+                     {{existing->loc, "first declared here"}});
+  }
+  if (!clause.dims.empty() || !decl.dims.empty()) {
+    throw ModelError(decl.loc, "array declarations are not supported yet: declare '" + decl.name +
+                                   "' as scalars");
+  }
+  if (decl.condition) {
+    throw ModelError(decl.condition->loc,
+                     "conditional components ('if' in a declaration) are not supported");
+  }
+  auto child = std::make_unique<Instance>();
+  child->name = decl.name;
+  child->path = inst.path.empty() ? decl.name : inst.path + "." + decl.name;
+  child->parent = &inst;
+  child->declaredIn = cls;
+  child->loc = decl.loc;
+  child->description = decl.description;
+  child->variability = clause.variability;
+  child->causality = clause.causality;
+  child->connector = clause.connector;
+  child->typeName = clause.typeName.str();
+  // Outer modifiers (from the instance above) win over the declaration's own.
+  Mod own = toMod(decl.mod, Scope{&inst, cls});
+  Mod effective = own;
+  auto it = mod.sub.find(decl.name);
+  if (it != mod.sub.end()) effective = merge(it->second, own);
+  if (clause.isFinal && it != mod.sub.end() && (it->second.value || !it->second.sub.empty())) {
+    throw ModelError(mod.subLoc.at(decl.name),
+                     "'" + decl.name + "' is declared final and cannot be modified",
+                     {{decl.loc, "declared here"}});
+  }
+  bool builtin = false;
+  BaseType type = BaseType::Real;
+  ClassDef* typeClass = resolveClass(clause.typeName, cls, &builtin, &type);
+  Instance* raw = child.get();
+  inst.byName[decl.name] = raw;
+  inst.children.push_back(std::move(child));
+  if (builtin) {
+    makeLeaf(*raw, type, nullptr, effective);
+  } else {
+    elaborateClass(*raw, typeClass, effective);
+  }
+}
+
+}  // namespace pneumo::flat::detail
