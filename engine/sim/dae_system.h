@@ -4,16 +4,11 @@
 #include <string>
 #include <vector>
 
+#include "engine/sym/sparse_pattern.h"
+
 namespace pneumo::sim {
 
-// Compressed sparse column pattern of an n x n matrix.
-struct SparsePattern {
-  int n = 0;
-  // colPtr has n + 1 entries; rows of column j are rowIdx[colPtr[j] .. colPtr[j+1]).
-  std::vector<int> colPtr;
-  std::vector<int> rowIdx;
-  int nonZeros() const { return colPtr.empty() ? 0 : colPtr.back(); }
-};
+using sym::SparsePattern;
 
 class DaeSystem {
  public:

@@ -7,10 +7,10 @@
 #include <vector>
 
 #include "engine/flatten/flat_model.h"
-#include "engine/sim/dae_system.h"
 #include "engine/structure/initial_problem.h"
 #include "engine/structure/state_sets.h"
 #include "engine/structure/tearing.h"
+#include "engine/sym/sparse_pattern.h"
 #include "engine/sym/tape.h"
 
 namespace pneumo::structure {
@@ -79,7 +79,7 @@ struct CompiledModel {
   sym::Tape residualTape;
   // The residual expressions behind residualTape, in (t, y, y', p).
   std::vector<sym::Ex> residualExpr;
-  sim::SparsePattern pattern;
+  sym::SparsePattern pattern;
   sym::Tape jacobianTape;
 
   // Parameters (and top-level inputs) in the parameter bank: flat variable of each slot.
