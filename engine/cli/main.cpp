@@ -18,7 +18,7 @@
 #include "engine/optim/optimize.h"
 #include "engine/sim/simulate.h"
 #include "engine/structure/compiled_model.h"
-#include "engine/structure/units.h"
+#include "engine/structure/unit_check.h"
 
 namespace {
 

@@ -9,7 +9,7 @@
 #include "engine/lang/diagnostics.h"
 #include "engine/sim/simulate.h"
 #include "engine/structure/compiled_model.h"
-#include "engine/structure/units.h"
+#include "engine/structure/unit_check.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   pneumo::lang::SourceManager sources;

@@ -7,7 +7,7 @@
 #include <numbers>
 #include <string>
 
-#include "engine/structure/units.h"
+#include "engine/structure/unit_parser.h"
 
 namespace pneumo::units {
 namespace {

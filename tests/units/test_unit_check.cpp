@@ -18,7 +18,7 @@
 #include <vector>
 
 #include "engine/cli/pipeline.h"
-#include "engine/structure/units.h"
+#include "engine/structure/unit_check.h"
 #include "tests/support/command_test.h"
 
 namespace pneumo::units {
