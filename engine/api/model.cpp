@@ -9,7 +9,7 @@
 #include "engine/cli/pipeline.h"
 #include "engine/sim/simulate.h"
 #include "engine/structure/initial_problem.h"
-#include "engine/structure/units.h"
+#include "engine/structure/unit_check.h"
 
 namespace pneumo {
 
