@@ -631,7 +631,8 @@ class Generator {
          "    f(reinitValue_), f(numPendingReinits_), f(substeps_), f(modeRedos_), "
          "f(sampleEvery_);\n"
          "    f(sampleOffset_), f(input_), f(inputSet_), f(t0_), f(t_), f(h_), f(n_), f(events_);\n"
-         "    f(initIterations_), f(errorIndex_), f(error_), f(terminated_);\n"
+         "    f(initIterations_), f(errorIndex_), f(error_), f(terminated_), f(offGrid_), "
+         "f(restartNext_);\n"
          "    stepper_.visitState(f);\n  }\n";
     h += "  // Parameters, start values, initial equations and the initial event at startTime. "
          "False\n"
@@ -643,6 +644,18 @@ class Generator {
          "  // iteration did not converge (see stats()) or the model stopped (error(), "
          "terminated()).\n";
     h += "  bool step();\n";
+    h += "  // Advances to tEnd, at most to nextGridTime(): a tEnd short of it leaves the model "
+         "between\n"
+         "  // two points of its fixed grid (the next step ends on the grid again; samples fall "
+         "on the\n"
+         "  // grid only). For a caller whose steps are not whole multiples of the fixed step "
+         "(an FMU).\n";
+    h += "  bool advanceTo(double tEnd);\n";
+    h += "  // The next point of the integration grid, and whether the model is on a point of "
+         "the\n"
+         "  // caller's step grid (where step() takes a whole fixed step).\n";
+    h += "  double nextGridTime() const { return t0_ + static_cast<double>(n_ + 1) * h_; }\n";
+    h += "  bool onStepGrid() const { return !offGrid_ && n_ % substeps_ == 0; }\n";
     h += "  // Copies par into the parameter bank and recomputes the parameters bound to others.\n";
     h += "  void applyParameters();\n";
     h += "  // Every flat variable at the current time (kNumVariables values); checks the "
@@ -675,7 +688,9 @@ class Generator {
     h += "  int substeps() const { return substeps_; }\n";
     h += "  long events() const { return events_; }\n";
     h += "  Error error() const { return error_; }\n";
-    h += "  // The failed assertion (or -1).\n  int errorIndex() const { return errorIndex_; }\n";
+    h += "  // The failed assertion (or -1), and its message (or \"\").\n  int errorIndex() const "
+         "{ return errorIndex_; }\n";
+    h += "  const char* assertionMessage() const;\n";
     h += "  bool terminated() const { return terminated_; }\n";
     h += "  const pneumo::rt::StepStats& stats() const { return stepper_.stats; }\n";
     h += "  pneumo::rt::StepOptions& stepOptions() { return stepper_.options; }\n";
@@ -687,7 +702,8 @@ class Generator {
          "values);\n\n";
     h += " private:\n";
     h += "  bool substep();\n";
-    h += "  bool explicitSubstep(double tNext);\n";
+    h += "  bool substepTo(double tEnd);\n";
+    h += "  bool explicitSubstep(double tNext, double h, bool onGrid);\n";
     h += "  void computeVariables(double t);\n";
     h += "  // The event helpers (inline: defined and used in the model's source only).\n";
     h += "  inline void refreshPre();\n";
@@ -746,6 +762,9 @@ class Generator {
     h += "  int initIterations_ = 0, errorIndex_ = -1;\n";
     h += "  Error error_ = Error::None;\n";
     h += "  bool terminated_ = false;\n";
+    h += "  // Between two grid points (after advanceTo), and BDF2's history from a step of "
+         "another size.\n";
+    h += "  bool offGrid_ = false, restartNext_ = false;\n";
     h += "  StepLu lu_;\n  ProjLu projLu_;\n  InitLu initLu_;\n";
     h += "  pneumo::rt::FixedStepDae<kNumUnknowns, kJacobianNonZeros, StepLu> stepper_;\n";
     h += "};\n\n}  // namespace " + name_ + "\n";
@@ -881,7 +900,7 @@ class Generator {
         "  bool due = false;\n"
         "  for (int k = 0; k < kNumSamples; ++k) {\n"
         "    const long m = n_ - sampleOffset_[k];\n"
-        "    smp_[k] = m >= 0 && m % sampleEvery_[k] == 0 ? 1.0 : 0.0;\n"
+        "    smp_[k] = onGrid && m >= 0 && m % sampleEvery_[k] == 0 ? 1.0 : 0.0;\n"
         "    due = due || smp_[k] != 0.0;\n  }\n"
         "  relationValues(t_ + " +
         literal(kTimeNudge) +
@@ -896,9 +915,27 @@ class Generator {
     body += "  for (int s = 0; s < substeps_; ++s) ok = substep() && ok;\n";
     body += "  computeOutputs();\n";
     body += "  return ok;\n}\n\n";
-    body += "bool Model::substep() {\n";
+    body +=
+        "bool Model::advanceTo(double tEnd) {\n  const bool ok = substepTo(tEnd);\n  "
+        "computeOutputs();\n  return ok;\n}\n\n";
+    body +=
+        "bool Model::substep() { return substepTo(t0_ + static_cast<double>(n_ + 1) * h_); }\n\n";
+    body +=
+        "// One substep to tEnd, at most to the next grid point: there n_ advances and the "
+        "samples due\n"
+        "// fire; short of it the model stays between two grid points.\n";
+    body += "bool Model::substepTo(double tEnd) {\n";
     body += "  if (error_ != Error::None || terminated_) return false;\n";
-    body += "  const double tNext = t0_ + static_cast<double>(n_ + 1) * h_;\n";
+    body += "  const double tGrid = t0_ + static_cast<double>(n_ + 1) * h_;\n";
+    body += "  const bool onGrid = !(tEnd < tGrid);\n";
+    body += "  const double tNext = onGrid ? tGrid : tEnd;\n";
+    body +=
+        "  // A step of another size than h_ starts the scheme afresh (BDF2 assumes equal "
+        "steps).\n";
+    body += "  const bool resized = !onGrid || offGrid_;\n";
+    body += "  const double h = resized ? tNext - t_ : h_;\n";
+    body += "  if (resized || restartNext_) stepper_.restart(true);\n";
+    body += "  restartNext_ = resized;\n";
     body +=
         "  // Mode relations (relations of the state that the equations read) take the value they\n"
         "  // have at the step's end: when one changed, the step is taken again from its start\n"
@@ -907,10 +944,10 @@ class Generator {
     body += "  bool switched = false;\n";
     body +=
         "  if (stepper_.options.scheme == pneumo::rt::Scheme::ExplicitEuler) return "
-        "explicitSubstep(tNext);\n";
+        "explicitSubstep(tNext, h, onGrid);\n";
     body += "  if (kNumModeRelations > 0) stepper_.checkpoint(y_, yp_);\n";
     body += "  // A model without continuous unknowns (a controller) has nothing to integrate.\n";
-    body += "  bool converged = kNumUnknowns == 0 || stepper_.step(*this, tNext, h_, y_, yp_);\n";
+    body += "  bool converged = kNumUnknowns == 0 || stepper_.step(*this, tNext, h, y_, yp_);\n";
     body += "  for (int redo = 0; redo < modeRedos_ && kNumModeRelations > 0; ++redo) {\n";
     body += "    relationValues(tNext + " + literal(kTimeNudge) + " * h_, relLiteral_);\n";
     body += "    bool changed = false;\n";
@@ -921,8 +958,8 @@ class Generator {
     body += "    if (!changed) break;\n";
     body += "    switched = true;\n";
     body += "    stepper_.rollback(y_, yp_);\n";
-    body += "    converged = stepper_.step(*this, tNext, h_, y_, yp_);\n  }\n";
-    body += "  ++n_;\n  t_ = tNext;\n";
+    body += "    converged = stepper_.step(*this, tNext, h, y_, yp_);\n  }\n";
+    body += "  if (onGrid) ++n_;\n  t_ = tNext;\n  offGrid_ = !onGrid;\n";
     body += samplesDueAndRelationsCrossed;
     body +=
         "  if (due || crossed || switched) {\n    ++events_;\n    if (handleEvent(false, true)) "
@@ -933,10 +970,10 @@ class Generator {
     body +=
         "// Explicit Euler (for comparison, not for the rig): the states move along y' of\n"
         "// the last point, then the algebraic unknowns and y' are made consistent.\n";
-    body += "bool Model::explicitSubstep(double tNext) {\n";
+    body += "bool Model::explicitSubstep(double tNext, double h, bool onGrid) {\n";
     body += "  for (int k = 0; k < kNumUnknowns; ++k) {\n";
-    body += "    if (kDifferential[k]) y_[k] += h_ * yp_[k];\n  }\n";
-    body += "  ++n_;\n  t_ = tNext;\n";
+    body += "    if (kDifferential[k]) y_[k] += h * yp_[k];\n  }\n";
+    body += "  if (onGrid) ++n_;\n  t_ = tNext;\n  offGrid_ = !onGrid;\n";
     body += "  projectConsistent(stepper_.options.newtonIterations);\n";
     body += "  bool finite = true;\n";
     body +=
@@ -988,6 +1025,22 @@ class Generator {
     if (!stepDense_) s += emitLuProgram(projLu_, "kProjLu");
     if (!dense(st_.size())) s += emitLuProgram(initLu_, "kInitLu");
     s += tables_.definitions();
+    s += "// The message of each assert(): the equations' ones, then those in when-clauses.\n";
+    s += "const char* const kAssertionMessages[] = {";
+    {
+      std::vector<std::string> messages;
+      for (const flat::Assertion& a : fm_.assertions) messages.push_back(a.message);
+      messages.insert(messages.end(), whenAssertMessages_.begin(), whenAssertMessages_.end());
+      for (std::size_t k = 0; k < messages.size(); ++k)
+        s += std::string(k ? ", " : "") + "\"" + escaped(messages[k]) + "\"";
+      if (messages.empty()) s += "\"\"";
+      s += "};\n";
+      body +=
+          "const char* Model::assertionMessage() const {\n  return errorIndex_ >= 0 && errorIndex_ "
+          "< " +
+          str(std::max<std::size_t>(messages.size(), 1)) +
+          " ? kAssertionMessages[errorIndex_] : \"\";\n}\n\n";
+    }
     s += "\n}  // namespace\n\n";
     s += body;
     s += "}  // namespace " + name_ + "\n";
@@ -1086,12 +1139,14 @@ class Generator {
               break;
             case flat::WhenAction::Kind::Assert:
               s += "    // assert(" + commentSafe(a.message) + ")\n";
+              whenAssertMessages_.push_back(a.message);
               s += printTape(
                   a.value, Banks{}, "    ",
                   [&](std::size_t, const std::string& e) {
                     return "if (" + e +
                            " == 0.0 && error_ == Error::None) {\n      error_ = Error::Assertion;\n"
-                           "      errorIndex_ = -1;\n    }";
+                           "      errorIndex_ = " +
+                           str(fm_.assertions.size() + whenAssertMessages_.size()) + ";\n    }";
                   },
                   &scope);
               break;
@@ -1362,6 +1417,7 @@ class Generator {
     s += "  h_ = step / substeps_;\n  t0_ = startTime;\n  t_ = startTime;\n  n_ = 0;\n  events_ = "
          "0;\n";
     s += "  error_ = Error::None;\n  errorIndex_ = -1;\n  terminated_ = false;\n";
+    s += "  offGrid_ = false;\n  restartNext_ = false;\n";
     s += "  stepper_.stats = pneumo::rt::StepStats{};\n";
     s += "  applyParameters();\n  startValues();\n";
     s += "  if (!(h_ > 0.0) || !scheduleSamples()) {\n    error_ = Error::SampleNotMultiple;\n    "
@@ -1389,6 +1445,15 @@ class Generator {
         R"cg(// @NAME@_sil: runs model @MODEL@ at its fixed step as fast as possible (software in the loop).
 // Generated by pneumo codegen. Usage: @NAME@_sil [--stop T] [--step DT] [--interval DT]
 //   [--scheme sdirk3|sdirk2|bdf2|euler|explicit] [--newton N] [--full-newton] [--rescue N] [--project N] [--substeps M] [--mode-redos N] [--set NAME=VALUE ...] [-o OUT.csv]
+// -o OUT.csv writes OUT.csv.part and renames it to OUT.csv at a complete end. A fault (a step
+// that did not converge, a singular Newton matrix, a non-finite value, a failed assertion, an
+// event iteration that did not settle) or SIGINT/SIGTERM/SIGHUP stops the run: the rows so far
+// stay in OUT.csv.part, which ends with a line "# incomplete: ..." naming the cause and the time;
+// exit 1 (a fault) or 128 + the signal.
+#include <signal.h>
+
+#include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -1405,27 +1470,55 @@ pneumo::rt::RingLog<@NAME@::Model::kNumLogColumns, 1024> ringLog;
 double values[@NAME@::Model::kNumVariables > 0 ? @NAME@::Model::kNumVariables : 1];
 double row[@NAME@::Model::kNumLogColumns > 0 ? @NAME@::Model::kNumLogColumns : 1];
 const char* names[@NAME@::Model::kNumLogColumns > 0 ? @NAME@::Model::kNumLogColumns : 1];
+// The time of the last row written, and why the run stopped early (empty: it did not).
+double lastRowTime = 0.0;
+bool haveRow = false;
+std::string fault;
+volatile sig_atomic_t stopSignal = 0;
+
+void onSignal(int sig) { stopSignal = sig; }
 
 int usage(const char* message) {
   std::fprintf(stderr, "@NAME@_sil: error: %s\nusage: @NAME@_sil [--stop T] [--step DT] [--interval DT] [--scheme sdirk3|sdirk2|bdf2|euler|explicit] [--newton N] [--full-newton] [--rescue N] [--project N] [--substeps M] [--mode-redos N] [--set NAME=VALUE ...] [-o OUT.csv]\n", message);
   return 2;
 }
 
+// The whole text is a finite number.
 bool number(const char* text, double* out) {
   char* end = nullptr;
   *out = std::strtod(text, &end);
-  return end != text && *end == '\0';
+  return end != text && *end == '\0' && std::isfinite(*out);
 }
 
-// One CSV row of the non-parameter variables.
-void logRow(std::FILE* out) {
+std::string at(double t) {
+  char text[64];
+  std::snprintf(text, sizeof text, " at t = %.9g", t);
+  return text;
+}
+
+// One CSV row of the non-parameter variables; false (and fault set) when a value is not finite or
+// an assertion failed: that row is not written.
+bool logRow(std::FILE* out) {
   model.variables(values);
-  for (int k = 0; k < @NAME@::Model::kNumLogColumns; ++k) row[k] = values[@NAME@::Model::kLogColumns[k]];
+  if (model.error() == @NAME@::Error::Assertion) {
+    fault = std::string("assertion failed") + at(model.time()) + ": " + model.assertionMessage();
+    return false;
+  }
+  for (int k = 0; k < @NAME@::Model::kNumLogColumns; ++k) {
+    row[k] = values[@NAME@::Model::kLogColumns[k]];
+    if (!std::isfinite(row[k])) {
+      fault = std::string("variable '") + @NAME@::Model::kVariableNames[@NAME@::Model::kLogColumns[k]] + "' is " + std::to_string(row[k]) + at(model.time());
+      return false;
+    }
+  }
   if (!ringLog.push(model.time(), row)) {
     ringLog.drain(out);
     ringLog.push(model.time(), row);
   }
+  lastRowTime = model.time();
+  haveRow = true;
   if (ringLog.pending() > 512) ringLog.drain(out);
+  return true;
 }
 
 }  // namespace
@@ -1447,12 +1540,13 @@ int main(int argc, char** argv) {
     if (i + 1 >= argc) return usage(("option " + a + " needs a value").c_str());
     const char* v = argv[++i];
     if (a == "--stop") {
-      if (!number(v, &stop)) return usage("--stop needs a number");
+      if (!number(v, &stop) || stop < @NAME@::Model::kStartTime) return usage("--stop needs a number, not before the start time");
     } else if (a == "--step") {
       if (!number(v, &step) || !(step > 0.0)) return usage("--step needs a positive number");
     } else if (a == "--interval") {
       if (!number(v, &interval) || !(interval > 0.0)) return usage("--interval needs a positive number");
     } else if (a == "-o") {
+      if (*v == '\0') return usage("-o needs a file name");
       output = v;
     } else if (a == "--scheme") {
       const char* const schemes[] = {"euler", "bdf2", "explicit", "sdirk2", "sdirk3"};
@@ -1497,40 +1591,80 @@ int main(int argc, char** argv) {
       return usage(("unknown option " + a).c_str());
     }
   }
-  std::FILE* out = output ? std::fopen(output, "w") : stdout;
-  if (!out) {
-    std::fprintf(stderr, "@NAME@_sil: error: cannot write '%s'\n", output);
-    return 1;
-  }
   if (!model.init(step)) {
     std::fprintf(stderr, "@NAME@_sil: error: %s\n",
                  model.error() == @NAME@::Error::SampleNotMultiple ? "a sample() interval is not a multiple of the step"
                                                                   : "the initialisation did not converge");
     return 1;
   }
+  // The rows go to OUT.csv.part, renamed to OUT.csv when the run is complete.
+  const std::string part = output ? std::string(output) + ".part" : std::string();
+  std::FILE* out = output ? std::fopen(part.c_str(), "w") : stdout;
+  if (!out) {
+    std::fprintf(stderr, "@NAME@_sil: error: cannot write '%s': %s\n", part.c_str(), std::strerror(errno));
+    return 1;
+  }
+  struct sigaction action {};
+  action.sa_handler = onSignal;
+  sigemptyset(&action.sa_mask);
+  for (int sig : {SIGINT, SIGTERM, SIGHUP}) sigaction(sig, &action, nullptr);
   const long every = interval > 0.0 ? (std::lround(interval / step) > 0 ? std::lround(interval / step) : 1) : @NAME@::Model::kOutputEvery;
   const long total = std::lround((stop - @NAME@::Model::kStartTime) / step);
   for (int k = 0; k < @NAME@::Model::kNumLogColumns; ++k) names[k] = @NAME@::Model::kVariableNames[@NAME@::Model::kLogColumns[k]];
   ringLog.writeHeader(out, names);
-  logRow(out);
-  int status = 0;
-  for (long n = 1; n <= total; ++n) {
-    model.step();
-    if (n % every == 0 || n == total || model.terminated() || model.error() != @NAME@::Error::None) logRow(out);
-    if (model.error() != @NAME@::Error::None) {
-      std::fprintf(stderr, "@NAME@_sil: error at t = %g: %s\n", model.time(),
-                   model.error() == @NAME@::Error::Assertion ? "an assertion failed" : "the event iteration did not settle");
-      status = 1;
+  bool running = logRow(out);
+  for (long n = 1; n <= total && running; ++n) {
+    const pneumo::rt::StepStats before = model.stats();
+    const bool ok = model.step();
+    const pneumo::rt::StepStats& after = model.stats();
+    if (!ok && !model.terminated() && model.error() == @NAME@::Error::None) {
+      fault = after.singular > before.singular     ? "the Newton matrix is singular"
+              : after.nonFinite > before.nonFinite ? "the step gave non-finite values"
+                                                   : "the Newton iteration did not converge";
+      fault += at(model.time()) + " (step " + std::to_string(n) + "; see --newton, --rescue, --step)";
       break;
     }
-    if (model.terminated()) break;
+    if (model.error() == @NAME@::Error::EventIteration) {
+      fault = "the event iteration did not settle" + at(model.time());
+      break;
+    }
+    if (n % every == 0 || n == total || model.terminated() || model.error() != @NAME@::Error::None) running = logRow(out);
+    if (model.error() == @NAME@::Error::Assertion && fault.empty()) {
+      fault = std::string("assertion failed") + at(model.time()) + ": " + model.assertionMessage();
+    }
+    if (!fault.empty() || model.terminated()) break;
+    if (stopSignal != 0) {
+      fault = std::string("interrupted by signal ") + std::to_string(stopSignal) + " (" + strsignal(stopSignal) + ")" + at(model.time());
+      break;
+    }
   }
   ringLog.drain(out);
-  if (out != stdout) std::fclose(out);
+  if (!fault.empty()) {
+    if (haveRow) {
+      std::fprintf(out, "# incomplete: the run stopped after the row at t = %.17g: %s\n", lastRowTime, fault.c_str());
+    } else {
+      std::fprintf(out, "# incomplete: the run stopped before its first row: %s\n", fault.c_str());
+    }
+  }
+  bool written = std::fflush(out) == 0 && !std::ferror(out);
+  if (out != stdout) written = std::fclose(out) == 0 && written;
   const pneumo::rt::StepStats& s = model.stats();
   std::fprintf(stderr, "@NAME@_sil: t = %g, %ld steps, %ld Newton iterations, %ld unconverged, %ld singular, %ld events\n",
                model.time(), s.steps, s.newtonIterations, s.unconverged, s.singular, model.events());
-  return status;
+  if (!written) {
+    std::fprintf(stderr, "@NAME@_sil: error: writing '%s' failed: %s\n", output ? part.c_str() : "standard output", std::strerror(errno));
+    return 1;
+  }
+  if (!fault.empty()) {
+    std::fprintf(stderr, "@NAME@_sil: error: %s\n", fault.c_str());
+    if (output) std::fprintf(stderr, "@NAME@_sil: the rows up to the fault are in '%s'\n", part.c_str());
+    return stopSignal != 0 ? 128 + stopSignal : 1;
+  }
+  if (output && std::rename(part.c_str(), output) != 0) {
+    std::fprintf(stderr, "@NAME@_sil: error: cannot rename '%s' to '%s': %s\n", part.c_str(), output, std::strerror(errno));
+    return 1;
+  }
+  return 0;
 }
 )cg";
     put(name_ + "_sil.cpp", substitute(s));
@@ -1541,11 +1675,21 @@ int main(int argc, char** argv) {
         R"cg(// @NAME@_rt: runs model @MODEL@ in the real-time loop (absolute deadlines, overrun counting),
 // with device I/O, the safety supervisor and a ring-buffer log drained by a second thread.
 // Generated by pneumo codegen. Usage: @NAME@_rt --device sim|comedi:/dev/comediN [--channels MAP] [--duration T] [--fifo PRIO] [--lock]
-//   [--limit NAME=MIN:MAX ...] [--watchdog PERIODS] [--overruns N] [-o LOG.csv]
+//   [--limit NAME=MIN:MAX ...] [--watchdog PERIODS|off] [--overruns N] [--set NAME=VALUE ...] [--sim-stall N] [-o LOG.csv]
+// Every way out puts the device in its safe state first: the end of --duration, terminate(), a
+// supervisor fault (limit, non-finite value, overrun, watchdog, solver, failed assertion: exit 3),
+// SIGINT/SIGTERM/SIGHUP (exit 128 + signal), an exception (exit 1). The log ends on a whole row.
+#include <pthread.h>
+#include <signal.h>
+#include <unistd.h>
+
 #include <atomic>
+#include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <exception>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -1576,10 +1720,36 @@ pneumo::rt::ComediDevice<M::kNumInputs, M::kNumOutputs> comediDevice;
 #endif
 const char* names[Loop::kLogCols];
 std::atomic<bool> running{true};
+// The device the loop drives (the safe state on every way out), and the signal that ended the run.
+pneumo::rt::Device* io = &simDevice;
+volatile sig_atomic_t stopSignal = 0;
+// Periods without a fresh input frame before the watchdog trips, unless --watchdog says otherwise.
+constexpr long kDefaultWatchdog = 5;
 
-int usage(const char* message) {
-  std::fprintf(stderr, "@NAME@_rt: error: %s\nusage: @NAME@_rt --device sim|comedi:/dev/comediN [--channels MAP] [--duration T] [--fifo PRIO] [--lock] [--limit NAME=MIN:MAX ...] [--watchdog PERIODS] [--overruns N] [-o LOG.csv]\n", message);
+const char* const kUsage =
+    "usage: @NAME@_rt --device sim|comedi:/dev/comediN [--channels MAP] [--duration T] [--fifo PRIO] [--lock] "
+    "[--limit NAME=MIN:MAX ...] [--watchdog PERIODS|off] [--overruns N] [--set NAME=VALUE ...] [--sim-stall N] [-o LOG.csv]\n";
+
+int usage(const std::string& message) {
+  std::fprintf(stderr, "@NAME@_rt: error: %s\n%s", message.c_str(), kUsage);
   return 2;
+}
+
+// The whole text is a number (not NaN); strtod alone accepts "12abc" and "nan".
+bool number(const std::string& text, double* out) {
+  if (text.empty()) return false;
+  char* end = nullptr;
+  errno = 0;
+  *out = std::strtod(text.c_str(), &end);
+  return end == text.c_str() + text.size() && !std::isnan(*out) && errno != ERANGE;
+}
+// The whole text is an integer from lo to hi.
+bool integer(const std::string& text, long lo, long hi, long* out) {
+  if (text.empty()) return false;
+  char* end = nullptr;
+  errno = 0;
+  *out = std::strtol(text.c_str(), &end, 10);
+  return end == text.c_str() + text.size() && errno != ERANGE && *out >= lo && *out <= hi;
 }
 
 int variableIndex(const std::string& name) {
@@ -1589,59 +1759,94 @@ int variableIndex(const std::string& name) {
   return -1;
 }
 
-}  // namespace
+void onSignal(int sig) { stopSignal = sig; }
 
-int main(int argc, char** argv) {
+// An exception or abort nobody caught: the valves vent before the process ends.
+[[noreturn]] void onTerminate() {
+  io->safeState();
+  static const char message[] = "@NAME@_rt: error: uncaught exception: the device is in its safe state\n";
+  if (::write(2, message, sizeof message - 1) < 0) {
+  }
+  std::_Exit(1);
+}
+
+int run(int argc, char** argv) {
   std::string device, channelsPath;
   double duration = M::kStopTime - M::kStartTime;
   const char* logPath = nullptr;
   pneumo::rt::LoopOptions loop;
   static std::string limitNames[16];
   int numLimits = 0;
+  long watchdog = kDefaultWatchdog, stall = -1;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "-h" || a == "--help") {
-      std::printf("usage: @NAME@_rt --device sim|comedi:/dev/comediN [--channels MAP] [--duration T] [--fifo PRIO] [--lock] [--limit NAME=MIN:MAX ...] [--watchdog PERIODS] [--overruns N] [-o LOG.csv]\n");
+      std::printf("%s", kUsage);
       return 0;
     }
     if (a == "--lock") {
       loop.lockMemory = true;
       continue;
     }
-    if (i + 1 >= argc) return usage(("option " + a + " needs a value").c_str());
+    if (i + 1 >= argc) return usage("option " + a + " needs a value");
     const std::string v = argv[++i];
+    long n = 0;
     if (a == "--device") {
       device = v;
     } else if (a == "--channels") {
       channelsPath = v;
     } else if (a == "--duration") {
-      duration = std::atof(v.c_str());
+      if (!number(v, &duration) || !std::isfinite(duration) || !(duration > 0.0))
+        return usage("--duration needs a positive number of seconds, not '" + v + "'");
     } else if (a == "--fifo") {
-      loop.fifoPriority = std::atoi(v.c_str());
+      if (!integer(v, 1, 99, &n)) return usage("--fifo needs a priority from 1 to 99, not '" + v + "'");
+      loop.fifoPriority = static_cast<int>(n);
     } else if (a == "--watchdog") {
-      supervisor.setWatchdog(std::atol(v.c_str()));
+      if (v == "off") {
+        watchdog = 0;
+      } else if (!integer(v, 1, 1000000000, &watchdog)) {
+        return usage("--watchdog needs a number of periods (at least 1) or 'off', not '" + v + "'");
+      }
     } else if (a == "--overruns") {
-      supervisor.setOverrunTolerance(std::atol(v.c_str()));
+      if (!integer(v, 0, 1000000000, &n)) return usage("--overruns needs a count (0 or more), not '" + v + "'");
+      supervisor.setOverrunTolerance(n);
+    } else if (a == "--sim-stall") {
+      if (!integer(v, 0, 1000000000, &stall)) return usage("--sim-stall needs a count of frames, not '" + v + "'");
     } else if (a == "-o") {
+      if (v.empty()) return usage("-o needs a file name");
       logPath = argv[i];
     } else if (a == "--limit") {
       const std::size_t eq = v.find('='), colon = v.find(':', eq == std::string::npos ? 0 : eq);
-      if (eq == std::string::npos || colon == std::string::npos || numLimits >= 16) return usage("--limit needs NAME=MIN:MAX");
+      if (eq == std::string::npos || colon == std::string::npos) return usage("--limit needs NAME=MIN:MAX, not '" + v + "'");
+      if (numLimits >= 16) return usage("at most 16 --limit options");
       const int index = variableIndex(v.substr(0, eq));
-      if (index < 0) return usage(("no variable '" + v.substr(0, eq) + "'").c_str());
-      limitNames[numLimits] = v.substr(0, eq);
+      if (index < 0) return usage("no variable '" + v.substr(0, eq) + "'");
       pneumo::rt::Limit limit;
       limit.index = index;
-      limit.min = std::atof(v.substr(eq + 1, colon - eq - 1).c_str());
-      limit.max = std::atof(v.substr(colon + 1).c_str());
+      if (!number(v.substr(eq + 1, colon - eq - 1), &limit.min) || !number(v.substr(colon + 1), &limit.max))
+        return usage("--limit " + v + ": MIN and MAX must be numbers (-inf and inf for no bound)");
+      if (!(limit.min <= limit.max)) return usage("--limit " + v + ": MIN is above MAX");
+      limitNames[numLimits] = v.substr(0, eq);
       limit.name = limitNames[numLimits++].c_str();
       supervisor.addLimit(limit);
+    } else if (a == "--set") {
+      const std::size_t eq = v.find('=');
+      double value = 0.0;
+      if (eq == std::string::npos || !number(v.substr(eq + 1), &value)) return usage("--set needs NAME=VALUE, not '" + v + "'");
+      bool found = false;
+      for (int k = 0; k < M::kNumParameters; ++k) {
+        if (v.substr(0, eq) == M::kParameters[k].name) {
+          model.par.*(M::kParameters[k].field) = value;
+          found = true;
+        }
+      }
+      if (!found) return usage("no settable parameter '" + v.substr(0, eq) + "'");
     } else {
-      return usage(("unknown option " + a).c_str());
+      return usage("unknown option " + a);
     }
   }
+  supervisor.setWatchdog(watchdog);
   // The device: the simulated one, or a Comedi board with its channel map.
-  pneumo::rt::Device* io = &simDevice;
   if (device.rfind("comedi:", 0) == 0) {
 #ifdef PNEUMO_HAVE_COMEDI
     if (channelsPath.empty()) return usage("--device comedi:... needs --channels MAP (see runtime/channel_map.h)");
@@ -1669,50 +1874,117 @@ int main(int argc, char** argv) {
 #endif
   } else if (device != "sim") {
     return usage("--device must be 'sim' or 'comedi:/dev/comediN'");
+  } else {
+    simDevice.stallAfter(stall);
   }
   static Loop rig(model, *io, supervisor, ringLog);
   if (!model.init()) {
+    io->safeState();
     std::fprintf(stderr, "@NAME@_rt: error: the initialisation failed\n");
     return 1;
   }
   loop.periodNs = std::llround(model.stepSize() * 1e9);
+  if (duration / model.stepSize() > 1e15) return usage("--duration is too long");
   loop.cycles = std::llround(duration / model.stepSize());
+  if (loop.cycles < 1) {
+    char text[160];
+    std::snprintf(text, sizeof text, "--duration %g is shorter than one period (%g s)", duration, model.stepSize());
+    return usage(text);
+  }
   std::FILE* out = logPath ? std::fopen(logPath, "w") : nullptr;
   if (logPath && !out) {
-    std::fprintf(stderr, "@NAME@_rt: error: cannot write '%s'\n", logPath);
+    std::fprintf(stderr, "@NAME@_rt: error: cannot write '%s': %s\n", logPath, std::strerror(errno));
     return 1;
   }
   for (int k = 0; k < M::kNumLogColumns; ++k) names[k] = M::kVariableNames[M::kLogColumns[k]];
   names[M::kNumLogColumns] = "fault";
   if (out) ringLog.writeHeader(out, names);
-  // The logger thread drains the ring while the loop runs.
+  // SIGINT, SIGTERM and SIGHUP end the loop at the next period (the handler only sets a flag).
+  struct sigaction action {};
+  action.sa_handler = onSignal;
+  sigemptyset(&action.sa_mask);
+  for (int sig : {SIGINT, SIGTERM, SIGHUP}) sigaction(sig, &action, nullptr);
+  // The logger thread drains the ring while the loop runs (signals go to the loop's thread).
+  sigset_t blocked, previous;
+  sigemptyset(&blocked);
+  for (int sig : {SIGINT, SIGTERM, SIGHUP}) sigaddset(&blocked, sig);
+  pthread_sigmask(SIG_BLOCK, &blocked, &previous);
   std::thread logger([out] {
     while (running.load(std::memory_order_acquire)) {
       if (out) ringLog.drain(out);
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
   });
+  pthread_sigmask(SIG_SETMASK, &previous, nullptr);
   // Every period: device, supervisor, model, safe state or outputs, log (runtime/rig_loop.h).
+  // The loop ends at the duration, at terminate(), at a fault, or at a signal.
   rig.start();
   const pneumo::rt::LoopStats stats = pneumo::rt::runPeriodic(loop, [&](std::int64_t, bool overrun) {
-    rig.cycle(overrun);
-    return !model.terminated() && model.error() == @NAME@::Error::None;
+    if (stopSignal != 0) return false;
+    const bool safe = rig.cycle(overrun);
+    return safe && !model.terminated() && stopSignal == 0;
   });
+  // The safe state first, on every way out of the loop.
+  io->safeState();
   running.store(false, std::memory_order_release);
   logger.join();
+  bool logOk = true;
   if (out) {
     ringLog.drain(out);
-    std::fclose(out);
+    logOk = std::fflush(out) == 0 && !std::ferror(out);
+    logOk = std::fclose(out) == 0 && logOk;
   }
   std::printf("@NAME@_rt: %lld periods of %g s, %lld overruns, max wake-up latency %lld ns, max step %lld ns, %ld log rows dropped\n",
               static_cast<long long>(stats.cycles), model.stepSize(), static_cast<long long>(stats.overruns),
               static_cast<long long>(stats.maxLatencyNs), static_cast<long long>(stats.maxTaskNs), ringLog.dropped());
+  if (io == &simDevice) {
+    std::printf("@NAME@_rt: simulated device: last command %s, outputs", simDevice.inSafeState() ? "the safe state" : "the model's outputs");
+    for (int k = 0; k < M::kNumOutputs; ++k) std::printf(" %g", simDevice.output(k));
+    std::printf("\n");
+  }
+  std::fflush(stdout);
+  int status = 0;
   if (supervisor.tripped()) {
     const pneumo::rt::Limit* l = supervisor.faultLimit();
-    std::printf("@NAME@_rt: safe state: %s%s%s\n", pneumo::rt::faultName(supervisor.fault()), l ? " of " : "", l ? l->name : "");
-    return 3;
+    std::string cause = pneumo::rt::faultName(supervisor.fault());
+    if (l) cause += std::string(" of ") + l->name;
+    if (supervisor.fault() == pneumo::rt::Fault::Model) {
+      cause = model.error() == @NAME@::Error::Assertion ? std::string("assertion failed: ") + model.assertionMessage()
+                                                        : std::string("the event iteration did not settle");
+    } else if (supervisor.faultOutput() >= 0) {
+      cause += std::string(" (output ") + M::kVariableNames[M::kOutputVariables[supervisor.faultOutput()]] + ")";
+    } else if (supervisor.faultChannel() >= 0 && !l) {
+      cause += std::string(" (input ") + M::kVariableNames[M::kInputVariables[supervisor.faultChannel()]] + ")";
+    }
+    std::fprintf(stderr, "@NAME@_rt: error: safe state: %s at t = %.9g\n", cause.c_str(), model.time());
+    status = 3;
+  } else if (stopSignal != 0) {
+    std::fprintf(stderr, "@NAME@_rt: stopped by signal %d (%s) at t = %.9g: the device is in its safe state\n",
+                 static_cast<int>(stopSignal), strsignal(stopSignal), model.time());
+    status = 128 + stopSignal;
+  } else if (model.terminated()) {
+    std::printf("@NAME@_rt: the model called terminate() at t = %.9g: the device is in its safe state\n", model.time());
+  } else {
+    std::printf("@NAME@_rt: end of the duration at t = %.9g: the device is in its safe state\n", model.time());
   }
-  return 0;
+  if (!logOk) {
+    std::fprintf(stderr, "@NAME@_rt: error: writing the log '%s' failed\n", logPath);
+    if (status == 0) status = 1;
+  }
+  return status;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::set_terminate(onTerminate);
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    io->safeState();
+    std::fprintf(stderr, "@NAME@_rt: error: %s: the device is in its safe state\n", e.what());
+    return 1;
+  }
 }
 )cg";
     put(name_ + "_rt.cpp", substitute(s));
@@ -1848,6 +2120,8 @@ set_target_properties(@NAME@ PROPERTIES PREFIX "" CXX_VISIBILITY_PRESET hidden)
       initSample_, initScale_;
   std::vector<ParamKind> kind_;
   std::vector<std::string> field_;
+  // The messages of the assert()s in when-clauses, in the order emitWhen prints them.
+  std::vector<std::string> whenAssertMessages_;
   std::vector<int> computedOrder_;
   std::vector<int> modeRelations_;
   structure::InitialStructure st_;

@@ -205,7 +205,12 @@ const Ref kRefs[] = {
 @REFS@};
 const char kTypes[] = {@TYPES@};
 
-enum class Phase { Instantiated, Initialization, Stepping, Terminated, Failed };
+// The FMI 2.0 co-simulation states; each function names the states it may be called in.
+enum class Phase { Instantiated, Initialization, StepComplete, StepFailed, Terminated, Error };
+constexpr unsigned bit(Phase p) { return 1u << static_cast<unsigned>(p); }
+constexpr unsigned kAfterInit = bit(Phase::Initialization) | bit(Phase::StepComplete) | bit(Phase::StepFailed) |
+                                bit(Phase::Terminated) | bit(Phase::Error);
+const char* const kPhaseNames[] = {"instantiated", "initialization mode", "step complete", "step failed", "terminated", "error"};
 
 struct Instance {
   M model;
@@ -230,14 +235,51 @@ struct SavedState {
 };
 
 void report(Instance* in, fmi2Status status, const char* message) {
-  if (in && in->logger && (in->loggingOn || status >= fmi2Error)) {
-    in->logger(in->environment, in->name, status, status >= fmi2Error ? "logStatusError" : "logAll", "%s", message);
+  if (in && in->logger && (in->loggingOn || status >= fmi2Warning)) {
+    in->logger(in->environment, in->name, status, status >= fmi2Error ? "logStatusError" : status == fmi2OK ? "logAll" : "logStatusDiscard", "%s", message);
   }
 }
 
 fmi2Status fail(Instance* in, const char* message) {
   report(in, fmi2Error, message);
   return fmi2Error;
+}
+
+// The model stopped with an error: the instance is in the error state (only fmi2Reset, the
+// fmi2Get functions and fmi2SetFMUstate go on).
+fmi2Status failModel(Instance* in, const char* message) {
+  in->phase = Phase::Error;
+  return fail(in, message);
+}
+
+// False (with a message, and fmi2Error for the caller) when `function` may not be called in
+// the instance's state; the state stays as it was.
+bool allowed(Instance* in, const char* function, unsigned states) {
+  if (states & bit(in->phase)) return true;
+  char message[200];
+  std::snprintf(message, sizeof message, "%s: not allowed in the state '%s' (FMI 2.0 co-simulation state machine)", function,
+                kPhaseNames[static_cast<int>(in->phase)]);
+  report(in, fmi2Error, message);
+  return false;
+}
+
+// Every variable at the model's time must be finite, and no assertion may have failed.
+fmi2Status checkValues(Instance* in) {
+  in->model.variables(in->values);
+  char message[400];
+  if (in->model.error() == @NAME@::Error::Assertion) {
+    std::snprintf(message, sizeof message, "an assertion of the model failed at t = %.17g: %s", in->model.time(),
+                  in->model.assertionMessage());
+    return failModel(in, message);
+  }
+  for (int k = 0; k < M::kNumVariables; ++k) {
+    if (!std::isfinite(in->values[k])) {
+      std::snprintf(message, sizeof message, "variable '%s' is not finite (%g) at t = %.17g", M::kVariableNames[k],
+                    in->values[k], in->model.time());
+      return failModel(in, message);
+    }
+  }
+  return fmi2OK;
 }
 
 // Brings the model up to date before values are read in initialisation mode.
@@ -251,10 +293,13 @@ bool refresh(Instance* in) {
 }
 
 template <class T, class Convert>
-fmi2Status getValues(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, T value[], char type, Convert convert) {
+fmi2Status getValues(fmi2Component c, const char* function, const fmi2ValueReference vr[], size_t nvr, T value[], char type,
+                     Convert convert) {
   Instance* in = static_cast<Instance*>(c);
   if (!in) return fmi2Error;
-  if (!refresh(in)) return fail(in, "the initialisation did not converge");
+  if (!allowed(in, function, kAfterInit)) return fmi2Error;
+  if (nvr > 0 && (!vr || !value)) return fail(in, "a null array of value references or values");
+  if (!refresh(in)) return failModel(in, "the initialisation did not converge");
   for (size_t i = 0; i < nvr; ++i) {
     if (vr[i] >= static_cast<fmi2ValueReference>(M::kNumVariables) || kTypes[vr[i]] != type) {
       return fail(in, "a value reference does not name a variable of this type");
@@ -264,24 +309,43 @@ fmi2Status getValues(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
   return fmi2OK;
 }
 
+// Every value is checked before any is set: a refused call changes nothing.
 template <class T>
-fmi2Status setValues(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const T value[], char type) {
+fmi2Status setValues(fmi2Component c, const char* function, const fmi2ValueReference vr[], size_t nvr, const T value[],
+                     char type) {
   Instance* in = static_cast<Instance*>(c);
   if (!in) return fmi2Error;
+  if (!allowed(in, function, bit(Phase::Instantiated) | bit(Phase::Initialization) | bit(Phase::StepComplete))) return fmi2Error;
+  if (nvr > 0 && (!vr || !value)) return fail(in, "a null array of value references or values");
+  char message[300];
   for (size_t i = 0; i < nvr; ++i) {
     if (vr[i] >= static_cast<fmi2ValueReference>(M::kNumVariables) || kTypes[vr[i]] != type) {
       return fail(in, "a value reference does not name a variable of this type");
     }
     const Ref r = kRefs[vr[i]];
     const double v = static_cast<double>(value[i]);
+    if (!std::isfinite(v)) {
+      std::snprintf(message, sizeof message, "%s: the value of '%s' is not finite (%g): refused", function, M::kVariableNames[vr[i]], v);
+      return fail(in, message);
+    }
+    if (r.kind == 1 && in->phase == Phase::StepComplete) {
+      std::snprintf(message, sizeof message, "%s: '%s' is a fixed parameter: it cannot change after initialisation", function,
+                    M::kVariableNames[vr[i]]);
+      return fail(in, message);
+    }
+    if (r.kind != 1 && r.kind != 2) {
+      std::snprintf(message, sizeof message, "%s: '%s' cannot be set (it is computed by the model)", function, M::kVariableNames[vr[i]]);
+      return fail(in, message);
+    }
+  }
+  for (size_t i = 0; i < nvr; ++i) {
+    const Ref r = kRefs[vr[i]];
+    const double v = static_cast<double>(value[i]);
     if (r.kind == 1) {
-      if (in->phase == Phase::Stepping) return fail(in, "a fixed parameter cannot change after initialisation");
       in->model.par.*(M::kParameters[r.index].field) = v;
       in->dirty = true;
-    } else if (r.kind == 2) {
-      in->model.setInput(r.index, v);
     } else {
-      return fail(in, "this variable cannot be set (it is computed by the model)");
+      in->model.setInput(r.index, v);
     }
   }
   return fmi2OK;
@@ -376,6 +440,8 @@ void fmi2FreeInstance(fmi2Component c) {
 fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean, fmi2Real, fmi2Real startTime, fmi2Boolean, fmi2Real) {
   Instance* in = static_cast<Instance*>(c);
   if (!in) return fmi2Error;
+  if (!allowed(in, "fmi2SetupExperiment", bit(Phase::Instantiated))) return fmi2Error;
+  if (!std::isfinite(startTime)) return fail(in, "fmi2SetupExperiment: the start time is not finite");
   in->start = startTime;
   in->dirty = true;
   return fmi2OK;
@@ -384,6 +450,7 @@ fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean, fmi2Real, fmi2Real 
 fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
   Instance* in = static_cast<Instance*>(c);
   if (!in) return fmi2Error;
+  if (!allowed(in, "fmi2EnterInitializationMode", bit(Phase::Instantiated))) return fmi2Error;
   in->phase = Phase::Initialization;
   in->dirty = true;
   return fmi2OK;
@@ -392,106 +459,162 @@ fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
 fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
   Instance* in = static_cast<Instance*>(c);
   if (!in) return fmi2Error;
+  if (!allowed(in, "fmi2ExitInitializationMode", bit(Phase::Initialization))) return fmi2Error;
   in->dirty = true;
   if (!refresh(in)) {
-    in->phase = Phase::Failed;
-    return fail(in, in->model.error() == @NAME@::Error::SampleNotMultiple ? "a sample() interval is not a multiple of the step"
-                                                                          : "the initialisation did not converge");
+    return failModel(in, in->model.error() == @NAME@::Error::SampleNotMultiple ? "a sample() interval is not a multiple of the step"
+                                                                               : "the initialisation did not converge");
   }
-  in->phase = Phase::Stepping;
-  return fmi2OK;
+  in->phase = Phase::StepComplete;
+  return checkValues(in);
 }
 
 fmi2Status fmi2Terminate(fmi2Component c) {
   Instance* in = static_cast<Instance*>(c);
   if (!in) return fmi2Error;
+  if (!allowed(in, "fmi2Terminate", bit(Phase::StepComplete) | bit(Phase::StepFailed))) return fmi2Error;
   in->phase = Phase::Terminated;
   return fmi2OK;
 }
 
+// Back to the state fmi2Instantiate left: the model is built afresh (parameters, inputs and
+// every other value at their start values), as are the start time and the values read.
 fmi2Status fmi2Reset(fmi2Component c) {
   Instance* in = static_cast<Instance*>(c);
   if (!in) return fmi2Error;
-  in->model.par = @NAME@::Parameters{};
+  in->model.~M();
+  new (&in->model) M();
+  in->start = M::kStartTime;
   in->phase = Phase::Instantiated;
   in->dirty = true;
+  for (double& v : in->values) v = 0.0;
   return fmi2OK;
 }
 
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
-  return getValues(c, vr, nvr, value, 'R', [](double v) { return v; });
+  return getValues(c, "fmi2GetReal", vr, nvr, value, 'R', [](double v) { return v; });
 }
 fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[]) {
-  return getValues(c, vr, nvr, value, 'I', [](double v) { return static_cast<fmi2Integer>(std::lround(v)); });
+  return getValues(c, "fmi2GetInteger", vr, nvr, value, 'I', [](double v) { return static_cast<fmi2Integer>(std::lround(v)); });
 }
 fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[]) {
-  return getValues(c, vr, nvr, value, 'B', [](double v) { return v != 0.0 ? fmi2True : fmi2False; });
+  return getValues(c, "fmi2GetBoolean", vr, nvr, value, 'B', [](double v) { return v != 0.0 ? fmi2True : fmi2False; });
 }
 fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2String value[]) {
-  return getValues(c, vr, nvr, value, 'S', [](double) { return ""; });
+  return getValues(c, "fmi2GetString", vr, nvr, value, 'S', [](double) { return ""; });
 }
 fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[]) {
-  return setValues(c, vr, nvr, value, 'R');
+  return setValues(c, "fmi2SetReal", vr, nvr, value, 'R');
 }
 fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer value[]) {
-  return setValues(c, vr, nvr, value, 'I');
+  return setValues(c, "fmi2SetInteger", vr, nvr, value, 'I');
 }
 fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Boolean value[]) {
-  return setValues(c, vr, nvr, value, 'B');
+  return setValues(c, "fmi2SetBoolean", vr, nvr, value, 'B');
 }
 fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference[], size_t nvr, const fmi2String[]) {
-  return nvr == 0 ? fmi2OK : fail(static_cast<Instance*>(c), "string variables cannot be set");
+  Instance* in = static_cast<Instance*>(c);
+  if (!in) return fmi2Error;
+  if (!allowed(in, "fmi2SetString", bit(Phase::Instantiated) | bit(Phase::Initialization) | bit(Phase::StepComplete))) return fmi2Error;
+  return nvr == 0 ? fmi2OK : fail(in, "string variables cannot be set");
 }
 
-// Advances by the communication step: a whole number of the model's fixed steps.
+// Advances by the communication step h: whole fixed steps of the model (step(), exactly as the
+// SIL takes them) while at least one fits, then a shorter last one to t + h (advanceTo); the
+// next call starts by finishing the grid step. A difference below 1e-9 of the integration step
+// is rounding (the master's sum of its steps), not a step.
 fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2Real communicationStepSize, fmi2Boolean) {
   Instance* in = static_cast<Instance*>(c);
   if (!in) return fmi2Error;
-  if (in->phase != Phase::Stepping) return fail(in, "fmi2DoStep before fmi2ExitInitializationMode or after an error");
-  const double h = in->model.stepSize();
-  const long steps = std::lround(communicationStepSize / h);
-  if (steps < 1 || std::fabs(static_cast<double>(steps) * h - communicationStepSize) > 1e-9 * communicationStepSize) {
-    return fail(in, "the communication step must be a whole multiple of the model's fixed step");
+  if (!allowed(in, "fmi2DoStep", bit(Phase::StepComplete))) return fmi2Error;
+  if (!(communicationStepSize > 0.0) || !std::isfinite(communicationStepSize)) {
+    return fail(in, "fmi2DoStep: the communication step must be a positive number");
   }
-  if (std::fabs(currentCommunicationPoint - in->model.time()) > 1e-9 * (1.0 + std::fabs(currentCommunicationPoint))) {
-    return fail(in, "the communication point is not the model's current time");
+  if (!std::isfinite(currentCommunicationPoint) ||
+      std::fabs(currentCommunicationPoint - in->model.time()) > 1e-9 * (1.0 + std::fabs(currentCommunicationPoint))) {
+    char message[200];
+    std::snprintf(message, sizeof message, "fmi2DoStep: the communication point %.17g is not the model's current time %.17g",
+                  currentCommunicationPoint, in->model.time());
+    return fail(in, message);
   }
-  for (long k = 0; k < steps; ++k) {
-    in->model.step();
-    if (in->model.error() != @NAME@::Error::None) {
-      in->phase = Phase::Failed;
-      return fail(in, in->model.error() == @NAME@::Error::Assertion ? "an assertion of the model failed"
-                                                                    : "the event iteration did not settle");
+  const double tEnd = currentCommunicationPoint + communicationStepSize;
+  const double whole = in->model.stepSize(), rounding = 1e-9 * in->model.substepSize();
+  for (;;) {
+    const double left = tEnd - in->model.time();
+    if (!(left > rounding)) break;
+    bool ok = false;
+    const long singularBefore = in->model.stats().singular;
+    if (in->model.onStepGrid() && left >= whole - rounding) {
+      ok = in->model.step();
+    } else {
+      const double grid = in->model.nextGridTime();
+      ok = in->model.advanceTo(grid - tEnd <= rounding ? grid : tEnd);
     }
     if (in->model.terminated()) {
-      in->phase = Phase::Terminated;
+      in->phase = Phase::StepFailed;
+      in->model.variables(in->values);
+      report(in, fmi2Discard, "the model called terminate()");
       return fmi2Discard;
     }
+    char message[300];
+    if (in->model.error() != @NAME@::Error::None) {
+      if (in->model.error() == @NAME@::Error::Assertion) {
+        std::snprintf(message, sizeof message, "an assertion of the model failed at t = %.17g: %s", in->model.time(),
+                      in->model.assertionMessage());
+      } else {
+        std::snprintf(message, sizeof message, "the event iteration did not settle at t = %.17g", in->model.time());
+      }
+      return failModel(in, message);
+    }
+    if (!ok) {
+      std::snprintf(message, sizeof message, "the step to t = %.17g did not converge (%s)", in->model.time(),
+                    in->model.stats().singular > singularBefore ? "the Newton matrix is singular"
+                                                                : "the Newton iteration did not converge");
+      return failModel(in, message);
+    }
   }
-  return fmi2OK;
+  return checkValues(in);
 }
 
-fmi2Status fmi2CancelStep(fmi2Component) { return fmi2Error; }
+// fmi2DoStep never returns fmi2Pending: there is no step in progress to cancel.
+fmi2Status fmi2CancelStep(fmi2Component c) {
+  return fail(static_cast<Instance*>(c), "fmi2CancelStep: no asynchronous step is in progress (fmi2DoStep never returns fmi2Pending)");
+}
+constexpr unsigned kStatusStates = bit(Phase::StepComplete) | bit(Phase::StepFailed) | bit(Phase::Terminated);
 fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status* value) {
   Instance* in = static_cast<Instance*>(c);
-  if (!in || s != fmi2DoStepStatus) return fmi2Discard;
-  *value = in->phase == Phase::Failed ? fmi2Error : fmi2OK;
+  if (!in || !value) return fmi2Error;
+  if (!allowed(in, "fmi2GetStatus", kStatusStates)) return fmi2Error;
+  if (s != fmi2DoStepStatus) return fmi2Discard;
+  *value = in->phase == Phase::StepFailed ? fmi2Discard : fmi2OK;
   return fmi2OK;
 }
 fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real* value) {
   Instance* in = static_cast<Instance*>(c);
-  if (!in || s != fmi2LastSuccessfulTime) return fmi2Discard;
+  if (!in || !value) return fmi2Error;
+  if (!allowed(in, "fmi2GetRealStatus", kStatusStates)) return fmi2Error;
+  if (s != fmi2LastSuccessfulTime) return fmi2Discard;
   *value = in->model.time();
   return fmi2OK;
 }
-fmi2Status fmi2GetIntegerStatus(fmi2Component, const fmi2StatusKind, fmi2Integer*) { return fmi2Discard; }
+fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind, fmi2Integer*) {
+  Instance* in = static_cast<Instance*>(c);
+  if (!in) return fmi2Error;
+  return allowed(in, "fmi2GetIntegerStatus", kStatusStates) ? fmi2Discard : fmi2Error;
+}
 fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean* value) {
   Instance* in = static_cast<Instance*>(c);
-  if (!in || s != fmi2Terminated) return fmi2Discard;
+  if (!in || !value) return fmi2Error;
+  if (!allowed(in, "fmi2GetBooleanStatus", kStatusStates)) return fmi2Error;
+  if (s != fmi2Terminated) return fmi2Discard;
   *value = in->model.terminated() ? fmi2True : fmi2False;
   return fmi2OK;
 }
-fmi2Status fmi2GetStringStatus(fmi2Component, const fmi2StatusKind, fmi2String*) { return fmi2Discard; }
+fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind, fmi2String*) {
+  Instance* in = static_cast<Instance*>(c);
+  if (!in) return fmi2Error;
+  return allowed(in, "fmi2GetStringStatus", kStatusStates) ? fmi2Discard : fmi2Error;
+}
 fmi2Status fmi2SetRealInputDerivatives(fmi2Component, const fmi2ValueReference[], size_t, const fmi2Integer[], const fmi2Real[]) {
   return fmi2Error;
 }

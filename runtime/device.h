@@ -38,6 +38,9 @@ class SimulatedDevice final : public Device {
   int numInputs() const override { return NIn; }
   int numOutputs() const override { return NOut; }
   bool read(double* inputs) override {
+    // A DAQ that stopped answering (stallAfter): no fresh frame, the caller keeps the last one.
+    if (stallAfter_ >= 0 && frames_ >= stallAfter_) return false;
+    ++frames_;
     if (plant_) plant_(context_, outputs_, inputs_);
     for (int i = 0; i < NIn; ++i) inputs[i] = inputs_[i];
     return true;
@@ -57,6 +60,8 @@ class SimulatedDevice final : public Device {
   void setSafeValue(int i, double v) { safeValue_[i] = v; }
   double output(int i) const { return outputs_[i]; }
   bool inSafeState() const { return safe_; }
+  // Fault injection: read() delivers `frames` fresh frames, then none (-1: always fresh).
+  void stallAfter(long frames) { stallAfter_ = frames; }
 
  private:
   Plant plant_;
@@ -65,6 +70,7 @@ class SimulatedDevice final : public Device {
   double outputs_[kOut] = {};
   double safeValue_[kOut] = {};
   bool safe_ = false;
+  long frames_ = 0, stallAfter_ = -1;
 };
 
 }  // namespace pneumo::rt

@@ -6,11 +6,13 @@
 //   1. device.read(): a fresh frame kicks the watchdog (a failed read keeps the last frame);
 //   2. supervisor.checkInputs(): NaN, input limits, stuck channels, on the frame as read;
 //   3. the model steps on the frame (skipped once the supervisor has tripped);
-//   4. supervisor.check(): limits on model values, the overrun flag of the previous period,
+//   4. the model's own stop (a failed assertion, an event iteration that did not settle), then
+//      supervisor.check(): limits on model values, the overrun flag of the previous period,
 //      the solver's convergence, the watchdog;
-//   5. tripped: device.safeState() (both muscles vented) in this same period, and in every
+//   5. the outputs about to be written must all be finite (a NaN valve command trips);
+//   6. tripped: device.safeState() (both muscles vented) in this same period, and in every
 //      period after it until reset(); otherwise device.write() of the model outputs;
-//   6. one log row at the period's time: the model's log columns and the fault code (0 while
+//   7. one log row at the period's time: the model's log columns and the fault code (0 while
 //      safe); while the safe state holds, the model is not stepped and its last values are
 //      logged.
 // So a fault seen in period k puts the device in the safe state in period k, and the log
@@ -27,7 +29,7 @@
 namespace pneumo::rt {
 
 // M: a generated Model (kNumInputs, kNumOutputs, kNumVariables, kNumLogColumns,
-// kOutputVariables, kLogColumns, setInput, step, variables, time, terminated).
+// kOutputVariables, kLogColumns, setInput, step, variables, time, error, terminated).
 template <class M, int Limits, int LogCapacity>
 class RigLoop {
  public:
@@ -54,16 +56,21 @@ class RigLoop {
       const bool converged = model_.step();
       model_.variables(values_);
       time_ = model_.time();
+      if (static_cast<int>(model_.error()) != 0) supervisor_.raise(Fault::Model);
       ok = supervisor_.check(values_, overrun, converged || model_.terminated());
     } else {
       time_ += model_.stepSize();
       // The model does not run on a bad frame; its last values are logged.
       supervisor_.check(values_, overrun, true);
     }
+    if (!supervisor_.tripped()) {
+      for (int k = 0; k < M::kNumOutputs; ++k) candidate_[k] = values_[M::kOutputVariables[k]];
+      supervisor_.checkOutputs(candidate_, M::kNumOutputs);
+    }
     if (supervisor_.tripped()) {
       device_.safeState();
     } else {
-      for (int k = 0; k < M::kNumOutputs; ++k) outputs_[k] = values_[M::kOutputVariables[k]];
+      for (int k = 0; k < M::kNumOutputs; ++k) outputs_[k] = candidate_[k];
       device_.write(outputs_);
     }
     for (int k = 0; k < M::kNumLogColumns; ++k) row_[k] = values_[M::kLogColumns[k]];
@@ -91,6 +98,7 @@ class RigLoop {
   double frame_[kIn] = {};
   double inputs_[kIn] = {};
   double outputs_[kOut] = {};
+  double candidate_[kOut] = {};
   double values_[kVars] = {};
   double row_[kLogCols] = {};
   long cycles_ = 0;

@@ -1,6 +1,7 @@
 // The safety supervisor: limits on named model values and on the device's
 // input channels, sensor plausibility (NaN, a stuck channel), deadline
-// overruns, the solver's convergence and a watchdog. Once tripped it latches
+// overruns, the solver's convergence, every output finite, the model's own stop (a failed
+// assertion) and a watchdog. Once tripped it latches
 // the safe state until reset() is called; the first fault's cause is kept.
 //
 // Watchdog: the loop kicks it after every period whose device read delivered a
@@ -29,7 +30,8 @@ enum class Fault : int {
   Overrun,
   Watchdog,
   Solver,
-  Stuck
+  Stuck,
+  Model
 };
 
 inline const char* faultName(Fault f) {
@@ -50,6 +52,8 @@ inline const char* faultName(Fault f) {
       return "solver did not converge";
     case Fault::Stuck:
       return "sensor stuck";
+    case Fault::Model:
+      return "the model stopped with an error";
   }
   return "unknown";
 }
@@ -152,6 +156,21 @@ class Supervisor {
     return true;
   }
 
+  // Checks the outputs about to be written; a non-finite one trips (NotFinite) so the device
+  // gets the safe state instead, in the same period. True while safe.
+  bool checkOutputs(const double* outputs, int numOutputs) {
+    if (tripped_) return false;
+    for (int k = 0; k < numOutputs; ++k) {
+      if (!std::isfinite(outputs[k])) {
+        outputFault_ = k;
+        return trip(Fault::NotFinite, -1);
+      }
+    }
+    return true;
+  }
+  // Trips for a cause found outside the supervisor (the model stopped: a failed assertion).
+  bool raise(Fault f) { return tripped_ ? false : trip(f, -1); }
+
   bool tripped() const { return tripped_; }
   Fault fault() const { return fault_; }
   // The limit that tripped (or null): on a model value, or on an input channel.
@@ -162,6 +181,8 @@ class Supervisor {
   }
   // The input channel that tripped (or -1), and the stuck check (or null).
   int faultChannel() const { return tripped_ ? inputFault_ : -1; }
+  // The output (by position among the model's outputs) that was not finite, or -1.
+  int faultOutput() const { return tripped_ ? outputFault_ : -1; }
   const StuckCheck* faultStuck() const { return stuckFault_ >= 0 ? &stuck_[stuckFault_] : nullptr; }
   void reset() {
     tripped_ = false;
@@ -170,6 +191,7 @@ class Supervisor {
     faultInputLimit_ = -1;
     inputFault_ = -1;
     stuckFault_ = -1;
+    outputFault_ = -1;
     sinceKick_ = 0;
     overruns_ = 0;
     for (int k = 0; k < stuckCount_; ++k) {
@@ -200,7 +222,7 @@ class Supervisor {
   long same_[K > 0 ? K : 1] = {};
   bool haveLast_[K > 0 ? K : 1] = {};
   int stuckCount_ = 0;
-  int faultInputLimit_ = -1, inputFault_ = -1, stuckFault_ = -1;
+  int faultInputLimit_ = -1, inputFault_ = -1, stuckFault_ = -1, outputFault_ = -1;
   long watchdogPeriods_ = 0, sinceKick_ = 0, overrunTolerance_ = 0, overruns_ = 0;
   bool tripped_ = false;
   Fault fault_ = Fault::None;

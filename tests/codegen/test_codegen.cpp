@@ -139,8 +139,11 @@ TEST(Codegen, StiffDeadVolumeExplicitEulerDivergesImplicitSchemesMatch) {
   const Table ref = interpret(b.model, 1e-10);
   const Table expl = runSil(b.sil, stepArg(1e-3) + " --scheme explicit", "explicit.csv");
   const double settled = ref.rows.back()[ref.col("dead.p")];
+  // The valve's opening at 10 ms needs more Newton iterations than the default rescue gives
+  // (with --rescue 3 the step to 11 ms does not converge, and the SIL stops there with exit 1).
   for (const char* scheme : {"sdirk2", "sdirk3", "bdf2"}) {
-    const Table t = runSil(b.sil, stepArg(1e-3) + " --scheme " + scheme, "implicit.csv");
+    const Table t =
+        runSil(b.sil, stepArg(1e-3) + " --rescue 10 --scheme " + scheme, "implicit.csv");
     const double e = maxDiff(t, ref, "dead.p");
     std::printf("dead volume at h = 1 ms: %s max error %.3g Pa of %.4g Pa\n", scheme, e, settled);
     EXPECT_LT(e, 5e-3 * settled) << scheme;
@@ -499,9 +502,11 @@ TEST(Fmu, HostRunsTankLikeTheInterpreter) {
   std::printf("FMU tank.p vs IDA: max error %.3g Pa over 100 communication steps of 10 ms\n",
               worst);
   EXPECT_LT(worst, 10.0);
-  // A communication step that is not a multiple of the fixed step is refused.
-  EXPECT_EQ(doStep(c, t, 0.0015, fmi2True), fmi2Error);
-  EXPECT_NE(lastMessage.find("multiple"), std::string::npos);
+  // A step that is not a multiple of the fixed step is taken (1 ms, then 0.5 ms); a step
+  // that is not positive is refused with a message.
+  EXPECT_EQ(doStep(c, t, 0.0015, fmi2True), fmi2OK) << lastMessage;
+  EXPECT_EQ(doStep(c, t + 0.0015, 0.0, fmi2True), fmi2Error);
+  EXPECT_NE(lastMessage.find("positive"), std::string::npos) << lastMessage;
   EXPECT_EQ(terminate(c), fmi2OK);
   freeInstance(c);
   dlclose(so);

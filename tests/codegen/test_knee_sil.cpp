@@ -110,8 +110,8 @@ TEST(KneeSil, OpenLoopMatchesIda) {
 // going taut inside a step is a mode switch: the step is taken again with the cable taut,
 // which makes the angle error several times smaller than holding the switch to the next step
 // (--mode-redos 0). Held, SDIRK2 does not even converge (a stage sees a cable force of the
-// wrong mode; singular steps, the angle runs away); BDF2, restarted by implicit Euler at every
-// switch, drifts by hundredths of a degree.
+// wrong mode: the SIL stops at the first step that fails, with exit 1); BDF2, restarted by implicit
+// Euler at every switch, drifts by hundredths of a degree.
 TEST(KneeSil, PassiveRigSealedAndVentedMatchesIda) {
   structure::CompiledModel model = compileExample("models/KneeRig/KneeRigPassive.mo");
   codegen::Options options;
@@ -135,16 +135,24 @@ TEST(KneeSil, PassiveRigSealedAndVentedMatchesIda) {
         sink.table, "theta_deg");
     if (u == 0.0) {
       ventedAngle = maxDiff(t, sink.table, "theta_deg");
-      const Table late = runSil(sil, "--stop 3 --mode-redos 0" + set, "late.csv");
-      const double lateAngle = maxDiff(late, sink.table, "theta_deg");
+      // Held, SDIRK2's Newton iteration fails: the SIL stops there with exit 1, naming it.
+      std::string log;
+      const fs::path late = sil.parent_path() / "late.csv";
+      EXPECT_EQ(shell(q(sil) + " --stop 3 --mode-redos 0" + set + " -o " + q(late), &log), 1)
+          << log;
+      EXPECT_NE(log.find("error: the Newton iteration did not converge at t = "), std::string::npos)
+          << log;
+      EXPECT_FALSE(fs::exists(late));
+      const std::size_t at = log.find("error: ");
+      const std::string why =
+          at == std::string::npos ? log : log.substr(at, log.find('\n', at) - at);
       const Table lateBdf2 =
           runSil(sil, "--stop 3 --mode-redos 0 --scheme bdf2" + set, "latebdf2.csv");
       const double lateBdf2Angle = maxDiff(lateBdf2, sink.table, "theta_deg");
       std::printf(
-          "vented, cable switches held to the next step: max error angle %.3g deg (SDIRK2), "
+          "vented, cable switches held to the next step: SDIRK2 stops (%s), max error angle "
           "%.3g deg (BDF2)\n",
-          lateAngle, lateBdf2Angle);
-      EXPECT_GT(lateAngle, 3.0 * ventedAngle);
+          why.c_str(), lateBdf2Angle);
       EXPECT_GT(lateBdf2Angle, 3.0 * ventedAngle);
     }
   }
