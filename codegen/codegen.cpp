@@ -1778,6 +1778,12 @@ int run(int argc, char** argv) {
   static std::string limitNames[16];
   int numLimits = 0;
   long watchdog = kDefaultWatchdog, stall = -1;
+  // SIGINT, SIGTERM and SIGHUP only set a flag, from here on: the loop ends at its next period
+  // (or does not start) and the device gets its safe state.
+  struct sigaction action {};
+  action.sa_handler = onSignal;
+  sigemptyset(&action.sa_mask);
+  for (int sig : {SIGINT, SIGTERM, SIGHUP}) sigaction(sig, &action, nullptr);
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "-h" || a == "--help") {
@@ -1846,6 +1852,15 @@ int run(int argc, char** argv) {
     }
   }
   supervisor.setWatchdog(watchdog);
+  // The periods, checked before the device is opened (init() takes the default step).
+  if (duration / M::kDefaultStep > 1e15) return usage("--duration is too long");
+  loop.periodNs = std::llround(M::kDefaultStep * 1e9);
+  loop.cycles = std::llround(duration / M::kDefaultStep);
+  if (loop.cycles < 1) {
+    char text[160];
+    std::snprintf(text, sizeof text, "--duration %g is shorter than one period (%g s)", duration, M::kDefaultStep);
+    return usage(text);
+  }
   // The device: the simulated one, or a Comedi board with its channel map.
   if (device.rfind("comedi:", 0) == 0) {
 #ifdef PNEUMO_HAVE_COMEDI
@@ -1883,27 +1898,15 @@ int run(int argc, char** argv) {
     std::fprintf(stderr, "@NAME@_rt: error: the initialisation failed\n");
     return 1;
   }
-  loop.periodNs = std::llround(model.stepSize() * 1e9);
-  if (duration / model.stepSize() > 1e15) return usage("--duration is too long");
-  loop.cycles = std::llround(duration / model.stepSize());
-  if (loop.cycles < 1) {
-    char text[160];
-    std::snprintf(text, sizeof text, "--duration %g is shorter than one period (%g s)", duration, model.stepSize());
-    return usage(text);
-  }
   std::FILE* out = logPath ? std::fopen(logPath, "w") : nullptr;
   if (logPath && !out) {
+    io->safeState();
     std::fprintf(stderr, "@NAME@_rt: error: cannot write '%s': %s\n", logPath, std::strerror(errno));
     return 1;
   }
   for (int k = 0; k < M::kNumLogColumns; ++k) names[k] = M::kVariableNames[M::kLogColumns[k]];
   names[M::kNumLogColumns] = "fault";
   if (out) ringLog.writeHeader(out, names);
-  // SIGINT, SIGTERM and SIGHUP end the loop at the next period (the handler only sets a flag).
-  struct sigaction action {};
-  action.sa_handler = onSignal;
-  sigemptyset(&action.sa_mask);
-  for (int sig : {SIGINT, SIGTERM, SIGHUP}) sigaction(sig, &action, nullptr);
   // The logger thread drains the ring while the loop runs (signals go to the loop's thread).
   sigset_t blocked, previous;
   sigemptyset(&blocked);
