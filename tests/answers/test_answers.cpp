@@ -179,9 +179,13 @@ Comparison compare(const Answer& a, const Table& t, const std::map<std::string, 
         c.mismatches.push_back("line " + std::to_string(e.line) + ": no column '" + e.name + "'");
         continue;
       }
-      // The row at the stored time (a rounding-level change of a free final time may move it).
+      // The first row at the stored time (a rounding-level change of a free final time may move
+      // it; at an event the rows before and after it share the time, and regenerate stores the
+      // first).
       for (const std::vector<double>& row : t.rows) {
-        if (std::abs(row[0] - e.time) <= 1e-6 * std::max(span, 1.0)) actual = row[col];
+        if (std::abs(row[0] - e.time) > 1e-6 * std::max(span, 1.0)) continue;
+        actual = row[col];
+        break;
       }
     } else if (e.kind == Expected::Kind::Scalar) {
       auto it = scalars.find(e.name);
