@@ -421,4 +421,27 @@ TEST(ApiExample, TheDocumentedExampleRuns) {
   EXPECT_GT(bigTank, r.table.column("tank.p").back());
 }
 
+// Native code (Model::compileNative): the interpreted values bit for bit, from two threads too.
+TEST(ApiThreads, NativeCodeGivesTheInterpretedValuesFromTwoThreads) {
+  pneumo::Model m = pneumo::Model::fromFile(source("examples/pneumatics/MuscleLift.mo"));
+  pneumo::SimulationOptions a, b;
+  a.stop = b.stop = 1.0;
+  b.parameters = {{"mLoad", 25.0}};
+  pneumo::SimulationResult interpretedA = m.simulate(a), interpretedB = m.simulate(b);
+  std::string why;
+  if (!m.compileNative(&why)) GTEST_SKIP() << "no native code: " << why;
+  pneumo::SimulationResult nativeA, nativeB;
+  std::thread ta([&] { nativeA = m.simulate(a); });
+  std::thread tb([&] { nativeB = m.simulate(b); });
+  ta.join();
+  tb.join();
+  EXPECT_TRUE(nativeA.stats.native);
+  EXPECT_FALSE(interpretedA.stats.native);
+  expectIdentical(interpretedA.table, nativeA.table);
+  expectIdentical(interpretedB.table, nativeB.table);
+  // SimulationOptions::native = false interprets again.
+  a.native = false;
+  EXPECT_FALSE(m.simulate(a).stats.native);
+}
+
 }  // namespace
