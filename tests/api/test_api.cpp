@@ -193,7 +193,12 @@ TEST(ApiErrors, ABadModelThrowsWithItsLocation) {
     EXPECT_EQ(e.line(), 1);
     EXPECT_NE(e.message().find("under-determined"), std::string::npos) << e.message();
   }
-  EXPECT_THROW(pneumo::Model::fromFile(source("examples/no_such_model.mo")), pneumo::Error);
+  try {
+    pneumo::Model::fromFile(source("examples/no_such_model.mo"));
+    FAIL();
+  } catch (const pneumo::Error& e) {
+    EXPECT_EQ(e.kind(), pneumo::ErrorKind::Io) << e.what();
+  }
 }
 
 TEST(ApiErrors, AnErrorInsideAComponentNamesItsInstance) {
