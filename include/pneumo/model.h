@@ -117,6 +117,7 @@ class Model {
   // text, as on the command line).
   OptimizationResult optimize(const OptimizeOptions& options = {}) const;
 
+  // The implementation's state (engine/api/model_impl.h; not part of the interface).
   struct Impl;
 
  private:
