@@ -193,7 +193,12 @@ TEST(ApiErrors, ABadModelThrowsWithItsLocation) {
     EXPECT_EQ(e.line(), 1);
     EXPECT_NE(e.message().find("under-determined"), std::string::npos) << e.message();
   }
-  EXPECT_THROW(pneumo::Model::fromFile(source("examples/no_such_model.mo")), pneumo::Error);
+  try {
+    pneumo::Model::fromFile(source("examples/no_such_model.mo"));
+    FAIL();
+  } catch (const pneumo::Error& e) {
+    EXPECT_EQ(e.kind(), pneumo::ErrorKind::Io) << e.what();
+  }
 }
 
 TEST(ApiErrors, AnErrorInsideAComponentNamesItsInstance) {
@@ -419,6 +424,29 @@ TEST(ApiExample, TheDocumentedExampleRuns) {
   pneumo::Model tank = pneumo::Model::fromFile(path);
   pneumo::SimulationResult r = tank.simulate({.stop = 1.0, .variables = {"tank.p"}});
   EXPECT_GT(bigTank, r.table.column("tank.p").back());
+}
+
+// Native code (Model::compileNative): the interpreted values bit for bit, from two threads too.
+TEST(ApiThreads, NativeCodeGivesTheInterpretedValuesFromTwoThreads) {
+  pneumo::Model m = pneumo::Model::fromFile(source("examples/pneumatics/MuscleLift.mo"));
+  pneumo::SimulationOptions a, b;
+  a.stop = b.stop = 1.0;
+  b.parameters = {{"mLoad", 25.0}};
+  pneumo::SimulationResult interpretedA = m.simulate(a), interpretedB = m.simulate(b);
+  std::string why;
+  if (!m.compileNative(&why)) GTEST_SKIP() << "no native code: " << why;
+  pneumo::SimulationResult nativeA, nativeB;
+  std::thread ta([&] { nativeA = m.simulate(a); });
+  std::thread tb([&] { nativeB = m.simulate(b); });
+  ta.join();
+  tb.join();
+  EXPECT_TRUE(nativeA.stats.native);
+  EXPECT_FALSE(interpretedA.stats.native);
+  expectIdentical(interpretedA.table, nativeA.table);
+  expectIdentical(interpretedB.table, nativeB.table);
+  // SimulationOptions::native = false interprets again.
+  a.native = false;
+  EXPECT_FALSE(m.simulate(a).stats.native);
 }
 
 }  // namespace
