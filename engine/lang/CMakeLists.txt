@@ -1,3 +1,4 @@
 # Language front end: sources, diagnostics, lexer, parser, AST.
-add_library(pneumo_lang STATIC diagnostics.cpp lexer.cpp parser.cpp)
+add_library(pneumo_lang STATIC diagnostics.cpp lexer.cpp parser.cpp parse_classes.cpp parse_equations.cpp
+            parse_expressions.cpp)
 target_include_directories(pneumo_lang PUBLIC ${PROJECT_SOURCE_DIR})
