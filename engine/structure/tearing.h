@@ -62,12 +62,12 @@ struct TornBlock {
   // (flat equation, flat variable) solved explicitly, in evaluation order.
   std::vector<std::pair<int, int>> inner;
   // False when the block went to the DAE whole because its torn residuals would reference more
-  // unknowns than the block's equations do, with and without a fill limit (compile.cpp).
+  // unknowns than the block's equations do, with and without a fill limit (compile_blt.cpp).
   bool torn = true;
   // The fill limit of the tearing kept (tearBlock's maxFill; 0 for none).
   int maxFill = 0;
   // True when the loop was linear in its one tearing variable and solved in closed form
-  // (compile.cpp): that variable is not an IDA unknown either.
+  // (compile_blt.cpp): that variable is not an IDA unknown either.
   bool closedForm = false;
 };
 
