@@ -34,6 +34,7 @@ add_library(pneumo_codegen STATIC
   fmu.cpp
   lu_program.cpp
   native_tapes.cpp
+  output_folder.cpp
   split.cpp
   tape_printer.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/embedded_files.cpp

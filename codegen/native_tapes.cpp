@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <stdexcept>
 #include <vector>
 
@@ -114,6 +115,27 @@ std::string partedBody(TapePrinter& printer, const sym::Tape& tape, const BankRe
   return body;
 }
 
+// "SIZE HASH" of a file's bytes (its check line), "" when it cannot be read.
+std::string checkLineOf(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return "";
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) return "";
+  char hash[17];
+  std::snprintf(hash, sizeof hash, "%016llx", static_cast<unsigned long long>(fnv1a(bytes)));
+  return std::to_string(bytes.size()) + " " + hash;
+}
+
+// Why the cached object at path must not be loaded ("" when its bytes match its check file).
+std::string damage(const std::string& path) {
+  std::ifstream in(path + ".check");
+  std::string expected;
+  if (!in || !std::getline(in, expected)) return "it has no check file " + path + ".check";
+  const std::string actual = checkLineOf(path);
+  if (actual == expected) return "";
+  return "its size and hash are " + (actual.empty() ? std::string("unreadable") : actual) + ", not " + expected;
+}
+
 }  // namespace
 
 std::string nativeTapeSource(const structure::CompiledModel& model) {
@@ -160,6 +182,13 @@ std::unique_ptr<NativeTapes> NativeTapes::build(const structure::CompiledModel& 
   tapes->path_ = dir + "/pneumo-" + hex + ".so";
   std::error_code ec;
   tapes->fromCache_ = std::filesystem::exists(tapes->path_, ec);
+  if (tapes->fromCache_) {
+    // Loading a truncated shared object would end the process with SIGBUS.
+    if (const std::string why = damage(tapes->path_); !why.empty()) {
+      tapes->cacheNote_ = "the cached native tapes '" + tapes->path_ + "' are damaged (" + why + "): compiled again";
+      tapes->fromCache_ = false;
+    }
+  }
   if (!tapes->fromCache_) {
     std::filesystem::create_directories(dir, ec);
     if (ec)
@@ -189,7 +218,18 @@ std::unique_ptr<NativeTapes> NativeTapes::build(const structure::CompiledModel& 
       std::filesystem::remove(so, ec);
       throw std::runtime_error("compiling the native tapes: '" + commandLine(argv) + "' " + why);
     }
-    std::filesystem::rename(so, tapes->path_, ec);
+    // The check file first: a reader that sees the new object sees its check line too (a reader
+    // that sees the new check line with the old object compiles again).
+    const std::string check = checkLineOf(so);
+    {
+      std::ofstream out(stem + ".check");
+      out << check << "\n";
+      out.close();
+      if (!out || check.empty())
+        throw std::runtime_error("cannot write '" + stem + ".check' (set PNEUMO_CACHE to a writable folder)");
+    }
+    std::filesystem::rename(stem + ".check", tapes->path_ + ".check", ec);
+    if (!ec) std::filesystem::rename(so, tapes->path_, ec);
     if (ec)
       throw std::runtime_error("cannot move the compiled tapes to '" + tapes->path_ +
                                "': " + ec.message());

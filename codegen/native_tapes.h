@@ -4,7 +4,9 @@
 // the tape printed op for op (tape_printer.h) and compiled without
 // floating-point contraction, so it computes the interpreter's values bit for
 // bit, only faster. Shared objects are cached by a hash of their source and
-// compiler command, so a model is compiled once.
+// compiler command, so a model is compiled once; beside each, NAME.so.check holds its size
+// and a hash of its bytes, checked before it is loaded (a truncated file would crash the
+// process with SIGBUS when mapped), and a damaged one is compiled again.
 #pragma once
 
 #include <memory>
@@ -41,6 +43,9 @@ class NativeTapes {
   const std::string& path() const { return path_; }
   // The tapes compiled, e.g. "residual+jacobian+roots" ("" when none was short enough).
   const std::string& compiled() const { return compiled_; }
+  // Why a cached shared object was not used but compiled again (truncated, altered, without its
+  // check file); "" when it was used or there was none.
+  const std::string& cacheNote() const { return cacheNote_; }
 
   // Compiles (or finds in the cache) and loads the native tapes of model. Throws
   // std::runtime_error naming the compiler command and its first error lines when it fails.
@@ -55,6 +60,7 @@ class NativeTapes {
   double compileMs_ = 0.0;
   std::string path_;
   std::string compiled_;
+  std::string cacheNote_;
 };
 
 // The C++ source of the native tapes (for tests and for reading).

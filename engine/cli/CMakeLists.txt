@@ -1,5 +1,5 @@
 # The pipeline glue and the `pneumo` command.
-add_library(pneumo_engine STATIC pipeline.cpp csv_writer.cpp)
+add_library(pneumo_engine STATIC pipeline.cpp csv_writer.cpp output_file.cpp)
 target_include_directories(pneumo_engine PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(pneumo_engine PUBLIC pneumo_flatten pneumo_structure pneumo_sim)
 target_compile_definitions(pneumo_engine PRIVATE PNEUMO_COMPONENTS_DIR="${PNEUMO_COMPONENTS_DIR}")

@@ -1,98 +1,145 @@
 #include "engine/cli/csv_writer.h"
 
 #include <charconv>
-#include <cstring>
-
-#include "engine/lang/diagnostics.h"
+#include <cstdio>
 
 namespace pneumo {
 
-CsvWriter::CsvWriter(std::string path) : path_(std::move(path)) {
-  if (path_ == "-") {
-    file_ = stdout;
-    return;
+namespace {
+
+// The row ends kept for cutting a file back: one per KiB, over the output buffer and 64 KiB more.
+constexpr std::uint64_t kRowEndSpacing = 1024;
+constexpr std::uint64_t kRowEndsReach = OutputFile::kBufferBytes + (1 << 16);
+
+}  // namespace
+
+std::string csvField(const std::string& text) {
+  if (text.find_first_of(",\"\r\n") == std::string::npos) return text;
+  std::string quoted(1, '"');
+  for (char c : text) {
+    if (c == '"') quoted += '"';
+    quoted += c;
   }
-  partial_ = path_ + ".part";
-  file_ = std::fopen(partial_.c_str(), "w");
-  if (!file_) {
-    throw lang::ModelError({}, "cannot write '" + partial_ + "': " + std::strerror(errno) +
-                                   "; check that the folder exists and is writable, or choose another -o");
-  }
-  // Rows go out in 256 KiB writes (flushed at least every 0.1 s, see row()).
-  std::setvbuf(file_, nullptr, _IOFBF, 1 << 18);
+  quoted += '"';
+  return quoted;
+}
+
+CsvWriter::CsvWriter(const std::string& path) : file_(path) {
   lastFlush_ = std::chrono::steady_clock::now();
 }
 
-CsvWriter::~CsvWriter() {
-  if (file_ && file_ != stdout) std::fclose(file_);
-}
-
 void CsvWriter::header(const std::vector<std::string>& names) {
-  std::fputs("time", file_);
+  line_ = "time";
   for (const std::string& n : names) {
-    std::fputc(',', file_);
-    std::fputs(n.c_str(), file_);
+    line_ += ',';
+    line_.append(csvField(n));
   }
-  std::fputc('\n', file_);
+  line_ += '\n';
+  file_.write(line_);
 }
 
 void CsvWriter::append(double v) {
   char buffer[32];
   auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, v);
-  line_.insert(line_.end(), buffer, end);
+  line_.append(buffer, end);
 }
 
 void CsvWriter::row(double time, const std::vector<double>& values) {
   line_.clear();
   append(time);
   for (double v : values) {
-    line_.push_back(',');
+    line_ += ',';
     append(v);
   }
-  line_.push_back('\n');
-  std::fwrite(line_.data(), 1, line_.size(), file_);
+  line_ += '\n';
+  file_.write(line_);
   lastTime_ = time;
   ++rows_;
+  // A row end per KiB, back to a little more than the output buffer holds (so a whole row
+  // the system has accepted is among them).
+  const RowEnd end{file_.queued(), time};
+  if (rowEnds_.empty() || end.offset - rowEnds_.back().offset >= kRowEndSpacing) {
+    rowEnds_.push_back(end);
+    while (rowEnds_.front().offset + kRowEndsReach < end.offset) rowEnds_.pop_front();
+  }
   // Stream: a stopped run keeps what it had, flushed at least every 0.1 s (the clock is read
   // every 16 rows).
   if (rows_ % 16 != 0) return;
   auto now = std::chrono::steady_clock::now();
   if (now - lastFlush_ > std::chrono::milliseconds(100)) {
-    std::fflush(file_);
+    file_.flush();
     lastFlush_ = now;
   }
 }
 
-void CsvWriter::commit() {
-  std::fflush(file_);
-  if (file_ == stdout || committed_) return;
-  std::fclose(file_);
-  file_ = nullptr;
-  if (std::rename(partial_.c_str(), path_.c_str()) != 0) {
-    throw lang::ModelError({}, "cannot rename '" + partial_ + "' to '" + path_ + "': " + std::strerror(errno));
-  }
-  committed_ = true;
-}
+void CsvWriter::commit() { file_.commit(); }
 
-void CsvWriter::markIncomplete(const std::string& note) {
-  if (committed_ || !file_) return;
-  std::string line = "# incomplete: " + note;
-  for (char& c : line) {
+void CsvWriter::markIncomplete(const std::string& reason) {
+  std::string why = reason;
+  for (char& c : why) {
     if (c == '\n' || c == '\r') c = ' ';
   }
-  std::fputs(line.c_str(), file_);
-  std::fputc('\n', file_);
-  std::fflush(file_);
-  if (file_ == stdout) return;
-  std::fclose(file_);
-  file_ = nullptr;
+  const auto line = [&](double time) {
+    char when[80];
+    std::snprintf(when, sizeof when,
+                  "# incomplete: the run stopped after the row at t = %g: ", time);
+    std::string text(when);
+    text.append(why);
+    text += '\n';
+    return text;
+  };
+  if (!file_.failed()) {
+    try {
+      file_.flush();
+    } catch (const OutputError&) {
+    }
+  }
+  if (!file_.failed() && file_.endIncomplete(file_.queued(), line(lastTime_))) {
+    noted_ = true;
+    file_.closeIncomplete();
+    return;
+  }
+  if (file_.kind() != OutputFile::Kind::Replaced) {
+    file_.closeIncomplete();
+    return;
+  }
+  // The device is full (or failed): cut back to a whole row that was written, newest first,
+  // each try one block (4 KiB) further back, until the line fits.
+  const std::uint64_t written = file_.written();
+  std::uint64_t lastTried = UINT64_MAX;
+  bool kept = false;
+  RowEnd newestKept{0, 0.0};
+  for (auto it = rowEnds_.rbegin(); it != rowEnds_.rend(); ++it) {
+    const RowEnd& end = *it;
+    if (end.offset > written || (lastTried != UINT64_MAX && lastTried - end.offset < 4096))
+      continue;
+    lastTried = end.offset;
+    if (file_.endIncomplete(end.offset, line(end.time))) {
+      lastTime_ = end.time;
+      noted_ = kept = true;
+      break;
+    }
+    if (!kept) newestKept = end;
+    kept = true;
+  }
+  if (kept && !noted_) {
+    // No room for the line anywhere: the file ends at the newest whole row that was written.
+    file_.endIncomplete(newestKept.offset, "");
+    lastTime_ = newestKept.time;
+  }
+  if (!kept) {
+    // Not one row reached the file: nothing worth keeping.
+    file_.discard();
+    rows_ = 0;
+    return;
+  }
+  file_.closeIncomplete();
 }
 
-void CsvWriter::discard() {
-  if (file_ == stdout || committed_ || !file_) return;
-  std::fclose(file_);
-  file_ = nullptr;
-  std::remove(partial_.c_str());
+void CsvWriter::discard() { file_.discard(); }
+
+std::string CsvWriter::partialPath() const {
+  return file_.kind() == OutputFile::Kind::Replaced ? file_.where() : std::string();
 }
 
 }  // namespace pneumo

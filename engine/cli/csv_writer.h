@@ -1,47 +1,67 @@
-// CSV output written to a temporary name and renamed only when complete.
+// Simulation and optimisation results as CSV, through an OutputFile: a file under its final
+// name is complete; a run that stops early (or cannot write) keeps its rows in OUT.csv.part,
+// ending with a line "# incomplete: ..." that says after which row and why.
 #pragma once
 
 #include <chrono>
-#include <cstdio>
+#include <cstdint>
+#include <deque>
 #include <string>
 #include <vector>
 
+#include "engine/cli/output_file.h"
 #include "engine/sim/simulate.h"
 
 namespace pneumo {
 
+// A CSV field as RFC 4180 has it: in double quotes (doubled inside) when it holds a comma, a
+// double quote, CR or LF (a quoted identifier such as 'a,b'), else as it is.
+std::string csvField(const std::string& text);
+
 class CsvWriter : public sim::RowSink {
  public:
-  // path "-" writes to standard output.
-  explicit CsvWriter(std::string path);
-  ~CsvWriter() override;
+  // path "-" writes to standard output. Throws OutputError when it cannot be opened.
+  explicit CsvWriter(const std::string& path);
 
   void header(const std::vector<std::string>& names) override;
+  // Throws OutputError when the rows cannot be written.
   void row(double time, const std::vector<double>& values) override;
-  // Flush and rename the temporary file to its final name.
+  // Flush, sync and rename the temporary file to its final name. Throws OutputError.
   void commit();
   // Close and delete the temporary file (a run that produced no rows).
   void discard();
-  // End an incomplete result: a last line "# incomplete: NOTE" (one line) after the rows,
-  // then close; the file keeps its temporary name (standard output gets the line too).
-  void markIncomplete(const std::string& note);
-  // Where the rows are while the run is incomplete.
-  const std::string& partialPath() const { return partial_; }
+  // End an incomplete result with a last line "# incomplete: the run stopped after the row at
+  // t = T: REASON" after the last whole row that could be kept, then close it as OUT.csv.part.
+  // When the device is full, rows are dropped from the end until the line fits.
+  void markIncomplete(const std::string& reason);
+  // Where the rows are (OUT.csv.part once incomplete; "" for standard output, a FIFO or a device).
+  std::string partialPath() const;
+  // The last row's time (after markIncomplete: the last row kept), and the rows computed.
   double lastTime() const { return lastTime_; }
   long rows() const { return rows_; }
+  // Whether markIncomplete wrote its line.
+  bool noted() const { return noted_; }
+  const OutputFile& file() const { return file_; }
 
  private:
   // Appends the shortest text that reads back as v to line_.
   void append(double v);
 
-  std::string path_, partial_;
-  std::FILE* file_ = nullptr;
-  bool committed_ = false;
+  OutputFile file_;
   double lastTime_ = 0.0;
   long rows_ = 0;
+  bool noted_ = false;
   std::chrono::steady_clock::time_point lastFlush_;
   // The row being formatted, written with one call.
-  std::vector<char> line_;
+  std::string line_;
+  // Where rows end in the file, with their times, about one per KiB over the last few hundred
+  // KiB (more than the output buffer holds): where a file on a full device can be cut back to
+  // a whole row.
+  struct RowEnd {
+    std::uint64_t offset;
+    double time;
+  };
+  std::deque<RowEnd> rowEnds_;
 };
 
 }  // namespace pneumo

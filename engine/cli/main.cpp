@@ -1,8 +1,11 @@
 // pneumo: check, flatten and simulate Modelica-subset models of pneumatic drives.
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cerrno>
 #include <cstdlib>
+#include <cstring>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -12,6 +15,7 @@
 
 #include "codegen/codegen.h"
 #include "codegen/native_tapes.h"
+#include "codegen/output_folder.h"
 #include "codegen/split.h"
 #include "engine/cli/csv_writer.h"
 #include "engine/cli/pipeline.h"
@@ -25,14 +29,14 @@ namespace {
 constexpr int kExitOk = 0;
 constexpr int kExitModelError = 1;
 constexpr int kExitUsage = 2;
-// An interrupted run exits with 128 + the signal (130 for SIGINT, 143 for SIGTERM).
+// An interrupted run exits with 128 + the signal (130 for SIGINT, 143 for SIGTERM, 129 for SIGHUP).
 constexpr int kExitSignalBase = 128;
 
-// Set by SIGINT or SIGTERM during `simulate`: the run stops at its next step, keeps its rows.
+// Set by SIGINT, SIGTERM or SIGHUP during `simulate`: the run stops at its next step, keeps its rows.
 volatile std::sig_atomic_t interruptSignal = 0;
 void onInterrupt(int signal) { interruptSignal = signal; }
 
-// The first SIGINT/SIGTERM stops the run cleanly; a second one ends the process at once.
+// The first SIGINT/SIGTERM/SIGHUP stops the run cleanly; a second one ends the process at once.
 void catchInterrupts() {
   struct sigaction action {};
   action.sa_handler = onInterrupt;
@@ -40,6 +44,11 @@ void catchInterrupts() {
   action.sa_flags = SA_RESETHAND;
   sigaction(SIGINT, &action, nullptr);
   sigaction(SIGTERM, &action, nullptr);
+  sigaction(SIGHUP, &action, nullptr);
+}
+
+const char* signalName(int signal) {
+  return signal == SIGTERM ? "SIGTERM" : signal == SIGINT ? "SIGINT" : signal == SIGHUP ? "SIGHUP" : "a signal";
 }
 
 // One line on why a run ended early, for the last line of its incomplete CSV file.
@@ -47,7 +56,7 @@ std::string stopReason(std::exception_ptr error) {
   try {
     std::rethrow_exception(error);
   } catch (const pneumo::sim::Interrupted& e) {
-    return std::string("interrupted by ") + (e.signal() == SIGTERM ? "SIGTERM" : e.signal() == SIGINT ? "SIGINT" : "a signal");
+    return std::string("interrupted by ") + signalName(e.signal());
   } catch (const pneumo::lang::ModelError& e) {
     return (e.loc().valid() ? e.loc().str() + ": " : std::string()) + e.message();
   } catch (const std::exception& e) {
@@ -55,6 +64,23 @@ std::string stopReason(std::exception_ptr error) {
   } catch (...) {
     return "an unknown error";
   }
+}
+
+// Everything printed reached standard output (a full device fails here, at the latest):
+// else a message on standard error.
+bool closeStandardOutput() {
+  errno = 0;
+  bool ok = std::fflush(stdout) == 0 && !std::ferror(stdout);
+  int error = errno;
+  if (std::fclose(stdout) != 0 && ok) {
+    ok = false;
+    error = errno;
+  }
+  if (!ok) {
+    std::fprintf(stderr, "pneumo: error: cannot write to standard output: %s\n",
+                 error ? std::strerror(error) : "a write failed");
+  }
+  return ok;
 }
 
 const char* kUsage = R"(usage: pneumo <command> FILE.mo [options]
@@ -66,8 +92,10 @@ commands:
             [--rtol R] [--atol A] [--set NAME=VALUE ...] [--vars A,B,...] [-o OUT.csv] [--stats]
             [--init start|steady] [--error-test states|all] [--compile] [--vector-kernels pneumo|sundials]
   codegen   FILE.mo [--model NAME] [-L DIR] [--step DT] [--scheme sdirk3|sdirk2|bdf2|euler] [--newton N]
-            [--dense-max N] -o DIR [--fmu]   fixed-step C++ for the rig (SIL and real-time
+            [--dense-max N] -o DIR [--fmu] [--force]   fixed-step C++ for the rig (SIL and real-time
             builds), or an FMU; dense LU up to N unknowns (default 32), sparse above;
+            DIR/pneumo-manifest.txt lists the files written; a folder with other files and no
+            manifest is refused unless --force, and a file not in the manifest is never replaced;
             [--substeps M] integration substeps per step; [--controller C --plant P] split
             into the controller (runs on the rig) and the plant component (its SIL)
   optimize  FILE.mo [--model NAME] [-L DIR] [--scheme radau|trapezoidal] [--order K] [--intervals N]
@@ -98,7 +126,9 @@ options:
                    kernels (the default) or SUNDIALS' own serial vector operations, which
                    give the same results bit for bit, more slowly
   -o OUT.csv       write the result there (default: standard output); the file appears
-                   only when the run is complete, OUT.csv.part holds the rows until then
+                   only when the run is complete (written to OUT.csv.part.XXXXXX until then);
+                   a FIFO or a device is written through, a symbolic link followed; an input
+                   file, a folder or '' is refused
   --stats          print timing and solver statistics on standard error (simulate_ms
                    includes write_ms, the time spent formatting and writing the rows)
   --compile        (simulate) compile the residual, Jacobian and root functions to native code
@@ -109,9 +139,10 @@ options:
   -h, --help       show this help
   --version        show the version
 
-exit codes: 0 success, 1 model or input error, 2 usage error, 130 (143) a simulation stopped
-by SIGINT (SIGTERM); a run that stops early keeps its rows in OUT.csv.part, whose last line
-"# incomplete: ..." says where and why it stopped
+exit codes: 0 success, 1 model or input error, 2 usage error, 130 (143, 129) a simulation
+stopped by SIGINT (SIGTERM, SIGHUP); 1 also when a result cannot be written (a full disk); a
+run that stops early keeps its rows in OUT.csv.part, whose last line "# incomplete: ..." says
+where and why it stopped
 )";
 
 struct UsageError {
@@ -130,11 +161,14 @@ struct Arguments {
   bool compileNative = false;
   // codegen: --step, --scheme, --newton, --fmu (-o is the output folder).
   pneumo::codegen::Options codegen;
+  // codegen --force: write into a non-empty folder that has no manifest of pneumo's.
+  bool force = false;
   // optimize: --scheme (when given), --order, --intervals, --guess, --ipopt, --interval.
   std::string optimScheme;
   pneumo::optim::OptimizeOptions optim;
 };
 
+// A finite number: no option takes inf or nan.
 double parseNumber(const std::string& option, const std::string& text) {
   std::size_t used = 0;
   double value = 0.0;
@@ -144,7 +178,25 @@ double parseNumber(const std::string& option, const std::string& text) {
     used = 0;
   }
   if (used != text.size() || text.empty()) throw UsageError{option + " needs a number, got '" + text + "'"};
+  if (!std::isfinite(value)) throw UsageError{option + " needs a finite number, got '" + text + "'"};
   return value;
+}
+
+// A finite number above zero (and below limit when given): intervals, steps, tolerances.
+double parsePositive(const std::string& option, const std::string& text, double limit = 0.0) {
+  const double value = parseNumber(option, text);
+  if (!(value > 0.0)) throw UsageError{option + " needs a positive number, got '" + text + "'"};
+  if (limit > 0.0 && !(value < limit)) {
+    throw UsageError{option + " needs a number below " + std::to_string(static_cast<int>(limit)) + ", got '" + text + "'"};
+  }
+  return value;
+}
+
+// A whole number from low to high; else the usage error refusal.
+int parseCount(const std::string& option, const std::string& text, int low, int high, const std::string& refusal) {
+  const double value = parseNumber(option, text);
+  if (value != std::floor(value) || value < low || value > high) throw UsageError{refusal + ", got '" + text + "'"};
+  return static_cast<int>(value);
 }
 
 Arguments parseArguments(int argc, char** argv) {
@@ -164,9 +216,9 @@ Arguments parseArguments(int argc, char** argv) {
     else if (a.rfind("-L", 0) == 0 && a.size() > 2) args.load.libraryPaths.push_back(a.substr(2));
     else if (a == "--start") args.sim.start = parseNumber(a, value(a));
     else if (a == "--stop") args.sim.stop = parseNumber(a, value(a));
-    else if (a == "--interval") args.sim.interval = parseNumber(a, value(a));
-    else if (a == "--rtol") args.sim.rtol = parseNumber(a, value(a));
-    else if (a == "--atol") args.sim.atol = parseNumber(a, value(a));
+    else if (a == "--interval") args.sim.interval = parsePositive(a, value(a));
+    else if (a == "--rtol") args.sim.rtol = parsePositive(a, value(a), 1.0);
+    else if (a == "--atol") args.sim.atol = parsePositive(a, value(a));
     else if (a == "--set") {
       std::string kv = value(a);
       std::size_t eq = kv.find('=');
@@ -199,15 +251,10 @@ Arguments parseArguments(int argc, char** argv) {
       }
     }
     else if (a == "--strict-units") args.strictUnits = true;
-    else if (a == "--step") args.codegen.step = parseNumber(a, value(a));
+    else if (a == "--step") args.codegen.step = parsePositive(a, value(a));
     else if (a == "--scheme") args.optimScheme = args.codegen.scheme = value(a);
-    else if (a == "--order") {
-      args.optim.order = static_cast<int>(parseNumber(a, value(a)));
-      if (args.optim.order < 1 || args.optim.order > 5) throw UsageError{"--order takes 1 to 5 collocation points per interval"};
-    } else if (a == "--intervals") {
-      args.optim.intervals = static_cast<int>(parseNumber(a, value(a)));
-      if (args.optim.intervals < 1) throw UsageError{"--intervals needs a positive number of mesh intervals"};
-    }
+    else if (a == "--order") args.optim.order = parseCount(a, value(a), 1, 5, "--order takes 1 to 5 collocation points per interval");
+    else if (a == "--intervals") args.optim.intervals = parseCount(a, value(a), 1, 1000000, "--intervals needs a positive number of mesh intervals");
     else if (a == "--guess") args.optim.guessFile = value(a);
     else if (a == "--no-continuation") args.optim.meshContinuation = false;
     else if (a == "--ipopt") {
@@ -216,10 +263,11 @@ Arguments parseArguments(int argc, char** argv) {
       if (eq == std::string::npos || eq == 0) throw UsageError{"--ipopt needs NAME=VALUE, got '" + kv + "'"};
       args.optim.ipopt.push_back({kv.substr(0, eq), kv.substr(eq + 1)});
     }
-    else if (a == "--newton") args.codegen.newtonIterations = static_cast<int>(parseNumber(a, value(a)));
+    else if (a == "--newton") args.codegen.newtonIterations = parseCount(a, value(a), 1, 50, "--newton needs a number of iterations from 1 to 50");
     else if (a == "--fmu") args.codegen.fmu = true;
-    else if (a == "--dense-max") args.codegen.denseThreshold = static_cast<int>(parseNumber(a, value(a)));
-    else if (a == "--substeps") args.codegen.substeps = static_cast<int>(parseNumber(a, value(a)));
+    else if (a == "--dense-max") args.codegen.denseThreshold = parseCount(a, value(a), 0, 1000000, "--dense-max needs a number of unknowns from 0 to 1000000");
+    else if (a == "--substeps") args.codegen.substeps = parseCount(a, value(a), 1, 64, "--substeps needs 1 to 64");
+    else if (a == "--force") args.force = true;
     else if (a == "--controller") args.codegen.controller = value(a);
     else if (a == "--plant") args.codegen.plant = value(a);
     else if (!a.empty() && a[0] == '-' && a != "-") throw UsageError{"unknown option '" + a + "'"};
@@ -319,9 +367,6 @@ int runCodegen(const Arguments& args, const pneumo::structure::CompiledModel& mo
   if (scheme != "sdirk3" && scheme != "sdirk2" && scheme != "bdf2" && scheme != "euler") {
     throw UsageError{"--scheme must be 'sdirk3', 'sdirk2', 'bdf2' or 'euler', got '" + scheme + "'"};
   }
-  if (args.codegen.newtonIterations < 1 || args.codegen.newtonIterations > 50) {
-    throw UsageError{"--newton needs a number of iterations from 1 to 50"};
-  }
   pneumo::codegen::Options options = args.codegen;
   options.sourceFile = args.file;
   // Files and targets are named after the output folder (-o gen/knee gives knee_sil, knee_rt).
@@ -334,17 +379,22 @@ int runCodegen(const Arguments& args, const pneumo::structure::CompiledModel& mo
   if (options.controller.empty() != options.plant.empty()) {
     throw UsageError{"--controller and --plant go together: name both components of the split"};
   }
-  if (options.substeps < 1 || options.substeps > 64) throw UsageError{"--substeps needs 1 to 64"};
   if (!options.plant.empty() && options.fmu) throw UsageError{"--fmu does not go with --controller/--plant"};
+  // Generated beside the folder's files, moved in when complete; no file of the user's is replaced.
+  pneumo::codegen::OutputFolder folder(args.output, args.force);
   pneumo::codegen::Result result = options.plant.empty()
-                                       ? pneumo::codegen::generate(model, options, args.output)
-                                       : pneumo::codegen::generateSplit(model.flat, options, args.output);
+                                       ? pneumo::codegen::generate(model, options, folder.staging())
+                                       : pneumo::codegen::generateSplit(model.flat, options, folder.staging());
+  std::string fmu;
+  if (options.fmu) fmu = pneumo::codegen::packageFmu(result);
+  folder.commit();
   std::printf("codegen: model %s -> %s (%zu files), fixed step %g s\n", model.flat.name.c_str(), args.output.c_str(),
               result.files.size(), result.step);
   for (const std::string& note : result.notes) std::printf("  %s\n", note.c_str());
   if (options.fmu) {
-    std::string fmu = pneumo::codegen::packageFmu(result);
-    std::printf("  FMU: %s\n", fmu.c_str());
+    std::string dir = args.output;
+    while (dir.size() > 1 && dir.back() == '/') dir.pop_back();
+    std::printf("  FMU: %s/%s\n", dir.c_str(), fmu.substr(fmu.find_last_of('/') + 1).c_str());
   } else {
     std::printf("  build: cmake -S %s -B %s/build && cmake --build %s/build\n", args.output.c_str(), args.output.c_str(),
                 args.output.c_str());
@@ -352,12 +402,51 @@ int runCodegen(const Arguments& args, const pneumo::structure::CompiledModel& mo
   return kExitOk;
 }
 
-// A table as CSV: time, then the named columns.
+// Where optimize -o OUT.csv puts the inputs as a table: OUT_inputs.csv.
+std::string inputsTablePath(const std::string& output) {
+  const bool csv = output.size() > 4 && output.substr(output.size() - 4) == ".csv";
+  return (csv ? output.substr(0, output.size() - 4) : output) + "_inputs.csv";
+}
+
+// The result files of simulate and optimize -o, refused before the run when a name is empty,
+// a folder, or one of the files the run reads (the model, its library classes, --guess).
+void checkResultTargets(const Arguments& args, const std::vector<std::string>& inputs) {
+  if (args.command != "simulate" && args.command != "optimize") return;
+  std::vector<std::string> targets{args.output};
+  if (args.command == "optimize" && args.output != "-") targets.push_back(inputsTablePath(args.output));
+  for (const std::string& target : targets) {
+    if (std::string problem = pneumo::outputTargetProblem(target, inputs); !problem.empty()) throw UsageError{problem};
+  }
+}
+
+// Every file the run reads, for checkResultTargets.
+std::vector<std::string> inputFiles(const Arguments& args, const pneumo::lang::SourceManager& sources) {
+  std::vector<std::string> inputs = sources.loadedPaths();
+  inputs.push_back(args.file);
+  if (!args.optim.guessFile.empty()) inputs.push_back(args.optim.guessFile);
+  return inputs;
+}
+
+// A table as CSV: time, then the named columns. A table that cannot be written whole is kept
+// as PATH.part, ending with its "# incomplete" line.
 void writeTable(const std::string& path, const pneumo::optim::Trajectory& t) {
   pneumo::CsvWriter csv(path);
-  csv.header(t.names);
-  for (std::size_t r = 0; r < t.time.size(); ++r) csv.row(t.time[r], t.rows[r]);
-  csv.commit();
+  try {
+    csv.header(t.names);
+    for (std::size_t r = 0; r < t.time.size(); ++r) csv.row(t.time[r], t.rows[r]);
+    csv.commit();
+  } catch (const pneumo::OutputError& e) {
+    if (csv.rows() == 0) {
+      csv.discard();
+    } else {
+      csv.markIncomplete(e.what());
+      if (csv.rows() > 0 && !csv.partialPath().empty()) {
+        std::fprintf(stderr, "pneumo: the rows until t = %g are in '%s' (incomplete)\n", csv.lastTime(),
+                     csv.partialPath().c_str());
+      }
+    }
+    throw;
+  }
 }
 
 // `pneumo optimize`: Ipopt's log, the sizes and timing, then `objective = <value>` last.
@@ -400,10 +489,7 @@ int runOptimize(const Arguments& args, pneumo::structure::CompiledModel model) {
   for (const auto& [pname, value] : r.freeParameters) std::printf("  %s = %.10g\n", pname.c_str(), value);
   if (args.output != "-") {
     writeTable(args.output, r.trajectory);
-    std::string stem = args.output.size() > 4 && args.output.substr(args.output.size() - 4) == ".csv"
-                           ? args.output.substr(0, args.output.size() - 4)
-                           : args.output;
-    std::string inputsPath = stem + "_inputs.csv";
+    const std::string inputsPath = inputsTablePath(args.output);
     writeTable(inputsPath, r.inputs);
     std::printf("  trajectory: %s (%zu rows); inputs as a table: %s\n", args.output.c_str(), r.trajectory.time.size(),
                 inputsPath.c_str());
@@ -421,6 +507,8 @@ int run(const Arguments& args, pneumo::lang::SourceManager& sources) {
     return kExitOk;
   }
   pneumo::flat::Model flat = pneumo::flattenFile(sources, args.file, args.load);
+  // The library classes are known now: no result may overwrite one of them.
+  checkResultTargets(args, inputFiles(args, sources));
   if (!reportUnits(flat, args.strictUnits)) return kExitModelError;
   pneumo::structure::CompiledModel model = pneumo::structure::compile(std::move(flat));
   double readyMs = msSince(t0);
@@ -441,6 +529,7 @@ int run(const Arguments& args, pneumo::lang::SourceManager& sources) {
     try {
       native = pneumo::codegen::NativeTapes::build(model);
       options.native = native->functions();
+      if (!native->cacheNote().empty()) std::fprintf(stderr, "pneumo: note: %s\n", native->cacheNote().c_str());
     } catch (const std::runtime_error& e) {
       std::fprintf(stderr, "pneumo: warning: %s; simulating with the tape interpreter instead\n", e.what());
     }
@@ -471,13 +560,14 @@ int run(const Arguments& args, pneumo::lang::SourceManager& sources) {
     if (csv.rows() == 0) {
       csv.discard();
     } else {
-      // Every row computed so far, then a last line that says where and why the run stopped.
-      char when[64];
-      std::snprintf(when, sizeof when, "the run stopped after the row at t = %g: ", csv.lastTime());
-      csv.markIncomplete(when + stopReason(std::current_exception()));
-      if (!csv.partialPath().empty()) {
-        std::fprintf(stderr, "pneumo: the run stopped at t = %g; the rows computed until then are in '%s' (incomplete)\n",
-                     csv.lastTime(), csv.partialPath().c_str());
+      // Every row computed (and written) so far, then a last line that says where and why the run stopped.
+      csv.markIncomplete(stopReason(std::current_exception()));
+      if (csv.rows() > 0 && !csv.partialPath().empty()) {
+        std::fprintf(stderr, "pneumo: the run stopped at t = %g; the rows computed until then are in '%s' (incomplete%s)\n",
+                     csv.lastTime(), csv.partialPath().c_str(),
+                     csv.noted() ? "" : "; there was no room for its '# incomplete' line");
+      } else if (csv.rows() == 0) {
+        std::fprintf(stderr, "pneumo: the run stopped before a row could be written: no file is left\n");
       }
     }
     throw;
@@ -492,11 +582,11 @@ int main(int argc, char** argv) {
   for (const std::string& a : all) {
     if (a == "-h" || a == "--help") {
       std::fputs(kUsage, stdout);
-      return kExitOk;
+      return closeStandardOutput() ? kExitOk : kExitModelError;
     }
     if (a == "--version") {
       std::puts("pneumo 0.1.0");
-      return kExitOk;
+      return closeStandardOutput() ? kExitOk : kExitModelError;
     }
   }
   pneumo::lang::SourceManager sources;
@@ -506,7 +596,16 @@ int main(int argc, char** argv) {
         args.command != "optimize") {
       throw UsageError{"unknown command '" + args.command + "'"};
     }
-    return run(args, sources);
+    // -o is checked before anything is read (and again once the library files are known).
+    checkResultTargets(args, inputFiles(args, sources));
+    if (args.command == "codegen" && args.output.empty()) throw UsageError{"-o needs a folder name, got ''"};
+    if (args.command == "codegen" && args.output != "-") {
+      if (std::string problem = pneumo::codegen::OutputFolder::problem(args.output, args.force); !problem.empty()) {
+        throw UsageError{problem};
+      }
+    }
+    const int code = run(args, sources);
+    return closeStandardOutput() ? code : kExitModelError;
   } catch (const UsageError& e) {
     std::fprintf(stderr, "pneumo: error: %s\n%s", e.message.c_str(), "try 'pneumo --help'\n");
     return kExitUsage;
@@ -514,9 +613,12 @@ int main(int argc, char** argv) {
     std::fputs(e.format().c_str(), stderr);
     return kExitModelError;
   } catch (const pneumo::sim::Interrupted& e) {
-    std::fprintf(stderr, "pneumo: %s (%s)\n", e.what(), e.signal() == SIGTERM ? "SIGTERM" : "SIGINT");
+    std::fprintf(stderr, "pneumo: %s (%s)\n", e.what(), signalName(e.signal()));
     return kExitSignalBase + e.signal();
   } catch (const pneumo::sim::SolverError& e) {
+    std::fprintf(stderr, "pneumo: error: %s\n", e.what());
+    return kExitModelError;
+  } catch (const pneumo::OutputError& e) {
     std::fprintf(stderr, "pneumo: error: %s\n", e.what());
     return kExitModelError;
   } catch (const std::exception& e) {

@@ -1,5 +1,6 @@
 #include "engine/flatten/flatten.h"
 
+#include "engine/lang/input_file.h"
 #include "engine/sym/table.h"
 
 #include <algorithm>
@@ -1020,8 +1021,13 @@ class Flattener {
   // Rows of numbers from a CSV file (a non-numeric first line is a header).
   // With gridHeader, the first row is a 2-D table's breakpoint row, whose first cell is a label.
   std::vector<std::vector<double>> readCsv(const std::string& path, const SourceLoc& loc, bool gridHeader = false) {
-    std::ifstream in(path);
-    if (!in) throw ModelError(loc, "cannot open the table file '" + path + "'");
+    std::string text;
+    try {
+      text = lang::readInputFile(path, "a CSV table");
+    } catch (const ModelError& e) {
+      throw ModelError(loc, "cannot open the table file '" + path + "': " + e.message());
+    }
+    std::istringstream in(text);
     std::vector<std::vector<double>> rows;
     std::string line;
     int lineNo = 0;

@@ -1,3 +1,3 @@
 # Language front end: sources, diagnostics, lexer, parser, AST.
-add_library(pneumo_lang STATIC diagnostics.cpp lexer.cpp parser.cpp)
+add_library(pneumo_lang STATIC diagnostics.cpp input_file.cpp lexer.cpp parser.cpp)
 target_include_directories(pneumo_lang PUBLIC ${PROJECT_SOURCE_DIR})

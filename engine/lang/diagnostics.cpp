@@ -4,6 +4,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "engine/lang/input_file.h"
+
 namespace pneumo::lang {
 
 SourceFile::SourceFile(std::string p, std::string t) : path(std::move(p)), text(std::move(t)) {
@@ -73,11 +75,9 @@ std::string ModelError::format() const {
 }
 
 const SourceFile* SourceManager::load(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ModelError({}, "cannot open '" + path + "': no such file or not readable");
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  return add(path, buffer.str());
+  std::string text = readInputFile(path, "a model file (.mo)");
+  loaded_.push_back(path);
+  return add(path, std::move(text));
 }
 
 const SourceFile* SourceManager::add(std::string path, std::string text) {

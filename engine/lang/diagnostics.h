@@ -61,13 +61,17 @@ std::string formatDiagnostic(const SourceLoc& loc, std::string_view kind,
 // Owns every source file loaded in one compilation, so locations stay valid.
 class SourceManager {
  public:
-  // Read a file from disk; throws ModelError (without location) when unreadable.
+  // Read a file from disk (readInputFile: a regular file of bounded size); throws ModelError
+  // (without location) when it cannot be read.
   const SourceFile* load(const std::string& path);
+  // Every file read from disk so far (the model and the library classes it uses).
+  const std::vector<std::string>& loadedPaths() const { return loaded_; }
   // Register in-memory text under a virtual file name.
   const SourceFile* add(std::string path, std::string text);
 
  private:
   std::vector<std::unique_ptr<SourceFile>> files_;
+  std::vector<std::string> loaded_;
 };
 
 }  // namespace pneumo::lang

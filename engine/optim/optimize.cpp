@@ -12,6 +12,7 @@
 
 #include "IpIpoptApplication.hpp"
 #include "IpSolveStatistics.hpp"
+#include "engine/lang/input_file.h"
 #include "engine/optim/collocation.h"
 #include "engine/optim/ipopt_nlp.h"
 #include "engine/optim/transcription.h"
@@ -75,10 +76,36 @@ class TrajectorySink : public sim::RowSink {
   Trajectory& out_;
 };
 
+// The cells of one CSV line; a cell in double quotes may hold commas and doubled quotes
+// (RFC 4180, as pneumo writes a header name such as 'a,b').
+std::vector<std::string> csvCells(const std::string& line) {
+  std::vector<std::string> cells(1);
+  bool quoted = false;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted && c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+      cells.back() += '"';
+      ++i;
+    } else if (c == '"' && (quoted || cells.back().empty())) {
+      quoted = !quoted;
+    } else if (c == ',' && !quoted) {
+      cells.emplace_back();
+    } else {
+      cells.back() += c;
+    }
+  }
+  return cells;
+}
+
 // A CSV with a header row: time, then named columns.
 Trajectory readCsv(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw ModelError({}, "--guess " + path + ": cannot open the file");
+  std::string text;
+  try {
+    text = lang::readInputFile(path, "a CSV table");
+  } catch (const ModelError& e) {
+    throw ModelError({}, "--guess: " + e.message());
+  }
+  std::istringstream in(text);
   Trajectory t;
   std::string line;
   int lineNo = 0;
@@ -86,9 +113,7 @@ Trajectory readCsv(const std::string& path) {
     ++lineNo;
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.empty() || line[0] == '#') continue;
-    std::vector<std::string> cells;
-    std::stringstream ss(line);
-    for (std::string cell; std::getline(ss, cell, ',');) cells.push_back(cell);
+    const std::vector<std::string> cells = csvCells(line);
     if (t.names.empty()) {
       if (cells.size() < 2)
         throw ModelError(

@@ -1,7 +1,7 @@
 // Bad input: --interval 0.
 // run: simulate --interval 0 -o out.csv
-// exit: 1
-// stderr: pneumo: error: the output interval must be positive: give --interval (or the experiment Interval) a positive number of seconds
+// exit: 2
+// stderr: pneumo: error: --interval needs a positive number, got '0'
 // files: !out.csv !out.csv.part
 model M
   Real x(start = 1, fixed = true);

@@ -120,6 +120,15 @@ int waitExit(pid_t pid, std::chrono::seconds limit) {
   }
 }
 
+// The file a run writes while it runs: out.csv.part.XXXXXX, renamed out.csv.part when it stops
+// early ("" before it exists).
+fs::path inFlight(const fs::path& dir) {
+  for (const fs::directory_entry& e : fs::directory_iterator(dir)) {
+    if (e.path().filename().string().rfind("out.csv.part.", 0) == 0) return e.path();
+  }
+  return {};
+}
+
 // A long run, signalled once its first rows are on disk.
 void interruptedRunKeepsItsRows(int signal, int expectedExit, const char* signalName) {
   ScratchDir dir(signalName);
@@ -129,10 +138,10 @@ void interruptedRunKeepsItsRows(int signal, int expectedExit, const char* signal
   ASSERT_GT(pid, 0);
   // Rows are flushed at least every 0.1 s: wait for a few hundred.
   auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while (lines(dir.path() / "out.csv.part") < 300 && std::chrono::steady_clock::now() < until) {
+  while (lines(inFlight(dir.path())) < 300 && std::chrono::steady_clock::now() < until) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
-  ASSERT_GE(lines(dir.path() / "out.csv.part"), 300) << slurp(dir.path() / "stderr.txt");
+  ASSERT_GE(lines(inFlight(dir.path())), 300) << slurp(dir.path() / "stderr.txt");
   ASSERT_EQ(::kill(pid, signal), 0);
   int code = waitExit(pid, std::chrono::seconds(30));
   std::string err = slurp(dir.path() / "stderr.txt");
@@ -173,6 +182,11 @@ TEST(Interrupt, SigintKeepsEveryRowAndSaysWhereItStopped) {
 
 TEST(Interrupt, SigtermKeepsEveryRowAndSaysWhereItStopped) {
   interruptedRunKeepsItsRows(SIGTERM, 143, "SIGTERM");
+}
+
+// A closed terminal (SIGHUP) ends a run as Ctrl-C does (it used to kill it without the line).
+TEST(Interrupt, SighupKeepsEveryRowAndSaysWhereItStopped) {
+  interruptedRunKeepsItsRows(SIGHUP, 129, "SIGHUP");
 }
 
 TEST(SolverFailure, AtSevenOfTenKeepsTheRowsUpToSeven) {

@@ -134,13 +134,14 @@ TEST(NativeTapes, SecondBuildComesFromTheCache) {
   EXPECT_FALSE(first->fromCache());
   EXPECT_TRUE(second->fromCache());
   EXPECT_EQ(first->path(), second->path());
-  // Only the finished shared object is left in the cache.
+  // Only the finished shared object and its check file (size and hash) are left in the cache.
   int files = 0;
   for (const auto& entry : std::filesystem::directory_iterator(options.cacheDir)) {
-    EXPECT_EQ(entry.path().extension(), ".so") << entry.path();
+    EXPECT_TRUE(entry.path().extension() == ".so" || entry.path().string() == first->path() + ".check")
+        << entry.path();
     ++files;
   }
-  EXPECT_EQ(files, 1);
+  EXPECT_EQ(files, 2);
 }
 
 // The message NativeTapes::build throws with this compiler ("" when it does not throw).
