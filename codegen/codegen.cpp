@@ -100,7 +100,9 @@ void writeFile(const std::filesystem::path& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary);
   if (!out) throw std::runtime_error("cannot write '" + path.string() + "'");
   out << text;
-  if (!out) throw std::runtime_error("cannot write '" + path.string() + "'");
+  // The last bytes reach the file at close: a full device shows there.
+  out.close();
+  if (!out) throw std::runtime_error("cannot write '" + path.string() + "' (is the device full?)");
 }
 
 class Generator {

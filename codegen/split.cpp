@@ -339,7 +339,8 @@ void writeText(const std::filesystem::path& path, const std::string& text) {
   std::filesystem::create_directories(path.parent_path());
   std::ofstream out(path, std::ios::binary);
   out << text;
-  if (!out) throw std::runtime_error("cannot write '" + path.string() + "'");
+  out.close();
+  if (!out) throw std::runtime_error("cannot write '" + path.string() + "' (is the device full?)");
 }
 
 std::string replaced(std::string s, const std::string& name) {
