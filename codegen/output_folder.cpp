@@ -137,6 +137,10 @@ std::vector<std::string> OutputFolder::commit() {
     if (!std::binary_search(files.begin(), files.end(), f) &&
         fs::is_regular_file(fs::symlink_status(dir / f, ec))) {
       fs::remove(dir / f, ec);
+      // Its folders too, once empty (fs::remove leaves a folder that still holds files).
+      for (fs::path up = fs::path(f).parent_path(); !ec && !up.empty(); up = up.parent_path()) {
+        if (!fs::remove(dir / up, ec)) break;
+      }
     }
   }
   writeManifest(dir, files);

@@ -395,6 +395,17 @@ TEST_F(ResultsAndFiles, CodegenNeverReplacesAFileItDidNotWrite) {
   EXPECT_EQ(slurp(dir_ / "gen" / "notes.txt"), "the user's notes\n");
   EXPECT_EQ(slurp(dir_ / "gen" / "pneumo-manifest.txt"), manifest);
   EXPECT_TRUE(filesStartingWith(dir_ / "gen", ".pneumo-staging").empty());
+  // Files of an FMU are removed by a run without --fmu (and their folders with them).
+  ASSERT_EQ(run("codegen osc.mo --step 1e-3 --fmu -o gen"), 0) << err_;
+  EXPECT_TRUE(fs::exists(dir_ / "gen" / "gen.fmu"));
+  EXPECT_NE(slurp(dir_ / "gen" / "pneumo-manifest.txt").find("\nbinaries/linux64/gen.so\n"),
+            std::string::npos);
+  ASSERT_EQ(run("codegen osc.mo --step 1e-3 -o gen"), 0) << err_;
+  EXPECT_FALSE(fs::exists(dir_ / "gen" / "gen.fmu"));
+  EXPECT_FALSE(fs::exists(dir_ / "gen" / "binaries"));
+  EXPECT_FALSE(fs::exists(dir_ / "gen" / "fmi2"));
+  EXPECT_EQ(slurp(dir_ / "gen" / "pneumo-manifest.txt"), manifest);
+  EXPECT_EQ(slurp(dir_ / "gen" / "notes.txt"), "the user's notes\n");
   // A file the manifest does not list is not replaced, even in the folder of its own.
   fs::remove(dir_ / "gen" / "gen_model.h");
   write("gen/gen_model.h", "// the user's header\n");
