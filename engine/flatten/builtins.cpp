@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "engine/flatten/flattener.h"
+#include "engine/lang/input_file.h"
 #include "engine/sym/table.h"
 
 namespace pneumo::flat::detail {
@@ -216,8 +217,13 @@ std::string Flattener::resolveFile(const std::string& name, const SourceLoc& loc
 // With gridHeader, the first row is a 2-D table's breakpoint row, whose first cell is a label.
 std::vector<std::vector<double>> Flattener::readCsv(const std::string& path, const SourceLoc& loc,
                                                     bool gridHeader) {
-  std::ifstream in(path);
-  if (!in) throw ModelError(loc, "cannot open the table file '" + path + "'");
+  std::string text;
+  try {
+    text = lang::readInputFile(path, "a CSV table");
+  } catch (const ModelError& e) {
+    throw ModelError(loc, "cannot open the table file '" + path + "': " + e.message());
+  }
+  std::istringstream in(text);
   std::vector<std::vector<double>> rows;
   std::string line;
   int lineNo = 0;
