@@ -22,6 +22,7 @@ endif()
 # Third-party parts, all from Debian packages.
 find_package(SUNDIALS 6 REQUIRED COMPONENTS ida nvecserial sunmatrixsparse sunlinsolklu)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 

@@ -13,6 +13,7 @@
 #include "codegen/codegen.h"
 #include "codegen/native_tapes.h"
 #include "codegen/split.h"
+#include "engine/cli/control_commands.h"
 #include "engine/cli/csv_writer.h"
 #include "engine/cli/pipeline.h"
 #include "engine/optim/optimize.h"
@@ -77,6 +78,16 @@ commands:
             -o writes the trajectory and OUT_inputs.csv, the inputs as a table
             (Radau with K = 1..5 points per interval, default 3; N intervals, default 50;
             above 50 intervals it starts from the solution on 50 unless --guess or --no-continuation)
+  linearize FILE.mo [--model NAME] [-L DIR] [--at T | --init start|steady] [--set NAME=VALUE ...]
+            [--inputs A,B] [--outputs Y,Z] [--rtol R] [-o LIN.json] [--format json|modelica]
+            A, B, C, D at the initial point, a steady state or after a run to T (default inputs
+            and outputs: the top-level ones); eigenvalues of A; modelica also writes LIN.mo
+  bode      LIN.json [--input U] [--output Y] [--from F1] [--to F2] [--points N] -o BODE.csv
+            [--no-plot]   frequency response (Hz, dB, unwrapped degrees) and BODE.png (gnuplot)
+  fit       FILE.mo [--model NAME] [-L DIR] --data MEAS.csv[,MEAS2.csv] --params A,B [--inputs-from IN.csv,...]
+            [--weights Y=W,...] [--set NAME=VALUE ...] [--rtol R] [--substeps N] -o FIT.json [--no-plot]
+            least-squares parameter estimates with standard errors and correlations (single
+            shooting, Levenberg-Marquardt, exact sensitivities); FIT.png, measured against fitted
 
 options:
   --model NAME     the model to use (default: the last top-level model in FILE.mo)
@@ -501,6 +512,13 @@ int main(int argc, char** argv) {
   }
   pneumo::lang::SourceManager sources;
   try {
+    if (argc > 1 && pneumo::cli::isControlCommand(argv[1])) {
+      try {
+        return pneumo::cli::runControlCommand(argc, argv, sources);
+      } catch (const pneumo::cli::CommandUsageError& e) {
+        throw UsageError{e.what()};
+      }
+    }
     Arguments args = parseArguments(argc, argv);
     if (args.command != "check" && args.command != "flatten" && args.command != "simulate" && args.command != "codegen" &&
         args.command != "optimize") {

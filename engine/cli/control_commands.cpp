@@ -1,0 +1,41 @@
+#include "engine/cli/control_commands.h"
+
+#include <sstream>
+
+namespace pneumo::cli {
+
+bool isControlCommand(const std::string& command) {
+  return command == "linearize" || command == "bode" || command == "fit";
+}
+
+int runControlCommand(int argc, char** argv, lang::SourceManager& sources) {
+  const std::string command = argv[1];
+  std::vector<std::string> args(argv + 2, argv + argc);
+  if (command == "linearize") return runLinearize(args, sources);
+  if (command == "fit") return runFit(args, sources);
+  return runBode(args);
+}
+
+double numberArgument(const std::string& option, const std::string& text) {
+  std::size_t used = 0;
+  double value = 0.0;
+  try {
+    value = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (text.empty() || used != text.size())
+    throw CommandUsageError(option + " needs a number, got '" + text + "'");
+  return value;
+}
+
+std::vector<std::string> listArgument(const std::string& text) {
+  std::vector<std::string> items;
+  std::stringstream list(text);
+  for (std::string item; std::getline(list, item, ',');) {
+    if (!item.empty()) items.push_back(item);
+  }
+  return items;
+}
+
+}  // namespace pneumo::cli

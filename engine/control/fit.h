@@ -1,0 +1,66 @@
+// Least-squares estimation of model parameters from measured trajectories by single
+// shooting: Levenberg-Marquardt on the weighted residuals y_model(t_i) - y_measured(t_i) of
+// every experiment, with the residual Jacobian from the sensitivity equations
+// ds/dt = A(t) s + B(t), dy/dp = C(t) s + D(t) along the simulated trajectory (A, B, C, D the
+// exact linearisation with respect to the states and the parameters at every output row,
+// integrated by the trapezoidal rule). Standard errors and correlations come from that
+// Jacobian at the optimum.
+#pragma once
+
+#include <Eigen/Dense>
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "engine/control/measurement.h"
+#include "engine/flatten/flat_model.h"
+
+namespace pneumo::control {
+
+struct FitOptions {
+  // The parameters to estimate (dotted names), starting at their values in the model or --set.
+  std::vector<std::string> params;
+  // Weight of each measured variable's squared residuals (default 1).
+  std::map<std::string, double> weights;
+  std::vector<std::pair<std::string, double>> overrides;
+  double rtol = 1e-8;
+  int maxIterations = 100;
+  // Simulation rows per sampling interval of the data (the sensitivities' trapezoidal steps).
+  int substeps = 4;
+};
+
+// One experiment: its measurement (columns naming top-level inputs are replayed as inputs,
+// linearly interpolated; the others are measured outputs) and, optionally, a second file of
+// inputs for it.
+struct Experiment {
+  Measurement data;
+  std::vector<Measurement> inputs;
+};
+
+struct FitSeries {
+  std::string experiment, variable;
+  std::vector<double> time, measured, fitted;
+  double rms = 0.0;
+};
+
+struct FitResult {
+  std::vector<std::string> names;
+  Eigen::VectorXd initial, value, stderrs;
+  std::vector<std::pair<double, double>> bounds;  // min, max (+-inf when not declared)
+  Eigen::MatrixXd correlation;
+  double cost = 0.0;  // sum of the weighted squared residuals
+  int points = 0, iterations = 0;
+  bool converged = false;
+  std::vector<FitSeries> series;
+  // Root mean square residual per measured variable over all experiments.
+  std::vector<std::pair<std::string, double>> rms;
+};
+
+// Throws lang::ModelError for a column naming no variable, a parameter that is structural or
+// not free, unequally spaced samples, an unidentifiable parameter combination (naming it),
+// or a simulation that fails at the starting values.
+FitResult fitParameters(const flat::Model& model, const std::vector<Experiment>& experiments,
+                        const FitOptions& options);
+
+}  // namespace pneumo::control

@@ -1,0 +1,67 @@
+// Helpers of the control-design tests: compile a model text, linearise it, run the command.
+#pragma once
+
+#include <array>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "engine/cli/pipeline.h"
+#include "engine/control/linearize.h"
+#include "engine/control/operating_point.h"
+
+namespace pneumo::testing {
+
+inline structure::CompiledModel compileText(lang::SourceManager& sources, const std::string& text,
+                                            const std::string& name = "test.mo") {
+  return structure::compile(flattenText(sources, name, text, LoadOptions{}));
+}
+
+inline structure::CompiledModel compileFile(lang::SourceManager& sources,
+                                            const std::string& relativePath,
+                                            const std::string& modelName = "") {
+  LoadOptions options;
+  options.modelName = modelName;
+  return structure::compile(
+      flattenFile(sources, std::string(PNEUMO_SOURCE_DIR) + "/" + relativePath, options));
+}
+
+inline control::LinearModel linearizeModel(structure::CompiledModel& model,
+                                           const control::OperatingPointOptions& options,
+                                           const std::vector<std::string>& inputs,
+                                           const std::vector<std::string>& outputs) {
+  control::OperatingPoint point = control::simulateToOperatingPoint(model, options);
+  control::completeOperatingPoint(model, point);
+  return control::linearize(model, point, control::resolveInputs(model, inputs),
+                            control::resolveOutputs(model, outputs));
+}
+
+// With the default inputs and outputs: the top-level ones.
+inline control::LinearModel linearizeDefaults(structure::CompiledModel& model,
+                                              const control::OperatingPointOptions& options) {
+  control::OperatingPoint point = control::simulateToOperatingPoint(model, options);
+  control::completeOperatingPoint(model, point);
+  return control::linearize(model, point, control::topLevelInputs(model),
+                            control::topLevelOutputs(model));
+}
+
+struct CommandResult {
+  int status = 0;
+  std::string output;
+};
+
+// Runs pneumo with the arguments (a shell command line), standard error included.
+inline CommandResult runPneumo(const std::string& arguments) {
+  CommandResult r;
+  std::string cmd =
+      std::string("cd '") + PNEUMO_SOURCE_DIR + "' && '" + PNEUMO_EXE + "' " + arguments + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  if (p == nullptr) return {-1, ""};
+  std::array<char, 4096> buf;
+  while (std::fgets(buf.data(), static_cast<int>(buf.size()), p) != nullptr) r.output += buf.data();
+  int status = pclose(p);
+  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+}  // namespace pneumo::testing
