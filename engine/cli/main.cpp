@@ -87,7 +87,8 @@ commands:
   fit       FILE.mo [--model NAME] [-L DIR] --data MEAS.csv[,MEAS2.csv] --params A,B [--inputs-from IN.csv,...]
             [--weights Y=W,...] [--set NAME=VALUE ...] [--rtol R] [--substeps N] -o FIT.json [--no-plot]
             least-squares parameter estimates with standard errors and correlations (single
-            shooting, Levenberg-Marquardt, exact sensitivities); FIT.png, measured against fitted
+            shooting, Levenberg-Marquardt, sensitivities from the exact linearisation along the run);
+            FIT.png, measured against fitted
 
 options:
   --model NAME     the model to use (default: the last top-level model in FILE.mo)

@@ -226,12 +226,17 @@ Evaluation evaluate(const Run& run, const std::vector<std::string>& names,
   for (int var : run.measured) sim.vars.push_back(fm.variables[var].name);
   AllRows rows;
   sim::simulate(model, sim, rows);
+  // The row of every sample (event times add rows between them).
   const std::size_t samples = run.data->time.size();
-  const std::size_t steps = static_cast<std::size_t>(options.substeps);
-  if (rows.rows.size() != (samples - 1) * steps + 1) {
-    throw lang::ModelError({}, "the simulation of " + run.data->path + " wrote " +
-                                   std::to_string(rows.rows.size()) +
-                                   " rows, not one per sample and substep");
+  std::vector<std::size_t> sampleRow;
+  const double spacing = run.interval * options.substeps;
+  for (std::size_t r = 0; r < rows.times.size() && sampleRow.size() < samples; ++r) {
+    if (std::abs(rows.times[r] - run.data->time[sampleRow.size()]) <= 1e-9 * spacing)
+      sampleRow.push_back(r);
+  }
+  if (sampleRow.size() != samples) {
+    throw lang::ModelError({}, "the simulation of " + run.data->path + " wrote no row at t = " +
+                                   number(run.data->time[sampleRow.size()]) + ", a sample time");
   }
   const std::size_t n = model.unknownVar.size(), np = model.parameterVar.size(),
                     nm = run.measured.size();
@@ -240,7 +245,7 @@ Evaluation evaluate(const Run& run, const std::vector<std::string>& names,
   e.residual.resize(static_cast<Eigen::Index>(samples * nm));
   e.fitted.assign(nm, std::vector<double>(samples));
   for (std::size_t i = 0; i < samples; ++i) {
-    const std::vector<double>& row = rows.rows[i * steps];
+    const std::vector<double>& row = rows.rows[sampleRow[i]];
     for (std::size_t k = 0; k < nm; ++k) {
       const double y = row[n + np + k];
       e.fitted[k][i] = y;
@@ -254,6 +259,7 @@ Evaluation evaluate(const Run& run, const std::vector<std::string>& names,
   std::vector<int> stateUnknowns;
   Eigen::MatrixXd s, aPrev, bPrev;
   std::vector<std::string> states;
+  std::size_t next = 0;
   for (std::size_t r = 0; r < rows.rows.size(); ++r) {
     OperatingPoint point;
     point.time = rows.times[r];
@@ -295,8 +301,8 @@ Evaluation evaluate(const Run& run, const std::vector<std::string>& names,
     }
     aPrev = lin.A;
     bPrev = lin.B;
-    if (r % steps == 0) {
-      const std::size_t i = r / steps;
+    if (next < samples && sampleRow[next] == r) {
+      const std::size_t i = next++;
       const Eigen::MatrixXd dy = lin.C * s + lin.D;
       for (std::size_t k = 0; k < nm; ++k) {
         e.jacobian.row(static_cast<Eigen::Index>(k * samples + i)) =
@@ -461,12 +467,15 @@ FitResult fitParameters(const flat::Model& model, const std::vector<Experiment>&
   requireIdentifiable(first, runs.front().params, options.params, current.jacobian, scale);
   result.value = theta;
   result.cost = current.cost();
+  result.residual = current.residual;
+  result.jacobian = current.jacobian;
   // Covariance: s^2 (J^T J)^-1 with s^2 the residual variance.
   const double variance = result.cost / static_cast<double>(result.points - P);
   const Eigen::MatrixXd covariance =
       variance * (current.jacobian.transpose() * current.jacobian).inverse();
   result.stderrs = covariance.diagonal().cwiseSqrt();
   result.correlation = covariance.array() / (result.stderrs * result.stderrs.transpose()).array();
+  result.correlation.diagonal().setOnes();
   // Measured against fitted, and the residuals' RMS.
   std::map<std::string, std::pair<double, int>> sums;
   for (std::size_t e = 0; e < runs.size(); ++e) {

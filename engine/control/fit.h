@@ -25,6 +25,7 @@ struct FitOptions {
   std::map<std::string, double> weights;
   std::vector<std::pair<std::string, double>> overrides;
   double rtol = 1e-8;
+  // Levenberg-Marquardt iterations at most (0: the residuals and their Jacobian at the start).
   int maxIterations = 100;
   // Simulation rows per sampling interval of the data (the sensitivities' trapezoidal steps).
   int substeps = 4;
@@ -53,6 +54,10 @@ struct FitResult {
   int points = 0, iterations = 0;
   bool converged = false;
   std::vector<FitSeries> series;
+  // The weighted residuals at the estimates, all experiments stacked (each experiment's
+  // variables in turn, every sample), and their Jacobian with respect to the parameters.
+  Eigen::VectorXd residual;
+  Eigen::MatrixXd jacobian;
   // Root mean square residual per measured variable over all experiments.
   std::vector<std::pair<std::string, double>> rms;
 };

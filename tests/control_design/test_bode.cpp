@@ -123,8 +123,8 @@ TEST(BodeCommand, WritesTheCsvAndThePlot) {
 TEST(BodeCommand, NoPathBetweenInputAndOutputIsAnError) {
   // The knee rig's centred valves are inside their overlap: no command reaches the angle.
   const std::string dir = ::testing::TempDir();
-  testing::CommandResult r = runPneumo(
-      "linearize examples/control/KneeRigAt40.mo -L models/KneeRig -o '" + dir + "/knee40.json'");
+  testing::CommandResult r =
+      runPneumo("linearize models/KneeRig/KneeRigAt40.mo -o '" + dir + "/knee40.json'");
   ASSERT_EQ(r.status, 0) << r.output;
   r = runPneumo("bode '" + dir + "/knee40.json' --input u_flexor --output theta -o '" + dir +
                 "/knee_bode.csv'");

@@ -143,6 +143,40 @@ TEST(Fit, StandardErrorsAgreeWithTheScatterOfFiftyFits) {
   EXPECT_NEAR(mean(t), 0.5, 3 * deviation(t) / std::sqrt(fits));
 }
 
+TEST(Fit, SensitivitiesAgreeWithCentralDifferencesOfTheResiduals) {
+  // Away from the optimum (k = 1.7, T = 0.6), with an initial state that depends on k too.
+  const char* lagFromK = R"(
+model LagFromK
+  parameter Real k(min = 0) = 1;
+  parameter Real T(min = 0.01, max = 10) = 1;
+  input Real u(start = 0);
+  Real y(start = 0.1*k, fixed = true);
+equation
+  T*der(y) + y = k*u;
+end LagFromK;
+)";
+  lang::SourceManager sources;
+  flat::Model model = flattenText(sources, "lagk.mo", lagFromK, LoadOptions{});
+  const control::Measurement data = lagData(1, 0.02);
+  auto at = [&](double k, double t) {
+    control::FitOptions o = lagOptions();
+    o.overrides = {{"k", k}, {"T", t}};
+    o.maxIterations = 0;
+    o.substeps = 16;
+    o.rtol = 1e-11;
+    return control::fitParameters(model, {{data, {}}}, o);
+  };
+  const control::FitResult base = at(1.7, 0.6);
+  ASSERT_EQ(base.jacobian.rows(), 41);
+  const double h = 1e-4;
+  const Eigen::VectorXd dk = (at(1.7 + h, 0.6).residual - at(1.7 - h, 0.6).residual) / (2 * h);
+  const Eigen::VectorXd dt = (at(1.7, 0.6 + h).residual - at(1.7, 0.6 - h).residual) / (2 * h);
+  // The trapezoidal rule on the sensitivity equations: second order in the row spacing.
+  EXPECT_LT((base.jacobian.col(0) - dk).cwiseAbs().maxCoeff(), 2e-4 * dk.cwiseAbs().maxCoeff());
+  EXPECT_LT((base.jacobian.col(1) - dt).cwiseAbs().maxCoeff(), 2e-4 * dt.cwiseAbs().maxCoeff());
+  EXPECT_NEAR(base.jacobian(0, 0), 0.1, 1e-6) << "y(0) = 0.1 k";
+}
+
 TEST(Fit, TwoExperimentsWithTheirOwnInputs) {
   // The second experiment's input is twice the first's: both fit one k and T.
   lang::SourceManager sources;
@@ -250,6 +284,16 @@ TEST(FitCommand, FitsAFileAndReportsBadData) {
                     m.values[1][i]);
       csv << line;
     }
+    // The same experiment as two files: the input, and the measurement.
+    std::ofstream in(dir + "/lag_u.csv"), out(dir + "/lag_y.csv");
+    in << "time,u\n";
+    out << "time,y\n";
+    for (std::size_t i = 0; i < m.time.size(); ++i) {
+      std::snprintf(line, sizeof line, "%.17g,%.17g\n", m.time[i], m.values[0][i]);
+      in << line;
+      std::snprintf(line, sizeof line, "%.17g,%.17g\n", m.time[i], m.values[1][i]);
+      out << line;
+    }
     std::ofstream bad(dir + "/bad.csv");
     bad << "time,u,y\n0,0,0\n0.2,0.2,0.1\n0.1,0.1,0.05\n";
   }
@@ -267,6 +311,13 @@ TEST(FitCommand, FitsAFileAndReportsBadData) {
     std::ifstream png(dir + "/fit.png", std::ios::binary);
     EXPECT_TRUE(png.good()) << r.output;
   }
+  std::string value = text.substr(text.find("\"value\": ") + 9, 12);
+  r = runPneumo("fit '" + dir + "/Lag.mo' --data '" + dir + "/lag_y.csv' --inputs-from '" + dir +
+                "/lag_u.csv' --params k,T --no-plot -o '" + dir + "/fit_split.json'");
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream split(dir + "/fit_split.json");
+  std::string splitText((std::istreambuf_iterator<char>(split)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(splitText.substr(splitText.find("\"value\": ") + 9, 12), value) << splitText;
   r = runPneumo("fit '" + dir + "/Lag.mo' --data '" + dir + "/bad.csv' --params k,T -o '" + dir +
                 "/fit2.json'");
   EXPECT_EQ(r.status, 1) << r.output;

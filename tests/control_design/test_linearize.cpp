@@ -259,10 +259,7 @@ TEST(Linearize, KneeRigAt40AgreesWithCentralDifferencesOfTheSolvedDerivatives) {
   // An independent check of the elimination on the 12-state rig: perturb one state, solve
   // x' and the algebraic unknowns again by Newton (completeOperatingPoint), difference.
   lang::SourceManager sources;
-  LoadOptions options;
-  options.libraryPaths = {std::string(PNEUMO_SOURCE_DIR) + "/models/KneeRig"};
-  structure::CompiledModel model = structure::compile(flattenFile(
-      sources, std::string(PNEUMO_SOURCE_DIR) + "/examples/control/KneeRigAt40.mo", options));
+  structure::CompiledModel model = compileFile(sources, "models/KneeRig/KneeRigAt40.mo");
   control::OperatingPoint point = control::simulateToOperatingPoint(model, {});
   control::completeOperatingPoint(model, point);
   control::LinearModel lin = control::linearize(model, point, control::topLevelInputs(model),

@@ -1,7 +1,7 @@
 /* ---------------------------------------------------------------------------
- * KneeRigAt40: the knee-rig plant (models/KneeRig/KneeRigPlant.mo) at rest at
- * 40 degrees of flexion with both valves centred (5 V), the operating point
- * of examples in docs/control.md (pneumo example).
+ * KneeRigAt40: the knee-rig plant (KneeRigPlant.mo) at rest at 40 degrees
+ * of flexion with both valves centred (5 V), the operating point of the
+ * linearisation example in docs/control.md.
  *
  * What it represents:
  *   The plant's start: the shank at theta_start = 40 deg and at rest, the
@@ -11,8 +11,8 @@
  *   initial equation asks for no angular acceleration: the flexor pressure
  *   that holds the shank against gravity and the extensor at 40 deg.
  *
- * Run (the rig's classes are found with -L models/KneeRig):
- *   pneumo linearize examples/control/KneeRigAt40.mo -L models/KneeRig -o knee40.json
+ * Run:
+ *   pneumo linearize models/KneeRig/KneeRigAt40.mo -o knee40.json
  *   pneumo bode knee40.json --input u_flexor --output theta -o knee40_bode.csv
  *
  * The mechanics are at rest there; the two pressures still drift (a few kPa/s)
