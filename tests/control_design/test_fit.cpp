@@ -264,6 +264,24 @@ end S;
       fitError(structural, lagData(1, 0.0), o).find("'u' is a top-level input, not a parameter"),
       std::string::npos)
       << fitError(structural, lagData(1, 0.0), o);
+  const char* initial = R"(
+model I
+  parameter Real k = 1;
+  parameter Real y0(fixed = false, start = 0.5);
+  input Real u(start = 0);
+  Real y(start = 0);
+initial equation
+  y = 0.3;
+  y0 = 2*y;
+equation
+  der(y) = -y + k*u;
+end I;
+)";
+  o.params = {"y0"};
+  EXPECT_NE(fitError(initial, lagData(1, 0.0), o)
+                .find("m.mo:4:18: --params y0: 'y0' is solved by the initialisation"),
+            std::string::npos)
+      << fitError(initial, lagData(1, 0.0), o);
   o.params = {"y"};
   EXPECT_NE(fitError(structural, lagData(1, 0.0), o).find("'y' is a variable the model computes"),
             std::string::npos)
@@ -294,6 +312,8 @@ TEST(FitCommand, FitsAFileAndReportsBadData) {
       std::snprintf(line, sizeof line, "%.17g,%.17g\n", m.time[i], m.values[1][i]);
       out << line;
     }
+    std::ofstream column(dir + "/column.csv");
+    column << "time,u,yy\n0,0,0\n0.1,0.1,0.05\n0.2,0.2,0.1\n";
     std::ofstream bad(dir + "/bad.csv");
     bad << "time,u,y\n0,0,0\n0.2,0.2,0.1\n0.1,0.1,0.05\n";
   }
@@ -326,6 +346,13 @@ TEST(FitCommand, FitsAFileAndReportsBadData) {
       << r.output;
   std::ifstream absent(dir + "/fit2.json");
   EXPECT_FALSE(absent.good());
+  r = runPneumo("fit '" + dir + "/Lag.mo' --data '" + dir + "/column.csv' --params k,T -o '" + dir +
+                "/fit2.json'");
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(
+      r.output.find("column.csv:1:8: error: the column 'yy' names no variable of model 'Lag'"),
+      std::string::npos)
+      << r.output;
   r = runPneumo("fit '" + dir + "/Lag.mo' --params k -o '" + dir + "/fit3.json'");
   EXPECT_EQ(r.status, 2) << r.output;
 }
