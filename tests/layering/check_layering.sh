@@ -20,7 +20,11 @@
 #                              parameter values and native tapes; TODO issue 20: codegen.cpp calls
 #                              sim::initialize (engine/sim/initialization.h) while it generates
 #                              code: give it a consistent point computed before it instead)
-#   rank 6  engine/cli         the pneumo command line, on top of everything
+#   rank 6  engine/control     linearisation, frequency response, parameter estimation
+#   rank 7  engine/cli         the pneumo command line and its pipeline (load, flatten, compile)
+#   rank 8  engine/api         the public C++ API (include/pneumo); TODO issue 20: it calls the
+#                              CLI's pipeline (engine/cli/pipeline.h) until the CLI moves onto
+#                              the API, when the pipeline moves into the API and cli goes on top
 #
 # Only includes of these stages are checked (system and library headers are not), in the
 # C++ sources and headers under engine/, codegen/ and runtime/.
@@ -42,7 +46,9 @@ classify() {
     engine/structure) rank=3 ;;
     engine/sim) rank=4 ;;
     engine/optim | codegen) rank=5 ;;
-    engine/cli) rank=6 ;;
+    engine/control) rank=6 ;;
+    engine/cli) rank=7 ;;
+    engine/api) rank=8 ;;
     *) rank="" ;;
   esac
 }
