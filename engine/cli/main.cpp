@@ -16,6 +16,7 @@
 #include "engine/cli/csv_writer.h"
 #include "engine/cli/pipeline.h"
 #include "engine/optim/optimize.h"
+#include "engine/sim/fixed_step_solver.h"
 #include "engine/sim/simulate.h"
 #include "engine/structure/compiled_model.h"
 #include "engine/structure/units.h"
@@ -65,6 +66,7 @@ commands:
   simulate  FILE.mo [--model NAME] [-L DIR] [--start T0] [--stop T] [--interval DT]
             [--rtol R] [--atol A] [--set NAME=VALUE ...] [--vars A,B,...] [-o OUT.csv] [--stats]
             [--init start|steady] [--error-test states|all] [--compile] [--vector-kernels pneumo|sundials]
+            [--restart learned|ida] [--solver ida|sdirk2|sdirk3|bdf2|euler] [--step DT]
   codegen   FILE.mo [--model NAME] [-L DIR] [--step DT] [--scheme sdirk3|sdirk2|bdf2|euler] [--newton N]
             [--dense-max N] -o DIR [--fmu]   fixed-step C++ for the rig (SIL and real-time
             builds), or an FMU; dense LU up to N unknowns (default 32), sparse above;
@@ -97,6 +99,13 @@ options:
   --vector-kernels pneumo|sundials   (simulate) IDA's vector arithmetic: pneumo's optimised
                    kernels (the default) or SUNDIALS' own serial vector operations, which
                    give the same results bit for bit, more slowly
+  --restart learned|ida   (simulate) the first IDA step after a sample that changed only
+                   discrete values: sized from the first step after the previous sample
+                   (learned, the default), or IDA's own estimate (ida, as before)
+  --solver ida|sdirk2|sdirk3|bdf2|euler   (simulate) IDA (variable step and order, error
+                   control; the default), or the generated code's fixed-step integrator with
+                   --step DT (default: the output interval, at most 1 ms): the same steps, Newton
+                   iterations and events at step ends as `codegen`'s SIL (up to 32 unknowns)
   -o OUT.csv       write the result there (default: standard output); the file appears
                    only when the run is complete, OUT.csv.part holds the rows until then
   --stats          print timing and solver statistics on standard error (simulate_ms
@@ -192,6 +201,12 @@ Arguments parseArguments(int argc, char** argv) {
         throw UsageError{"--vector-kernels must be 'pneumo' or 'sundials', got '" + args.sim.vectorKernels + "'"};
       }
     }
+    else if (a == "--restart") {
+      args.sim.restartStep = value(a);
+      if (args.sim.restartStep != "learned" && args.sim.restartStep != "ida") {
+        throw UsageError{"--restart must be 'learned' or 'ida', got '" + args.sim.restartStep + "'"};
+      }
+    }
     else if (a == "--init") {
       args.sim.init = value(a);
       if (args.sim.init != "start" && args.sim.init != "steady") {
@@ -199,7 +214,16 @@ Arguments parseArguments(int argc, char** argv) {
       }
     }
     else if (a == "--strict-units") args.strictUnits = true;
-    else if (a == "--step") args.codegen.step = parseNumber(a, value(a));
+    else if (a == "--step") {
+      args.codegen.step = args.sim.step = parseNumber(a, value(a));
+      if (!(*args.sim.step > 0.0)) throw UsageError{"--step must be a positive number of seconds, got '" + rest[i] + "'"};
+    }
+    else if (a == "--solver") {
+      args.sim.solver = value(a);
+      if (args.sim.solver != "ida" && !pneumo::sim::fixedStepScheme(args.sim.solver)) {
+        throw UsageError{"--solver must be ida, sdirk2, sdirk3, bdf2 or euler, got '" + args.sim.solver + "'"};
+      }
+    }
     else if (a == "--scheme") args.optimScheme = args.codegen.scheme = value(a);
     else if (a == "--order") {
       args.optim.order = static_cast<int>(parseNumber(a, value(a)));
@@ -451,17 +475,23 @@ int run(const Arguments& args, pneumo::lang::SourceManager& sources) {
   try {
     pneumo::sim::SimulationResult result = pneumo::sim::simulate(model, options, csv);
     csv.commit();
+    if (result.unconvergedSteps > 0) {
+      std::fprintf(stderr, "pneumo: warning: %ld fixed steps ended with unconverged Newton iterations (their results stand, as in the generated code); a smaller --step may help\n", result.unconvergedSteps);
+    }
     if (args.stats) {
       std::fprintf(stderr,
                    "stats: parse_to_ready_ms=%.3f simulate_ms=%.3f write_ms=%.3f steps=%ld residuals=%ld jacobians=%ld "
                    "lu_factorizations=%ld rows=%ld dae_size=%d init_newton=%d init_homotopy_steps=%d output_projections=%ld "
-                   "native=%s native_tapes=%s compile_ms=%.3f time_events=%ld state_events=%ld\n",
+                   "native=%s native_tapes=%s compile_ms=%.3f time_events=%ld state_events=%ld "
+                   "restarts=%ld err_test_fails=%ld conv_fails=%ld learned_restarts=%ld unconverged_steps=%ld\n",
                    readyMs, result.simulateMs, result.writeMs, result.stats.steps, result.stats.residualEvals,
                    result.stats.jacobianEvals, result.stats.luFactorizations, result.rows, model.report.daeSize, result.initIterations,
                    result.initHomotopySteps, result.stats.outputProjections,
                    !native ? "no" : native->fromCache() ? "cached" : "compiled",
                    native && !native->compiled().empty() ? native->compiled().c_str() : "none",
-                   native ? native->compileMs() : 0.0, result.timeEvents, result.stateEvents);
+                   native ? native->compileMs() : 0.0, result.timeEvents, result.stateEvents,
+                   result.restarts, result.stats.errTestFails, result.stats.nonlinConvFails, result.stats.learnedRestarts,
+                   result.unconvergedSteps);
       std::string held;
       for (const std::string& name : result.initDefaultedStates) held += " " + name;
       if (!held.empty()) std::fprintf(stderr, "init: held at their start values (no fixed = true, no initial equation):%s\n", held.c_str());

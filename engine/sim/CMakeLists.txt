@@ -7,6 +7,7 @@ target_link_libraries(pneumo_serial_kernels PUBLIC SUNDIALS::nvecserial)
 # The simulation stage: the IDA driver (more sources join this list later).
 add_library(pneumo_sim STATIC
   ida_solver.cpp
+  fixed_step_solver.cpp
   simulate.cpp
   initialization.cpp
   state_selection.cpp

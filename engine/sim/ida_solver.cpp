@@ -230,6 +230,13 @@ struct IdaSolver::Impl {
   double rootTime = 0.0;
   // Counters of the integrations before the last reinit().
   IdaStats before;
+  // IdaSolver::RestartStep::Learned: the first step for the next such restart (0: none yet),
+  // and whether the first step after the current restart is still to be measured.
+  double learnedStep = 0.0;
+  bool measureFirstStep = false;
+  long learnedRestarts = 0;
+  // After the first step of a Learned restart: the first step for the next one.
+  void learnFromFirstStep();
 
   // Diagnostics gathered by the callbacks during the current IDA call.
   double callStart = 0.0;
@@ -294,7 +301,12 @@ struct IdaSolver::Impl {
 
 IdaSolver::Impl::Impl(DaeSystem& sys, double t0, std::span<const double> y0,
                       std::span<const double> yp0, const IdaOptions& opts)
-    : system(sys), pattern(sys.jacobianPattern()), options(opts), n(sys.size()), t(t0), checkedTo(t0) {
+    : system(sys),
+      pattern(sys.jacobianPattern()),
+      options(opts),
+      n(sys.size()),
+      t(t0),
+      checkedTo(t0) {
   // Validate the inputs before touching SUNDIALS.
   if (n <= 0) throw std::invalid_argument("IdaSolver: the system has no unknowns");
   if (static_cast<int>(y0.size()) != n || static_cast<int>(yp0.size()) != n) {
@@ -897,7 +909,8 @@ void IdaSolver::Impl::startRootSearch() {
 void IdaSolver::Impl::searchRoots() {
   const std::size_t m = gLo.size();
   // A sign change, or reaching zero, of an active root function between lo and hi.
-  const auto crossed = [&](std::size_t i, const std::vector<double>& lo, const std::vector<double>& hi) {
+  const auto crossed = [&](std::size_t i, const std::vector<double>& lo,
+                           const std::vector<double>& hi) {
     return rootActive[i] && hi[i] != lo[i] && (hi[i] == 0.0 || (lo[i] < 0.0) != (hi[i] < 0.0));
   };
   bool any = false;
@@ -913,7 +926,8 @@ void IdaSolver::Impl::searchRoots() {
   // shrinks to the time tolerance around the first root of the functions that change sign.
   double lo = checkedTo, hi = stepEnd, h = 0.0;
   if (IDAGetLastStep(mem.get(), &h) != IDA_SUCCESS) h = 0.0;
-  const double ttol = (std::abs(stepEnd) + std::abs(h)) * std::numeric_limits<double>::epsilon() * 100.0;
+  const double ttol =
+      (std::abs(stepEnd) + std::abs(h)) * std::numeric_limits<double>::epsilon() * 100.0;
   std::vector<double> gAtLo = gLo, gHi = gEnd, gMid(m);
   // The function whose linear estimate puts its root first.
   const auto leading = [&]() {
@@ -1005,7 +1019,8 @@ bool IdaSolver::advanceTo(double tout, double stopTime) {
   }
   while (!s.rootPending && (tout - s.checkedTo) * dir > 0.0) {
     if (steps == s.options.maxSteps) {
-      s.lastIdaMessage = "At t = " + timeText(s.checkedTo) + ", " + std::to_string(steps) + " steps taken before reaching tout.";
+      s.lastIdaMessage = "At t = " + timeText(s.checkedTo) + ", " + std::to_string(steps) +
+                         " steps taken before reaching tout.";
       s.t = s.checkedTo;
       s.fail(IDA_TOO_MUCH_WORK, s.t, false);
     }
@@ -1018,9 +1033,11 @@ bool IdaSolver::advanceTo(double tout, double stopTime) {
       s.fail(flag, tret, false);
     }
     ++steps;
+    if (s.measureFirstStep) s.learnFromFirstStep();
     if (s.numRoots > 0) {
       // IDA returned y and y' at the step's end tret: the root functions there.
-      s.system.roots(tret, N_VGetArrayPointer(s.yy.get()), N_VGetArrayPointer(s.yp.get()), s.gEnd.data());
+      s.system.roots(tret, N_VGetArrayPointer(s.yy.get()), N_VGetArrayPointer(s.yp.get()),
+                     s.gEnd.data());
       s.stepEnd = tret;
       s.searchRoots();
     } else {
@@ -1045,7 +1062,35 @@ bool IdaSolver::advanceTo(double tout, double stopTime) {
   return false;
 }
 
-void IdaSolver::reinit(double t, std::span<const double> y, std::span<const double> yp) {
+// The local error (IDA's weighted norm) a Learned restart's first step aims at: far inside the
+// test (1): the first steps at order 1 err the same way at every sample, and their errors add
+// up (0.25 gave the knee rig 10x the global error of 0.01 for 2 % fewer steps).
+constexpr double kRestartErrorTarget = 0.01;
+// Bounds of the change of the learned first step from one restart to the next.
+constexpr double kRestartStepGrowth = 2.0;
+constexpr double kRestartStepShrink = 0.25;
+
+void IdaSolver::Impl::learnFromFirstStep() {
+  measureFirstStep = false;
+  double h = 0.0;
+  if (IDAGetLastStep(mem.get(), &h) != IDA_SUCCESS || !(std::abs(h) > 0.0)) return;
+  // The first step's local error estimate in IDA's weighted norm (the algebraic unknowns left
+  // out when they are out of the test; the weights then carry the sqrt(n / states) factor).
+  VectorPtr errors(N_VClone(yy.get())), errorWeights(N_VClone(yy.get()));
+  if (!errors || !errorWeights) return;
+  if (IDAGetEstLocalErrors(mem.get(), errors.get()) != IDA_SUCCESS) return;
+  if (IDAGetErrWeights(mem.get(), errorWeights.get()) != IDA_SUCCESS) return;
+  const double norm = options.suppressAlgebraicFromErrorTest
+                          ? N_VWrmsNormMask(errors.get(), errorWeights.get(), id.get())
+                          : N_VWrmsNorm(errors.get(), errorWeights.get());
+  if (!std::isfinite(norm)) return;
+  // Order 1: the local error grows with h^2.
+  const double ratio = norm > 0.0 ? std::sqrt(kRestartErrorTarget / norm) : kRestartStepGrowth;
+  learnedStep = std::abs(h) * std::clamp(ratio, kRestartStepShrink, kRestartStepGrowth);
+}
+
+void IdaSolver::reinit(double t, std::span<const double> y, std::span<const double> yp,
+                       RestartStep firstStep) {
   Impl& s = *impl_;
   if (static_cast<int>(y.size()) != s.n || static_cast<int>(yp.size()) != s.n) {
     throw std::invalid_argument("reinit: y and yp need one entry per unknown");
@@ -1072,6 +1117,13 @@ void IdaSolver::reinit(double t, std::span<const double> y, std::span<const doub
   s.stopTime = std::numeric_limits<double>::quiet_NaN();
   s.beginCall(t);
   s.checkSetup(IDAReInit(s.mem.get(), t, s.yy.get(), s.yp.get()), "IDAReInit");
+  // IDA keeps an initial step across re-initialisations: set it (or IDA's estimate) each time.
+  const bool learned = firstStep == RestartStep::Learned && s.learnedStep > 0.0;
+  s.checkSetup(
+      IDASetInitStep(s.mem.get(), learned ? s.learnedStep * s.direction : s.options.initialStep),
+      "IDASetInitStep");
+  s.measureFirstStep = firstStep == RestartStep::Learned;
+  if (learned) ++s.learnedRestarts;
   // Which unknowns are differential may have changed (dynamic state selection).
   s.setDifferential();
   s.checkSetup(IDASetId(s.mem.get(), s.id.get()), "IDASetId");
@@ -1101,6 +1153,7 @@ IdaStats IdaSolver::stats() const {
   total.errTestFails += current.errTestFails;
   total.outputProjections = impl_->projections;
   total.luFactorizations = impl_->luFactorizations;
+  total.learnedRestarts = impl_->learnedRestarts;
   if (current.steps > 0) {
     total.lastOrder = current.lastOrder;
     total.lastStep = current.lastStep;

@@ -57,6 +57,8 @@ struct IdaStats {
   // Method order and step size of the last successful step.
   int lastOrder = 0;
   double lastStep = 0.0;
+  // Restarts whose first step came from an earlier restart (IdaSolver::RestartStep::Learned).
+  long learnedRestarts = 0;
 };
 
 // A solver failure with a message a user can act on: time reached, IDA's flag and text, the
@@ -107,10 +109,19 @@ class IdaSolver {
   // After advanceTo returned true: per root function, +1 (rising), -1 (falling) or 0.
   const std::vector<int>& rootsFound() const;
 
+  // How the first step after reinit() is sized: by IDA's estimate (0.001 of the distance to
+  // the next output, at most 0.5 / ||y'||), or from the first step after the last Learned
+  // restart (its size scaled by sqrt(kRestartErrorTarget / its local error), at most 2x and at
+  // least 1/4 of it; IDA's estimate at the first such restart). A sampled controller restarts
+  // the integration every period with the same kind of jump, so the first steps of successive
+  // samples are alike; the local error test still decides every step.
+  enum class RestartStep { Estimate, Learned };
+
   // Restarts the integration at t with new y and y' after a discontinuity (IDAReInit), and
   // re-reads which unknowns are differential; call calcConsistentInitialConditions()
   // afterwards if they may be inconsistent.
-  void reinit(double t, std::span<const double> y, std::span<const double> yp);
+  void reinit(double t, std::span<const double> y, std::span<const double> yp,
+              RestartStep firstStep = RestartStep::Estimate);
 
   // Current time and solution; the spans stay valid for the solver's lifetime.
   double time() const;

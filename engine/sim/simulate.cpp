@@ -6,12 +6,13 @@
 #include <cmath>
 #include <cstdio>
 #include <deque>
+#include <functional>
 #include <limits>
 #include <memory>
-#include <functional>
 #include <unordered_map>
 
 #include "engine/lang/diagnostics.h"
+#include "engine/sim/fixed_step_solver.h"
 #include "engine/sim/initialization.h"
 #include "engine/sim/state_selection.h"
 
@@ -384,10 +385,26 @@ constexpr double kChatterSpan = 1e-9;
 // One simulation run: the solver, the discrete state and the event handling.
 class Run {
  public:
-  Run(const structure::CompiledModel& model, CompiledDae& dae, SimulationResult& result, RowSink& sink,
-      std::vector<int> columns)
-      : model_(model), ev_(model.events), dae_(dae), result_(result), sink_(sink), columns_(std::move(columns)),
-        selector_(model, dae) {}
+  Run(const structure::CompiledModel& model, CompiledDae& dae, SimulationResult& result,
+      RowSink& sink, std::vector<int> columns)
+      : model_(model),
+        ev_(model.events),
+        dae_(dae),
+        result_(result),
+        sink_(sink),
+        columns_(std::move(columns)),
+        selector_(model, dae) {
+    // The discrete values the integration reads (directly or through pre()): a change of any
+    // other (e.g. a sampled value only written to the output) needs no restart.
+    readByIntegration_.assign(model.flat.variables.size(), 0);
+    for (const sym::Tape* tape :
+         {&model.residualTape, &model.jacobianTape, &ev_.crossingTape, &model.stateSetTape}) {
+      for (std::uint32_t v : tape->indicesRead(structure::kBankPre)) readByIntegration_[v] = 1;
+      for (std::uint32_t slot : tape->indicesRead(structure::kBankParams)) {
+        readByIntegration_[model.parameterVar[slot]] = 1;
+      }
+    }
+  }
 
   void execute(const IdaOptions& ida, InitOptions init, const volatile std::sig_atomic_t* interrupt) {
     interrupt_ = interrupt;
@@ -409,6 +426,10 @@ class Run {
     result_.initIterations = consistent.newtonIterations;
     result_.initHomotopySteps = consistent.homotopySteps;
     result_.initDefaultedStates = consistent.defaultedStates;
+    if (fixedStep_) {
+      integrateFixedStep(y, yp);
+      return;
+    }
     if (dae_.size() > 0) {
       solver_ = std::make_unique<IdaSolver>(dae_, t0, y, yp, ida);
       // States chosen for the start values may not suit the consistent point (state_selection.h).
@@ -471,13 +492,95 @@ class Run {
     if (solver_) result_.stats = solver_->stats();
   }
 
+  // simulate --solver SCHEME --step DT instead of IDA.
+  void useFixedStep(const rt::StepOptions& options, double step) {
+    fixedStep_ = std::pair{options, step};
+  }
+
+  // SimulationOptions::restartStep.
+  void learnRestartStep(bool learn) { learnRestartStep_ = learn; }
+
   double elapsedMs() const {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin_).count();
   }
 
  private:
-  const double* y() const { return solver_ ? solver_->y().data() : nullptr; }
-  const double* yp() const { return solver_ ? solver_->yp().data() : nullptr; }
+  const double* y() const { return solver_ ? solver_->y().data() : fixed_ ? fixed_->y() : nullptr; }
+  const double* yp() const {
+    return solver_ ? solver_->yp().data() : fixed_ ? fixed_->yp() : nullptr;
+  }
+
+  // simulate --solver SCHEME --step DT: the generated code's loop (codegen's Model::substep, no
+  // substeps and no mode redos): a step, then at its end the samples due and the relations that
+  // changed are one event; a row every whole number of steps per output interval.
+  void integrateFixedStep(const std::vector<double>& y0, const std::vector<double>& yp0) {
+    const double t0 = result_.start;
+    const double h = fixedStep_->second;
+    // Sample instants fall on steps, as the generated code requires.
+    for (std::size_t k = 0; k < sampleStart_.size(); ++k) {
+      for (double span : {sampleInterval_[k], sampleStart_[k] - t0}) {
+        const double steps = span / h;
+        if (std::abs(steps - std::round(steps)) > 1e-9 * std::max(1.0, std::abs(steps))) {
+          throw ModelError(model_.flat.samples[k].loc,
+                           "--step " + shortNumber(h) + ": the sample() at " +
+                               shortNumber(sampleStart_[k]) + " every " +
+                               shortNumber(sampleInterval_[k]) +
+                               " s does not fall on the steps; choose a step that divides it");
+        }
+      }
+    }
+    if (dae_.size() > 0) {
+      try {
+        fixed_ = std::make_unique<FixedStepSolver>(dae_, fixedStep_->first, y0, yp0);
+      } catch (const std::invalid_argument& e) {
+        throw ModelError({}, std::string("--solver: ") + e.what() + "; use --solver ida");
+      }
+    }
+    begin_ = std::chrono::steady_clock::now();
+    handleEvent(t0, {}, samplesDueAt(t0), true);
+    advanceSamples(t0);
+    emit(t0);
+    const long every = std::max<long>(1, std::lround(result_.interval / h));
+    const long total = std::lround((result_.stop - t0) / h);
+    for (long n = 1; n <= total && !result_.terminated; ++n) {
+      if (interrupt_ && *interrupt_)
+        throw Interrupted(t0 + static_cast<double>(n - 1) * h, static_cast<int>(*interrupt_));
+      const double t = t0 + static_cast<double>(n) * h;
+      timeRelationRoots(t - h);
+      if (fixed_ && !fixed_->step(t, h)) ++result_.unconvergedSteps;
+      std::vector<bool> due = samplesDueAt(t);
+      const bool sampled = std::find(due.begin(), due.end(), true) != due.end();
+      std::vector<int> overrides = timeRelationsDueAt(t);
+      const bool timeRelation =
+          std::any_of(overrides.begin(), overrides.end(), [](int o) { return o != 0; });
+      const bool crossed = relationsMoved(t);
+      if (sampled || timeRelation || crossed) {
+        ++(sampled || timeRelation ? result_.timeEvents : result_.stateEvents);
+        advanceSamples(t);
+        handleEvent(t, overrides, due, false);
+      }
+      if (n % every == 0 || n == total || result_.terminated) emit(t);
+    }
+    if (fixed_) {
+      const rt::StepStats& st = fixed_->stats();
+      result_.stats.steps = st.steps;
+      result_.stats.nonlinIters = st.newtonIterations;
+      result_.stats.residualEvals = st.newtonIterations;
+      result_.stats.jacobianEvals = st.jacobians;
+    }
+  }
+
+  // True when a relation's literal value at t differs from its held value.
+  bool relationsMoved(double t) {
+    std::vector<double>& rel = dae_.relationBank();
+    if (rel.empty()) return false;
+    literal_.resize(rel.size());
+    dae_.eval(ev_.relationTape, t, y(), ypFor(ev_.relationTape), literal_.data());
+    for (std::size_t k = 0; k < rel.size(); ++k) {
+      if (literal_[k] != rel[k]) return true;
+    }
+    return false;
+  }
   // y' for a tape that reads it; none otherwise (the solver interpolates y' only on demand).
   const double* ypFor(const sym::Tape& tape) const { return tape.readsBank(structure::kBankYp) ? yp() : nullptr; }
   double firstTarget() const { return std::min(result_.stop, result_.start + result_.interval); }
@@ -634,6 +737,9 @@ class Run {
     ypv.assign(yp(), yp() + dae_.size());
     if (initial) memory_.assign(static_cast<std::size_t>(ev_.numConditions), 0.0);
     bool restart = false;
+    // Whether a sample's actions only changed discrete values (no reinit(), no relation).
+    bool samplesOnly =
+        !initial && std::find(samplesDue.begin(), samplesDue.end(), true) != samplesDue.end();
     const std::vector<double>& params = dae_.parameters();
     std::vector<std::pair<int, double>>& reinits = reinits_;
     reinits.clear();
@@ -646,6 +752,10 @@ class Run {
       }
       dae_.refreshPre(t, yv.data(), ypv.data(), false);
       bool changed = evaluateRelations(t, yv.data(), ypv.data(), overrides, iteration == 0);
+      if (changed) {
+        samplesOnly = false;
+        restart = true;
+      }
       when_.resize(ev_.whenTape.numOutputs());
       dae_.eval(ev_.whenTape, t, yv.data(), ypv.data(), when_.data());
       changedVars_.clear();
@@ -673,6 +783,7 @@ class Run {
                 reinits.push_back({action.slot, value});
                 changed = true;
                 restart = true;
+                samplesOnly = false;
                 break;
               case flat::WhenAction::Kind::Assert:
                 if (value == 0.0) throw ModelError(action.loc, "assertion failed at t = " + shortNumber(t) + ": " + action.message);
@@ -691,7 +802,7 @@ class Run {
       for (const auto& [slot, value] : reinits) yv[slot] = value;
       reinits.clear();
       if (!changedVars_.empty()) changed = true;
-      restart = restart || changed;
+      for (int v : changedVars_) restart = restart || readByIntegration_[v] != 0 || !samplesOnly;
       if (!changed) break;
     }
     // After the instant: samples and initial() are false again; remember the conditions.
@@ -702,9 +813,18 @@ class Run {
       for (int c = 0; c < ev_.numConditions; ++c) memory_[c] = when_[c];
     }
     if (restart && solver_) {
-      solver_->reinit(t, yv, ypv);
+      // After a sample that only changed discrete inputs, the first step is sized from the last
+      // such restart's (IdaSolver::RestartStep), unless --restart ida.
+      const bool learned = samplesOnly && learnRestartStep_;
+      solver_->reinit(t, yv, ypv,
+                      learned ? IdaSolver::RestartStep::Learned : IdaSolver::RestartStep::Estimate);
+      if (!initial) ++result_.restarts;
       double next = std::min(result_.stop, t + result_.interval);
       if (next > t) solver_->calcConsistentInitialConditions(next);
+    }
+    if (restart && fixed_) {
+      fixed_->restart(yv, ypv);
+      if (!initial) ++result_.restarts;
     }
   }
 
@@ -759,6 +879,9 @@ class Run {
   RowSink& sink_;
   std::vector<int> columns_;
   std::unique_ptr<IdaSolver> solver_;
+  // The fixed-step integration (--solver other than ida): its options and step, and solver.
+  std::optional<std::pair<rt::StepOptions, double>> fixedStep_;
+  std::unique_ptr<FixedStepSolver> fixed_;
   // Dynamic state selection of index-reduced models; passes straight through otherwise.
   StateSelector selector_;
   std::chrono::steady_clock::time_point begin_;
@@ -769,6 +892,8 @@ class Run {
   std::vector<double> yEvent_, ypEvent_;
   std::vector<std::pair<int, double>> reinits_;
   std::vector<int> changedVars_;
+  std::vector<char> readByIntegration_;
+  bool learnRestartStep_ = true;
   std::deque<double> recentStateEvents_;
   const volatile std::sig_atomic_t* interrupt_ = nullptr;
 };
@@ -841,6 +966,30 @@ SimulationResult simulate(const structure::CompiledModel& model, const Simulatio
                        (!model.events.crossingRelations.empty() && readsAlgebraic(model.events.relationTape));
   sink.header(names);
   Run run(model, dae, result, sink, columns);
+  if (options.restartStep != "learned" && options.restartStep != "ida") {
+    throw ModelError({}, "--restart must be 'learned' or 'ida', not '" + options.restartStep + "'");
+  }
+  run.learnRestartStep(options.restartStep == "learned");
+  if (options.solver != "ida") {
+    const std::optional<rt::Scheme> scheme = fixedStepScheme(options.solver);
+    if (!scheme)
+      throw ModelError(
+          {}, "--solver must be ida, sdirk2, sdirk3, bdf2 or euler, not '" + options.solver + "'");
+    if (model.report.index > 1)
+      throw ModelError({}, "--solver " + options.solver +
+                               ": the fixed-step solver takes index-1 models; this one is "
+                               "index-reduced: use --solver ida");
+    // The generated code's default step: the output interval, at most 1 ms.
+    const double step = options.step.value_or(std::min(result.interval, 1e-3));
+    if (!(step > 0.0) || !std::isfinite(step))
+      throw ModelError({}, "--step must be a positive number of seconds, got " + shortNumber(step));
+    if (step > span)
+      throw ModelError({}, "--step " + shortNumber(step) + " is longer than the run (" +
+                               shortNumber(span) + " s)");
+    rt::StepOptions stepOptions;
+    stepOptions.scheme = *scheme;
+    run.useFixedStep(stepOptions, step);
+  }
   if (options.init != "start" && options.init != "steady") {
     throw ModelError({}, "--init must be 'start' or 'steady', not '" + options.init + "'");
   }

@@ -42,6 +42,13 @@ struct SimulationOptions {
   // Vector arithmetic inside IDA (--vector-kernels): "pneumo" (optimised kernels, the same
   // results bit for bit) or "sundials" (the library's serial vector operations).
   std::string vectorKernels = "pneumo";
+  // The first step after a sample's restart (--restart): "learned" from the first step after
+  // the previous sample (IdaSolver::RestartStep::Learned), or "ida" (IDA's own estimate).
+  std::string restartStep = "learned";
+  // --solver: "ida" (the default) or a fixed-step scheme of the generated runtime (sdirk2,
+  // sdirk3, bdf2, euler) with the step --step (default: the output interval, at most 1 ms).
+  std::string solver = "ida";
+  std::optional<double> step;
   // Set asynchronously (e.g. by a signal handler) to the signal number to stop the run;
   // checked before every output step and in every residual evaluation.
   const volatile std::sig_atomic_t* interrupt = nullptr;
@@ -72,6 +79,11 @@ class RowSink {
 struct SimulationResult {
   IdaStats stats;
   long timeEvents = 0, stateEvents = 0;
+  // Events after the start after which IDA was restarted (the others changed nothing the
+  // integration reads).
+  long restarts = 0;
+  // Fixed-step solvers: steps whose Newton iterations did not converge (the step stands).
+  long unconvergedSteps = 0;
   // Set when the model called terminate(): the message, and the time.
   std::optional<std::string> terminated;
   double start = 0.0, stop = 0.0, interval = 0.0, rtol = 0.0, atol = 0.0;
@@ -163,7 +175,8 @@ class CompiledDae : public DaeSystem {
     sym::TapeCache interpreted, native;
   };
   // out = tape at banks, by its native function when there is one.
-  void evalHot(const sym::Tape& tape, NativeFn native, HotCaches& caches, const Banks& banks, double* out);
+  void evalHot(const sym::Tape& tape, NativeFn native, HotCaches& caches, const Banks& banks,
+               double* out);
   HotCaches residualCache_, jacobianCache_, rootsCache_;
   sym::TapeCache outputsCache_;
   // The variables whose pre() the simulation's tapes read, and their values' tape.

@@ -1,0 +1,72 @@
+// simulate --solver SCHEME --step DT against the generated SIL of the same model: the engine's
+// tapes on the runtime's integrator (engine/sim/fixed_step_solver.h) take the steps the deployed
+// code takes, with the samples and events at the step ends.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "engine/sim/simulate.h"
+#include "tests/codegen/harness.h"
+
+namespace pneumo {
+namespace {
+
+using namespace cgtest;
+
+Table fixedStep(const structure::CompiledModel& model, const std::string& scheme, double step) {
+  sim::SimulationOptions options;
+  options.solver = scheme;
+  options.step = step;
+  TableSink sink;
+  sim::simulate(model, options, sink);
+  return sink.table;
+}
+
+// The largest difference, relative above 1, over the columns both tables have.
+double largestDifference(const Table& a, const Table& b, std::string* where) {
+  double worst = 0.0;
+  for (const std::string& name : a.names) {
+    if (name == "time" || std::find(b.names.begin(), b.names.end(), name) == b.names.end())
+      continue;
+    const double d = maxDiff(a, b, name);
+    if (d > worst) {
+      worst = d;
+      *where = name;
+    }
+  }
+  return worst;
+}
+
+struct Case {
+  const char* example;
+  const char* folder;
+  const char* scheme;
+};
+
+TEST(FixedStepSimulate, TakesTheStepsOfTheGeneratedSil) {
+  const Case cases[] = {{"examples/events/SampledPI.mo", "sampledpi", "sdirk2"},
+                        {"examples/events/SampledPI.mo", "sampledpi", "bdf2"},
+                        {"examples/tank/TankDischarge.mo", "tank", "sdirk3"},
+                        {"examples/tank/TankDischarge.mo", "tank", "euler"}};
+  for (const Case& c : cases) {
+    Built& b = example(c.example, c.folder);
+    const Table sil =
+        runSil(b.sil, stepArg(1e-3) + " --scheme " + c.scheme, std::string(c.scheme) + ".csv");
+    const Table engine = fixedStep(b.model, c.scheme, 1e-3);
+    ASSERT_EQ(engine.rows.size(), sil.rows.size()) << c.example << " " << c.scheme;
+    std::string where;
+    const double worst = largestDifference(engine, sil, &where);
+    std::printf("%s %s: largest difference to the SIL %.3g (%s)\n", c.example, c.scheme, worst,
+                where.c_str());
+    // The same integrator, tapes and events; the initialisations differ (the engine's Newton
+    // with KLU, the generated damped Newton) in the last bits of the start values.
+    EXPECT_LT(worst, 1e-9) << c.example << " " << c.scheme << ": " << where;
+  }
+}
+
+}  // namespace
+}  // namespace pneumo

@@ -1,0 +1,138 @@
+// Restarts of IDA at sample instants (simulate.cpp's handleEvent, IdaSolver::RestartStep):
+// a sampled loop against its closed-form discrete-time solution at every sample, with the first
+// step after each sample learned from the previous one and with IDA's own estimate; and a
+// sample whose value the integration does not read, which needs no restart at all.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "engine/cli/pipeline.h"
+#include "engine/sim/simulate.h"
+#include "engine/structure/compiled_model.h"
+#include "tests/support/table_sink.h"
+
+namespace pneumo {
+namespace {
+
+structure::CompiledModel compileText(const std::string& text) {
+  lang::SourceManager sources;
+  return structure::compile(flattenText(sources, "sampled.mo", text, {}));
+}
+
+// T x' + x = K u with u = kp (r - x(t_k)) held from the sample t_k = k Ts to the next.
+constexpr double kT = 0.5, kK = 2.0, kKp = 0.8, kR = 1.0, kTs = 0.01, kStop = 2.0;
+
+const char* const kSampledLoop = R"(model SampledLoop
+  parameter Real T = 0.5;
+  parameter Real K = 2;
+  parameter Real kp = 0.8;
+  parameter Real r = 1;
+  parameter Real Ts = 0.01;
+  Real x(start = 0, fixed = true);
+  discrete Real u(start = 0);
+equation
+  T*der(x) + x = K*u;
+  when sample(0, Ts) then
+    u = kp*(r - x);
+  end when;
+end SampledLoop;
+)";
+
+// x at t_k from the exact discretisation x_{k+1} = a x_k + (1 - a) K u_k, a = exp(-Ts / T).
+std::vector<double> exactSamples(int count) {
+  const double a = std::exp(-kTs / kT);
+  std::vector<double> x = {0.0};
+  for (int k = 0; k + 1 < count; ++k)
+    x.push_back(a * x.back() + (1.0 - a) * kK * kKp * (kR - x.back()));
+  return x;
+}
+
+struct LoopRun {
+  sim::SimulationResult result;
+  testing::TableSink sink;
+};
+
+void simulateLoop(const std::string& restartStep, LoopRun& run) {
+  const structure::CompiledModel model = compileText(kSampledLoop);
+  sim::SimulationOptions options;
+  options.stop = kStop;
+  options.interval = kTs;
+  options.rtol = 1e-6;
+  options.atol = 1e-8;
+  options.restartStep = restartStep;
+  run.result = sim::simulate(model, options, run.sink);
+}
+
+// Every row at a sample instant t_k (both the left and the right limit) holds x(t_k).
+void expectMatchesEverySample(const LoopRun& run) {
+  const int samples = static_cast<int>(std::lround(kStop / kTs)) + 1;
+  const std::vector<double> exact = exactSamples(samples);
+  const std::vector<double>& x = run.sink.column("x");
+  int matched = 0;
+  for (std::size_t i = 0; i < run.sink.times().size(); ++i) {
+    const double k = run.sink.times()[i] / kTs;
+    const long index = std::lround(k);
+    ASSERT_NEAR(k, static_cast<double>(index), 1e-6)
+        << "a row between samples at t = " << run.sink.times()[i];
+    EXPECT_NEAR(x[i], exact[static_cast<std::size_t>(index)], 2e-6)
+        << "t = " << run.sink.times()[i];
+    ++matched;
+  }
+  EXPECT_GE(matched, samples);
+}
+
+TEST(SimulateSampledRestart, LearnedFirstStepMatchesTheDiscreteTimeSolutionAtEverySample) {
+  LoopRun run;
+  simulateLoop("learned", run);
+  expectMatchesEverySample(run);
+  // Every sample changes u, which the residual reads: a restart each, all but the first one
+  // (IDA's estimate, to learn from) with the learned first step.
+  EXPECT_EQ(run.result.restarts, 200);
+  EXPECT_EQ(run.result.stats.learnedRestarts, 199);
+}
+
+TEST(SimulateSampledRestart, IdaEstimateMatchesTooAndTakesMoreSteps) {
+  LoopRun ida, learned;
+  simulateLoop("ida", ida);
+  simulateLoop("learned", learned);
+  expectMatchesEverySample(ida);
+  EXPECT_EQ(ida.result.stats.learnedRestarts, 0);
+  // IDA's estimate (0.001 of the distance to the next output) ramps up from a far smaller step.
+  EXPECT_LT(learned.result.stats.steps, ida.result.stats.steps);
+}
+
+TEST(SimulateSampledRestart, ASampleTheIntegrationDoesNotReadRestartsNothing) {
+  const structure::CompiledModel model = compileText(R"(model Logger
+  Real x(start = 1, fixed = true);
+  discrete Real held(start = 0);
+equation
+  der(x) = -x;
+  when sample(0, 0.1) then
+    held = x;
+  end when;
+end Logger;
+)");
+  sim::SimulationOptions options;
+  options.stop = 1.0;
+  options.interval = 0.1;
+  options.rtol = 1e-9;
+  options.atol = 1e-12;
+  testing::TableSink sink;
+  const sim::SimulationResult result = sim::simulate(model, options, sink);
+  EXPECT_EQ(result.timeEvents, 10);
+  EXPECT_EQ(result.restarts, 0);
+  // x = e^-t throughout; after each sample held = x(t_k).
+  const std::vector<double>& x = sink.column("x");
+  const std::vector<double>& held = sink.column("held");
+  for (std::size_t i = 0; i < sink.times().size(); ++i) {
+    const double t = sink.times()[i];
+    EXPECT_NEAR(x[i], std::exp(-t), 1e-7) << "t = " << t;
+    if (i + 1 < sink.times().size() && sink.times()[i + 1] == t) continue;  // the left limit
+    EXPECT_NEAR(held[i], std::exp(-0.1 * std::floor(t / 0.1 + 1e-9)), 1e-7) << "t = " << t;
+  }
+}
+
+}  // namespace
+}  // namespace pneumo
