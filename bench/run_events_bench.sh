@@ -2,7 +2,8 @@
 # Events benchmark: a first-order plant under a 1 kHz sampled PI controller for 20 s (20 001 time
 # events, bench/models/SampledPlant.mo) against the same plant under a continuous PI controller
 # (bench/models/ContinuousPlant.mo), in pneumo and in the hand-written IDA + KLU program
-# bench_sampled_handwritten, which restarts IDA at every sample the way pneumo does.
+# bench_sampled_handwritten, which restarts IDA at every sample the way pneumo does (with the
+# first step after a sample learned from the sample before, --learned-restart).
 # Builds nothing itself.
 #
 # usage: bench/run_events_bench.sh [BUILD_DIR] [--repeats N] [--interval DT] [--max-diff X]
@@ -113,7 +114,9 @@ mismatches=()
 declare -A pn_ms hw_ms
 for label in sampled continuous; do
   if [[ $label == sampled ]]; then
-    run_case sampled "$sampled_mo"
+    # pneumo sizes the first step after a sample from the sample before (simulate --restart
+    # learned, the default): the hand-written loop does the same.
+    run_case sampled "$sampled_mo" --learned-restart
   else
     run_case continuous "$continuous_mo" --continuous
   fi

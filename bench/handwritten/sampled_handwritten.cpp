@@ -10,7 +10,11 @@
 //     changed calls IDAReInit and IDACalcIC(IDA_YA_YDP_INIT, min(stop, t + interval)), then
 //     writes the right-limit row;
 //   - the first sample, at t = 0, is handled before the single row at t = 0;
-//   - IDA's counters are summed over the restarts (IDAReInit resets them).
+//   - IDA's counters are summed over the restarts (IDAReInit resets them);
+//   - with --learned-restart, the first step after a restart is sized as pneumo's default
+//     (IdaSolver::RestartStep::Learned): the first restart takes IDA's estimate, each later one
+//     h1 * clamp(sqrt(0.01 / e1), 0.25, 2), with h1 and e1 (IDA's weighted local error norm)
+//     of the first step after the restart before (--restart ida in pneumo: without the flag).
 // The continuous variant integrates x and I (u and err are explicit functions of them) with
 // one stop time at the end and writes a row at every output time.
 #include <algorithm>
@@ -46,6 +50,7 @@ struct Settings {
   double atol = 1e-8;  // absolute: the models' variables have no nominal value
   bool continuous = false;
   bool checkJacobian = false;
+  bool learnedRestart = false;
   std::string output;
 };
 
@@ -273,6 +278,12 @@ void simulate(const Settings& s) {
   double stopTime = std::numeric_limits<double>::quiet_NaN();
   long events = 0;
   long restarts = 0;
+  // --learned-restart: the first step for the next restart (0: IDA's estimate), and whether the
+  // first step after the current restart is still to be measured.
+  double learnedStep = 0.0;
+  bool measureFirstStep = false;
+  pneumo::bench::VectorPtr errors(checkPtr(N_VClone(yy.get()), "N_VClone"));
+  pneumo::bench::VectorPtr weights(checkPtr(N_VClone(yy.get()), "N_VClone"));
   // The controller at a sample instant t; a restart of IDA when the discrete state changed.
   const auto sample = [&](double t) {
     const double err = s.r - y[0];
@@ -287,6 +298,10 @@ void simulate(const Settings& s) {
     ++restarts;
     counters.add(mem.get());
     check(IDAReInit(mem.get(), t, yy.get(), yp.get()), "IDAReInit");
+    if (s.learnedRestart) {
+      check(IDASetInitStep(mem.get(), learnedStep), "IDASetInitStep");
+      measureFirstStep = true;
+    }
     stopTime = std::numeric_limits<double>::quiet_NaN();
     const double next = std::min(s.stop, t + s.interval);
     if (next > t) {
@@ -316,7 +331,20 @@ void simulate(const Settings& s) {
       stopTime = stopAt;
     }
     sunrealtype tret = 0.0;
-    check(IDASolve(mem.get(), target, &tret, yy.get(), yp.get(), IDA_NORMAL), "IDASolve");
+    if (measureFirstStep) {
+      // One step alone, to learn the next restart's first step from it.
+      check(IDASolve(mem.get(), target, &tret, yy.get(), yp.get(), IDA_ONE_STEP), "IDASolve");
+      measureFirstStep = false;
+      sunrealtype h = 0.0;
+      check(IDAGetLastStep(mem.get(), &h), "IDAGetLastStep");
+      check(IDAGetEstLocalErrors(mem.get(), errors.get()), "IDAGetEstLocalErrors");
+      check(IDAGetErrWeights(mem.get(), weights.get()), "IDAGetErrWeights");
+      const double norm = N_VWrmsNorm(errors.get(), weights.get());
+      learnedStep = std::abs(h) * std::clamp(norm > 0.0 ? std::sqrt(0.01 / norm) : 2.0, 0.25, 2.0);
+    }
+    // Short of the target IDA steps on; past it (the one step above) IDA_NORMAL interpolates.
+    if (tret != target)
+      check(IDASolve(mem.get(), target, &tret, yy.get(), yp.get(), IDA_NORMAL), "IDASolve");
     if (target == stopAt) stopTime = std::numeric_limits<double>::quiet_NaN();
     if (eventFirst) {
       writeRow(target);
@@ -361,6 +389,8 @@ int main(int argc, char** argv) {
   parser.add("-o", &s.output, "output CSV file");
   parser.addFlag("--continuous", &s.continuous,
                  "continuous PI controller (no sampling): ContinuousPlant.mo");
+  parser.addFlag("--learned-restart", &s.learnedRestart,
+                 "size the first step after a restart as pneumo's default --restart learned");
   parser.addFlag("--check-jacobian", &s.checkJacobian,
                  "compare the analytic Jacobian to finite differences, exit 0/1");
   if (!parser.parse(argc, argv)) return 2;

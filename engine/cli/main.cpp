@@ -482,16 +482,16 @@ int run(const Arguments& args, pneumo::lang::SourceManager& sources) {
       std::fprintf(stderr,
                    "stats: parse_to_ready_ms=%.3f simulate_ms=%.3f write_ms=%.3f steps=%ld residuals=%ld jacobians=%ld "
                    "lu_factorizations=%ld rows=%ld dae_size=%d init_newton=%d init_homotopy_steps=%d output_projections=%ld "
-                   "native=%s native_tapes=%s compile_ms=%.3f time_events=%ld state_events=%ld "
-                   "restarts=%ld err_test_fails=%ld conv_fails=%ld learned_restarts=%ld unconverged_steps=%ld\n",
+                   "native=%s native_tapes=%s compile_ms=%.3f restarts=%ld err_test_fails=%ld conv_fails=%ld "
+                   "learned_restarts=%ld unconverged_steps=%ld time_events=%ld state_events=%ld\n",
                    readyMs, result.simulateMs, result.writeMs, result.stats.steps, result.stats.residualEvals,
                    result.stats.jacobianEvals, result.stats.luFactorizations, result.rows, model.report.daeSize, result.initIterations,
                    result.initHomotopySteps, result.stats.outputProjections,
                    !native ? "no" : native->fromCache() ? "cached" : "compiled",
                    native && !native->compiled().empty() ? native->compiled().c_str() : "none",
-                   native ? native->compileMs() : 0.0, result.timeEvents, result.stateEvents,
-                   result.restarts, result.stats.errTestFails, result.stats.nonlinConvFails, result.stats.learnedRestarts,
-                   result.unconvergedSteps);
+                   native ? native->compileMs() : 0.0, result.restarts, result.stats.errTestFails,
+                   result.stats.nonlinConvFails, result.stats.learnedRestarts, result.unconvergedSteps,
+                   result.timeEvents, result.stateEvents);
       std::string held;
       for (const std::string& name : result.initDefaultedStates) held += " " + name;
       if (!held.empty()) std::fprintf(stderr, "init: held at their start values (no fixed = true, no initial equation):%s\n", held.c_str());

@@ -1063,8 +1063,8 @@ bool IdaSolver::advanceTo(double tout, double stopTime) {
 }
 
 // The local error (IDA's weighted norm) a Learned restart's first step aims at: far inside the
-// test (1): the first steps at order 1 err the same way at every sample, and their errors add
-// up (0.25 gave the knee rig 10x the global error of 0.01 for 2 % fewer steps).
+// test (1): the first steps at order 1 err the same way at every sample, so their errors add
+// up over the samples instead of averaging out (docs/architecture.md, Events).
 constexpr double kRestartErrorTarget = 0.01;
 // Bounds of the change of the learned first step from one restart to the next.
 constexpr double kRestartStepGrowth = 2.0;
