@@ -12,7 +12,8 @@
 //   - the first sample, at t = 0, is handled before the single row at t = 0;
 //   - IDA's counters are summed over the restarts (IDAReInit resets them);
 //   - with --learned-restart, the first step after a restart is sized as pneumo's default
-//     (IdaSolver::RestartStep::Learned): the first restart takes IDA's estimate, each later one
+//     (IdaSolver::RestartStep::Learned): the restart at t = 0 (pneumo's initialisation event)
+//     and the first one after it take IDA's estimate, each later one
 //     h1 * clamp(sqrt(0.01 / e1), 0.25, 2), with h1 and e1 (IDA's weighted local error norm)
 //     of the first step after the restart before (--restart ida in pneumo: without the flag).
 // The continuous variant integrates x and I (u and err are explicit functions of them) with
@@ -298,7 +299,8 @@ void simulate(const Settings& s) {
     ++restarts;
     counters.add(mem.get());
     check(IDAReInit(mem.get(), t, yy.get(), yp.get()), "IDAReInit");
-    if (s.learnedRestart) {
+    // The sample at t = 0 belongs to the initialisation: pneumo learns from the samples after it.
+    if (s.learnedRestart && t > 0.0) {
       check(IDASetInitStep(mem.get(), learnedStep), "IDASetInitStep");
       measureFirstStep = true;
     }
