@@ -235,7 +235,8 @@ struct IdaSolver::Impl {
   double learnedStep = 0.0;
   bool measureFirstStep = false;
   long learnedRestarts = 0;
-  // After the first step of a Learned restart: the first step for the next one.
+  // After the first step of a Learned restart: the first step for the next one (its local
+  // errors and weights in firstStepErrors, firstStepWeights, kept between restarts).
   void learnFromFirstStep();
 
   // Diagnostics gathered by the callbacks during the current IDA call.
@@ -297,6 +298,8 @@ struct IdaSolver::Impl {
   VectorPtr rhs;
   MatrixPtr projectionMatrix;
   LinearSolverPtr projectionSolver;
+  VectorPtr firstStepErrors;
+  VectorPtr firstStepWeights;
 };
 
 IdaSolver::Impl::Impl(DaeSystem& sys, double t0, std::span<const double> y0,
@@ -1076,13 +1079,15 @@ void IdaSolver::Impl::learnFromFirstStep() {
   if (IDAGetLastStep(mem.get(), &h) != IDA_SUCCESS || !(std::abs(h) > 0.0)) return;
   // The first step's local error estimate in IDA's weighted norm (the algebraic unknowns left
   // out when they are out of the test; the weights then carry the sqrt(n / states) factor).
-  VectorPtr errors(N_VClone(yy.get())), errorWeights(N_VClone(yy.get()));
-  if (!errors || !errorWeights) return;
-  if (IDAGetEstLocalErrors(mem.get(), errors.get()) != IDA_SUCCESS) return;
-  if (IDAGetErrWeights(mem.get(), errorWeights.get()) != IDA_SUCCESS) return;
+  if (!firstStepErrors) firstStepErrors.reset(N_VClone(yy.get()));
+  if (!firstStepWeights) firstStepWeights.reset(N_VClone(yy.get()));
+  N_Vector errors = firstStepErrors.get(), weights = firstStepWeights.get();
+  if (errors == nullptr || weights == nullptr) return;
+  if (IDAGetEstLocalErrors(mem.get(), errors) != IDA_SUCCESS) return;
+  if (IDAGetErrWeights(mem.get(), weights) != IDA_SUCCESS) return;
   const double norm = options.suppressAlgebraicFromErrorTest
-                          ? N_VWrmsNormMask(errors.get(), errorWeights.get(), id.get())
-                          : N_VWrmsNorm(errors.get(), errorWeights.get());
+                          ? N_VWrmsNormMask(errors, weights, id.get())
+                          : N_VWrmsNorm(errors, weights);
   if (!std::isfinite(norm)) return;
   // Order 1: the local error grows with h^2.
   const double ratio = norm > 0.0 ? std::sqrt(kRestartErrorTarget / norm) : kRestartStepGrowth;
