@@ -24,9 +24,33 @@ string(REPLACE ";" "," embedded_list "${PNEUMO_EMBEDDED_FILES}")
 add_custom_command(
   OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/embedded_files.cpp
   COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -DFILES=${embedded_list}
-          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/embedded_files.cpp -P ${CMAKE_CURRENT_SOURCE_DIR}/embed.cmake
+          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/embedded_files.cpp -DFUNCTION=runtimeFiles
+          -DHEADER=codegen/codegen.h -P ${CMAKE_CURRENT_SOURCE_DIR}/embed.cmake
   DEPENDS ${embedded_sources} ${CMAKE_CURRENT_SOURCE_DIR}/embed.cmake
   COMMENT "Embedding the runtime headers for code generation")
+
+# The templates of the generated programs (templates.h); tests/codegen compiles the C++ ones.
+set(PNEUMO_CODEGEN_TEMPLATES
+  codegen/templates/sil_main.cpp
+  codegen/templates/rt_main.cpp
+  codegen/templates/fmu_main.cpp
+  codegen/templates/cosim_main.cpp
+  codegen/templates/model_cmakelists.txt
+  codegen/templates/fmu_cmakelists.txt
+  codegen/templates/split_cmakelists.txt
+)
+set(template_sources "")
+foreach(f ${PNEUMO_CODEGEN_TEMPLATES})
+  list(APPEND template_sources "${PROJECT_SOURCE_DIR}/${f}")
+endforeach()
+string(REPLACE ";" "," template_list "${PNEUMO_CODEGEN_TEMPLATES}")
+add_custom_command(
+  OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/embedded_templates.cpp
+  COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -DFILES=${template_list}
+          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/embedded_templates.cpp -DFUNCTION=templateFiles
+          -DHEADER=codegen/templates.h -P ${CMAKE_CURRENT_SOURCE_DIR}/embed.cmake
+  DEPENDS ${template_sources} ${CMAKE_CURRENT_SOURCE_DIR}/embed.cmake
+  COMMENT "Embedding the templates of the generated programs")
 
 add_library(pneumo_codegen STATIC
   codegen.cpp
@@ -36,7 +60,9 @@ add_library(pneumo_codegen STATIC
   native_tapes.cpp
   split.cpp
   tape_printer.cpp
+  templates.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/embedded_files.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/embedded_templates.cpp
 )
 target_include_directories(pneumo_codegen PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(pneumo_codegen PUBLIC pneumo_structure pneumo_sim ${CMAKE_DL_LIBS})

@@ -10,3 +10,15 @@ target_compile_definitions(test_codegen PRIVATE
   PNEUMO_CXX="${CMAKE_CXX_COMPILER}"
   PNEUMO_CMAKE="${CMAKE_COMMAND}")
 gtest_discover_tests(test_codegen PROPERTIES TIMEOUT 900)
+
+# The templates of the generated programs (codegen/templates/) compiled as they stand, against
+# runtime/ and a stand-in model header, under -Wall -Wextra -Werror: a template that does not
+# compile fails the build.
+add_library(codegen_templates OBJECT
+  ${PROJECT_SOURCE_DIR}/codegen/templates/sil_main.cpp
+  ${PROJECT_SOURCE_DIR}/codegen/templates/rt_main.cpp
+  ${PROJECT_SOURCE_DIR}/codegen/templates/fmu_main.cpp
+  ${PROJECT_SOURCE_DIR}/codegen/templates/cosim_main.cpp)
+target_include_directories(codegen_templates PRIVATE
+  ${CMAKE_CURRENT_SOURCE_DIR}/templates ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/codegen)
+target_compile_options(codegen_templates PRIVATE -Wall -Wextra -Werror)

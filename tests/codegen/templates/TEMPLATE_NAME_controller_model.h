@@ -1,0 +1,6 @@
+// Stand-in for the generated NAME_controller_model.h, so that codegen/templates/ compile on their own.
+#pragma once
+
+#define PNEUMO_STAND_IN_NAMESPACE TEMPLATE_NAME_controller
+#include "stand_in_model.inc"
+#undef PNEUMO_STAND_IN_NAMESPACE
