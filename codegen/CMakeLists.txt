@@ -53,7 +53,15 @@ add_custom_command(
   COMMENT "Embedding the templates of the generated programs")
 
 add_library(pneumo_codegen STATIC
+  analysis.cpp
+  code_text.cpp
   codegen.cpp
+  emit_events.cpp
+  emit_header.cpp
+  emit_init.cpp
+  emit_programs.cpp
+  emit_source.cpp
+  emit_support.cpp
   compiler.cpp
   fmu.cpp
   lu_program.cpp

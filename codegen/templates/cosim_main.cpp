@@ -1,8 +1,9 @@
 //: template of NAME_cosim.cpp (the controller and plant of a split model in lockstep), filled by
 //: generateSplit() in codegen/split.cpp. Placeholder: TEMPLATE_NAME (the C++ name of the split;
 //: TEMPLATE_NAME_controller and TEMPLATE_NAME_plant are the two generated models).
-//: It compiles as it stands against runtime/ and the stand-in model header in tests/codegen/templates/
-//: (target codegen_templates); the generator drops these //: lines and replaces the placeholders.
+//: It compiles as it stands against runtime/ and the stand-in model header of
+//: tests/codegen/templates/ (target codegen_templates); the generator drops these //: lines and
+//: replaces the placeholders.
 // TEMPLATE_NAME_cosim: the controller (controller/) and the plant (plant/) of a split model in lockstep,
 // as the rig will run them with the plant's generated SIL in place of the hardware. Each step the
 // plant advances on the commands held since the last step, then the controller steps on the

@@ -17,7 +17,7 @@
 #   rank 4  engine/sim         IDA simulation, initialisation
 #   rank 5  engine/optim       collocation and Ipopt
 #           codegen            fixed-step C++ and FMU generation (uses sim's compiled DAE, its
-#                              parameter values and native tapes; TODO issue 20: codegen.cpp calls
+#                              parameter values and native tapes; TODO issue 20: codegen/analysis.cpp calls
 #                              sim::initialize (engine/sim/initialization.h) while it generates
 #                              code: give it a consistent point computed before it instead)
 #   rank 6  engine/cli         the pneumo command line, on top of everything
