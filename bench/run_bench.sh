@@ -88,7 +88,7 @@ if [[ -f $orifice_mo ]]; then
   orifice_source="defaults of $orifice_mo"
   v=$(library_default "$orifice_mo" C) && [[ -n $v ]] && C=$v
   v=$(library_default "$orifice_mo" b) && [[ -n $v ]] && b=$v
-  v=$(library_default "$orifice_mo" m) && [[ -n $v ]] && m=$v
+  v=$(library_default "$orifice_mo" subsonicIndex) && [[ -n $v ]] && m=$v
   v=$(library_default "$orifice_mo" pr_lam) && [[ -n $v ]] && pr_lam=$v
 fi
 

@@ -63,7 +63,7 @@ while [[ $# -gt 0 ]]; do
 done
 
 # Declarations, in flow order.
-orifice="C = $C, b = $b, m = $m, pr_lam = $pr_lam"
+orifice="C = $C, b = $b, subsonicIndex = $m, pr_lam = $pr_lam"
 [[ $stream_temperature == false ]] && orifice+=", useStreamTemperature = false"
 volume=Volume port_in=port port_out=port
 [[ $two_port -eq 1 ]] && volume=VolumeTwoPort port_in=port_a port_out=port_b

@@ -37,7 +37,7 @@ done
 cat <<MODEL
 model Tank "Tank discharging through an ISO 6358 orifice (generated)"
   Pneumo.Chambers.Volume tank(V = $V, p_start = $p0);
-  Pneumo.Restrictions.OrificeISO6358 orifice(C = $C, b = $b, m = $m, pr_lam = $pr_lam);
+  Pneumo.Restrictions.OrificeISO6358 orifice(C = $C, b = $b, subsonicIndex = $m, pr_lam = $pr_lam);
   Pneumo.Sources.FixedPressure ambient(p = $p_ambient);
 equation
   connect(tank.port, orifice.port_a);

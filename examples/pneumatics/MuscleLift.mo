@@ -41,7 +41,7 @@ model MuscleLift "A DMSP-20-200N muscle lifting 20 kg, fed by an MPYE-5 proporti
   parameter Pneumo.Types.Mass mLoad = 20 "Hanging mass";
   Pneumo.Sources.FixedPressure supply(p = 7e5) "Supply, 6 bar gauge";
   Pneumo.Sources.Atmosphere atmosphere "Exhaust";
-  Pneumo.Valves.ProportionalValve3Way valve "FESTO MPYE-5-M5-010-B used on one work port";
+  Pneumo.Valves.ProportionalValve53As33 valve "FESTO MPYE-5-M5-010-B used on one work port";
   Pneumo.Actuators.Muscle muscle(p_start = 1.5e5, thermo = Pneumo.Types.Thermo.HeatTransfer) "FESTO DMSP-20-200N";
   Pneumo.Mechanics.Translational.Fixed frame(s0 = 0) "Upper attachment of the muscle";
   Pneumo.Mechanics.Translational.Mass load(m = mLoad, s_start = 0) "Hanging mass";

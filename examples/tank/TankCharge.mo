@@ -7,7 +7,7 @@
  *   (1e5 Pa) and 293.15 K is charged from an ideal 6 bar absolute (6e5 Pa)
  *   supply at 293.15 K through a restriction with the ISO 6358-1 law (sonic
  *   conductance C = 4e-9 m3/(s.Pa), critical pressure ratio b = 0.3, subsonic
- *   index m = 0.5, laminar below a drop of 0.1 %, pr_lam = 0.999).
+ *   index subsonicIndex = 0.5, laminar below a drop of 0.1 %, pr_lam = 0.999).
  *
  * Equations (p tank pressure, ps = 6e5 Pa, r = p/ps):
  *   dp/dt = (R T / V) * tank.m_flow,   tank.m_flow = orifice.m_flow
@@ -36,7 +36,7 @@
  * ------------------------------------------------------------------------- */
 model TankCharge "0.1 l tank at 1 bar absolute charged from a 6 bar absolute supply through an ISO 6358 orifice"
   Pneumo.Sources.FixedPressure supply(p = 6e5) "Ideal supply at 6 bar absolute and 293.15 K";
-  Pneumo.Restrictions.OrificeISO6358 orifice(C = 4e-9, b = 0.3, m = 0.5, pr_lam = 0.999)
+  Pneumo.Restrictions.OrificeISO6358 orifice(C = 4e-9, b = 0.3, subsonicIndex = 0.5, pr_lam = 0.999)
     "Inlet restriction (upstream temperature T defaults to 293.15 K, the supply temperature)";
   Pneumo.Chambers.Volume tank(V = 1e-4, p_start = 1e5)
     "Rigid isothermal tank, 0.1 l, initially at 1 bar absolute and 293.15 K";

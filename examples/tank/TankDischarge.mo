@@ -6,7 +6,7 @@
  *   A 0.1 litre (1e-4 m3) rigid, isothermal tank of air at 6 bar absolute
  *   (6e5 Pa) and 293.15 K empties through a restriction with the ISO 6358-1
  *   law (sonic conductance C = 4e-9 m3/(s.Pa), critical pressure ratio
- *   b = 0.3, subsonic index m = 0.5, laminar below a drop of 0.1 %,
+ *   b = 0.3, subsonicIndex = 0.5, laminar below a drop of 0.1 %,
  *   pr_lam = 0.999) into the atmosphere at 101325 Pa.
  *
  * Equations (p tank pressure, pa = 101325 Pa, u = pa/p):
@@ -39,7 +39,7 @@
 model TankDischarge "0.1 l tank at 6 bar absolute discharging through an ISO 6358 orifice into the atmosphere"
   Pneumo.Chambers.Volume tank(V = 1e-4, p_start = 6e5)
     "Rigid isothermal tank, 0.1 l, initially at 6 bar absolute and 293.15 K";
-  Pneumo.Restrictions.OrificeISO6358 orifice(C = 4e-9, b = 0.3, m = 0.5, pr_lam = 0.999)
+  Pneumo.Restrictions.OrificeISO6358 orifice(C = 4e-9, b = 0.3, subsonicIndex = 0.5, pr_lam = 0.999)
     "Outlet restriction (upstream temperature T defaults to 293.15 K, the tank temperature)";
   Pneumo.Sources.Atmosphere atmosphere "Ambient air at 101325 Pa";
 equation

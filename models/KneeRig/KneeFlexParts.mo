@@ -48,7 +48,7 @@ package KneeFlexParts "Smooth, event-free valve, restriction, muscle and cable o
     m_flow = opening*C*Pneumo.Media.Air.rho0*p_up*phi;
   end Orifice;
 
-  /* The MPYE-5 valve on one muscle (as Pneumo.Valves.ProportionalValve3Way, same parameters), written
+  /* The MPYE-5 valve on one muscle (as Pneumo.Valves.ProportionalValve53As33, same parameters), written
      smooth for direct collocation:
      - the spool follows the command statically, x = (u - u_closed)/u_span: its 125 Hz natural
        frequency (a 1.3 ms time constant) is far above the 1 s motions designed with this plant;

@@ -1,7 +1,7 @@
 /* The knee exoskeleton of the seed paper, built from library parts.
 
    A 7 bar (absolute) supply feeds two FESTO MPYE-5-M5-010-B proportional
-   valves (Pneumo.Valves.ProportionalValve3Way), each filling and venting one
+   valves (Pneumo.Valves.ProportionalValve53As33), each filling and venting one
    FESTO DMSP-20-200N muscle (Pneumo.Actuators.Muscle, Tondu-Lopez force,
    isothermal chamber; the valve paths then take their upstream temperature
    from the supply or the muscle, see streamTemperature). Each muscle is fixed to the thigh at one end; at the
@@ -41,10 +41,10 @@ model KneeRig "Knee exoskeleton: supply, two MPYE valves, two DMSP-20 muscles on
   // Air supply and exhaust
   Pneumo.Sources.FixedPressure supply(p = p_supply) "Compressed-air supply";
   Pneumo.Sources.Atmosphere exhaust "Valve exhausts";
-  Pneumo.Valves.ProportionalValve3Way valveF(
+  Pneumo.Valves.ProportionalValve53As33 valveF(
     pathPA(useStreamTemperature = streamTemperature, T = supply.T),
     pathAR(useStreamTemperature = streamTemperature, T = flexor.T_start)) "Flexor valve (MPYE-5-M5-010-B)";
-  Pneumo.Valves.ProportionalValve3Way valveE(
+  Pneumo.Valves.ProportionalValve53As33 valveE(
     pathPA(useStreamTemperature = streamTemperature, T = supply.T),
     pathAR(useStreamTemperature = streamTemperature, T = extensor.T_start)) "Extensor valve (MPYE-5-M5-010-B)";
   // Muscles, fixed to the thigh at flange_a

@@ -178,7 +178,8 @@ std::string orificeBench(const std::vector<OrificeCase>& cases, double C, double
   for (std::size_t i = 0; i < cases.size(); ++i) {
     s << "  Pneumo.Sources.FixedPressure a" << i << "(p = " << cases[i].p1 << ", T = " << T1 << ");\n";
     s << "  Pneumo.Sources.FixedPressure b" << i << "(p = " << cases[i].p2 << ", T = " << T2 << ");\n";
-    s << "  Pneumo.Restrictions.OrificeISO6358 o" << i << "(C = " << C << ", b = " << b << ", m = " << m << ");\n";
+    s << "  Pneumo.Restrictions.OrificeISO6358 o" << i << "(C = " << C << ", b = " << b
+      << ", subsonicIndex = " << m << ");\n";
   }
   s << "  Real dummy(start = 0, fixed = true);\nequation\n  der(dummy) = 0;\n";
   for (std::size_t i = 0; i < cases.size(); ++i) {
@@ -620,8 +621,9 @@ std::string isometricBench(const std::vector<MusclePoint>& points, const std::st
   s.precision(17);
   s << "model Isometric\n";
   for (std::size_t i = 0; i < points.size(); ++i) {
+    // An empty model name leaves forceModel at the library's default
     s << "  Pneumo.Actuators.Muscle m" << i << "(p_start = " << 101325 + points[i].pGauge
-      << ", forceModel = Pneumo.Types.MuscleForceModel." << model << ");\n";
+      << (model.empty() ? "" : ", forceModel = Pneumo.Types.MuscleForceModel." + model) << ");\n";
     s << "  Pneumo.Mechanics.Translational.Fixed a" << i << "(s0 = 0);\n";
     s << "  Pneumo.Mechanics.Translational.Fixed b" << i << "(s0 = " << -points[i].eps * 0.2 << ");\n";
   }
@@ -671,6 +673,20 @@ TEST(PneuMuscle, IsometricForceMatchesTonduLopez) {
   EXPECT_NEAR(a * std::pow(1 - k * 0.25, 2) - b, 0.0, 0.01);
 }
 
+TEST(PneuMuscle, DefaultForceModelIsTonduLopezNotTheSeedSet) {
+  // The seed paper's set (32) is non-physical: a muscle that names no force model must get the
+  // Tondu-Lopez law, whose force is zero at zero gauge pressure (the seed set's is 194.8 N)
+  std::vector<MusclePoint> points = {{0.0, 0.1}, {3e5, 0.1}};
+  auto loaded = loadText("Isometric.mo", isometricBench(points, ""));
+  const double r0 = loaded->parameter("m0.data.r0"), alpha0 = loaded->parameter("m0.data.alpha0");
+  const double k = loaded->parameter("m0.data.k_TL");
+  const double a = 3 / std::pow(std::tan(alpha0), 2), b = 1 / std::pow(std::sin(alpha0), 2);
+  TableSink table = run(*loaded, 0.01, 0.01, {"m0.f", "m1.f"});
+  EXPECT_NEAR(table.last("m0.f"), 0.0, 1e-9);
+  EXPECT_NEAR(table.last("m1.f"), kPi * r0 * r0 * 3e5 * (a * std::pow(1 - k * 0.1, 2) - b),
+              1e-9 * 1500);
+}
+
 TEST(PneuMuscle, IsometricForceOfThreeElementAndSeedModels) {
   std::vector<MusclePoint> points = musclePoints();
   const double r0 = 0.01, alpha0 = 25.3 * kPi / 180;
@@ -679,7 +695,7 @@ TEST(PneuMuscle, IsometricForceOfThreeElementAndSeedModels) {
   auto KSerres = [](double PkPa) { return (PkPa <= 314 ? 32.7 - 0.0321 * PkPa : 17 + 0.0179 * PkPa) * 1e3; };
   // The seed's set (32), P in bar, x in m
   auto KSeed = [](double Pbar) { return Pbar <= 2 ? -63382 + 25085 * Pbar : -16352 - 787.9 * Pbar; };
-  for (const std::string model : {"ThreeElement", "Seed32"}) {
+  for (const std::string model : {"ThreeElement", "ThreeElementSeedSet32"}) {
     auto loaded = loadText("Isometric.mo", isometricBench(points, model));
     std::vector<std::string> vars;
     for (std::size_t i = 0; i < points.size(); ++i) vars.push_back("m" + std::to_string(i) + ".tension");
@@ -759,7 +775,7 @@ TEST(PneuMuscle, ContractionStaysWithinTheStroke) {
 TEST(PneuMuscle, TensionIsNeverNegative) {
   // The muscle driven by a prescribed motion that contracts it beyond its stroke and back,
   // fast enough for the damper of the dynamic models to exceed the contractile force.
-  for (const std::string model : {"TonduLopez", "ThreeElement", "Seed32"}) {
+  for (const std::string model : {"TonduLopez", "ThreeElement", "ThreeElementSeedSet32"}) {
     std::ostringstream s;
     s << "model Drive \"Prescribed motion: contraction 0 to 30 % and back, twice a second\"\n"
       << "  Pneumo.Interfaces.Flange_b flange;\n"
@@ -789,7 +805,7 @@ TEST(PneuMuscle, TensionIsNeverNegative) {
     EXPECT_GE(minTension, 0.0);
     // Beyond the stroke the static and three-element laws fall below zero (the seed's set
     // stays positive here: its negative stiffness and damping raise the force)
-    if (model != "Seed32") {
+    if (model != "ThreeElementSeedSet32") {
       EXPECT_LT(minRaw, 0.0) << "the drive should push the model force below zero";
     }
     EXPECT_EQ(clampError, 0.0);
@@ -806,7 +822,7 @@ std::string valveBench(const std::string& command, double pStart, const std::str
   s << "model ValveBench\n"
     << "  Pneumo.Sources.FixedPressure supply(p = 7e5);\n"
     << "  Pneumo.Sources.Atmosphere exhaust;\n"
-    << "  Pneumo.Valves.ProportionalValve3Way valve(" << valveMods << ");\n"
+    << "  Pneumo.Valves.ProportionalValve53As33 valve(" << valveMods << ");\n"
     << "  Pneumo.Chambers.Volume chamber(V = " << V << ", p_start = " << pStart << ");\n"
     << "equation\n"
     << "  connect(supply.port, valve.port_P);\n"

@@ -138,11 +138,12 @@ TEST(Control, EPSMCWithoutSwitchingMatchesTheLinearClosedLoop) {
   std::string model = text;
   model.replace(model.find("  c.y = theta;"), 0, "  c.tau_model = 0;\n");
   Table t = run(model, 0.5, 0.01);
-  // State: theta, omega, p, dp, Ip with r = dr = ddr = 0.
+  // State: theta, omega, p, w_p, Ip with r = dr = ddr = 0.
   auto f = [&](const std::vector<double>& x) {
-    double th = x[0], w = x[1], p = x[2], dp = x[3];
+    double th = x[0], w = x[1], p = x[2], w_p = x[3];
     double u = J * (Kp * (p - th) + H * (0 - w) + I * (0 - th));
-    return std::vector<double>{w, u / J, dp, (-Kp * (p - th) + mp * H * (0 - dp) + mp * I * (0 - p)) / mp, 0 - p};
+    return std::vector<double>{
+        w, u / J, w_p, (-Kp * (p - th) + mp * H * (0 - w_p) + mp * I * (0 - p)) / mp, 0 - p};
   };
   std::vector<double> x = {0.2, 0, 0.2, 0, 0};
   double h = 1e-5;

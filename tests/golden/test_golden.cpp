@@ -166,7 +166,7 @@ testref::TankParams tankParams(const Loaded& loaded, const std::string& boundary
   q.p_start = loaded.parameter("tank.p_start");
   q.p_downstream_or_supply = loaded.parameter(boundary);
   // The closed form holds for the elliptic law and one temperature for tank and orifice.
-  EXPECT_EQ(loaded.parameter("orifice.m"), 0.5);
+  EXPECT_EQ(loaded.parameter("orifice.subsonicIndex"), 0.5);
   EXPECT_EQ(loaded.parameter("orifice.T"), q.T);
   return q;
 }

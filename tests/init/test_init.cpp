@@ -149,9 +149,9 @@ bool hasNoteWith(const ModelError& e, const std::string& phrase) {
 // Supply -> inlet -> chamber -> outlet -> atmosphere; the valve opening is the conductances.
 const char* kSteadyChamber = R"mo(model SteadyChamber
   Pneumo.Sources.FixedPressure supply(p = 6e5);
-  Pneumo.Restrictions.OrificeISO6358 inlet(C = 4e-9, b = 0.3, m = 0.5);
+  Pneumo.Restrictions.OrificeISO6358 inlet(C = 4e-9, b = 0.3, subsonicIndex = 0.5);
   Pneumo.Chambers.Volume tank(V = 1e-4, p_start = 1e5);
-  Pneumo.Restrictions.OrificeISO6358 outlet(C = 2e-9, b = 0.3, m = 0.5);
+  Pneumo.Restrictions.OrificeISO6358 outlet(C = 2e-9, b = 0.3, subsonicIndex = 0.5);
   Pneumo.Sources.Atmosphere atmosphere;
 equation
   connect(supply.port, inlet.port_a);

@@ -5,7 +5,7 @@ model Muscle "Pneumatic artificial muscle (McKibben type, default FESTO DMSP-20-
   parameter Pneumo.Actuators.Data.DMSP20_200N data "Geometry and Tondu-Lopez fit of the muscle";
   parameter Pneumo.Types.MuscleForceModel forceModel = Pneumo.Types.MuscleForceModel.TonduLopez "Force model";
   parameter Pneumo.Actuators.Data.ThreeElementSerres2009 threeElement "Coefficients of the three-element model (forceModel = ThreeElement)";
-  parameter Pneumo.Actuators.Data.Seed32 seed "The seed's set (32) (forceModel = Seed32; non-physical)";
+  parameter Pneumo.Actuators.Data.ThreeElementSeedSet32 seedSet32 "Coefficients of the seed paper's set (32) of the three-element model (forceModel = ThreeElementSeedSet32; non-physical)";
   parameter String forceTable = "modelica://Pneumo/Actuators/DMSP20_200N_force.csv"
     "CSV map of the static force in N (forceModel = Table): rows gauge pressure in Pa, columns contraction (the shipped file is computed from the Tondu-Lopez fit: replace it with measured data)";
   parameter Pneumo.Types.AbsolutePressure p_ambient = 101325 "Ambient pressure, the reference of the gauge pressure (ISO 2533 sea level)";
@@ -61,11 +61,11 @@ equation
     B = 0;
     F_model = Pneumo.Functions.interpolateCsv2D(forceTable, p_gauge, eps);
   else
-    // The seed's set (32), P in bar gauge (non-physical)
-    K = noEvent(if p_gauge/1e5 <= seed.P_K then seed.K0_low + seed.K1_low*p_gauge/1e5 else seed.K0_high + seed.K1_high*p_gauge/1e5);
-    B = seed.B0_deflation + seed.B1_deflation*p_gauge/1e5
-      + (seed.B0_inflation + seed.B1_inflation*p_gauge/1e5 - seed.B0_deflation - seed.B1_deflation*p_gauge/1e5)*(1 + tanh(x_dot/seed.v_blend))/2;
-    F_model = seed.F0 + seed.F1*p_gauge/1e5 - K*x - B*x_dot;
+    // Three-element model with the seed paper's set (32), P in bar gauge (non-physical)
+    K = noEvent(if p_gauge/1e5 <= seedSet32.P_K then seedSet32.K0_low + seedSet32.K1_low*p_gauge/1e5 else seedSet32.K0_high + seedSet32.K1_high*p_gauge/1e5);
+    B = seedSet32.B0_deflation + seedSet32.B1_deflation*p_gauge/1e5
+      + (seedSet32.B0_inflation + seedSet32.B1_inflation*p_gauge/1e5 - seedSet32.B0_deflation - seedSet32.B1_deflation*p_gauge/1e5)*(1 + tanh(x_dot/seedSet32.v_blend))/2;
+    F_model = seedSet32.F0 + seedSet32.F1*p_gauge/1e5 - K*x - B*x_dot;
   end if;
   // A muscle pulls only
   tension = noEvent(max(F_model, 0));

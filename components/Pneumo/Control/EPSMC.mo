@@ -1,9 +1,9 @@
 within Pneumo.Control;
 block EPSMC "Extended proxy-based sliding mode control (the seed paper's eqs. 26-28)"
   /* Sliding manifolds with integral terms (seed eq. 26):
-       sigma_p = (dr - dp) + H (r - p) + I int(r - p)
+       sigma_p = (dr - w_p) + H (r - p) + I int(r - p)
      Proxy dynamics (seed eq. 28, second line; sgn replaced by a boundary layer):
-       m_p der(dp) = Gamma sat(sigma_p/phi) - Kp (p - y) + m_p ddr + m_p H (dr - dp) + m_p I (r - p)
+       m_p der(w_p) = Gamma sat(sigma_p/phi) - Kp (p - y) + m_p ddr + m_p H (dr - w_p) + m_p I (r - p)
      Torque command (seed eq. 27, f_c with b = 1/J and f = tau_model/J):
        u = J [Kp (p - y) + ddr + H (dr - dy) + I (r - y)] - tau_model
      which makes the joint follow der(dy) = Kp (p - y) + ddr + H (dr - dy) + I (r - y)
@@ -20,13 +20,13 @@ block EPSMC "Extended proxy-based sliding mode control (the seed paper's eqs. 26
   parameter Real phi(unit = "rad/s", min = 1e-12) = 0.01 "Boundary layer on sigma_p";
   parameter Pneumo.Types.Angle p_start = 0 "Initial proxy angle (start it at the initial joint angle)";
   Real p(unit = "rad", start = p_start, fixed = true) "Proxy angle";
-  Real dp(unit = "rad/s", start = 0, fixed = true) "Proxy velocity";
+  Real w_p(unit = "rad/s", start = 0, fixed = true) "Proxy angular velocity, der(p)";
   Real Ip(unit = "rad.s", start = 0, fixed = true) "Integral of r - p";
   Real sigma_p(unit = "rad/s") "Proxy sliding variable";
 equation
-  der(p) = dp;
+  der(p) = w_p;
   der(Ip) = r - p;
-  sigma_p = (dr - dp) + H*(r - p) + I*Ip;
-  m_p*der(dp) = Gamma*noEvent(min(max(sigma_p/phi, -1), 1)) - Kp*(p - y) + m_p*ddr + m_p*H*(dr - dp) + m_p*I*(r - p);
+  sigma_p = (dr - w_p) + H*(r - p) + I*Ip;
+  m_p*der(w_p) = Gamma*noEvent(min(max(sigma_p/phi, -1), 1)) - Kp*(p - y) + m_p*ddr + m_p*H*(dr - w_p) + m_p*I*(r - p);
   u = noEvent(min(max(J*(Kp*(p - y) + ddr + H*(dr - dy) + I*(r - y)) - tau_model, -u_max), u_max));
 end EPSMC;

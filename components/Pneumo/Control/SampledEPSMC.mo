@@ -1,10 +1,10 @@
 within Pneumo.Control;
 block SampledEPSMC "Extended proxy-based sliding mode control, sampled (semi-implicit Euler on the proxy)"
   /* The continuous law of EPSMC, with the proxy integrated once per sample:
-       sigma_k = (dr - dp_k-1) + H (r - p_k-1) + I Ip_k-1
-       dp_k = dp_k-1 + Ts/m_p [Gamma sat(sigma_k/phi) - Kp (p_k-1 - y) + m_p ddr
-                               + m_p H (dr - dp_k-1) + m_p I (r - p_k-1)]
-       p_k = p_k-1 + Ts dp_k,  Ip_k = Ip_k-1 + Ts (r - p_k)
+       sigma_k = (dr - w_p_k-1) + H (r - p_k-1) + I Ip_k-1
+       w_p_k = w_p_k-1 + Ts/m_p [Gamma sat(sigma_k/phi) - Kp (p_k-1 - y) + m_p ddr
+                                + m_p H (dr - w_p_k-1) + m_p I (r - p_k-1)]
+       p_k = p_k-1 + Ts w_p_k,  Ip_k = Ip_k-1 + Ts (r - p_k)
        u_k = J [Kp (p_k - y) + ddr + H (dr - dy) + I (r - y)] - tau_model, held until the next sample. */
   extends Pneumo.Control.PartialSampled;
   Pneumo.Interfaces.RealInput tau_model "Model-based torque acting on the joint besides u, N.m";
@@ -17,14 +17,14 @@ block SampledEPSMC "Extended proxy-based sliding mode control, sampled (semi-imp
   parameter Real phi(unit = "rad/s", min = 1e-12) = 0.01 "Boundary layer on sigma_p";
   parameter Pneumo.Types.Angle p_start = 0 "Initial proxy angle";
   discrete Real p(start = p_start) "Proxy angle (rad)";
-  discrete Real dp(start = 0) "Proxy velocity (rad/s)";
+  discrete Real w_p(start = 0) "Proxy angular velocity (rad/s)";
   discrete Real Ip(start = 0) "Integral of r - p (rad.s)";
   discrete Real sigma_p(start = 0) "Proxy sliding variable (rad/s)";
 equation
   when sample(t0, Ts) then
-    sigma_p = (dr - pre(dp)) + H*(r - pre(p)) + I*pre(Ip);
-    dp = pre(dp) + Ts/m_p*(Gamma*min(max(sigma_p/phi, -1), 1) - Kp*(pre(p) - y) + m_p*ddr + m_p*H*(dr - pre(dp)) + m_p*I*(r - pre(p)));
-    p = pre(p) + Ts*dp;
+    sigma_p = (dr - pre(w_p)) + H*(r - pre(p)) + I*pre(Ip);
+    w_p = pre(w_p) + Ts/m_p*(Gamma*min(max(sigma_p/phi, -1), 1) - Kp*(pre(p) - y) + m_p*ddr + m_p*H*(dr - pre(w_p)) + m_p*I*(r - pre(p)));
+    p = pre(p) + Ts*w_p;
     Ip = pre(Ip) + Ts*(r - p);
     u_held = min(max(J*(Kp*(p - y) + ddr + H*(dr - dy) + I*(r - y)) - tau_model, -u_max), u_max);
   end when;

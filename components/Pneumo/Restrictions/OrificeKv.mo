@@ -1,6 +1,6 @@
 within Pneumo.Restrictions;
 model OrificeKv "ISO 6358-1 restriction parametrised by a flow coefficient Kv (m3/h of water at 1 bar drop), matched to the VDI/VDE 2173 gas flow at the ISO nominal point"
-  extends Pneumo.Restrictions.OrificeISO6358(C = Kv*514/3600*rho_N*sqrt((p1_nominal - p2_nominal)/1e5*(p2_nominal/1e5)/(rho_N*T_nominal))/(Pneumo.Media.Air.rho0*p1_nominal*sqrt(Pneumo.Media.Air.T0/T_nominal)*(1 - ((p2_nominal/p1_nominal - b)/(1 - b))^2)^m));
+  extends Pneumo.Restrictions.OrificeISO6358(C = Kv*514/3600*rho_N*sqrt((p1_nominal - p2_nominal)/1e5*(p2_nominal/1e5)/(rho_N*T_nominal))/(Pneumo.Media.Air.rho0*p1_nominal*sqrt(Pneumo.Media.Air.T0/T_nominal)*(1 - ((p2_nominal/p1_nominal - b)/(1 - b))^2)^subsonicIndex));
   parameter Real Kv(unit = "m3/h", min = 0) = 0.085
     "Flow coefficient (0.085 m3/h gives C = 3.93e-9 m3/(s.Pa), about the MPYE-5-M5-010-B path; an example value, not a datasheet one)";
   parameter Pneumo.Types.AbsolutePressure p1_nominal = 7e5

@@ -5,7 +5,7 @@ partial model PartialOrificeISO6358 "ISO 6358-1:2013 flow law with laminar linea
     "Sonic conductance at full opening (0.4 dm3/(s.bar); with b = 0.3 gives about 100 l/min ANR at 7 bar to 6 bar absolute, the nominal flow of a FESTO MPYE-5-M5-010-B)";
   parameter Pneumo.Types.PressureRatio b = 0.3
     "Critical pressure ratio (typical of valves and fittings; an ideal nozzle would have 0.528)";
-  parameter Real m(unit = "1", min = 0) = 0.5
+  parameter Real subsonicIndex(unit = "1", min = 0) = 0.5
     "Subsonic index (ISO 6358-1 default 0.5, the elliptic law)";
   parameter Pneumo.Types.PressureRatio pr_lam = 0.999
     "Pressure ratio above which the flow is linearised in the pressure difference (must lie between b and 1)";
@@ -30,9 +30,9 @@ equation
   pr = p_dn/p_up;
   w = (pr - b)/(1 - b);
   // Value of the law at pr_lam (continuity of the laminar branch); parameters only, so no event
-  phi_lam = if pr_lam <= b then 1 else (1 - ((pr_lam - b)/(1 - b))^2)^m;
+  phi_lam = if pr_lam <= b then 1 else (1 - ((pr_lam - b)/(1 - b))^2)^subsonicIndex;
   // ISO 6358-1 flow function: choked, subsonic, laminar linearisation (continuous, no events)
-  phi = noEvent(if pr <= b then 1 elseif pr <= pr_lam then (1 - w^2)^m else phi_lam*(1 - pr)/(1 - pr_lam));
+  phi = noEvent(if pr <= b then 1 elseif pr <= pr_lam then (1 - w^2)^subsonicIndex else phi_lam*(1 - pr)/(1 - pr_lam));
   // Upstream temperature from the enthalpy of the gas flowing in (h = cp*T); inside the laminar
   // band |dp| < (1 - pr_lam) p_up the two sides are blended by a C1 step, so that T_up stays
   // continuous when the flow reverses

@@ -9,16 +9,16 @@ model Tube "Pneumatic tube or line: its gas volume between two ISO 6358-1 restri
   parameter Pneumo.Types.SonicConductance C = 1.992e-3*(3.14159265358979*d^2/4)/sqrt(1 + lambda*L/d)
     "Sonic conductance of the whole tube (default: ideal nozzle of the bore area, S = 5.02 C, reduced by friction; an estimate, measure or take from the maker's chart)";
   parameter Pneumo.Types.PressureRatio b = 0.3 "Critical pressure ratio of the tube (estimate)";
-  parameter Real m(unit = "1", min = 0) = 0.5 "Subsonic index (ISO 6358-1 default)";
+  parameter Real subsonicIndex(unit = "1", min = 0) = 0.5 "Subsonic index (ISO 6358-1 default)";
   parameter Pneumo.Types.Thermo thermo = Pneumo.Types.Thermo.Isothermal
     "Thermodynamics of the gas in the tube (isothermal: a thin tube exchanges heat fast)";
   parameter Pneumo.Types.AbsolutePressure p_start = 1e5 "Initial pressure in the tube";
   parameter Pneumo.Types.Temperature T_start = Pneumo.Media.Air.T0 "Initial (isothermal: constant) gas temperature";
   Pneumo.Types.MassFlowRate m_flow_a "Mass flow rate into the tube at port_a";
   Pneumo.Types.MassFlowRate m_flow_b "Mass flow rate into the tube at port_b";
-  Pneumo.Restrictions.OrificeISO6358 resistance_a(C = 1.41421356237310*C, b = b, m = m) "First half of the tube's resistance";
+  Pneumo.Restrictions.OrificeISO6358 resistance_a(C = 1.41421356237310*C, b = b, subsonicIndex = subsonicIndex) "First half of the tube's resistance";
   Pneumo.Chambers.VolumeTwoPort volume(V = 3.14159265358979*d^2/4*L, thermo = thermo, p_start = p_start, T_start = T_start) "Gas volume of the tube";
-  Pneumo.Restrictions.OrificeISO6358 resistance_b(C = 1.41421356237310*C, b = b, m = m) "Second half of the tube's resistance";
+  Pneumo.Restrictions.OrificeISO6358 resistance_b(C = 1.41421356237310*C, b = b, subsonicIndex = subsonicIndex) "Second half of the tube's resistance";
 equation
   // port_a - resistance - volume - resistance - port_b
   connect(port_a, resistance_a.port_a);

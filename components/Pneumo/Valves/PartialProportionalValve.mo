@@ -7,8 +7,8 @@ partial model PartialProportionalValve "Spool of a proportional closed-centre va
     "Nominal flow of one path, ANR at 7 bar to 6 bar absolute (100 l/min: FESTO MPYE-5-M5-010-B datasheet value, verify)";
   parameter Pneumo.Types.PressureRatio b = 0.3
     "Critical pressure ratio of a path (the datasheet gives only Qn: an assumed typical value, verify by measurement)";
-  parameter Real m(unit = "1", min = 0) = 0.5 "Subsonic index of a path (ISO 6358-1 default)";
-  parameter Pneumo.Types.SonicConductance C = Qn/(7e5*(1 - ((6/7 - b)/(1 - b))^2)^m)
+  parameter Real subsonicIndex(unit = "1", min = 0) = 0.5 "Subsonic index of a path (ISO 6358-1 default)";
+  parameter Pneumo.Types.SonicConductance C = Qn/(7e5*(1 - ((6/7 - b)/(1 - b))^2)^subsonicIndex)
     "Sonic conductance of a fully open path, from Qn (= 3.93e-9 m3/(s.Pa) with the defaults)";
   parameter Pneumo.Types.Frequency f_spool = 125
     "Natural frequency of the spool (FESTO MPYE-5-M5-010-B datasheet critical frequency 125 Hz, verify; the phase of a second-order system is -90 deg at its natural frequency)";

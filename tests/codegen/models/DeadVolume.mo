@@ -7,9 +7,9 @@
    the mode and follows the slow opening (tests/codegen). */
 model DeadVolume "0.2 cm3 dead volume between a valve from a 7 bar supply and an outlet to the atmosphere"
   Pneumo.Sources.FixedPressure supply(p = 7e5) "Supply, 7 bar absolute";
-  Pneumo.Restrictions.VariableOrificeISO6358 valve(C = 4e-9, b = 0.3, m = 0.5) "The valve";
+  Pneumo.Restrictions.VariableOrificeISO6358 valve(C = 4e-9, b = 0.3, subsonicIndex = 0.5) "The valve";
   Pneumo.Chambers.Volume dead(V = 2e-7, p_start = 101325) "Dead volume, 0.2 cm3, at ambient pressure at the start";
-  Pneumo.Restrictions.OrificeISO6358 outlet(C = 2e-9, b = 0.3, m = 0.5) "Outlet restriction";
+  Pneumo.Restrictions.OrificeISO6358 outlet(C = 2e-9, b = 0.3, subsonicIndex = 0.5) "Outlet restriction";
   Pneumo.Sources.Atmosphere atmosphere "Ambient air";
 equation
   // The valve opens linearly from t = 10 ms to t = 30 ms

@@ -1,11 +1,11 @@
 within Pneumo.Valves;
-model ProportionalValve3Way "The 5/3 proportional valve used on one work port (B plugged), as for a muscle: supply P, work port A, exhaust R; two metered ISO 6358-1 paths"
+model ProportionalValve53As33 "The 5/3 proportional valve used as a 3/3 valve (work port B plugged), as for a muscle: supply P, work port A, exhaust R; two metered ISO 6358-1 paths"
   extends Pneumo.Valves.PartialProportionalValve;
   Pneumo.Interfaces.GasPort port_P "Supply (port 1)";
   Pneumo.Interfaces.GasPort port_A "Work port A (port 4; fed at u > 5 V, vented at u < 5 V)";
   Pneumo.Interfaces.GasPort port_R "Exhaust (port 5)";
-  Pneumo.Restrictions.VariableOrificeISO6358 pathPA(C = C, b = b, m = m) "Supply to A";
-  Pneumo.Restrictions.VariableOrificeISO6358 pathAR(C = C, b = b, m = m) "A to exhaust";
+  Pneumo.Restrictions.VariableOrificeISO6358 pathPA(C = C, b = b, subsonicIndex = subsonicIndex) "Supply to A";
+  Pneumo.Restrictions.VariableOrificeISO6358 pathAR(C = C, b = b, subsonicIndex = subsonicIndex) "A to exhaust";
 equation
   connect(port_P, pathPA.port_a);
   connect(pathPA.port_b, port_A);
@@ -13,4 +13,4 @@ equation
   connect(pathAR.port_b, port_R);
   pathPA.u = a_plus;
   pathAR.u = a_minus;
-end ProportionalValve3Way;
+end ProportionalValve53As33;
