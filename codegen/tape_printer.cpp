@@ -1,5 +1,6 @@
 #include "codegen/tape_printer.h"
 
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -73,143 +74,32 @@ std::string TapePrinter::expression(const sym::Tape& tape, const sym::Instr& in,
   const std::string a = slot[in.a];
   const std::string b = sym::arity(in.op) >= 2 || sym::isTableOp(in.op) ? slot[in.b] : "";
   const std::string c = sym::arity(in.op) >= 3 && !sym::isTableOp(in.op) ? slot[in.c] : "";
+  const sym::OpInfo& info = sym::opInfo(in.op);
+  if (sym::isTableOp(in.op)) {
+    const sym::Table* t = tape.tables().at(in.c).get();
+    return "pneumo::rt::tableEval(" + tables_.name(t) + ", " + std::to_string(info.tableKernel) +
+           ", " + a + ", " + (info.arity == 2 ? b : std::string("0.0")) + ")";
+  }
+  if (info.family == sym::OpFamily::Leaf) throw std::logic_error("codegen: leaf handled above");
+  // The op's C++ spelling (the expression the interpreter evaluates, ops.h) with the operands
+  // a, b, c replaced by their expressions.
   std::string e;
-  switch (in.op) {
-    case Op::Neg:
-      e = "-" + a;
-      break;
-    case Op::Add:
-      e = a + " + " + b;
-      break;
-    case Op::Sub:
-      e = a + " - " + b;
-      break;
-    case Op::Mul:
-      e = a + " * " + b;
-      break;
-    case Op::Div:
-      e = a + " / " + b;
-      break;
-    case Op::Pow:
-      e = "pneumo::rt::tpow(" + a + ", " + b + ")";
-      break;
-    case Op::Sqrt:
-      e = "std::sqrt(" + a + ")";
-      break;
-    case Op::Exp:
-      e = "std::exp(" + a + ")";
-      break;
-    case Op::Log:
-      e = "std::log(" + a + ")";
-      break;
-    case Op::Log10:
-      e = "std::log10(" + a + ")";
-      break;
-    case Op::Sin:
-      e = "std::sin(" + a + ")";
-      break;
-    case Op::Cos:
-      e = "std::cos(" + a + ")";
-      break;
-    case Op::Tan:
-      e = "std::tan(" + a + ")";
-      break;
-    case Op::Asin:
-      e = "std::asin(" + a + ")";
-      break;
-    case Op::Acos:
-      e = "std::acos(" + a + ")";
-      break;
-    case Op::Atan:
-      e = "std::atan(" + a + ")";
-      break;
-    case Op::Sinh:
-      e = "std::sinh(" + a + ")";
-      break;
-    case Op::Cosh:
-      e = "std::cosh(" + a + ")";
-      break;
-    case Op::Tanh:
-      e = "std::tanh(" + a + ")";
-      break;
-    case Op::Abs:
-      e = "std::fabs(" + a + ")";
-      break;
-    case Op::Sign:
-      e = "pneumo::rt::tsign(" + a + ")";
-      break;
-    case Op::Floor:
-      e = "std::floor(" + a + ")";
-      break;
-    case Op::Ceil:
-      e = "std::ceil(" + a + ")";
-      break;
-    case Op::Atan2:
-      e = "std::atan2(" + a + ", " + b + ")";
-      break;
-    case Op::Min:
-      e = "pneumo::rt::tmin(" + a + ", " + b + ")";
-      break;
-    case Op::Max:
-      e = "pneumo::rt::tmax(" + a + ", " + b + ")";
-      break;
-    case Op::PositiveMax:
-      e = "pneumo::rt::tpositivemax(" + a + ", " + b + ")";
-      break;
-    case Op::Lt:
-      e = "(" + a + " < " + b + " ? 1.0 : 0.0)";
-      break;
-    case Op::Le:
-      e = "(" + a + " <= " + b + " ? 1.0 : 0.0)";
-      break;
-    case Op::Gt:
-      e = "(" + a + " > " + b + " ? 1.0 : 0.0)";
-      break;
-    case Op::Ge:
-      e = "(" + a + " >= " + b + " ? 1.0 : 0.0)";
-      break;
-    case Op::Eq:
-      e = "(" + a + " == " + b + " ? 1.0 : 0.0)";
-      break;
-    case Op::Ne:
-      e = "(" + a + " != " + b + " ? 1.0 : 0.0)";
-      break;
-    case Op::And:
-      e = "(" + a + " != 0.0 && " + b + " != 0.0 ? 1.0 : 0.0)";
-      break;
-    case Op::Or:
-      e = "(" + a + " != 0.0 || " + b + " != 0.0 ? 1.0 : 0.0)";
-      break;
-    case Op::Not:
-      e = "(" + a + " == 0.0 ? 1.0 : 0.0)";
-      break;
-    case Op::IfElse:
-      e = "(" + a + " != 0.0 ? " + b + " : " + c + ")";
-      break;
-    // homotopy(actual, simplified) is the actual expression outside the initialisation's
-    // continuation.
-    case Op::Homotopy:
-      e = a;
-      break;
-    case Op::Table1D:
-    case Op::Table1DSlope:
-    case Op::Table2D:
-    case Op::Table2DdX:
-    case Op::Table2DdY:
-    case Op::Table2DdXY: {
-      const sym::Table* t = tape.tables().at(in.c).get();
-      const int kind = in.op == Op::Table1D || in.op == Op::Table2D          ? 0
-                       : in.op == Op::Table1DSlope || in.op == Op::Table2DdX ? 1
-                       : in.op == Op::Table2DdY                              ? 2
-                                                                             : 3;
-      const bool twoD = in.op != Op::Table1D && in.op != Op::Table1DSlope;
-      e = "pneumo::rt::tableEval(" + tables_.name(t) + ", " + std::to_string(kind) + ", " + a +
-          ", " + (twoD ? b : std::string("0.0")) + ")";
-      break;
+  const char* p = info.cpp;
+  while (*p != '\0') {
+    const bool startsName = std::isalpha(static_cast<unsigned char>(*p)) || *p == '_';
+    if (!startsName) {
+      // A number's digits, exponent letters included, are not names.
+      const bool number = std::isdigit(static_cast<unsigned char>(*p)) != 0;
+      do {
+        e += *p++;
+      } while (number && (std::isalnum(static_cast<unsigned char>(*p)) || *p == '.'));
+      continue;
     }
-    case Op::Const:
-    case Op::Symbol:
-      throw std::logic_error("codegen: leaf handled above");
+    const char* end = p;
+    while (std::isalnum(static_cast<unsigned char>(*end)) || *end == '_' || *end == ':') ++end;
+    const std::string name(p, end);
+    e += name == "a" ? a : name == "b" ? b : name == "c" ? c : name;
+    p = end;
   }
   return e;
 }

@@ -16,7 +16,6 @@
 namespace pneumo::units {
 
 using sym::Ex;
-using sym::Op;
 using sym::SymbolId;
 
 // --- Checking a flat model ----------------------------------------------------
@@ -386,86 +385,60 @@ class Checker {
     const sym::Node& n = g_.node(e);
     auto operand = [this](Ex x) { return memo(x); };
     auto operands = [&n] { return std::string("the operands of '") + sym::opName(n.op) + "'"; };
-    switch (n.op) {
-      case Op::Const:
+    // The op's unit rule (the UNIT column of engine/sym/ops.h).
+    switch (sym::opInfo(n.op).unit) {
+      case sym::UnitRule::None:
         return std::nullopt;
-      case Op::Symbol:
+      case sym::UnitRule::OfSymbol:
         return symbolDim(n.symbol);
-      case Op::Neg:
-      case Op::Abs:
-      case Op::Floor:
-      case Op::Ceil:
+      case sym::UnitRule::SameAsOperand:
         return operand(n.a);
-      case Op::Sign:
+      case sym::UnitRule::Dimensionless:
         return Dimension::dimensionless();
-      case Op::Add:
-      case Op::Sub:
+      case sym::UnitRule::SameOperands:
         return unify(operand(n.a), operand(n.b), operands, e);
-      case Op::Min:
-      case Op::Max:
-      case Op::PositiveMax:
+      case sym::UnitRule::SameArguments:
         return unify(
             operand(n.a), operand(n.b),
             [&] { return std::string("the arguments of ") + sym::opName(n.op); }, e);
-      case Op::Homotopy:
+      case sym::UnitRule::SameArgumentsDimensionless:
+        unify(
+            operand(n.a), operand(n.b),
+            [&] { return std::string("the arguments of ") + sym::opName(n.op); }, e);
+        return Dimension::dimensionless();
+      case sym::UnitRule::SameHomotopyArguments:
         return unify(
             operand(n.a), operand(n.b),
             [] { return std::string("the actual and simplified arguments of homotopy"); }, e);
-      case Op::IfElse:
+      case sym::UnitRule::SameBranches:
         return unify(
             operand(n.b), operand(n.c),
             [] { return std::string("the branches of the if-expression"); }, e);
-      case Op::Lt:
-      case Op::Le:
-      case Op::Gt:
-      case Op::Ge:
-      case Op::Eq:
-      case Op::Ne:
+      case sym::UnitRule::ComparedOperands:
         unify(operand(n.a), operand(n.b), operands, e);
         return std::nullopt;
-      case Op::And:
-      case Op::Or:
-      case Op::Not:
-        return std::nullopt;
-      case Op::Mul: {
+      case sym::UnitRule::Product: {
         Dim a = operand(n.a), b = operand(n.b);
         if (!a || !b) return std::nullopt;
         return *a * *b;
       }
-      case Op::Div: {
+      case sym::UnitRule::Quotient: {
         Dim a = operand(n.a), b = operand(n.b);
         if (!a || !b) return std::nullopt;
         return *a / *b;
       }
-      case Op::Pow:
+      case sym::UnitRule::Power:
         return power(e, n);
-      case Op::Sqrt: {
+      case sym::UnitRule::SquareRoot: {
         Dim a = operand(n.a);
         if (!a) return std::nullopt;
         return a->pow(Rational(1, 2));
       }
-      case Op::Atan2:
-        unify(
-            operand(n.a), operand(n.b), [] { return std::string("the arguments of atan2"); }, e);
-        return Dimension::dimensionless();
-      case Op::Exp:
-      case Op::Log:
-      case Op::Log10:
-      case Op::Sin:
-      case Op::Cos:
-      case Op::Tan:
-      case Op::Asin:
-      case Op::Acos:
-      case Op::Atan:
-      case Op::Sinh:
-      case Op::Cosh:
-      case Op::Tanh:
+      case sym::UnitRule::DimensionlessArgument:
         requireDimensionless(operand(n.a), e, sym::opName(n.op));
         return Dimension::dimensionless();
-      default:
-        // Table lookups (their data carry no units) and any later op: a wildcard.
-        return std::nullopt;
     }
+    return std::nullopt;
   }
 
   // base ^ exponent: a constant exponent scales the base's dimension.

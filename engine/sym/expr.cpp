@@ -16,226 +16,26 @@ namespace pneumo::sym {
 
 namespace {
 
-constexpr const char* kOpNames[] = {
-    "const", "symbol", "-",    "+",     "-",    "*",     "/",    "^",    "sqrt", "exp",
-    "log",   "log10",  "sin",  "cos",   "tan",  "asin",  "acos", "atan", "sinh", "cosh",
-    "tanh",  "abs",    "sign", "floor", "ceil", "atan2", "min",  "max",  "positiveMax",
-    "<",     "<=",     ">",    ">=",    "==",   "<>",    "and",  "or",   "not",  "if",   "homotopy",
-    "table1D", "table1DSlope", "table2D", "table2DdX", "table2DdY", "table2DdXY",
-};
-static_assert(std::size(kOpNames) == static_cast<std::size_t>(Op::Table2DdXY) + 1);
-
-bool isCommutative(Op op) {
-  switch (op) {
-    case Op::Add:
-    case Op::Mul:
-    case Op::Eq:
-    case Op::Ne:
-    case Op::And:
-    case Op::Or:
-      return true;
-    default:
-      return false;
-  }
-}
-
-// Bit i is set when the derivative of the op needs the derivative of operand i.
-unsigned diffOperandMask(Op op) {
-  switch (op) {
-    case Op::Const:
-    case Op::Symbol:
-    case Op::Sign:
-    case Op::Floor:
-    case Op::Ceil:
-    case Op::Lt:
-    case Op::Le:
-    case Op::Gt:
-    case Op::Ge:
-    case Op::Eq:
-    case Op::Ne:
-    case Op::And:
-    case Op::Or:
-    case Op::Not:
-    case Op::Table1DSlope:
-    case Op::Table2DdXY:
-      return 0u;
-    case Op::Table2DdX:
-      return 2u;
-    case Op::Table2DdY:
-      return 1u;
-    case Op::IfElse:
-      return 6u;
-    default:
-      return arity(op) == 1 ? 1u : 3u;
-  }
-}
-
-// Derivative of e = n.op(n.a, n.b, n.c) from the operand derivatives da, db, dc.
+// Derivative of e = n.op(n.a, n.b, n.c) from the operand derivatives da, db, dc: the
+// DERIVATIVE column of the op table (ops.h).
 Ex chainRule(Graph& g, Ex e, const Node& n, Ex da, Ex db, Ex dc) {
   const Ex a = n.a, b = n.b;
+  const std::uint32_t t = n.symbol;
   switch (n.op) {
-    case Op::Neg:
-      return g.neg(da);
-    case Op::Add:
-      return g.add(da, db);
-    case Op::Sub:
-      return g.sub(da, db);
-    case Op::Mul:
-      return g.add(g.mul(da, b), g.mul(a, db));
-    case Op::Div:
-      return g.div(g.sub(da, g.mul(e, db)), b);
-    case Op::Pow:
-      // Power rule when the exponent is locally constant (also valid for a < 0).
-      if (g.isZero(db)) return g.mul(g.mul(b, g.pow(a, g.sub(b, g.one()))), da);
-      if (g.isZero(da)) return g.mul(g.mul(e, g.make(Op::Log, a)), db);
-      return g.mul(e, g.add(g.mul(db, g.make(Op::Log, a)), g.div(g.mul(b, da), a)));
-    case Op::Sqrt:
-      return g.div(da, g.mul(g.constant(2.0), e));
-    case Op::Exp:
-      return g.mul(e, da);
-    case Op::Log:
-      return g.div(da, a);
-    case Op::Log10:
-      return g.div(da, g.mul(a, g.constant(std::numbers::ln10)));
-    case Op::Sin:
-      return g.mul(g.make(Op::Cos, a), da);
-    case Op::Cos:
-      return g.neg(g.mul(g.make(Op::Sin, a), da));
-    case Op::Tan:
-      return g.mul(g.add(g.one(), g.mul(e, e)), da);
-    case Op::Asin:
-      return g.div(da, g.make(Op::Sqrt, g.sub(g.one(), g.mul(a, a))));
-    case Op::Acos:
-      return g.neg(g.div(da, g.make(Op::Sqrt, g.sub(g.one(), g.mul(a, a)))));
-    case Op::Atan:
-      return g.div(da, g.add(g.one(), g.mul(a, a)));
-    case Op::Sinh:
-      return g.mul(g.make(Op::Cosh, a), da);
-    case Op::Cosh:
-      return g.mul(g.make(Op::Sinh, a), da);
-    case Op::Tanh:
-      return g.mul(g.sub(g.one(), g.mul(e, e)), da);
-    case Op::Abs:
-      return g.mul(g.make(Op::Sign, a), da);
-    case Op::Atan2:
-      // atan2(y, x): (x dy - y dx) / (x^2 + y^2).
-      return g.div(g.sub(g.mul(b, da), g.mul(a, db)), g.add(g.mul(a, a), g.mul(b, b)));
-    case Op::Min:
-      return g.ifElse(g.make(Op::Lt, a, b), da, db);
-    // At a tie max follows its first operand and min its second, so that
-    // max(a, b) - min(a, b) differentiates like a - b (as in an orifice's p_up - p_dn).
-    case Op::Max:
-      return g.ifElse(g.make(Op::Ge, a, b), da, db);
-    // d/dx = w/r and d/deps = eps/(2 r) with r = sqrt(x^2 + eps^2): exact on both branches,
-    // without the cancellation of (1 + x/r)/2 for x < 0.
-    case Op::PositiveMax: {
-      Ex r = g.make(Op::Sqrt, g.add(g.mul(a, a), g.mul(b, b)));
-      return g.div(g.add(g.mul(e, da), g.mul(g.mul(g.constant(0.5), b), db)), r);
-    }
-    case Op::IfElse:
-      return g.ifElse(a, db, dc);
-    case Op::Homotopy:
-      return g.make(Op::Homotopy, da, db);
-    // Piecewise-linear (bilinear) tables: their slopes are tables too.
-    case Op::Table1D:
-      return g.mul(g.lookup(Op::Table1DSlope, n.symbol, a), da);
-    case Op::Table2D:
-      return g.add(g.mul(g.lookup(Op::Table2DdX, n.symbol, a, b), da),
-                   g.mul(g.lookup(Op::Table2DdY, n.symbol, a, b), db));
-    case Op::Table2DdX:
-      return g.mul(g.lookup(Op::Table2DdXY, n.symbol, a, b), db);
-    case Op::Table2DdY:
-      return g.mul(g.lookup(Op::Table2DdXY, n.symbol, a, b), da);
-    case Op::Table1DSlope:
-    case Op::Table2DdXY:
-      return g.zero();
-    case Op::Const:
-    case Op::Symbol:
-    case Op::Sign:
-    case Op::Floor:
-    case Op::Ceil:
-    case Op::Lt:
-    case Op::Le:
-    case Op::Gt:
-    case Op::Ge:
-    case Op::Eq:
-    case Op::Ne:
-    case Op::And:
-    case Op::Or:
-    case Op::Not:
-      break;
+#define PNEUMO_SYM_DIFF_CASE(NAME, ARITY, TEXT, FAMILY, COMM, DMASK, PRINT, PREC, LMIN, RMIN, \
+                             PTEXT, UNIT, EVAL, DIFF)                                         \
+  case Op::NAME:                                                                              \
+    return (DIFF);
+    PNEUMO_SYM_OPS(PNEUMO_SYM_DIFF_CASE)
+#undef PNEUMO_SYM_DIFF_CASE
   }
-  // Leaves, piecewise-constant ops, relations and logic.
   return g.zero();
 }
 
-// Binding strength of a node's text: 8 primary, 7 ^, 6 * and /, 5 + - and
-// unary minus, 4 relations, 3 not, 2 and, 1 or, 0 if-expression.
+// Binding strength of a node's text (ops.h); a negative constant prints as a unary minus.
 int precedence(const Node& n) {
-  switch (n.op) {
-    case Op::Const:
-      return std::signbit(n.value) ? 5 : 8;
-    case Op::Neg:
-    case Op::Add:
-    case Op::Sub:
-      return 5;
-    case Op::Mul:
-    case Op::Div:
-      return 6;
-    case Op::Pow:
-      return 7;
-    case Op::Not:
-      return 3;
-    case Op::And:
-      return 2;
-    case Op::Or:
-      return 1;
-    case Op::IfElse:
-      return 0;
-    default:
-      return isRelation(n.op) ? 4 : 8;
-  }
-}
-
-// Text of an infix operator (null for other ops) and the least precedence its
-// operands may have without parentheses (Modelica: ^ takes primaries, and
-// relations do not chain).
-struct Infix {
-  const char* text;
-  int leftMin, rightMin;
-};
-
-Infix infix(Op op) {
-  switch (op) {
-    case Op::Add:
-      return {" + ", 5, 6};
-    case Op::Sub:
-      return {" - ", 5, 6};
-    case Op::Mul:
-      return {"*", 6, 7};
-    case Op::Div:
-      return {"/", 6, 7};
-    case Op::Pow:
-      return {"^", 8, 8};
-    case Op::Lt:
-      return {" < ", 5, 5};
-    case Op::Le:
-      return {" <= ", 5, 5};
-    case Op::Gt:
-      return {" > ", 5, 5};
-    case Op::Ge:
-      return {" >= ", 5, 5};
-    case Op::Eq:
-      return {" == ", 5, 5};
-    case Op::Ne:
-      return {" <> ", 5, 5};
-    case Op::And:
-      return {" and ", 2, 3};
-    case Op::Or:
-      return {" or ", 1, 2};
-    default:
-      return {nullptr, 0, 0};
-  }
+  if (n.op == Op::Const) return std::signbit(n.value) ? 5 : 8;
+  return opInfo(n.op).precedence;
 }
 
 // Shortest text that reads back as the same double.
@@ -246,47 +46,6 @@ void appendNumber(std::string& out, double v) {
 }
 
 }  // namespace
-
-int arity(Op op) {
-  switch (op) {
-    case Op::Const:
-    case Op::Symbol:
-      return 0;
-    case Op::Atan2:
-    case Op::Homotopy:
-    case Op::Table2D:
-    case Op::Table2DdX:
-    case Op::Table2DdY:
-    case Op::Table2DdXY:
-    case Op::Min:
-    case Op::Max:
-    case Op::PositiveMax:
-    case Op::Add:
-    case Op::Sub:
-    case Op::Mul:
-    case Op::Div:
-    case Op::Pow:
-    case Op::Lt:
-    case Op::Le:
-    case Op::Gt:
-    case Op::Ge:
-    case Op::Eq:
-    case Op::Ne:
-    case Op::And:
-    case Op::Or:
-      return 2;
-    case Op::IfElse:
-      return 3;
-    default:
-      return 1;
-  }
-}
-
-const char* opName(Op op) { return kOpNames[static_cast<std::size_t>(op)]; }
-
-bool isRelation(Op op) { return op >= Op::Lt && op <= Op::Ne; }
-
-bool isTableOp(Op op) { return op >= Op::Table1D && op <= Op::Table2DdXY; }
 
 std::size_t Graph::NodeHash::operator()(const Node& n) const {
   std::uint64_t h = static_cast<std::uint64_t>(n.op);
@@ -327,7 +86,8 @@ Ex Graph::make(Op op, Ex a) {
 Ex Graph::make(Op op, Ex a, Ex b) {
   if (arity(op) != 2) throw std::invalid_argument(std::string("sym: not binary: ") + opName(op));
   // Commutative operands in canonical order: constants first, then by id.
-  if (isCommutative(op) && std::pair(!isConst(b), b) < std::pair(!isConst(a), a)) std::swap(a, b);
+  if (opInfo(op).commutative && std::pair(!isConst(b), b) < std::pair(!isConst(a), a))
+    std::swap(a, b);
   return fold(op, a, b, 0);
 }
 
@@ -440,7 +200,7 @@ Ex Graph::diff(Ex e, SymbolId wrt) {
     }
     const Node n = nodes_[x];
     const Ex operands[3] = {n.a, n.b, n.c};
-    const unsigned mask = diffOperandMask(n.op);
+    const unsigned mask = opInfo(n.op).diffOperands;
     if (!expanded) {
       stack.back().second = true;
       for (int i = 2; i >= 0; --i) {
@@ -648,38 +408,42 @@ std::string Graph::toString(Ex e, const std::function<std::string(SymbolId)>& sy
       seq.push_back({nullptr, x, precedence(nodes_[x]) < minPrec});
     };
     if (item.parens) text("(");
-    if (const Infix in = infix(n.op); in.text) {
-      operand(n.a, in.leftMin);
-      text(in.text);
-      operand(n.b, in.rightMin);
-    } else if (n.op == Op::Neg) {
-      text("-");
-      operand(n.a, 6);
-    } else if (n.op == Op::Not) {
-      text("not ");
-      operand(n.a, 4);
-    } else if (n.op == Op::IfElse) {
-      text("if ");
-      operand(n.a, 0);
-      text(" then ");
-      operand(n.b, 0);
-      text(" else ");
-      operand(n.c, 0);
-    } else {
-      text(opName(n.op));
-      // A lookup shows which table it reads.
-      if (isTableOp(n.op)) {
-        text("[");
-        text(table(n.symbol).label.c_str());
-        text("]");
-      }
-      text("(");
-      operand(n.a, 0);
-      if (arity(n.op) == 2) {
-        text(", ");
+    const OpInfo& info = opInfo(n.op);
+    switch (info.print) {
+      case PrintForm::Infix:
+        operand(n.a, info.leftMin);
+        text(info.printText);
+        operand(n.b, info.rightMin);
+        break;
+      case PrintForm::Prefix:
+        text(info.printText);
+        operand(n.a, info.leftMin);
+        break;
+      case PrintForm::Conditional:
+        text("if ");
+        operand(n.a, 0);
+        text(" then ");
         operand(n.b, 0);
-      }
-      text(")");
+        text(" else ");
+        operand(n.c, 0);
+        break;
+      case PrintForm::Call:
+      case PrintForm::Leaf:
+        text(info.name);
+        // A lookup shows which table it reads.
+        if (isTableOp(n.op)) {
+          text("[");
+          text(table(n.symbol).label.c_str());
+          text("]");
+        }
+        text("(");
+        operand(n.a, 0);
+        if (info.arity == 2) {
+          text(", ");
+          operand(n.b, 0);
+        }
+        text(")");
+        break;
     }
     if (item.parens) text(")");
     stack.insert(stack.end(), seq.rbegin(), seq.rend());

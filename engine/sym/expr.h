@@ -14,6 +14,8 @@
 #include <unordered_map>
 #include <vector>
 
+#include "engine/sym/ops.h"
+
 namespace pneumo::sym {
 
 // Node identifier inside one Graph.
@@ -21,76 +23,7 @@ using Ex = std::uint32_t;
 // Caller-chosen identifier of a leaf symbol.
 using SymbolId = std::uint32_t;
 
-enum class Op : std::uint8_t {
-  // Leaves.
-  Const,
-  Symbol,
-  // Arithmetic.
-  Neg,
-  Add,
-  Sub,
-  Mul,
-  Div,
-  Pow,
-  // Elementary functions of one argument.
-  Sqrt,
-  Exp,
-  Log,
-  Log10,
-  Sin,
-  Cos,
-  Tan,
-  Asin,
-  Acos,
-  Atan,
-  Sinh,
-  Cosh,
-  Tanh,
-  Abs,
-  Sign,
-  Floor,
-  Ceil,
-  // Functions of two arguments.
-  Atan2,
-  Min,
-  Max,
-  // positiveMax(x, eps): a smooth max(x, 0), (x + sqrt(x^2 + eps^2))/2, the flow weight of
-  // Modelica's stream mixing (written eps^2/(2 (sqrt(x^2 + eps^2) - x)) for x < 0, where the
-  // sum would cancel).
-  PositiveMax,
-  // Relations and logic: values are 1.0 (true) or 0.0 (false).
-  Lt,
-  Le,
-  Gt,
-  Ge,
-  Eq,
-  Ne,
-  And,
-  Or,
-  Not,
-  // a != 0 ? b : c
-  IfElse,
-  // homotopy(actual = a, simplified = b): a, except inside initialisation homotopy.
-  Homotopy,
-  // Table lookups: Node::symbol holds the table index (see Graph::addTable).
-  Table1D,       // y(a)
-  Table1DSlope,  // dy/da
-  Table2D,       // z(a, b)
-  Table2DdX,     // dz/da
-  Table2DdY,     // dz/db
-  Table2DdXY,    // d2z/da db
-};
-
 struct Table;
-
-// Number of operands an op takes (0 for leaves).
-int arity(Op op);
-// Printable name of an op ("sin", "+", ...).
-const char* opName(Op op);
-// True for the relations Lt..Ne.
-bool isRelation(Op op);
-// True for the table lookups Table1D..Table2DdXY.
-bool isTableOp(Op op);
 
 struct Node {
   Op op = Op::Const;

@@ -15,96 +15,17 @@ namespace pneumo::sym {
 
 namespace {
 
-// The numeric semantics of every op, forced inline so the tape loop is a
-// single switch without calls.
+// The numeric semantics of every value op (the EVAL column of ops.h), forced inline so that
+// each op's code in the interpreter is the one operation, without calls.
 [[gnu::always_inline]] inline double apply(Op op, double a, double b, double c) {
   switch (op) {
-    case Op::Neg:
-      return -a;
-    case Op::Add:
-      return a + b;
-    case Op::Sub:
-      return a - b;
-    case Op::Mul:
-      return a * b;
-    case Op::Div:
-      return a / b;
-    // The ops with more to them than one C++ operation share the generated code's definitions.
-    case Op::Pow:
-      return rt::tpow(a, b);
-    case Op::Sqrt:
-      return std::sqrt(a);
-    case Op::Exp:
-      return std::exp(a);
-    case Op::Log:
-      return std::log(a);
-    case Op::Log10:
-      return std::log10(a);
-    case Op::Sin:
-      return std::sin(a);
-    case Op::Cos:
-      return std::cos(a);
-    case Op::Tan:
-      return std::tan(a);
-    case Op::Asin:
-      return std::asin(a);
-    case Op::Acos:
-      return std::acos(a);
-    case Op::Atan:
-      return std::atan(a);
-    case Op::Sinh:
-      return std::sinh(a);
-    case Op::Cosh:
-      return std::cosh(a);
-    case Op::Tanh:
-      return std::tanh(a);
-    case Op::Abs:
-      return std::fabs(a);
-    case Op::Sign:
-      return rt::tsign(a);
-    case Op::Floor:
-      return std::floor(a);
-    case Op::Ceil:
-      return std::ceil(a);
-    case Op::Atan2:
-      return std::atan2(a, b);
-    case Op::Homotopy:
-      return a;
-    // Ties pick b (as the derivative does).
-    case Op::Min:
-      return rt::tmin(a, b);
-    case Op::Max:
-      return rt::tmax(a, b);
-    case Op::PositiveMax:
-      return rt::tpositivemax(a, b);
-    case Op::Lt:
-      return a < b ? 1.0 : 0.0;
-    case Op::Le:
-      return a <= b ? 1.0 : 0.0;
-    case Op::Gt:
-      return a > b ? 1.0 : 0.0;
-    case Op::Ge:
-      return a >= b ? 1.0 : 0.0;
-    case Op::Eq:
-      return a == b ? 1.0 : 0.0;
-    case Op::Ne:
-      return a != b ? 1.0 : 0.0;
-    case Op::And:
-      return a != 0.0 && b != 0.0 ? 1.0 : 0.0;
-    case Op::Or:
-      return a != 0.0 || b != 0.0 ? 1.0 : 0.0;
-    case Op::Not:
-      return a == 0.0 ? 1.0 : 0.0;
-    case Op::IfElse:
-      return a != 0.0 ? b : c;
-    case Op::Const:
-    case Op::Symbol:
-    case Op::Table1D:
-    case Op::Table1DSlope:
-    case Op::Table2D:
-    case Op::Table2DdX:
-    case Op::Table2DdY:
-    case Op::Table2DdXY:
+#define PNEUMO_TAPE_APPLY_CASE(NAME, ARITY, TEXT, FAMILY, COMM, DMASK, PRINT, PREC, LMIN, RMIN, \
+                               PTEXT, UNIT, EVAL, DIFF)                                         \
+  case Op::NAME:                                                                                \
+    return (EVAL);
+    PNEUMO_SYM_VALUE_OPS(PNEUMO_TAPE_APPLY_CASE)
+#undef PNEUMO_TAPE_APPLY_CASE
+    default:
       break;
   }
   throw std::invalid_argument(std::string("sym: applyOp needs operands only: ") + opName(op));
@@ -331,17 +252,11 @@ void Tape::evalCached(const double* const* inputs, double* outputs, TapeCache& c
   evalCached(inputs, outputs, cache, 0);
 }
 
-// The ops apply() computes, and the table lookups, each list in enum order.
+// The ops apply() computes, and the table lookups: the rows of ops.h, of which the macros
+// applied to them below read the first column, the op's name.
 // clang-format off
-#define PNEUMO_TAPE_APPLY_OPS(X)                                                            \
-  X(Neg) X(Add) X(Sub) X(Mul) X(Div) X(Pow)                                                 \
-  X(Sqrt) X(Exp) X(Log) X(Log10) X(Sin) X(Cos) X(Tan) X(Asin) X(Acos) X(Atan)               \
-  X(Sinh) X(Cosh) X(Tanh) X(Abs) X(Sign) X(Floor) X(Ceil)                                   \
-  X(Atan2) X(Min) X(Max) X(PositiveMax)                                                     \
-  X(Lt) X(Le) X(Gt) X(Ge) X(Eq) X(Ne) X(And) X(Or) X(Not)                                   \
-  X(IfElse) X(Homotopy)
-#define PNEUMO_TAPE_TABLE_OPS(X) \
-  X(Table1D) X(Table1DSlope) X(Table2D) X(Table2DdX) X(Table2DdY) X(Table2DdXY)
+#define PNEUMO_TAPE_APPLY_OPS(X) PNEUMO_SYM_VALUE_OPS(X)
+#define PNEUMO_TAPE_TABLE_OPS(X) PNEUMO_SYM_TABLE_OPS(X)
 // The ops of which any two adjacent instructions run as one, in the order fusedIndex numbers
 // them; PNEUMO_TAPE_FUSABLE_SECOND(X, OP1) pairs OP1 with each.
 #define PNEUMO_TAPE_FUSABLE(X) X(Add) X(Sub) X(Mul) X(Div)
@@ -357,11 +272,11 @@ void Tape::evalCached(const double* const* inputs, double* outputs, TapeCache& c
   PNEUMO_TAPE_SECOND_FORMS(X, OP1, w, OP2) PNEUMO_TAPE_SECOND_FORMS(X, OP1, a, OP2) \
   PNEUMO_TAPE_SECOND_FORMS(X, OP1, b, OP2)
 // Every op in the order of its enum value: the interpreter's jump table.
-#define PNEUMO_TAPE_OPS(X) X(Const) X(Symbol) PNEUMO_TAPE_APPLY_OPS(X) PNEUMO_TAPE_TABLE_OPS(X)
+#define PNEUMO_TAPE_OPS(X) PNEUMO_SYM_OPS(X)
 // clang-format on
 
 namespace {
-#define PNEUMO_TAPE_OP_VALUE(OP) Op::OP,
+#define PNEUMO_TAPE_OP_VALUE(OP, ...) Op::OP,
 constexpr Op kOpOrder[] = {PNEUMO_TAPE_OPS(PNEUMO_TAPE_OP_VALUE)};
 constexpr Op kFusable[] = {PNEUMO_TAPE_FUSABLE(PNEUMO_TAPE_OP_VALUE)};
 #undef PNEUMO_TAPE_OP_VALUE
@@ -369,7 +284,7 @@ constexpr bool listedInEnumOrder() {
   for (std::size_t i = 0; i < std::size(kOpOrder); ++i) {
     if (static_cast<std::size_t>(kOpOrder[i]) != i) return false;
   }
-  return std::size(kOpOrder) == static_cast<std::size_t>(Op::Table2DdXY) + 1;
+  return std::size(kOpOrder) == kNumOps;
 }
 static_assert(listedInEnumOrder(), "PNEUMO_TAPE_OPS must list every Op in enum order");
 }  // namespace
@@ -398,7 +313,7 @@ constexpr std::size_t kPairForms = 30;
 const void* const* interpret(const ThreadedInstr* ip, const double* constants,
                              const std::shared_ptr<const Table>* tables,
                              const double* const* inputs, double* work) {
-#define PNEUMO_TAPE_LABELS(OP)                                                         \
+#define PNEUMO_TAPE_LABELS(OP, ...)                                                    \
   &&op_##OP##_w, &&op_##OP##_w_drop, &&op_##OP##_a, &&op_##OP##_a_drop, &&op_##OP##_b, \
       &&op_##OP##_b_drop, &&op_##OP##_c, &&op_##OP##_c_drop,
 #define PNEUMO_TAPE_FUSED_LABEL(OP1, F1, S1, OP2, F2, S2) \
@@ -439,7 +354,7 @@ const void* const* interpret(const ThreadedInstr* ip, const double* constants,
   PNEUMO_TAPE_SHARED(Const)
   PNEUMO_TAPE_BODY(op_Symbol_w, inputs[ip->b][ip->c])
   PNEUMO_TAPE_SHARED(Symbol)
-#define PNEUMO_TAPE_TABLE_CASE(OP)                                                         \
+#define PNEUMO_TAPE_TABLE_CASE(OP, ...)                                                    \
   PNEUMO_TAPE_BODY(op_##OP##_w, tableOp(*tables[ip->c], Op::OP, work[ip->a], work[ip->b])) \
   PNEUMO_TAPE_SHARED(OP)
   PNEUMO_TAPE_TABLE_OPS(PNEUMO_TAPE_TABLE_CASE)
@@ -447,7 +362,7 @@ const void* const* interpret(const ThreadedInstr* ip, const double* constants,
 #undef PNEUMO_TAPE_SHARED
 // Each op's code with its op a constant, so apply() folds to the one operation (and the loads
 // of operands it does not take are dropped), in each operand form.
-#define PNEUMO_TAPE_CASE(OP)                                                          \
+#define PNEUMO_TAPE_CASE(OP, ...)                                                     \
   PNEUMO_TAPE_BODY(op_##OP##_w, apply(Op::OP, work[ip->a], work[ip->b], work[ip->c])) \
   PNEUMO_TAPE_BODY(op_##OP##_a, apply(Op::OP, last, work[ip->b], work[ip->c]))        \
   PNEUMO_TAPE_BODY(op_##OP##_b, apply(Op::OP, work[ip->a], last, work[ip->c]))        \

@@ -1,7 +1,7 @@
 # Code generation: generated models built with the system compiler and run
 # against the interpreter (IDA), the allocation count of step(), the FMU, and the native tapes
 # of simulate --compile.
-add_executable(test_codegen test_codegen.cpp test_knee_sil.cpp test_channel_map.cpp test_native_tapes.cpp
+add_executable(test_codegen test_codegen.cpp test_knee_sil.cpp test_channel_map.cpp test_native_tapes.cpp test_tape_printer.cpp
   test_rig_loop.cpp test_exit_paths.cpp)
 target_link_libraries(test_codegen PRIVATE pneumo_codegen pneumo_engine GTest::gtest_main ${CMAKE_DL_LIBS})
 target_compile_definitions(test_codegen PRIVATE
