@@ -872,6 +872,28 @@ TEST(PneuValve, TenVoltsFillsAndZeroVoltsVents) {
   }
 }
 
+TEST(PneuValve, SpoolVelocityToleranceScalesWithTheSpoolFrequency) {
+  // The spool velocity's nominal is 2 pi f_spool (a full stroke per 1/w), evaluated from the
+  // parameters: IDA's absolute tolerance of v is atol * w, of x (unit 1) atol * 1
+  for (double f : {125.0, 40.0}) {
+    auto loaded =
+        loadText("ValveBench.mo", valveBench("7.5", 3e5, "f_spool = " + std::to_string(f)));
+    sim::CompiledDae dae(loaded->model, sim::parameterValues(loaded->model, {}));
+    const std::vector<double> tol = dae.absoluteTolerances(1e-5);
+    int found = 0;
+    for (int i = 0; i < dae.size(); ++i) {
+      if (dae.variableName(i) == "valve.v") {
+        EXPECT_NEAR(tol[static_cast<std::size_t>(i)], 1e-5 * 2 * kPi * f, 1e-12 * f);
+        ++found;
+      } else if (dae.variableName(i) == "valve.x") {
+        EXPECT_DOUBLE_EQ(tol[static_cast<std::size_t>(i)], 1e-5);
+        ++found;
+      }
+    }
+    EXPECT_EQ(found, 2) << "valve.x and valve.v should be unknowns of the DAE";
+  }
+}
+
 TEST(PneuValve, SpoolStepResponseMatchesSecondOrder) {
   // The spool starts at rest in the centre and the command is 7.5 V from t = 0
   const double t0 = 0.0, step = 0.5;

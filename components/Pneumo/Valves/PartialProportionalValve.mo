@@ -22,7 +22,7 @@ partial model PartialProportionalValve "Spool of a proportional closed-centre va
   parameter Real x_start(unit = "1") = 0 "Initial spool position when steadyStart = false (0: centre, closed)";
   Real x_cmd(unit = "1") "Commanded spool position, -1 to 1";
   Real x(unit = "1") "Spool position: 0 centre, +1 full P->A and B->R, -1 full P->B and A->R";
-  Real v(unit = "1/s") "Spool velocity";
+  Real v(unit = "1/s", nominal = 2*Pneumo.Constants.pi*f_spool) "Spool velocity (nominal: a full stroke per 1/(2 pi f_spool), the spool's velocity scale)";
   Real a_plus(unit = "1") "Opening of P->A and B->R, relative to full";
   Real a_minus(unit = "1") "Opening of P->B and A->R, relative to full";
 initial equation
