@@ -16,6 +16,7 @@
 #include "engine/cli/csv_writer.h"
 #include "engine/cli/pipeline.h"
 #include "engine/optim/optimize.h"
+#include "engine/sim/initialization.h"
 #include "engine/sim/simulate.h"
 #include "engine/structure/compiled_model.h"
 #include "engine/structure/units.h"
@@ -426,9 +427,17 @@ int run(const Arguments& args, pneumo::lang::SourceManager& sources) {
   double readyMs = msSince(t0);
   if (args.command == "check") {
     // Parameter values and bounds are part of a model's consistency.
-    pneumo::sim::parameterValues(model, args.sim.overrides);
+    std::vector<double> values = pneumo::sim::parameterValues(model, args.sim.overrides);
     // So is a square, structurally regular initialisation problem.
-    pneumo::structure::analyzeInitial(model, args.sim.init == "steady");
+    pneumo::structure::InitialStructure initial =
+        pneumo::structure::analyzeInitial(model, args.sim.init == "steady");
+    // Redundant initial equations must hold at the solution of the others (warnings when they do).
+    if (!initial.redundantRows.empty()) {
+      pneumo::sim::InitOptions init;
+      init.steady = args.sim.init == "steady";
+      for (const pneumo::lang::Note& w : pneumo::sim::initialize(model, values, init).warnings)
+        std::fputs(pneumo::lang::formatDiagnostic(w.loc, "warning", w.message).c_str(), stderr);
+    }
     printCheck(model);
     return kExitOk;
   }
@@ -451,6 +460,8 @@ int run(const Arguments& args, pneumo::lang::SourceManager& sources) {
   try {
     pneumo::sim::SimulationResult result = pneumo::sim::simulate(model, options, csv);
     csv.commit();
+    for (const pneumo::lang::Note& w : result.initWarnings)
+      std::fputs(pneumo::lang::formatDiagnostic(w.loc, "warning", w.message).c_str(), stderr);
     if (args.stats) {
       std::fprintf(stderr,
                    "stats: parse_to_ready_ms=%.3f simulate_ms=%.3f write_ms=%.3f steps=%ld residuals=%ld jacobians=%ld "

@@ -181,6 +181,50 @@ class Flattener {
  public:
   Flattener(Library& lib, ClassDef* top) : lib_(lib), topClass_(top) {}
 
+  // A variable may not be called time (the built-in one), and pre() outside when-clauses
+  // takes a discrete-time variable: assigned in a when-clause, discrete, Integer or Boolean.
+  void checkTimeAndPre() {
+    for (const flat::Variable& v : model_.variables) {
+      std::string_view leaf = v.name;
+      if (std::size_t dot = leaf.rfind('.'); dot != std::string_view::npos)
+        leaf = leaf.substr(dot + 1);
+      if (leaf == "time") {
+        throw ModelError(
+            v.loc,
+            "a variable cannot be named 'time': that name is the built-in simulation time, "
+            "which every equation that writes 'time' refers to; rename the variable");
+      }
+    }
+    std::vector<bool> assigned(model_.variables.size(), false);
+    for (const flat::WhenClause& w : model_.whenClauses) {
+      for (const flat::WhenBranch& b : w.branches) {
+        for (const flat::WhenAction& a : b.actions) {
+          if (a.kind == flat::WhenAction::Kind::Assign && a.var >= 0) assigned[a.var] = true;
+        }
+      }
+    }
+    for (const flat::Equation& e : model_.equations) {
+      for (Ex side : {e.lhs, e.rhs}) {
+        for (sym::SymbolId s : model_.graph.symbols(side)) {
+          if (!flat::isPreSymbol(s)) continue;
+          std::size_t var = s - flat::kPreBase;
+          if (var >= model_.variables.size()) continue;
+          const flat::Variable& v = model_.variables[var];
+          if (v.type != BaseType::Real || v.variability != lang::Variability::Continuous ||
+              assigned[var])
+            continue;
+          throw ModelError(
+              e.loc,
+              "pre(" + v.name + ") outside a when-clause: '" + v.name +
+                  "' is a continuous variable, whose left limit is itself; pre() applies to "
+                  "discrete-time variables (assigned in a when-clause, discrete, Integer or "
+                  "Boolean), and to continuous ones only inside when-clauses",
+              {{v.loc, "'" + v.name + "' declared here"}});
+        }
+      }
+    }
+  }
+
   Model run() {
     model_.name = Library::fullName(topClass_);
     model_.loc = topClass_->loc;
@@ -206,6 +250,7 @@ class Flattener {
     generateConnections();
     addOutsideStreamEquations();
     resolveInStreams();
+    checkTimeAndPre();
     readExperiment();
     readOptimization();
     return std::move(model_);

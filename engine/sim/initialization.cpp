@@ -38,6 +38,8 @@ constexpr double kFirstLambdaStep = 0.1;
 constexpr double kMinLambdaStep = 1e-7;
 constexpr int kMaxLambdaSteps = 2000;
 constexpr int kStepIterations = 10;
+// A redundant initial equation holds when its scaled residual at the solution is below this.
+constexpr double kRedundantTolerance = 1e-8;
 
 std::string num(double v) {
   char buf[32];
@@ -102,6 +104,16 @@ struct Outcome {
   int boundColumn = -1;
 };
 
+// A square part of the compact system: the whole of it, or one BLT block.
+struct Subsystem {
+  // Compact rows and the compact columns they determine.
+  std::vector<int> rows, columns;
+  // Positions in the whole system's CSC values of the part's entries, in the part's CSC order,
+  // and the part's row (local index) of each.
+  std::vector<int> entries, entryRow;
+  std::unique_ptr<SparseLu> lu;
+};
+
 class Solver {
  public:
   Solver(const CompiledModel& model, std::vector<double> parameters, const InitOptions& options,
@@ -127,14 +139,29 @@ class Solver {
       result.defaultedStates.push_back(cm_.flat.variables[cm_.unknownVar[k]].name);
     std::vector<double> z = guess_;
     if (size_ > 0) {
-      Outcome plain = newton(z, 1.0, false, options_.tolerance, options_.maxIterations);
+      // The whole system from the start values first (the points models initialised at before
+      // the causal solve, to the last bit); when that fails, block by block in causal order,
+      // each block from the values computed before it; then homotopy.
+      Outcome plain = newton(z, 1.0, false, options_.tolerance, options_.maxIterations, whole_);
       result.newtonIterations = plain.iterations;
       if (!plain.converged) {
+        z = guess_;
+        Outcome causal = solveCausally(z, result);
+        if (causal.converged) {
+          result.residualNorm = maxAbs(causal.scaledResidual);
+          load(z);
+          finish(result);
+          return result;
+        }
         if (!ip_.hasHomotopy || !options_.homotopy)
-          fail(plain, "Newton's method did not converge (" + plain.reason + ")", result);
+          fail(causal,
+               "Newton's method did not converge" + blockWords(causal) + " (" + causal.reason + ")",
+               result);
+      }
+      if (!plain.converged) {
         z = guess_;
         result.homotopySteps = continuation(z, plain, result);
-        Outcome last = newton(z, 1.0, false, options_.tolerance, options_.maxIterations);
+        Outcome last = newton(z, 1.0, false, options_.tolerance, options_.maxIterations, whole_);
         result.newtonIterations += last.iterations;
         if (!last.converged) {
           fail(
@@ -149,6 +176,13 @@ class Solver {
       }
       load(z);
     }
+    finish(result);
+    return result;
+  }
+
+ private:
+  // After the unknowns are loaded: dependent parameters, bounds, redundant rows, the result.
+  void finish(InitResult& result) {
     // Parameters computed from free ones follow them.
     for (std::size_t k = 0; k < ip_.dependentSlots.size(); ++k) {
       params_[ip_.dependentSlots[k]] = evalParameters(ip_.dependentValues[k]);
@@ -157,13 +191,43 @@ class Solver {
     for (int k = 0; k < n_; ++k) {
       if (!cm_.differential[k]) yp_[k] = 0.0;
     }
+    checkRedundantRows(result);
     result.y = y_;
     result.yp = yp_;
     result.parameters = params_;
-    return result;
   }
 
- private:
+  // The BLT blocks in order; the first one that fails stops (its outcome is returned).
+  Outcome solveCausally(std::vector<double>& z, InitResult& result) {
+    Outcome all;
+    all.converged = true;
+    all.scaledResidual.assign(static_cast<std::size_t>(size_), 0.0);
+    for (std::size_t b = 0; b < blocks_.size(); ++b) {
+      Outcome o = newton(z, 1.0, false, options_.tolerance, options_.maxIterations, blocks_[b]);
+      result.newtonIterations += o.iterations;
+      if (!o.converged) {
+        failedBlock_ = static_cast<int>(b);
+        return o;
+      }
+      for (int i : blocks_[b].rows) all.scaledResidual[i] = o.scaledResidual[i];
+    }
+    return all;
+  }
+
+  // " on the block of 2 equations solving x, y" for a block outcome of a system of several.
+  std::string blockWords(const Outcome&) const {
+    if (failedBlock_ < 0 || blocks_.size() < 2) return "";
+    const Subsystem& b = blocks_[failedBlock_];
+    std::string names;
+    for (std::size_t k = 0; k < b.columns.size() && k < kMaxListed; ++k)
+      names += (k ? ", " : "") + structure::initialColumnName(cm_, st_.columns[b.columns[k]]);
+    if (b.columns.size() > kMaxListed) names += ", ...";
+    std::size_t m = b.rows.size();
+    return " on the " +
+           (m == 1 ? std::string("equation") : "block of " + std::to_string(m) + " equations") +
+           " solving " + names + ", with the values of the blocks before it";
+  }
+
   // The tapes read time, lambda and initial() from the scalars; event banks from the caller.
   void setUpBanks() {
     scalars_[1] = 1.0;
@@ -220,6 +284,9 @@ class Solver {
       double guess = c < n_       ? (v.start || !std::isfinite(nominal) ? startValue_[c] : nominal)
                      : c < 2 * n_ ? 0.0
                                   : params_[ip_.freeParameters[c - 2 * n_]];
+      // A start expression that cannot be evaluated at the start (a derivative's guess that
+      // divides by a variable without a start value) is no guess.
+      if (!std::isfinite(guess)) guess = nominal > 0.0 && std::isfinite(nominal) ? nominal : 0.0;
       double base = c < 2 * n_ ? startValue_[c % n_] : guess;
       double scale = nominal;
       if (!(scale > 0.0) || !std::isfinite(scale))
@@ -236,7 +303,8 @@ class Solver {
     }
   }
 
-  // CSC pattern over the compact rows (system rows, start rows, steady rows) and columns.
+  // CSC pattern over the compact rows (system rows, start rows, steady rows) and columns; the
+  // whole system and each BLT block as subsystems of it.
   void setUpPattern() {
     structure::InitialPattern pattern = structure::initialPattern(cm_, st_);
     std::vector<int> colPtr = std::move(pattern.colPtr), rowIdx = pattern.rowIdx;
@@ -244,7 +312,39 @@ class Solver {
     nzColumn_ = std::move(pattern.colOf);
     rowIndex_ = std::move(pattern.rowIdx);
     values_.resize(rowIndex_.size());
-    if (size_ > 0) lu_ = std::make_unique<SparseLu>(size_, std::move(colPtr), std::move(rowIdx));
+    if (size_ == 0) return;
+    whole_.rows.resize(static_cast<std::size_t>(size_));
+    std::iota(whole_.rows.begin(), whole_.rows.end(), 0);
+    whole_.columns = whole_.rows;
+    whole_.entries.resize(rowIndex_.size());
+    std::iota(whole_.entries.begin(), whole_.entries.end(), 0);
+    whole_.entryRow = rowIndex_;
+    whole_.lu = std::make_unique<SparseLu>(size_, colPtr, std::move(rowIdx));
+    std::vector<int> localRow(static_cast<std::size_t>(size_), -1), localCol(localRow);
+    for (const structure::InitialStructure::Block& block : st_.blocks) {
+      Subsystem sub;
+      sub.rows = block.rows;
+      sub.columns = block.columns;
+      const int m = static_cast<int>(sub.rows.size());
+      for (int i = 0; i < m; ++i) localRow[sub.rows[i]] = i;
+      std::vector<int> subColPtr{0}, subRowIdx;
+      for (int c : sub.columns) {
+        std::vector<std::pair<int, int>> column;  // local row, position
+        for (int p = colPtr[c]; p < colPtr[c + 1]; ++p) {
+          if (localRow[rowIndex_[p]] >= 0) column.push_back({localRow[rowIndex_[p]], p});
+        }
+        std::sort(column.begin(), column.end());
+        for (auto [row, p] : column) {
+          sub.entries.push_back(p);
+          sub.entryRow.push_back(row);
+          subRowIdx.push_back(row);
+        }
+        subColPtr.push_back(static_cast<int>(subRowIdx.size()));
+      }
+      for (int r : sub.rows) localRow[r] = -1;
+      sub.lu = std::make_unique<SparseLu>(m, std::move(subColPtr), std::move(subRowIdx));
+      blocks_.push_back(std::move(sub));
+    }
   }
 
   // The unknowns into the tape banks.
@@ -261,8 +361,9 @@ class Solver {
     }
   }
 
-  // r = residuals of the compact system at z; false when one is not finite.
-  bool residual(const std::vector<double>& z, double lambda, bool blended, std::vector<double>& r) {
+  // r = residuals of the compact system at z; false when one of the rows is not finite.
+  bool residual(const std::vector<double>& z, double lambda, bool blended, std::vector<double>& r,
+                const std::vector<int>& rows) {
     load(z);
     scalars_[1] = lambda;
     (blended ? ip_.homotopyResidualTape : ip_.residualTape)
@@ -271,22 +372,17 @@ class Solver {
     for (int row : st_.rows) r[i++] = rowsAll_[row];
     for (int k : st_.startRows) r[i++] = y_[k] - startValue_[k];
     for (int k : st_.steadyRows) r[i++] = yp_[k];
-    return std::all_of(r.begin(), r.end(), [](double v) { return std::isfinite(v); });
+    return std::all_of(rows.begin(), rows.end(), [&r](int row) { return std::isfinite(r[row]); });
   }
 
-  // values_ = J S (columns scaled by the nominal values) at z; w = 1 / largest entry of each row.
-  void jacobian(const std::vector<double>& z, double lambda, bool blended, std::vector<double>& w) {
+  // values_ = J S (columns scaled by the nominal values) at z.
+  void jacobian(const std::vector<double>& z, double lambda, bool blended) {
     load(z);
     scalars_[1] = lambda;
     (blended ? ip_.homotopyJacobianTape : ip_.jacobianTape)
         .eval(banks_.data(), entriesAll_.data(), work_.data());
-    std::fill(w.begin(), w.end(), 0.0);
-    for (std::size_t p = 0; p < values_.size(); ++p) {
-      double v = (source_[p] >= 0 ? entriesAll_[source_[p]] : 1.0) * scale_[nzColumn_[p]];
-      values_[p] = v;
-      if (std::isfinite(v)) w[rowIndex_[p]] = std::max(w[rowIndex_[p]], std::abs(v));
-    }
-    for (double& v : w) v = v > 0.0 ? 1.0 / v : 1.0;
+    for (std::size_t p = 0; p < values_.size(); ++p)
+      values_[p] = (source_[p] >= 0 ? entriesAll_[source_[p]] : 1.0) * scale_[nzColumn_[p]];
   }
 
   static double maxAbs(const std::vector<double>& v) {
@@ -295,28 +391,45 @@ class Solver {
     return m;
   }
 
-  // Damped Newton from z at the given lambda; z holds the last accepted point.
-  Outcome newton(std::vector<double>& z, double lambda, bool blended, double tol,
-                 int maxIterations) {
+  // Damped Newton on the subsystem s from z at the given lambda, the other unknowns held;
+  // z holds the last accepted point. Vectors of the outcome are over the whole compact system.
+  Outcome newton(std::vector<double>& z, double lambda, bool blended, double tol, int maxIterations,
+                 Subsystem& s) {
     Outcome out;
     const std::size_t N = static_cast<std::size_t>(size_);
-    std::vector<double> r(N), rTrial(N), dx(N), zTrial(N), w(N);
-    if (!residual(z, lambda, blended, r)) {
+    const std::size_t M = s.rows.size();
+    std::vector<double> r(N), rTrial(N), dx(M), zTrial(N), w(M), sub(s.entries.size());
+    out.residual.assign(N, 0.0);
+    out.scaledResidual.assign(N, 0.0);
+    auto keepResidual = [&](const std::vector<double>& from) {
+      for (int row : s.rows) out.residual[row] = from[row];
+    };
+    if (!residual(z, lambda, blended, r, s.rows)) {
       out.reason = "a residual is not finite (NaN or infinity) at the start values";
-      out.residual = out.scaledResidual = r;
+      keepResidual(r);
+      for (int row : s.rows) out.scaledResidual[row] = r[row];
       return out;
     }
     for (int it = 0;; ++it) {
       out.iterations = it;
-      jacobian(z, lambda, blended, w);
-      out.scaledResidual.resize(N);
-      double phi0 = 0.0;
-      for (std::size_t i = 0; i < N; ++i) {
-        out.scaledResidual[i] = w[i] * r[i];
-        phi0 += 0.5 * out.scaledResidual[i] * out.scaledResidual[i];
+      jacobian(z, lambda, blended);
+      // The part's entries; w = 1 / largest entry of each of its rows.
+      std::fill(w.begin(), w.end(), 0.0);
+      for (std::size_t q = 0; q < sub.size(); ++q) {
+        double v = values_[s.entries[q]];
+        sub[q] = v;
+        if (std::isfinite(v)) w[s.entryRow[q]] = std::max(w[s.entryRow[q]], std::abs(v));
       }
-      out.residual = r;
-      if (maxAbs(out.scaledResidual) <= tol) {
+      for (double& v : w) v = v > 0.0 ? 1.0 / v : 1.0;
+      double phi0 = 0.0, largest = 0.0;
+      for (std::size_t i = 0; i < M; ++i) {
+        double scaled = w[i] * r[s.rows[i]];
+        out.scaledResidual[s.rows[i]] = scaled;
+        phi0 += 0.5 * scaled * scaled;
+        largest = std::max(largest, std::abs(scaled));
+      }
+      keepResidual(r);
+      if (largest <= tol) {
         out.converged = true;
         return out;
       }
@@ -324,8 +437,9 @@ class Solver {
         out.reason = "still not converged after " + std::to_string(it) + " iterations";
         return out;
       }
-      if (!lu_->factor(values_)) {
-        out.singularColumn = lu_->singularColumn();
+      if (!s.lu->factor(sub)) {
+        int local = s.lu->singularColumn();
+        out.singularColumn = local >= 0 ? s.columns[local] : -1;
         out.reason =
             "the Jacobian is singular" +
             (out.singularColumn >= 0
@@ -334,40 +448,51 @@ class Solver {
                  : std::string(" at this point"));
         return out;
       }
-      for (std::size_t i = 0; i < N; ++i) dx[i] = -r[i];
-      lu_->solve(dx);
-      out.lastStep = dx;
+      for (std::size_t i = 0; i < M; ++i) dx[i] = -r[s.rows[i]];
+      s.lu->solve(dx);
+      out.lastStep.assign(N, 0.0);
+      for (std::size_t jj = 0; jj < M; ++jj) out.lastStep[s.columns[jj]] = dx[jj];
       if (!std::all_of(dx.begin(), dx.end(), [](double v) { return std::isfinite(v); })) {
         out.reason = "the Newton step is not finite";
         return out;
       }
       // A correction below rounding: as converged as the arithmetic allows.
       bool negligible = true;
-      for (std::size_t j = 0; j < N; ++j)
-        negligible = negligible && std::abs(dx[j]) <= 1e-14 * (1.0 + std::abs(z[j]) / scale_[j]);
-      if (negligible && maxAbs(out.scaledResidual) <= 1e-6) {
+      for (std::size_t jj = 0; jj < M; ++jj) {
+        int j = s.columns[jj];
+        negligible = negligible && std::abs(dx[jj]) <= 1e-14 * (1.0 + std::abs(z[j]) / scale_[j]);
+      }
+      if (negligible && largest <= 1e-6) {
         out.converged = true;
         return out;
       }
       // Stay inside min/max, then backtrack until the scaled residual norm decreases enough.
       double alpha = 1.0;
       out.boundColumn = -1;
-      for (std::size_t j = 0; j < N; ++j) {
-        double dz = scale_[j] * dx[j];
+      for (std::size_t jj = 0; jj < M; ++jj) {
+        int j = s.columns[jj];
+        double dz = scale_[j] * dx[jj];
         double limit = 1.0;
         if (dz < 0.0 && z[j] > lower_[j]) limit = kFractionToBound * (z[j] - lower_[j]) / -dz;
         if (dz > 0.0 && z[j] < upper_[j]) limit = kFractionToBound * (upper_[j] - z[j]) / dz;
         if (limit < alpha) {
           alpha = limit;
-          out.boundColumn = static_cast<int>(j);
+          out.boundColumn = j;
         }
       }
       bool accepted = false;
+      zTrial = z;
       while (alpha >= kMinAlpha) {
-        for (std::size_t j = 0; j < N; ++j) zTrial[j] = z[j] + alpha * scale_[j] * dx[j];
-        if (residual(zTrial, lambda, blended, rTrial)) {
+        for (std::size_t jj = 0; jj < M; ++jj) {
+          int j = s.columns[jj];
+          zTrial[j] = z[j] + alpha * scale_[j] * dx[jj];
+        }
+        if (residual(zTrial, lambda, blended, rTrial, s.rows)) {
           double phi = 0.0;
-          for (std::size_t i = 0; i < N; ++i) phi += 0.5 * (w[i] * rTrial[i]) * (w[i] * rTrial[i]);
+          for (std::size_t i = 0; i < M; ++i) {
+            double scaled = w[i] * rTrial[s.rows[i]];
+            phi += 0.5 * scaled * scaled;
+          }
           if (phi <= (1.0 - 2.0 * kArmijo * alpha) * phi0) {
             accepted = true;
             break;
@@ -388,7 +513,7 @@ class Solver {
         load(z);
         return out;
       }
-      for (std::size_t j = 0; j < N; ++j) out.lastStep[j] = alpha * dx[j];
+      for (std::size_t jj = 0; jj < M; ++jj) out.lastStep[s.columns[jj]] = alpha * dx[jj];
       z = zTrial;
       r = rTrial;
     }
@@ -396,7 +521,7 @@ class Solver {
 
   // Follows lambda from 0 (the simplified model) to 1 with adaptive steps; z ends at lambda = 1.
   int continuation(std::vector<double>& z, const Outcome& plain, InitResult& result) {
-    Outcome start = newton(z, 0.0, true, options_.tolerance, options_.maxIterations);
+    Outcome start = newton(z, 0.0, true, options_.tolerance, options_.maxIterations, whole_);
     result.newtonIterations += start.iterations;
     if (!start.converged) {
       fail(start,
@@ -415,7 +540,8 @@ class Solver {
         double f = (next - lambda) / (lambda - lambdaPrev);
         for (std::size_t j = 0; j < z.size(); ++j) trial[j] += f * (z[j] - zPrev[j]);
       }
-      Outcome o = newton(trial, next, true, std::max(options_.tolerance, 1e-8), kStepIterations);
+      Outcome o =
+          newton(trial, next, true, std::max(options_.tolerance, 1e-8), kStepIterations, whole_);
       result.newtonIterations += o.iterations;
       ++steps;
       if (o.converged) {
@@ -512,6 +638,42 @@ class Solver {
                      notes);
   }
 
+  // Rows set aside as redundant must hold at the solution: then a warning, else the
+  // over-determined error. Scaled like the other rows (by their largest Jacobian entry).
+  void checkRedundantRows(InitResult& result) {
+    if (st_.redundantRows.empty()) return;
+    ip_.residualTape.eval(banks_.data(), rowsAll_.data(), work_.data());
+    ip_.jacobianTape.eval(banks_.data(), entriesAll_.data(), work_.data());
+    std::vector<int> colPos(static_cast<std::size_t>(ip_.numColumns(n_)), -1);
+    for (int j = 0; j < size_; ++j) colPos[st_.columns[j]] = j;
+    std::vector<Note> inconsistent;
+    for (int row : st_.redundantRows) {
+      double largest = 0.0;
+      for (std::size_t k = 0; k < ip_.entryRow.size(); ++k) {
+        if (ip_.entryRow[k] != row || colPos[ip_.entryCol[k]] < 0) continue;
+        double v = entriesAll_[k] * scale_[colPos[ip_.entryCol[k]]];
+        if (std::isfinite(v)) largest = std::max(largest, std::abs(v));
+      }
+      double r = rowsAll_[row];
+      double scaled = largest > 0.0 ? r / largest : r;
+      Note note = structure::initialRowNote(cm_, row);
+      if (std::abs(scaled) <= kRedundantTolerance) {
+        note.message = "redundant and dropped: " + note.message +
+                       " holds at the initial solution, where the other equations already "
+                       "determine what it involves";
+        result.warnings.push_back(note);
+      } else {
+        note.message = "does not hold at the solution of the others (residual " + num(r) +
+                       ", scaled " + num(scaled) + "): " + note.message;
+        inconsistent.push_back(note);
+      }
+    }
+    if (inconsistent.empty()) return;
+    std::vector<Note> notes = st_.redundantNotes;
+    notes.insert(notes.end(), inconsistent.begin(), inconsistent.end());
+    throw ModelError(cm_.flat.loc, st_.redundantError, notes);
+  }
+
   // Free parameters must respect their declared bounds.
   void checkParameterBounds() {
     for (int slot : ip_.freeParameters) {
@@ -543,7 +705,10 @@ class Solver {
   std::vector<double> startValue_, guess_, scale_, lower_, upper_;
   std::vector<int> source_, nzColumn_, rowIndex_;
   std::vector<double> values_;
-  std::unique_ptr<SparseLu> lu_;
+  Subsystem whole_;
+  std::vector<Subsystem> blocks_;
+  // The block whose Newton solve failed in solveCausally, or -1.
+  int failedBlock_ = -1;
 };
 
 }  // namespace

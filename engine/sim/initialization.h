@@ -37,6 +37,9 @@ struct InitResult {
   double residualNorm = 0.0;
   // States without fixed = true or an initial equation, held at their start values.
   std::vector<std::string> defaultedStates;
+  // Redundant initial equations (or fixed start values) that held and were dropped, one note
+  // each, to be shown as warnings.
+  std::vector<lang::Note> warnings;
 };
 
 // Solves the initialisation at options.time starting from the start values,

@@ -151,6 +151,9 @@ std::vector<double> parameterValues(const structure::CompiledModel& model,
     return value;
   };
   for (std::size_t slot = 0; slot < n; ++slot) valueOf(static_cast<int>(slot));
+  // Discrete variables that an initial equation sets start from its value.
+  for (const structure::DiscreteStart& d : model.initial.discreteStarts)
+    values[d.slot] = evalWithParameters(model, d.value, values);
   // Declared bounds of parameters: the message points at the value that breaks them.
   for (std::size_t slot = 0; slot < n; ++slot) {
     int var = model.parameterVar[slot];
@@ -380,6 +383,8 @@ constexpr int kMaxEventIterations = 100;
 // This many state events closer together than kChatterSpan * (stop - start) is chattering.
 constexpr std::size_t kChatterEvents = 200;
 constexpr double kChatterSpan = 1e-9;
+// Sample instants must be at least this many event time resolutions apart.
+constexpr double kMinSampleSeparation = 10.0;
 
 // One simulation run: the solver, the discrete state and the event handling.
 class Run {
@@ -409,6 +414,7 @@ class Run {
     result_.initIterations = consistent.newtonIterations;
     result_.initHomotopySteps = consistent.homotopySteps;
     result_.initDefaultedStates = consistent.defaultedStates;
+    result_.initWarnings = consistent.warnings;
     if (dae_.size() > 0) {
       solver_ = std::make_unique<IdaSolver>(dae_, t0, y, yp, ida);
       // States chosen for the start values may not suit the consistent point (state_selection.h).
@@ -421,6 +427,7 @@ class Run {
     // Initialisation event: when-clauses with initial() (and samples due at t0) fire.
     std::vector<bool> active = samplesDueAt(t0);
     handleEvent(t0, {}, active, true);
+    settleAtSurfaces(t0);
     advanceSamples(t0);
     emit(t0);
     long k = 1;
@@ -454,6 +461,7 @@ class Run {
         ++result_.timeEvents;
         advanceSamples(t);
         handleEvent(t, timeOverrides, due, false);
+        settleAtSurfaces(t);
         emit(t);
         if (outputToo) ++k;
       } else {
@@ -463,6 +471,7 @@ class Run {
           emit(t);
           ++result_.stateEvents;
           handleEvent(t, literalOverrides_, std::vector<bool>(model_.flat.samples.size(), false), false);
+          settleAtSurfaces(t);
         }
         emit(t);
         ++k;
@@ -497,6 +506,7 @@ class Run {
     ++result_.stateEvents;
     detectChattering(tr, crossed);
     handleEvent(tr, overrides, std::vector<bool>(model_.flat.samples.size(), false), false);
+    settleAtSurfaces(tr);
     emit(tr);
   }
 
@@ -521,6 +531,66 @@ class Run {
     }
   }
 
+  // After an event at t: a crossing relation whose function a - b is zero, or already past the
+  // side its held value stands for, and moves (along the right limit) to the other side flips
+  // now, in the event iteration: IDA sees no root that starts at zero. A relation that would
+  // flip back at the same instant is a sliding mode (both sides drive a - b to zero): reported
+  // where it starts.
+  void settleAtSurfaces(double t) {
+    const std::size_t nc = ev_.crossingRelations.size();
+    if (!solver_ || nc == 0 || result_.terminated) return;
+    std::vector<int> flips(nc, 0);
+    std::vector<double> g0(nc), g1(nc), ya, ypa;
+    const double h = 1e-8 * std::max({1.0, std::abs(t), result_.interval});
+    for (std::size_t round = 0; round <= 2 * nc; ++round) {
+      const std::span<const double> yv = solver_->y();
+      const std::span<const double> ypv = solver_->yp();
+      ya.resize(yv.size());
+      for (std::size_t i = 0; i < yv.size(); ++i) ya[i] = yv[i] + h * ypv[i];
+      dae_.eval(ev_.crossingTape, t, yv.data(), ypv.data(), g0.data());
+      dae_.eval(ev_.crossingTape, t + h, ya.data(), ypv.data(), g1.data());
+      const std::vector<double>& rel = dae_.relationBank();
+      std::vector<int> overrides;
+      for (std::size_t r = 0; r < nc; ++r) {
+        const int k = ev_.crossingRelations[r];
+        const sym::Op op = model_.flat.relations[k].op;
+        const bool greater = op == sym::Op::Gt || op == sym::Op::Ge;
+        // The side of a - b that the held value stands for, and where a - b is heading.
+        const int held = (rel[k] != 0.0) == greater ? 1 : -1;
+        const double rate = g1[r] - g0[r];
+        if (!(std::abs(rate) > 1e-12 * std::max(std::abs(g0[r]), std::abs(g1[r])))) continue;
+        const int heading = rate > 0.0 ? 1 : -1;
+        const bool onHeldSide = held > 0 ? g0[r] > 0.0 : g0[r] < 0.0;
+        if (onHeldSide || heading == held) continue;
+        if (flips[r] > 0) slidingMode(t, k, g0[r], rate / h);
+        ++flips[r];
+        if (overrides.empty()) overrides.assign(model_.flat.relations.size(), 0);
+        overrides[k] = heading == 1 ? (greater ? 1 : -1) : (greater ? -1 : 1);
+      }
+      if (overrides.empty()) return;
+      handleEvent(t, overrides, std::vector<bool>(model_.flat.samples.size(), false), false);
+    }
+  }
+
+  [[noreturn]] void slidingMode(double t, int rel, double g, double rate) const {
+    const flat::Relation& r = model_.flat.relations[rel];
+    auto name = [this](sym::SymbolId s) { return model_.flat.symbolName(s); };
+    const std::string a = model_.flat.graph.toString(r.a, name),
+                      b = model_.flat.graph.toString(r.b, name);
+    const std::string function = model_.flat.graph.isZero(r.b) ? a : a + " - " + b;
+    throw SolverError(
+        "chattering (a sliding mode) at t = " + shortNumber(t) + ": the relation '" +
+            model_.flat.symbolName(flat::relationSymbol(rel)) +
+            "' switches back at once: " + function + " = " + shortNumber(g) +
+            ", and on either side the model drives it back to zero (rate " + shortNumber(rate) +
+            " after the last switch), so the solution would slide along " + a + " = " + b +
+            ", which pneumo does not integrate; add hysteresis or a boundary layer (a continuous "
+            "switch "
+            "near the surface), or use noEvent() around a relation whose two branches join "
+            "continuously",
+        t);
+  }
+
   // Sample instants: next index per sample, and which are due at t.
   void evalSamples() {
     std::size_t n = model_.flat.samples.size();
@@ -535,6 +605,19 @@ class Run {
       sampleInterval_[k] = parts[2 * k + 1];
       if (!(sampleInterval_[k] > 0.0)) {
         throw ModelError(model_.flat.samples[k].loc, "sample() needs a positive interval, got " + shortNumber(sampleInterval_[k]));
+      }
+      // Instants closer than the event time resolution (sameTime) would merge: refused.
+      const double resolution =
+          1e-12 * std::max({1.0, std::abs(result_.start), std::abs(result_.stop)});
+      if (sampleInterval_[k] < kMinSampleSeparation * resolution) {
+        throw ModelError(
+            model_.flat.samples[k].loc,
+            "sample() interval " + shortNumber(sampleInterval_[k]) +
+                " s is below what the time resolution of events (" + shortNumber(resolution) +
+                " s up to t = " +
+                shortNumber(std::max(std::abs(result_.start), std::abs(result_.stop))) +
+                ") can separate: its instants would merge; give it an interval of at least " +
+                shortNumber(kMinSampleSeparation * resolution) + " s");
       }
       // The first instant at or after the start time.
       double first = std::ceil((result_.start - sampleStart_[k]) / sampleInterval_[k] - 1e-9);

@@ -83,6 +83,8 @@ struct SimulationResult {
   // their start values for want of fixed = true or an initial equation.
   int initIterations = 0, initHomotopySteps = 0;
   std::vector<std::string> initDefaultedStates;
+  // Redundant initial equations the initialisation dropped because they held (warnings).
+  std::vector<lang::Note> initWarnings;
 };
 
 // The parameter-bank values after overrides (throws lang::ModelError for a bad override).

@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <unordered_map>
 
+#include "engine/structure/blt.h"
 #include "engine/structure/compiled_model.h"
 #include "engine/structure/matching.h"
 
@@ -194,10 +195,44 @@ class Builder {
     return d;
   }
 
+  // v = e or pre(v) = e (either way round) for a variable v assigned in a when-clause and e of
+  // fixed parameters: v's value before the first event (Modelica 3.6, 8.6: a when-clause that
+  // is not active at the initialisation holds v = pre(v)).
+  bool addDiscreteStart(const flat::Equation& eq, int index) {
+    for (auto [side, other] : {std::pair{eq.lhs, eq.rhs}, std::pair{eq.rhs, eq.lhs}}) {
+      const sym::Node& node = g_.node(side);
+      if (node.op != sym::Op::Symbol) continue;
+      SymbolId s = node.symbol;
+      std::size_t var = fm_.variables.size();
+      if (flat::isPreSymbol(s)) var = s - flat::kPreBase;
+      if (isOwnVar(s) && !isDerSymbol(s)) var = varOfSymbol(s);
+      if (var >= fm_.variables.size() || cm_.varInfo[var].role != VarRole::Discrete) continue;
+      bool parameters = true;
+      for (SymbolId x : g_.symbols(other)) {
+        parameters = parameters && isOwnVar(x) && !isDerSymbol(x) &&
+                     cm_.varInfo[varOfSymbol(x)].role == VarRole::Parameter &&
+                     freeIndex_[cm_.varInfo[varOfSymbol(x)].parameter] < 0;
+      }
+      if (!parameters) continue;
+      for (const DiscreteStart& d : ip_.discreteStarts) {
+        if (d.slot != cm_.varInfo[var].parameter) continue;
+        throw ModelError(eq.loc,
+                         "two initial equations give the value of '" +
+                             variable(static_cast<int>(var)).name +
+                             "' before the first event; remove one",
+                         {{fm_.initialEquations[d.equation].loc, "the other one"}});
+      }
+      ip_.discreteStarts.push_back({cm_.varInfo[var].parameter, other, index});
+      return true;
+    }
+    return false;
+  }
+
   // Initial equations in (t, y, y', p): aliases and eliminated variables substituted.
   void addInitialEquations() {
     for (std::size_t i = 0; i < fm_.initialEquations.size(); ++i) {
       const flat::Equation& eq = fm_.initialEquations[i];
+      if (addDiscreteStart(eq, static_cast<int>(i))) continue;
       Ex r = g_.sub(eq.lhs, eq.rhs);
       std::unordered_map<SymbolId, Ex> map;
       for (SymbolId s : g_.symbols(r)) {
@@ -459,55 +494,20 @@ InitialPattern initialPattern(const CompiledModel& model, const InitialStructure
   return p;
 }
 
-InitialStructure analyzeInitial(const CompiledModel& model, bool steady) {
-  const InitialProblem& ip = model.initial;
+namespace {
+
+// The over- or under-determined error for the rows of inc under maximum matching m.
+ModelError determinacyError(const CompiledModel& model, const InitialStructure& st,
+                            const Incidence& inc, const Matching& m,
+                            const std::vector<int>& virtualRow, bool steady) {
   const flat::Model& fm = model.flat;
-  if (!ip.unsupported.empty()) throw ModelError(ip.unsupportedLoc, ip.unsupported);
   const int n = model.pattern.n;
-  const int numRows = ip.numRows(n);
-  InitialStructure st;
-  // Unknowns: y, the states' derivatives, the free parameters.
-  std::vector<int> compact(static_cast<std::size_t>(ip.numColumns(n)), -1);
-  auto addColumn = [&](int c) {
-    compact[c] = static_cast<int>(st.columns.size());
-    st.columns.push_back(c);
-  };
-  for (int k = 0; k < n; ++k) addColumn(k);
-  for (int k = 0; k < n; ++k) {
-    if (model.differential[k]) addColumn(n + k);
+  // Competing equations and undetermined unknowns, with their source lines.
+  DulmageMendelsohn dm = dulmageMendelsohn(inc, m);
+  // Initial equations, start values and steady rows first: the DAE's own equations are context.
+  for (std::vector<int>* list : {&dm.overEquations, &dm.underEquations}) {
+    std::stable_partition(list->begin(), list->end(), [&](int e) { return virtualRow[e] >= n; });
   }
-  for (std::size_t j = 0; j < ip.freeParameters.size(); ++j) addColumn(2 * n + static_cast<int>(j));
-  // Mandatory rows: F, initial equations, fixed starts (not of states when steady), der(x) = 0.
-  std::vector<bool> fixedState(n, false);
-  for (int r = 0; r < n; ++r) st.rows.push_back(r);
-  for (std::size_t i = 0; i < ip.residuals.size(); ++i) {
-    const InitialResidual& r = ip.residuals[i];
-    if (steady && r.stateUnknown >= 0) continue;
-    if (r.stateUnknown >= 0) fixedState[r.stateUnknown] = true;
-    st.rows.push_back(n + static_cast<int>(i));
-  }
-  std::vector<std::vector<int>> rowAdj(numRows);
-  for (std::size_t k = 0; k < ip.entryRow.size(); ++k) {
-    if (compact[ip.entryCol[k]] >= 0) rowAdj[ip.entryRow[k]].push_back(compact[ip.entryCol[k]]);
-  }
-  Incidence inc;
-  std::vector<int> virtualRow;  // equation of inc -> row in initialRowNote numbering
-  for (int r : st.rows) {
-    inc.adj.push_back(rowAdj[r]);
-    virtualRow.push_back(r);
-  }
-  if (steady) {
-    for (int k = 0; k < n; ++k) {
-      if (!model.differential[k]) continue;
-      st.steadyRows.push_back(k);
-      inc.adj.push_back({compact[n + k]});
-      virtualRow.push_back(numRows + n + k);
-    }
-  }
-  inc.numEquations = static_cast<int>(inc.adj.size());
-  inc.numVariables = static_cast<int>(st.columns.size());
-  Matching m = maximumMatching(inc);
-  const char* steadyHint = steady ? " (--init steady sets der(x) = 0 for every state)" : "";
   auto columnList = [&](const std::vector<int>& cols) {
     std::string names;
     for (std::size_t k = 0; k < cols.size() && k < kMaxListed; ++k) {
@@ -516,32 +516,6 @@ InitialStructure analyzeInitial(const CompiledModel& model, bool steady) {
     if (cols.size() > kMaxListed) names += ", ...";
     return names;
   };
-  // Start values for states that nothing else fixes, as far as they are needed.
-  if (!steady && m.size < inc.numVariables) {
-    std::vector<int> mark(st.columns.size(), -1);
-    int stamp = 0;
-    for (int k = 0; k < n && m.size < inc.numVariables; ++k) {
-      if (!model.differential[k] || fixedState[k]) continue;
-      inc.adj.push_back({compact[k]});
-      m.varOfEq.push_back(-1);
-      ++inc.numEquations;
-      if (augment(inc, m, inc.numEquations - 1, mark, stamp++)) {
-        st.startRows.push_back(k);
-        virtualRow.push_back(numRows + k);
-      } else {
-        inc.adj.pop_back();
-        m.varOfEq.pop_back();
-        --inc.numEquations;
-      }
-    }
-  }
-  if (m.size == inc.numEquations && m.size == inc.numVariables) return st;
-  // Competing equations and undetermined unknowns, with their source lines.
-  DulmageMendelsohn dm = dulmageMendelsohn(inc, m);
-  // Initial equations, start values and steady rows first: the DAE's own equations are context.
-  for (std::vector<int>* list : {&dm.overEquations, &dm.underEquations}) {
-    std::stable_partition(list->begin(), list->end(), [&](int e) { return virtualRow[e] >= n; });
-  }
   bool over = !dm.overEquations.empty(), under = !dm.underVariables.empty();
   std::ostringstream msg;
   std::vector<Note> notes;
@@ -591,14 +565,133 @@ InitialStructure analyzeInitial(const CompiledModel& model, bool steady) {
       notes.push_back(note);
     }
   }
-  msg << steadyHint;
+  if (steady) msg << " (--init steady sets der(x) = 0 for every state)";
   if (over)
     msg << "; remove an initial equation, or set fixed = false on a start value that another "
            "equation already determines";
   if (under)
     msg << "; add an initial equation, give a start value with fixed = true, or make a parameter "
            "fixed = true";
-  throw ModelError(fm.loc, msg.str(), notes);
+  return ModelError(fm.loc, msg.str(), notes);
+}
+
+// The BLT blocks of the compact system (rows, start rows, steady rows) of a square structure.
+std::vector<InitialStructure::Block> causalBlocks(const std::vector<std::vector<int>>& rowAdj,
+                                                  const InitialStructure& st,
+                                                  const std::vector<int>& compact, int n) {
+  Incidence inc;
+  for (int r : st.rows) inc.adj.push_back(rowAdj[r]);
+  for (int k : st.startRows) inc.adj.push_back({compact[k]});
+  for (int k : st.steadyRows) inc.adj.push_back({compact[n + k]});
+  inc.numEquations = static_cast<int>(inc.adj.size());
+  inc.numVariables = st.size();
+  Matching m = maximumMatching(inc);
+  std::vector<InitialStructure::Block> blocks;
+  for (BltBlock& b : bltDecomposition(inc, m))
+    blocks.push_back({std::move(b.equations), std::move(b.variables)});
+  return blocks;
+}
+
+}  // namespace
+
+InitialStructure analyzeInitial(const CompiledModel& model, bool steady) {
+  const InitialProblem& ip = model.initial;
+  if (!ip.unsupported.empty()) throw ModelError(ip.unsupportedLoc, ip.unsupported);
+  const int n = model.pattern.n;
+  const int numRows = ip.numRows(n);
+  InitialStructure st;
+  // Unknowns: y, the states' derivatives, the free parameters.
+  std::vector<int> compact(static_cast<std::size_t>(ip.numColumns(n)), -1);
+  auto addColumn = [&](int c) {
+    compact[c] = static_cast<int>(st.columns.size());
+    st.columns.push_back(c);
+  };
+  for (int k = 0; k < n; ++k) addColumn(k);
+  for (int k = 0; k < n; ++k) {
+    if (model.differential[k]) addColumn(n + k);
+  }
+  for (std::size_t j = 0; j < ip.freeParameters.size(); ++j) addColumn(2 * n + static_cast<int>(j));
+  std::vector<std::vector<int>> rowAdj(numRows);
+  for (std::size_t k = 0; k < ip.entryRow.size(); ++k) {
+    if (compact[ip.entryCol[k]] >= 0) rowAdj[ip.entryRow[k]].push_back(compact[ip.entryCol[k]]);
+  }
+  // Mandatory rows: F, initial equations, fixed starts (not of states when steady), der(x) = 0.
+  std::vector<bool> fixedState(n, false);
+  std::vector<int> initialRows;
+  for (std::size_t i = 0; i < ip.residuals.size(); ++i) {
+    const InitialResidual& r = ip.residuals[i];
+    if (steady && r.stateUnknown >= 0) continue;
+    if (r.stateUnknown >= 0) fixedState[r.stateUnknown] = true;
+    initialRows.push_back(n + static_cast<int>(i));
+  }
+  // Matched in priority order: the DAE, the steady rows, initial equations, fixed start values.
+  // A row that finds no unknown left is structurally redundant with those before it.
+  std::stable_partition(initialRows.begin(), initialRows.end(),
+                        [&](int r) { return ip.residuals[r - n].kind == InitialKind::Equation; });
+  Incidence inc;
+  std::vector<int> virtualRow;  // equation of inc -> row in initialRowNote numbering
+  for (int r = 0; r < n; ++r) {
+    inc.adj.push_back(rowAdj[r]);
+    virtualRow.push_back(r);
+  }
+  if (steady) {
+    for (int k = 0; k < n; ++k) {
+      if (!model.differential[k]) continue;
+      st.steadyRows.push_back(k);
+      inc.adj.push_back({compact[n + k]});
+      virtualRow.push_back(numRows + n + k);
+    }
+  }
+  inc.numEquations = static_cast<int>(inc.adj.size());
+  inc.numVariables = static_cast<int>(st.columns.size());
+  Matching m = maximumMatching(inc);
+  std::vector<int> mark(st.columns.size(), -1);
+  int stamp = 0;
+  // Adds row `adj` to inc and augments; false (row removed again) when it finds no unknown.
+  auto tryRow = [&](std::vector<int> adj, int virtualNumber, bool keepUnmatched) {
+    inc.adj.push_back(std::move(adj));
+    m.varOfEq.push_back(-1);
+    ++inc.numEquations;
+    virtualRow.push_back(virtualNumber);
+    if (augment(inc, m, inc.numEquations - 1, mark, stamp++)) return true;
+    if (!keepUnmatched) {
+      inc.adj.pop_back();
+      m.varOfEq.pop_back();
+      --inc.numEquations;
+      virtualRow.pop_back();
+    }
+    return false;
+  };
+  std::vector<int> unmatchedRows;
+  for (int r : initialRows) {
+    if (!tryRow(rowAdj[r], r, true)) unmatchedRows.push_back(r);
+  }
+  // Start values for states that nothing else fixes, as far as they are needed.
+  if (!steady) {
+    for (int k = 0; k < n && m.size < inc.numVariables; ++k) {
+      if (!model.differential[k] || fixedState[k]) continue;
+      if (tryRow({compact[k]}, numRows + k, false)) st.startRows.push_back(k);
+    }
+  }
+  const bool regular = m.size == inc.numVariables;
+  if (!regular || !unmatchedRows.empty()) {
+    ModelError error = determinacyError(model, st, inc, m, virtualRow, steady);
+    if (!regular) throw error;
+    // Every unknown is determined without the unmatched rows: they are checked at the solution.
+    st.redundantRows = unmatchedRows;
+    st.redundantError = error.message();
+    st.redundantNotes = error.notes();
+  }
+  // The kept rows in their system order.
+  for (int r = 0; r < n; ++r) st.rows.push_back(r);
+  for (std::size_t i = 0; i < ip.residuals.size(); ++i) {
+    int r = n + static_cast<int>(i);
+    if (std::find(initialRows.begin(), initialRows.end(), r) == initialRows.end()) continue;
+    if (std::find(unmatchedRows.begin(), unmatchedRows.end(), r) != unmatchedRows.end()) continue;
+    st.rows.push_back(r);
+  }
+  st.blocks = causalBlocks(rowAdj, st, compact, n);
+  return st;
 }
 
 }  // namespace pneumo::structure

@@ -35,6 +35,14 @@ struct InitialResidual {
   int stateUnknown = -1;
 };
 
+// An initial equation v = value (or pre(v) = value) for a discrete variable v assigned in a
+// when-clause, with value an expression of fixed parameters: v's value before the first event.
+struct DiscreteStart {
+  int slot = -1;      // v's parameter-bank slot
+  sym::Ex value = 0;  // in the parameters
+  int equation = -1;  // flat initial equation
+};
+
 // Rows are the n DAE residuals, then the initial residuals. Columns are y
 // (0..n-1), y' (n..2n-1; only differential unknowns occur) and the free
 // parameters (2n + j for freeParameters[j]).
@@ -45,6 +53,8 @@ struct InitialProblem {
   // Parameters whose binding depends on a free one: slot and value in terms of the others.
   std::vector<int> dependentSlots;
   std::vector<sym::Ex> dependentValues;
+  // Initial equations that set discrete variables (not rows of the system).
+  std::vector<DiscreteStart> discreteStarts;
   // Jacobian entries (entryRow[k], entryCol[k]), unique, in row-major order.
   std::vector<int> entryRow, entryCol;
   // All rows, and the Jacobian entries; homotopy(a, b) evaluates a.
@@ -73,6 +83,19 @@ struct InitialStructure {
   // States that had neither fixed = true nor an initial equation and were fixed at
   // their start values (subset of startRows that Modelica tools add silently).
   std::vector<int> defaulted;
+  // Initial residual rows left out because the others already determine every unknown they
+  // involve (a fixed start value and an initial equation for the same variable): they must hold
+  // at the solution, else redundantError (the over-determined message) with its notes.
+  std::vector<int> redundantRows;
+  std::string redundantError;
+  std::vector<lang::Note> redundantNotes;
+  // The compact system (rows, then start rows, then steady rows; columns) in block lower
+  // triangular order: each block's rows determine its columns once the blocks before it are
+  // solved.
+  struct Block {
+    std::vector<int> rows, columns;
+  };
+  std::vector<Block> blocks;
   int size() const { return static_cast<int>(columns.size()); }
 };
 
@@ -91,8 +114,11 @@ void buildInitialProblem(CompiledModel& model);
 
 // Chooses the rows for a start-value (steady = false) or steady-state
 // initialisation and checks the system is square and structurally regular.
-// Throws lang::ModelError naming the equations and variables involved when
-// it is over- or under-determined.
+// Rows are matched in priority order (the DAE, steady rows, initial equations,
+// fixed start values); an initial row that finds no unknown left is set aside
+// as redundant when all unknowns are determined without it. Throws
+// lang::ModelError naming the equations and variables involved when it is
+// under-determined, or over-determined in the DAE's own equations.
 InitialStructure analyzeInitial(const CompiledModel& model, bool steady);
 
 // Messages: a note for a system row (DAE residual or initial residual) and

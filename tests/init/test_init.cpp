@@ -298,7 +298,9 @@ end Bounded;
   ModelError e = errorOf([&] { c->init(); });
   SCOPED_TRACE(e.format());
   EXPECT_TRUE(contains(e.message(), "Newton's method did not converge")) << e.message();
-  EXPECT_TRUE(hasNote(e, 7, "not converged"));
+  // In causal order der(x) = 6 comes first; the block that fails is the one solving k.
+  EXPECT_TRUE(contains(e.message(), "solving k")) << e.message();
+  EXPECT_TRUE(hasNote(e, 5, "not converged"));
   EXPECT_TRUE(hasNote(e, 2, "cut short by the minimum 0 of 'k'"));
 }
 

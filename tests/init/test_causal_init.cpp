@@ -1,0 +1,272 @@
+// The initial system solved block by block in causal (BLT) order, redundant initial
+// equations, and initial equations of discrete variables. Expected values are closed forms or
+// an independent integration written here.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "engine/cli/pipeline.h"
+#include "engine/lang/diagnostics.h"
+#include "engine/sim/initialization.h"
+#include "engine/sim/simulate.h"
+#include "engine/structure/compiled_model.h"
+
+namespace pneumo {
+namespace {
+
+using lang::ModelError;
+
+// Every output row by column name.
+class TableSink : public sim::RowSink {
+ public:
+  void header(const std::vector<std::string>& names) override {
+    names_ = names;
+    columns_.assign(names.size(), {});
+  }
+  void row(double time, const std::vector<double>& values) override {
+    times.push_back(time);
+    for (std::size_t i = 0; i < values.size(); ++i) columns_[i].push_back(values[i]);
+  }
+  const std::vector<double>& column(const std::string& name) const {
+    for (std::size_t i = 0; i < names_.size(); ++i) {
+      if (names_[i] == name) return columns_[i];
+    }
+    throw std::out_of_range(name);
+  }
+  std::vector<double> times;
+
+ private:
+  std::vector<std::string> names_;
+  std::vector<std::vector<double>> columns_;
+};
+
+struct Compiled {
+  std::unique_ptr<lang::SourceManager> sources = std::make_unique<lang::SourceManager>();
+  std::optional<structure::CompiledModel> model;
+
+  explicit Compiled(const std::string& text) {
+    model = structure::compile(flattenText(*sources, "init.mo", text, LoadOptions{}));
+  }
+  sim::InitResult init() const {
+    return sim::initialize(*model, sim::parameterValues(*model, {}), sim::InitOptions{});
+  }
+  TableSink simulate(double stop, double interval, sim::SimulationResult* out = nullptr) const {
+    sim::SimulationOptions options;
+    options.stop = stop;
+    options.interval = interval;
+    options.rtol = 1e-9;
+    options.atol = 1e-9;
+    TableSink table;
+    sim::SimulationResult r = sim::simulate(*model, options, table);
+    if (out) *out = r;
+    return table;
+  }
+};
+
+ModelError errorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const ModelError& e) {
+    return e;
+  }
+  ADD_FAILURE() << "expected a ModelError";
+  return ModelError({}, "");
+}
+
+bool contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
+
+const char* kSwing = R"mo(model Swing
+  parameter Real L = 2, g = 9.81;
+  Real x(start = 1.2, fixed = true), y(start = -1.6), u(start = 0, fixed = true), v(start = 0), F, len;
+equation
+  len = sqrt(x^2 + y^2);
+  der(x) = u; der(y) = v;
+  der(u) = -F*x/len; der(v) = -F*y/len - g;
+  x^2 + y^2 = L^2;
+end Swing;
+)mo";
+
+// The pendulum in its angle from the downward vertical: phi'' = -(g/L) sin(phi), by classical
+// Runge-Kutta with a small fixed step.
+std::vector<double> swingAngle(double phi0, double L, double g, double stop, int steps) {
+  double phi = phi0, w = 0.0, h = stop / steps;
+  auto acc = [&](double p) { return -(g / L) * std::sin(p); };
+  for (int i = 0; i < steps; ++i) {
+    double k1p = w, k1w = acc(phi);
+    double k2p = w + 0.5 * h * k1w, k2w = acc(phi + 0.5 * h * k1p);
+    double k3p = w + 0.5 * h * k2w, k3w = acc(phi + 0.5 * h * k2p);
+    double k4p = w + h * k3w, k4w = acc(phi + h * k3p);
+    phi += h / 6 * (k1p + 2 * k2p + 2 * k3p + k4p);
+    w += h / 6 * (k1w + 2 * k2w + 2 * k3w + k4w);
+  }
+  return {phi, w};
+}
+
+TEST(CausalInit, IndexThreeSwingStartsAtRestWithTheRodTension) {
+  Compiled c(kSwing);
+  sim::InitResult r = c.init();
+  auto value = [&](const char* name) { return r.y[c.model->unknownOf(c.model->flat.find(name))]; };
+  // At rest at x = 1.2, y = -1.6 (the lower branch of x^2 + y^2 = 4): F = g (-y) / L.
+  EXPECT_NEAR(value("x"), 1.2, 1e-12);
+  EXPECT_NEAR(value("y"), -1.6, 1e-12);
+  EXPECT_NEAR(value("F"), 9.81 * 1.6 / 2.0, 1e-9);
+}
+
+TEST(CausalInit, IndexThreeSwingFollowsTheAngleForm) {
+  Compiled c(kSwing);
+  TableSink t = c.simulate(2.0, 0.5);
+  const double phi0 = std::atan2(1.2, 1.6);
+  for (std::size_t i = 0; i < t.times.size(); ++i) {
+    std::vector<double> ref = swingAngle(phi0, 2.0, 9.81, t.times[i], 20000);
+    EXPECT_NEAR(t.column("x")[i], 2.0 * std::sin(ref[0]), 1e-5) << "t = " << t.times[i];
+    EXPECT_NEAR(t.column("y")[i], -2.0 * std::cos(ref[0]), 1e-5) << "t = " << t.times[i];
+  }
+}
+
+const char* kDrain = R"mo(model Drain
+  Real h;
+initial equation
+  h = 4;
+equation
+  der(h) = -2*sqrt(h);
+end Drain;
+)mo";
+
+TEST(CausalInit, DrainSolvesTheLevelBeforeItsDerivative) {
+  Compiled c(kDrain);
+  sim::InitResult r = c.init();
+  EXPECT_DOUBLE_EQ(r.y[0], 4.0);
+  EXPECT_DOUBLE_EQ(r.yp[0], -4.0);
+  // Explicit blocks need one Newton step each.
+  EXPECT_LE(r.newtonIterations, 2);
+  TableSink t = c.simulate(1.5, 0.25);
+  for (std::size_t i = 0; i < t.times.size(); ++i)
+    EXPECT_NEAR(t.column("h")[i], std::pow(2.0 - t.times[i], 2), 1e-6) << "t = " << t.times[i];
+}
+
+TEST(CausalInit, FastDecayWithAHugeRateConstantInitialises) {
+  for (double k : {1e14, 1e16, 1e20}) {
+    Compiled c("model Stiff\n  parameter Real k = " + std::to_string(k) +
+               ";\n  Real x(start = 1, fixed = true);\nequation\n  der(x) = -k*x;\nend Stiff;\n");
+    sim::InitResult r = c.init();
+    EXPECT_DOUBLE_EQ(r.y[0], 1.0);
+    EXPECT_NEAR(r.yp[0], -k, 1e-12 * k);
+  }
+}
+
+TEST(CausalInit, AFailingBlockIsNamed) {
+  // sqrt of a negative number has no solution: the block for z is named.
+  Compiled c(R"mo(model NoRoot
+  Real x(start = 1, fixed = true), z(start = 1);
+equation
+  der(x) = -x;
+  z^2 = -1 - x^2;
+end NoRoot;
+)mo");
+  ModelError e = errorOf([&] { c.init(); });
+  EXPECT_TRUE(contains(e.message(), "solving z")) << e.message();
+}
+
+const char* kRedundant = R"mo(model Redundant
+  parameter Real p_start = 5e5;
+  Real p(start = 5e5, fixed = true);
+initial equation
+  p = p_start;
+equation
+  der(p) = -p;
+end Redundant;
+)mo";
+
+TEST(RedundantInit, AConsistentDuplicateIsDroppedWithAWarning) {
+  Compiled c(kRedundant);
+  sim::InitResult r = c.init();
+  EXPECT_DOUBLE_EQ(r.y[0], 5e5);
+  ASSERT_EQ(r.warnings.size(), 1u);
+  EXPECT_TRUE(contains(r.warnings[0].message, "redundant and dropped")) << r.warnings[0].message;
+  EXPECT_TRUE(contains(r.warnings[0].message, "fixed = true")) << r.warnings[0].message;
+  EXPECT_EQ(r.warnings[0].loc.line, 3u);
+  // The simulation runs: p = 5e5 exp(-t).
+  sim::SimulationResult sr;
+  TableSink t = c.simulate(1.0, 0.5, &sr);
+  EXPECT_NEAR(t.column("p").back(), 5e5 * std::exp(-1.0), 1e-6 * 5e5);
+  EXPECT_EQ(sr.initWarnings.size(), 1u);
+}
+
+TEST(RedundantInit, AnInconsistentDuplicateIsTheOverDeterminedError) {
+  Compiled c(R"mo(model Inconsistent
+  parameter Real p_start = 4e5;
+  Real p(start = 5e5, fixed = true);
+initial equation
+  p = p_start;
+equation
+  der(p) = -p;
+end Inconsistent;
+)mo");
+  ModelError e = errorOf([&] { c.init(); });
+  EXPECT_TRUE(contains(e.message(), "over-determined")) << e.message();
+  bool named = false;
+  for (const lang::Note& n : e.notes()) named = named || contains(n.message, "does not hold");
+  EXPECT_TRUE(named);
+}
+
+TEST(RedundantInit, ADuplicateOfAComputedVariableIsCheckedToo) {
+  // y = 2 x follows from x; the initial equation y = 2 says the same.
+  Compiled c(R"mo(model Computed
+  Real x(start = 1, fixed = true), y;
+initial equation
+  y = 2;
+equation
+  der(x) = -x;
+  y = 2*x;
+end Computed;
+)mo");
+  sim::InitResult r = c.init();
+  EXPECT_EQ(r.warnings.size(), 1u);
+  EXPECT_DOUBLE_EQ(r.y[c.model->unknownOf(c.model->flat.find("x"))], 1.0);
+}
+
+TEST(DiscreteInit, InitialEquationSetsAWhenAssignedBoolean) {
+  for (const char* eq : {"on = true", "pre(on) = true"}) {
+    Compiled c(std::string(R"mo(model Disc
+  Boolean on;
+  Real x(start = 0, fixed = true);
+initial equation
+  )mo") + eq + R"mo(;
+equation
+  when x > 0.5 then on = false; end when;
+  der(x) = if on then 1 else 0;
+end Disc;
+)mo");
+    TableSink t = c.simulate(1.0, 0.25);
+    // x rises at rate 1 while on, until x = 0.5 at t = 0.5, then stays.
+    EXPECT_EQ(t.column("on").front(), 1.0) << eq;
+    EXPECT_NEAR(t.column("x")[1], 0.25, 1e-7) << eq;
+    EXPECT_NEAR(t.column("x").back(), 0.5, 1e-7) << eq;
+    EXPECT_EQ(t.column("on").back(), 0.0) << eq;
+  }
+}
+
+TEST(DiscreteInit, InitialEquationSetsAnIntegerFromParameters) {
+  Compiled c(R"mo(model Counter
+  parameter Integer n0 = 7;
+  Integer n;
+initial equation
+  n = n0 + 1;
+equation
+  when sample(0.5, 1) then n = pre(n) + 1; end when;
+end Counter;
+)mo");
+  TableSink t = c.simulate(1.0, 0.25);
+  EXPECT_EQ(t.column("n").front(), 8.0);
+  EXPECT_EQ(t.column("n").back(), 9.0);
+}
+
+}  // namespace
+}  // namespace pneumo
