@@ -113,6 +113,8 @@ class Flattener {
  private:
   // --- Driver (flatten.cpp): the order of the passes, experiment annotation
   void readExperiment();
+  // No variable named time; pre() outside when-clauses only of discrete-time variables.
+  void checkTimeAndPre();
 
   // --- Instantiation (instantiate.cpp): class lookup, modifiers, the instance tree
   ClassDef* resolveClass(const ComponentRef& typeName, ClassDef* scope, bool* builtin,
