@@ -8,7 +8,7 @@
 #include "engine/control/linear_model_io.h"
 #include "engine/control/linearize.h"
 #include "engine/control/operating_point.h"
-#include "engine/structure/units.h"
+#include "engine/structure/unit_check.h"
 
 namespace pneumo::cli {
 

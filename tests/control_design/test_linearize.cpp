@@ -132,9 +132,9 @@ TEST(Linearize, TankAtSteadyStateHasTheIso6358Slope) {
   structure::CompiledModel model = compileText(sources, R"(
 model TankSteady
   Pneumo.Sources.FixedPressure supply(p = 6e5);
-  Pneumo.Restrictions.OrificeISO6358 inlet(C = 4e-9, b = 0.3, m = 0.5);
+  Pneumo.Restrictions.OrificeISO6358 inlet(C = 4e-9, b = 0.3, subsonicIndex = 0.5);
   Pneumo.Chambers.Volume tank(V = 1e-4, p_start = 2e5);
-  Pneumo.Restrictions.OrificeISO6358 outlet(C = 1.2e-8, b = 0.3, m = 0.5);
+  Pneumo.Restrictions.OrificeISO6358 outlet(C = 1.2e-8, b = 0.3, subsonicIndex = 0.5);
   Pneumo.Sources.FixedPressure exhaust(p = 1e5);
 equation
   connect(supply.port, inlet.port_a);
