@@ -6,6 +6,7 @@
 // and the replays of their commands, and the minimum-air commands as feedforward on the library
 // rig with and without a PID (KneeFlexTracking).
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cctype>
@@ -216,9 +217,15 @@ TEST(OptimRig, PlantSimulatesWithConstantCommandsAndConservesAir) {
   EXPECT_LT(std::abs(closed.last("theta")), 2 * std::numbers::pi / 180);
 }
 
+// A scratch path of this process in the temporary folder: two test runs at once (from two
+// checkouts, or a test run beside a developer's) never share a folder.
+std::filesystem::path scratch(const std::string& name) {
+  return std::filesystem::temp_directory_path() / (name + "_" + std::to_string(::getpid()));
+}
+
 // A trajectory table as pneumo optimize writes it: time,uF,uE,theta (hand-made here).
 std::string writeTable(const std::string& name, const std::vector<std::vector<double>>& rows) {
-  std::string path = (std::filesystem::temp_directory_path() / name).string();
+  std::string path = scratch(name).string();
   std::ofstream f(path);
   f << "time,uF,uE,theta\n";
   for (const auto& r : rows) f << r[0] << "," << r[1] << "," << r[2] << "," << r[3] << "\n";
@@ -303,7 +310,7 @@ std::string slurp(const std::string& path) {
 // pneumo optimize on the minimum-air flexion (15 mesh intervals, Radau IIA with 3 points), then
 // the replay of its valve commands, open loop, on the same plant.
 TEST(OptimRig, MinimumAirFlexionReachesNinetyDegreesAndItsReplayStaysWithinHalfADegree) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "optim_rig_minair";
+  const std::filesystem::path dir = scratch("optim_rig_minair");
   std::filesystem::create_directories(dir);
   const std::string csv = (dir / "flex.csv").string(), log = (dir / "log.txt").string();
   std::string command = std::string(PNEUMO_EXE) + " optimize " + kRigDir +
@@ -464,7 +471,7 @@ double largestDeviation(const testing::TableSink& sim) {
 // Minimum-time flexion, free final time in [0.25, 1.5] s, on 20 intervals (the default 50 takes
 // about 7 s; 20 gives the same final time within 1e-4 s).
 TEST(OptimRig, MinimumTimeFlexionIsNearlyBangBangAndItsReplayStaysWithinAQuarterDegree) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "optim_rig_mintime";
+  const std::filesystem::path dir = scratch("optim_rig_mintime");
   RigSolution s = optimizeRig("KneeFlexMinTime", 20, dir);
   const Csv& t = s.trajectory;
   ASSERT_GT(t.rows.size(), 20u) << s.log;
@@ -531,7 +538,7 @@ struct GaitCurve {
 // open-loop replay drifts by 2 deg because the commands are interpolated between points 33 ms
 // apart, at 30 by 0.5 deg).
 TEST(OptimRig, GaitFeedforwardTracksTheGaitCurveAndItsReplayStaysWithinOneDegree) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "optim_rig_gait";
+  const std::filesystem::path dir = scratch("optim_rig_gait");
   RigSolution s = optimizeRig("KneeGaitFeedforward", 30, dir);
   const Csv& t = s.trajectory;
   ASSERT_GT(t.rows.size(), 30u) << s.log;
@@ -615,7 +622,7 @@ std::pair<double, double> errorFigures(const testing::TableSink& sim) {
 // leaves out (spool dynamics, elastic cables that go slack, end fittings, end stops): the
 // optimal commands as feedforward, with and without the PID on the optimised angle.
 TEST(OptimRig, LibraryRigTracksTheMinimumAirFlexionBetterWithFeedbackThanFeedforwardAlone) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "optim_rig_tracking";
+  const std::filesystem::path dir = scratch("optim_rig_tracking");
   RigSolution s = optimizeRig("KneeFlexMinAir", 30, dir);
   ASSERT_GT(s.trajectory.rows.size(), 30u) << s.log;
   structure::CompiledModel model =
