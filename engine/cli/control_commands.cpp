@@ -1,5 +1,6 @@
 #include "engine/cli/control_commands.h"
 
+#include <cmath>
 #include <sstream>
 
 namespace pneumo::cli {
@@ -26,6 +27,8 @@ double numberArgument(const std::string& option, const std::string& text) {
   }
   if (text.empty() || used != text.size())
     throw CommandUsageError(option + " needs a number, got '" + text + "'");
+  if (!std::isfinite(value))
+    throw CommandUsageError(option + " needs a finite number, got '" + text + "'");
   return value;
 }
 

@@ -355,6 +355,10 @@ TEST(FitCommand, FitsAFileAndReportsBadData) {
       << r.output;
   r = runPneumo("fit '" + dir + "/Lag.mo' --params k -o '" + dir + "/fit3.json'");
   EXPECT_EQ(r.status, 2) << r.output;
+  // Numbers on the command line are finite, as for every other command.
+  r = runPneumo("linearize '" + dir + "/Lag.mo' --at inf -o '" + dir + "/lin.json'");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("--at needs a finite number, got 'inf'"), std::string::npos) << r.output;
 }
 
 }  // namespace
