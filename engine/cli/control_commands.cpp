@@ -17,6 +17,19 @@ int runControlCommand(int argc, char** argv, lang::SourceManager& sources) {
   return runBode(args);
 }
 
+bool loadArgument(const std::string& a, const std::function<std::string()>& value,
+                  LoadOptions& load) {
+  if (a == "--model")
+    load.modelName = value();
+  else if (a == "-L")
+    load.libraryPaths.push_back(value());
+  else if (a.rfind("-L", 0) == 0 && a.size() > 2)
+    load.libraryPaths.push_back(a.substr(2));
+  else
+    return false;
+  return true;
+}
+
 double numberArgument(const std::string& option, const std::string& text) {
   std::size_t used = 0;
   double value = 0.0;

@@ -1,10 +1,12 @@
 // The control-design commands: `pneumo linearize`, `pneumo bode` and `pneumo fit` (engine/control).
 #pragma once
 
+#include <functional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "engine/cli/pipeline.h"
 #include "engine/lang/diagnostics.h"
 
 namespace pneumo::cli {
@@ -30,5 +32,9 @@ int runFit(const std::vector<std::string>& args, lang::SourceManager& sources);
 // Shared argument helpers.
 double numberArgument(const std::string& option, const std::string& text);
 std::vector<std::string> listArgument(const std::string& text);
+// --model NAME, -L DIR and -LDIR into load; false for any other argument a. value() takes the
+// argument's value from the command line.
+bool loadArgument(const std::string& a, const std::function<std::string()>& value,
+                  LoadOptions& load);
 
 }  // namespace pneumo::cli

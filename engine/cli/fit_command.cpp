@@ -32,12 +32,8 @@ FitArguments parseFit(const std::vector<std::string>& rest) {
       if (i + 1 >= rest.size()) throw CommandUsageError(a + " needs a value");
       return rest[++i];
     };
-    if (a == "--model")
-      args.load.modelName = value();
-    else if (a == "-L")
-      args.load.libraryPaths.push_back(value());
-    else if (a.rfind("-L", 0) == 0 && a.size() > 2)
-      args.load.libraryPaths.push_back(a.substr(2));
+    if (loadArgument(a, value, args.load))
+      continue;
     else if (a == "--data") {
       for (const std::string& f : listArgument(value())) args.data.push_back(f);
     } else if (a == "--inputs-from") {

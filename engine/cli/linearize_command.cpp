@@ -31,12 +31,8 @@ LinearizeArguments parseLinearize(const std::vector<std::string>& rest) {
       if (i + 1 >= rest.size()) throw CommandUsageError(a + " needs a value");
       return rest[++i];
     };
-    if (a == "--model")
-      args.load.modelName = value();
-    else if (a == "-L")
-      args.load.libraryPaths.push_back(value());
-    else if (a.rfind("-L", 0) == 0 && a.size() > 2)
-      args.load.libraryPaths.push_back(a.substr(2));
+    if (loadArgument(a, value, args.load))
+      continue;
     else if (a == "--at")
       args.point.at = numberArgument(a, value());
     else if (a == "--init") {

@@ -15,34 +15,14 @@
 #include "engine/lang/diagnostics.h"
 #include "engine/sim/simulate.h"
 #include "engine/structure/compiled_model.h"
+#include "tests/support/table_sink.h"
 
 namespace pneumo {
 namespace {
 
 using lang::ModelError;
 
-class TableSink : public sim::RowSink {
- public:
-  void header(const std::vector<std::string>& names) override {
-    names_ = names;
-    columns_.assign(names.size(), {});
-  }
-  void row(double time, const std::vector<double>& values) override {
-    times.push_back(time);
-    for (std::size_t i = 0; i < values.size(); ++i) columns_[i].push_back(values[i]);
-  }
-  const std::vector<double>& column(const std::string& name) const {
-    for (std::size_t i = 0; i < names_.size(); ++i) {
-      if (names_[i] == name) return columns_[i];
-    }
-    throw std::out_of_range(name);
-  }
-  std::vector<double> times;
-
- private:
-  std::vector<std::string> names_;
-  std::vector<std::vector<double>> columns_;
-};
+using testing::TableSink;
 
 struct Compiled {
   std::unique_ptr<lang::SourceManager> sources = std::make_unique<lang::SourceManager>();
@@ -81,19 +61,19 @@ TEST(SwitchingEquations, IdealSwitchHasTheRightValuesInBothModes) {
   Compiled c(kDiode);
   TableSink t = c.simulate(1.0, 0.1);
   bool sawChange = false;
-  for (std::size_t k = 0; k < t.times.size(); ++k) {
+  for (std::size_t k = 0; k < t.times().size(); ++k) {
     bool open = t.column("open")[k] != 0.0;
     // Open after 0.4, and in the second (right-limit) row at 0.4.
-    bool second = k > 0 && t.times[k] == t.times[k - 1];
-    EXPECT_EQ(open, t.times[k] > 0.4 + 1e-12 || (std::abs(t.times[k] - 0.4) <= 1e-12 && second))
-        << "t = " << t.times[k];
+    bool second = k > 0 && t.times()[k] == t.times()[k - 1];
+    EXPECT_EQ(open, t.times()[k] > 0.4 + 1e-12 || (std::abs(t.times()[k] - 0.4) <= 1e-12 && second))
+        << "t = " << t.times()[k];
     // Closed: v = 0, i = 3/2, j = 5/2; open: i = 0, v = 3, j = 1.
-    EXPECT_DOUBLE_EQ(t.column("v")[k], open ? 3.0 : 0.0) << "t = " << t.times[k];
-    EXPECT_DOUBLE_EQ(t.column("i")[k], open ? 0.0 : 1.5) << "t = " << t.times[k];
-    EXPECT_DOUBLE_EQ(t.column("j")[k], open ? 1.0 : 2.5) << "t = " << t.times[k];
-    if (k > 0 && t.times[k] == t.times[k - 1]) {
+    EXPECT_DOUBLE_EQ(t.column("v")[k], open ? 3.0 : 0.0) << "t = " << t.times()[k];
+    EXPECT_DOUBLE_EQ(t.column("i")[k], open ? 0.0 : 1.5) << "t = " << t.times()[k];
+    EXPECT_DOUBLE_EQ(t.column("j")[k], open ? 1.0 : 2.5) << "t = " << t.times()[k];
+    if (k > 0 && t.times()[k] == t.times()[k - 1]) {
       // The mode change: left limit closed, right limit open.
-      EXPECT_NEAR(t.times[k], 0.4, 1e-12);
+      EXPECT_NEAR(t.times()[k], 0.4, 1e-12);
       EXPECT_EQ(t.column("open")[k - 1], 0.0);
       EXPECT_EQ(t.column("open")[k], 1.0);
       sawChange = true;
@@ -113,14 +93,14 @@ TEST(SwitchingEquations, SwitchInSeriesWithACapacitorInitialisesInEitherMode) {
         ";\nequation\n  3 - v - 2*i = 0;\n  C*der(uc) = i;\n"
         "  if closed then v = uc; else i = 0; end if;\nend RC;\n");
     TableSink t = c.simulate(1.5, 0.25);
-    for (std::size_t k = 0; k < t.times.size(); ++k) {
+    for (std::size_t k = 0; k < t.times().size(); ++k) {
       bool closed = t.column("closed")[k] != 0.0;
-      double uc = closed ? 3.0 * (1.0 - std::exp(-(t.times[k] - t0) / (2.0 * 0.5))) : 0.0;
-      EXPECT_NEAR(t.column("uc")[k], uc, 1e-5) << "t0 = " << t0 << ", t = " << t.times[k];
+      double uc = closed ? 3.0 * (1.0 - std::exp(-(t.times()[k] - t0) / (2.0 * 0.5))) : 0.0;
+      EXPECT_NEAR(t.column("uc")[k], uc, 1e-5) << "t0 = " << t0 << ", t = " << t.times()[k];
       EXPECT_NEAR(t.column("v")[k], closed ? uc : 3.0, 1e-5)
-          << "t0 = " << t0 << ", t = " << t.times[k];
+          << "t0 = " << t0 << ", t = " << t.times()[k];
       EXPECT_NEAR(t.column("i")[k], closed ? (3.0 - uc) / 2.0 : 0.0, 1e-5)
-          << "t0 = " << t0 << ", t = " << t.times[k];
+          << "t0 = " << t0 << ", t = " << t.times()[k];
     }
   }
 }

@@ -15,35 +15,14 @@
 #include "engine/sim/initialization.h"
 #include "engine/sim/simulate.h"
 #include "engine/structure/compiled_model.h"
+#include "tests/support/table_sink.h"
 
 namespace pneumo {
 namespace {
 
 using lang::ModelError;
 
-// Every output row by column name.
-class TableSink : public sim::RowSink {
- public:
-  void header(const std::vector<std::string>& names) override {
-    names_ = names;
-    columns_.assign(names.size(), {});
-  }
-  void row(double time, const std::vector<double>& values) override {
-    times.push_back(time);
-    for (std::size_t i = 0; i < values.size(); ++i) columns_[i].push_back(values[i]);
-  }
-  const std::vector<double>& column(const std::string& name) const {
-    for (std::size_t i = 0; i < names_.size(); ++i) {
-      if (names_[i] == name) return columns_[i];
-    }
-    throw std::out_of_range(name);
-  }
-  std::vector<double> times;
-
- private:
-  std::vector<std::string> names_;
-  std::vector<std::vector<double>> columns_;
-};
+using testing::TableSink;
 
 struct Compiled {
   std::unique_ptr<lang::SourceManager> sources = std::make_unique<lang::SourceManager>();
@@ -123,10 +102,10 @@ TEST(CausalInit, IndexThreeSwingFollowsTheAngleForm) {
   Compiled c(kSwing);
   TableSink t = c.simulate(2.0, 0.5);
   const double phi0 = std::atan2(1.2, 1.6);
-  for (std::size_t i = 0; i < t.times.size(); ++i) {
-    std::vector<double> ref = swingAngle(phi0, 2.0, 9.81, t.times[i], 20000);
-    EXPECT_NEAR(t.column("x")[i], 2.0 * std::sin(ref[0]), 1e-5) << "t = " << t.times[i];
-    EXPECT_NEAR(t.column("y")[i], -2.0 * std::cos(ref[0]), 1e-5) << "t = " << t.times[i];
+  for (std::size_t i = 0; i < t.times().size(); ++i) {
+    std::vector<double> ref = swingAngle(phi0, 2.0, 9.81, t.times()[i], 20000);
+    EXPECT_NEAR(t.column("x")[i], 2.0 * std::sin(ref[0]), 1e-5) << "t = " << t.times()[i];
+    EXPECT_NEAR(t.column("y")[i], -2.0 * std::cos(ref[0]), 1e-5) << "t = " << t.times()[i];
   }
 }
 
@@ -147,8 +126,8 @@ TEST(CausalInit, DrainSolvesTheLevelBeforeItsDerivative) {
   // Explicit blocks need one Newton step each.
   EXPECT_LE(r.newtonIterations, 2);
   TableSink t = c.simulate(1.5, 0.25);
-  for (std::size_t i = 0; i < t.times.size(); ++i)
-    EXPECT_NEAR(t.column("h")[i], std::pow(2.0 - t.times[i], 2), 1e-6) << "t = " << t.times[i];
+  for (std::size_t i = 0; i < t.times().size(); ++i)
+    EXPECT_NEAR(t.column("h")[i], std::pow(2.0 - t.times()[i], 2), 1e-6) << "t = " << t.times()[i];
 }
 
 TEST(CausalInit, FastDecayWithAHugeRateConstantInitialises) {

@@ -23,6 +23,7 @@
 #include "engine/sim/simulate.h"
 #include "engine/structure/compiled_model.h"
 #include "tests/support/command_test.h"
+#include "tests/support/table_sink.h"
 
 namespace pneumo {
 namespace {
@@ -58,29 +59,7 @@ double bisect(const std::function<double(double)>& f, double lo, double hi) {
   return 0.5 * (lo + hi);
 }
 
-// Every output row by column name.
-class TableSink : public sim::RowSink {
- public:
-  void header(const std::vector<std::string>& names) override {
-    names_ = names;
-    columns_.assign(names.size(), {});
-  }
-  void row(double time, const std::vector<double>& values) override {
-    times.push_back(time);
-    for (std::size_t i = 0; i < values.size(); ++i) columns_[i].push_back(values[i]);
-  }
-  const std::vector<double>& column(const std::string& name) const {
-    for (std::size_t i = 0; i < names_.size(); ++i) {
-      if (names_[i] == name) return columns_[i];
-    }
-    throw std::out_of_range(name);
-  }
-  std::vector<double> times;
-
- private:
-  std::vector<std::string> names_;
-  std::vector<std::vector<double>> columns_;
-};
+using testing::TableSink;
 
 // A compiled inline model; the sources outlive every error pointing into them.
 struct Compiled {
@@ -193,7 +172,7 @@ TEST(SteadyState, SimulationFromTheSteadyStateStaysThere) {
   options.vars = {"tank.p"};
   TableSink t = c.simulate(options);
   double expected = steadyChamberPressure(4e-9, 2e-9);
-  ASSERT_EQ(t.times.size(), 6u);
+  ASSERT_EQ(t.times().size(), 6u);
   for (double p : t.column("tank.p")) EXPECT_NEAR(p, expected, 1e-6 * expected);
 }
 
