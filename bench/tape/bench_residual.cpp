@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "codegen/native_tapes.h"
-#include "engine/cli/pipeline.h"
+#include "engine/api/pipeline.h"
 #include "engine/sim/simulate.h"
 #include "engine/structure/compiled_model.h"
 

@@ -2,6 +2,7 @@
 // optimisation on a loaded model, with the checks `pneumo codegen` and `pneumo optimize` make
 // on their options.
 #include "codegen/codegen.h"
+#include "codegen/output_folder.h"
 #include "codegen/split.h"
 #include "engine/api/model_impl.h"
 #include "engine/optim/optimize.h"
@@ -47,6 +48,10 @@ Table tableOf(const optim::Trajectory& t) {
 
 }  // namespace
 
+std::string codegenFolderProblem(const std::string& directory, bool force) {
+  return codegen::OutputFolder::problem(directory, force);
+}
+
 CodegenResult Model::generateCode(const std::string& directory,
                                   const CodegenOptions& options) const {
   if (directory.empty()) api::throwOptionError("code generation needs an output folder");
@@ -73,15 +78,26 @@ CodegenResult Model::generateCode(const std::string& directory,
   engine.sourceFile = impl_->sourcePath;
   CodegenResult out;
   try {
-    codegen::Result r = options.plant.empty()
-                            ? codegen::generate(impl_->compiled, engine, directory)
-                            : codegen::generateSplit(impl_->compiled.flat, engine, directory);
+    // Generated beside the folder's files, moved in when complete; no file of the user's is
+    // replaced.
+    if (std::string problem = codegenFolderProblem(directory, options.force); !problem.empty())
+      api::throwOptionError(problem);
+    codegen::OutputFolder folder(directory, options.force);
+    codegen::Result r =
+        options.plant.empty()
+            ? codegen::generate(impl_->compiled, engine, folder.staging())
+            : codegen::generateSplit(impl_->compiled.flat, engine, folder.staging());
+    std::string fmu;
+    if (options.fmu) fmu = codegen::packageFmu(r);
+    folder.commit();
+    std::string dir = directory;
+    while (dir.size() > 1 && dir.back() == '/') dir.pop_back();
     out.name = r.name;
-    out.directory = r.directory;
+    out.directory = dir;
     out.step = r.step;
     out.files = r.files;
     out.notes = r.notes;
-    if (options.fmu) out.fmu = codegen::packageFmu(r);
+    if (options.fmu) out.fmu = dir + "/" + fmu.substr(fmu.find_last_of('/') + 1);
   } catch (...) {
     api::rethrowAsError(api::Stage::Run, impl_->compiled);
   }
@@ -111,6 +127,11 @@ OptimizationResult Model::optimize(const OptimizeOptions& options) const {
     // What the options leave open comes from the model's annotations, then the defaults.
     engine = optim::withModelSettings(problem, engine);
     if (!engine.interval) engine.interval = problem.settings.interval;
+    out.plan.scheme =
+        engine.scheme == "radau" ? CollocationScheme::Radau : CollocationScheme::Trapezoidal;
+    out.plan.order = engine.order;
+    out.plan.intervals = engine.intervals;
+    if (options.onStart) options.onStart(out.plan);
     optim::OptimizeResult r = optim::optimize(problem, engine);
     out.objective = r.objective;
     out.status = r.status;
@@ -122,6 +143,12 @@ OptimizationResult Model::optimize(const OptimizeOptions& options) const {
     out.trajectory = tableOf(r.trajectory);
     out.inputs = tableOf(r.inputs);
     out.notes = r.notes;
+    out.setupMs = r.setupMs;
+    out.solveMs = r.solveMs;
+    out.solveCpuMs = r.solveCpuMs;
+    out.functionMs = r.functionMs;
+    out.coarseIterations = r.coarseIterations;
+    out.coarseCpuMs = r.coarseCpuMs;
   } catch (...) {
     api::rethrowAsError(api::Stage::Run, impl_->compiled);
   }

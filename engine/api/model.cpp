@@ -6,7 +6,7 @@
 #include <optional>
 
 #include "engine/api/model_impl.h"
-#include "engine/cli/pipeline.h"
+#include "engine/sim/initialization.h"
 #include "engine/sim/simulate.h"
 #include "engine/structure/initial_problem.h"
 #include "engine/structure/unit_check.h"
@@ -15,17 +15,9 @@ namespace pneumo {
 
 namespace {
 
-pneumo::LoadOptions pipelineOptions(const ModelOptions& options) {
-  pneumo::LoadOptions load;
-  load.modelName = options.modelName;
-  load.libraryPaths = options.libraryPaths;
-  load.bundledLibrary = options.bundledLibrary;
-  return load;
-}
-
 // Units, then the structure stage: what the command line does after flattening.
-void compileInto(Model::Impl& impl, flat::Model flat, const ModelOptions& options) {
-  std::vector<units::UnitIssue> issues = units::checkUnits(flat);
+void compileInto(Model::Impl& impl, flat::Model flat, const std::vector<units::UnitIssue>& issues,
+                 const ModelOptions& options) {
   if (options.strictUnits && !issues.empty())
     throw lang::ModelError(issues.front().loc, issues.front().message);
   for (const units::UnitIssue& issue : issues) {
@@ -73,23 +65,22 @@ Model& Model::operator=(Model&&) noexcept = default;
 Model::~Model() = default;
 
 Model Model::fromFile(const std::string& path, const ModelOptions& options) {
-  auto impl = std::make_unique<Impl>();
-  impl->sourcePath = path;
-  try {
-    compileInto(*impl, flattenFile(*impl->sources, path, pipelineOptions(options)), options);
-  } catch (...) {
-    api::rethrowAsError(api::Stage::Load);
-  }
-  return Model(std::move(impl));
+  return fromFlat(FlatModel::fromFile(path, options), options);
 }
 
 Model Model::fromString(const std::string& text, const std::string& fileName,
                         const ModelOptions& options) {
+  return fromFlat(FlatModel::fromString(text, fileName, options), options);
+}
+
+Model Model::fromFlat(FlatModel flat, const ModelOptions& options) {
+  FlatModel::Impl& from = *flat.impl_;
   auto impl = std::make_unique<Impl>();
-  impl->sourcePath = fileName;
+  impl->sourcePath = from.sourcePath;
   try {
-    compileInto(*impl, flattenText(*impl->sources, fileName, text, pipelineOptions(options)),
-                options);
+    const std::vector<units::UnitIssue> issues = from.units();
+    impl->sources = std::move(from.sources);
+    compileInto(*impl, std::move(from.flat), issues, options);
   } catch (...) {
     api::rethrowAsError(api::Stage::Load);
   }
@@ -192,17 +183,29 @@ std::vector<VariableInfo> Model::variables() const {
   return list;
 }
 
-CheckReport Model::check(InitMode init) const {
+CheckReport Model::check(InitMode init) const { return check(CheckOptions{.init = init}); }
+
+CheckReport Model::check(const CheckOptions& options) const {
   const structure::CompiledModel& m = impl_->compiled;
+  const bool steady = options.init == InitMode::Steady;
+  CheckReport c;
   try {
     // Parameter values and bounds, and a square, regular initialisation problem: as `pneumo check`.
-    sim::parameterValues(m, impl_->overrides);
-    structure::analyzeInitial(m, init == InitMode::Steady);
+    std::vector<std::pair<std::string, double>> overrides = impl_->overrides;
+    overrides.insert(overrides.end(), options.parameters.begin(), options.parameters.end());
+    std::vector<double> values = sim::parameterValues(m, overrides);
+    structure::InitialStructure initial = structure::analyzeInitial(m, steady);
+    // Redundant initial equations must hold at the solution of the others (warnings when they do).
+    if (!initial.redundantRows.empty()) {
+      sim::InitOptions init;
+      init.steady = steady;
+      for (const lang::Note& w : sim::initialize(m, values, init).warnings)
+        c.initWarnings.push_back(api::diagnosticAt(w.loc, "warning", w.message));
+    }
   } catch (...) {
     api::rethrowAsError(api::Stage::Run, m);
   }
   const structure::StructureReport& r = m.report;
-  CheckReport c;
   c.model = m.flat.name;
   c.equations = r.equations;
   c.unknowns = r.variables;
@@ -229,6 +232,7 @@ CheckReport Model::check(InitMode init) const {
     loop.solvedExplicitly = static_cast<int>(b.inner.size());
     loop.closedForm = b.closedForm;
     loop.keptWhole = !b.torn;
+    loop.maxFill = b.maxFill;
     for (int v : b.tearVariables) loop.tearingVariables.push_back(m.flat.variables[v].name);
     c.loops.push_back(std::move(loop));
   }
@@ -237,15 +241,26 @@ CheckReport Model::check(InitMode init) const {
   return c;
 }
 
-bool Model::compileNative(std::string* why) {
+NativeBuild Model::buildNative() {
+  NativeBuild build;
   try {
     impl_->native = codegen::NativeTapes::build(impl_->compiled);
-    return true;
+    build.built = true;
+    build.fromCache = impl_->native->fromCache();
+    build.library = impl_->native->compiled();
+    build.buildMs = impl_->native->compileMs();
+    build.cacheNote = impl_->native->cacheNote();
   } catch (const std::exception& e) {
     impl_->native.reset();
-    if (why) *why = e.what();
-    return false;
+    build.failure = e.what();
   }
+  return build;
+}
+
+bool Model::compileNative(std::string* why) {
+  NativeBuild build = buildNative();
+  if (!build.built && why) *why = build.failure;
+  return build.built;
 }
 
 }  // namespace pneumo

@@ -1,18 +1,35 @@
-// What a pneumo::Model holds, and the translation of the engine's exceptions into
-// pneumo::Error (shared by the API's source files; not a public header).
+// What a pneumo::FlatModel and a pneumo::Model hold, and the translation of the engine's exceptions
+// into pneumo::Error (shared by the API's source files; not a public header).
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "codegen/native_tapes.h"
+#include "engine/flatten/flat_model.h"
 #include "engine/lang/diagnostics.h"
 #include "engine/structure/compiled_model.h"
+#include "engine/structure/unit_check.h"
 #include "pneumo/model.h"
 
 namespace pneumo {
+
+struct FlatModel::Impl {
+  // Owns the source files the flat model's locations point into.
+  std::unique_ptr<lang::SourceManager> sources = std::make_unique<lang::SourceManager>();
+  flat::Model flat;
+  // The model file (or the name given to fromString).
+  std::string sourcePath;
+  // checkUnits(flat), once asked for.
+  mutable std::optional<std::vector<units::UnitIssue>> unitIssues;
+  const std::vector<units::UnitIssue>& units() const {
+    if (!unitIssues) unitIssues = units::checkUnits(flat);
+    return *unitIssues;
+  }
+};
 
 struct Model::Impl {
   // Owns the source files the compiled model's locations point into.

@@ -59,25 +59,54 @@ class TableSink : public sim::RowSink {
   Table& table_;
 };
 
-// Hands every row to the user's callbacks.
+// Hands every row to the user's callbacks; what they throw is kept, to leave simulate as it is.
 class CallbackSink : public sim::RowSink {
  public:
   CallbackSink(const RowCallback& onRow, const ColumnsCallback& onColumns)
       : onRow_(onRow), onColumns_(onColumns) {}
   void header(const std::vector<std::string>& names) override {
     width_ = names.size();
-    if (onColumns_) onColumns_(names);
+    try {
+      if (onColumns_) onColumns_(names);
+    } catch (...) {
+      failure = std::current_exception();
+      throw;
+    }
   }
   void row(double time, const std::vector<double>& values) override {
-    if (onRow_ && !onRow_(time, std::span<const double>(values.data(), width_)))
-      throw StopRequested(time);
+    bool more = true;
+    try {
+      if (onRow_) more = onRow_(time, std::span<const double>(values.data(), width_));
+    } catch (...) {
+      failure = std::current_exception();
+      throw;
+    }
+    if (!more) throw StopRequested(time);
   }
+  // The exception a callback threw, if any.
+  std::exception_ptr failure;
 
  private:
   const RowCallback& onRow_;
   const ColumnsCallback& onColumns_;
   std::size_t width_ = 0;
 };
+
+const char* solverName(Solver solver) {
+  switch (solver) {
+    case Solver::Sdirk2:
+      return "sdirk2";
+    case Solver::Sdirk3:
+      return "sdirk3";
+    case Solver::Bdf2:
+      return "bdf2";
+    case Solver::Euler:
+      return "euler";
+    case Solver::Ida:
+      break;
+  }
+  return "ida";
+}
 
 sim::SimulationOptions engineOptions(const Model::Impl& impl, const SimulationOptions& o) {
   sim::SimulationOptions s;
@@ -94,11 +123,15 @@ sim::SimulationOptions engineOptions(const Model::Impl& impl, const SimulationOp
                                                  : "";
   s.init = o.init == InitMode::Steady ? "steady" : "start";
   s.vectorKernels = o.vectorKernels == VectorKernels::Sundials ? "sundials" : "pneumo";
+  s.solver = solverName(o.solver);
+  s.step = o.step;
+  s.restartStep = o.restart == RestartStep::Ida ? "ida" : "learned";
+  s.interrupt = o.interrupt;
   if (o.native && impl.native) s.native = impl.native->functions();
   return s;
 }
 
-RunStats statsOf(const sim::SimulationResult& r, bool native) {
+RunStats statsOf(const sim::SimulationResult& r, bool native, int daeSize) {
   RunStats s;
   s.start = r.start;
   s.stop = r.stop;
@@ -111,23 +144,36 @@ RunStats statsOf(const sim::SimulationResult& r, bool native) {
   s.jacobianEvaluations = r.stats.jacobianEvals;
   s.luFactorizations = r.stats.luFactorizations;
   s.timeEvents = r.timeEvents;
+  s.restarts = r.restarts;
+  s.errorTestFailures = r.stats.errTestFails;
+  s.convergenceFailures = r.stats.nonlinConvFails;
+  s.outputProjections = r.stats.outputProjections;
+  s.learnedRestarts = r.stats.learnedRestarts;
+  s.unconvergedSteps = r.unconvergedSteps;
+  s.daeSize = daeSize;
   s.stateEvents = r.stateEvents;
   s.initIterations = r.initIterations;
   s.initHomotopySteps = r.initHomotopySteps;
   s.initDefaultedStates = r.initDefaultedStates;
   s.terminated = r.terminated;
   s.simulateMs = r.simulateMs;
+  s.writeMs = r.writeMs;
+  for (const lang::Note& w : r.initWarnings)
+    s.warnings.push_back(api::diagnosticAt(w.loc, "warning", w.message));
   s.native = native;
   return s;
 }
 
-RunStats run(const Model::Impl& impl, const SimulationOptions& options, sim::RowSink& sink) {
+RunStats run(const Model::Impl& impl, const SimulationOptions& options, sim::RowSink& sink,
+             const std::exception_ptr* callbackFailure = nullptr) {
   sim::SimulationOptions engine = engineOptions(impl, options);
   try {
-    return statsOf(sim::simulate(impl.compiled, engine, sink), engine.native.residual != nullptr);
+    return statsOf(sim::simulate(impl.compiled, engine, sink), engine.native.residual != nullptr,
+                   impl.compiled.report.daeSize);
   } catch (const StopRequested& stop) {
     throw Error(ErrorKind::Stopped, stop.what(), {}, 0, 0, {}, {}, {}, stop.time);
   } catch (...) {
+    if (callbackFailure && *callbackFailure) std::rethrow_exception(*callbackFailure);
     api::rethrowAsError(api::Stage::Run, impl.compiled);
   }
 }
@@ -144,7 +190,7 @@ SimulationResult Model::simulate(const SimulationOptions& options) const {
 RunStats Model::simulate(const SimulationOptions& options, const RowCallback& onRow,
                          const ColumnsCallback& onColumns) const {
   CallbackSink sink(onRow, onColumns);
-  return run(*impl_, options, sink);
+  return run(*impl_, options, sink, &sink.failure);
 }
 
 }  // namespace pneumo

@@ -6,9 +6,8 @@
 #include <optional>
 #include <sstream>
 
-#include "engine/cli/control_commands.h"
-#include "engine/control/frequency_response.h"
-#include "engine/control/linear_model_io.h"
+#include "engine/cli/commands.h"
+#include "pneumo/control.h"
 
 namespace pneumo::cli {
 
@@ -26,7 +25,7 @@ BodeArguments parseBode(const std::vector<std::string>& rest) {
   for (std::size_t i = 0; i < rest.size(); ++i) {
     const std::string& a = rest[i];
     auto value = [&]() -> std::string {
-      if (i + 1 >= rest.size()) throw CommandUsageError(a + " needs a value");
+      if (i + 1 >= rest.size()) throw UsageError(a + " needs a value");
       return rest[++i];
     };
     if (a == "--input")
@@ -40,26 +39,23 @@ BodeArguments parseBode(const std::vector<std::string>& rest) {
     else if (a == "--points") {
       double n = numberArgument(a, value());
       if (!(n >= 2 && n <= 1e6) || n != static_cast<int>(n))
-        throw CommandUsageError("--points needs a whole number from 2 to 1000000");
+        throw UsageError("--points needs a whole number from 2 to 1000000");
       args.points = static_cast<int>(n);
     } else if (a == "--no-plot")
       args.plot = false;
     else if (a == "-o")
       args.csv = value();
     else if (!a.empty() && a[0] == '-')
-      throw CommandUsageError("unknown option '" + a + "' for bode");
+      throw UsageError("unknown option '" + a + "' for bode");
     else if (args.file.empty())
       args.file = a;
     else
-      throw CommandUsageError("unexpected argument '" + a + "' (one linear model is read)");
+      throw UsageError("unexpected argument '" + a + "' (one linear model is read)");
   }
-  if (args.file.empty())
-    throw CommandUsageError("missing linear model (LIN.json, from pneumo linearize)");
-  if (args.csv.empty()) throw CommandUsageError("bode needs -o BODE.csv");
-  if (args.from && !(*args.from > 0.0))
-    throw CommandUsageError("--from needs a positive frequency in Hz");
-  if (args.to && !(*args.to > 0.0))
-    throw CommandUsageError("--to needs a positive frequency in Hz");
+  if (args.file.empty()) throw UsageError("missing linear model (LIN.json, from pneumo linearize)");
+  if (args.csv.empty()) throw UsageError("bode needs -o BODE.csv");
+  if (args.from && !(*args.from > 0.0)) throw UsageError("--from needs a positive frequency in Hz");
+  if (args.to && !(*args.to > 0.0)) throw UsageError("--to needs a positive frequency in Hz");
   return args;
 }
 
@@ -70,14 +66,14 @@ int pick(const std::vector<std::string>& names, const std::string& name, const c
   for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;
   if (name.empty()) {
     if (names.size() == 1) return 0;
-    throw CommandUsageError(std::string("name the ") + what + " with --" + what + " (" + file +
-                            " has " + (names.empty() ? std::string("none") : list) + ")");
+    throw UsageError(std::string("name the ") + what + " with --" + what + " (" + file + " has " +
+                     (names.empty() ? std::string("none") : list) + ")");
   }
   for (std::size_t k = 0; k < names.size(); ++k) {
     if (names[k] == name) return static_cast<int>(k);
   }
-  throw lang::ModelError({}, file + ": no " + what + " '" + name + "' (its " + what +
-                                 "s: " + (names.empty() ? std::string("none") : list) + ")");
+  throw CommandError(file + ": no " + what + " '" + name + "' (its " + what +
+                     "s: " + (names.empty() ? std::string("none") : list) + ")");
 }
 
 std::string stem(const std::string& path) {
@@ -117,32 +113,30 @@ bool plotBode(const std::string& csv, const std::string& png, const std::string&
 
 int runBode(const std::vector<std::string>& rest) {
   BodeArguments args = parseBode(rest);
-  control::LinearModel lin = control::readLinearModel(args.file);
+  LinearModel lin = readLinearModel(args.file);
   const int input = pick(lin.inputs, args.input, "input", args.file);
   const int output = pick(lin.outputs, args.output, "output", args.file);
-  auto [from, to] = control::defaultFrequencyRange(lin);
+  auto [from, to] = defaultFrequencyRange(lin);
   if (args.from) from = *args.from;
   if (args.to) to = *args.to;
-  if (!(to > from)) throw CommandUsageError("--to must be above --from");
-  std::vector<control::BodePoint> points =
-      control::frequencyResponse(lin, input, output, from, to, args.points);
+  if (!(to > from)) throw UsageError("--to must be above --from");
+  std::vector<BodePoint> points = frequencyResponse(lin, input, output, from, to, args.points);
   // No path from the input to the output (a dead band at the point, or a decoupled pair).
   if (std::all_of(points.begin(), points.end(),
-                  [](const control::BodePoint& p) { return std::isinf(p.magnitudeDb); })) {
-    throw lang::ModelError(
-        {},
+                  [](const BodePoint& p) { return std::isinf(p.magnitudeDb); })) {
+    throw CommandError(
         args.file + ": the response from " + lin.inputs[input] + " to " + lin.outputs[output] +
-            " is zero at every frequency (B, C and D leave no path between them at the operating "
-            "point); nothing written");
+        " is zero at every frequency (B, C and D leave no path between them at the operating "
+        "point); nothing written");
   }
   std::ostringstream csv;
   csv << "frequency_Hz,magnitude_dB,phase_deg\n";
   char line[96];
-  for (const control::BodePoint& p : points) {
+  for (const BodePoint& p : points) {
     std::snprintf(line, sizeof line, "%.10g,%.10g,%.10g\n", p.hz, p.magnitudeDb, p.phaseDeg);
     csv << line;
   }
-  control::writeFileAtomically(args.csv, csv.str());
+  writeFileAtomically(args.csv, csv.str());
   std::printf("bode: %s, from %s to %s: %zu frequencies, %g to %g Hz -> %s\n", lin.model.c_str(),
               lin.inputs[input].c_str(), lin.outputs[output].c_str(), points.size(), from, to,
               args.csv.c_str());

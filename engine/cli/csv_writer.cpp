@@ -44,7 +44,7 @@ void CsvWriter::append(double v) {
   line_.append(buffer, end);
 }
 
-void CsvWriter::row(double time, const std::vector<double>& values) {
+void CsvWriter::row(double time, std::span<const double> values) {
   line_.clear();
   append(time);
   for (double v : values) {

@@ -6,11 +6,11 @@
 #include <chrono>
 #include <cstdint>
 #include <deque>
+#include <span>
 #include <string>
 #include <vector>
 
 #include "engine/cli/output_file.h"
-#include "engine/sim/simulate.h"
 
 namespace pneumo {
 
@@ -18,14 +18,14 @@ namespace pneumo {
 // double quote, CR or LF (a quoted identifier such as 'a,b'), else as it is.
 std::string csvField(const std::string& text);
 
-class CsvWriter : public sim::RowSink {
+class CsvWriter {
  public:
   // path "-" writes to standard output. Throws OutputError when it cannot be opened.
   explicit CsvWriter(const std::string& path);
 
-  void header(const std::vector<std::string>& names) override;
+  void header(const std::vector<std::string>& names);
   // Throws OutputError when the rows cannot be written.
-  void row(double time, const std::vector<double>& values) override;
+  void row(double time, std::span<const double> values);
   // Flush, sync and rename the temporary file to its final name. Throws OutputError.
   void commit();
   // Close and delete the temporary file (a run that produced no rows).

@@ -5,11 +5,8 @@
 #include <cstdlib>
 #include <nlohmann/json.hpp>
 
-#include "engine/cli/control_commands.h"
-#include "engine/cli/pipeline.h"
-#include "engine/control/fit.h"
-#include "engine/control/linear_model_io.h"
-#include "engine/control/measurement.h"
+#include "engine/cli/commands.h"
+#include "pneumo/control.h"
 
 namespace pneumo::cli {
 
@@ -17,9 +14,9 @@ namespace {
 
 struct FitArguments {
   std::string file;
-  LoadOptions load;
+  ModelOptions load;
   std::vector<std::string> data, inputsFrom;
-  control::FitOptions fit;
+  FitOptions fit;
   std::string output;
   bool plot = true;
 };
@@ -29,7 +26,7 @@ FitArguments parseFit(const std::vector<std::string>& rest) {
   for (std::size_t i = 0; i < rest.size(); ++i) {
     const std::string& a = rest[i];
     auto value = [&]() -> std::string {
-      if (i + 1 >= rest.size()) throw CommandUsageError(a + " needs a value");
+      if (i + 1 >= rest.size()) throw UsageError(a + " needs a value");
       return rest[++i];
     };
     if (loadArgument(a, value, args.load))
@@ -39,78 +36,71 @@ FitArguments parseFit(const std::vector<std::string>& rest) {
     } else if (a == "--inputs-from") {
       for (const std::string& f : listArgument(value())) args.inputsFrom.push_back(f);
     } else if (a == "--params") {
-      for (const std::string& p : listArgument(value())) args.fit.params.push_back(p);
+      for (const std::string& p : listArgument(value())) args.fit.estimate.push_back(p);
     } else if (a == "--weights") {
       for (const std::string& kv : listArgument(value())) {
         std::size_t eq = kv.find('=');
         if (eq == std::string::npos || eq == 0)
-          throw CommandUsageError("--weights needs NAME=WEIGHT,..., got '" + kv + "'");
+          throw UsageError("--weights needs NAME=WEIGHT,..., got '" + kv + "'");
         args.fit.weights[kv.substr(0, eq)] =
             numberArgument("--weights " + kv.substr(0, eq), kv.substr(eq + 1));
       }
-    } else if (a == "--set") {
-      std::string kv = value();
-      std::size_t eq = kv.find('=');
-      if (eq == std::string::npos || eq == 0)
-        throw CommandUsageError("--set needs NAME=VALUE, got '" + kv + "'");
-      args.fit.overrides.push_back(
-          {kv.substr(0, eq), numberArgument("--set " + kv.substr(0, eq), kv.substr(eq + 1))});
-    } else if (a == "--rtol")
+    } else if (a == "--set")
+      parameterArgument(value(), args.fit.parameters);
+    else if (a == "--rtol")
       args.fit.rtol = numberArgument(a, value());
     else if (a == "--substeps") {
       double n = numberArgument(a, value());
       if (!(n >= 1 && n <= 100) || n != std::floor(n))
-        throw CommandUsageError("--substeps needs a whole number from 1 to 100");
+        throw UsageError("--substeps needs a whole number from 1 to 100");
       args.fit.substeps = static_cast<int>(n);
     } else if (a == "--max-iterations") {
       double n = numberArgument(a, value());
       if (!(n >= 1 && n <= 10000) || n != std::floor(n))
-        throw CommandUsageError("--max-iterations needs a whole number from 1 to 10000");
+        throw UsageError("--max-iterations needs a whole number from 1 to 10000");
       args.fit.maxIterations = static_cast<int>(n);
     } else if (a == "--no-plot")
       args.plot = false;
     else if (a == "-o")
       args.output = value();
     else if (!a.empty() && a[0] == '-')
-      throw CommandUsageError("unknown option '" + a + "' for fit");
+      throw UsageError("unknown option '" + a + "' for fit");
     else if (args.file.empty())
       args.file = a;
     else
-      throw CommandUsageError("unexpected argument '" + a + "' (only one model file is read)");
+      throw UsageError("unexpected argument '" + a + "' (only one model file is read)");
   }
-  if (args.file.empty()) throw CommandUsageError("missing model file");
+  if (args.file.empty()) throw UsageError("missing model file");
   if (args.data.empty())
-    throw CommandUsageError("fit needs --data MEAS.csv (one or more files, one per experiment)");
-  if (args.fit.params.empty())
-    throw CommandUsageError("fit needs --params a,b,... (the parameters to estimate)");
-  if (args.output.empty()) throw CommandUsageError("fit needs -o FIT.json");
+    throw UsageError("fit needs --data MEAS.csv (one or more files, one per experiment)");
+  if (args.fit.estimate.empty())
+    throw UsageError("fit needs --params a,b,... (the parameters to estimate)");
+  if (args.output.empty()) throw UsageError("fit needs -o FIT.json");
   if (!args.inputsFrom.empty() && args.inputsFrom.size() != args.data.size()) {
-    throw CommandUsageError("--inputs-from needs one file per --data file (" +
-                            std::to_string(args.data.size()) + ")");
+    throw UsageError("--inputs-from needs one file per --data file (" +
+                     std::to_string(args.data.size()) + ")");
   }
-  if (!(args.fit.rtol > 0.0)) throw CommandUsageError("--rtol needs a positive number");
+  if (!(args.fit.rtol > 0.0)) throw UsageError("--rtol needs a positive number");
   return args;
 }
 
 double finiteOr(double v, double otherwise) { return std::isfinite(v) ? v : otherwise; }
 
-std::string fitJson(const control::FitResult& r, const std::vector<std::string>& data) {
+std::string fitJson(const FitResult& r, const std::vector<std::string>& data) {
   using nlohmann::ordered_json;
   ordered_json j;
   ordered_json params = ordered_json::object();
   for (std::size_t k = 0; k < r.names.size(); ++k) {
-    const Eigen::Index i = static_cast<Eigen::Index>(k);
-    ordered_json p = {{"value", r.value(i)}, {"stderr", r.stderrs(i)}, {"initial", r.initial(i)}};
+    ordered_json p = {{"value", r.value[k]}, {"stderr", r.stderrs[k]}, {"initial", r.initial[k]}};
     if (std::isfinite(r.bounds[k].first)) p["min"] = r.bounds[k].first;
     if (std::isfinite(r.bounds[k].second)) p["max"] = r.bounds[k].second;
     params[r.names[k]] = p;
   }
   j["parameters"] = params;
   ordered_json correlation = ordered_json::array();
-  for (Eigen::Index a = 0; a < r.correlation.rows(); ++a) {
+  for (int a = 0; a < r.correlation.rows; ++a) {
     ordered_json row = ordered_json::array();
-    for (Eigen::Index b = 0; b < r.correlation.cols(); ++b)
-      row.push_back(finiteOr(r.correlation(a, b), 0.0));
+    for (int b = 0; b < r.correlation.cols; ++b) row.push_back(finiteOr(r.correlation(a, b), 0.0));
     correlation.push_back(row);
   }
   j["correlation"] = correlation;
@@ -121,7 +111,7 @@ std::string fitJson(const control::FitResult& r, const std::vector<std::string>&
   for (const std::string& file : data) {
     ordered_json e = {{"data", file}};
     ordered_json perVariable = ordered_json::object();
-    for (const control::FitSeries& s : r.series) {
+    for (const FitSeries& s : r.series) {
       if (s.experiment == file) perVariable[s.variable] = s.rms;
     }
     e["residual_rms"] = perVariable;
@@ -145,14 +135,14 @@ std::string stem(const std::string& path) {
 }
 
 // One panel per measured series (at most 8): the data as points, the fit as a line.
-bool plotFit(const control::FitResult& r, const std::string& png) {
+bool plotFit(const FitResult& r, const std::string& png) {
   const std::size_t panels = std::min<std::size_t>(r.series.size(), 8);
   std::vector<std::string> files;
   for (std::size_t k = 0; k < panels; ++k) {
     files.push_back(png + "." + std::to_string(k) + ".dat");
     std::FILE* f = std::fopen(files.back().c_str(), "w");
     if (!f) return false;
-    const control::FitSeries& s = r.series[k];
+    const FitSeries& s = r.series[k];
     for (std::size_t i = 0; i < s.time.size(); ++i)
       std::fprintf(f, "%.10g %.10g %.10g\n", s.time[i], s.measured[i], s.fitted[i]);
     std::fclose(f);
@@ -165,7 +155,7 @@ bool plotFit(const control::FitResult& r, const std::string& png) {
                "layout %zu,1\nset grid\n",
                300 * panels, png.c_str(), panels);
   for (std::size_t k = 0; k < panels; ++k) {
-    const control::FitSeries& s = r.series[k];
+    const FitSeries& s = r.series[k];
     std::fprintf(f, "set title '%s (%s): RMS residual %g'\nset xlabel 'time (s)'\n",
                  s.variable.c_str(), s.experiment.c_str(), s.rms);
     std::fprintf(f,
@@ -183,34 +173,30 @@ bool plotFit(const control::FitResult& r, const std::string& png) {
 
 }  // namespace
 
-int runFit(const std::vector<std::string>& rest, lang::SourceManager& sources) {
+int runFit(const std::vector<std::string>& rest) {
   FitArguments args = parseFit(rest);
-  flat::Model model = flattenFile(sources, args.file, args.load);
-  std::vector<control::Experiment> experiments;
+  FlatModel model = FlatModel::fromFile(args.file, args.load);
+  std::vector<FitExperiment> experiments;
   for (std::size_t k = 0; k < args.data.size(); ++k) {
-    control::Experiment e;
-    e.data = control::readMeasurement(sources, args.data[k]);
-    if (!args.inputsFrom.empty())
-      e.inputs.push_back(control::readMeasurement(sources, args.inputsFrom[k]));
+    FitExperiment e{args.data[k]};
+    if (!args.inputsFrom.empty()) e.inputs.push_back(args.inputsFrom[k]);
     experiments.push_back(std::move(e));
   }
-  control::FitResult r = control::fitParameters(model, experiments, args.fit);
-  control::writeFileAtomically(args.output, fitJson(r, args.data));
+  FitResult r = fitParameters(model, experiments, args.fit);
+  writeFileAtomically(args.output, fitJson(r, args.data));
   std::printf(
       "fit: %s, %zu experiment%s, %d measured values, %zu parameters: %s after %d iterations\n",
-      model.name.c_str(), experiments.size(), experiments.size() == 1 ? "" : "s", r.points,
+      model.name().c_str(), experiments.size(), experiments.size() == 1 ? "" : "s", r.points,
       r.names.size(), r.converged ? "converged" : "NOT converged", r.iterations);
   for (std::size_t k = 0; k < r.names.size(); ++k) {
-    const Eigen::Index i = static_cast<Eigen::Index>(k);
-    std::printf("  %s = %.8g +- %.3g (start %.6g)\n", r.names[k].c_str(), r.value(i), r.stderrs(i),
-                r.initial(i));
+    std::printf("  %s = %.8g +- %.3g (start %.6g)\n", r.names[k].c_str(), r.value[k], r.stderrs[k],
+                r.initial[k]);
   }
   if (r.names.size() > 1) {
     std::printf("  correlation:\n");
-    for (Eigen::Index a = 0; a < r.correlation.rows(); ++a) {
+    for (int a = 0; a < r.correlation.rows; ++a) {
       std::printf("   ");
-      for (Eigen::Index b = 0; b < r.correlation.cols(); ++b)
-        std::printf(" %7.4f", r.correlation(a, b));
+      for (int b = 0; b < r.correlation.cols; ++b) std::printf(" %7.4f", r.correlation(a, b));
       std::printf("\n");
     }
   }

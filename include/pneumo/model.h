@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "pneumo/errors.h"
+#include "pneumo/flat_model.h"
 #include "pneumo/options.h"
 #include "pneumo/report.h"
 #include "pneumo/simulation.h"
@@ -42,6 +43,20 @@ struct CodegenResult {
   std::string fmu;                 // the FMU's path (CodegenOptions::fmu), else empty
 };
 
+// Why directory cannot take generated code ("" when it can): not a folder, or a folder with
+// files but without pneumo's manifest (unless force). Model::generateCode refuses the same.
+std::string codegenFolderProblem(const std::string& directory, bool force = false);
+
+// What Model::buildNative did.
+struct NativeBuild {
+  bool built = false;      // native code is there for later runs
+  bool fromCache = false;  // found in the cache, not compiled now
+  std::string library;     // the shared library loaded
+  double buildMs = 0;      // the compiler's time (0 from the cache)
+  std::string cacheNote;   // what the user should know about the cache, else empty
+  std::string failure;     // why there is no native code (built false)
+};
+
 // The solution of an optimisation.
 struct OptimizationResult {
   double objective = 0;
@@ -55,7 +70,17 @@ struct OptimizationResult {
   Table trajectory;  // states, algebraics and inputs
   Table inputs;      // the inputs alone, on the collocation points
   std::vector<std::string> notes;
+  // The collocation used, and the time spent: building the problem, solving (wall and CPU
+  // time, of which functionMs in the model's functions), and the coarse solve that started a
+  // fine mesh (its iterations and CPU time; 0 without one).
+  CollocationPlan plan;
+  double setupMs = 0, solveMs = 0, solveCpuMs = 0, functionMs = 0;
+  int coarseIterations = 0;
+  double coarseCpuMs = 0;
 };
+
+struct LinearModel;
+struct LinearizeOptions;
 
 class Model {
  public:
@@ -66,6 +91,8 @@ class Model {
   // that relative library paths and table files are resolved from).
   static Model fromString(const std::string& text, const std::string& fileName = "model.mo",
                           const ModelOptions& options = {});
+  // Compiles a flat model (its options' strictUnits: unit issues are errors).
+  static Model fromFlat(FlatModel flat, const ModelOptions& options = {});
 
   Model(Model&&) noexcept;
   Model& operator=(Model&&) noexcept;
@@ -93,6 +120,7 @@ class Model {
   // What `pneumo check` prints, as data; also checks the parameter values and the
   // initialisation problem's structure (throws as `pneumo check` fails).
   CheckReport check(InitMode init = InitMode::Start) const;
+  CheckReport check(const CheckOptions& options) const;
 
   // Compiles the residual, Jacobian and root functions to native code with the system C++
   // compiler ($CXX, else c++), cached as for `simulate --compile`; later runs with
@@ -100,6 +128,8 @@ class Model {
   // reason in *why when given, when there is no compiler or the build fails (runs then
   // interpret the tapes).
   bool compileNative(std::string* why = nullptr);
+  // The same, with what the build did.
+  NativeBuild buildNative();
 
   // Simulates and keeps every row in memory: the same values, bit for bit, as the CSV of
   // `pneumo simulate` with the same options.
@@ -108,7 +138,8 @@ class Model {
   RunStats simulate(const SimulationOptions& options, const RowCallback& onRow,
                     const ColumnsCallback& onColumns = {}) const;
 
-  // Writes fixed-step C++ for the model into directory (`pneumo codegen -o DIR`).
+  // Writes fixed-step C++ for the model into directory (`pneumo codegen -o DIR`), created when
+  // absent; see CodegenOptions::force for a folder that holds other files.
   CodegenResult generateCode(const std::string& directory,
                              const CodegenOptions& options = {}) const;
 
@@ -116,6 +147,11 @@ class Model {
   // The parameters set with setParameter do not apply (the problem is built from the model
   // text, as on the command line).
   OptimizationResult optimize(const OptimizeOptions& options = {}) const;
+
+  // The linear model at an operating point (`pneumo linearize`; control.h). Not const: the
+  // model's expression graph gains the partial derivatives, so it must not overlap another
+  // call on this Model.
+  LinearModel linearize(const LinearizeOptions& options);
 
   // The implementation's state (engine/api/model_impl.h; not part of the interface).
   struct Impl;

@@ -3,6 +3,7 @@
 // the corresponding option is not given.
 #pragma once
 
+#include <csignal>
 #include <functional>
 #include <optional>
 #include <string>
@@ -41,6 +42,17 @@ enum class ErrorTest {
 // IDA's vector arithmetic (`--vector-kernels`): the same values bit for bit either way.
 enum class VectorKernels { Pneumo, Sundials };
 
+// The integrator of a simulation (`--solver`): IDA, or one of the fixed-step schemes of the
+// generated code (runtime/fixed_step.h), with its steps, Newton iterations and events at step
+// ends, as `pneumo codegen`'s SIL program runs them (systems of up to 32 unknowns).
+enum class Solver { Ida, Sdirk2, Sdirk3, Bdf2, Euler };
+
+// The first IDA step after a sample that changed only discrete values (`--restart`).
+enum class RestartStep {
+  Learned,  // sized from the first step after the previous sample
+  Ida,      // IDA's own estimate
+};
+
 // A simulation (`pneumo simulate`). Every member has a default, so designated initializers
 // such as {.stop = 1.0, .variables = {"tank.p"}} name only what differs.
 struct SimulationOptions {
@@ -60,6 +72,23 @@ struct SimulationOptions {
   // Use the native code built by Model::compileNative (`--compile`) when there is some; the
   // same values bit for bit. Without it (or when the build failed) the tapes are interpreted.
   bool native = true;
+  Solver solver = Solver::Ida;
+  // The fixed step of the fixed-step solvers in seconds (`--step`); unset: the output
+  // interval, at most 1 ms. IDA ignores it.
+  std::optional<double> step{};
+  RestartStep restart = RestartStep::Learned;
+  // When set, the run reads this flag before every output step and in every residual
+  // evaluation, and stops when it is not zero (a signal handler sets it to the signal's
+  // number): simulate then throws pneumo::Error (ErrorKind::Stopped, time() where it stopped),
+  // after the rows computed until then.
+  const volatile std::sig_atomic_t* interrupt = nullptr;
+};
+
+// `pneumo check` (Model::check): the initialisation problem and the parameter values checked.
+struct CheckOptions {
+  InitMode init = InitMode::Start;
+  // Parameter values for this check only, after those of Model::setParameter (`--set`).
+  std::vector<std::pair<std::string, double>> parameters{};
 };
 
 // Fixed-step integration scheme of generated code (`--scheme`, runtime/fixed_step.h).
@@ -84,6 +113,10 @@ struct CodegenOptions {
   bool fmu = false;
   // Controller/plant split: both component names, or neither (`--controller`, `--plant`).
   std::string controller{}, plant{};
+  // The code is generated beside the folder's files and moved in when complete; the folder's
+  // pneumo-manifest.txt lists what pneumo wrote, and a later generation replaces only those
+  // files. A folder with other files and no manifest is refused unless force (`--force`).
+  bool force = false;
 };
 
 // Collocation scheme of an optimisation (`pneumo optimize --scheme`).
@@ -91,6 +124,14 @@ enum class CollocationScheme {
   Default,  // the model's annotation(__pneumo(scheme = ...)), else Radau
   Radau,
   Trapezoidal,
+};
+
+// The collocation an optimisation uses, once the model's annotations and the defaults have
+// filled in what OptimizeOptions left open.
+struct CollocationPlan {
+  CollocationScheme scheme = CollocationScheme::Radau;
+  int order = 3;  // Radau points per interval
+  int intervals = 50;
 };
 
 // Trajectory optimisation of an optimization class (`pneumo optimize`).
@@ -114,6 +155,8 @@ struct OptimizeOptions {
   int printLevel = 0;
   // Called with pneumo's lines about the problem (its size, the guess) when set.
   std::function<void(const std::string&)> log{};
+  // Called once the problem is built and its collocation known, before Ipopt starts.
+  std::function<void(const CollocationPlan&)> onStart{};
 };
 
 }  // namespace pneumo

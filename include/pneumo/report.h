@@ -58,6 +58,9 @@ struct AlgebraicLoop {
   bool closedForm = false;
   // Given to IDA whole (its explicit equations would couple every tearing variable).
   bool keptWhole = false;
+  // The fill limit of the tearing kept: no inner equation is solved from more tearing
+  // variables than this (0: no limit).
+  int maxFill = 0;
   std::vector<std::string> tearingVariables;
 };
 
@@ -83,6 +86,8 @@ struct CheckReport {
   std::vector<std::string> stateNames;
   // Unit inconsistencies (errors instead with ModelOptions::strictUnits).
   std::vector<Diagnostic> unitWarnings;
+  // Redundant initial equations that hold at the solution of the others (they are dropped).
+  std::vector<Diagnostic> initWarnings;
 };
 
 }  // namespace pneumo

@@ -9,6 +9,8 @@
 #include <string_view>
 #include <vector>
 
+#include "pneumo/report.h"
+
 namespace pneumo {
 
 // A table with a time column: one contiguous std::vector<double> per column (what a Python
@@ -35,6 +37,17 @@ struct RunStats {
   long rows = 0;
   long steps = 0, residualEvaluations = 0, jacobianEvaluations = 0, luFactorizations = 0;
   long timeEvents = 0, stateEvents = 0;
+  // Events after the start after which IDA was restarted (the others changed nothing the
+  // integration reads).
+  long restarts = 0;
+  // IDA's error test and Newton convergence failures, the output rows whose algebraic values
+  // were solved from interpolated states (ErrorTest::States), and the restarts whose first
+  // step came from an earlier one (RestartStep::Learned).
+  long errorTestFailures = 0, convergenceFailures = 0, outputProjections = 0, learnedRestarts = 0;
+  // Fixed-step solvers: steps whose Newton iterations did not converge (the step stands).
+  long unconvergedSteps = 0;
+  // The size of the DAE integrated.
+  int daeSize = 0;
   int initIterations = 0, initHomotopySteps = 0;
   // States held at their start values for want of fixed = true or an initial equation.
   std::vector<std::string> initDefaultedStates;
@@ -42,6 +55,10 @@ struct RunStats {
   std::optional<std::string> terminated;
   // Wall time of the run (initialisation, integration and the rows), in milliseconds.
   double simulateMs = 0;
+  // Of simulateMs, the time the rows took in the callback (or in filling the table).
+  double writeMs = 0;
+  // Redundant initial equations the initialisation dropped because they held.
+  std::vector<Diagnostic> warnings;
   // True when the residual, Jacobian and root functions ran as native code.
   bool native = false;
 };
@@ -56,7 +73,8 @@ struct SimulationResult {
 using ColumnsCallback = std::function<void(const std::vector<std::string>& names)>;
 // Called for every output row, in time order, with one value per column. Return false to stop
 // the run there: simulate then throws pneumo::Error (ErrorKind::Stopped, time() the row's
-// time). The span is valid only during the call.
+// time). The span is valid only during the call. An exception thrown by either callback
+// propagates out of simulate as it is (it does not become a pneumo::Error).
 using RowCallback = std::function<bool(double time, std::span<const double> values)>;
 
 }  // namespace pneumo

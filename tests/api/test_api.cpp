@@ -4,7 +4,9 @@
 // command line, and one model simulated from two threads at once.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -15,6 +17,8 @@
 #include <thread>
 #include <vector>
 
+#include "pneumo/control.h"
+#include "pneumo/flat_model.h"
 #include "pneumo/model.h"
 #include "tests/bad/run_pneumo.h"
 
@@ -414,6 +418,185 @@ double documentedExample(const std::string& path) {
     std::fprintf(stderr, "%s\n", e.what());  // file:line:col: error: message
     return -1;
   }
+}
+
+// The two steps of loading apart: a flat model that is not balanced still flattens (as `pneumo
+// flatten` prints it) and fails to compile; the files read include the library's.
+TEST(ApiFlatModel, FlattensWithoutCompilingAndListsItsFiles) {
+  const char* unbalanced = "model Unb\n  Real x, y;\nequation\n  der(x) = -x;\nend Unb;\n";
+  pneumo::FlatModel flat = pneumo::FlatModel::fromString(unbalanced, "unb.mo");
+  EXPECT_EQ(flat.name(), "Unb");
+  EXPECT_NE(flat.text().find("der(x) = -x"), std::string::npos) << flat.text();
+  try {
+    pneumo::Model::fromFlat(std::move(flat));
+    FAIL() << "an under-determined model compiled";
+  } catch (const pneumo::Error& e) {
+    EXPECT_EQ(e.kind(), pneumo::ErrorKind::Model);
+    EXPECT_NE(e.message().find("under-determined"), std::string::npos) << e.message();
+    EXPECT_EQ(e.line(), 1);
+  }
+  pneumo::FlatModel tank = pneumo::FlatModel::fromFile(source("examples/tank/TankDischarge.mo"));
+  std::vector<std::string> files = tank.sourceFiles();
+  ASSERT_GE(files.size(), 2u);
+  EXPECT_EQ(files.front(), source("examples/tank/TankDischarge.mo"));
+  EXPECT_TRUE(std::any_of(files.begin(), files.end(), [](const std::string& f) {
+    return f.find("components/Pneumo/") != std::string::npos;
+  }));
+  pneumo::Model m = pneumo::Model::fromFlat(std::move(tank));
+  EXPECT_EQ(m.name(), "TankDischarge");
+}
+
+// Unit issues as warnings or, for --strict-units, as errors; the compiled model keeps them.
+TEST(ApiFlatModel, UnitIssuesAsWarningsOrErrors) {
+  const char* mixed =
+      "model U\n  Real x(unit=\"m\", start=1, fixed=true);\n  Real v(unit=\"s\");\nequation\n"
+      "  der(x) = v;\n  v = 1;\nend U;\n";
+  pneumo::FlatModel flat = pneumo::FlatModel::fromString(mixed, "u.mo");
+  std::vector<pneumo::Diagnostic> warnings = flat.unitIssues();
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_EQ(warnings[0].line, 5);
+  EXPECT_EQ(warnings[0].formatted.rfind("u.mo:5:3: warning: unit mismatch", 0), 0u)
+      << warnings[0].formatted;
+  EXPECT_EQ(flat.unitIssues(true)[0].formatted.rfind("u.mo:5:3: error: unit mismatch", 0), 0u);
+  pneumo::ModelOptions strict;
+  strict.strictUnits = true;
+  EXPECT_THROW(pneumo::Model::fromFlat(pneumo::FlatModel::fromString(mixed, "u.mo"), strict),
+               pneumo::Error);
+  EXPECT_EQ(pneumo::Model::fromFlat(std::move(flat)).check().unitWarnings.size(), 1u);
+}
+
+// dy/dt = (k - y) / T integrated by the fixed-step implicit Euler scheme with h = 0.01: the
+// recurrence y_{n+1} = y_n + h (k - y_{n+1}) / T, i.e. y_n = k (1 - (1 + h/T)^-n).
+TEST(ApiSimulate, FixedStepEulerFollowsItsRecurrence) {
+  pneumo::Model m = pneumo::Model::fromString(kLag, "lag.mo");
+  pneumo::SimulationOptions o;
+  o.stop = 1.0;
+  o.interval = 0.1;
+  o.solver = pneumo::Solver::Euler;
+  o.step = 0.01;
+  pneumo::SimulationResult r = m.simulate(o);
+  const std::vector<double>& y = r.table.column("y");
+  ASSERT_EQ(r.table.rows(), 11u);
+  for (std::size_t i = 0; i < r.table.rows(); ++i) {
+    const double steps = std::round(r.table.time[i] / 0.01);
+    EXPECT_NEAR(y[i], 2 * (1 - std::pow(1 + 0.01 / 0.5, -steps)), 1e-12)
+        << "t = " << r.table.time[i];
+  }
+  // IDA instead is close to the exact solution, which Euler with this step misses by ~1e-2.
+  o.solver = pneumo::Solver::Ida;
+  EXPECT_NEAR(m.simulate(o).table.column("y").back(), 2 * (1 - std::exp(-2.0)), 1e-4);
+  EXPECT_GT(std::abs(y.back() - 2 * (1 - std::exp(-2.0))), 1e-3);
+}
+
+// The interrupt flag stops a run (as SIGINT does on the command line); an exception of a
+// callback reaches the caller as it is.
+TEST(ApiSimulate, InterruptFlagStopsAndCallbackExceptionsPassThrough) {
+  pneumo::Model m = pneumo::Model::fromString(kLag, "lag.mo");
+  volatile std::sig_atomic_t flag = SIGINT;
+  pneumo::SimulationOptions o;
+  o.interrupt = &flag;
+  try {
+    m.simulate(o);
+    FAIL() << "the run did not stop";
+  } catch (const pneumo::Error& e) {
+    EXPECT_EQ(e.kind(), pneumo::ErrorKind::Stopped) << e.what();
+  }
+  flag = 0;
+  EXPECT_EQ(m.simulate(o).table.rows(), 501u);
+  struct Full : std::runtime_error {
+    Full() : std::runtime_error("disk full") {}
+  };
+  EXPECT_THROW(m.simulate(o, [](double, std::span<const double>) -> bool { throw Full(); }), Full);
+}
+
+// Check with a parameter value for the check only: a value below the declared min fails.
+TEST(ApiCheck, ParameterValuesOfTheCheckAreChecked) {
+  pneumo::Model m = pneumo::Model::fromString(kLag, "lag.mo");
+  EXPECT_EQ(m.check(pneumo::CheckOptions{.parameters = {{"k", 3.0}}}).daeSize, 1);
+  EXPECT_THROW(m.check(pneumo::CheckOptions{.parameters = {{"k", -1.0}}}), pneumo::Error);
+}
+
+// Generated code never replaces a file of the user's: a folder with other files and no
+// manifest is refused, unless force.
+TEST(ApiCodegen, RefusesAFolderOfTheUsersUnlessForced) {
+  pneumo::Model m = pneumo::Model::fromFile(source("examples/tank/TankDischarge.mo"));
+  ScratchDir dir("api_codegen_force");
+  fs::create_directories(dir.path() / "mine");
+  std::ofstream(dir.path() / "mine" / "notes.txt") << "keep me\n";
+  const std::string folder = (dir.path() / "mine").string();
+  EXPECT_FALSE(pneumo::codegenFolderProblem(folder).empty());
+  EXPECT_THROW(m.generateCode(folder), pneumo::Error);
+  EXPECT_FALSE(fs::exists(dir.path() / "mine" / "mine_model.cpp"));
+  pneumo::CodegenOptions forced;
+  forced.force = true;
+  pneumo::CodegenResult r = m.generateCode(folder, forced);
+  EXPECT_EQ(r.directory, folder);
+  EXPECT_TRUE(fs::exists(dir.path() / "mine" / "pneumo-manifest.txt"));
+  EXPECT_EQ(slurp(dir.path() / "mine" / "notes.txt"), "keep me\n");
+}
+
+// The lag T y' = k u - y with u = 1: A = -1/T, B = dy'/dk = u/T, C = 1, D = 0; its gain at
+// low frequency C (-A)^-1 B + D = u = 1 (0 dB), -3 dB at the corner 1/(2 pi T).
+TEST(ApiControl, LinearModelOfTheLagAgainstItsClosedForm) {
+  pneumo::Model m = pneumo::Model::fromFile(source("examples/control/FirstOrderLag.mo"));
+  pneumo::LinearizeOptions o;
+  o.inputs = std::vector<std::string>{"lag.k"};
+  o.outputs = std::vector<std::string>{"lag.y"};
+  pneumo::LinearModel lin = m.linearize(o);
+  ASSERT_EQ(lin.A.rows, 1);
+  ASSERT_EQ(lin.B.cols, 1);
+  EXPECT_NEAR(lin.A(0, 0), -2.0, 1e-12);
+  EXPECT_NEAR(lin.B(0, 0), 2.0, 1e-12);
+  EXPECT_NEAR(lin.C(0, 0), 1.0, 1e-12);
+  EXPECT_NEAR(lin.D(0, 0), 0.0, 1e-12);
+  const double corner = 1 / (2 * M_PI * 0.5);
+  std::vector<pneumo::BodePoint> bode = pneumo::frequencyResponse(lin, 0, 0, 1e-4, corner, 2);
+  EXPECT_NEAR(bode.front().magnitudeDb, 0.0, 1e-6);
+  EXPECT_NEAR(bode.back().magnitudeDb, -10 * std::log10(2.0), 1e-9);
+  EXPECT_NEAR(bode.back().phaseDeg, -45.0, 1e-9);
+  // LIN.json reads back bit for bit.
+  ScratchDir dir("api_control");
+  const std::string path = (dir.path() / "lin.json").string();
+  pneumo::writeFileAtomically(path, pneumo::linearModelJson(lin));
+  pneumo::LinearModel back = pneumo::readLinearModel(path);
+  EXPECT_EQ(back.A.values, lin.A.values);
+  EXPECT_EQ(back.B.values, lin.B.values);
+  EXPECT_EQ(back.states, lin.states);
+  EXPECT_THROW(pneumo::readLinearModel((dir.path() / "none.json").string()), pneumo::Error);
+}
+
+// Data simulated with k = 2.5, T = 0.4: the fit from k = 2, T = 0.5 finds them.
+TEST(ApiControl, FitRecoversTheParametersOfTheData) {
+  pneumo::Model truth = pneumo::Model::fromString(kLag, "lag.mo");
+  pneumo::SimulationOptions o;
+  o.stop = 2.0;
+  o.interval = 0.05;
+  o.variables = {"y"};
+  o.parameters = {{"k", 2.5}, {"T", 0.4}};
+  pneumo::SimulationResult data = truth.simulate(o);
+  ScratchDir dir("api_fit");
+  const std::string csv = (dir.path() / "meas.csv").string();
+  {
+    std::ofstream out(csv);
+    out << "time,y\n";
+    char line[64];
+    for (std::size_t i = 0; i < data.table.rows(); ++i) {
+      std::snprintf(line, sizeof line, "%.17g,%.17g\n", data.table.time[i],
+                    data.table.columns[0][i]);
+      out << line;
+    }
+  }
+  pneumo::FlatModel flat = pneumo::FlatModel::fromString(kLag, (dir.path() / "lag.mo").string());
+  pneumo::FitOptions fit;
+  fit.estimate = {"k", "T"};
+  pneumo::FitResult r = pneumo::fitParameters(flat, {{csv}}, fit);
+  ASSERT_TRUE(r.converged);
+  ASSERT_EQ(r.names, (std::vector<std::string>{"k", "T"}));
+  EXPECT_NEAR(r.value[0], 2.5, 1e-4);
+  EXPECT_NEAR(r.value[1], 0.4, 1e-4);
+  EXPECT_EQ(r.initial[0], 2.0);
+  EXPECT_EQ(r.correlation.rows, 2);
+  EXPECT_NEAR(r.correlation(0, 0), 1.0, 1e-12);
 }
 
 TEST(ApiExample, TheDocumentedExampleRuns) {

@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "codegen/codegen.h"
-#include "engine/cli/pipeline.h"
+#include "engine/api/pipeline.h"
 #include "engine/lang/diagnostics.h"
 #include "engine/sim/simulate.h"
 #include "engine/structure/compiled_model.h"

@@ -20,7 +20,7 @@
 #include "codegen/codegen.h"
 #include "codegen/fmi2/fmi2Functions.h"
 #include "codegen/lu_program.h"
-#include "engine/cli/pipeline.h"
+#include "engine/api/pipeline.h"
 #include "engine/lang/diagnostics.h"
 #include "engine/sim/simulate.h"
 #include "engine/structure/compiled_model.h"

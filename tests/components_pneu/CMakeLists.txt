@@ -1,7 +1,7 @@
 # Pneumatic components of the library (Media, Sources, Restrictions, Valves, Chambers,
 # Actuators) through the whole pipeline, against formulas, closed forms and RK4 references.
 add_executable(test_components_pneu test_components_pneu.cpp)
-target_link_libraries(test_components_pneu PRIVATE pneumo_engine GTest::gtest_main)
+target_link_libraries(test_components_pneu PRIVATE pneumo_pipeline GTest::gtest_main)
 target_compile_definitions(test_components_pneu PRIVATE PNEUMO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(test_components_pneu)
 # GCC 12 reports a false -Wrestrict in std::string concatenation (GCC bug 105329).

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "engine/cli/pipeline.h"
+#include "engine/api/pipeline.h"
 #include "engine/control/linearize.h"
 #include "engine/control/operating_point.h"
 

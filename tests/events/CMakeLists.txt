@@ -1,9 +1,9 @@
 add_executable(test_events test_events.cpp)
-target_link_libraries(test_events PRIVATE pneumo_engine GTest::gtest_main)
+target_link_libraries(test_events PRIVATE pneumo_pipeline GTest::gtest_main)
 target_compile_definitions(test_events PRIVATE PNEUMO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(test_events)
 
 # If-equations with different unknowns per branch, sliding modes, sample intervals, pre()/time.
 add_executable(test_switching test_switching.cpp)
-target_link_libraries(test_switching PRIVATE pneumo_engine GTest::gtest_main)
+target_link_libraries(test_switching PRIVATE pneumo_pipeline GTest::gtest_main)
 gtest_discover_tests(test_switching)

@@ -20,7 +20,7 @@
 #include <string>
 #include <vector>
 
-#include "engine/cli/pipeline.h"
+#include "engine/api/pipeline.h"
 #include "engine/lang/diagnostics.h"
 #include "engine/sim/ida_solver.h"
 #include "engine/sim/initialization.h"

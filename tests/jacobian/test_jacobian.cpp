@@ -26,7 +26,7 @@
 #include <string>
 #include <vector>
 
-#include "engine/cli/pipeline.h"
+#include "engine/api/pipeline.h"
 #include "engine/lang/parser.h"
 #include "engine/sim/ida_solver.h"
 #include "engine/sim/initialization.h"

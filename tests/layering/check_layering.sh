@@ -21,13 +21,16 @@
 #                              sim::initialize (engine/sim/initialization.h) while it generates
 #                              code: give it a consistent point computed before it instead)
 #   rank 6  engine/control     linearisation, frequency response, parameter estimation
-#   rank 7  engine/cli         the pneumo command line and its pipeline (load, flatten, compile)
-#   rank 8  engine/api         the public C++ API (include/pneumo); TODO issue 20: it calls the
-#                              CLI's pipeline (engine/cli/pipeline.h) until the CLI moves onto
-#                              the API, when the pipeline moves into the API and cli goes on top
+#   rank 7  engine/api         the public C++ API (include/pneumo/*.h) and the pipeline under it
+#                              (load, parse, flatten: engine/api/pipeline.h)
+#   rank 8  engine/cli         the pneumo command line: a user of the public API only, so it
+#                              includes no stage at all (only pneumo/... and its own headers)
+#
+#   include/pneumo             the public headers: they include no stage either (nothing of
+#                              the engine shows through the API)
 #
 # Only includes of these stages are checked (system and library headers are not), in the
-# C++ sources and headers under engine/, codegen/ and runtime/.
+# C++ sources and headers under engine/, codegen/, runtime/ and include/.
 set -u
 
 # The stage of a path relative to the source root (engine/<name>, codegen or runtime) and
@@ -37,6 +40,7 @@ classify() {
     engine/*/*) stage=${1#engine/}; stage="engine/${stage%%/*}" ;;
     codegen/*) stage=codegen ;;
     runtime/*) stage=runtime ;;
+    include/*) stage=include/pneumo ;;
     *) stage="" ;;
   esac
   case "$stage" in
@@ -47,8 +51,9 @@ classify() {
     engine/sim) rank=4 ;;
     engine/optim | codegen) rank=5 ;;
     engine/control) rank=6 ;;
-    engine/cli) rank=7 ;;
-    engine/api) rank=8 ;;
+    engine/api) rank=7 ;;
+    engine/cli) rank=8 ;;
+    include/pneumo) rank=9 ;;
     *) rank="" ;;
   esac
 }
@@ -70,13 +75,17 @@ check_tree() {
       to=$stage to_rank=$rank
       [ -n "$to_rank" ] || continue
       [ "$to" = "$from" ] && continue
-      if [ "$to_rank" -ge "$from_rank" ]; then
+      if [ "$from" = engine/cli ] || [ "$from" = include/pneumo ]; then
+        echo "$rel:$line: error: $from includes $inc of $to;" \
+             "the command line and the public headers use only the public API (pneumo/...)"
+        count=$((count + 1))
+      elif [ "$to_rank" -ge "$from_rank" ]; then
         echo "$rel:$line: error: $from (rank $from_rank) includes $inc of $to (rank $to_rank);" \
              "a stage may include only earlier stages (see tests/layering/check_layering.sh)"
         count=$((count + 1))
       fi
     done < <(grep -n -E '^[[:space:]]*#[[:space:]]*include[[:space:]]*["<](engine/|codegen/|runtime/)' "$file")
-  done < <(find "$root/engine" "$root/codegen" "$root/runtime" -type f \
+  done < <(find "$root/engine" "$root/codegen" "$root/runtime" "$root/include" -type f \
              \( -name '*.h' -o -name '*.hpp' -o -name '*.cpp' -o -name '*.cc' -o -name '*.c' \) \
              2>/dev/null | sort)
   [ "$count" -gt 100 ] && count=100
@@ -89,30 +98,36 @@ self_test() {
   trap 'rm -rf "$self_test_dir"' EXIT
   local tmp=$self_test_dir
   mkdir -p "$tmp/engine/sym" "$tmp/engine/structure" "$tmp/engine/sim" "$tmp/engine/optim" \
-           "$tmp/engine/cli" "$tmp/codegen" "$tmp/runtime"
+           "$tmp/engine/api" "$tmp/engine/cli" "$tmp/codegen" "$tmp/runtime" "$tmp/include/pneumo"
   # Allowed: earlier stages, own stage, system headers, runtime from anywhere.
   printf '#include "engine/sym/expr.h"\n#include <vector>\n' > "$tmp/engine/structure/ok.h"
   printf '#include "engine/structure/ok.h"\n#include "runtime/r.h"\n' > "$tmp/engine/sim/ok.cpp"
-  printf '#include "engine/optim/o.h"\n#include "codegen/c.h"\n' > "$tmp/engine/cli/ok.cpp"
-  # Back-includes: a later stage, a stage of the same rank, engine/ from runtime.
+  printf '#include "engine/optim/o.h"\n#include "codegen/c.h"\n' > "$tmp/engine/api/ok.cpp"
+  printf '#include "pneumo/model.h"\n#include "engine/cli/commands.h"\n' > "$tmp/engine/cli/ok.cpp"
+  printf '#include "pneumo/errors.h"\n' > "$tmp/include/pneumo/ok.h"
+  # Back-includes: a later stage, a stage of the same rank, engine/ from runtime, the command
+  # line past the public API, an engine header in a public one.
   printf '#include <cmath>\n#include "engine/structure/compiled_model.h"\n' > "$tmp/engine/sym/bad.h"
   printf '  #  include "codegen/codegen.h"\n' > "$tmp/engine/optim/bad.cpp"
   printf '#include <engine/sym/tape.h>\n' > "$tmp/runtime/bad.h"
+  printf '#include "pneumo/model.h"\n#include "engine/sim/simulate.h"\n' > "$tmp/engine/cli/bad.cpp"
+  printf '#include "engine/api/pipeline.h"\n' > "$tmp/include/pneumo/bad.h"
   local out
   out=$(check_tree "$tmp")
   local n=$?
   echo "$out"
-  if [ "$n" -ne 3 ]; then
-    echo "self-test: expected 3 back-includes, found $n" >&2
+  if [ "$n" -ne 5 ]; then
+    echo "self-test: expected 5 back-includes, found $n" >&2
     exit 1
   fi
-  for want in "engine/sym/bad.h:2:" "engine/optim/bad.cpp:1:" "runtime/bad.h:1:"; do
+  for want in "engine/sym/bad.h:2:" "engine/optim/bad.cpp:1:" "runtime/bad.h:1:" \
+              "engine/cli/bad.cpp:2:" "include/pneumo/bad.h:1:"; do
     if ! grep -qF "$want" <<< "$out"; then
       echo "self-test: the back-include at $want was not reported" >&2
       exit 1
     fi
   done
-  echo "self-test: the three planted back-includes are reported"
+  echo "self-test: the five planted back-includes are reported"
 }
 
 case "${1:-}" in

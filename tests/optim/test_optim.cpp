@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "engine/cli/pipeline.h"
+#include "engine/api/pipeline.h"
 #include "engine/optim/collocation.h"
 #include "engine/optim/optimize.h"
 #include "engine/optim/problem.h"

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <string>
 
-#include "engine/cli/pipeline.h"
+#include "engine/api/pipeline.h"
 #include "engine/optim/optimize.h"
 #include "engine/optim/problem.h"
 #include "engine/structure/compiled_model.h"

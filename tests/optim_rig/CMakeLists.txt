@@ -3,7 +3,7 @@
 # of valve commands from a trajectory table; the problems solved on coarse meshes, and the
 # closed loop on the library rig.
 add_executable(test_optim_rig test_optim_rig.cpp)
-target_link_libraries(test_optim_rig PRIVATE pneumo_engine pneumo_optim GTest::gtest_main)
+target_link_libraries(test_optim_rig PRIVATE pneumo_pipeline pneumo_optim GTest::gtest_main)
 target_compile_definitions(test_optim_rig PRIVATE PNEUMO_EXE="$<TARGET_FILE:pneumo>"
                                                   PNEUMO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                   PNEUMO_CXX="${CMAKE_CXX_COMPILER}")

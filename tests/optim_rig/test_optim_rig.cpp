@@ -21,7 +21,7 @@
 #include <string>
 #include <vector>
 
-#include "engine/cli/pipeline.h"
+#include "engine/api/pipeline.h"
 #include "engine/optim/optimize.h"
 #include "engine/optim/problem.h"
 #include "engine/sim/simulate.h"

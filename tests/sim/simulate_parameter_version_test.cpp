@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "engine/cli/pipeline.h"
+#include "engine/api/pipeline.h"
 #include "engine/sim/simulate.h"
 #include "engine/structure/compiled_model.h"
 #include "tests/support/table_sink.h"

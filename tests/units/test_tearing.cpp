@@ -13,7 +13,7 @@
 #include <unordered_set>
 #include <vector>
 
-#include "engine/cli/pipeline.h"
+#include "engine/api/pipeline.h"
 #include "engine/structure/compiled_model.h"
 #include "engine/structure/tearing.h"
 #include "tests/support/volume_chain.h"

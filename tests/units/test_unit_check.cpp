@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "engine/cli/pipeline.h"
+#include "engine/api/pipeline.h"
 #include "engine/structure/unit_check.h"
 #include "tests/support/command_test.h"
 

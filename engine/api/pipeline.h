@@ -1,5 +1,5 @@
-// The pipeline from a model file to a compiled model, shared by the
-// command line, the tests and the benchmarks.
+// The pipeline from a model file to a flat model (load, parse, flatten with the libraries),
+// under the public API (engine/api) and shared with the tests and the benchmarks.
 #pragma once
 
 #include <memory>

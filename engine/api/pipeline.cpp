@@ -1,4 +1,4 @@
-#include "engine/cli/pipeline.h"
+#include "engine/api/pipeline.h"
 
 #include <cstdlib>
 
@@ -24,7 +24,8 @@ flat::Model flattenSource(lang::SourceManager& sources, const lang::SourceFile& 
   if (options.bundledLibrary) paths.push_back(bundledLibraryPath());
   paths.insert(paths.end(), options.libraryPaths.begin(), options.libraryPaths.end());
   // Classes in files next to the model (one class per file, named after it) are found too.
-  std::string dir = file.path.substr(0, file.path.find_last_of('/') == std::string::npos ? 0 : file.path.find_last_of('/'));
+  std::string dir = file.path.substr(
+      0, file.path.find_last_of('/') == std::string::npos ? 0 : file.path.find_last_of('/'));
   paths.push_back(dir.empty() ? "." : dir);
   flat::Library library(sources, paths);
   std::vector<lang::ClassPtr> classes = library.addFile(file);
@@ -32,14 +33,18 @@ flat::Model flattenSource(lang::SourceManager& sources, const lang::SourceFile& 
   if (options.modelName.empty()) {
     // The last top-level model of the file.
     for (const lang::ClassPtr& cls : classes) {
-      if (cls->restriction == lang::Restriction::Model || cls->restriction == lang::Restriction::Block ||
-          cls->restriction == lang::Restriction::Class || cls->restriction == lang::Restriction::Optimization) {
+      if (cls->restriction == lang::Restriction::Model ||
+          cls->restriction == lang::Restriction::Block ||
+          cls->restriction == lang::Restriction::Class ||
+          cls->restriction == lang::Restriction::Optimization) {
         top = cls.get();
       }
     }
     if (!top) {
       lang::SourceLoc loc{&file, 1, 1};
-      throw lang::ModelError(loc, "no model in this file: define 'model Name ... end Name;' or choose one with --model");
+      throw lang::ModelError(
+          loc,
+          "no model in this file: define 'model Name ... end Name;' or choose one with --model");
     }
   } else {
     std::vector<std::string> parts;
@@ -54,7 +59,8 @@ flat::Model flattenSource(lang::SourceManager& sources, const lang::SourceFile& 
     if (!top) {
       std::string names;
       for (const lang::ClassPtr& cls : classes) names += (names.empty() ? "" : ", ") + cls->name;
-      throw lang::ModelError({}, "--model " + options.modelName + ": no such class (classes in " + file.path + ": " + names + ")");
+      throw lang::ModelError({}, "--model " + options.modelName + ": no such class (classes in " +
+                                     file.path + ": " + names + ")");
     }
   }
   return flat::flatten(library, top);
