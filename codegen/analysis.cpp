@@ -8,7 +8,6 @@
 
 #include "codegen/code_text.h"
 #include "codegen/generator.h"
-#include "engine/sim/initialization.h"
 #include "engine/sim/simulate.h"
 
 namespace pneumo::codegen::detail {
@@ -105,19 +104,15 @@ void Generator::consistentPoint() {
   if (!literal.empty())
     dae.eval(cm_.events.relationTape, start_, y0_.data(), yp0_.data(), literal.data());
   dae.relationBank() = literal;
-  try {
-    sim::InitOptions init;
-    init.time = start_;
-    init.eventBanks = {dae.preBank().data(), dae.relationBank().data(), dae.sampleBank().data()};
-    sim::InitResult r = sim::initialize(cm_, defaults_, init);
-    y0_ = r.y;
-    yp0_ = r.yp;
-    params0_ = r.parameters;
-    dae.setParameters(r.parameters);
-  } catch (const std::exception& e) {
+  if (point_.failure.empty()) {
+    y0_ = point_.y;
+    yp0_ = point_.yp;
+    params0_ = point_.parameters;
+    dae.setParameters(point_.parameters);
+  } else {
     result_.notes.push_back(
-        std::string("the interpreter's initialisation failed at code generation (") + e.what() +
-        "); the sparse LU pivots were chosen at the start values");
+        std::string("the interpreter's initialisation failed at code generation (") +
+        point_.failure + "); the sparse LU pivots were chosen at the start values");
   }
   stepSample_.assign(static_cast<std::size_t>(cm_.pattern.nonZeros()), 0.0);
   if (n_ > 0) dae.jacobian(start_, y0_.data(), yp0_.data(), 1.0 / step_, stepSample_.data());

@@ -72,8 +72,8 @@ void Generator::put(const std::string& relative, const std::string& text) {
 }  // namespace detail
 
 Result generate(const structure::CompiledModel& model, const Options& options,
-                const std::string& directory) {
-  return detail::Generator(model, options, directory).run();
+                const std::string& directory, const InitialPoint& point) {
+  return detail::Generator(model, options, directory, point).run();
 }
 
 }  // namespace pneumo::codegen

@@ -6,6 +6,7 @@
 // a C++20 compiler only: never the engine, SUNDIALS or Ipopt.
 #pragma once
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -54,11 +55,26 @@ struct Result {
   std::vector<std::string> notes;
 };
 
-// Writes the generated folder. Throws lang::ModelError when the model cannot
-// run at this step (a sample() interval that is not a multiple of it) or
-// uses something code generation does not support, naming it.
+// The consistent point at the start time where code generation samples the model (the
+// Newton matrices whose sparse LU pivots it fixes, the projection after events): the
+// initialisation's solution with the parameters' default values. Code generation does not
+// initialise the model itself: its caller computes this point before it (the public API with
+// the simulator's initialisation, engine/api/initial_point.h).
+struct InitialPoint {
+  std::vector<double> y, yp, parameters;
+  // Why there is no solution (the initialisation failed); the samples are then taken at the
+  // start values, and a note of the Result says so.
+  std::string failure;
+};
+
+// The InitialPoint of a compiled model (generateSplit compiles its two parts itself).
+using InitialPointFn = std::function<InitialPoint(const structure::CompiledModel&)>;
+
+// Writes the generated folder, sampling the model at point. Throws lang::ModelError when the
+// model cannot run at this step (a sample() interval that is not a multiple of it) or uses
+// something code generation does not support, naming it.
 Result generate(const structure::CompiledModel& model, const Options& options,
-                const std::string& directory);
+                const std::string& directory, const InitialPoint& point);
 
 // Compiles the FMU's shared library with the system C++ compiler ($CXX or
 // c++) and zips NAME.fmu (modelDescription.xml, binaries/linux64/NAME.so,

@@ -34,8 +34,14 @@ constexpr double kMultipleTolerance = 1e-6;
 
 class Generator {
  public:
-  Generator(const CompiledModel& cm, const Options& options, std::string directory)
-      : cm_(cm), fm_(cm.flat), opt_(options), dir_(std::move(directory)), printer_(tables_) {}
+  Generator(const CompiledModel& cm, const Options& options, std::string directory,
+            const InitialPoint& point)
+      : cm_(cm),
+        fm_(cm.flat),
+        opt_(options),
+        dir_(std::move(directory)),
+        point_(point),
+        printer_(tables_) {}
 
   // Analyses the model, then writes the folder (codegen.cpp).
   Result run();
@@ -152,6 +158,8 @@ class Generator {
   const flat::Model& fm_;
   Options opt_;
   std::string dir_;
+  // The initialisation's solution, computed by the caller (codegen.h).
+  const InitialPoint& point_;
   TableRegistry tables_;
   TapePrinter printer_;
   Result result_;

@@ -351,8 +351,8 @@ SplitModels splitModel(const flat::Model& model, const std::string& controller,
   return Splitter(model, controller, plant).run();
 }
 
-Result generateSplit(const flat::Model& model, const Options& options,
-                     const std::string& directory) {
+Result generateSplit(const flat::Model& model, const Options& options, const std::string& directory,
+                     const InitialPointFn& initialPointOf) {
   SplitModels split = splitModel(model, options.controller, options.plant);
   std::string base = options.name.empty() ? model.name : options.name;
   for (char& ch : base)
@@ -366,8 +366,8 @@ Result generateSplit(const flat::Model& model, const Options& options,
   c.fmu = false;
   const structure::CompiledModel controller = structure::compile(std::move(split.controller));
   const structure::CompiledModel plant = structure::compile(std::move(split.plant));
-  Result rc = generate(controller, c, (dir / "controller").string());
-  Result rp = generate(plant, p, (dir / "plant").string());
+  Result rc = generate(controller, c, (dir / "controller").string(), initialPointOf(controller));
+  Result rp = generate(plant, p, (dir / "plant").string(), initialPointOf(plant));
   Result r;
   r.name = base;
   r.directory = directory;

@@ -32,7 +32,8 @@ SplitModels splitModel(const flat::Model& model, const std::string& controller,
 // the measured and commanded signals), DIR/plant (NAME_plant) and DIR/NAME_cosim.cpp with a
 // CMakeLists.txt: the SIL build stepping both in lockstep (plant first, then the controller on
 // the plant's new outputs, its commands held by the plant over the next step).
-Result generateSplit(const flat::Model& model, const Options& options,
-                     const std::string& directory);
+// initialPointOf gives each part's consistent point (generate).
+Result generateSplit(const flat::Model& model, const Options& options, const std::string& directory,
+                     const InitialPointFn& initialPointOf);
 
 }  // namespace pneumo::codegen

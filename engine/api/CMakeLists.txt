@@ -1,6 +1,7 @@
-# The pipeline from a model file to a flat model (load, parse, flatten with the libraries);
-# the tests and benchmarks use it too.
-add_library(pneumo_pipeline STATIC pipeline.cpp)
+# The pipeline from a model file to a flat model (load, parse, flatten with the libraries), and
+# the consistent point code generation starts from (initial_point.h); the tests and benchmarks
+# use it too.
+add_library(pneumo_pipeline STATIC pipeline.cpp initial_point.cpp)
 target_include_directories(pneumo_pipeline PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(pneumo_pipeline PUBLIC pneumo_flatten pneumo_structure pneumo_sim)
 target_compile_definitions(pneumo_pipeline PRIVATE PNEUMO_COMPONENTS_DIR="${PNEUMO_COMPONENTS_DIR}")

@@ -4,6 +4,7 @@
 #include "codegen/codegen.h"
 #include "codegen/output_folder.h"
 #include "codegen/split.h"
+#include "engine/api/initial_point.h"
 #include "engine/api/model_impl.h"
 #include "engine/optim/optimize.h"
 #include "engine/optim/problem.h"
@@ -83,10 +84,11 @@ CodegenResult Model::generateCode(const std::string& directory,
     if (std::string problem = codegenFolderProblem(directory, options.force); !problem.empty())
       api::throwOptionError(problem);
     codegen::OutputFolder folder(directory, options.force);
-    codegen::Result r =
-        options.plant.empty()
-            ? codegen::generate(impl_->compiled, engine, folder.staging())
-            : codegen::generateSplit(impl_->compiled.flat, engine, folder.staging());
+    codegen::Result r = options.plant.empty()
+                            ? codegen::generate(impl_->compiled, engine, folder.staging(),
+                                                api::initialPointForCodegen(impl_->compiled))
+                            : codegen::generateSplit(impl_->compiled.flat, engine, folder.staging(),
+                                                     api::initialPointForCodegen);
     std::string fmu;
     if (options.fmu) fmu = codegen::packageFmu(r);
     folder.commit();

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "codegen/codegen.h"
+#include "engine/api/initial_point.h"
 #include "engine/api/pipeline.h"
 #include "engine/lang/diagnostics.h"
 #include "engine/sim/simulate.h"
@@ -106,7 +107,8 @@ inline codegen::Result generate(const structure::CompiledModel& model, const std
   const fs::path dir =
       kWork / ::testing::UnitTest::GetInstance()->current_test_info()->name() / folder;
   fs::remove_all(dir);
-  return codegen::generate(model, options, dir.string());
+  return codegen::generate(model, options, dir.string(),
+                           pneumo::api::initialPointForCodegen(model));
 }
 
 // Compiles the model with one main source (the SIL, or a harness) into an executable.

@@ -22,6 +22,7 @@
 
 #include "codegen/codegen.h"
 #include "codegen/fmi2/fmi2Functions.h"
+#include "engine/api/initial_point.h"
 #include "tests/codegen/harness.h"
 
 namespace pneumo {
@@ -62,7 +63,8 @@ ExitModel& exitModel() {
       codegen::Options options;
       options.fmu = true;
       options.name = x.result.name;
-      x.result = codegen::generate(model, options, x.result.directory);
+      x.result = codegen::generate(model, options, x.result.directory,
+                                   pneumo::api::initialPointForCodegen(model));
       build(x.result, base + "_rt.cpp", x.result.name + "_rt", "-pthread");
       build(x.result, base + "_sil.cpp", x.result.name + "_sil");
       x.fmu = codegen::packageFmu(x.result);

@@ -17,6 +17,7 @@
 #include <string>
 
 #include "codegen/split.h"
+#include "engine/api/initial_point.h"
 #include "tests/codegen/harness.h"
 
 namespace pneumo {
@@ -181,7 +182,8 @@ TEST(KneeSil, ControllerPlantSplitRunsInLockstep) {
   options.plant = "rig";
   const fs::path dir = kWork / "ControllerPlantSplitRunsInLockstep" / "kneesplit";
   fs::remove_all(dir);
-  const codegen::Result r = codegen::generateSplit(model.flat, options, dir.string());
+  const codegen::Result r = codegen::generateSplit(model.flat, options, dir.string(),
+                                                   pneumo::api::initialPointForCodegen);
   // The device channels of the controller and the plant.
   const std::string controllerHeader = [&] {
     std::ifstream in(dir / "controller" / "kneesplit_controller_model.h");

@@ -17,9 +17,9 @@
 #   rank 4  engine/sim         IDA simulation, initialisation
 #   rank 5  engine/optim       collocation and Ipopt
 #           codegen            fixed-step C++ and FMU generation (uses sim's compiled DAE, its
-#                              parameter values and native tapes; TODO issue 20: codegen/analysis.cpp calls
-#                              sim::initialize (engine/sim/initialization.h) while it generates
-#                              code: give it a consistent point computed before it instead)
+#                              parameter values and native tapes; the consistent initial point
+#                              comes from its caller, computed before it: it never initialises,
+#                              so it may not include engine/sim/initialization.h)
 #   rank 6  engine/control     linearisation, frequency response, parameter estimation
 #   rank 7  engine/api         the public C++ API (include/pneumo/*.h) and the pipeline under it
 #                              (load, parse, flatten: engine/api/pipeline.h)
@@ -75,7 +75,11 @@ check_tree() {
       to=$stage to_rank=$rank
       [ -n "$to_rank" ] || continue
       [ "$to" = "$from" ] && continue
-      if [ "$from" = engine/cli ] || [ "$from" = include/pneumo ]; then
+      if [ "$from" = codegen ] && [ "$inc" = engine/sim/initialization.h ]; then
+        echo "$rel:$line: error: codegen includes $inc; code generation does not initialise" \
+             "the model: its caller passes the consistent point (codegen::InitialPoint)"
+        count=$((count + 1))
+      elif [ "$from" = engine/cli ] || [ "$from" = include/pneumo ]; then
         echo "$rel:$line: error: $from includes $inc of $to;" \
              "the command line and the public headers use only the public API (pneumo/...)"
         count=$((count + 1))
@@ -112,22 +116,23 @@ self_test() {
   printf '#include <engine/sym/tape.h>\n' > "$tmp/runtime/bad.h"
   printf '#include "pneumo/model.h"\n#include "engine/sim/simulate.h"\n' > "$tmp/engine/cli/bad.cpp"
   printf '#include "engine/api/pipeline.h"\n' > "$tmp/include/pneumo/bad.h"
+  printf '#include "engine/sim/simulate.h"\n#include "engine/sim/initialization.h"\n' > "$tmp/codegen/bad.cpp"
   local out
   out=$(check_tree "$tmp")
   local n=$?
   echo "$out"
-  if [ "$n" -ne 5 ]; then
-    echo "self-test: expected 5 back-includes, found $n" >&2
+  if [ "$n" -ne 6 ]; then
+    echo "self-test: expected 6 back-includes, found $n" >&2
     exit 1
   fi
   for want in "engine/sym/bad.h:2:" "engine/optim/bad.cpp:1:" "runtime/bad.h:1:" \
-              "engine/cli/bad.cpp:2:" "include/pneumo/bad.h:1:"; do
+              "engine/cli/bad.cpp:2:" "include/pneumo/bad.h:1:" "codegen/bad.cpp:2:"; do
     if ! grep -qF "$want" <<< "$out"; then
       echo "self-test: the back-include at $want was not reported" >&2
       exit 1
     fi
   done
-  echo "self-test: the five planted back-includes are reported"
+  echo "self-test: the six planted back-includes are reported"
 }
 
 case "${1:-}" in
