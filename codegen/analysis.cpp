@@ -8,6 +8,7 @@
 
 #include "codegen/code_text.h"
 #include "codegen/generator.h"
+#include "engine/lang/number_text.h"
 #include "engine/sim/simulate.h"
 
 namespace pneumo::codegen::detail {
@@ -31,7 +32,7 @@ void Generator::chooseTimes() {
   interval_ = ex.interval.value_or((stop_ - start_) / 500.0);
   step_ = opt_.step.value_or(std::min(interval_, 1e-3));
   if (!(step_ > 0.0) || !std::isfinite(step_))
-    throw ModelError({}, "codegen: --step must be positive, got " + shortNum(step_));
+    throw ModelError({}, "codegen: --step must be positive, got " + lang::shortNumber(step_));
   // Output rows every whole number of steps.
   outputEvery_ = std::max<long>(1, std::lround(interval_ / step_));
 }
@@ -211,11 +212,11 @@ void Generator::checkSamples() {
     if (!(iv > 0.0) || !whole(every) || std::lround(every) < 1 || !whole(offset)) {
       throw ModelError(
           fm_.samples[k].loc,
-          "codegen: sample(" + shortNum(s0) + ", " + shortNum(iv) +
-              ") does not fall on the fixed step " + shortNum(step_) +
+          "codegen: sample(" + lang::shortNumber(s0) + ", " + lang::shortNumber(iv) +
+              ") does not fall on the fixed step " + lang::shortNumber(step_) +
               " s: its start and interval must be whole multiples of the step; choose --step " +
-              shortNum(iv / std::max(1.0, std::ceil(iv / step_))) + " or another divisor of " +
-              shortNum(iv));
+              lang::shortNumber(iv / std::max(1.0, std::ceil(iv / step_))) +
+              " or another divisor of " + lang::shortNumber(iv));
     }
     result_.notes.push_back("sample " + str(k) + " (" + fm_.samples[k].loc.str() + "): every " +
                             str(static_cast<std::size_t>(std::lround(every))) +

@@ -4,19 +4,10 @@
 #include <cctype>
 #include <cstdio>
 
+#include "engine/lang/number_text.h"
+
 namespace pneumo::codegen::detail {
 
-std::string num(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
-// Short form for messages: 0.003, not 0.0030000000000000001.
-std::string shortNum(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
 std::string str(std::size_t v) { return std::to_string(v); }
 std::string str(int v) { return std::to_string(v); }
 // Sizes of arrays: at least 1, so zero-sized models still compile.

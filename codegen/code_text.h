@@ -6,10 +6,6 @@
 
 namespace pneumo::codegen::detail {
 
-// A double that reads back exactly (%.17g).
-std::string num(double v);
-// Short form for messages: 0.003, not 0.0030000000000000001.
-std::string shortNum(double v);
 std::string str(std::size_t v);
 std::string str(int v);
 // Sizes of arrays: at least 1, so zero-sized models still compile.

@@ -4,6 +4,7 @@
 
 #include "codegen/code_text.h"
 #include "codegen/generator.h"
+#include "engine/lang/number_text.h"
 
 namespace pneumo::codegen::detail {
 
@@ -35,8 +36,9 @@ void Generator::emitHeader() {
        (opt_.sourceFile.empty() ? "" : " from " + commentSafe(opt_.sourceFile)) + ".\n";
   h += "// Do not edit: change the model and generate again. Needs the runtime/ headers and a "
        "C++20 compiler.\n";
-  h += "//\n// Fixed step " + num(step_) + " s, " + schemeDescription(opt_.scheme) + ", " +
-       str(opt_.newtonIterations) + " Newton iterations per Newton system.\n";
+  h += "//\n// Fixed step " + lang::roundTripNumber(step_) + " s, " +
+       schemeDescription(opt_.scheme) + ", " + str(opt_.newtonIterations) +
+       " Newton iterations per Newton system.\n";
   h += "#pragma once\n\n#include \"runtime/fixed_step.h\"\n#include "
        "\"runtime/linear_solve.h\"\n\n";
   h += "namespace " + name_ + " {\n\n";

@@ -15,6 +15,7 @@
 #include "codegen/compiler.h"
 #include "codegen/tape_printer.h"
 #include "codegen/templates.h"
+#include "engine/lang/number_text.h"
 
 namespace pneumo::codegen {
 
@@ -47,12 +48,6 @@ std::string xml(const std::string& text) {
     }
   }
   return s;
-}
-
-std::string num(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
 }
 
 std::string guidOf(const std::string& text) {
@@ -99,8 +94,9 @@ std::string modelDescription(const FmuSpec& spec, const std::vector<std::string>
     for (const std::string& u : units) x << "    <Unit name=\"" << xml(u) << "\"/>\n";
     x << "  </UnitDefinitions>\n";
   }
-  x << "  <DefaultExperiment startTime=\"" << num(spec.start) << "\" stopTime=\"" << num(spec.stop)
-    << "\" stepSize=\"" << num(spec.step) << "\"/>\n";
+  x << "  <DefaultExperiment startTime=\"" << lang::roundTripNumber(spec.start) << "\" stopTime=\""
+    << lang::roundTripNumber(spec.stop) << "\" stepSize=\"" << lang::roundTripNumber(spec.step)
+    << "\"/>\n";
   x << "  <ModelVariables>\n";
   for (std::size_t k = 0; k < spec.variables.size(); ++k) {
     const FmuVariable& v = spec.variables[k];
@@ -115,7 +111,7 @@ std::string modelDescription(const FmuSpec& spec, const std::vector<std::string>
       } else if (v.type == FmuType::Integer) {
         start = " start=\"" + std::to_string(std::llround(*v.start)) + "\"";
       } else if (v.type == FmuType::Real) {
-        start = " start=\"" + num(*v.start) + "\"";
+        start = " start=\"" + lang::roundTripNumber(*v.start) + "\"";
       }
     }
     switch (v.type) {
@@ -214,9 +210,10 @@ void put32(std::string& s, std::uint32_t v) {
 std::vector<std::pair<std::string, std::string>> fmuFiles(const FmuSpec& spec,
                                                           const std::vector<std::string>& sources) {
   // The GUID follows everything the description says.
-  std::string identity = spec.name + spec.modelName + num(spec.step);
+  std::string identity = spec.name + spec.modelName + lang::roundTripNumber(spec.step);
   for (const FmuVariable& v : spec.variables)
-    identity += v.name + v.causality + v.variability + v.unit + (v.start ? num(*v.start) : "");
+    identity += v.name + v.causality + v.variability + v.unit +
+                (v.start ? lang::roundTripNumber(*v.start) : "");
   const std::string guid = guidOf(identity);
   std::vector<std::pair<std::string, std::string>> files;
   files.push_back({"modelDescription.xml", modelDescription(spec, sources, guid)});

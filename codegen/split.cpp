@@ -364,8 +364,8 @@ Result generateSplit(const flat::Model& model, const Options& options, const std
   c.name = base + "_controller";
   p.name = base + "_plant";
   c.fmu = false;
-  const structure::CompiledModel controller = structure::compile(std::move(split.controller));
-  const structure::CompiledModel plant = structure::compile(std::move(split.plant));
+  const structure::CompiledModel controller = structure::compileStructure(std::move(split.controller));
+  const structure::CompiledModel plant = structure::compileStructure(std::move(split.plant));
   Result rc = generate(controller, c, (dir / "controller").string(), initialPointOf(controller));
   Result rp = generate(plant, p, (dir / "plant").string(), initialPointOf(plant));
   Result r;

@@ -35,7 +35,7 @@ Subject& subject() {
 void load(const std::string& file) {
   Subject& s = subject();
   s.model = std::make_unique<pneumo::structure::CompiledModel>(
-      pneumo::structure::compile(pneumo::flattenFile(s.sources, file, {})));
+      pneumo::structure::compileStructure(pneumo::flattenFile(s.sources, file, {})));
   s.dae = std::make_unique<pneumo::sim::CompiledDae>(*s.model,
                                                      pneumo::sim::parameterValues(*s.model, {}));
   s.y = s.dae->initialY();

@@ -8,6 +8,7 @@
 
 #include "engine/control/linearize.h"
 #include "engine/control/operating_point.h"
+#include "engine/lang/number_text.h"
 #include "engine/sim/simulate.h"
 #include "engine/structure/compiled_model.h"
 
@@ -16,12 +17,6 @@ namespace pneumo::control {
 namespace {
 
 using structure::VarRole;
-
-std::string number(double v) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.6g", v);
-  return text;
-}
 
 // Every row of a run; of rows at one time (an event's left and right limits) the last.
 class AllRows : public sim::RowSink {
@@ -130,7 +125,7 @@ Run prepare(const flat::Model& base, const Experiment& e, const FitOptions& opti
       replayInput(fm, var, in, c);
     }
   }
-  run.model = std::make_unique<structure::CompiledModel>(structure::compile(std::move(fm)));
+  run.model = std::make_unique<structure::CompiledModel>(structure::compileStructure(std::move(fm)));
   const structure::CompiledModel& model = *run.model;
   run.params = resolveInputs(model, options.params, "--params");
   for (std::size_t j = 0; j < run.params.size(); ++j) {
@@ -170,8 +165,9 @@ Run prepare(const flat::Model& base, const Experiment& e, const FitOptions& opti
     if (std::abs(m.time[i] - (run.start + static_cast<double>(i) * spacing)) > 1e-6 * spacing) {
       throw lang::ModelError(m.rowLoc.empty() ? lang::SourceLoc{} : m.rowLoc[i],
                              "the samples must be equally spaced in time (every " +
-                                 number(spacing) + " s from " + number(run.start) +
-                                 " s); this one is at " + number(m.time[i]) + " s");
+                                 lang::shortNumber(spacing) + " s from " +
+                                 lang::shortNumber(run.start) + " s); this one is at " +
+                                 lang::shortNumber(m.time[i]) + " s");
     }
   }
   run.interval = spacing / options.substeps;
@@ -236,7 +232,8 @@ Evaluation evaluate(const Run& run, const std::vector<std::string>& names,
   }
   if (sampleRow.size() != samples) {
     throw lang::ModelError({}, "the simulation of " + run.data->path + " wrote no row at t = " +
-                                   number(run.data->time[sampleRow.size()]) + ", a sample time");
+                                   lang::shortNumber(run.data->time[sampleRow.size()]) +
+                                   ", a sample time");
   }
   const std::size_t n = model.unknownVar.size(), np = model.parameterVar.size(),
                     nm = run.measured.size();
@@ -289,7 +286,7 @@ Evaluation evaluate(const Run& run, const std::vector<std::string>& names,
       if (lin.states != states) {
         throw lang::ModelError(
             fm.loc, "the states of model '" + fm.name + "' change along " + run.data->path +
-                        " (dynamic state selection at t = " + number(point.time) +
+                        " (dynamic state selection at t = " + lang::shortNumber(point.time) +
                         "): the sensitivities cannot follow that");
       }
       const double h = rows.times[r] - rows.times[r - 1];
@@ -362,7 +359,7 @@ void requireIdentifiable(const structure::CompiledModel& model, const std::vecto
                   : v(j) < 0          ? " - "
                                       : " + ",
                   combination.empty() ? v(j) : std::abs(v(j)), names[j].c_str(),
-                  number(scale(j)).c_str());
+                  lang::shortNumber(scale(j)).c_str());
     combination += term;
   }
   const lang::SourceLoc loc =

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "engine/lang/diagnostics.h"
+#include "engine/lang/number_text.h"
 
 namespace pneumo::control {
 
@@ -50,12 +51,6 @@ std::vector<std::string> names(const json& j, const std::string& key, const std:
   return out;
 }
 
-std::string exact(double v) {
-  char text[40];
-  std::snprintf(text, sizeof text, "%.17g", v);
-  return text;
-}
-
 // A Modelica identifier for a dotted variable name (dots, brackets and commas become _).
 std::string identifier(const std::string& prefix, const std::string& name) {
   std::string id = prefix;
@@ -83,7 +78,7 @@ std::string linearCombination(const Eigen::MatrixXd& m, Eigen::Index i,
   std::string text;
   for (Eigen::Index j = 0; j < m.cols(); ++j) {
     if (m(i, j) == 0.0) continue;
-    text += (text.empty() ? "" : " + ") + std::string("(") + exact(m(i, j)) + ")*" +
+    text += (text.empty() ? "" : " + ") + std::string("(") + lang::roundTripNumber(m(i, j)) + ")*" +
             v[static_cast<std::size_t>(j)];
   }
   return text.empty() ? "0" : text;
@@ -173,14 +168,14 @@ std::string linearModelModelica(const LinearModel& lin, const std::string& name)
   const std::vector<std::string> u = identifiers("du_", lin.inputs, used);
   const std::vector<std::string> y = identifiers("dy_", lin.outputs, used);
   auto at = [](const std::vector<double>& v, std::size_t k) {
-    return k < v.size() ? exact(v[k]) : std::string("?");
+    return k < v.size() ? lang::roundTripNumber(v[k]) : std::string("?");
   };
   std::ostringstream out;
-  out << "// The linearisation of " << lin.model << " at t = " << exact(lin.time)
+  out << "// The linearisation of " << lin.model << " at t = " << lang::roundTripNumber(lin.time)
       << " (pneumo linearize): deviations from the operating point,\n"
       << "// der(dx) = A dx + B du, dy = C dx + D du.\n";
-  out << "model " << name << " \"" << quoted(lin.model) << " linearised at t = " << exact(lin.time)
-      << "\"\n";
+  out << "model " << name << " \"" << quoted(lin.model)
+      << " linearised at t = " << lang::roundTripNumber(lin.time) << "\"\n";
   for (std::size_t k = 0; k < u.size(); ++k) {
     out << "  input Real " << u[k] << "(start = 0) \"" << quoted(lin.inputs[k]) << " - "
         << at(lin.inputValues, k) << "\";\n";

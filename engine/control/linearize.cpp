@@ -8,6 +8,7 @@
 #include <unordered_map>
 
 #include "engine/lang/diagnostics.h"
+#include "engine/lang/number_text.h"
 #include "engine/sym/tape.h"
 
 namespace pneumo::control {
@@ -16,12 +17,6 @@ namespace {
 
 using structure::CompiledModel;
 using structure::VarRole;
-
-std::string number(double v) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.6g", v);
-  return text;
-}
 
 // The tape input banks at a point (structure::Bank order).
 struct PointBanks {
@@ -211,7 +206,7 @@ void requireRegular(const CompiledModel& model, const Eigen::FullPivLU<Eigen::Ma
   for (std::size_t k = 0; k < involved.size() && k < 8; ++k)
     names += (k ? ", " : "") + involved[k].second;
   throw lang::ModelError(
-      model.flat.loc, "the DAE is not index 1 at t = " + number(time) +
+      model.flat.loc, "the DAE is not index 1 at t = " + lang::shortNumber(time) +
                           ": the derivatives of the " + std::to_string(ns) +
                           " states and the algebraic unknowns cannot be solved from the equations "
                           "there (rank " +
@@ -302,10 +297,11 @@ void Linearizer::complete(OperatingPoint& point) const {
     refreshDiscrete();
   }
   if (!(scaled < 1e-8)) {
-    throw lang::ModelError(model.flat.loc,
-                           "the derivatives and algebraic unknowns at t = " + number(point.time) +
-                               " could not be solved from the states (largest scaled residual " +
-                               number(scaled) + " after 30 Newton iterations)");
+    throw lang::ModelError(
+        model.flat.loc,
+        "the derivatives and algebraic unknowns at t = " + lang::shortNumber(point.time) +
+            " could not be solved from the states (largest scaled residual " +
+            lang::shortNumber(scaled) + " after 30 Newton iterations)");
   }
 }
 

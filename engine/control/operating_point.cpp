@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "engine/lang/diagnostics.h"
+#include "engine/lang/number_text.h"
 #include "engine/sim/simulate.h"
 
 namespace pneumo::control {
@@ -30,12 +31,6 @@ class LastRow : public sim::RowSink {
   double until_;
 };
 
-std::string number(double v) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%g", v);
-  return text;
-}
-
 }  // namespace
 
 OperatingPoint simulateToOperatingPoint(const structure::CompiledModel& model,
@@ -43,9 +38,9 @@ OperatingPoint simulateToOperatingPoint(const structure::CompiledModel& model,
   const flat::Model& fm = model.flat;
   const double start = options.start.value_or(fm.experiment.startTime.value_or(0.0));
   if (options.at && !(*options.at >= start)) {
-    throw lang::ModelError({}, "--at " + number(*options.at) +
-                                   " is before the model's start time (" + number(start) +
-                                   "): give a time at or after it");
+    throw lang::ModelError({}, "--at " + lang::shortNumber(*options.at) +
+                                   " is before the model's start time (" +
+                                   lang::shortNumber(start) + "): give a time at or after it");
   }
   // Columns: every unknown of the DAE, then every slot of the parameter bank (the run may
   // change discrete variables, free parameters and the state selection's coefficients).

@@ -13,6 +13,7 @@
 #include "IpIpoptApplication.hpp"
 #include "IpSolveStatistics.hpp"
 #include "engine/lang/input_file.h"
+#include "engine/lang/number_text.h"
 #include "engine/optim/collocation.h"
 #include "engine/optim/ipopt_nlp.h"
 #include "engine/optim/transcription.h"
@@ -54,12 +55,6 @@ double cpuSeconds() {
   timespec ts{};
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
 }
 
 // Collects every row of a simulation.
@@ -310,10 +305,11 @@ ModelError failure(Transcription& nlp, const std::vector<double>& x, Ipopt::Solv
       if (std::find(seen.begin(), seen.end(), src.what) != seen.end()) continue;
       seen.push_back(src.what);
       ++taken;
-      std::string line = src.what + " is violated by " +
-                         num(std::max({nlp.constraintLower()[v.row] - g[v.row],
-                                       g[v.row] - nlp.constraintUpper()[v.row], 0.0})) +
-                         " at t = " + num(t);
+      std::string line =
+          src.what + " is violated by " +
+          lang::shortNumber(std::max({nlp.constraintLower()[v.row] - g[v.row],
+                                      g[v.row] - nlp.constraintUpper()[v.row], 0.0})) +
+          " at t = " + lang::shortNumber(t);
       if (firstText.empty()) {
         first = src.loc;
         firstText = line;
@@ -385,7 +381,7 @@ OptimizeResult optimize(const Problem& problem, const OptimizeOptions& given) {
       result.notes.push_back("starting trajectory from the solution on " +
                              std::to_string(c.intervals) + " intervals (" +
                              std::to_string(coarse->iterations) + " Ipopt iterations, " +
-                             num(coarse->solveCpuMs) + " ms CPU)");
+                             lang::shortNumber(coarse->solveCpuMs) + " ms CPU)");
     } catch (const ModelError&) {
       result.notes.push_back("the solve on " + std::to_string(c.intervals) +
                              " intervals failed; starting from a simulation instead");

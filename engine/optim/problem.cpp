@@ -7,6 +7,7 @@
 #include <unordered_map>
 #include <unordered_set>
 
+#include "engine/lang/number_text.h"
 #include "engine/optim/optimize.h"
 #include "engine/sim/simulate.h"
 
@@ -148,8 +149,9 @@ class Builder {
       p_.finalTimeMax = parameterValue(*opt.finalTimeMax, loc, "finalTime(max = ...)");
       if (!(p_.finalTimeMin > p_.startTime) || !(p_.finalTimeMax >= p_.finalTimeMin)) {
         throw ModelError(loc, "finalTime bounds must satisfy startTime < min <= max (startTime = " +
-                                  num(p_.startTime) + ", min = " + num(p_.finalTimeMin) +
-                                  ", max = " + num(p_.finalTimeMax) + ")");
+                                  lang::shortNumber(p_.startTime) +
+                                  ", min = " + lang::shortNumber(p_.finalTimeMin) +
+                                  ", max = " + lang::shortNumber(p_.finalTimeMax) + ")");
       }
       double guess = opt.finalTimeGuess
                          ? parameterValue(*opt.finalTimeGuess, loc, "finalTime(initialGuess = ...)")
@@ -164,8 +166,9 @@ class Builder {
       }
       p_.finalTime = parameterValue(*opt.finalTime, loc, "finalTime");
       if (!(p_.finalTime > p_.startTime)) {
-        throw ModelError(loc, "finalTime (" + num(p_.finalTime) +
-                                  ") must be later than startTime (" + num(p_.startTime) + ")");
+        throw ModelError(loc, "finalTime (" + lang::shortNumber(p_.finalTime) +
+                                  ") must be later than startTime (" +
+                                  lang::shortNumber(p_.startTime) + ")");
       }
     }
     if (p_.nu == 0 && p_.np == 0 && !p_.freeFinalTime) {
@@ -236,7 +239,8 @@ class Builder {
     if (fm().experiment.interval) {
       if (!(*fm().experiment.interval > 0.0))
         throw ModelError(fm().loc, "annotation(experiment(Interval = " +
-                                       num(*fm().experiment.interval) + ")) must be positive");
+                                       lang::shortNumber(*fm().experiment.interval) +
+                                       ")) must be positive");
       m.interval = fm().experiment.interval;
     }
   }
@@ -250,12 +254,6 @@ class Builder {
       return e.unaryOp == lang::UnaryOp::Neg ? -*inner : *inner;
     }
     return std::nullopt;
-  }
-
-  static std::string num(double v) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%g", v);
-    return buf;
   }
 
   // Flat symbols to the compiled DAE's (t, y, y', p), time through tau, relations as literals.
@@ -472,10 +470,11 @@ class Builder {
       double hi = var.max ? parameterValue(*var.max, var.loc, "max of " + var.name) : kInf;
       Ex e = localize(g().symbol(flat::valueSymbol(v)));
       if (g().isConst(e)) continue;
-      addRow(
-          p_.path, e,
-          {"bounds of '" + var.name + "' (min = " + num(lo) + ", max = " + num(hi) + ")", var.loc},
-          lo, hi);
+      addRow(p_.path, e,
+             {"bounds of '" + var.name + "' (min = " + lang::shortNumber(lo) +
+                  ", max = " + lang::shortNumber(hi) + ")",
+              var.loc},
+             lo, hi);
     }
     // Objective terms.
     const flat::Optimization& opt = f.optimization;
@@ -558,8 +557,9 @@ class Builder {
       p_.localUpper[local] = std::min(p_.localUpper[local], hi);
       if (p_.localLower[local] > p_.localUpper[local]) {
         throw ModelError(source.loc, source.what + " leaves no value of " + p_.localName[local] +
-                                         " within its bounds (" + num(p_.localLower[local]) +
-                                         " > " + num(p_.localUpper[local]) +
+                                         " within its bounds (" +
+                                         lang::shortNumber(p_.localLower[local]) + " > " +
+                                         lang::shortNumber(p_.localUpper[local]) +
                                          "); relax the constraint or the variable's min/max");
       }
     }

@@ -18,6 +18,7 @@
 #include <type_traits>
 #include <utility>
 
+#include "engine/lang/number_text.h"
 #include "engine/sim/serial_kernels.h"
 
 namespace pneumo::sim {
@@ -56,12 +57,6 @@ using LinearSolverPtr =
 using IdaMemPtr = std::unique_ptr<void, IdaMemDeleter>;
 
 // A number in messages: compact, 6 significant digits.
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
-
 // A time in messages: enough digits to tell close event times apart.
 std::string timeText(double t) {
   char buf[40];
@@ -341,7 +336,7 @@ IdaSolver::Impl::Impl(DaeSystem& sys, double t0, std::span<const double> y0,
   std::copy(yp0.begin(), yp0.end(), N_VGetArrayPointer(yp.get()));
   setDifferential();
   // Without states there is nothing left to test: all unknowns are tested then.
-  if (differentialCount == 0) options.suppressAlgebraicFromErrorTest = false;
+  if (differentialCount == 0) options.errorTest = ErrorTest::All;
 
   // IDA memory; the error handler goes first so that nothing is ever printed.
   mem.reset(IDACreate(ctx.get()));
@@ -362,7 +357,7 @@ IdaSolver::Impl::Impl(DaeSystem& sys, double t0, std::span<const double> y0,
 
   // Tolerances, scalar or per unknown; with the algebraic unknowns out of the error test the
   // weights come from weightFn.
-  if (options.suppressAlgebraicFromErrorTest) {
+  if ((options.errorTest == ErrorTest::States)) {
     checkSetup(IDAWFtolerances(mem.get(), &Impl::weightFn), "IDAWFtolerances");
   } else if (options.atolPerVariable.empty()) {
     checkSetup(IDASStolerances(mem.get(), options.rtol, options.atol), "IDASStolerances");
@@ -375,7 +370,7 @@ IdaSolver::Impl::Impl(DaeSystem& sys, double t0, std::span<const double> y0,
 
   // Optional inputs.
   checkSetup(IDASetId(mem.get(), id.get()), "IDASetId");
-  if (options.suppressAlgebraicFromErrorTest) {
+  if ((options.errorTest == ErrorTest::States)) {
     checkSetup(IDASetSuppressAlg(mem.get(), SUNTRUE), "IDASetSuppressAlg");
   }
   checkSetup(IDASetMaxNumSteps(mem.get(), options.maxSteps), "IDASetMaxNumSteps");
@@ -614,8 +609,8 @@ std::string IdaSolver::Impl::largestLocalErrors() const {
     // Zero estimates (e.g. after a failed residual) say nothing.
     if (!(weighted[i] > 0.0)) break;
     if (k > 0) out += ", ";
-    out += system.variableName(i) + " (value " + num(y[i]) + ", weighted error " +
-           num(std::abs(e[i] * w[i])) + ")";
+    out += system.variableName(i) + " (value " + lang::shortNumber(y[i]) + ", weighted error " +
+           lang::shortNumber(std::abs(e[i] * w[i])) + ")";
   }
   return out;
 }
@@ -680,12 +675,12 @@ std::string IdaSolver::Impl::likelyCause(int flag, double tt, bool initial) cons
       const std::string steps = "more than " + std::to_string(options.maxSteps) +
                                 " steps were needed before the next output time";
       if (warningsInCall > 0 || std::abs(h) <= 1e-12 * span) {
-        return steps + " because the step size collapsed to h = " + num(h) +
+        return steps + " because the step size collapsed to h = " + lang::shortNumber(h) +
                ": the model may have a singularity or a discontinuity not handled as an "
                "event" +
                near;
       }
-      return steps + " (last step size h = " + num(h) +
+      return steps + " (last step size h = " + lang::shortNumber(h) +
              "): the model may chatter, oscillate fast or be very stiff" + near +
              "; if it is just a long interval, request outputs more often or raise the step "
              "limit";
@@ -1052,12 +1047,12 @@ bool IdaSolver::advanceTo(double tout, double stopTime) {
     s.rootPending = false;
     s.t = s.rootTime;
     s.interpolate(s.rootTime);
-    if (s.options.suppressAlgebraicFromErrorTest) s.projectAlgebraic(s.rootTime);
+    if ((s.options.errorTest == ErrorTest::States)) s.projectAlgebraic(s.rootTime);
     return true;
   }
   s.interpolate(tout);
   s.t = tout;
-  if (s.options.suppressAlgebraicFromErrorTest && s.options.projectOutputs) {
+  if ((s.options.errorTest == ErrorTest::States) && s.options.projectOutputs) {
     s.projectAlgebraic(tout);
   }
   // IDA forgets a stop time once reached.
@@ -1085,7 +1080,7 @@ void IdaSolver::Impl::learnFromFirstStep() {
   if (errors == nullptr || weights == nullptr) return;
   if (IDAGetEstLocalErrors(mem.get(), errors) != IDA_SUCCESS) return;
   if (IDAGetErrWeights(mem.get(), weights) != IDA_SUCCESS) return;
-  const double norm = options.suppressAlgebraicFromErrorTest
+  const double norm = (options.errorTest == ErrorTest::States)
                           ? N_VWrmsNormMask(errors, weights, id.get())
                           : N_VWrmsNorm(errors, weights);
   if (!std::isfinite(norm)) return;

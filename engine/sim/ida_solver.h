@@ -12,6 +12,9 @@
 namespace pneumo::sim {
 
 // Settings of one IDA integration.
+// Which unknowns IDA's local error test covers (SimulationOptions::errorTest, --error-test).
+enum class ErrorTest { All, States };
+
 struct IdaOptions {
   // Relative tolerance of the local error test.
   double rtol = 1e-6;
@@ -25,14 +28,15 @@ struct IdaOptions {
   double initialStep = 0.0;
   // Most internal steps between two outputs (advanceTo() counts IDA's single steps).
   long maxSteps = 100000;
-  // Leave algebraic unknowns out of the local error test (IDASetSuppressAlg). The states'
+  // The unknowns the local error test holds to the tolerances (--error-test): All, or the
+  // States, the algebraic unknowns left out (IDASetSuppressAlg). The states'
   // error weights are then multiplied by sqrt(n / states), since IDA's masked norm still
   // divides by all n unknowns, so that the states are tested as in an ODE of the states alone;
   // and at interpolated times (outputs, roots) advanceTo() solves F = 0 for the algebraic y and
   // the states' y' with the states held (Newton, KLU factorisation kept between calls), so that
   // y() and yp() are consistent there. Ignored when the system has no differential unknowns.
-  bool suppressAlgebraicFromErrorTest = false;
-  // With suppressAlgebraicFromErrorTest: solve at interpolated output times too (false when
+  ErrorTest errorTest = ErrorTest::All;
+  // With ErrorTest::States: solve at interpolated output times too (false when
   // nothing read there depends on the algebraic unknowns or y'); roots are always solved.
   bool projectOutputs = true;
   // Vector arithmetic by the optimised kernels of serial_kernels.h (the same results bit for

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "engine/lang/diagnostics.h"
+#include "engine/lang/number_text.h"
 #include "engine/structure/initial_problem.h"
 
 namespace pneumo::sim {
@@ -40,12 +41,6 @@ constexpr int kMaxLambdaSteps = 2000;
 constexpr int kStepIterations = 10;
 // A redundant initial equation holds when its scaled residual at the solution is below this.
 constexpr double kRedundantTolerance = 1e-8;
-
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
 
 // KLU's LU factorisation of one sparsity pattern (RAII).
 class SparseLu {
@@ -556,8 +551,8 @@ class Solver {
         if (step < kMinLambdaStep || steps >= kMaxLambdaSteps) {
           fail(o,
                "Newton's method did not converge (" + plain.reason +
-                   "), and homotopy continuation stopped at lambda = " + num(lambda) + " (" +
-                   o.reason + ")",
+                   "), and homotopy continuation stopped at lambda = " + lang::shortNumber(lambda) +
+                   " (" + o.reason + ")",
                result);
         }
       }
@@ -588,8 +583,8 @@ class Solver {
       std::size_t i = order[k];
       if (!(bad(i) > options_.tolerance)) break;
       Note note = structure::initialRowNote(cm_, virtualRow(i));
-      note.message = "not converged (residual " + num(o.residual[i]) + ", scaled " +
-                     num(o.scaledResidual[i]) + "): " + note.message;
+      note.message = "not converged (residual " + lang::shortNumber(o.residual[i]) + ", scaled " +
+                     lang::shortNumber(o.scaledResidual[i]) + "): " + note.message;
       notes.push_back(note);
     }
     if (o.singularColumn >= 0) {
@@ -601,11 +596,12 @@ class Solver {
       int c = st_.columns[o.boundColumn];
       const flat::Variable& v = columnVariable(c);
       bool low = o.lastStep[o.boundColumn] < 0.0;
-      notes.push_back({v.loc, "the last Newton step was cut short by the " +
-                                  std::string(low ? "minimum " : "maximum ") +
-                                  num(low ? lower_[o.boundColumn] : upper_[o.boundColumn]) +
-                                  " of '" + structure::initialColumnName(cm_, c) +
-                                  "': the solution may lie outside its declared bounds"});
+      notes.push_back(
+          {v.loc, "the last Newton step was cut short by the " +
+                      std::string(low ? "minimum " : "maximum ") +
+                      lang::shortNumber(low ? lower_[o.boundColumn] : upper_[o.boundColumn]) +
+                      " of '" + structure::initialColumnName(cm_, c) +
+                      "': the solution may lie outside its declared bounds"});
     }
     if (!o.lastStep.empty()) {
       std::iota(order.begin(), order.end(), 0);
@@ -621,9 +617,9 @@ class Solver {
                        : c < 2 * n_ ? yp_[c - n_]
                                     : params_[ip_.freeParameters[c - 2 * n_]];
         notes.push_back({v.loc, "large update: '" + structure::initialColumnName(cm_, c) +
-                                    "' = " + num(value) + ", last Newton step " +
-                                    num(o.lastStep[j] * scale_[j]) + " (nominal " + num(scale_[j]) +
-                                    ")"});
+                                    "' = " + lang::shortNumber(value) + ", last Newton step " +
+                                    lang::shortNumber(o.lastStep[j] * scale_[j]) + " (nominal " +
+                                    lang::shortNumber(scale_[j]) + ")"});
       }
     }
     if (!result.defaultedStates.empty()) {
@@ -634,7 +630,7 @@ class Solver {
     }
     throw ModelError(cm_.flat.loc,
                      "the initialisation of model '" + cm_.flat.name +
-                         "' failed at t = " + num(options_.time) + ": " + what,
+                         "' failed at t = " + lang::shortNumber(options_.time) + ": " + what,
                      notes);
   }
 
@@ -663,8 +659,9 @@ class Solver {
                        "determine what it involves";
         result.warnings.push_back(note);
       } else {
-        note.message = "does not hold at the solution of the others (residual " + num(r) +
-                       ", scaled " + num(scaled) + "): " + note.message;
+        note.message = "does not hold at the solution of the others (residual " +
+                       lang::shortNumber(r) + ", scaled " + lang::shortNumber(scaled) +
+                       "): " + note.message;
         inconsistent.push_back(note);
       }
     }
@@ -681,13 +678,13 @@ class Solver {
       double value = params_[slot];
       if (v.min && value < evalParameters(*v.min)) {
         throw ModelError(v.loc, "the initialisation gives parameter '" + v.name +
-                                    "' = " + num(value) + ", below its minimum " +
-                                    num(evalParameters(*v.min)));
+                                    "' = " + lang::shortNumber(value) + ", below its minimum " +
+                                    lang::shortNumber(evalParameters(*v.min)));
       }
       if (v.max && value > evalParameters(*v.max)) {
         throw ModelError(v.loc, "the initialisation gives parameter '" + v.name +
-                                    "' = " + num(value) + ", above its maximum " +
-                                    num(evalParameters(*v.max)));
+                                    "' = " + lang::shortNumber(value) + ", above its maximum " +
+                                    lang::shortNumber(evalParameters(*v.max)));
       }
     }
   }

@@ -12,6 +12,7 @@
 #include <unordered_map>
 
 #include "engine/lang/diagnostics.h"
+#include "engine/lang/number_text.h"
 #include "engine/sim/fixed_step_solver.h"
 #include "engine/sim/initialization.h"
 #include "engine/sim/state_selection.h"
@@ -70,14 +71,7 @@ std::string closestNames(const std::vector<std::string>& names, const std::strin
   return out;
 }
 
-// A number as a user would write it (6 significant digits, no trailing zeros).
-std::string shortNumber(double v) {
-  if (std::isnan(v)) return "NaN";
-  if (std::isinf(v)) return v > 0 ? "Inf" : "-Inf";
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.6g", v);
-  return buffer;
-}
+using lang::shortNumber;
 
 }  // namespace
 
@@ -1030,7 +1024,7 @@ SimulationResult simulate(const structure::CompiledModel& model, const Simulatio
     throw ModelError({}, "--error-test must be 'states' or 'all', not '" + options.errorTest + "'");
   }
   const bool statesOnly = options.errorTest.empty() ? model.report.index <= 1 : options.errorTest == "states";
-  ida.suppressAlgebraicFromErrorTest = statesOnly;
+  ida.errorTest = statesOnly ? ErrorTest::States : ErrorTest::All;
   if (options.vectorKernels != "pneumo" && options.vectorKernels != "sundials") {
     throw ModelError({}, "--vector-kernels must be 'pneumo' or 'sundials', not '" + options.vectorKernels + "'");
   }

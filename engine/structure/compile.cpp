@@ -255,7 +255,7 @@ sym::InputSlot slotOf(const CompiledModel& model, SymbolId s) {
                          " has no slot");
 }
 
-CompiledModel compile(flat::Model model) {
+CompiledModel compileStructure(flat::Model model) {
   CompiledModel cm = detail::Compiler(std::move(model)).run();
   // The initialisation problem over the finished DAE (initial_problem.h).
   buildInitialProblem(cm);

@@ -143,6 +143,6 @@ sym::InputSlot slotOf(const CompiledModel& model, sym::SymbolId s);
 // Alias elimination, matching, BLT, explicit elimination, Jacobian: the whole
 // structure stage. Throws lang::ModelError for unbalanced, singular or
 // high-index models, naming the equations and variables involved.
-CompiledModel compile(flat::Model model);
+CompiledModel compileStructure(flat::Model model);
 
 }  // namespace pneumo::structure

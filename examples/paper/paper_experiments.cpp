@@ -140,7 +140,7 @@ class Experiments {
   std::string runController(const Controller& c, std::string& tuningOut) {
     pneumo::lang::SourceManager sources;
     pneumo::structure::CompiledModel model =
-        pneumo::structure::compile(pneumo::flattenFile(sources, modelsDir_ + "/" + c.file, {}));
+        pneumo::structure::compileStructure(pneumo::flattenFile(sources, modelsDir_ + "/" + c.file, {}));
     std::ostringstream tuning;
     std::vector<double> gains = tune(model, c, tuning);
     tuningOut = tuning.str();

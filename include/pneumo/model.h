@@ -14,10 +14,11 @@
 // several threads at once: each run keeps its solver memory, work arrays and parameter values
 // to itself and only reads the compiled model. Per-run parameter values go in
 // SimulationOptions::parameters. The non-const calls (setParameter, resetParameters,
-// compileNative) must not overlap any other call on the same Model. Different Models are
-// independent.
+// compileNative, buildNative, linearize) must not overlap any other call on the same Model.
+// Different Models are independent.
 //
-// Every call throws pneumo::Error (errors.h) on failure, and nothing else.
+// Every call throws pneumo::Error (errors.h) on failure, and nothing else (but an exception
+// thrown by a callback of simulate passes through as it is).
 #pragma once
 
 #include <memory>
@@ -128,7 +129,7 @@ class Model {
   // reason in *why when given, when there is no compiler or the build fails (runs then
   // interpret the tapes).
   bool compileNative(std::string* why = nullptr);
-  // The same, with what the build did.
+  // The same, with what the build did (whether it came from the cache, the library, the time).
   NativeBuild buildNative();
 
   // Simulates and keeps every row in memory: the same values, bit for bit, as the CSV of

@@ -74,7 +74,7 @@ inline Table readCsv(const fs::path& path) {
 // The compiled model of an example (sources live as long as the test binary).
 inline structure::CompiledModel compileExample(const std::string& relative) {
   static lang::SourceManager sources;
-  return structure::compile(flattenFile(sources, kSource + "/" + relative, LoadOptions{}));
+  return structure::compileStructure(flattenFile(sources, kSource + "/" + relative, LoadOptions{}));
 }
 
 inline Table interpret(const structure::CompiledModel& model, double rtol) {

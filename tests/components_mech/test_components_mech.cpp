@@ -78,14 +78,14 @@ void readParameters(Loaded& loaded,
 
 std::unique_ptr<Loaded> loadFile(const std::string& path) {
   auto loaded = std::make_unique<Loaded>();
-  loaded->model = structure::compile(flattenFile(*loaded->sources, path, LoadOptions{}));
+  loaded->model = structure::compileStructure(flattenFile(*loaded->sources, path, LoadOptions{}));
   readParameters(*loaded);
   return loaded;
 }
 
 std::unique_ptr<Loaded> loadText(const std::string& name, const std::string& text) {
   auto loaded = std::make_unique<Loaded>();
-  loaded->model = structure::compile(flattenText(*loaded->sources, name, text, LoadOptions{}));
+  loaded->model = structure::compileStructure(flattenText(*loaded->sources, name, text, LoadOptions{}));
   readParameters(*loaded);
   return loaded;
 }

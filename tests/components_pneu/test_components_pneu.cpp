@@ -55,7 +55,7 @@ struct Loaded {
 
 std::unique_ptr<Loaded> loadText(const std::string& name, const std::string& text) {
   auto loaded = std::make_unique<Loaded>();
-  loaded->model = structure::compile(flattenText(*loaded->sources, name, text, LoadOptions{}));
+  loaded->model = structure::compileStructure(flattenText(*loaded->sources, name, text, LoadOptions{}));
   std::vector<double> values = sim::parameterValues(loaded->model, {});
   for (std::size_t slot = 0; slot < values.size(); ++slot) {
     loaded->parameters[loaded->model.flat.variables[loaded->model.parameterVar[slot]].name] =

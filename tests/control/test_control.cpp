@@ -48,7 +48,7 @@ class Table : public sim::RowSink {
 
 Table run(const std::string& text, double stop, double interval, double rtol = 1e-10) {
   lang::SourceManager sources;
-  structure::CompiledModel model = structure::compile(flattenText(sources, "control.mo", text, {}));
+  structure::CompiledModel model = structure::compileStructure(flattenText(sources, "control.mo", text, {}));
   Table t;
   sim::SimulationOptions o;
   o.stop = stop;

@@ -14,7 +14,7 @@ namespace pneumo::testing {
 
 inline structure::CompiledModel compileText(lang::SourceManager& sources, const std::string& text,
                                             const std::string& name = "test.mo") {
-  return structure::compile(flattenText(sources, name, text, LoadOptions{}));
+  return structure::compileStructure(flattenText(sources, name, text, LoadOptions{}));
 }
 
 inline structure::CompiledModel compileFile(lang::SourceManager& sources,
@@ -22,7 +22,7 @@ inline structure::CompiledModel compileFile(lang::SourceManager& sources,
                                             const std::string& modelName = "") {
   LoadOptions options;
   options.modelName = modelName;
-  return structure::compile(
+  return structure::compileStructure(
       flattenFile(sources, std::string(PNEUMO_SOURCE_DIR) + "/" + relativePath, options));
 }
 

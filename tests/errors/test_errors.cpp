@@ -37,7 +37,7 @@ struct Outcome {
 Outcome compileText(const std::string& text) {
   Outcome out;
   try {
-    out.model = pneumo::structure::compile(
+    out.model = pneumo::structure::compileStructure(
         pneumo::flattenText(*out.sources, "bad.mo", text, pneumo::LoadOptions{}));
   } catch (const ModelError& e) {
     out.error = e;

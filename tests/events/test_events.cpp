@@ -26,7 +26,7 @@ struct ExampleRun {
 
 ExampleRun simulateExample(const std::string& file, sim::SimulationOptions options = {}) {
   lang::SourceManager sources;
-  structure::CompiledModel model = structure::compile(
+  structure::CompiledModel model = structure::compileStructure(
       flattenFile(sources, std::string(PNEUMO_SOURCE_DIR) + "/examples/events/" + file, {}));
   ExampleRun run;
   run.result = sim::simulate(model, options, run.table);
@@ -181,7 +181,7 @@ TEST(Events, TwoSampleRatesGiveTheRightNumberOfEvents) {
 
 TEST(Events, ChatteringIsReportedWithTheRelation) {
   lang::SourceManager sources;
-  structure::CompiledModel model = structure::compile(flattenText(sources, "chatter.mo",
+  structure::CompiledModel model = structure::compileStructure(flattenText(sources, "chatter.mo",
                                                                   "model Chatter\n"
                                                                   "  Real x(start = 0.5, fixed = true);\n"
                                                                   "equation\n"
@@ -204,7 +204,7 @@ TEST(Events, ChatteringIsReportedWithTheRelation) {
 
 TEST(Events, TimeEventsAreHitExactly) {
   lang::SourceManager sources;
-  structure::CompiledModel model = structure::compile(flattenText(sources, "step.mo",
+  structure::CompiledModel model = structure::compileStructure(flattenText(sources, "step.mo",
                                                                   "model Step\n"
                                                                   "  Real x(start = 0, fixed = true);\n"
                                                                   "equation\n"
@@ -231,7 +231,7 @@ TEST(Events, TimeEventsAreHitExactly) {
 // discrete counter, against the closed forms on every row between two samples.
 TEST(Events, SamplesHoldThePreValuesOfAlgebraicAndDiscreteVariables) {
   lang::SourceManager sources;
-  structure::CompiledModel model = structure::compile(flattenText(sources, "held.mo",
+  structure::CompiledModel model = structure::compileStructure(flattenText(sources, "held.mo",
                                                                   "model HeldSamples\n"
                                                                   "  Real x(start = 1, fixed = true);\n"
                                                                   "  Real v;\n"

@@ -28,7 +28,7 @@ struct Compiled {
   std::unique_ptr<lang::SourceManager> sources = std::make_unique<lang::SourceManager>();
   std::optional<structure::CompiledModel> model;
   explicit Compiled(const std::string& text) {
-    model = structure::compile(flattenText(*sources, "switch.mo", text, LoadOptions{}));
+    model = structure::compileStructure(flattenText(*sources, "switch.mo", text, LoadOptions{}));
   }
   TableSink simulate(double stop, double interval,
                      std::vector<std::pair<std::string, double>> overrides = {}) const {
@@ -190,7 +190,7 @@ TEST(SampleIntervals, IntervalsBelowTheTimeResolutionAreRefused) {
 ModelError flattenError(const std::string& text) {
   lang::SourceManager sources;
   try {
-    structure::compile(flattenText(sources, "bad.mo", text, LoadOptions{}));
+    structure::compileStructure(flattenText(sources, "bad.mo", text, LoadOptions{}));
   } catch (const ModelError& e) {
     return ModelError(e.loc(), e.message(), {});
   }
@@ -213,7 +213,7 @@ end PreCont;
 
 TEST(FlattenerChecks, PreInsideWhenAndOfDiscreteVariablesIsAccepted) {
   lang::SourceManager sources;
-  EXPECT_NO_THROW(structure::compile(flattenText(sources, "ok.mo", R"mo(model PreOk
+  EXPECT_NO_THROW(structure::compileStructure(flattenText(sources, "ok.mo", R"mo(model PreOk
   Real x(start = 1, fixed = true);
   Real held;
   Boolean b = x < 0.5;

@@ -279,7 +279,7 @@ TEST(FlattenParameters, BindingsAreParameterExpressions) {
   EXPECT_EQ(f->value("d"), 7.0);
   EXPECT_FALSE(f->var("b").structural);
   // The same values at run time, and after an override of a.
-  structure::CompiledModel cm = structure::compile(std::move(f->model));
+  structure::CompiledModel cm = structure::compileStructure(std::move(f->model));
   std::map<std::string, double> values, changed;
   std::vector<double> base = sim::parameterValues(cm, {});
   std::vector<double> over = sim::parameterValues(cm, {{"a", 4.0}});
@@ -535,7 +535,7 @@ TEST(FlattenConnections, ConnectedModelIsBalanced) {
       "  connect(o.port_b, v2.port);\n"
       "end Top;\n",
       true);
-  structure::CompiledModel cm = structure::compile(std::move(f->model));
+  structure::CompiledModel cm = structure::compileStructure(std::move(f->model));
   EXPECT_EQ(cm.report.variables, cm.report.equations);
   EXPECT_EQ(cm.report.states, 2);
 }

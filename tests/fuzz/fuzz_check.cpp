@@ -18,7 +18,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         sources, "fuzz.mo", std::string(reinterpret_cast<const char*>(data), size),
         pneumo::LoadOptions{});
     (void)pneumo::units::checkUnits(flat);
-    pneumo::structure::CompiledModel model = pneumo::structure::compile(std::move(flat));
+    pneumo::structure::CompiledModel model = pneumo::structure::compileStructure(std::move(flat));
     (void)pneumo::sim::parameterValues(model, {});
     (void)pneumo::structure::analyzeInitial(model, false);
   } catch (const pneumo::lang::ModelError& e) {

@@ -81,7 +81,7 @@ Loaded loadExample(const std::string& file, const std::string& modelName = "") {
   Loaded l;
   LoadOptions options;
   options.modelName = modelName;
-  l.model = structure::compile(flattenFile(*l.sources, examplePath(file), options));
+  l.model = structure::compileStructure(flattenFile(*l.sources, examplePath(file), options));
   return l;
 }
 
@@ -89,7 +89,7 @@ Loaded loadText(const std::string& text, bool library = false) {
   Loaded l;
   LoadOptions options;
   options.bundledLibrary = library;
-  l.model = structure::compile(flattenText(*l.sources, "inline.mo", text, options));
+  l.model = structure::compileStructure(flattenText(*l.sources, "inline.mo", text, options));
   return l;
 }
 
@@ -587,7 +587,7 @@ equation
 end Driven;
 )mo";
   try {
-    structure::compile(flattenText(*l.sources, "driven.mo", text, options));
+    structure::compileStructure(flattenText(*l.sources, "driven.mo", text, options));
     FAIL() << "expected an error";
   } catch (const lang::ModelError& e) {
     EXPECT_EQ(e.loc().line, 7u);

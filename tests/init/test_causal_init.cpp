@@ -29,7 +29,7 @@ struct Compiled {
   std::optional<structure::CompiledModel> model;
 
   explicit Compiled(const std::string& text) {
-    model = structure::compile(flattenText(*sources, "init.mo", text, LoadOptions{}));
+    model = structure::compileStructure(flattenText(*sources, "init.mo", text, LoadOptions{}));
   }
   sim::InitResult init() const {
     return sim::initialize(*model, sim::parameterValues(*model, {}), sim::InitOptions{});

@@ -67,7 +67,7 @@ struct Compiled {
   std::optional<structure::CompiledModel> model;
 
   explicit Compiled(const std::string& text) {
-    model = structure::compile(flattenText(*sources, "init.mo", text, LoadOptions{}));
+    model = structure::compileStructure(flattenText(*sources, "init.mo", text, LoadOptions{}));
   }
   sim::InitResult init(bool steady = false, bool homotopy = true) const {
     sim::InitOptions options;

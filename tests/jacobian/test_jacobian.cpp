@@ -127,7 +127,7 @@ ModelSummary checkModel(lang::SourceManager& sources, const fs::path& file,
   const std::string label = relativeName(file) + " (" + modelName + ")";
   LoadOptions options;
   options.modelName = modelName;
-  structure::CompiledModel model = structure::compile(flattenFile(sources, file.string(), options));
+  structure::CompiledModel model = structure::compileStructure(flattenFile(sources, file.string(), options));
   sim::CompiledDae dae(model, sim::parameterValues(model, {}));
   const int n = dae.size();
   summary.size = n;
@@ -292,7 +292,7 @@ TEST(Jacobian, MaxAndMinAtATieDifferentiateConsistently) {
   LoadOptions options;
   options.bundledLibrary = false;
   structure::CompiledModel model =
-      structure::compile(flattenText(sources, "MaxMinTie.mo", text, options));
+      structure::compileStructure(flattenText(sources, "MaxMinTie.mo", text, options));
   sim::CompiledDae dae(model, sim::parameterValues(model, {}));
   ASSERT_EQ(dae.size(), 1);
   const std::vector<double> y = {2.0}, yp = {0.0};

@@ -59,11 +59,11 @@ std::string doubleIntegrator(const std::string& name, const std::string& uAttrib
 }
 
 optim::Problem problemFromFile(const std::string& path) {
-  return optim::buildProblem(structure::compile(flattenFile(sources(), path, {})));
+  return optim::buildProblem(structure::compileStructure(flattenFile(sources(), path, {})));
 }
 
 optim::Problem problemFromText(const std::string& name, const std::string& text) {
-  return optim::buildProblem(structure::compile(flattenText(sources(), name, text, {})));
+  return optim::buildProblem(structure::compileStructure(flattenText(sources(), name, text, {})));
 }
 
 optim::OptimizeOptions quiet(int intervals, const std::string& scheme = "radau", int order = 3) {
@@ -500,7 +500,7 @@ TEST(FlatText, TheFlatTextOfAProblemIsTheSameProblem) {
   auto solve = [](const flat::Model& m) {
     optim::OptimizeOptions o;
     o.printLevel = 0;
-    return optim::optimize(structure::compile(m), o);
+    return optim::optimize(structure::compileStructure(m), o);
   };
   std::vector<std::pair<std::string, flat::Model>> cases;
   cases.emplace_back("Every", flattenText(sources(), "Every.mo", kEveryPart, {}));

@@ -39,7 +39,7 @@ std::string brysonDenham(const std::string& constraints) {
 
 optim::Problem problem(const std::string& constraints) {
   return optim::buildProblem(
-      structure::compile(flattenText(sources(), "BD.mo", brysonDenham(constraints), {})));
+      structure::compileStructure(flattenText(sources(), "BD.mo", brysonDenham(constraints), {})));
 }
 
 // Local index of a named decision variable.

@@ -42,12 +42,12 @@ LoadOptions rigOptions(const std::string& modelName = "") {
 
 structure::CompiledModel compileRigFile(const std::string& file, const std::string& modelName) {
   lang::SourceManager sources;
-  return structure::compile(flattenFile(sources, kRigDir + "/" + file, rigOptions(modelName)));
+  return structure::compileStructure(flattenFile(sources, kRigDir + "/" + file, rigOptions(modelName)));
 }
 
 structure::CompiledModel compileText(const std::string& text) {
   lang::SourceManager sources;
-  return structure::compile(flattenText(sources, "test.mo", text, rigOptions()));
+  return structure::compileStructure(flattenText(sources, "test.mo", text, rigOptions()));
 }
 
 testing::TableSink run(const structure::CompiledModel& model, double stop, double interval,
@@ -595,7 +595,7 @@ TEST(OptimRig, GaitFeedforwardTracksTheGaitCurveAndItsReplayStaysWithinOneDegree
 // the command without options solves what the figures in docs/optimization.md were measured on.
 TEST(OptimRig, MinimumAirAnnotationKeepsTheDefaultMesh) {
   lang::SourceManager sources;
-  optim::Problem p = optim::buildProblem(structure::compile(
+  optim::Problem p = optim::buildProblem(structure::compileStructure(
       flattenFile(sources, kRigDir + "/KneeFlexMinAir.mo", rigOptions("KneeFlexMinAir"))));
   EXPECT_EQ(p.settings.scheme, std::string(optim::OptimizeOptions::kDefaultScheme));
   EXPECT_EQ(p.settings.order, optim::OptimizeOptions::kDefaultOrder);

@@ -86,7 +86,7 @@ double handSolvedAngle(double pF, double pE) {
 
 double simulatedAngle(double pF, double pE) {
   lang::SourceManager sources;
-  structure::CompiledModel model = structure::compile(flattenText(sources, "balance.mo", balanceModel(pF, pE), {}));
+  structure::CompiledModel model = structure::compileStructure(flattenText(sources, "balance.mo", balanceModel(pF, pE), {}));
   LastRow sink;
   sim::SimulationOptions o;
   o.stop = 20;

@@ -79,7 +79,7 @@ TableSink simulateText(const std::string& text, double stop, double interval, do
   LoadOptions options;
   options.libraryPaths = {std::string(PNEUMO_SOURCE_DIR) + "/models/KneeRig"};
   structure::CompiledModel model =
-      structure::compile(flattenText(sources, "rig.mo", text, options));
+      structure::compileStructure(flattenText(sources, "rig.mo", text, options));
   TableSink sink;
   sim::SimulationOptions o;
   o.stop = stop;
@@ -160,7 +160,7 @@ TEST(KneeRigPassive, SmallOscillationPeriodOnAdiabaticGasSpringsMatchesTheLinear
 // value; the pressures stay between atmosphere and supply.
 TEST(KneeRigPassive, SealedMusclesKeepTheirGasMassAndIsothermalProductPV) {
   lang::SourceManager sources;
-  structure::CompiledModel model = structure::compile(flattenFile(
+  structure::CompiledModel model = structure::compileStructure(flattenFile(
       sources, std::string(PNEUMO_SOURCE_DIR) + "/models/KneeRig/KneeRigPassive.mo", {}));
   TableSink sink;
   sim::SimulationOptions o;

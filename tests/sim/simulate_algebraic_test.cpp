@@ -44,7 +44,7 @@ struct ModelRun {
 ModelRun simulateModel(const std::string& errorTest) {
   lang::SourceManager sources;
   structure::CompiledModel model =
-      structure::compile(flattenText(sources, "implicit.mo", kModel, {}));
+      structure::compileStructure(flattenText(sources, "implicit.mo", kModel, {}));
   sim::SimulationOptions options;
   options.stop = 2.0;
   options.interval = 0.002;
@@ -84,7 +84,7 @@ TEST(SimulateAlgebraic, StatesOnlyErrorTestKeepsAlgebraicOutputsAccurate) {
 TEST(SimulateAlgebraic, RowsOfStatesAloneNeedNoAlgebraicSolve) {
   lang::SourceManager sources;
   structure::CompiledModel model =
-      structure::compile(flattenText(sources, "implicit.mo", kModel, {}));
+      structure::compileStructure(flattenText(sources, "implicit.mo", kModel, {}));
   auto run = [&](std::vector<std::string> vars, testing::TableSink& sink) {
     sim::SimulationOptions options;
     options.stop = 2.0;

@@ -17,7 +17,7 @@ namespace {
 
 structure::CompiledModel compileText(const std::string& text) {
   static lang::SourceManager sources;
-  return structure::compile(flattenText(sources, "fixed.mo", text, {}));
+  return structure::compileStructure(flattenText(sources, "fixed.mo", text, {}));
 }
 
 // x' = -x + sin(t), x(0) = 1: x = 1.5 e^-t + (sin t - cos t) / 2.

@@ -41,7 +41,7 @@ std::vector<std::vector<std::uint64_t>> rows(const structure::CompiledModel& mod
 
 TEST(SimulateKernels, KneeRigRowsAreTheSameBitForBitWithEitherKernels) {
   lang::SourceManager sources;
-  const structure::CompiledModel model = structure::compile(flattenFile(
+  const structure::CompiledModel model = structure::compileStructure(flattenFile(
       sources, std::string(PNEUMO_SOURCE_DIR) + "/models/KneeRig/KneeRigOpenLoop.mo", {}));
   const std::vector<std::string> names = {"rig.theta_meas", "rig.flexor.p", "rig.extensor.p",
                                           "rig.valveF.port_A.m_flow"};
@@ -54,7 +54,7 @@ TEST(SimulateKernels, KneeRigRowsAreTheSameBitForBitWithEitherKernels) {
 TEST(SimulateKernels, ThreeWayChainRowsAreTheSameBitForBitWithEitherKernels) {
   lang::SourceManager sources;
   const structure::CompiledModel model =
-      structure::compile(flattenText(sources, "chain.mo", testing::volumeChain(3), {}));
+      structure::compileStructure(flattenText(sources, "chain.mo", testing::volumeChain(3), {}));
   const std::vector<std::string> names = {"volume_1.p", "volume_3.p", "orifice_2.port_a.m_flow"};
   const auto ours = rows(model, "pneumo", 1.0, names);
   const auto library = rows(model, "sundials", 1.0, names);

@@ -34,7 +34,7 @@ std::string discreteGainModel() {
 
 structure::CompiledModel compileText(const std::string& text) {
   lang::SourceManager sources;
-  return structure::compile(flattenText(sources, "gain.mo", text, {}));
+  return structure::compileStructure(flattenText(sources, "gain.mo", text, {}));
 }
 
 TEST(SimulateParameterVersion, ADiscreteAssignmentReachesTheCachedParameterOnlyPart) {

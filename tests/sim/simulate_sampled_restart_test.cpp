@@ -18,7 +18,7 @@ namespace {
 
 structure::CompiledModel compileText(const std::string& text) {
   lang::SourceManager sources;
-  return structure::compile(flattenText(sources, "sampled.mo", text, {}));
+  return structure::compileStructure(flattenText(sources, "sampled.mo", text, {}));
 }
 
 // T x' + x = K u with u = kp (r - x(t_k)) held from the sample t_k = k Ts to the next.

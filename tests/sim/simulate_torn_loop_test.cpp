@@ -59,7 +59,7 @@ struct LoopRun {
 
 void simulateText(LoopRun& run, const std::string& text) {
   lang::SourceManager sources;
-  run.model = structure::compile(flattenText(sources, "loop.mo", text, {}));
+  run.model = structure::compileStructure(flattenText(sources, "loop.mo", text, {}));
   sim::SimulationOptions options;
   options.stop = 2.0;
   options.interval = 0.01;

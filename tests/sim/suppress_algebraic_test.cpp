@@ -102,7 +102,7 @@ DecayRun runDecay(int copies, bool suppress) {
   IdaOptions options;
   options.rtol = 1e-6;
   options.atol = 1e-10;
-  options.suppressAlgebraicFromErrorTest = suppress;
+  options.errorTest = (suppress) ? ErrorTest::States : ErrorTest::All;
   IdaSolver solver(dae, 0.0, y0, yp0, options);
   DecayRun run;
   for (int i = 1; i <= 20; ++i) {
@@ -143,7 +143,7 @@ TEST(SuppressAlgebraic, OutputsBetweenStepsSolveTheAlgebraicEquations) {
   IdaOptions options;
   options.rtol = 1e-5;
   options.atol = 1e-9;
-  options.suppressAlgebraicFromErrorTest = true;
+  options.errorTest = ErrorTest::States;
   IdaSolver solver(dae, 0.0, y0, yp0, options);
   double worstStateError = 0.0, worstAlgebraicError = 0.0, worstResidual = 0.0;
   const int outputs = 400;
@@ -199,7 +199,7 @@ TEST(SuppressAlgebraic, IgnoredWithoutStates) {
     IdaOptions options;
     options.rtol = 1e-6;
     options.atol = 1e-8;
-    options.suppressAlgebraicFromErrorTest = suppress == 1;
+    options.errorTest = (suppress == 1) ? ErrorTest::States : ErrorTest::All;
     IdaSolver solver(dae, 0.0, y0, yp0, options);
     solver.advanceTo(3.0);
     EXPECT_NEAR(solver.y()[0], std::sin(3.0), 1e-6);

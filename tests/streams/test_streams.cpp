@@ -28,7 +28,7 @@ class LastRow : public sim::RowSink {
 
 std::map<std::string, double> runJunction() {
   lang::SourceManager sources;
-  structure::CompiledModel model = structure::compile(
+  structure::CompiledModel model = structure::compileStructure(
       flattenFile(sources, std::string(PNEUMO_SOURCE_DIR) + "/tests/streams/Junction.mo", {}));
   LastRow sink;
   sim::SimulationOptions options;

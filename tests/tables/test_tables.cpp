@@ -28,7 +28,7 @@ class Rows : public sim::RowSink {
 
 Rows runTables() {
   lang::SourceManager sources;
-  structure::CompiledModel model = structure::compile(
+  structure::CompiledModel model = structure::compileStructure(
       flattenFile(sources, std::string(PNEUMO_SOURCE_DIR) + "/tests/tables/Tables.mo", {}));
   Rows rows;
   sim::simulate(model, {}, rows);

@@ -158,7 +158,7 @@ struct Compiled {
 Compiled compileText(const std::string& text) {
   Compiled c;
   c.model = std::make_unique<CompiledModel>(
-      compile(flattenText(*c.sources, "loop.mo", text, LoadOptions{})));
+      compileStructure(flattenText(*c.sources, "loop.mo", text, LoadOptions{})));
   return c;
 }
 
@@ -412,7 +412,7 @@ TEST(TearingCompiled, KneeRigValveLoopIsTorn) {
   lang::SourceManager sources;
   LoadOptions load;
   load.libraryPaths = {std::string(PNEUMO_SOURCE_DIR) + "/models/KneeRig"};
-  CompiledModel m = compile(flattenText(sources, "streams.mo",
+  CompiledModel m = compileStructure(flattenText(sources, "streams.mo",
                                         "model Streams\n"
                                         "  KneeRig rig(streamTemperature = true);\n"
                                         "equation\n"
@@ -436,7 +436,7 @@ TEST(TearingCompiled, KneeRigValveLoopIsTorn) {
 // states of the hand-written program.
 TEST(TearingCompiled, IsothermalKneeRigKeepsOnlyTheEnthalpyLoops) {
   lang::SourceManager sources;
-  CompiledModel m = compile(flattenFile(
+  CompiledModel m = compileStructure(flattenFile(
       sources, std::string(PNEUMO_SOURCE_DIR) + "/models/KneeRig/KneeRigOpenLoop.mo", {}));
   ASSERT_EQ(m.report.tornBlocks.size(), 2u);
   for (const TornBlock& b : m.report.tornBlocks) {
@@ -455,7 +455,7 @@ TEST(TearingCompiled, ExamplesHaveValidBlocks) {
     SCOPED_TRACE(file);
     lang::SourceManager sources;
     CompiledModel m =
-        compile(flattenFile(sources, std::string(PNEUMO_SOURCE_DIR) + "/examples/" + file, {}));
+        compileStructure(flattenFile(sources, std::string(PNEUMO_SOURCE_DIR) + "/examples/" + file, {}));
     EXPECT_EQ(m.report.blockTears.size(), m.report.blockSizes.size());
     expectValidBlocks(m);
   }
