@@ -162,8 +162,13 @@ Value Flattener::translateCall(const Expr& e, Scope scope) {
     std::string builtin = builtinName(*cls);
     if (builtin == "interpolateCsv" || builtin == "interpolateCsv2D")
       return tableCall(e, scope, builtin);
-    throw ModelError(e.loc, "calls of user-defined functions ('" + fn +
-                                "') are not supported yet; write the expression inline");
+    return userCall(e, scope, cls);
+  }
+  if (cls && cls->restriction == lang::Restriction::Record) {
+    throw ModelError(e.loc, "the record constructor '" + fn +
+                                "(...)' gives a record; use it where a record is expected, e.g. "
+                                "r = " +
+                                fn + "(...)");
   }
   throw ModelError(e.loc, "unknown function '" + fn +
                               "'; built-in functions are sqrt, exp, log, log10, sin, cos, tan, "

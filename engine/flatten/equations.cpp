@@ -25,6 +25,10 @@ void Flattener::collectEquations(Instance& inst) {
     addEquation(*eq, Scope{&inst, cls}, model_.equations, false);
   for (const auto& [eq, cls] : inst.initialEquations)
     addEquation(*eq, Scope{&inst, cls}, model_.initialEquations, true);
+  for (const auto& [body, cls] : inst.algorithms)
+    addAlgorithm(*body, Scope{&inst, cls}, model_.equations);
+  for (const auto& [body, cls] : inst.initialAlgorithms)
+    addAlgorithm(*body, Scope{&inst, cls}, model_.initialEquations);
   for (auto& child : inst.children) {
     if (!child->isBuiltin) collectEquations(*child);
   }
@@ -34,6 +38,7 @@ void Flattener::addEquation(const lang::Equation& eq, Scope scope, std::vector<E
                             bool initial) {
   switch (eq.kind) {
     case EquationKind::Simple: {
+      if (addRecordEquation(eq, scope, out)) return;
       Value l = translate(*eq.lhs, scope);
       if (!eq.rhs) throw ModelError(eq.loc, "expected '=' in the equation");
       Value r = translate(*eq.rhs, scope);

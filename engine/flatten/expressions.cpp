@@ -123,6 +123,10 @@ Value Flattener::translate(const Expr& e, Scope scope) {
       throw ModelError(e.loc, "arrays are not supported yet in expressions");
     case ExprKind::End:
       throw ModelError(e.loc, "'end' is only meaningful inside array subscripts");
+    case ExprKind::Tuple:
+      throw ModelError(e.loc,
+                       "an output list '(a, b)' may only stand on the left of '=' or ':=' with a "
+                       "function call on the right");
   }
   throw ModelError(e.loc, "unsupported expression");
 }
@@ -258,6 +262,9 @@ Value Flattener::translateRef(const ComponentRef& ref, Scope scope) {
     return {
         model_.graph.symbol(ref.parts[0].name == "startTime" ? kStartTimeSymbol : kFinalTimeSymbol),
         BaseType::Real, ""};
+  }
+  if (frame_) {
+    if (std::optional<Value> local = frameValue(ref, scope)) return *local;
   }
   std::size_t consumed = 0;
   if (Instance* inst = resolveInstance(ref, scope, &consumed)) {

@@ -73,6 +73,8 @@ struct Instance {
   SourceLoc loc;
   std::string description;
   std::vector<std::pair<EquationPtr, ClassDef*>> equations, initialEquations;
+  std::vector<std::pair<const std::vector<lang::StatementPtr>*, ClassDef*>> algorithms,
+      initialAlgorithms;
   int var = -1;
 
   Instance* find(const std::string& n) const {
@@ -96,6 +98,12 @@ struct Value {
 inline const char* typeWord(BaseType t) { return baseTypeName(t); }
 
 inline bool isNumeric(BaseType t) { return t == BaseType::Real || t == BaseType::Integer; }
+
+// A value that may be a record: its scalar fields by dotted suffix ("" for a scalar value).
+using FieldValues = std::map<std::string, Value>;
+
+struct FunctionInfo;
+struct FunctionFrame;
 
 struct PendingConnect {
   ComponentRef a, b;
@@ -159,6 +167,32 @@ class Flattener {
   Value tableCall(const Expr& e, Scope scope, const std::string& builtin);
   std::size_t preVariable(const Expr& arg, Scope scope);
   Value translateDer(const Expr& arg, Scope scope);
+
+  // --- User functions and algorithms (functions.cpp, algorithms.cpp): calls inlined by symbolic
+  // execution of the algorithm, record values and constructors, algorithm sections of models
+  const FunctionInfo& functionInfo(ClassDef* fn, const SourceLoc& loc);
+  std::vector<FieldValues> callFunction(const Expr& call, Scope scope, ClassDef* fn);
+  std::vector<FieldValues> runFunction(const Expr& call, ClassDef* fn,
+                                       const std::vector<std::optional<FieldValues>>& args);
+  Value userCall(const Expr& call, Scope scope, ClassDef* fn);
+  FieldValues recordValue(const Expr& e, Scope scope);
+  ClassDef* resolveValueType(const ComponentRef& typeName, ClassDef* scope, BaseType* type,
+                             std::string* enumName);
+  void recordFields(ClassDef* rec, const std::string& prefix,
+                    std::vector<std::pair<std::string, BaseType>>& out);
+  void instanceFields(Instance& inst, const std::string& prefix,
+                      std::vector<std::pair<std::string, Instance*>>& out);
+  bool isRecordTarget(const ComponentRef& ref, Scope scope);
+  std::optional<Value> frameValue(const ComponentRef& ref, Scope scope);
+  void execute(const std::vector<lang::StatementPtr>& body, Scope scope, Ex& alive, Ex* broke);
+  void executeAssign(const lang::Statement& st, Scope scope, Ex alive);
+  void assignLocal(const ComponentRef& target, const FieldValues& value, Scope scope, Ex alive,
+                   const SourceLoc& loc);
+  std::vector<double> loopValues(const Expr& range, Scope scope);
+  bool addRecordEquation(const lang::Equation& eq, Scope scope, std::vector<Equation>& out);
+  void addAlgorithm(const std::vector<lang::StatementPtr>& body, Scope scope,
+                    std::vector<Equation>& out);
+  Value externalBuiltin(const FunctionInfo& info, Scope scope);
 
   // --- Equations (equations.cpp): equation sections, when, if, assert
   void collectEquations(Instance& inst);
@@ -228,6 +262,10 @@ class Flattener {
   };
   std::vector<OutsideStream> outsideStreams_;
   std::map<std::string, std::uint32_t> tableIds_;
+  // User functions: what each declares, the frame of the algorithm being executed, call depth.
+  std::map<ClassDef*, std::shared_ptr<FunctionInfo>> functions_;
+  FunctionFrame* frame_ = nullptr;
+  int callDepth_ = 0;
 };
 
 }  // namespace pneumo::flat::detail

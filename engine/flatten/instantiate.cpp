@@ -229,6 +229,8 @@ void Flattener::addElements(Instance& inst, ClassDef* cls, const Mod& mod) {
   }
   for (const EquationPtr& eq : cls->equations) inst.equations.push_back({eq, cls});
   for (const EquationPtr& eq : cls->initialEquations) inst.initialEquations.push_back({eq, cls});
+  for (const auto& body : cls->algorithms) inst.algorithms.push_back({&body, cls});
+  for (const auto& body : cls->initialAlgorithms) inst.initialAlgorithms.push_back({&body, cls});
   if (!cls->constraints.empty() && cls->restriction == lang::Restriction::Optimization &&
       &inst == &root_) {
     for (const EquationPtr& eq : cls->constraints) constraints_.push_back({eq, cls});

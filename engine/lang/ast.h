@@ -28,7 +28,9 @@ struct ComponentRef {
   std::string str() const;
 };
 
-enum class ExprKind { Number, String, Bool, Ref, Call, Unary, Binary, If, Array, Range, Colon, End };
+// Tuple: an output expression list (a, , b) on the left of '=' or ':='; args holds the parts
+// (null for an omitted one).
+enum class ExprKind { Number, String, Bool, Ref, Call, Unary, Binary, If, Array, Range, Colon, End, Tuple };
 
 enum class UnaryOp { Neg, Plus, Not };
 enum class BinaryOp { Add, Sub, Mul, Div, Pow, Lt, Le, Gt, Ge, Eq, Ne, And, Or };
@@ -138,6 +140,37 @@ struct Equation {
   std::string description;
 };
 
+// A statement of an algorithm section.
+struct Statement;
+using StatementPtr = std::shared_ptr<const Statement>;
+
+enum class StatementKind { Assign, Call, If, For, While, When, Break, Return };
+
+struct Statement {
+  StatementKind kind = StatementKind::Assign;
+  SourceLoc loc;
+  // Assign: lhs := rhs (lhs a Ref or a Tuple). Call: lhs is the call expression.
+  ExprPtr lhs, rhs;
+  // If, When and While: conditions[i] guards branches[i]; an else branch is branches.back()
+  // when branches.size() == conditions.size() + 1. For and While: the body is branches[0].
+  std::vector<ExprPtr> conditions;
+  std::vector<std::vector<StatementPtr>> branches;
+  // For: for iterator in range loop body end for.
+  std::string iterator;
+  ExprPtr range;
+};
+
+// external "language" [output =] name(args) annotation(...); of a function.
+struct ExternalDecl {
+  std::string language = "C";
+  std::string functionName;  // empty: the Modelica name of the function
+  ExprPtr output;            // the output the C function returns, or null
+  std::vector<ExprPtr> args;
+  bool explicitCall = false;  // the call was written (else the default mapping)
+  Modification annotation;
+  SourceLoc loc;
+};
+
 enum class Restriction { Model, Block, Connector, Package, Record, Type, Function, Class, Optimization };
 const char* restrictionName(Restriction r);
 
@@ -173,6 +206,11 @@ struct ClassDef {
   std::vector<EquationPtr> equations;
   std::vector<EquationPtr> initialEquations;
   std::vector<EquationPtr> constraints;  // Optimica constraint section
+  // Algorithm sections, each one list of statements.
+  std::vector<std::vector<StatementPtr>> algorithms;
+  std::vector<std::vector<StatementPtr>> initialAlgorithms;
+  std::optional<ExternalDecl> external;  // function with an external clause
+  bool isPure = true;                    // 'impure function'
   Modification annotation;
   Modification classModification;  // optimization Name(objective = ...)
 

@@ -39,9 +39,11 @@ ClassPtr Parser::classDefinition() {
     cls->restriction = Restriction::Optimization;
   else if (word == "operator")
     unsupported(kw.loc, "'operator' (operator records)", "");
-  else if (word == "pure" || word == "impure")
-    unsupported(kw.loc, "'" + word + " function'", "");
-  else {
+  else if ((word == "pure" || word == "impure") && isKeyword("function", 1)) {
+    cls->restriction = Restriction::Function;
+    cls->isPure = word == "pure";
+    next();
+  } else {
     fail(kw.loc,
          "expected a class definition (model, block, connector, package, record, "
          "type, function), found " +
@@ -145,14 +147,23 @@ void Parser::composition(ClassDef& cls) {
         equationSection(cls.initialEquations, false);
         continue;
       }
-      if (t.text == "algorithm" && cls.restriction == Restriction::Function) {
-        unsupported(t.loc, "a user-defined function (the algorithm of '" + cls.name + "')",
-                    "write the expression inline where it is used");
+      if (t.text == "algorithm") {
+        next();
+        cls.algorithms.emplace_back();
+        algorithmSection(cls.algorithms.back());
+        continue;
       }
-      if (t.text == "algorithm" || (t.text == "initial" && isKeyword("algorithm", 1))) {
-        unsupported(t.loc, "an 'algorithm' section", "write the statements as equations");
+      if (t.text == "initial" && isKeyword("algorithm", 1)) {
+        next();
+        next();
+        cls.initialAlgorithms.emplace_back();
+        algorithmSection(cls.initialAlgorithms.back());
+        continue;
       }
-      if (t.text == "external") unsupported(t.loc, "'external' functions", "");
+      if (t.text == "external") {
+        externalClause(cls);
+        continue;
+      }
       if (t.text == "annotation") {
         next();
         cls.annotation = classModification();

@@ -183,9 +183,18 @@ ExprPtr Parser::primary() {
       return e;
     case Tok::LParen: {
       next();
-      ExprPtr inner = expression();
-      if (peek().kind == Tok::Comma)
-        unsupported(peek().loc, "an output expression list '(a, b)'", "");
+      // An output expression list (a, , b): parts may be omitted.
+      ExprPtr inner = peek().kind == Tok::Comma ? nullptr : expression();
+      if (peek().kind == Tok::Comma) {
+        e->kind = ExprKind::Tuple;
+        e->args.push_back(inner);
+        while (accept(Tok::Comma)) {
+          e->args.push_back(peek().kind == Tok::Comma || peek().kind == Tok::RParen ? nullptr
+                                                                                    : expression());
+        }
+        expect(Tok::RParen, "to close the output list");
+        return measured(std::move(e));
+      }
       expect(Tok::RParen, "to close the parenthesis");
       return inner;
     }

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <initializer_list>
 #include <memory>
 #include <string>
 #include <utility>
@@ -235,6 +236,13 @@ class Parser {
   void equationSection(std::vector<EquationPtr>& out, bool constraints);
   EquationPtr equation(bool constraints);
   void guardedBranches(Equation& eq, const char* first, const char* again, bool constraints);
+
+  // --- Algorithms (parse_algorithms.cpp)
+  void algorithmSection(std::vector<StatementPtr>& out);
+  StatementPtr statement();
+  void statementBlock(std::vector<StatementPtr>& out, const char* closer,
+                      std::initializer_list<const char*> stops);
+  void externalClause(ClassDef& cls);
 
   // --- Expressions (parse_expressions.cpp)
   ExprPtr makeBinary(BinaryOp op, ExprPtr a, ExprPtr b, SourceLoc loc);

@@ -228,16 +228,6 @@ end M;
 
 // --- Unsupported constructs, rejected by name ---------------------------------
 
-TEST(Unsupported, AlgorithmSection) {
-  expectError(R"mo(model M
-  Real x;
-algorithm
-  x := 1;
-end M;
-)mo",
-              3, 1, "an 'algorithm' section is not supported");
-}
-
 TEST(Unsupported, Import) {
   expectError(R"mo(model M
   import Pneumo.Chambers;
@@ -286,37 +276,140 @@ end M;
               2, 8, "array declarations are not supported yet");
 }
 
-TEST(Unsupported, UserFunctionCall) {
-  expectError(R"mo(package P
-  function f
+// --- User functions: wrong calls and incomplete algorithms ---------------------
+
+// A package with one function of two inputs (one with a default) and a model using it in a
+// component, so that messages name the instance path.
+const char* kScaleFunction = R"mo(package P
+  function scale
     input Real u;
+    input Real k = 2;
     output Real y;
-  end f;
+  algorithm
+    y := k*u;
+  end scale;
 end P;
-model M
-  Real x;
+)mo";
+
+TEST(FunctionErrors, UnknownNamedArgument) {
+  expectError(std::string(kScaleFunction) + R"mo(model C
+  Real x(start = 1, fixed = true);
 equation
-  der(x) = P.f(x);
+  der(x) = P.scale(x, gain = 3);
+end C;
+model M
+  C c;
 end M;
 )mo",
-              10, 12, "calls of user-defined functions ('P.f') are not supported yet");
+              13, 30, "'P.scale' has no input 'gain'; its inputs are: u, k (in 'c')");
 }
 
-TEST(Unsupported, UserFunctionDefinition) {
-  // The algorithm of a function is reported as a user-defined function.
+TEST(FunctionErrors, MissingInput) {
+  expectError(std::string(kScaleFunction) + R"mo(model M
+  Real x(start = 1, fixed = true);
+equation
+  der(x) = P.scale(k = 3);
+end M;
+)mo",
+              13, 12, "missing input 'u' of 'P.scale' (it has no default value)");
+}
+
+TEST(FunctionErrors, TooManyArguments) {
+  expectError(std::string(kScaleFunction) + R"mo(model M
+  Real x(start = 1, fixed = true);
+equation
+  der(x) = P.scale(x, 2, 3);
+end M;
+)mo",
+              13, 12, "function 'P.scale' takes 2 inputs (u, k), found 3 positional arguments");
+}
+
+TEST(FunctionErrors, InputGivenTwice) {
+  expectError(std::string(kScaleFunction) + R"mo(model M
+  Real x(start = 1, fixed = true);
+equation
+  der(x) = P.scale(x, u = 3);
+end M;
+)mo",
+              13, 27, "input 'u' of 'P.scale' is given twice");
+}
+
+TEST(FunctionErrors, OutputNotAssignedOnEveryPath) {
+  // y is assigned only when u > 0: the output's declaration is where the fix goes.
   expectError(R"mo(function f
   input Real u;
   output Real y;
+  output Real z;
 algorithm
-  y := 2*u;
+  y := u;
 end f;
 model M
-  Real x;
+  Real x(start = 1, fixed = true);
 equation
   der(x) = f(x);
 end M;
 )mo",
-              4, 1, "a user-defined function (the algorithm of 'f') is not supported");
+              4, 15, "the algorithm of 'f' does not assign its output 'z' (called at line 11");
+}
+
+TEST(FunctionErrors, AssigningAnInput) {
+  expectError(R"mo(function f
+  input Real u;
+  output Real y;
+algorithm
+  u := 2;
+  y := u;
+end f;
+model M
+  Real x = f(time);
+end M;
+)mo",
+              5, 3, "input 'u' of 'f' cannot be assigned");
+}
+
+TEST(FunctionErrors, WhileLoopOnATimeVaryingArgument) {
+  // Functions are inlined: a while-loop must end on values known before simulation.
+  expectError(R"mo(function halve
+  input Real u;
+  output Real y;
+algorithm
+  y := u;
+  while y > 1 loop
+    y := y/2;
+  end while;
+end halve;
+model M
+  Real x = halve(10 + time);
+end M;
+)mo",
+              6, 3,
+              "a while-loop whose condition depends on time-varying values, which is not "
+              "supported yet");
+}
+
+TEST(FunctionErrors, ExternalCFunctionIsRefusedByName) {
+  expectError(R"mo(function cfun
+  input Real u;
+  output Real y;
+external "C" y = cfun_impl(u);
+end cfun;
+model M
+  Real x = cfun(time);
+end M;
+)mo",
+              7, 12,
+              "'cfun' is an external \"C\" function; calling external functions other "
+              "than \"builtin\" ones is not supported yet");
+}
+
+TEST(FunctionErrors, AlgorithmReadsBeforeAssigning) {
+  expectError(R"mo(model M
+  Real y;
+algorithm
+  y := y + time;
+end M;
+)mo",
+              4, 8, "the algorithm reads 'y' before it assigns it");
 }
 
 TEST(StreamErrors, InStreamOfAVariableThatIsNotAStream) {

@@ -134,6 +134,14 @@ std::string show(const Expr& e) {
       return ":";
     case ExprKind::End:
       return "end";
+    case ExprKind::Tuple: {
+      std::string s = "(";
+      for (std::size_t i = 0; i < e.args.size(); ++i) {
+        if (i) s += ", ";
+        if (e.args[i]) s += show(*e.args[i]);
+      }
+      return s + ")";
+    }
   }
   return "?";
 }
@@ -678,6 +686,72 @@ TEST(ParserEquation, MissingSemicolonPointsAtTheLineEnd) {
   EXPECT_NE(fileError("model M\nequation\n  x = 1\n  y = 2;\nend M;\n", &line, &col), "");
   EXPECT_EQ(line, 3u);
   EXPECT_EQ(col, 8u);
+}
+
+// Algorithm sections: every statement kind, output lists and the external clause.
+TEST(ParserAlgorithm, StatementsOfAFunction) {
+  ClassPtr f = parseClass(R"mo(impure function f
+  input Real u;
+  output Real y;
+  output Real z;
+protected
+  Real t;
+algorithm
+  y := u;
+  (y, , z) := g(u);
+  if u > 0 then y := 1; elseif u < 0 then y := -1; else return; end if;
+  for i in 1:3 loop t := i; end for;
+  while t > 0 loop t := t - 1; if t < 1 then break; end if; end while;
+  print(y);
+algorithm
+  z := 2;
+end f;
+)mo");
+  EXPECT_EQ(f->restriction, Restriction::Function);
+  EXPECT_FALSE(f->isPure);
+  ASSERT_EQ(f->algorithms.size(), 2u);
+  const auto& a = f->algorithms[0];
+  ASSERT_EQ(a.size(), 6u);
+  EXPECT_EQ(a[0]->kind, StatementKind::Assign);
+  EXPECT_EQ(show(*a[0]->lhs) + " := " + show(*a[0]->rhs), "y := u");
+  EXPECT_EQ(show(*a[1]->lhs), "(y, , z)");
+  EXPECT_EQ(a[2]->kind, StatementKind::If);
+  EXPECT_EQ(a[2]->conditions.size(), 2u);
+  ASSERT_EQ(a[2]->branches.size(), 3u);
+  EXPECT_EQ(a[2]->branches[2][0]->kind, StatementKind::Return);
+  EXPECT_EQ(a[3]->kind, StatementKind::For);
+  EXPECT_EQ(a[3]->iterator, "i");
+  EXPECT_EQ(show(*a[3]->range), "(: 1 3)");
+  EXPECT_EQ(a[4]->kind, StatementKind::While);
+  EXPECT_EQ(a[4]->branches[0][1]->branches[0][0]->kind, StatementKind::Break);
+  EXPECT_EQ(a[5]->kind, StatementKind::Call);
+}
+
+TEST(ParserAlgorithm, ExternalClause) {
+  ClassPtr f = parseClass(R"mo(function s
+  input Real u;
+  output Real y;
+external "builtin" y = sin(u) annotation(Library = "m");
+end s;
+)mo");
+  ASSERT_TRUE(f->external);
+  EXPECT_EQ(f->external->language, "builtin");
+  EXPECT_EQ(f->external->functionName, "sin");
+  EXPECT_EQ(show(*f->external->output), "y");
+  ASSERT_EQ(f->external->args.size(), 1u);
+  ClassPtr d = parseClass("function d input Real u; output Real y; external \"C\"; end d;\n");
+  ASSERT_TRUE(d->external);
+  EXPECT_EQ(d->external->language, "C");
+  EXPECT_FALSE(d->external->explicitCall);
+}
+
+TEST(ParserAlgorithm, EqualsInAStatementIsNamed) {
+  std::uint32_t line = 0, col = 0;
+  EXPECT_NE(fileError("model M\n  Real x;\nalgorithm\n  x = 1;\nend M;\n", &line, &col)
+                .find("'=' is an equation; an algorithm assigns with ':='"),
+            std::string::npos);
+  EXPECT_EQ(line, 4u);
+  EXPECT_EQ(col, 5u);
 }
 
 }  // namespace

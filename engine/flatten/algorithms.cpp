@@ -1,0 +1,429 @@
+// Algorithms executed symbolically: every assignment updates the current expression of its
+// variable; a statement under a condition that is not known before simulation assigns
+// `if guard then new else old`; for-loops are unrolled over their (known) ranges, while-loops run
+// while their condition is known, break and return end the paths they are on. An algorithm
+// section of a model becomes one equation per assigned variable (its final expression).
+#include <cmath>
+
+#include "engine/flatten/function_frame.h"
+
+namespace pneumo::flat::detail {
+
+namespace {
+
+constexpr std::size_t kMaxIterations = 1000000;
+
+std::string joinedName(const ComponentRef& ref) {
+  std::string s;
+  for (const auto& p : ref.parts) s += (s.empty() ? "" : ".") + p.name;
+  return s;
+}
+
+Ex land(sym::Graph& g, Ex a, Ex b) {
+  double v = 0;
+  if (g.isConst(a, &v)) return v == 0.0 ? g.zero() : b;
+  if (g.isConst(b, &v)) return v == 0.0 ? g.zero() : a;
+  return a == b ? a : g.make(Op::And, a, b);
+}
+
+Ex lor(sym::Graph& g, Ex a, Ex b) {
+  double v = 0;
+  if (g.isConst(a, &v)) return v != 0.0 ? g.one() : b;
+  if (g.isConst(b, &v)) return v != 0.0 ? g.one() : a;
+  return a == b ? a : g.make(Op::Or, a, b);
+}
+
+Ex lnot(sym::Graph& g, Ex a) {
+  double v = 0;
+  if (g.isConst(a, &v)) return v == 0.0 ? g.one() : g.zero();
+  return g.make(Op::Not, a);
+}
+
+bool isOne(sym::Graph& g, Ex e) {
+  double v = 0;
+  return g.isConst(e, &v) && v != 0.0;
+}
+
+}  // namespace
+
+// The current value of a name in the algorithm being executed, if the frame holds it.
+std::optional<Value> Flattener::frameValue(const ComponentRef& ref, Scope scope) {
+  FunctionFrame& f = *frame_;
+  if (ref.global) return std::nullopt;
+  for (const auto& p : ref.parts) {
+    if (!p.subscripts.empty()) return std::nullopt;
+  }
+  const std::string key = joinedName(ref);
+  if (f.function) {
+    if (scope.inst || !f.function->classes.count(scope.lexical)) return std::nullopt;
+    if (auto it = f.env.find(key); it != f.env.end()) return it->second;
+    const FunctionVar* v = f.function->find(ref.parts[0].name);
+    if (!v) return std::nullopt;
+    if (v->record) {
+      if (ref.parts.size() == 1) {
+        throw ModelError(ref.loc, "'" + key + "' is a record (" + Library::fullName(v->record) +
+                                      "); use one of its fields here");
+      }
+      bool known = false;
+      for (const auto& [field, t] : v->fields) known = known || v->name + "." + field == key;
+      if (!known) {
+        throw ModelError(ref.loc, "'" + key + "': record " + Library::fullName(v->record) +
+                                      " has no such field");
+      }
+    }
+    throw ModelError(ref.loc,
+                     "'" + key + "' of '" + f.function->name + "' is used before it is assigned");
+  }
+  if (ref.parts.size() == 1) {
+    if (auto it = f.env.find("for " + key); it != f.env.end()) return it->second;
+  }
+  if (!scope.inst) return std::nullopt;
+  std::size_t consumed = 0;
+  Instance* leaf = resolveInstance(ref, scope, &consumed);
+  if (!leaf || !leaf->isBuiltin || consumed != ref.parts.size()) return std::nullopt;
+  if (auto it = f.env.find(leaf->path); it != f.env.end()) return it->second;
+  if (f.targets.count(leaf->path)) {
+    throw ModelError(ref.loc, "the algorithm reads '" + key +
+                                  "' before it assigns it; assign it first (pneumo does not "
+                                  "start algorithm variables from their start values yet)");
+  }
+  return std::nullopt;
+}
+
+// True when an assignment's target is a whole record (or a record inside one).
+bool Flattener::isRecordTarget(const ComponentRef& ref, Scope scope) {
+  if (frame_->function) {
+    const FunctionVar* v = frame_->function->find(ref.parts[0].name);
+    if (!v || !v->record) return false;
+    std::string sub;
+    for (std::size_t i = 1; i < ref.parts.size(); ++i)
+      sub += (sub.empty() ? "" : ".") + ref.parts[i].name;
+    if (sub.empty()) return true;
+    for (const auto& [field, t] : v->fields) {
+      if (field == sub) return false;
+    }
+    return true;
+  }
+  std::size_t consumed = 0;
+  Instance* inst = resolveInstance(ref, scope, &consumed);
+  return inst && !inst->isBuiltin;
+}
+
+void Flattener::assignLocal(const ComponentRef& target, const FieldValues& value, Scope scope,
+                            Ex alive, const SourceLoc& loc) {
+  sym::Graph& g = model_.graph;
+  FunctionFrame& f = *frame_;
+  auto store = [&](const std::string& key, BaseType type, const std::string& enumName,
+                   const Value& v, const std::string& shown) {
+    bool ok = type == BaseType::Real ? isNumeric(v.type) : v.type == type && v.enumName == enumName;
+    if (!ok) {
+      throw ModelError(loc, std::string("type mismatch: '") + shown + "' is " + typeWord(type) +
+                                ", the assigned value is " + typeWord(v.type));
+    }
+    Value stored{v.ex, type, enumName};
+    auto it = f.env.find(key);
+    if (it != f.env.end() && !isOne(g, alive)) stored.ex = g.ifElse(alive, v.ex, it->second.ex);
+    f.env[key] = stored;
+  };
+  const std::string key = joinedName(target);
+  if (f.function) {
+    const FunctionVar* v = f.function->find(target.parts[0].name);
+    if (!v) {
+      throw ModelError(loc, "'" + key + "' is not a variable of '" + f.function->name +
+                                "'; declare it, e.g. protected Real " + target.parts[0].name + ";");
+    }
+    if (v->causality == lang::Causality::Input) {
+      throw ModelError(loc, "input '" + v->name + "' of '" + f.function->name +
+                                "' cannot be assigned; copy it into a protected variable");
+    }
+    for (const auto& [field, x] : value) {
+      std::string full = field.empty() ? key : key + "." + field;
+      if (!v->record) {
+        if (full != v->name) throw ModelError(loc, "'" + v->name + "' is not a record");
+        store(full, v->type, v->enumName, x, full);
+        continue;
+      }
+      const std::string sub =
+          full.substr(v->name.size() + 1 > full.size() ? full.size() : v->name.size() + 1);
+      const std::pair<std::string, BaseType>* fieldInfo = nullptr;
+      for (const auto& fi : v->fields) {
+        if (fi.first == sub) fieldInfo = &fi;
+      }
+      if (!fieldInfo) {
+        throw ModelError(
+            loc, "'" + full + "': record " + Library::fullName(v->record) + " has no such field");
+      }
+      store(full, fieldInfo->second, "", x, full);
+    }
+    return;
+  }
+  std::size_t consumed = 0;
+  Instance* inst = resolveInstance(target, scope, &consumed);
+  if (!inst || consumed != target.parts.size())
+    throw ModelError(loc, "the algorithm assigns '" + key + "', which is not a variable here");
+  std::vector<std::pair<std::string, Instance*>> leaves;
+  if (inst->isBuiltin)
+    leaves.push_back({"", inst});
+  else
+    instanceFields(*inst, "", leaves);
+  for (const auto& [field, leaf] : leaves) {
+    auto it = value.find(field);
+    if (it == value.end()) throw ModelError(loc, "the assigned value has no field '" + field + "'");
+    const Variable& var = model_.variables[leaf->var];
+    if (var.variability == lang::Variability::Parameter ||
+        var.variability == lang::Variability::Constant) {
+      throw ModelError(loc,
+                       "an algorithm cannot assign the parameter or constant '" + var.name + "'");
+    }
+    if (!f.firstAssigned.count(leaf->path)) {
+      f.firstAssigned[leaf->path] = loc;
+      f.order.push_back(leaf->path);
+      f.leafOf[leaf->path] = leaf;
+    }
+    store(leaf->path, var.type, var.enumName, it->second, leaf->path);
+  }
+}
+
+void Flattener::executeAssign(const lang::Statement& st, Scope scope, Ex alive) {
+  if (st.lhs->kind == ExprKind::Tuple) {
+    ClassDef* fn = nullptr;
+    if (st.rhs->kind == ExprKind::Call) {
+      std::vector<std::string> parts;
+      for (const auto& p : st.rhs->ref.parts) parts.push_back(p.name);
+      fn = lib_.lookup(scope.lexical, parts);
+    }
+    if (!fn || fn->restriction != lang::Restriction::Function) {
+      throw ModelError(st.rhs->loc,
+                       "an output list (a, b) := needs a call of a user function on "
+                       "the right side");
+    }
+    std::vector<FieldValues> outs = callFunction(*st.rhs, scope, fn);
+    if (st.lhs->args.size() > outs.size()) {
+      throw ModelError(st.lhs->loc, "'" + Library::fullName(fn) + "' has " +
+                                        std::to_string(outs.size()) + " outputs, the list names " +
+                                        std::to_string(st.lhs->args.size()));
+    }
+    for (std::size_t i = 0; i < st.lhs->args.size(); ++i) {
+      const ExprPtr& part = st.lhs->args[i];
+      if (!part) continue;
+      if (part->kind != ExprKind::Ref) throw ModelError(part->loc, "expected a variable name");
+      assignLocal(part->ref, outs[i], scope, alive, st.loc);
+    }
+    return;
+  }
+  FieldValues value = isRecordTarget(st.lhs->ref, scope)
+                          ? recordValue(*st.rhs, scope)
+                          : FieldValues{{"", translate(*st.rhs, scope)}};
+  assignLocal(st.lhs->ref, value, scope, alive, st.loc);
+}
+
+// The values a for-loop runs over: a:b, a:s:b or {v1, v2, ...}, known before simulation.
+std::vector<double> Flattener::loopValues(const Expr& range, Scope scope) {
+  sym::Graph& g = model_.graph;
+  auto number = [&](const Expr& x) {
+    Value v = translate(x, scope);
+    requireNumeric(v, x.loc, "a for-loop range");
+    double d = 0;
+    if (g.isConst(v.ex, &d)) return d;
+    if (!isTimeVarying(v.ex)) return evaluateStructural(v.ex, x.loc, "the for-loop range");
+    throw NotUnrollable(x.loc, "a for-loop whose range depends on time-varying values");
+  };
+  std::vector<double> values;
+  if (range.kind == ExprKind::Range) {
+    double start = number(*range.args[0]);
+    double step = range.args.size() == 3 ? number(*range.args[1]) : 1.0;
+    double stop = number(*range.args.back());
+    if (step == 0.0) throw ModelError(range.loc, "the step of the for-loop range is zero");
+    for (double v = start;
+         step > 0 ? v <= stop + 1e-12 * std::fabs(stop) : v >= stop - 1e-12 * std::fabs(stop);
+         v += step) {
+      values.push_back(v);
+      if (values.size() > kMaxIterations)
+        throw ModelError(range.loc, "the for-loop range has more than 1000000 values");
+    }
+    return values;
+  }
+  if (range.kind == ExprKind::Array) {
+    for (const ExprPtr& a : range.args) values.push_back(number(*a));
+    return values;
+  }
+  throw ModelError(range.loc, "a for-loop runs over a range a:b, a:step:b or a list {v1, v2, ...}");
+}
+
+void Flattener::execute(const std::vector<lang::StatementPtr>& body, Scope scope, Ex& alive,
+                        Ex* broke) {
+  sym::Graph& g = model_.graph;
+  FunctionFrame& f = *frame_;
+  for (const lang::StatementPtr& stp : body) {
+    if (g.isZero(alive)) return;
+    const lang::Statement& st = *stp;
+    switch (st.kind) {
+      case lang::StatementKind::Assign:
+        executeAssign(st, scope, alive);
+        break;
+      case lang::StatementKind::Call: {
+        const std::string fn = st.lhs->ref.str();
+        if (fn == "assert") {
+          if (st.lhs->args.empty()) throw ModelError(st.loc, "assert() needs a condition");
+          Value c = translate(*st.lhs->args[0], scope);
+          requireType(c, BaseType::Boolean, st.lhs->args[0]->loc, "assert()");
+          if (!isOne(g, c.ex)) {
+            std::string message = "assertion in an algorithm failed";
+            if (st.lhs->args.size() > 1 && st.lhs->args[1]->kind == ExprKind::String)
+              message = st.lhs->args[1]->text;
+            model_.assertions.push_back({lor(g, lnot(g, alive), c.ex), message, st.loc, f.where});
+          }
+          break;
+        }
+        std::vector<std::string> parts;
+        for (const auto& p : st.lhs->ref.parts) parts.push_back(p.name);
+        ClassDef* cls = lib_.lookup(scope.lexical, parts);
+        if (!cls || cls->restriction != lang::Restriction::Function) {
+          throw ModelError(st.loc, "'" + fn +
+                                       "(...)' cannot stand alone as a statement here; only "
+                                       "user functions and assert() can");
+        }
+        callFunction(*st.lhs, scope, cls);
+        break;
+      }
+      case lang::StatementKind::If: {
+        Ex rest = alive, after = g.zero();
+        bool ended = false;  // some branch ended a path (break or return)
+        auto branch = [&](const std::vector<lang::StatementPtr>& stmts, Ex guard) {
+          Ex a = guard;
+          execute(stmts, scope, a, broke);
+          if (a != guard) ended = true;
+          after = lor(g, after, a);
+        };
+        for (std::size_t i = 0; i < st.conditions.size(); ++i) {
+          Value c = translate(*st.conditions[i], scope);
+          requireType(c, BaseType::Boolean, st.conditions[i]->loc, "an if-condition");
+          branch(st.branches[i], land(g, rest, c.ex));
+          rest = land(g, rest, lnot(g, c.ex));
+        }
+        if (st.branches.size() > st.conditions.size())
+          branch(st.branches.back(), rest);
+        else
+          after = lor(g, after, rest);
+        if (ended) alive = after;
+        break;
+      }
+      case lang::StatementKind::For: {
+        std::vector<double> values = loopValues(*st.range, scope);
+        bool integer = true;
+        for (double v : values) integer = integer && v == std::floor(v);
+        const std::string key = f.function ? st.iterator : "for " + st.iterator;
+        std::optional<Value> shadowed;
+        if (auto it = f.env.find(key); it != f.env.end()) shadowed = it->second;
+        Ex broken = g.zero();
+        for (double v : values) {
+          f.env[key] = {g.constant(v), integer ? BaseType::Integer : BaseType::Real, ""};
+          execute(st.branches[0], scope, alive, &broken);
+          if (g.isZero(alive)) break;
+        }
+        alive = lor(g, alive, broken);
+        if (shadowed)
+          f.env[key] = *shadowed;
+        else
+          f.env.erase(key);
+        break;
+      }
+      case lang::StatementKind::While: {
+        Ex broken = g.zero();
+        const Ex entry = alive;
+        for (std::size_t n = 0;; ++n) {
+          if (n >= kMaxIterations) {
+            throw ModelError(st.loc, "the while-loop did not end after 1000000 iterations");
+          }
+          Value c = translate(*st.conditions[0], scope);
+          requireType(c, BaseType::Boolean, st.conditions[0]->loc, "a while-condition");
+          double cv = 0;
+          if (!g.isConst(c.ex, &cv))
+            throw NotUnrollable(st.loc,
+                                "a while-loop whose condition depends on time-varying values");
+          if (cv == 0.0) break;
+          execute(st.branches[0], scope, alive, &broken);
+          if (g.isZero(alive)) break;
+          // A break or return under a condition not known now: the count of iterations is not.
+          if (alive != entry)
+            throw NotUnrollable(st.loc, "a while-loop that ends on time-varying values");
+        }
+        alive = lor(g, alive, broken);
+        break;
+      }
+      case lang::StatementKind::When:
+        throw ModelError(st.loc,
+                         "when-statements in algorithm sections are not supported yet; "
+                         "write a when-equation");
+      case lang::StatementKind::Break:
+        if (!broke) throw ModelError(st.loc, "'break' is only allowed inside a for- or while-loop");
+        *broke = lor(g, *broke, alive);
+        alive = g.zero();
+        return;
+      case lang::StatementKind::Return:
+        if (!f.function) throw ModelError(st.loc, "'return' is only allowed in a function");
+        alive = g.zero();
+        return;
+    }
+  }
+}
+
+// An algorithm section of a model: each assigned variable equals its final expression.
+void Flattener::addAlgorithm(const std::vector<lang::StatementPtr>& body, Scope scope,
+                             std::vector<Equation>& out) {
+  FunctionFrame frame;
+  frame.where = scope.inst->path;
+  // The variables the section assigns anywhere: reading one before its assignment is refused.
+  std::function<void(const std::vector<lang::StatementPtr>&)> scan =
+      [&](const std::vector<lang::StatementPtr>& stmts) {
+        for (const lang::StatementPtr& st : stmts) {
+          if (st->kind == lang::StatementKind::Assign) {
+            std::vector<const Expr*> targets;
+            if (st->lhs->kind == ExprKind::Tuple) {
+              for (const ExprPtr& p : st->lhs->args) {
+                if (p && p->kind == ExprKind::Ref) targets.push_back(p.get());
+              }
+            } else {
+              targets.push_back(st->lhs.get());
+            }
+            for (const Expr* t : targets) {
+              std::size_t consumed = 0;
+              Instance* inst = resolveInstance(t->ref, scope, &consumed);
+              if (!inst) continue;
+              std::vector<std::pair<std::string, Instance*>> leaves;
+              if (inst->isBuiltin)
+                leaves.push_back({"", inst});
+              else
+                instanceFields(*inst, "", leaves);
+              for (const auto& l : leaves) frame.targets.insert(l.second->path);
+            }
+          }
+          for (const auto& b : st->branches) scan(b);
+        }
+      };
+  scan(body);
+  FunctionFrame* saved = frame_;
+  frame_ = &frame;
+  try {
+    Ex alive = model_.graph.one();
+    execute(body, scope, alive, nullptr);
+  } catch (const NotUnrollable& nu) {
+    frame_ = saved;
+    throw ModelError(nu.loc, std::string("this algorithm needs ") + nu.what() +
+                                 ", which is not supported yet: pneumo executes algorithms "
+                                 "symbolically, so loops must end on values known before "
+                                 "simulation");
+  } catch (...) {
+    frame_ = saved;
+    throw;
+  }
+  frame_ = saved;
+  for (const std::string& path : frame.order) {
+    Instance* leaf = frame.leafOf.at(path);
+    out.push_back(Equation{model_.graph.symbol(valueSymbol(static_cast<std::size_t>(leaf->var))),
+                           frame.env.at(path).ex, frame.firstAssigned.at(path), scope.inst->path,
+                           ""});
+  }
+}
+
+}  // namespace pneumo::flat::detail

@@ -1,0 +1,65 @@
+// What the flattener knows of a user function (its variables in declaration order, its algorithm
+// and external clause) and the frame of an algorithm being executed symbolically. Private to
+// engine/flatten/ (functions.cpp, algorithms.cpp).
+#pragma once
+
+#include <map>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "engine/flatten/flattener.h"
+
+namespace pneumo::flat::detail {
+
+// A variable declared in a function: an input, an output or a protected one.
+struct FunctionVar {
+  std::string name;
+  BaseType type = BaseType::Real;
+  std::string enumName;
+  lang::Causality causality = lang::Causality::None;
+  ClassDef* record = nullptr;  // a record type, whose scalar fields are `fields`
+  std::vector<std::pair<std::string, BaseType>> fields;
+  ExprPtr binding;  // default value of an input, initial value of the others
+  ClassDef* declaredIn = nullptr;
+  SourceLoc loc;
+};
+
+struct FunctionInfo {
+  ClassDef* cls = nullptr;
+  std::string name;  // full name, for messages
+  std::vector<FunctionVar> vars;
+  std::vector<std::size_t> inputs, outputs;  // indices into vars
+  std::vector<std::pair<const std::vector<lang::StatementPtr>*, ClassDef*>> algorithms;
+  const lang::ExternalDecl* external = nullptr;
+  std::set<const ClassDef*> classes;  // the function and the classes it extends
+  const FunctionVar* find(const std::string& n) const {
+    for (const FunctionVar& v : vars) {
+      if (v.name == n) return &v;
+    }
+    return nullptr;
+  }
+};
+
+// The state of an algorithm while it is executed: the current value of every assigned variable.
+// For a function the keys are local names ("y", "r.x"); for an algorithm section of a model they
+// are the instance paths of the assigned variables.
+struct FunctionFrame {
+  const FunctionInfo* function = nullptr;  // null for an algorithm section of a model
+  FieldValues env;
+  std::set<std::string> targets;   // model algorithm: variables it assigns somewhere
+  std::vector<std::string> order;  // model algorithm: assigned variables, first assignment first
+  std::map<std::string, SourceLoc> firstAssigned;
+  std::map<std::string, Instance*> leafOf;
+  std::string where;  // instance path of the calling component, for messages
+};
+
+// Thrown when an algorithm cannot be unrolled into an expression (a loop bound or a while
+// condition that depends on time-varying arguments, or unbounded recursion).
+struct NotUnrollable : std::runtime_error {
+  NotUnrollable(const SourceLoc& l, const std::string& why) : std::runtime_error(why), loc(l) {}
+  SourceLoc loc;
+};
+
+}  // namespace pneumo::flat::detail

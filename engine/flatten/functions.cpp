@@ -1,0 +1,513 @@
+// User functions: what a function declares, the binding of a call's arguments (positional, named,
+// default values), record values and record constructors, external "builtin" functions, and the
+// equations whose sides are records or output lists. A call is inlined: its algorithm is executed
+// symbolically (algorithms.cpp) on the arguments' expressions, so the outputs are expressions of
+// the graph that derivatives, tapes, codegen and the optimiser take as they are.
+#include <functional>
+
+#include "engine/flatten/function_frame.h"
+
+namespace pneumo::flat::detail {
+
+namespace {
+
+std::string joined(const ComponentRef& ref, std::size_t from = 0) {
+  std::string s;
+  for (std::size_t i = from; i < ref.parts.size(); ++i)
+    s += (s.empty() ? "" : ".") + ref.parts[i].name;
+  return s;
+}
+
+std::string inWhere(const std::string& where) {
+  return where.empty() ? "" : " (in '" + where + "')";
+}
+
+std::string names(const FunctionInfo& info, const std::vector<std::size_t>& idx) {
+  std::string s;
+  for (std::size_t i : idx) s += (s.empty() ? "" : ", ") + info.vars[i].name;
+  return s.empty() ? "none" : s;
+}
+
+// Restores the flattener's frame and call depth when a call ends (also by an exception).
+struct FrameGuard {
+  FunctionFrame*& slot;
+  FunctionFrame* saved;
+  int& depth;
+  FrameGuard(FunctionFrame*& s, FunctionFrame* f, int& d) : slot(s), saved(s), depth(d) {
+    slot = f;
+    ++depth;
+  }
+  ~FrameGuard() {
+    slot = saved;
+    --depth;
+  }
+  FrameGuard(const FrameGuard&) = delete;
+  FrameGuard& operator=(const FrameGuard&) = delete;
+};
+
+}  // namespace
+
+// The built-in type of a declared type (following short classes), or the record class.
+ClassDef* Flattener::resolveValueType(const ComponentRef& typeName, ClassDef* scope, BaseType* type,
+                                      std::string* enumName) {
+  bool builtin = false;
+  ClassDef* cls = resolveClass(typeName, scope, &builtin, type);
+  while (!builtin && cls->isShort)
+    cls = resolveClass(cls->shortBase.typeName, cls->parent, &builtin, type);
+  if (builtin) return nullptr;
+  if (cls->isEnumeration) {
+    *type = BaseType::Enumeration;
+    *enumName = Library::fullName(cls);
+    return nullptr;
+  }
+  if (cls->restriction == lang::Restriction::Record) return cls;
+  throw ModelError(typeName.loc, "'" + typeName.str() + "' is a " +
+                                     lang::restrictionName(cls->restriction) +
+                                     "; a function's variables are Real, Integer, Boolean, "
+                                     "enumerations or records");
+}
+
+// The scalar fields of a record class (with the records it extends and nested records).
+void Flattener::recordFields(ClassDef* rec, const std::string& prefix,
+                             std::vector<std::pair<std::string, BaseType>>& out) {
+  for (const lang::ExtendsClause& ext : rec->extends) {
+    bool builtin = false;
+    BaseType t;
+    ClassDef* base = resolveClass(ext.base, rec, &builtin, &t);
+    if (!builtin) recordFields(base, prefix, out);
+  }
+  for (const lang::ComponentClause& clause : rec->components) {
+    if (clause.variability == lang::Variability::Constant || clause.isProtected) continue;
+    for (const lang::ComponentDecl& decl : clause.decls) {
+      BaseType t = BaseType::Real;
+      std::string enumName;
+      if (ClassDef* sub = resolveValueType(clause.typeName, rec, &t, &enumName))
+        recordFields(sub, prefix + decl.name + ".", out);
+      else
+        out.push_back({prefix + decl.name, t});
+    }
+  }
+}
+
+// The scalar variables below a record instance of the model, by dotted suffix.
+void Flattener::instanceFields(Instance& inst, const std::string& prefix,
+                               std::vector<std::pair<std::string, Instance*>>& out) {
+  for (auto& child : inst.children) {
+    if (child->isBuiltin)
+      out.push_back({prefix + child->name, child.get()});
+    else
+      instanceFields(*child, prefix + child->name + ".", out);
+  }
+}
+
+const FunctionInfo& Flattener::functionInfo(ClassDef* fn, const SourceLoc& loc) {
+  if (auto it = functions_.find(fn); it != functions_.end()) return *it->second;
+  auto info = std::make_shared<FunctionInfo>();
+  info->cls = fn;
+  info->name = Library::fullName(fn);
+  const bool isRecord = fn->restriction == lang::Restriction::Record;
+  std::function<void(ClassDef*, int)> collect = [&](ClassDef* c, int depth) {
+    if (depth > 50) throw ModelError(loc, "'" + info->name + "' extends itself");
+    if (c->isShort) throw ModelError(c->loc, "short function definitions are not supported yet");
+    info->classes.insert(c);
+    for (const lang::ExtendsClause& ext : c->extends) {
+      bool builtin = false;
+      BaseType t;
+      ClassDef* base = resolveClass(ext.base, c, &builtin, &t);
+      if (builtin) throw ModelError(ext.loc, "a function cannot extend a built-in type");
+      collect(base, depth + 1);
+    }
+    for (const lang::ComponentClause& clause : c->components) {
+      // A record constructor's inputs are the record's public, non-constant fields.
+      if (isRecord && (clause.isProtected || clause.variability == lang::Variability::Constant))
+        continue;
+      for (const lang::ComponentDecl& decl : clause.decls) {
+        if (!clause.dims.empty() || !decl.dims.empty()) {
+          throw ModelError(decl.loc, "array variables in functions are not supported yet ('" +
+                                         decl.name + "' of '" + info->name + "')");
+        }
+        FunctionVar v;
+        v.name = decl.name;
+        v.causality = isRecord ? lang::Causality::Input : clause.causality;
+        v.binding = decl.mod.value;
+        v.declaredIn = c;
+        v.loc = decl.loc;
+        v.record = resolveValueType(clause.typeName, c, &v.type, &v.enumName);
+        if (v.record) recordFields(v.record, "", v.fields);
+        if (v.causality == lang::Causality::Input) info->inputs.push_back(info->vars.size());
+        if (v.causality == lang::Causality::Output) info->outputs.push_back(info->vars.size());
+        info->vars.push_back(std::move(v));
+      }
+    }
+    for (const auto& body : c->algorithms) info->algorithms.push_back({&body, c});
+    if (c->external) info->external = &*c->external;
+  };
+  collect(fn, 0);
+  return *(functions_[fn] = info);
+}
+
+// A call's outputs: bind the arguments in the caller's scope, then run the function on them.
+std::vector<FieldValues> Flattener::callFunction(const Expr& call, Scope scope, ClassDef* fn) {
+  const FunctionInfo& info = functionInfo(fn, call.loc);
+  const std::string where =
+      scope.inst ? scope.inst->path : (frame_ ? frame_->where : std::string());
+  const char* what =
+      fn->restriction == lang::Restriction::Record ? "record constructor" : "function";
+  if (call.args.size() > info.inputs.size()) {
+    throw ModelError(call.loc, std::string(what) + " '" + info.name + "' takes " +
+                                   std::to_string(info.inputs.size()) + " input" +
+                                   (info.inputs.size() == 1 ? "" : "s") + " (" +
+                                   names(info, info.inputs) + "), found " +
+                                   std::to_string(call.args.size()) + " positional arguments" +
+                                   inWhere(where));
+  }
+  std::vector<std::optional<FieldValues>> args(info.inputs.size());
+  auto bind = [&](std::size_t k, const Expr& a) {
+    const FunctionVar& v = info.vars[info.inputs[k]];
+    if (v.record) {
+      FieldValues r = recordValue(a, scope);
+      for (const auto& [field, type] : v.fields) {
+        if (!r.count(field)) {
+          throw ModelError(a.loc, "the argument for input '" + v.name + "' of '" + info.name +
+                                      "' has no field '" + field + "' (the input is a " +
+                                      Library::fullName(v.record) + ")");
+        }
+      }
+      args[k] = std::move(r);
+      return;
+    }
+    Value x = translate(a, scope);
+    bool ok =
+        v.type == BaseType::Real ? isNumeric(x.type) : x.type == v.type && x.enumName == v.enumName;
+    if (!ok) {
+      throw ModelError(a.loc, std::string("type mismatch: input '") + v.name + "' of '" +
+                                  info.name + "' is " + typeWord(v.type) + ", the argument is " +
+                                  typeWord(x.type) + inWhere(where));
+    }
+    args[k] = FieldValues{{"", x}};
+  };
+  for (std::size_t i = 0; i < call.args.size(); ++i) bind(i, *call.args[i]);
+  for (const lang::NamedArg& na : call.namedArgs) {
+    std::size_t k = 0;
+    while (k < info.inputs.size() && info.vars[info.inputs[k]].name != na.name) ++k;
+    if (k == info.inputs.size()) {
+      throw ModelError(na.value->loc,
+                       std::string(what) + " '" + info.name + "' has no input '" + na.name +
+                           "'; its inputs are: " + names(info, info.inputs) + inWhere(where));
+    }
+    if (args[k]) {
+      throw ModelError(na.value->loc, "input '" + na.name + "' of '" + info.name +
+                                          "' is given twice" + inWhere(where));
+    }
+    bind(k, *na.value);
+  }
+  for (std::size_t k = 0; k < info.inputs.size(); ++k) {
+    const FunctionVar& v = info.vars[info.inputs[k]];
+    if (!args[k] && !v.binding) {
+      throw ModelError(call.loc, "missing input '" + v.name + "' of '" + info.name +
+                                     "' (it has no default value); its inputs are: " +
+                                     names(info, info.inputs) + inWhere(where));
+    }
+  }
+  try {
+    return runFunction(call, fn, args);
+  } catch (const NotUnrollable& nu) {
+    // Arguments that are parameter expressions are evaluated now (the parameters become
+    // structural): every loop and recursion then runs on numbers.
+    sym::Graph& g = model_.graph;
+    bool parametersOnly = true, anyOpen = false;
+    for (const auto& a : args) {
+      if (!a) continue;
+      for (const auto& [field, v] : *a) {
+        if (isTimeVarying(v.ex)) parametersOnly = false;
+        if (!g.isConst(v.ex)) anyOpen = true;
+      }
+    }
+    if (parametersOnly && anyOpen) {
+      for (auto& a : args) {
+        if (!a) continue;
+        for (auto& [field, v] : *a)
+          v.ex =
+              g.constant(evaluateStructural(v.ex, call.loc, "the argument of '" + info.name + "'"));
+      }
+      return runFunction(call, fn, args);
+    }
+    if (callDepth_ > 0) throw;
+    throw ModelError(nu.loc, "calling '" + info.name + "' here" + inWhere(where) + " needs " +
+                                 nu.what() +
+                                 ", which is not supported yet: pneumo inlines functions, so "
+                                 "their loops and recursion must end on values known before "
+                                 "simulation (parameters and constants)");
+  }
+}
+
+std::vector<FieldValues> Flattener::runFunction(
+    const Expr& call, ClassDef* fn, const std::vector<std::optional<FieldValues>>& args) {
+  const FunctionInfo& info = functionInfo(fn, call.loc);
+  if (callDepth_ >= 100) {
+    throw NotUnrollable(call.loc, "calls of '" + info.name +
+                                      "' nested more than 100 deep (a recursion whose depth "
+                                      "depends on time-varying values)");
+  }
+  FunctionFrame frame;
+  frame.function = &info;
+  frame.where = frame_ ? frame_->where : std::string();
+  FrameGuard guard(frame_, &frame, callDepth_);
+  ++noEventDepth_;  // relations inside functions generate no events
+  struct EventRestore {
+    int& n;
+    ~EventRestore() { --n; }
+  } restoreEvents{noEventDepth_};
+  auto store = [&](const FunctionVar& v, const FieldValues& value) {
+    for (const auto& [field, x] : value)
+      frame.env[field.empty() ? v.name : v.name + "." + field] = x;
+  };
+  for (std::size_t k = 0; k < info.inputs.size(); ++k) {
+    if (args[k]) store(info.vars[info.inputs[k]], *args[k]);
+  }
+  // Default values of inputs and the declaration values of outputs and protected variables, in
+  // the order of declaration (a default may use the inputs before it).
+  for (std::size_t k = 0; k < info.inputs.size(); ++k) {
+    const FunctionVar& v = info.vars[info.inputs[k]];
+    if (args[k]) continue;
+    Scope s{nullptr, v.declaredIn};
+    store(v, v.record ? recordValue(*v.binding, s) : FieldValues{{"", translate(*v.binding, s)}});
+  }
+  for (const FunctionVar& v : info.vars) {
+    if (v.causality == lang::Causality::Input || !v.binding) continue;
+    Scope s{nullptr, v.declaredIn};
+    store(v, v.record ? recordValue(*v.binding, s) : FieldValues{{"", translate(*v.binding, s)}});
+  }
+  std::vector<FieldValues> outputs;
+  if (fn->restriction == lang::Restriction::Record) {
+    FieldValues rec;
+    for (const FunctionVar& v : info.vars) {
+      if (!v.record) rec[v.name] = frame.env.at(v.name);
+      for (const auto& [field, t] : v.fields)
+        rec[v.name + "." + field] = frame.env.at(v.name + "." + field);
+    }
+    outputs.push_back(std::move(rec));
+    return outputs;
+  }
+  if (info.external) {
+    if (info.external->language != "builtin") {
+      throw ModelError(call.loc, "'" + info.name + "' is an external \"" + info.external->language +
+                                     "\" function; calling external functions other than "
+                                     "\"builtin\" ones is not supported yet" +
+                                     inWhere(frame.where));
+    }
+    externalBuiltin(info, Scope{nullptr, fn});
+  } else if (info.algorithms.empty()) {
+    bool allBound = true;
+    for (std::size_t k : info.outputs) allBound = allBound && info.vars[k].binding;
+    if (!allBound) {
+      throw ModelError(call.loc, "'" + info.name + "' has no algorithm section" +
+                                     (fn->partial ? " (it is a partial function)" : "") +
+                                     inWhere(frame.where));
+    }
+  }
+  for (const auto& [body, cls] : info.algorithms) {
+    Ex alive = model_.graph.one();
+    execute(*body, Scope{nullptr, cls}, alive, nullptr);
+  }
+  for (std::size_t k : info.outputs) {
+    const FunctionVar& v = info.vars[k];
+    FieldValues out;
+    auto take = [&](const std::string& key, const std::string& field) {
+      auto it = frame.env.find(key);
+      if (it == frame.env.end()) {
+        throw ModelError(v.loc, "the algorithm of '" + info.name +
+                                    "' does not assign its output '" + key + "' (called at line " +
+                                    std::to_string(call.loc.line) + inWhere(frame.where) +
+                                    "); assign it on every path");
+      }
+      out[field] = it->second;
+    };
+    if (!v.record) take(v.name, "");
+    for (const auto& [field, t] : v.fields) take(v.name + "." + field, field);
+    outputs.push_back(std::move(out));
+  }
+  return outputs;
+}
+
+// external "builtin" [y =] name(args): the C math function as the graph's op.
+Value Flattener::externalBuiltin(const FunctionInfo& info, Scope scope) {
+  const lang::ExternalDecl& ext = *info.external;
+  std::string name = ext.functionName.empty() ? info.cls->name : ext.functionName;
+  if (name == "fabs") name = "abs";
+  auto call = std::make_shared<Expr>();
+  call->kind = ExprKind::Call;
+  call->loc = ext.loc;
+  call->ref.loc = ext.loc;
+  call->ref.parts.push_back({name, {}});
+  if (ext.explicitCall) {
+    call->args = ext.args;
+  } else {
+    for (std::size_t k : info.inputs) {
+      auto arg = std::make_shared<Expr>();
+      arg->kind = ExprKind::Ref;
+      arg->loc = ext.loc;
+      arg->ref.loc = ext.loc;
+      arg->ref.parts.push_back({info.vars[k].name, {}});
+      call->args.push_back(arg);
+    }
+  }
+  static const std::set<std::string> known = {"sin",   "cos",  "tan",  "asin",  "acos", "atan",
+                                              "atan2", "sinh", "cosh", "tanh",  "exp",  "log",
+                                              "log10", "sqrt", "abs",  "floor", "ceil", "pow"};
+  if (!known.count(name)) {
+    throw ModelError(ext.loc, "'" + info.name + "' names the builtin function '" + name +
+                                  "', which pneumo does not know; the builtin functions are the C "
+                                  "math functions sin, cos, ..., atan2, exp, log, sqrt, fabs, pow");
+  }
+  Value v;
+  if (name == "pow") {
+    if (call->args.size() != 2) throw ModelError(ext.loc, "pow() takes 2 arguments");
+    v = {model_.graph.pow(translate(*call->args[0], scope).ex, translate(*call->args[1], scope).ex),
+         BaseType::Real, ""};
+  } else {
+    v = translate(*call, scope);
+  }
+  std::string out;
+  if (ext.output) {
+    if (ext.output->kind != ExprKind::Ref)
+      throw ModelError(ext.output->loc, "expected an output name");
+    out = joined(ext.output->ref);
+  } else if (info.outputs.size() == 1) {
+    out = info.vars[info.outputs[0]].name;
+  } else {
+    throw ModelError(ext.loc,
+                     "the external call of '" + info.name + "' must say which output it sets");
+  }
+  frame_->env[out] = {v.ex, BaseType::Real, ""};
+  return v;
+}
+
+// A call in an expression: the function's first output, which must be a scalar.
+Value Flattener::userCall(const Expr& call, Scope scope, ClassDef* fn) {
+  std::vector<FieldValues> outs = callFunction(call, scope, fn);
+  const std::string name = Library::fullName(fn);
+  if (outs.empty())
+    throw ModelError(call.loc, "'" + name + "' has no output, so it gives no value here");
+  if (!outs[0].count("")) {
+    throw ModelError(call.loc, "'" + name +
+                                   "' gives a record; use it where a record is expected, "
+                                   "e.g. r = " +
+                                   name + "(...)");
+  }
+  return outs[0].at("");
+}
+
+// A record-valued expression: a record variable, a record constructor or a function call.
+FieldValues Flattener::recordValue(const Expr& e, Scope scope) {
+  if (e.kind == ExprKind::Ref) {
+    const std::string key = joined(e.ref);
+    if (frame_ && frame_->function && !scope.inst &&
+        frame_->function->classes.count(scope.lexical)) {
+      if (const FunctionVar* v = frame_->function->find(e.ref.parts[0].name); v && v->record) {
+        std::string sub = joined(e.ref, 1);
+        FieldValues out;
+        for (const auto& [field, t] : v->fields) {
+          if (!sub.empty() && field.rfind(sub + ".", 0) != 0) continue;
+          std::string rest = sub.empty() ? field : field.substr(sub.size() + 1);
+          auto it = frame_->env.find(v->name + "." + field);
+          if (it == frame_->env.end()) {
+            throw ModelError(e.loc, "'" + v->name + "." + field + "' of '" +
+                                        frame_->function->name + "' is used before it is assigned");
+          }
+          out[rest] = it->second;
+        }
+        if (out.empty()) throw ModelError(e.loc, "'" + key + "' is not a record");
+        return out;
+      }
+    }
+    std::size_t consumed = 0;
+    Instance* inst = resolveInstance(e.ref, scope, &consumed);
+    if (inst && !inst->isBuiltin && consumed == e.ref.parts.size()) {
+      std::vector<std::pair<std::string, Instance*>> leaves;
+      instanceFields(*inst, "", leaves);
+      FieldValues out;
+      for (const auto& [field, leaf] : leaves) {
+        if (model_.variables[leaf->var].type != BaseType::String)
+          out[field] = leafValue(*leaf, e.loc);
+      }
+      return out;
+    }
+    throw ModelError(e.loc, "'" + key + "' is not a record; a record value is expected here");
+  }
+  if (e.kind == ExprKind::Call) {
+    std::vector<std::string> parts;
+    for (const auto& p : e.ref.parts) parts.push_back(p.name);
+    ClassDef* cls = lib_.lookup(scope.lexical, parts);
+    if (cls && (cls->restriction == lang::Restriction::Record ||
+                cls->restriction == lang::Restriction::Function)) {
+      std::vector<FieldValues> outs = callFunction(e, scope, cls);
+      if (outs.empty()) throw ModelError(e.loc, "'" + e.ref.str() + "' has no output");
+      return outs[0];
+    }
+  }
+  throw ModelError(e.loc,
+                   "expected a record value (a record variable, a record constructor "
+                   "R(...) or a function returning a record)");
+}
+
+// (a, b) = f(x), and record = record: one equation per output or field. False when eq is a
+// plain scalar equation.
+bool Flattener::addRecordEquation(const lang::Equation& eq, Scope scope,
+                                  std::vector<Equation>& out) {
+  if (!eq.lhs || !eq.rhs) return false;
+  const std::string origin = scope.inst ? scope.inst->path : "";
+  auto equate = [&](const FieldValues& l, const FieldValues& r, const SourceLoc& loc) {
+    for (const auto& [field, v] : l) {
+      auto it = r.find(field);
+      if (it == r.end()) {
+        throw ModelError(loc, "the right side has no field '" + field +
+                                  "' that the left side has; both sides must be the same record");
+      }
+      out.push_back(Equation{v.ex, it->second.ex, loc, origin, ""});
+    }
+    if (r.size() != l.size())
+      throw ModelError(loc, "the two sides are records with different fields");
+  };
+  if (eq.lhs->kind == ExprKind::Tuple) {
+    ClassDef* fn = nullptr;
+    if (eq.rhs->kind == ExprKind::Call) {
+      std::vector<std::string> parts;
+      for (const auto& p : eq.rhs->ref.parts) parts.push_back(p.name);
+      fn = lib_.lookup(scope.lexical, parts);
+    }
+    if (!fn || fn->restriction != lang::Restriction::Function) {
+      throw ModelError(eq.rhs->loc,
+                       "an output list (a, b) needs a call of a user function on the "
+                       "right side");
+    }
+    std::vector<FieldValues> outs = callFunction(*eq.rhs, scope, fn);
+    if (eq.lhs->args.size() > outs.size()) {
+      throw ModelError(eq.lhs->loc, "'" + Library::fullName(fn) + "' has " +
+                                        std::to_string(outs.size()) + " outputs, the list names " +
+                                        std::to_string(eq.lhs->args.size()));
+    }
+    for (std::size_t i = 0; i < eq.lhs->args.size(); ++i) {
+      const ExprPtr& part = eq.lhs->args[i];
+      if (!part) continue;
+      if (outs[i].count("")) {
+        Value l = translate(*part, scope);
+        out.push_back(Equation{l.ex, outs[i].at("").ex, eq.loc, origin, ""});
+      } else {
+        equate(recordValue(*part, scope), outs[i], eq.loc);
+      }
+    }
+    return true;
+  }
+  if (eq.lhs->kind != ExprKind::Ref) return false;
+  std::size_t consumed = 0;
+  Instance* inst = resolveInstance(eq.lhs->ref, scope, &consumed);
+  if (!inst || inst->isBuiltin || consumed != eq.lhs->ref.parts.size() || !inst->cls ||
+      inst->cls->restriction != lang::Restriction::Record) {
+    return false;
+  }
+  equate(recordValue(*eq.lhs, scope), recordValue(*eq.rhs, scope), eq.loc);
+  return true;
+}
+
+}  // namespace pneumo::flat::detail
