@@ -115,7 +115,17 @@ const FunctionInfo& Flattener::functionInfo(ClassDef* fn, const SourceLoc& loc) 
       BaseType t;
       ClassDef* base = resolveClass(ext.base, c, &builtin, &t);
       if (builtin) throw ModelError(ext.loc, "a function cannot extend a built-in type");
+      const std::size_t first = info->vars.size();
       collect(base, depth + 1);
+      // extends Base(x = value): a new default or declaration value of an inherited variable.
+      for (const lang::ElementModifier& m : ext.mod.args) {
+        if (m.path.size() != 1 || !m.mod || !m.mod->value) continue;
+        for (std::size_t k = first; k < info->vars.size(); ++k) {
+          if (info->vars[k].name != m.path[0]) continue;
+          info->vars[k].binding = m.mod->value;
+          info->vars[k].declaredIn = c;
+        }
+      }
     }
     for (const lang::ComponentClause& clause : c->components) {
       // A record constructor's inputs are the record's public, non-constant fields.
