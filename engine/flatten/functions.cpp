@@ -520,4 +520,60 @@ bool Flattener::addRecordEquation(const lang::Equation& eq, Scope scope,
   return true;
 }
 
+// The binding of a record component, R r = R(a, b = 2) or R r = other, as modifiers of its
+// fields (r(a = a, b = 2)), so that each field stays a parameter or variable of its own.
+void Flattener::recordBindingToFields(ClassDef* rec, Mod& mod) {
+  const Expr& value = *mod.value;
+  std::vector<std::pair<std::string, ExprPtr>> fields;
+  if (value.kind == ExprKind::Call) {
+    std::vector<std::string> parts;
+    for (const auto& p : value.ref.parts) parts.push_back(p.name);
+    ClassDef* ctor = lib_.lookup(mod.scope.lexical, parts);
+    if (ctor && ctor->restriction == lang::Restriction::Record) {
+      const FunctionInfo& info = functionInfo(ctor, value.loc);
+      if (value.args.size() > info.inputs.size()) {
+        throw ModelError(value.loc, "record constructor '" + info.name + "' takes " +
+                                        std::to_string(info.inputs.size()) + " inputs (" +
+                                        names(info, info.inputs) + "), found " +
+                                        std::to_string(value.args.size()));
+      }
+      for (std::size_t i = 0; i < value.args.size(); ++i)
+        fields.push_back({info.vars[info.inputs[i]].name, value.args[i]});
+      for (const lang::NamedArg& na : value.namedArgs) {
+        if (!info.find(na.name)) {
+          throw ModelError(na.value->loc, "record constructor '" + info.name +
+                                              "' has no input '" + na.name +
+                                              "'; its inputs are: " + names(info, info.inputs));
+        }
+        fields.push_back({na.name, na.value});
+      }
+    }
+  } else if (value.kind == ExprKind::Ref) {
+    std::vector<std::pair<std::string, BaseType>> leaves;
+    recordFields(rec, "", leaves);
+    std::set<std::string> top;
+    for (const auto& [field, t] : leaves) top.insert(field.substr(0, field.find('.')));
+    for (const std::string& f : top) {
+      auto e = std::make_shared<Expr>(value);
+      e->ref.parts.push_back({f, {}});
+      fields.push_back({f, e});
+    }
+  }
+  if (fields.empty() && !(value.kind == ExprKind::Call && value.args.empty() &&
+                          value.namedArgs.empty())) {
+    throw ModelError(value.loc, "the value of a record component must be a record constructor "
+                                "call or another record (a record returned by a function is "
+                                "not supported here yet); give its fields as modifiers instead");
+  }
+  for (const auto& [field, e] : fields) {
+    if (mod.sub.count(field) && mod.sub[field].value) continue;  // r(a = 1) = R(...): a = 1 wins
+    Mod& m = mod.sub[field];
+    m.value = e;
+    m.scope = mod.scope;
+    m.loc = e->loc;
+    if (!mod.subLoc.count(field)) mod.subLoc[field] = e->loc;
+  }
+  mod.value = nullptr;
+}
+
 }  // namespace pneumo::flat::detail

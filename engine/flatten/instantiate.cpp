@@ -158,6 +158,8 @@ void Flattener::elaborateClass(Instance& inst, ClassDef* cls, Mod mod) {
         inst.loc,
         "'flow' applies to the variables of a connector, not to the connector '" + inst.name + "'");
   }
+  // A record's binding (Box p = Box(2, 3), or = another record) becomes one per field.
+  if (cls->restriction == lang::Restriction::Record && mod.value) recordBindingToFields(cls, mod);
   addElements(inst, cls, mod);
   // Every modifier must name an element.
   for (const auto& [name, m] : mod.sub) {

@@ -209,6 +209,9 @@ TEST(Functions, RecordsInAndOutAndRecordConstructors) {
   Real a = F.area(p);
   Real a2 = F.area(F.Square(5));
   Real a3 = F.area(F.Box(h = 4, w = time));
+  parameter F.Box p2 = F.Box(h = 4, w = 1) "a record binding: one parameter per field";
+  parameter F.Box p3 = p2;
+  Real a4 = F.area(p3);
   F.Box q;
   Real aq = F.area(q);
 equation
@@ -219,6 +222,7 @@ end M;
   TableSink t = run(*c, 1.0);
   EXPECT_EQ(t.last("a"), 6.0);
   EXPECT_EQ(t.last("a2"), 25.0);  // h defaults to w
+  EXPECT_EQ(t.last("a4"), 4.0);
   for (std::size_t i = 0; i < t.times().size(); ++i) {
     double tm = t.times()[i], k = 1 + tm;
     EXPECT_NEAR(t.column("a3")[i], 4 * tm, 1e-12);
