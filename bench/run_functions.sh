@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Cost of a user function in the residual: the same 50-state chain written once with a user
+# Cost of a user function in the residual: the same 200-state chain written once with a user
 # function (a regularised square-root flow law with a branch and a protected variable) and once
 # with the expression written out, simulated for 10 s; prints the median solve times and their
 # ratio (the target: at most 1.5). Builds nothing itself.
@@ -7,7 +7,7 @@
 # usage: bench/run_functions.sh [BUILD_DIR] [--repeats N] [--states N]
 #   BUILD_DIR     CMake build directory (default: build)
 #   --repeats N   runs per model, the median is reported (default: 5)
-#   --states N    states in the chain (default: 50)
+#   --states N    states in the chain (default: 200)
 # Environment: PNEUMO overrides the pneumo binary (default: BUILD_DIR/engine/cli/pneumo).
 # Exit status: 0 ok (whether or not the target is met), 1 a program is missing or failed.
 set -euo pipefail
@@ -17,7 +17,7 @@ root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 source "$root/bench/common.sh"
 build=build
 repeats=5
-states=50
+states=200
 die() {
   echo "run_functions.sh: $*" >&2
   exit 1
