@@ -541,8 +541,8 @@ void Flattener::recordBindingToFields(ClassDef* rec, Mod& mod) {
         fields.push_back({info.vars[info.inputs[i]].name, value.args[i]});
       for (const lang::NamedArg& na : value.namedArgs) {
         if (!info.find(na.name)) {
-          throw ModelError(na.value->loc, "record constructor '" + info.name +
-                                              "' has no input '" + na.name +
+          throw ModelError(na.value->loc, "record constructor '" + info.name + "' has no input '" +
+                                              na.name +
                                               "'; its inputs are: " + names(info, info.inputs));
         }
         fields.push_back({na.name, na.value});
@@ -559,11 +559,12 @@ void Flattener::recordBindingToFields(ClassDef* rec, Mod& mod) {
       fields.push_back({f, e});
     }
   }
-  if (fields.empty() && !(value.kind == ExprKind::Call && value.args.empty() &&
-                          value.namedArgs.empty())) {
-    throw ModelError(value.loc, "the value of a record component must be a record constructor "
-                                "call or another record (a record returned by a function is "
-                                "not supported here yet); give its fields as modifiers instead");
+  if (fields.empty() &&
+      !(value.kind == ExprKind::Call && value.args.empty() && value.namedArgs.empty())) {
+    throw ModelError(value.loc,
+                     "the value of a record component must be a record constructor "
+                     "call or another record (a record returned by a function is "
+                     "not supported here yet); give its fields as modifiers instead");
   }
   for (const auto& [field, e] : fields) {
     if (mod.sub.count(field) && mod.sub[field].value) continue;  // r(a = 1) = R(...): a = 1 wins
