@@ -268,6 +268,11 @@ void Flattener::addComponent(Instance& inst, ClassDef* cls, const lang::Componen
   child->loc = decl.loc;
   child->description = decl.description;
   child->variability = clause.variability;
+  // The prefix of a record component applies to its fields (parameter Box p: p.w is a parameter).
+  if (inst.cls && inst.cls->restriction == lang::Restriction::Record &&
+      inst.variability > child->variability) {
+    child->variability = inst.variability;
+  }
   child->causality = clause.causality;
   child->connector = clause.connector;
   child->typeName = clause.typeName.str();

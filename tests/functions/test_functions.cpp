@@ -223,6 +223,11 @@ end M;
   EXPECT_EQ(t.last("a"), 6.0);
   EXPECT_EQ(t.last("a2"), 25.0);  // h defaults to w
   EXPECT_EQ(t.last("a4"), 4.0);
+  // The prefix of a record component applies to its fields: p2.w is a parameter (--set-able).
+  const flat::Model& flat = c->model.flat;
+  ASSERT_GE(flat.find("p2.w"), 0);
+  EXPECT_EQ(flat.variables[flat.find("p2.w")].variability, lang::Variability::Parameter);
+  EXPECT_EQ(flat.variables[flat.find("p.h")].variability, lang::Variability::Parameter);
   for (std::size_t i = 0; i < t.times().size(); ++i) {
     double tm = t.times()[i], k = 1 + tm;
     EXPECT_NEAR(t.column("a3")[i], 4 * tm, 1e-12);
