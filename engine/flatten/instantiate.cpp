@@ -158,6 +158,8 @@ void Flattener::elaborateClass(Instance& inst, ClassDef* cls, Mod mod) {
         inst.loc,
         "'flow' applies to the variables of a connector, not to the connector '" + inst.name + "'");
   }
+  // A record's binding (Box p = Box(2, 3), or = another record) becomes one per field.
+  if (cls->restriction == lang::Restriction::Record && mod.value) recordBindingToFields(cls, mod);
   addElements(inst, cls, mod);
   // Every modifier must name an element.
   for (const auto& [name, m] : mod.sub) {
@@ -229,6 +231,8 @@ void Flattener::addElements(Instance& inst, ClassDef* cls, const Mod& mod) {
   }
   for (const EquationPtr& eq : cls->equations) inst.equations.push_back({eq, cls});
   for (const EquationPtr& eq : cls->initialEquations) inst.initialEquations.push_back({eq, cls});
+  for (const auto& body : cls->algorithms) inst.algorithms.push_back({&body, cls});
+  for (const auto& body : cls->initialAlgorithms) inst.initialAlgorithms.push_back({&body, cls});
   if (!cls->constraints.empty() && cls->restriction == lang::Restriction::Optimization &&
       &inst == &root_) {
     for (const EquationPtr& eq : cls->constraints) constraints_.push_back({eq, cls});
@@ -264,6 +268,11 @@ void Flattener::addComponent(Instance& inst, ClassDef* cls, const lang::Componen
   child->loc = decl.loc;
   child->description = decl.description;
   child->variability = clause.variability;
+  // The prefix of a record component applies to its fields (parameter Box p: p.w is a parameter).
+  if (inst.cls && inst.cls->restriction == lang::Restriction::Record &&
+      inst.variability > child->variability) {
+    child->variability = inst.variability;
+  }
   child->causality = clause.causality;
   child->connector = clause.connector;
   child->typeName = clause.typeName.str();
