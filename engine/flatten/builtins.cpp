@@ -352,6 +352,17 @@ Value Flattener::tableCall(const Expr& e, Scope scope, const std::string& builti
 
 // The variable under pre(), edge() or change(): a plain reference to a variable.
 std::size_t Flattener::preVariable(const Expr& arg, Scope scope) {
+  // An element of an array argument (pre(x) of an array, element by element).
+  if (const Value* bound = arg.kind == ExprKind::Ref ? boundName(arg.ref) : nullptr) {
+    const sym::Node& n = model_.graph.node(bound->ex);
+    if (n.op == Op::Symbol && isVarSymbol(n.symbol) && !isDerSymbol(n.symbol)) {
+      const Variable& v = model_.variables[varOfSymbol(n.symbol)];
+      if (v.variability != lang::Variability::Parameter &&
+          v.variability != lang::Variability::Constant)
+        return varOfSymbol(n.symbol);
+    }
+    throw ModelError(arg.loc, "pre(), edge() and change() take variables, e.g. pre(n)");
+  }
   std::size_t consumed = 0;
   Instance* inst = arg.kind == ExprKind::Ref ? resolveInstance(arg.ref, scope, &consumed) : nullptr;
   if (!inst || !inst->isBuiltin) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <numeric>
 
+#include "engine/flatten/arrays.h"
 #include "engine/flatten/flattener.h"
 
 namespace pneumo::flat::detail {
@@ -19,23 +20,25 @@ void Flattener::connectorLeaves(Instance& c, const std::string& prefix,
   }
 }
 
-Instance* Flattener::connectorOf(const ComponentRef& ref, Scope scope, bool* outside) {
-  std::size_t consumed = 0;
-  Instance* inst = resolveInstance(ref, scope, &consumed);
-  if (!inst) {
+// The connectors a connect() argument names: one, or the elements of an array of connectors.
+InstanceArray Flattener::connectorOf(const ComponentRef& ref, Scope scope, bool* outside) {
+  InstanceArray found = resolveArrayRef(ref, scope);
+  if (found.elems.empty() && found.dims.empty()) {
     throw ModelError(ref.loc,
                      "unknown connector '" + ref.str() +
                          "' in connect(); components here are: " + scope.inst->childNames());
   }
-  if (!inst->isConnector) {
-    throw ModelError(ref.loc,
-                     "'" + ref.str() + "' is not a connector (" +
-                         (inst->isBuiltin ? std::string(typeWord(inst->builtin)) : inst->typeName) +
-                         "); connect() joins connectors such as port_a or flange");
+  for (Instance* inst : found.elems) {
+    if (!inst->isConnector) {
+      throw ModelError(
+          ref.loc, "'" + ref.str() + "' is not a connector (" +
+                       (inst->isBuiltin ? std::string(typeWord(inst->builtin)) : inst->typeName) +
+                       "); connect() joins connectors such as port_a or flange");
+    }
   }
   Instance* first = scope.inst->find(ref.parts[0].name);
   *outside = first->isConnector;
-  return inst;
+  return found;
 }
 
 std::size_t Flattener::findSet(std::size_t k) {
@@ -53,10 +56,33 @@ void Flattener::generateConnections() {
   std::vector<bool> inSet(n, false);
   std::vector<SourceLoc> setLoc(n);
   std::vector<std::string> setOrigin(n);
+  // Each connect() joins one pair of connectors, or arrays of them element by element.
+  struct Joined {
+    Instance *a, *b;
+    bool outA, outB;
+    const PendingConnect* pc;
+  };
+  std::vector<Joined> joined;
   for (const PendingConnect& pc : connects_) {
     bool outA = false, outB = false;
-    Instance* a = connectorOf(pc.a, pc.scope, &outA);
-    Instance* b = connectorOf(pc.b, pc.scope, &outB);
+    // The for-iterators around the connect() give its subscripts.
+    bindings_ = pc.bindings;
+    InstanceArray arrayA = connectorOf(pc.a, pc.scope, &outA);
+    InstanceArray arrayB = connectorOf(pc.b, pc.scope, &outB);
+    bindings_.clear();
+    if (arrayA.dims != arrayB.dims) {
+      throw ModelError(pc.loc, "dimension mismatch in connect(" + pc.a.str() + ", " + pc.b.str() +
+                                   "): '" + pc.a.str() + "' is " + sizeText(arrayA.dims) +
+                                   " and '" + pc.b.str() + "' " + sizeText(arrayB.dims));
+    }
+    for (std::size_t k = 0; k < arrayA.elems.size(); ++k)
+      joined.push_back({arrayA.elems[k], arrayB.elems[k], outA, outB, &pc});
+  }
+  for (const Joined& join : joined) {
+    const PendingConnect& pc = *join.pc;
+    bool outA = join.outA, outB = join.outB;
+    Instance* a = join.a;
+    Instance* b = join.b;
     if (a == b) throw ModelError(pc.loc, "connect() joins '" + pc.a.str() + "' to itself");
     std::vector<std::pair<std::string, Instance*>> la, lb;
     connectorLeaves(*a, "", la);

@@ -34,6 +34,10 @@ void Flattener::addEquation(const lang::Equation& eq, Scope scope, std::vector<E
                             bool initial) {
   switch (eq.kind) {
     case EquationKind::Simple: {
+      if (mayBeArray(*eq.lhs, scope) || (eq.rhs && mayBeArray(*eq.rhs, scope))) {
+        addArrayEquation(eq, scope, out);
+        return;
+      }
       Value l = translate(*eq.lhs, scope);
       if (!eq.rhs) throw ModelError(eq.loc, "expected '=' in the equation");
       Value r = translate(*eq.rhs, scope);
@@ -50,13 +54,14 @@ void Flattener::addEquation(const lang::Equation& eq, Scope scope, std::vector<E
     case EquationKind::Connect:
       if (initial)
         throw ModelError(eq.loc, "connect() is not allowed in an initial equation section");
-      connects_.push_back({eq.a, eq.b, scope, eq.loc});
+      connects_.push_back({eq.a, eq.b, scope, eq.loc, bindings_});
       return;
     case EquationKind::If:
       addIfEquation(eq, scope, out, initial);
       return;
     case EquationKind::For:
-      throw ModelError(eq.loc, "for-equations are not supported yet (they arrive with arrays)");
+      addForEquation(eq, scope, out, initial);
+      return;
     case EquationKind::When:
       if (initial) throw ModelError(eq.loc, "a when-equation cannot be an initial equation");
       if (&out != &model_.equations)
@@ -96,17 +101,21 @@ void Flattener::addWhen(const lang::Equation& eq, Scope scope) {
       parts.push_back(eq.conditions[i].get());
     }
     for (const Expr* p : parts) {
-      Value c = translate(*p, scope);
-      requireType(c, BaseType::Boolean, p->loc, "a when-condition");
-      branch.conditions.push_back(c.ex);
+      // A condition that is an array (sample(0, {0.1, 0.2}), x > {1, 2}) fires by any element.
+      for (const Value& c : translateArray(*p, scope).elems) {
+        requireType(c, BaseType::Boolean, p->loc, "a when-condition");
+        branch.conditions.push_back(c.ex);
+      }
     }
     std::set<int> assigned;
-    for (const EquationPtr& inner : eq.branches[i]) {
-      branch.actions.push_back(whenAction(*inner, scope));
+    std::vector<WhenAction> actions;
+    for (const EquationPtr& inner : eq.branches[i]) whenActions(*inner, scope, actions);
+    for (std::size_t k = 0; k < actions.size(); ++k) {
+      branch.actions.push_back(actions[k]);
       const WhenAction& a = branch.actions.back();
       if (a.kind == WhenAction::Kind::Assign && !assigned.insert(a.var).second) {
-        throw ModelError(inner->loc, "'" + model_.variables[a.var].name +
-                                         "' is assigned twice in this when-branch");
+        throw ModelError(
+            a.loc, "'" + model_.variables[a.var].name + "' is assigned twice in this when-branch");
       }
     }
     // Every branch must assign the same variables (Modelica's rule for elsewhen).

@@ -2,6 +2,7 @@
 // class constants) and evaluation of structural parameters.
 #include <functional>
 
+#include "engine/flatten/arrays.h"
 #include "engine/flatten/flattener.h"
 
 namespace pneumo::flat::detail {
@@ -65,6 +66,11 @@ double Flattener::evaluateStructural(Ex e, const SourceLoc& loc, const std::stri
 
 Value Flattener::translate(const Expr& e, Scope scope) {
   sym::Graph& g = model_.graph;
+  // Operators and calls over arrays (x*y, sum(x), x[2:3]*k) go through the array rules.
+  if ((e.kind == ExprKind::Call || e.kind == ExprKind::Binary || e.kind == ExprKind::Unary ||
+       e.kind == ExprKind::If) &&
+      mayBeArray(e, scope))
+    return translateScalar(e, scope, "this expression");
   switch (e.kind) {
     case ExprKind::Number:
       return {g.constant(e.number), e.isInteger ? BaseType::Integer : BaseType::Real, ""};
@@ -119,9 +125,12 @@ Value Flattener::translate(const Expr& e, Scope scope) {
     }
     case ExprKind::Array:
     case ExprKind::Range:
+    case ExprKind::Matrix:
     case ExprKind::Colon:
-      throw ModelError(e.loc, "arrays are not supported yet in expressions");
+      return translateScalar(e, scope, "this expression");
     case ExprKind::End:
+      if (!endSizes_.empty())
+        return {g.constant(static_cast<double>(endSizes_.back())), BaseType::Integer, ""};
       throw ModelError(e.loc, "'end' is only meaningful inside array subscripts");
   }
   throw ModelError(e.loc, "unsupported expression");
@@ -196,6 +205,16 @@ Value Flattener::translateBinary(const Expr& e, Scope scope) {
       return relation(Op::Eq);
     case BinaryOp::Ne:
       return relation(Op::Ne);
+    case BinaryOp::ElemAdd:
+      return arith(Op::Add);
+    case BinaryOp::ElemSub:
+      return arith(Op::Sub);
+    case BinaryOp::ElemMul:
+      return arith(Op::Mul);
+    case BinaryOp::ElemDiv:
+      return arith(Op::Div);
+    case BinaryOp::ElemPow:
+      return arith(Op::Pow);
     case BinaryOp::And:
     case BinaryOp::Or:
       requireType(a, BaseType::Boolean, e.args[0]->loc,
@@ -226,10 +245,19 @@ Instance* Flattener::resolveInstance(const ComponentRef& ref, Scope scope, std::
   if (!scope.inst || ref.global) return nullptr;
   Instance* cur = scope.inst->find(ref.parts[0].name);
   if (!cur) return nullptr;
-  for (std::size_t i = 0; i < ref.parts.size(); ++i) {
-    if (!ref.parts[i].subscripts.empty()) {
-      throw ModelError(ref.loc, "array subscripts are not supported yet ('" + ref.str() + "')");
+  auto element = [&]() -> Instance* {
+    // Through arrays: one element, chosen by constant subscripts.
+    InstanceArray ia = resolveArrayRef(ref, scope);
+    if (!ia.dims.empty() || ia.elems.size() != 1) {
+      throw ModelError(ref.loc, "'" + ref.str() + "' is an array of " + sizeText(ia.dims) +
+                                    " where one scalar is expected; choose an element, e.g. " +
+                                    ref.parts.back().name + "[1]");
     }
+    *consumed = ref.parts.size();
+    return ia.elems[0];
+  };
+  for (std::size_t i = 0; i < ref.parts.size(); ++i) {
+    if (!ref.parts[i].subscripts.empty() || cur->isArray) return element();
     if (i > 0) {
       Instance* next = cur->find(ref.parts[i].name);
       if (!next) {
@@ -241,6 +269,7 @@ Instance* Flattener::resolveInstance(const ComponentRef& ref, Scope scope, std::
                                       "'; its elements are: " + cur->childNames());
       }
       cur = next;
+      if (cur->isArray) return element();
     }
     *consumed = i + 1;
   }
@@ -248,6 +277,7 @@ Instance* Flattener::resolveInstance(const ComponentRef& ref, Scope scope, std::
 }
 
 Value Flattener::translateRef(const ComponentRef& ref, Scope scope) {
+  if (const Value* bound = boundName(ref)) return *bound;
   if (ref.parts.size() == 1 && ref.parts[0].name == "time" && !ref.global) {
     return {model_.graph.symbol(kTimeSymbol), BaseType::Real, ""};
   }

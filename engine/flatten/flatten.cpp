@@ -28,6 +28,7 @@ Model Flattener::run() {
   root_.loc = topClass_->loc;
   elaborateClass(root_, topClass_, Mod{});
   createVariables(root_);
+  markDimensionParameters();
   translateAttributes();
   collectEquations(root_);
   generateConnections();

@@ -48,6 +48,12 @@ struct Mod {
   Scope scope;
   SourceLoc loc;
   bool final = false;
+  // Written with 'each': the whole value goes to every element of an array component.
+  bool each = false;
+  // Element of the value this modification gives (1-based indices into its leading
+  // dimensions), set when an array's modifier is split over its elements (arrays.cpp).
+  std::vector<int> pick;
+  std::vector<int> pickDims;  // the sizes of those dimensions
   std::map<std::string, Mod> sub;
   std::map<std::string, SourceLoc> subLoc;
 };
@@ -74,6 +80,9 @@ struct Instance {
   std::string description;
   std::vector<std::pair<EquationPtr, ClassDef*>> equations, initialEquations;
   int var = -1;
+  // An array component: its elements (named x[1], x[2,1], ...) are the children, row-major.
+  bool isArray = false;
+  std::vector<int> dims;
 
   Instance* find(const std::string& n) const {
     auto it = byName.find(n);
@@ -97,10 +106,31 @@ inline const char* typeWord(BaseType t) { return baseTypeName(t); }
 
 inline bool isNumeric(BaseType t) { return t == BaseType::Real || t == BaseType::Integer; }
 
+// A name bound to a value while translating: a for-iterator, or an element of an array
+// operand handed to a scalar rule (arrays.cpp).
+struct Binding {
+  std::string name;
+  Value value;
+};
+
+// An array value: dims (empty for a scalar) and its elements, row-major.
+struct ArrayValue {
+  std::vector<int> dims;
+  std::vector<Value> elems;
+  bool scalar() const { return dims.empty(); }
+};
+
+// Instances named by a reference with slices: dims of the selection and the instances.
+struct InstanceArray {
+  std::vector<int> dims;
+  std::vector<Instance*> elems;
+};
+
 struct PendingConnect {
   ComponentRef a, b;
   Scope scope;
   SourceLoc loc;
+  std::vector<Binding> bindings;  // the for-iterators around the connect()
 };
 
 class Flattener {
@@ -165,6 +195,9 @@ class Flattener {
   void addEquation(const lang::Equation& eq, Scope scope, std::vector<Equation>& out, bool initial);
   void addWhen(const lang::Equation& eq, Scope scope);
   WhenAction whenAction(const lang::Equation& eq, Scope scope);
+  // The actions of one statement of a when-branch: arrays assigned element by element,
+  // for-loops unrolled (arrays.cpp).
+  void whenActions(const lang::Equation& eq, Scope scope, std::vector<WhenAction>& out);
   void addAssertion(const Expr& call, Scope scope);
   void addIfEquation(const lang::Equation& eq, Scope scope, std::vector<Equation>& out,
                      bool initial);
@@ -172,7 +205,7 @@ class Flattener {
   // --- Connections (connections.cpp): connection sets, potential and flow equations
   void connectorLeaves(Instance& c, const std::string& prefix,
                        std::vector<std::pair<std::string, Instance*>>& out);
-  Instance* connectorOf(const ComponentRef& ref, Scope scope, bool* outside);
+  InstanceArray connectorOf(const ComponentRef& ref, Scope scope, bool* outside);
   std::size_t findSet(std::size_t k);
   void generateConnections();
 
@@ -183,6 +216,37 @@ class Flattener {
   void addOutsideStreamEquations();
   std::size_t flowOfStream(std::size_t v);
   void resolveInStreams();
+
+  // --- Arrays (arrays.cpp, array_builtins.cpp): dimensions, subscripts, array expressions,
+  // array equations and for-equations, all scalarised here
+  double instantiationValue(const Expr& e, Scope scope, const std::string& what, int depth = 0);
+  std::vector<int> declaredDims(const lang::ComponentClause& clause,
+                                const lang::ComponentDecl& decl, Scope scope);
+  void addArrayComponent(Instance& inst, ClassDef* cls, const lang::ComponentClause& clause,
+                         const lang::ComponentDecl& decl, const Mod& effective,
+                         std::vector<int> dims);
+  void markDimensionParameters();
+  const Value* boundName(const ComponentRef& ref) const;
+  bool mayBeArray(const Expr& e, Scope scope);
+  InstanceArray resolveArrayRef(const ComponentRef& ref, Scope scope);
+  std::vector<int> subscriptIndices(const Expr& s, int size, Scope scope, bool* sliced,
+                                    const std::string& what);
+  ArrayValue translateArray(const Expr& e, Scope scope);
+  ArrayValue translateArrayBinary(const Expr& e, Scope scope);
+  ArrayValue translateArrayCall(const Expr& e, Scope scope);
+  ArrayValue translateConstructor(const Expr& e, Scope scope);
+  ArrayValue translateMatrix(const Expr& e, Scope scope);
+  ArrayValue applyElementwise(const Expr& e, Scope scope);
+  std::vector<Value> rangeValues(const Expr& range, Scope scope, const std::string& what);
+  template <typename F>
+  void forEachIteration(const std::vector<lang::ForIterator>& its, std::size_t k, Scope scope,
+                        F body);
+  Value translateScalar(const Expr& e, Scope scope, const std::string& what);
+  Value modValue(const Mod& m, const std::string& what);
+  void addArrayEquation(const lang::Equation& eq, Scope scope, std::vector<Equation>& out);
+  void addForEquation(const lang::Equation& eq, Scope scope, std::vector<Equation>& out,
+                      bool initial);
+  std::string arrayWhere(Scope scope) const;
 
   // --- Optimization problems (optimica.cpp): objective, constraints, free parameters
   std::optional<Value> pointValue(const Expr& e, Scope scope);
@@ -228,6 +292,13 @@ class Flattener {
   };
   std::vector<OutsideStream> outsideStreams_;
   std::map<std::string, std::uint32_t> tableIds_;
+  // Names bound while translating (for-iterators, elements of array operands), innermost last.
+  std::vector<Binding> bindings_;
+  // Sizes of the dimensions whose subscripts are being read, for 'end'.
+  std::vector<int> endSizes_;
+  // Parameters that gave an array dimension (structural once variables exist).
+  std::vector<Instance*> dimensionParams_;
+  int placeholderCount_ = 0;
 };
 
 }  // namespace pneumo::flat::detail

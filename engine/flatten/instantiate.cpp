@@ -17,6 +17,9 @@ Mod merge(const Mod& outer, const Mod& inner) {
     result.value = outer.value;
     result.scope = outer.scope;
     result.loc = outer.loc;
+    result.pick = outer.pick;
+    result.pickDims = outer.pickDims;
+    result.each = outer.each;
   }
   for (const auto& [name, m] : outer.sub) {
     auto it = result.sub.find(name);
@@ -40,10 +43,12 @@ Mod toMod(const lang::Modification& m, Scope scope) {
     // a.b.c = v becomes nested single-element modifiers.
     Mod leaf = toMod(*arg.mod, scope);
     leaf.final = arg.final;
+    leaf.each = arg.each;
     if (!leaf.value && leaf.sub.empty()) leaf.loc = arg.loc;
     for (std::size_t i = arg.path.size(); i-- > 1;) {
       Mod wrap;
       wrap.scope = scope;
+      wrap.each = arg.each;
       wrap.loc = arg.loc;
       wrap.sub[arg.path[i]] = leaf;
       wrap.subLoc[arg.path[i]] = arg.loc;
@@ -248,10 +253,6 @@ void Flattener::addComponent(Instance& inst, ClassDef* cls, const lang::Componen
                          (inst.path.empty() ? model_.name : inst.path) + "'",
                      {{existing->loc, "first declared here"}});
   }
-  if (!clause.dims.empty() || !decl.dims.empty()) {
-    throw ModelError(decl.loc, "array declarations are not supported yet: declare '" + decl.name +
-                                   "' as scalars");
-  }
   if (decl.condition) {
     throw ModelError(decl.condition->loc,
                      "conditional components ('if' in a declaration) are not supported");
@@ -276,6 +277,12 @@ void Flattener::addComponent(Instance& inst, ClassDef* cls, const lang::Componen
     throw ModelError(mod.subLoc.at(decl.name),
                      "'" + decl.name + "' is declared final and cannot be modified",
                      {{decl.loc, "declared here"}});
+  }
+  if (!clause.dims.empty() || !decl.dims.empty()) {
+    // An array component: its elements are instantiated one by one (arrays.cpp).
+    addArrayComponent(inst, cls, clause, decl, effective,
+                      declaredDims(clause, decl, Scope{&inst, cls}));
+    return;
   }
   bool builtin = false;
   BaseType type = BaseType::Real;

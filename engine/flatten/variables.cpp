@@ -41,8 +41,13 @@ void Flattener::createVariables(Instance& inst) {
       v.loc = child->loc;
       v.description = child->description;
       // An input of the top-level model (or of its connectors) is known from outside.
-      bool top = child->parent == &root_ ||
-                 (child->parent->isConnector && child->parent->parent == &root_);
+      // (Array nodes are transparent: the elements of u[3] belong to u's parent.)
+      auto up = [](const Instance* i) {
+        const Instance* p = i->parent;
+        return p && p->isArray ? p->parent : p;
+      };
+      const Instance* owner = up(child.get());
+      bool top = owner == &root_ || (owner->isConnector && up(owner) == &root_);
       v.topLevelInput = top && child->causality == lang::Causality::Input;
       if (v.type == BaseType::String && v.variability != lang::Variability::Parameter &&
           v.variability != lang::Variability::Constant) {
@@ -74,12 +79,19 @@ void Flattener::translateAttributes() {
     for (const auto& [name, m] : mod.sub) {
       if (!m.value) continue;
       if (name == "unit" || name == "displayUnit" || name == "quantity") {
-        if (m.value->kind != ExprKind::String) {
+        const Expr* text = m.value.get();
+        // unit = {"m", "s"} split over an array: the element's string.
+        for (std::size_t d = 0; d < m.pick.size() && text->kind == ExprKind::Array; ++d) {
+          std::size_t k = static_cast<std::size_t>(m.pick[d]) - 1;
+          if (k >= text->args.size()) break;
+          text = text->args[k].get();
+        }
+        if (text->kind != ExprKind::String) {
           throw ModelError(m.value->loc,
                            "attribute '" + name + "' must be a string, e.g. " + name + " = \"Pa\"");
         }
-        if (name == "unit") v.unit = m.value->text;
-        if (name == "displayUnit") v.displayUnit = m.value->text;
+        if (name == "unit") v.unit = text->text;
+        if (name == "displayUnit") v.displayUnit = text->text;
         continue;
       }
       if (name == "stateSelect") {
@@ -87,7 +99,7 @@ void Flattener::translateAttributes() {
         continue;
       }
       if (name == "unbounded") continue;
-      Value val = translate(*m.value, m.scope);
+      Value val = modValue(m, "attribute '" + name + "' of '" + v.name + "'");
       if (name == "fixed") {
         if (val.type != BaseType::Boolean)
           throw ModelError(m.value->loc, "attribute 'fixed' must be true or false");
@@ -147,7 +159,7 @@ Value Flattener::bindingValue(Instance& leaf) {
     throw ModelError(leaf.mod.loc, "the value of '" + leaf.path + "' depends on itself");
   }
   bindingInProgress_.insert(leaf.var);
-  Value val = translate(*leaf.mod.value, leaf.mod.scope);
+  Value val = modValue(leaf.mod, "'" + leaf.path + "'");
   checkAssignable(leaf, val, leaf.mod.value->loc);
   bindingInProgress_.erase(leaf.var);
   bindingCache_[leaf.var] = val;

@@ -28,14 +28,55 @@ struct ComponentRef {
   std::string str() const;
 };
 
-enum class ExprKind { Number, String, Bool, Ref, Call, Unary, Binary, If, Array, Range, Colon, End };
+enum class ExprKind {
+  Number,
+  String,
+  Bool,
+  Ref,
+  Call,
+  Unary,
+  Binary,
+  If,
+  Array,
+  Range,
+  Colon,
+  End,
+  Matrix  // [a, b; c, d]: rows of horizontally concatenated elements
+};
 
 enum class UnaryOp { Neg, Plus, Not };
-enum class BinaryOp { Add, Sub, Mul, Div, Pow, Lt, Le, Gt, Ge, Eq, Ne, And, Or };
+enum class BinaryOp {
+  Add,
+  Sub,
+  Mul,
+  Div,
+  Pow,
+  Lt,
+  Le,
+  Gt,
+  Ge,
+  Eq,
+  Ne,
+  And,
+  Or,
+  // Element-wise .+ .- .* ./ .^ (on scalars the same as + - * / ^).
+  ElemAdd,
+  ElemSub,
+  ElemMul,
+  ElemDiv,
+  ElemPow
+};
 
 struct NamedArg {
   std::string name;
   ExprPtr value;
+};
+
+// One iterator of a comprehension or reduction: name in range.
+struct ForIterator {
+  std::string name;
+  ExprPtr range;
+  SourceLoc loc;
 };
 
 struct Expr {
@@ -56,6 +97,10 @@ struct Expr {
   // If: conditions[i] selects values[i]; values has one more entry (else).
   std::vector<ExprPtr> conditions;
   std::vector<ExprPtr> values;
+  // Array: {expr for i in r, ...} (a comprehension); Call: sum(expr for i in r) (a reduction).
+  std::vector<ForIterator> iterators;
+  // Matrix: the rows of [a, b; c, d], each a list of elements.
+  std::vector<std::vector<ExprPtr>> rows;
   // Height of the tree below and including this node (the parser limits it).
   std::uint32_t depth = 1;
 };

@@ -125,17 +125,29 @@ ExprPtr Parser::arithmetic() {
       BinaryOp op = peek().kind == Tok::Plus ? BinaryOp::Add : BinaryOp::Sub;
       SourceLoc loc = next().loc;
       e = makeBinary(op, e, term(), loc);
-    } else if (peek().kind == Tok::ElemOp) {
-      elementwise();
+    } else if (peek().kind == Tok::ElemOp && (peek().text == ".+" || peek().text == ".-")) {
+      BinaryOp op = peek().text == ".+" ? BinaryOp::ElemAdd : BinaryOp::ElemSub;
+      SourceLoc loc = next().loc;
+      e = makeBinary(op, e, term(), loc);
     } else {
       return e;
     }
   }
 }
 
-[[noreturn]] void Parser::elementwise() {
-  unsupported(peek().loc, "the element-wise operator '" + peek().text + "'",
-              "use scalar operators");
+std::vector<ForIterator> Parser::forIterators() {
+  std::vector<ForIterator> its;
+  do {
+    ForIterator it;
+    it.loc = peek().loc;
+    it.name = ident("as the iterator");
+    if (!isKeyword("in"))
+      unsupported(peek().loc, "an iterator without 'in range'", "write 'for i in 1:n'");
+    next();
+    it.range = expression();
+    its.push_back(std::move(it));
+  } while (accept(Tok::Comma));
+  return its;
 }
 
 ExprPtr Parser::term() {
@@ -145,8 +157,10 @@ ExprPtr Parser::term() {
       BinaryOp op = peek().kind == Tok::Star ? BinaryOp::Mul : BinaryOp::Div;
       SourceLoc loc = next().loc;
       e = makeBinary(op, e, factor(), loc);
-    } else if (peek().kind == Tok::ElemOp) {
-      elementwise();
+    } else if (peek().kind == Tok::ElemOp && (peek().text == ".*" || peek().text == "./")) {
+      BinaryOp op = peek().text == ".*" ? BinaryOp::ElemMul : BinaryOp::ElemDiv;
+      SourceLoc loc = next().loc;
+      e = makeBinary(op, e, factor(), loc);
     } else {
       return e;
     }
@@ -155,11 +169,12 @@ ExprPtr Parser::term() {
 
 ExprPtr Parser::factor() {
   ExprPtr e = primary();
-  if (peek().kind == Tok::Caret) {
+  if (peek().kind == Tok::Caret || (peek().kind == Tok::ElemOp && peek().text == ".^")) {
+    BinaryOp op = peek().kind == Tok::Caret ? BinaryOp::Pow : BinaryOp::ElemPow;
     SourceLoc loc = next().loc;
     // Modelica's '^' is not associative: a^b^c is a syntax error.
-    e = makeBinary(BinaryOp::Pow, e, primary(), loc);
-    if (peek().kind == Tok::Caret)
+    e = makeBinary(op, e, primary(), loc);
+    if (peek().kind == Tok::Caret || (peek().kind == Tok::ElemOp && peek().text == ".^"))
       fail(peek().loc, "'a^b^c' is ambiguous in Modelica: add parentheses");
   }
   return e;
@@ -193,23 +208,26 @@ ExprPtr Parser::primary() {
       next();
       e->kind = ExprKind::Array;
       if (peek().kind != Tok::RBrace) {
-        do {
-          e->args.push_back(expression());
-          if (isKeyword("for")) unsupported(peek().loc, "an array comprehension", "");
-        } while (accept(Tok::Comma));
+        e->args.push_back(expression());
+        if (acceptKeyword("for")) {
+          e->iterators = forIterators();
+        } else {
+          while (accept(Tok::Comma)) e->args.push_back(expression());
+        }
       }
       expect(Tok::RBrace, "to close the array");
       return measured(std::move(e));
     }
     case Tok::LBracket: {
       next();
-      e->kind = ExprKind::Array;
+      e->kind = ExprKind::Matrix;
       do {
-        e->args.push_back(expression());
-        if (peek().kind == Tok::Semicolon)
-          unsupported(peek().loc, "matrix constructors '[a, b; c, d]'", "");
-      } while (accept(Tok::Comma));
-      expect(Tok::RBracket, "to close the array");
+        e->rows.emplace_back();
+        do {
+          e->rows.back().push_back(expression());
+        } while (accept(Tok::Comma));
+      } while (accept(Tok::Semicolon));
+      expect(Tok::RBracket, "to close the matrix");
       return measured(std::move(e));
     }
     case Tok::Keyword:
@@ -282,8 +300,12 @@ void Parser::callArguments(Expr& call) {
         if (!call.namedArgs.empty())
           fail(peek().loc, "positional arguments must come before named ones");
         call.args.push_back(expression());
-        if (isKeyword("for"))
-          unsupported(peek().loc, "a reduction or comprehension 'f(x for x in ...)'", "");
+        if (acceptKeyword("for")) {
+          if (call.args.size() != 1)
+            fail(call.args.back()->loc, "a reduction 'f(expr for i in r)' takes one expression");
+          call.iterators = forIterators();
+          break;
+        }
       }
     } while (accept(Tok::Comma));
   }

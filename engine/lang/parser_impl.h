@@ -100,6 +100,10 @@ class Parser {
     for (const NamedArg& a : e->namedArgs) visit(a.value);
     for (const ExprPtr& c : e->conditions) visit(c);
     for (const ExprPtr& v : e->values) visit(v);
+    for (const ForIterator& it : e->iterators) visit(it.range);
+    for (const auto& row : e->rows) {
+      for (const ExprPtr& x : row) visit(x);
+    }
     for (const RefPart& part : e->ref.parts) {
       for (const ExprPtr& sub : part.subscripts) visit(sub);
     }
@@ -246,7 +250,8 @@ class Parser {
   ExprPtr logicalFactor();
   ExprPtr relation();
   ExprPtr arithmetic();
-  [[noreturn]] void elementwise();
+  // The iterators after 'for' in a comprehension or reduction: i in r, j in s.
+  std::vector<ForIterator> forIterators();
   ExprPtr term();
   ExprPtr factor();
   ExprPtr primary();

@@ -1008,8 +1008,29 @@ SimulationResult simulate(const structure::CompiledModel& model, const Simulatio
   } else {
     std::vector<std::string> all;
     for (const flat::Variable& v : fm.variables) all.push_back(v.name);
+    // Without subscripts: x[1], x[2] (and seg[1].p, seg[2].p for seg.p).
+    auto arrayElements = [&](const std::string& name) {
+      std::vector<int> found;
+      for (std::size_t v = 0; v < fm.variables.size(); ++v) {
+        const std::string& n = fm.variables[v].name;
+        std::string plain;
+        for (std::size_t i = 0; i < n.size(); ++i) {
+          if (n[i] == '[') i = n.find(']', i);
+          else plain += n[i];
+          if (i == std::string::npos) break;
+        }
+        bool whole = n.size() > name.size() && n.compare(0, name.size(), name) == 0 && n[name.size()] == '[';
+        if (plain != n && (plain == name || whole)) found.push_back(static_cast<int>(v));
+      }
+      return found;
+    };
     for (const std::string& name : options.vars) {
       int var = fm.find(name);
+      if (var < 0 && name.find('[') == std::string::npos) {
+        std::vector<int> elements = arrayElements(name);
+        columns.insert(columns.end(), elements.begin(), elements.end());
+        if (!elements.empty()) continue;
+      }
       if (var < 0) {
         std::string near = closestNames(all, name);
         throw ModelError({}, "--vars: the model has no variable '" + name + "'" + (near.empty() ? "" : "; did you mean: " + near + "?"));

@@ -264,28 +264,6 @@ end M;
               8, 5, "cannot be nested in an if-equation");
 }
 
-TEST(Unsupported, ForEquation) {
-  expectError(R"mo(model M
-  Real x;
-equation
-  for i in 1:3 loop
-    der(x) = i;
-  end for;
-end M;
-)mo",
-              4, 3, "for-equations are not supported yet");
-}
-
-TEST(Unsupported, ArrayDeclaration) {
-  expectError(R"mo(model M
-  Real x[3];
-equation
-  der(x) = 1;
-end M;
-)mo",
-              2, 8, "array declarations are not supported yet");
-}
-
 TEST(Unsupported, UserFunctionCall) {
   expectError(R"mo(package P
   function f
@@ -331,16 +309,6 @@ model M
 end M;
 )mo",
               8, 21, "inStream() takes a stream variable of a connector");
-}
-
-TEST(Unsupported, ElementwiseOperator) {
-  expectError(R"mo(model M
-  Real x;
-equation
-  der(x) = x .* 2;
-end M;
-)mo",
-              4, 14, "the element-wise operator '.*' is not supported");
 }
 
 // --- Names, classes and modifiers ---------------------------------------------

@@ -65,6 +65,16 @@ const char* binaryName(BinaryOp op) {
       return "and";
     case BinaryOp::Or:
       return "or";
+    case BinaryOp::ElemAdd:
+      return ".+";
+    case BinaryOp::ElemSub:
+      return ".-";
+    case BinaryOp::ElemMul:
+      return ".*";
+    case BinaryOp::ElemDiv:
+      return "./";
+    case BinaryOp::ElemPow:
+      return ".^";
   }
   return "?";
 }
@@ -93,6 +103,7 @@ std::string show(const Expr& e) {
         s += a.name + "=" + show(*a.value);
         first = false;
       }
+      for (const ForIterator& it : e.iterators) s += " for " + it.name + " in " + show(*it.range);
       return s + ")";
     }
     case ExprKind::Unary: {
@@ -120,7 +131,19 @@ std::string show(const Expr& e) {
         if (i) s += ", ";
         s += show(*e.args[i]);
       }
+      for (const ForIterator& it : e.iterators) s += " for " + it.name + " in " + show(*it.range);
       return s + "}";
+    }
+    case ExprKind::Matrix: {
+      std::string s = "[";
+      for (std::size_t r = 0; r < e.rows.size(); ++r) {
+        if (r) s += "; ";
+        for (std::size_t i = 0; i < e.rows[r].size(); ++i) {
+          if (i) s += ", ";
+          s += show(*e.rows[r][i]);
+        }
+      }
+      return s + "]";
     }
     case ExprKind::Range: {
       std::string s = "(:";
@@ -283,6 +306,20 @@ TEST(ParserExpr, Ranges) {
   EXPECT_EQ(expr("1:n"), "(: 1 n)");
   EXPECT_EQ(expr("1:2:n + 1"), "(: 1 2 (+ n 1))");
   EXPECT_EQ(expr("a or b : c"), "(: (or a b) c)");
+}
+
+TEST(ParserExpr, ElementwiseOperatorsShareTheLevelsOfTheirScalarTwins) {
+  EXPECT_EQ(expr("a .+ b .* c"), "(.+ a (.* b c))");
+  EXPECT_EQ(expr("a ./ b - c"), "(- (./ a b) c)");
+  EXPECT_EQ(expr("-a .^ 2"), "(neg (.^ a 2))");
+}
+
+TEST(ParserExpr, ComprehensionsReductionsAndMatrices) {
+  EXPECT_EQ(expr("{i^2 for i in 1:n}"), "{(^ i 2) for i in (: 1 n)}");
+  EXPECT_EQ(expr("{i - j for i in 1:2, j in 1:3}"), "{(- i j) for i in (: 1 2) for j in (: 1 3)}");
+  EXPECT_EQ(expr("sum(x[i] for i in 1:3)"), "sum(x[i] for i in (: 1 3))");
+  EXPECT_EQ(expr("[1, 2; 3, 4]"), "[1, 2; 3, 4]");
+  EXPECT_EQ(expr("[x; y]"), "[x; y]");
 }
 
 TEST(ParserExpr, TrailingTokensAreRejected) {
