@@ -2,8 +2,8 @@
 # Arrays against scalars: the 50-volume chain written with arrays of components and a
 # for-equation of connect() (bench/models/gen_array_chain.sh --arrays) against the same chain
 # written out in scalars, both run by the same pneumo binary. Prints the medians of
-# parse_to_ready_ms (reading, flattening, compiling) and of the solve time (simulate_ms minus
-# write_ms), with the ratios arrays / scalars, and checks that the two CSVs hold the same rows
+# parse_to_ready_ms (reading, flattening, compiling), of the solve time (simulate_ms minus
+# write_ms) and of the whole process's CPU time, with the ratios arrays / scalars, and checks that the two CSVs hold the same rows
 # bit for bit. Builds nothing itself.
 #
 # usage: bench/run_arrays.sh [BUILD_DIR] [--repeats N] [--volumes N]
@@ -49,26 +49,36 @@ gen=$root/bench/models/gen_array_chain.sh
 "$gen" "$volumes" --arrays >"$work/ArrayChain.mo"
 "$gen" "$volumes" >"$work/ScalarChain.mo"
 
-# One run of a model; appends its parse_to_ready_ms and solve time to the named arrays.
+# One run of a model; appends its parse_to_ready_ms, solve time and the process's CPU time
+# (user + system, ms: steadier than wall times on a loaded machine) to the named arrays.
 run_once() {
-  local model=$1 out=$2 line
-  local -n ready_list=$3 solve_list=$4
-  "$pneumo" simulate "$work/$model.mo" -o "$work/$out.csv" --stats >"$work/stdout.txt" \
-    2>"$work/stderr.txt" || die "pneumo simulate $model failed:
+  local model=$1 out=$2 line TIMEFORMAT='%3U %3S'
+  local -n ready_list=$3 solve_list=$4 cpu_list=$5
+  { time "$pneumo" simulate "$work/$model.mo" -o "$work/$out.csv" --stats >"$work/stdout.txt" \
+    2>"$work/stderr.txt"; } 2>"$work/time.txt" || die "pneumo simulate $model failed:
 $(cat "$work/stderr.txt")"
   line=$(grep '^stats:' "$work/stderr.txt") || die "no stats: line from $model"
   ready_list+=("$(field "$line" parse_to_ready_ms)")
   solve_list+=("$(solve_of "$line")")
+  cpu_list+=("$(awk 'END { print 1000 * ($1 + $2) }' "$work/time.txt")")
 }
 
 # The two models alternate, so a change of machine load affects both alike.
-scalar_ready_runs=() scalar_solve_runs=() array_ready_runs=() array_solve_runs=()
+scalar_ready_runs=() scalar_solve_runs=() scalar_cpu_runs=()
+array_ready_runs=() array_solve_runs=() array_cpu_runs=()
 for ((r = 0; r < repeats; r++)); do
-  run_once ScalarChain scalars scalar_ready_runs scalar_solve_runs
-  run_once ArrayChain arrays array_ready_runs array_solve_runs
+  # Which goes first alternates too.
+  if ((r % 2 == 0)); then
+    run_once ScalarChain scalars scalar_ready_runs scalar_solve_runs scalar_cpu_runs
+    run_once ArrayChain arrays array_ready_runs array_solve_runs array_cpu_runs
+  else
+    run_once ArrayChain arrays array_ready_runs array_solve_runs array_cpu_runs
+    run_once ScalarChain scalars scalar_ready_runs scalar_solve_runs scalar_cpu_runs
+  fi
 done
 scalar_ready=$(median "${scalar_ready_runs[@]}") scalar_solve=$(median "${scalar_solve_runs[@]}")
 array_ready=$(median "${array_ready_runs[@]}") array_solve=$(median "${array_solve_runs[@]}")
+scalar_cpu=$(median "${scalar_cpu_runs[@]}") array_cpu=$(median "${array_cpu_runs[@]}")
 
 # Same rows, bit for bit (the headers differ: volume_1.p against volume[1].p).
 if ! cmp -s <(tail -n +2 "$work/scalars.csv") <(tail -n +2 "$work/arrays.csv"); then
@@ -81,3 +91,5 @@ awk -v s="$scalar_ready" -v a="$array_ready" \
   'BEGIN { printf "%-22s %12.1f %12.1f %8.3f\n", "parse_to_ready_ms", s, a, a / s }'
 awk -v s="$scalar_solve" -v a="$array_solve" \
   'BEGIN { printf "%-22s %12.1f %12.1f %8.3f\n", "solve_ms", s, a, a / s }'
+awk -v s="$scalar_cpu" -v a="$array_cpu" \
+  'BEGIN { printf "%-22s %12.1f %12.1f %8.3f\n", "process_cpu_ms", s, a, a / s }'
