@@ -656,6 +656,33 @@ void Flattener::whenActions(const lang::Equation& eq, Scope scope, std::vector<W
     }
     return;
   }
+  if (eq.kind == EquationKind::Call && eq.lhs->ref.str() == "reinit" && eq.lhs->args.size() == 2 &&
+      eq.lhs->args[0]->kind == ExprKind::Ref && mayBeArray(*eq.lhs->args[0], scope)) {
+    // reinit(x, {..}) of an array: one reinit() per element.
+    const Expr& call = *eq.lhs;
+    InstanceArray target = resolveArrayRef(call.args[0]->ref, scope);
+    ++noEventDepth_;
+    ArrayValue value = translateArray(*call.args[1], scope);
+    --noEventDepth_;
+    if (target.dims != value.dims) {
+      throw ModelError(call.loc, "dimension mismatch in reinit(): '" + call.args[0]->ref.str() +
+                                     "' is " + sizeText(target.dims) + " and the value " +
+                                     sizeText(value.dims));
+    }
+    for (std::size_t k = 0; k < target.elems.size(); ++k) {
+      Instance* inst = target.elems[k];
+      if (!inst->isBuiltin || inst->builtin != BaseType::Real)
+        throw ModelError(call.args[0]->loc, "reinit() needs Real states as its first argument");
+      requireNumeric(value.elems[k], call.args[1]->loc, "reinit()");
+      WhenAction a;
+      a.kind = WhenAction::Kind::Reinit;
+      a.var = inst->var;
+      a.value = value.elems[k].ex;
+      a.loc = eq.loc;
+      out.push_back(a);
+    }
+    return;
+  }
   out.push_back(whenAction(eq, scope));
 }
 

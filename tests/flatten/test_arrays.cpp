@@ -427,6 +427,22 @@ end M;
   EXPECT_EQ(run->sink.last("k"), 5);
 }
 
+// reinit() of an array: der(x) = -x from {1, 1}; at t = 0.5 x becomes {2, 3}.
+TEST(ArrayEvents, ReinitOfAnArray) {
+  auto run = simulateText(R"(model M
+  Real x[2](each start = 1, each fixed = true);
+equation
+  der(x) = -x;
+  when time >= 0.5 then
+    reinit(x, {2, 3});
+  end when;
+end M;
+)",
+                          1.0, 0.25);
+  EXPECT_NEAR(run->sink.last("x[1]"), 2 * std::exp(-0.5), 1e-6);
+  EXPECT_NEAR(run->sink.last("x[2]"), 3 * std::exp(-0.5), 1e-6);
+}
+
 // ---------------------------------------------------------------- errors
 
 TEST(ArrayErrors, ConstantIndexOutOfRange) {
