@@ -1,6 +1,10 @@
 # shellcheck shell=bash
-# Helpers shared by the benchmark scripts (run_bench.sh, run_events_bench.sh, run_scaling.sh):
-# sourced, not run. bash + awk only.
+# Helpers shared by the benchmark drivers (bench/cases/*): sourced, not run. bash + awk, and
+# python3 for writing the JSON result (bench/lib/result_json.py).
+#
+# A driver's life: bench_init CASE TOPIC TITLE "$@" (common options; the rest in bench_args),
+# its own options from bench_args, bench_start BUILD_DIR, bench_dry_run "what it runs",
+# measurements reported with bench_row / bench_ratio / bench_note (or bench_skip), bench_finish.
 
 # Value of key=value in a line of "key=value" words.
 field() {
@@ -70,3 +74,103 @@ ratio() {
     if (a == "-" || b == "-" || b + 0 == 0) print "-"; else printf "%.3g\n", a / b
   }'
 }
+
+# Common options of every driver, handled here; the driver's own are left in bench_args:
+#   --out FILE   the JSON result (default: BUILD_DIR/bench-results/CASE.json)
+#   --quick      fewer repeats and smaller problems: a check that it runs, not figures to quote
+#   --dry-run    check the options and the programs, print what would run, measure nothing
+#   -h, --help   the comment block at the top of the driver
+bench_init() {
+  bench_case=$1 bench_topic=$2 bench_title=$3
+  shift 3
+  bench_argv=() bench_args=() bench_quick=0 bench_dry=0 bench_out=""
+  bench_started=$(date +%s)
+  while [[ $# -gt 0 ]]; do
+    case $1 in
+      --out) bench_out=${2:?--out needs a file}; shift ;;
+      --quick) bench_quick=1; bench_argv+=("$1") ;;
+      --dry-run) bench_dry=1 ;;
+      -h | --help)
+        awk 'NR > 1 && !/^#/ { exit } NR > 1 { sub(/^# ?/, ""); print }' "$0"
+        printf '\nCommon options: --out FILE (JSON result; default BUILD_DIR/bench-results/%s.json),\n' "$bench_case"
+        printf '  --quick (a short run), --dry-run (check and print the plan), -h/--help.\n'
+        exit 0
+        ;;
+      *) bench_args+=("$1") bench_argv+=("$1") ;;
+    esac
+    shift
+  done
+}
+
+# Opens the result of a run in BUILD_DIR: machine facts, date, command (without --out),
+# pneumo's commit.
+bench_start() {
+  local build=$1 root
+  root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+  [[ -n $bench_out ]] || bench_out=$build/bench-results/$bench_case.json
+  bench_records=$(mktemp "${TMPDIR:-/tmp}/pneumo-bench-$bench_case.XXXXXX")
+  local commit
+  commit=$(git -C "$root" rev-parse --short HEAD 2>/dev/null || echo unknown)
+  # Local changes to what the figures depend on (not the docs) mark the commit.
+  [[ -n $(git -C "$root" status --porcelain --untracked-files=no -- . ":!docs" ":!*.md" ":!bench/results" 2>/dev/null) ]] && commit+="+changes"
+  {
+    printf 'meta\tcase\t%s\nmeta\ttopic\t%s\nmeta\ttitle\t%s\n' "$bench_case" "$bench_topic" "$bench_title"
+    printf 'meta\tcommand\t%s\n' "bench/cases/$bench_case${bench_argv[*]:+ ${bench_argv[*]}}"
+    printf 'meta\tdate\t%s\n' "$(date -u '+%Y-%m-%d %H:%M UTC')"
+    printf 'meta\tquick\t%s\n' "$bench_quick"
+    printf 'meta\tcommit\t%s\n' "$commit"
+    printf 'meta\tmachine.nproc\t%s\n' "$(nproc)"
+    printf 'meta\tmachine.cpu\t%s\n' "$(awk -F': ' '/^model name/ { print $2; exit }' /proc/cpuinfo)"
+    printf 'meta\tmachine.nice\t%s\n' "$(nice)"
+    printf 'meta\tmachine.load_start\t%s\n' "$(cut -d' ' -f1 /proc/loadavg)"
+  } >"$bench_records"
+}
+
+# In --dry-run mode: prints the plan and ends the driver (status 0), measuring nothing.
+bench_dry_run() {
+  [[ $bench_dry -eq 1 ]] || return 0
+  printf '%s (dry run): %s\n' "$bench_case" "$*"
+  printf 'result would go to %s\n' "$bench_out"
+  rm -f "$bench_records"
+  exit 0
+}
+
+# A row of table TABLE: bench_row TABLE key=value ... (columns in this order; "-" is empty).
+bench_row() {
+  local table=$1 line
+  shift
+  line="row"$'\t'"$table"
+  for cell in "$@"; do line+=$'\t'"$cell"; done
+  printf '%s\n' "$line" >>"$bench_records"
+}
+
+# A ratio against the baseline run in the same driver: bench_ratio NAME VALUE BASELINE.
+bench_ratio() { printf 'ratio\t%s\t%s\t%s\n' "$1" "$2" "$3" >>"$bench_records"; }
+
+# A sentence printed under the case in docs/PERFORMANCE.md.
+bench_note() { printf 'note\t%s\n' "$*" >>"$bench_records"; }
+
+# Writes the JSON result (status ok, or the one given) and the case's section of the report.
+bench_finish() {
+  local status=${1:-ok} root
+  root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+  printf 'meta\tstatus\t%s\nmeta\tmachine.load_end\t%s\nmeta\telapsed_s\t%s\n' "$status" \
+    "$(cut -d' ' -f1 /proc/loadavg)" "$(($(date +%s) - bench_started))" >>"$bench_records"
+  mkdir -p "$(dirname "$bench_out")"
+  python3 "$root/bench/lib/result_json.py" "$bench_records" "$bench_out"
+  rm -f "$bench_records"
+  python3 "$root/tools/perf-report" --section "$bench_out" && echo || true
+  echo "wrote $bench_out" >&2
+}
+
+# Ends a driver whose program or peer is missing: the result says why, status 0.
+bench_skip() {
+  bench_note "skipped: $*"
+  echo "$bench_case: skipped: $*" >&2
+  if [[ $bench_dry -eq 1 ]]; then rm -f "$bench_records"; exit 0; fi
+  bench_finish skipped
+  exit 0
+}
+
+# The full run's value, or the quick one under --quick: repeats_for FULL QUICK.
+repeats_for() { if [[ $bench_quick -eq 1 ]]; then echo "$2"; else echo "$1"; fi; }

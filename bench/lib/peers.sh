@@ -1,17 +1,18 @@
-#!/usr/bin/env bash
-# Benchmarks pneumo against the tools a user would pick instead, in one run on one machine:
-# the same models written by hand for GNU Octave (ode15s, ode15i) and SciPy (solve_ivp with
-# BDF, Radau, LSODA), and the hand-written C++ IDA + KLU programs of bench/handwritten (as
-# written, with SUNDIALS' vector kernels, and as C++/IDA+KLU/pn-kern with pneumo's). Then
-# the cost growth of the volume chain for n = 1, 10, 100, 1000. Builds nothing itself.
-# Cases: tank, chain (four pneumo models: library, the same with a constant upstream temperature,
-# library with two-port volumes, flat), muscle
-# (examples/pneumatics/MuscleLift.mo) and knee (the open-loop rig models/KneeRig/KneeRigOpenLoop.mo).
+# shellcheck shell=bash
+# The peer comparison shared by bench/cases/peers-{tank,chain,muscle,knee,growth}: sourced by a
+# driver after bench_init, with peers_case set to the case. pneumo against the tools a user would
+# pick instead, in one run on one machine: the same models written by hand for GNU Octave
+# (ode15s, ode15i) and SciPy (solve_ivp with BDF, Radau, LSODA), and the hand-written C++ IDA +
+# KLU programs of bench/handwritten (as written, with SUNDIALS' vector kernels, and as
+# C++/IDA+KLU/pn-kern with pneumo's), each over a ladder of tolerances (work-precision), and
+# every tool's time at pneumo's accuracy by log-log interpolation of its ladder (equal accuracy).
+# The growth case: the cost growth of the volume chain for n = 1, 10, 100, 1000.
+# Builds nothing itself. A peer that is not installed is skipped, and the result says so.
 #
-# usage: bench/run_peers.sh [BUILD_DIR] [options]
+# Options (the drivers' --help lists those of their case):
 #   BUILD_DIR          CMake build directory with pneumo and bench_{tank,chain}_handwritten
 #                      (and bench_knee_openloop_handwritten for the knee)
-#   --repeats N        timed runs per tool, tolerance and case; medians (default: 3)
+#   --repeats N        timed runs per tool, tolerance and case; medians (default: 3; quick: 1)
 #   --rtols "R ..."    tolerance ladder of the tank and chain (default: 1e-3 .. 1e-9)
 #   --muscle-rtols "R ..."  ladder of the muscle rig (default: 1e-4 .. 1e-8)
 #   --muscle-repeats N timed runs of the peers on the muscle rig (default: 3; medians)
@@ -20,29 +21,31 @@
 #   --knee-stop S      simulated time of the knee rig (default: 5, the experiment's)
 #   --headline R       pneumo's tolerance for the equal-accuracy ratios (default: 1e-6)
 #   --chain-n N        volumes of the chain case (default: 50)
-#   --sizes "N ..."    chain sizes of the growth table (default: "1 10 100 1000")
-#   --growth-repeats N runs per size and tool in the growth table; medians (default: 3)
-#   --cases "C ..."    which of tank, chain, muscle, knee to run (default: all four)
-#   --no-growth        skip the growth table;  --no-accuracy  skip the comparison of the cases
+#   --sizes "N ..."    chain sizes of the growth case (default: "1 10 100 1000")
+#   --growth-repeats N runs per size and tool in the growth case; medians (default: 3)
 #   --install          apt-get install octave and python3-scipy when they are missing
 #   --keep             keep the working directory (models, CSVs, raw results)
 #   --compile          run pneumo with simulate --compile (native residual, Jacobian and root
 #                      functions; compiled once per model into the working directory's cache,
 #                      outside the timed simulation)
+# Quick mode: one repeat, ladders 1e-4 and 1e-6, the knee over 1 s, growth sizes 1 and 10.
 # Environment: PNEUMO (pneumo binary), PYTHON (default /usr/bin/python3, Debian's, which has
-# python3-scipy), OCTAVE (default octave-cli). A missing peer is skipped with a message.
+# python3-scipy), OCTAVE (default octave-cli).
 # Exit status: 0 ok, 1 a program is missing or failed, 3 a solution disagrees with the reference.
 set -euo pipefail
 
-root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-# field, median, ratio.
-source "$root/bench/common.sh"
 peers_dir=$root/bench/peers
 pneumo_flags=()
 build=build repeats=3 rtols="1e-3 1e-4 1e-5 1e-6 1e-7 1e-8 1e-9" headline=1e-6 chain_n=50
 muscle_rtols="1e-4 1e-5 1e-6 1e-7 1e-8" muscle_repeats=3
 knee_rtols="1e-4 1e-5 1e-6 1e-7 1e-8" knee_repeats=3 knee_stop=5
-sizes="1 10 100 1000" growth_repeats=3 cases="tank chain muscle knee" growth=1 accuracy=1 install=0 keep=0
+sizes="1 10 100 1000" growth_repeats=3 install=0 keep=0
+if [[ $bench_quick -eq 1 ]]; then
+  repeats=1 rtols="1e-4 1e-6" muscle_rtols="1e-4 1e-6" muscle_repeats=1 knee_rtols="1e-4 1e-6"
+  knee_repeats=1 knee_stop=1 sizes="1 10" growth_repeats=1
+fi
+# This driver's case: one of tank, chain, muscle and knee (work-precision), or growth.
+if [[ $peers_case == growth ]]; then cases="" growth=1 accuracy=0; else cases=$peers_case growth=0 accuracy=1; fi
 python=${PYTHON:-/usr/bin/python3}
 octave=${OCTAVE:-octave-cli}
 # atol per unit of nominal is rtol/100 on every side (pneumo scales it by each nominal).
@@ -53,9 +56,10 @@ atol_factor=1e-2
 ref_rtol=1e-12 muscle_ref_rtol=1e-10 knee_ref_rtol=1e-10 knee_hw_check_rtol=1e-9
 
 die() {
-  echo "run_peers.sh: $*" >&2
+  echo "$bench_case: $*" >&2
   exit 1
 }
+set -- "${bench_args[@]}"
 while [[ $# -gt 0 ]]; do
   case $1 in
     --repeats) repeats=${2:?--repeats needs a value}; shift ;;
@@ -69,13 +73,9 @@ while [[ $# -gt 0 ]]; do
     --chain-n) chain_n=${2:?--chain-n needs a value}; shift ;;
     --sizes) sizes=${2:?--sizes needs a value}; shift ;;
     --growth-repeats) growth_repeats=${2:?--growth-repeats needs a value}; shift ;;
-    --cases) cases=${2:?--cases needs a value}; shift ;;
-    --no-growth) growth=0 ;;
-    --no-accuracy) accuracy=0 ;;
     --install) install=1 ;;
     --keep) keep=1 ;;
     --compile) pneumo_flags=(--compile) ;;
-    -h | --help) awk 'NR >= 8 && NR <= 32 { sub(/^# ?/, ""); print }' "$0"; exit 0 ;;
     -*) die "unknown option '$1' (see --help)" ;;
     *) build=$1 ;;
   esac
@@ -98,6 +98,7 @@ for c in $cases; do
 done
 [[ -d $build ]] || die "build directory '$build' does not exist"
 build=$(cd "$build" && pwd)
+bench_start "$build"
 
 # Programs under test.
 pneumo=${PNEUMO:-$build/engine/cli/pneumo}
@@ -130,15 +131,18 @@ if have_scipy; then
   peers+=(scipy/BDF scipy/Radau scipy/LSODA)
   scipy_version=$("$python" -c 'import scipy; print(scipy.__version__)')
 else
-  echo "SKIP SciPy: '$python' cannot import scipy (apt-get install python3-scipy, or run with --install)"
+  bench_note "SciPy skipped: '$python' cannot import scipy (apt-get install python3-scipy, or run with --install)."
+  echo "SKIP SciPy: '$python' cannot import scipy" >&2
 fi
 if have_octave; then
   peers+=(octave/ode15s octave/ode15i)
   octave_version=$("$octave" --version | awk 'NR == 1 { print $NF }')
 else
-  echo "SKIP Octave: '$octave' not found (apt-get install octave, or run with --install)"
+  bench_note "Octave skipped: '$octave' not found (apt-get install octave, or run with --install)."
+  echo "SKIP Octave: '$octave' not found" >&2
 fi
 
+bench_dry_run "${cases:-growth}: pneumo, the hand-written C++${peers[*]:+ and ${peers[*]}}; $repeats repeat(s)"
 work=$(mktemp -d "${TMPDIR:-/tmp}/pneumo-peers.XXXXXX")
 # simulate --compile keeps its shared objects here.
 export PNEUMO_CACHE=$work/cache
@@ -162,7 +166,7 @@ error_of() {
   local line
   line=$(awk -f "$peers_dir/max_error.awk" "$1" "$2")
   if [[ $line == n/a* ]]; then
-    echo "run_peers.sh: $2: $line" >&2
+    echo "$bench_case: $2: $line" >&2
     echo nan
   else
     awk '{ print $1 }' <<<"$line"
@@ -344,7 +348,7 @@ time_peers() {
   for peer in "${peers[@]}"; do
     prefix=$work/${name}_${peer/\//_}
     peer_run "$peer" "$@" "$ladder" "$reps" "$prefix" >"$prefix.log" ||
-      { echo "run_peers.sh: $peer failed on $name" >&2; status=1; continue; }
+      { echo "$bench_case: $peer failed on $name" >&2; bench_note "$peer failed on $name."; status=1; continue; }
     walls=() cpus=()
     for ((k = 0; k < reps; k++)); do
       : >"$work/usage"
@@ -377,7 +381,7 @@ accuracy_case() {
   # Reference cross-check: pneumo at rtol 1e-10 against the hand-written C++ at 1e-12.
   pneumo_run "$work/$name.mo" "$(column_names "${c[1]}" "${c[7]}")" "${c[6]}" "$interval" 1e-10 \
     "$work/${name}_pn_tight.csv" "$work/usage" >/dev/null
-  echo "$name: reference = hand-written C++ at rtol $ref_rtol; pneumo at rtol 1e-10 differs from it by $(error_of "$ref" "$work/${name}_pn_tight.csv")"
+  bench_note "Reference: the hand-written C++ at rtol $ref_rtol; pneumo at rtol 1e-10 differs from it by $(error_of "$ref" "$work/${name}_pn_tight.csv")."
   local rtol
   for rtol in $rtols; do
     time_native "${c[@]}" "$rtol" "$ref"
@@ -394,7 +398,7 @@ muscle_case() {
     peer_run scipy/Radau muscle "$muscle_ref_rtol" 1 "$work/muscle_radau_ref" >/dev/null
     check="SciPy Radau at rtol $muscle_ref_rtol differs from it by $(error_of "$ref" "$work/muscle_radau_ref_$muscle_ref_rtol.csv")"
   fi
-  echo "muscle: reference = pneumo at rtol $muscle_ref_rtol; $check"
+  bench_note "Reference: pneumo at rtol $muscle_ref_rtol; $check."
   for rtol in $muscle_rtols; do
     sims=() walls=() cpus=() readies=()
     out=$work/muscle_pneumo_$rtol.csv
@@ -427,7 +431,7 @@ knee_case() {
     peer_run scipy/Radau knee "$knee_ref_rtol" 1 "$work/knee_radau_ref" >/dev/null
     check+="; SciPy Radau at rtol $knee_ref_rtol by $(error_of "$ref" "$work/knee_radau_ref_$knee_ref_rtol.csv")"
   fi
-  echo "knee: reference = pneumo at rtol $knee_ref_rtol, 0..$knee_stop s; $check"
+  bench_note "Reference: pneumo at rtol $knee_ref_rtol, 0..$knee_stop s; $check."
   for rtol in $knee_rtols; do
     sims=() walls=() cpus=() readies=() setups=()
     out=$work/knee_pneumo_$rtol.csv
@@ -479,15 +483,14 @@ time_at_error() {
     }' "$results"
 }
 
-# Equal-accuracy ratios of every other tool of a case against pneumo run BASE.
+# Equal-accuracy rows of every other tool of a case against pneumo run BASE (table
+# "equal accuracy with BASE"); with a fourth argument also the summary ratios.
 equal_accuracy() {
-  local name=$1 base=$2 line ms scpu err wall cpu
+  local name=$1 base=$2 summary=${3:-} line ms scpu err wall cpu
   line=$(awk -v name="$name" -v b="$base" -v r="$headline" '$1 == name && $2 == b && $3 == r' "$results")
   [[ -n $line ]] || return 0
   read -r _ _ _ ms scpu wall cpu err _ <<<"$line"
-  echo
-  echo "== $name: at equal accuracy with $base at rtol $headline (error $err; solve $ms ms wall, $scpu ms CPU; whole process $wall ms wall, $cpu ms CPU)"
-  printf '%-20s %10s %8s %10s %8s %12s %8s  %s\n' tool solve_ms ratio solve_cpu ratio process_cpu ratio "(ratio = tool / $base)"
+  local table="at equal accuracy with $base at rtol $headline (error $err; solve $ms ms, $scpu ms CPU; whole process $cpu ms CPU); ratio = tool / $base"
   local tool at atc note w c tools
   read -r -a tools <<<"$(awk -v name="$name" '$1 == name && !seen[$2]++ { printf "%s ", $2 }' "$results")"
   for tool in "${tools[@]}"; do
@@ -497,40 +500,41 @@ equal_accuracy() {
     case ${at[1]} in
       "<") note="its loosest run is already more accurate: an upper bound" ;;
       ">") note="never that accurate on the ladder: its most accurate run" ;;
-      *) note="" ;;
+      *) note="-" ;;
     esac
     read -r w c <<<"$(awk -v name="$name" -v t="$tool" -v r="$headline" '$1 == name && $2 == t && $3 == r { print $6, $7 }' "$results")"
-    printf '%-20s %10s %8s %10s %8s %12s %8s  %s\n' "$tool" "${at[0]}" "$(ratio "${at[0]}" "$ms")" \
-      "${atc[0]}" "$(ratio "${atc[0]}" "$scpu")" "${c:--}" "$(ratio "${c:--}" "$cpu")" "$note"
+    bench_row "$table" "tool=$tool" "solve_ms=${at[0]}" "ratio=$(ratio "${at[0]}" "$ms")" \
+      "solve_cpu_ms=${atc[0]}" "cpu_ratio=$(ratio "${atc[0]}" "$scpu")" "process_cpu_ms=${c:--}" \
+      "process_ratio=$(ratio "${c:--}" "$cpu")" "note=$note"
+    [[ -n $summary ]] && bench_ratio "$name: $tool / $base at equal accuracy (solve)" "$(ratio "${at[0]}" "$ms")" "$base at rtol $headline"
   done
+  return 0
 }
 
 report_case() {
   local name=$1
-  echo
-  echo "== $name: work-precision (error: largest |x - x_ref| / max|x_ref| over all rows and columns)"
-  printf '%-20s %-6s %10s %10s %10s %10s %10s  %s\n' tool rtol solve_ms solve_cpu process_ms process_cpu error notes
-  awk -v name="$name" '$1 == name {
-    extra = ""; for (i = 9; i <= NF; i++) extra = extra " " $i
-    printf "%-15s %-6s %10.3f %10s %10s %10s %10s %s\n", $2, $3, $4, $5, $6, $7, $8, extra }' "$results"
-  echo "(solve: measured inside the tool, without writing the CSV text: the peers write it after their timing, pneumo and the C++ report it as write_ms and it is subtracted;"
-  echo " solve_cpu for pneumo and the C++: whole process minus a run stopped after one output interval; process: the whole process, CSV included)"
-  equal_accuracy "$name" pneumo
+  while read -r -a f; do
+    local cells=("tool=${f[1]}" "rtol=${f[2]}" "solve_ms=${f[3]}" "solve_cpu_ms=${f[4]}" "process_ms=${f[5]}"
+      "process_cpu_ms=${f[6]}" "error=${f[7]}")
+    bench_row "work-precision" "${cells[@]}" "${f[@]:8}"
+  done < <(awk -v name="$name" '$1 == name' "$results")
+  bench_note "Work-precision: error = largest |x - x_ref| / max|x_ref| over all rows and columns; solve: measured inside the tool without writing the CSV text (the peers write it after their timing, pneumo and the C++ report it as write_ms and it is subtracted); solve_cpu for pneumo and the C++: whole process minus a run stopped after one output interval; process: the whole process, CSV included. atol = rtol/100 x nominal on every side."
+  bench_note "Equal accuracy: each tool's solve time at the error of the base at rtol $headline, by log-log interpolation of its ladder; ratio above 1: the tool takes longer than pneumo."
+  equal_accuracy "$name" pneumo summary
   equal_accuracy "$name" pneumo-flat
-  equal_accuracy "$name" pneumo-T0
+  equal_accuracy "$name" pneumo-T0 summary
   equal_accuracy "$name" pneumo-2port
   # Every solution must be close to the reference (loose tolerances included).
   local bad
   bad=$(awk -v name="$name" '$1 == name && ($8 == "nan" || $8 > 2e-2) { print $2 " " $3 }' "$results")
   if [[ -n $bad ]]; then
     echo "WARNING: $name: these runs disagree with the reference by more than 2e-2: $bad" >&2
+    bench_note "DISAGREEMENT: these runs differ from the reference by more than 2e-2: $bad"
     status=3
   fi
 }
 
-echo "run_peers.sh: $(date -u '+%Y-%m-%d %H:%M UTC'), $(uname -n), $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg)"
-echo "pneumo: $pneumo ($("$pneumo" --version 2>&1 | head -1)); SciPy ${scipy_version:-absent}; Octave ${octave_version:-absent}"
-echo "tolerances: atol = rtol/100 x nominal on every side; tank/chain output every $interval s, muscle every 2e-3 s, knee every $knee_interval s"
+bench_note "Tools: pneumo $("$pneumo" --version 2>&1 | head -1); SciPy ${scipy_version:-absent}; Octave ${octave_version:-absent}. Output every $interval s (tank, chain), 2e-3 s (muscle), $knee_interval s (knee)."
 
 if [[ $accuracy -eq 1 ]]; then
   names=()
@@ -575,22 +579,20 @@ column_medians() {
 }
 mb() { awk -v k="$1" 'BEGIN { if (k == "") print "-"; else printf "%.1f", k / 1024 }'; }
 # One table of a pneumo model's growth from growth.txt, a row per size: pneumo_growth_table
-# READY SIM STEPS DAE RSS CPU EQS HW, the 1-based fields of those columns; EQS (the flat
+# TABLE READY SIM STEPS DAE RSS CPU EQS HW, the 1-based fields of those columns; EQS (the flat
 # equation count) and HW (hand-written simulate time, for sim/hw) are 0 to leave the column out.
 pneumo_growth_table() {
-  local ready=$1 sim=$2 steps=$3 dae=$4 rss=$5 cpu=$6 eqs=$7 hw=$8
+  local table=$1 ready=$2 sim=$3 steps=$4 dae=$5 rss=$6 cpu=$7 eqs=$8 hw=$9
   local -a names=(n) widths=(6) cells f prev=()
   [[ $eqs -gt 0 ]] && names+=(flat_eqs) widths+=(8)
-  names+=(DAE ready_ms exp sim_ms exp steps us/step/n cpu_ms exp peak_MB) widths+=(6 10 6 10 6 7 9 10 6 8)
+  names+=(DAE ready_ms ready_exp sim_ms sim_exp steps us/step/n cpu_ms cpu_exp peak_MB) widths+=(6 10 6 10 6 7 9 10 6 8)
   [[ $hw -gt 0 ]] && names+=(sim/hw) widths+=(8)
-  # Right-aligned cells in the widths above, one space apart.
+  # One row of the table: the cells under the names.
   print_cells() {
-    local i line=""
-    for ((i = 0; i < ${#widths[@]}; i++)); do line+=$(printf ' %*s' "${widths[i]}" "${cells[i]}"); done
-    echo "${line:1}"
+    local i row=()
+    for ((i = 0; i < ${#names[@]}; i++)); do row+=("${names[i]}=${cells[i]}"); done
+    bench_row "$table" "${row[@]}"
   }
-  cells=("${names[@]}")
-  print_cells
   while read -r -a f; do
     local n=${f[0]} r=${f[ready - 1]} t=${f[sim - 1]} st=${f[steps - 1]} c=${f[cpu - 1]}
     cells=("$n")
@@ -640,25 +642,25 @@ if [[ $growth -eq 1 ]]; then
   done
   interval=1e-3 rss_timer=()
 
-  echo
-  echo "== growth: chain of n volumes, 0..2 s, rtol 1e-6, atol 1e-8 x nominal, output every 1e-2 s (all n pressures)"
-  echo "-- pneumo, library model (components/Pneumo, gen_chain.sh); compile = parse_to_ready"
-  pneumo_growth_table 3 4 5 6 7 17 2 0
-  echo "-- pneumo, library model with two-port volumes (gen_chain.sh --two-port: Chambers.VolumeTwoPort, no three-way connections)"
-  pneumo_growth_table 19 20 21 24 23 22 0 12
-  echo "-- the same equations: pneumo on the flat model (gen_flat_chain.sh), hand-written C++, SciPy BDF and Octave ode15s (solve only)"
-  printf '%6s %10s %6s %10s %6s %7s %9s %6s %8s | %9s %7s %8s %7s | %10s %10s\n' n flat_ready exp flat_sim exp steps cpu_ms exp peak_MB \
-    hw_sim_ms steps peak_MB flat/hw scipy_BDF oct_ode15s
+  pneumo_growth_table "pneumo, library model (gen_chain.sh)" 3 4 5 6 7 17 2 0
+  pneumo_growth_table "pneumo, two-port volumes (gen_chain.sh --two-port)" 19 20 21 24 23 22 0 12
   prev=()
   while read -r n _ _ _ _ _ _ fr fs fst frss hs hst hrss py oc _ fc _; do
-    printf '%6s %10s %6s %10s %6s %7s %9s %6s %8s | %9s %7s %8s %7s | %10s %10s\n' "$n" "$fr" \
-      "$(exponent "${prev[0]:-}" "${prev[1]:-}" "$n" "$fr")" "$fs" \
-      "$(exponent "${prev[0]:-}" "${prev[2]:-}" "$n" "$fs")" "$fst" \
-      "$fc" "$(exponent "${prev[0]:-}" "${prev[3]:-}" "$n" "$fc")" "$(mb "$frss")" \
-      "$hs" "$hst" "$(mb "$hrss")" "$(ratio "$fs" "$hs")" "$py" "$oc"
+    bench_row "the same equations: pneumo on the flat model, hand-written C++, SciPy BDF, Octave ode15s" \
+      "n=$n" "flat_ready_ms=$fr" "ready_exp=$(exponent "${prev[0]:-}" "${prev[1]:-}" "$n" "$fr")" "flat_sim_ms=$fs" \
+      "sim_exp=$(exponent "${prev[0]:-}" "${prev[2]:-}" "$n" "$fs")" "steps=$fst" "cpu_ms=$fc" \
+      "cpu_exp=$(exponent "${prev[0]:-}" "${prev[3]:-}" "$n" "$fc")" "peak_MB=$(mb "$frss")" \
+      "hw_sim_ms=$hs" "hw_steps=$hst" "hw_peak_MB=$(mb "$hrss")" "flat/hw=$(ratio "$fs" "$hs")" \
+      "scipy_BDF_ms=$py" "octave_ode15s_ms=$oc"
     prev=("$n" "$fr" "$fs" "$fc")
   done <"$growth_file"
-  echo "exp: local exponent from the previous n (1 = linear); us/step/n: simulate time per IDA step per volume;"
-  echo "cpu_ms: user + system CPU time of the whole pneumo process (parse, compile, simulate), steadier than wall time on a loaded machine."
+  read -r n _ _ _ _ _ _ _ fs _ _ hs _ <<<"$(tail -1 "$growth_file")"
+  bench_ratio "flat chain of $n: pneumo / hand-written simulate" "$(ratio "$fs" "$hs")" "hand-written C++"
+  bench_note "Chain of n volumes, 0..2 s, rtol 1e-6, atol 1e-8 x nominal, output every 1e-2 s (all n pressures); medians of $growth_repeats runs. ready_ms: parse_to_ready; exp: local exponent from the previous n (1 = linear); us/step/n: simulate time per IDA step per volume; cpu_ms: user + system CPU time of the whole pneumo process (parse, compile, simulate), steadier than wall time on a loaded machine; sim/hw: against the hand-written C++ of the flat equations."
 fi
+case $status in
+  0) bench_finish ;;
+  3) bench_finish disagree ;;
+  *) bench_finish failed ;;
+esac
 exit $status
