@@ -1,4 +1,4 @@
-// The knee controller of bench/models/KneeController.mo written by hand (bench/run_codegen.sh):
+// The knee controller of bench/models/KneeController.mo written by hand (bench/cases/codegen-step):
 // the offset-sine reference, EPSMC sampled every 1 ms step (Pneumo.Control.SampledEPSMC) and
 // the antagonistic allocation (Pneumo.Control.AntagonisticAllocation), in
 // knee_epsmc_handwritten.h; timed per step like step_timing.cpp with the same synthetic

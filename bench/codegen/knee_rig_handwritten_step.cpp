@@ -1,5 +1,5 @@
 // The knee rig under EPSMC of models/KneeRig/KneeRigEPSMC.mo written by hand as a fixed-step
-// program (bench/run_codegen.sh): the plant's equations of bench/handwritten/
+// program (bench/cases/codegen-step): the plant's equations of bench/handwritten/
 // knee_openloop_handwritten.cpp (two MPYE-5 spools, four ISO 6358 valve paths, two isothermal
 // DMSP-20 muscles, two end fittings on elastic cables, the shank) as an ODE of 12 states with its
 // analytic Jacobian, the spool commands from the allocation's inner pressure loops (continuous in

@@ -1,4 +1,4 @@
-// Step timing shared by the codegen benchmark programs (bench/run_codegen.sh): every period timed
+// Step timing shared by the codegen benchmark programs (bench/cases/codegen-step): every period timed
 // on its own with steady_clock (median and maximum; the timer's overhead is in each figure), then
 // further periods in blocks of kBlock (the median block's time per period: the timer's overhead
 // spread over the block, the figure the ratios use).

@@ -1,4 +1,4 @@
-// Times step() of a generated model (bench/run_codegen.sh): one period = set the device inputs,
+// Times step() of a generated model (bench/cases/codegen-step): one period = set the device inputs,
 // step(), read the outputs (the work of the hand-written steps), timed as step_clock.h says.
 // usage: timing [STEPS] [SUBSTEPS] [--variables] [--record NAME FILE]
 //   --variables     also read every variable in each period (variables(), as the rig's loop does

@@ -1,5 +1,5 @@
 /* The part of models/KneeRig/KneeRigEPSMC.mo that runs on the rig's computer, as a model of
-   its own for bench/run_codegen.sh: the offset-sine reference, the EPSMC controller sampled
+   its own for bench/cases/codegen-step: the offset-sine reference, the EPSMC controller sampled
    at 1 kHz (with its model-based torque computed from the measured angle and velocity, as
    the rig's controller must), and the antagonistic allocation to the two valves. The device
    channels: angle, angular velocity and the two pressures in; the two valve voltages out. */

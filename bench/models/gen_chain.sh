@@ -5,7 +5,7 @@
 # usage: gen_chain.sh N [--C v] [--b v] [--m v] [--pr-lam v] [--V v] [--p-start v]
 #                       [--p-supply v] [--p-exhaust v] [--stop v] [--interval v] [--rtol v]
 #                       [--stream-temperature true|false] [--two-port]
-# The defaults match bench_chain_handwritten; run_bench.sh passes every value explicitly.
+# The defaults match bench_chain_handwritten; bench/cases/engine-core passes every value explicitly.
 # --stream-temperature false gives the orifices useStreamTemperature = false (upstream
 # temperature the constant T = T0 instead of the mixed stream enthalpy); the default, true,
 # keeps the library default.

@@ -4,7 +4,7 @@
 #
 # usage: gen_tank.sh [--C v] [--b v] [--m v] [--pr-lam v] [--V v] [--p0 v] [--p-ambient v]
 #                    [--stop v] [--interval v] [--rtol v]
-# The defaults match bench_tank_handwritten; run_bench.sh passes every value explicitly.
+# The defaults match bench_tank_handwritten; bench/cases/engine-core passes every value explicitly.
 set -euo pipefail
 
 usage() {

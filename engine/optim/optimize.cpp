@@ -418,8 +418,8 @@ OptimizeResult optimize(const Problem& problem, const OptimizeOptions& given) {
   // The adaptive barrier update copes better with the stiff, nonconvex pneumatic problems.
   app->Options()->SetStringValue("mu_strategy", "adaptive");
   // MUMPS's permuting scaling (maximum-transversal, ICNTL(6)) costs more than it saves on the
-  // collocation KKT systems: the knee flexion at 200 intervals took 206 ms per iteration with
-  // it and 68 ms without (same iterations and objective; bench/run_optim.sh).
+  // collocation KKT systems, with the same iterations and objective without it (bench/cases/
+  // optimisation times the default; --ipopt mumps_permuting_scaling=7 restores Ipopt's).
   app->Options()->SetIntegerValue("mumps_permuting_scaling", 0);
   for (const auto& [name, value] : options.ipopt) setIpoptOption(*app, name, value);
   if (app->Initialize() != Ipopt::Solve_Succeeded)

@@ -15,7 +15,7 @@
  *   friction and cable damping take the energy out. The cable never pushes:
  *   its tension is never negative. The tension peaks near 1.8 kN at the
  *   impacts, so the load cell at the anchor (0 to 300 N, the seed's TJL-1)
- *   saturates, as PNEUMATICS.md warns.
+ *   saturates, as docs/physics.md (Mechanics of the rig) warns.
  *
  * Equations (theta = knee angle, T = cable tension):
  *   J theta'' = r T - m g l_com sin(theta) - d theta'

@@ -180,7 +180,7 @@ TEST(Shank, ParametersFollowWintersTable) {
   EXPECT_NEAR(loaded->parameter("shank.l_com"), w.lCom(), 1e-12);
   EXPECT_NEAR(loaded->parameter("shank.J"), w.J(), 1e-12);
   EXPECT_NEAR(loaded->parameter("shank.J"), 0.484597312, 1e-9);
-  // Gravity torque of the horizontal shank: about 12 N.m (PNEUMATICS.md, load-cell remark).
+  // Gravity torque of the horizontal shank: about 12 N.m (docs/physics.md, Mechanics of the rig).
   EXPECT_NEAR(loaded->parameter("shank.mgl"), w.m() * w.lCom() * kG, 1e-12);
   EXPECT_NEAR(loaded->parameter("shank.mgl"), 12.039044, 1e-6);
   // The radius of gyration about the knee agrees with the one about the centre of mass

@@ -667,7 +667,7 @@ TEST(PneuMuscle, IsometricForceMatchesTonduLopez) {
     EXPECT_NEAR(table.last("m" + std::to_string(i) + ".p"), 101325 + points[i].pGauge, 1e-6);
   }
   report("muscle isometric force vs Tondu-Lopez, 20 points, max |F - F_ref| / 1500 N", worst);
-  // The fit of PNEUMATICS.md: 1500 N at eps = 0 and 6 bar gauge, zero force at 25 %
+  // The fit of docs/physics.md (Muscle force models): 1500 N at eps = 0 and 6 bar gauge, zero force at 25 %
   double F0 = kPi * r0 * r0 * 6e5 * (a - b);
   EXPECT_NEAR(F0, 1500, 2.0);
   EXPECT_NEAR(a * std::pow(1 - k * 0.25, 2) - b, 0.0, 0.01);

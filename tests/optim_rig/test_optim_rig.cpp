@@ -64,7 +64,7 @@ testing::TableSink run(const structure::CompiledModel& model, double stop, doubl
   return sink;
 }
 
-// The DMSP-20-200N Tondu-Lopez factor a (1 - k eps)^2 - b (PNEUMATICS.md fit), independent of the
+// The DMSP-20-200N Tondu-Lopez factor a (1 - k eps)^2 - b (the fit of docs/physics.md), independent of the
 // models.
 double tonduLopezFactor(double eps) {
   const double alpha0 = 25.3 * 3.14159265358979 / 180, k = 1.446;

@@ -22,7 +22,7 @@ namespace {
 
 using pneumo::testing::TableSink;
 
-// The rig's numbers, written out independently of the library (PNEUMATICS.md, KneeRig.mo).
+// The rig's numbers, written out independently of the library (docs/physics.md, KneeRig.mo).
 constexpr double kPi = std::numbers::pi;
 constexpr double r = 0.03, L0 = 0.2, r0 = 0.010, kTL = 1.446, Vdead = 5e-6;
 constexpr double alpha0 = 25.3 * kPi / 180;

@@ -8,7 +8,7 @@ block EPSMC "Extended proxy-based sliding mode control (the seed paper's eqs. 26
        u = J [Kp (p - y) + ddr + H (dr - dy) + I (r - y)] - tau_model
      which makes the joint follow der(dy) = Kp (p - y) + ddr + H (dr - dy) + I (r - y)
      when the model is exact (seed eq. 28, first line). Kp is in 1/s2, H in 1/s,
-     I in 1/s2 (see PNEUMATICS.md on the seed's inconsistent brackets: eq. 28 is followed). */
+     I in 1/s2 (docs/physics.md, Control: the seed's brackets are inconsistent, eq. 28 is followed). */
   extends Pneumo.Control.PartialController;
   Pneumo.Interfaces.RealInput tau_model "Model-based torque acting on the joint besides u (gravity, passive muscle forces), N.m";
   parameter Pneumo.Types.Inertia J = 0.1 "Inertia of the joint as the controller knows it";
