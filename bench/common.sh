@@ -165,9 +165,13 @@ bench_finish() {
 
 # Ends a driver whose program or peer is missing: the result says why, status 0.
 bench_skip() {
+  if [[ $bench_dry -eq 1 ]]; then
+    printf '%s (dry run): would be skipped: %s\n' "$bench_case" "$*"
+    rm -f "$bench_records"
+    exit 0
+  fi
   bench_note "skipped: $*"
   echo "$bench_case: skipped: $*" >&2
-  if [[ $bench_dry -eq 1 ]]; then rm -f "$bench_records"; exit 0; fi
   bench_finish skipped
   exit 0
 }

@@ -12,5 +12,5 @@ record ThreeElementSeedSet32 "The seed paper's three-element coefficients, set (
   parameter Real B0_deflation(unit = "N.s/m") = 763.9 "Damping while deflating/relaxing (seed eq 32)";
   parameter Real B1_deflation(unit = "N.s/m") = -91.04 "Deflation damping slope per bar (seed eq 32)";
   parameter Pneumo.Types.Velocity v_blend = 1e-3 "Contraction velocity over which inflation and deflation damping are blended (tanh; not in the seed)";
-  annotation(Documentation(info = "Seed paper, eq (2)-(6) with set (32): M x'' + B(P) x' + K(P) x = F(P) - M g, x the contraction in m from the relaxed length, P in bar gauge. K is negative for all 0.6 to 6 bar and discontinuous at 2 bar; B for inflation is negative; F(0) = 194.8 N. See docs/physics.md, "Where the seed paper is wrong". Use ThreeElementSerres2009 for a physical model."));
+  annotation(Documentation(info = "Seed paper, eq (2)-(6) with set (32): M x'' + B(P) x' + K(P) x = F(P) - M g, x the contraction in m from the relaxed length, P in bar gauge. K is negative for all 0.6 to 6 bar and discontinuous at 2 bar; B for inflation is negative; F(0) = 194.8 N. See docs/physics.md, Where the seed paper is wrong. Use ThreeElementSerres2009 for a physical model."));
 end ThreeElementSeedSet32;
