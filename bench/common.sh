@@ -109,6 +109,8 @@ bench_start() {
   root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
   [[ -n $bench_out ]] || bench_out=$build/bench-results/$bench_case.json
   bench_records=$(mktemp "${TMPDIR:-/tmp}/pneumo-bench-$bench_case.XXXXXX")
+  # A driver that stops early leaves no scratch file (bench_finish removes it otherwise).
+  trap 'rm -f "$bench_records"' EXIT
   local commit
   commit=$(git -C "$root" rev-parse --short HEAD 2>/dev/null || echo unknown)
   # Local changes to what the figures depend on (not the docs) mark the commit.

@@ -146,7 +146,7 @@ bench_dry_run "${cases:-growth}: pneumo, the hand-written C++${peers[*]:+ and ${
 work=$(mktemp -d "${TMPDIR:-/tmp}/pneumo-peers.XXXXXX")
 # simulate --compile keeps its shared objects here.
 export PNEUMO_CACHE=$work/cache
-if [[ $keep -eq 1 ]]; then echo "working directory: $work"; else trap 'rm -rf "$work"' EXIT; fi
+if [[ $keep -eq 1 ]]; then echo "working directory: $work"; else trap 'rm -rf "$work" "$bench_records"' EXIT; fi
 results=$work/results.txt
 : >"$results"
 status=0
