@@ -26,8 +26,9 @@ def main():
         scale = {"ns": 1, "us": 1e3, "ms": 1e6, "s": 1e9}[run.get("time_unit", "ns")]
         real_ns, cpu_ns = run["real_time"] * scale, run["cpu_time"] * scale
         cpu[name] = cpu_ns
-        print(f"row\t{table}\tbenchmark={name}\treal_ns={real_ns:.4g}\tcpu_ns={cpu_ns:.4g}\t"
-              f"iterations={run.get('iterations', '-')}")
+        # A median aggregate's "iterations" is the number of repetitions.
+        count = ("repetitions" if medians else "iterations") + f"={run.get('iterations', '-')}"
+        print(f"row\t{table}\tbenchmark={name}\treal_ns={real_ns:.4g}\tcpu_ns={cpu_ns:.4g}\t{count}")
     for name, value in cpu.items():
         if pair_a in name:
             other = name.replace(pair_a, pair_b)

@@ -534,7 +534,7 @@ report_case() {
   fi
 }
 
-bench_note "Tools: pneumo $("$pneumo" --version 2>&1 | head -1); SciPy ${scipy_version:-absent}; Octave ${octave_version:-absent}. Output every $interval s (tank, chain), 2e-3 s (muscle), $knee_interval s (knee)."
+bench_note "Tools: $("$pneumo" --version 2>&1 | head -1); SciPy ${scipy_version:-absent}; Octave ${octave_version:-absent}. Output every $interval s (tank, chain), 2e-3 s (muscle), $knee_interval s (knee)."
 
 if [[ $accuracy -eq 1 ]]; then
   names=()
