@@ -1,0 +1,216 @@
+"""pneumo from Python: load, inspect, simulate, generate code for and optimise a model.
+
+    import pneumo
+    m = pneumo.load("examples/tank/TankDischarge.mo")
+    r = m.simulate(stop=1.0, vars=["tank.p"], set={"tank.V": 2e-4})
+    r.time, r["tank.p"]          # NumPy arrays
+    r.to_pandas(); r.plot(["tank.p"])
+
+Sweeps: pneumo.sweep(model, cases, stop=..., vars=[...]) (see pneumo.sweep). The C++ engine
+is the public C++ API (include/pneumo); docs/python.md describes the whole module.
+"""
+
+import os
+from collections import namedtuple
+
+from . import _pneumo
+from ._errors import ModelError
+from .result import Result, read_csv
+
+__all__ = ["load", "load_string", "Model", "Result", "ModelError", "Parameter", "Variable",
+           "read_csv", "sweep", "grid", "sample"]
+
+# One parameter: its value now, unit, description, bounds (None: unbounded) and whether
+# set= and Model.set_parameter may change it.
+Parameter = namedtuple("Parameter", "value unit description min max settable")
+# One flat variable: its kind (state, algebraic, alias, input, discrete, parameter, constant),
+# unit and description.
+Variable = namedtuple("Variable", "kind unit description")
+
+
+def load(path, model=None, libraries=(), *, strict_units=False, bundled_library=True):
+    """Parses, flattens and compiles a model file once (as `pneumo check FILE` does).
+
+    model picks a class (--model; default: the last model in the file), libraries are
+    folders searched after the bundled component library (-L). Raises ModelError with the
+    file, line and column of the first error.
+    """
+    path = os.fspath(path)
+    libraries = [os.fspath(p) for p in libraries]
+    native = _pneumo.Model.load(path, model or "", libraries, strict_units, bundled_library)
+    return Model(native, ("file", os.path.abspath(path), model or "",
+                          tuple(os.path.abspath(p) for p in libraries), strict_units,
+                          bundled_library))
+
+
+def load_string(text, file_name="model.mo", model=None, libraries=(), *, strict_units=False,
+                bundled_library=True):
+    """The same as load for model text held in memory; file_name names it in errors."""
+    libraries = [os.fspath(p) for p in libraries]
+    native = _pneumo.Model.load_string(text, file_name, model or "", libraries, strict_units,
+                                       bundled_library)
+    return Model(native, ("text", text, file_name, model or "", tuple(libraries), strict_units,
+                          bundled_library))
+
+
+def _reload(source, overrides, native):
+    """Rebuilds a pickled Model (in another process: a Dask worker), once per process."""
+    from . import sweep as _sweep_module
+    return _sweep_module._cached_model(source, overrides, native)
+
+
+def _load_source(source):
+    if source[0] == "file":
+        _, path, model, libraries, strict, bundled = source
+        return load(path, model, libraries, strict_units=strict, bundled_library=bundled)
+    _, text, file_name, model, libraries, strict, bundled = source
+    return load_string(text, file_name, model, libraries, strict_units=strict,
+                       bundled_library=bundled)
+
+
+class Model:
+    """A loaded, compiled model. Make one with pneumo.load.
+
+    simulate, check, codegen and optimize may run from several threads at once (they release
+    the GIL); set_parameter, reset_parameters and compile_native must not overlap them.
+    A Model pickles as the way it was loaded (file, class, libraries, set_parameter values),
+    so it can be sent to other processes, which load it again (once per process).
+    """
+
+    def __init__(self, native, source):
+        self._native = native
+        self._source = source
+        self._overrides = {}
+        self._native_code = False
+        self._variables = None
+
+    def __reduce__(self):
+        return (_reload, (self._source, tuple(self._overrides.items()), self._native_code))
+
+    def __repr__(self):
+        return f"<pneumo.Model {self.name}>"
+
+    @property
+    def name(self):
+        """The model's class name."""
+        return self._native.name
+
+    @property
+    def path(self):
+        """The model file (None for a model loaded from text)."""
+        return self._source[1] if self._source[0] == "file" else None
+
+    @property
+    def parameters(self):
+        """{name: Parameter(value, unit, description, min, max, settable)} in declaration order."""
+        return {p[0]: Parameter(*p[1:]) for p in self._native.parameters()}
+
+    @property
+    def variables(self):
+        """{name: Variable(kind, unit, description)} for every flat variable, in declaration order."""
+        if self._variables is None:
+            self._variables = {v[0]: Variable(*v[1:]) for v in self._native.variables()}
+        return dict(self._variables)
+
+    def units(self):
+        """{name: unit} of every variable and parameter (the unit is "" when none is declared)."""
+        units = {name: p.unit for name, p in self.parameters.items()}
+        if self._variables is None:
+            self.variables
+        units.update({name: v.unit for name, v in self._variables.items()})
+        return units
+
+    def parameter(self, name):
+        """One parameter's current value."""
+        return self._native.parameter(name)
+
+    def set_parameter(self, name, value):
+        """Sets a parameter for every later run (checked at once against its min/max)."""
+        self._native.set_parameter(name, float(value))
+        self._overrides[name] = float(value)
+
+    def reset_parameters(self):
+        """Back to the values in the model text."""
+        self._native.reset_parameters()
+        self._overrides.clear()
+
+    def flat_text(self):
+        """The flat model as Modelica-like text (`pneumo flatten`)."""
+        return self._native.flat_text()
+
+    def check(self, init="start"):
+        """What `pneumo check` reports, as a dict (balance, index, sizes, loops, states, unit
+        warnings); raises ModelError as `pneumo check` fails."""
+        return self._native.check(init)
+
+    def compile_native(self):
+        """Builds native residual, Jacobian and root functions (`simulate --compile`); later
+        runs use them (the same values bit for bit). Returns (ok, why-not)."""
+        ok, why = self._native.compile_native()
+        self._native_code = self._native_code or ok
+        return ok, why
+
+    def simulate(self, *, start=None, stop=None, interval=None, rtol=None, atol=None, set=None,
+                 vars=None, init="start", error_test="default", vector_kernels="pneumo",
+                 native=True):
+        """Simulates with IDA, as `pneumo simulate` with the same options (bit for bit).
+
+        Unset span and tolerances come from the model's experiment annotation. set= gives
+        parameter values for this run only ({name: value}); vars= the output columns (default:
+        every variable). Returns a Result. The GIL is released while the run goes on.
+        """
+        if vector_kernels not in ("pneumo", "sundials"):
+            raise ValueError("vector_kernels is 'pneumo' or 'sundials'")
+        values = [(k, float(v)) for k, v in (set or {}).items()]
+        columns = [vars] if isinstance(vars, str) else list(vars or [])
+        time, names, data, stats = self._native.simulate(
+            _number(start), _number(stop), _number(interval), _number(rtol), _number(atol),
+            columns, values, init, error_test, vector_kernels == "sundials", native)
+        return Result(time, names, data, stats, self._units_of(names))
+
+    def codegen(self, directory, *, step=None, name="", scheme="sdirk2", newton=2, substeps=1,
+                dense_max=32, fmu=False, controller="", plant=""):
+        """Writes the fixed-step C++ of `pneumo codegen -o DIRECTORY` (and the FMU with
+        fmu=True). Returns a dict: name, directory, step, files, notes, fmu."""
+        return self._native.generate_code(os.fspath(directory), _number(step), name, scheme,
+                                          int(newton), int(substeps), int(dense_max), bool(fmu),
+                                          controller, plant)
+
+    def optimize(self, *, scheme="default", order=0, intervals=0, guess=None, continuation=True,
+                 ipopt=None, interval=None, print_level=0):
+        """Solves the model's optimization class by collocation and Ipopt (`pneumo optimize`).
+
+        Returns a dict: objective, status (Ipopt's outcome), iterations, final_time,
+        free_parameters {name: value}, max_collocation_defect, max_residual, trajectory and
+        inputs (Results), notes.
+        """
+        options = [(str(k), str(v)) for k, v in (ipopt or {}).items()]
+        out = self._native.optimize(scheme, int(order), int(intervals),
+                                    os.fspath(guess) if guess else "", bool(continuation), options,
+                                    _number(interval), int(print_level))
+        for table in ("trajectory", "inputs"):
+            time, names, data = out[table]
+            out[table] = Result(time, names, data, {}, self._units_of(names))
+        return out
+
+    def _units_of(self, names):
+        if self._variables is None:
+            self.variables
+        return {n: self._variables[n].unit if n in self._variables else "" for n in names}
+
+
+def _number(x):
+    return None if x is None else float(x)
+
+
+def __getattr__(name):
+    # pneumo.sweep (a callable module), pneumo.grid and pneumo.sample load on first use, so
+    # that `python3 -m pneumo.sweep` does not find the module imported already.
+    if name in ("sweep", "grid", "sample"):
+        import importlib
+        module = importlib.import_module(".sweep", __name__)
+        return module if name == "sweep" else getattr(module, name)
+    if name == "plot":
+        import importlib
+        return importlib.import_module(".plot", __name__)
+    raise AttributeError(f"module 'pneumo' has no attribute '{name}'")
