@@ -3,7 +3,8 @@ same run (docs/python.md, "Speed"):
 
 1. per-case overhead of a sweep beyond the simulation: N short tank cases through
    pneumo.sweep on a one-worker local Dask cluster (and on one thread without Dask), minus the
-   same N simulations called directly in a loop, divided by N;
+   same N simulations called directly in a loop, divided by N (with sweep's default batching
+   of cases into Dask tasks, and with one case per task);
 2. throughput of a sweep of knee-rig cases of about 0.25 s each on two local Dask workers
    against one worker;
 3. the EPSMC knee rig's 20 s run through the module against `pneumo simulate` (the run's own
@@ -56,14 +57,16 @@ def overhead(n, repeats):
     try:
         pneumo.sweep(m, cases[:4], metrics=metrics, client=client, progress=False, **options)
 
-        def dask():
+        def dask(batch=None):
             began = time.perf_counter()
-            pneumo.sweep(m, cases, metrics=metrics, client=client, progress=False, **options)
+            pneumo.sweep(m, cases, metrics=metrics, client=client, progress=False, batch=batch,
+                         **options)
             return time.perf_counter() - began
 
         base = min(direct() for _ in range(repeats))
         on_threads = min(threads() for _ in range(repeats))
         on_dask = min(dask() for _ in range(repeats))
+        one_per_task = min(dask(1) for _ in range(repeats))
     finally:
         client.close()
         cluster.close()
@@ -72,7 +75,9 @@ def overhead(n, repeats):
     print(f"  sweep, one thread, no Dask : {(on_threads - base) / n * 1e3:6.2f} ms per case "
           f"beyond the simulation (total {on_threads:.3f} s)")
     print(f"  sweep, one Dask worker     : {(on_dask - base) / n * 1e3:6.2f} ms per case "
-          f"beyond the simulation (total {on_dask:.3f} s; goal < 5 ms)")
+          f"beyond the simulation (total {on_dask:.3f} s; goal < 5 ms; cases batched per task)")
+    print(f"  the same, one case per task: {(one_per_task - base) / n * 1e3:6.2f} ms per case "
+          f"(total {one_per_task:.3f} s; Dask's own cost per task)")
 
 
 def throughput(n, repeats):
@@ -131,7 +136,14 @@ def rig(build, repeats):
         r.to_csv(os.path.join(work, "knee_module.csv"))
         mod_wall.append(time.perf_counter() - began)
         mod_sim.append(r.stats["simulate_ms"])
-    print(f"rig: KneeRigEPSMC, 20 s, min of {repeats} (alternating)")
+    with open(out) as f:
+        header = f.readline().strip().split(",")
+        rows = [[float(x) for x in line.split(",")] for line in f]
+    same = header == ["time"] + r.names and all(
+        [row[0] for row in rows] == list(r.time) if k == 0 else
+        [row[k] for row in rows] == list(r[header[k]]) for k in range(len(header)))
+    print(f"rig: KneeRigEPSMC, 20 s, min of {repeats} (alternating); module's values == CLI's "
+          f"CSV: {'yes, bit for bit' if same else 'NO'}")
     print(f"  simulate_ms  CLI {min(cli_sim):8.1f}   module {min(mod_sim):8.1f}   "
           f"module / CLI {min(mod_sim) / min(cli_sim):.3f} (goal <= 1.05)")
     print(f"  wall s       CLI {min(cli_wall):8.3f}   module {min(mod_wall):8.3f}   "

@@ -55,7 +55,7 @@ class Result:
         with open(path, "w") as f:
             _write_csv(f, self)
 
-    def plot(self, names=None, *, ax=None, title=None, file=None):
+    def plot(self, names=None, *, title=None, file=None):
         """Plots columns against time with matplotlib, one panel per unit (units on the axes).
         Returns the figure; with file= saves it there too (the Agg backend: no display)."""
         from . import plot as _plot

@@ -276,7 +276,8 @@ class _Progress:
 
 
 def sweep(model, cases, *, stop, vars, metrics=None, client=None, outdir=None, workers=None,
-          progress=True, keep_results=None, on_case=None, retry_failed=False, **options):
+          progress=True, keep_results=None, on_case=None, retry_failed=False, batch=None,
+          **options):
     """Runs every case and returns a DataFrame, one row per case (see the module's doc).
 
     model: a path or a pneumo.Model (with a client it is sent as the way it was loaded, and
@@ -286,7 +287,8 @@ def sweep(model, cases, *, stop, vars, metrics=None, client=None, outdir=None, w
     client: a dask.distributed.Client; outdir: write and resume there; workers: threads
     without a client (default: one per core); progress: a bar on stderr (cases done, failed,
     time left); on_case(record): called in this process as each case finishes;
-    retry_failed: run again the failed cases a resumed sweep finds.
+    retry_failed: run again the failed cases a resumed sweep finds; batch: cases per Dask
+    task (default: about 8 tasks per worker thread).
     """
     import pandas as pd
     from . import Model, load
@@ -343,7 +345,8 @@ def sweep(model, cases, *, stop, vars, metrics=None, client=None, outdir=None, w
         if client is None:
             _run_on_threads(model, cases, todo, simulate, metrics, keep, workers, finished)
         else:
-            _run_on_dask(client, model, cases, todo, keys, simulate, metrics, keep, finished)
+            _run_on_dask(client, model, cases, todo, keys, simulate, metrics, keep, batch,
+                         finished)
     finally:
         bar.close()
         if store and any(r is not None for r in records):
@@ -363,24 +366,45 @@ def _run_on_threads(model, cases, todo, simulate, metrics, keep, workers, finish
         pool.shutdown(wait=True, cancel_futures=True)
 
 
-def _run_on_dask(client, model, cases, todo, keys, simulate, metrics, keep, finished):
+def _run_cases(model, batch, simulate, metrics, keep):
+    """A Dask task: several cases, one after the other, on the worker's cached model."""
+    return [_run_case(model, k, params, simulate, metrics, keep) for k, params in batch]
+
+
+def _batch_size(client, count, batch):
+    if batch:
+        return max(1, int(batch))
+    # Some 8 tasks per worker thread: few enough that Dask's cost per task (about 1 ms, far
+    # more on a loaded machine) spreads over several cases, enough to balance the load.
+    threads = sum(client.nthreads().values()) or 1
+    return max(1, math.ceil(count / (8 * threads)))
+
+
+def _run_on_dask(client, model, cases, todo, keys, simulate, metrics, keep, batch, finished):
     from distributed import as_completed
-    # Task keys carry the case's hash: the same case submitted twice (a resumed sweep while the
-    # old one still runs) is one task; a task is rerun whole when its worker dies.
-    futures = [client.submit(_run_case, model, k, cases[k], simulate, metrics, keep,
-                             key=f"pneumo-case-{k}-{keys[k]}", pure=False, retries=2)
-               for k in todo]
+    size = _batch_size(client, len(todo), batch)
+    batches = [todo[i:i + size] for i in range(0, len(todo), size)]
+    # Task keys carry the cases' hashes: the same cases submitted twice are one task. A task
+    # only computes (the files are written here), so Dask may run it again whole when its
+    # worker dies.
+    futures = {}
+    for b in batches:
+        digest = hashlib.sha1("".join(keys[k] for k in b).encode()).hexdigest()[:16]
+        future = client.submit(_run_cases, model, [(k, cases[k]) for k in b], simulate, metrics,
+                               keep, key=f"pneumo-cases-{b[0]}-{len(b)}-{digest}", pure=False,
+                               retries=2)
+        futures[future] = b
     try:
-        for future in as_completed(futures):
+        for future in as_completed(list(futures)):
             try:
-                record, result = future.result()
+                done = future.result()
             except Exception as e:
-                # The case could not run at all (its workers kept dying: KilledWorker).
-                index = todo[futures.index(future)]
-                record = {"case": index, **cases[index], "status": "failed",
-                          "error": f"{type(e).__name__}: {e}", "seconds": float("nan")}
-                result = None
-            finished(record, result)
+                # The cases could not run at all (their workers kept dying: KilledWorker).
+                done = [({"case": k, **cases[k], "status": "failed",
+                          "error": f"{type(e).__name__}: {e}", "seconds": float("nan")}, None)
+                        for k in futures[future]]
+            for record, result in done:
+                finished(record, result)
             future.release()
     finally:
         client.cancel([f for f in futures if not f.done()])

@@ -147,6 +147,13 @@ def test_bad_file_and_bad_values_raise_model_error(tmp_path, tank):
     with pytest.raises(pneumo.ModelError) as info:
         tank.simulate(stop=0.1, vars=["tank.q"])
     assert info.value.kind == "option"
+    m = pneumo.load(TANK)
+    with pytest.raises(pneumo.ModelError) as info:
+        m.set_parameter("tank.p_start", -5)
+    e = info.value
+    assert e.kind == "parameter" and e.instance_path == "tank.p_start"
+    assert e.file.endswith("PartialLumpedVolume.mo") and e.line > 0 and "minimum" in e.message
+    assert m.parameter("tank.p_start") == 6e5
     with pytest.raises(pneumo.ModelError) as info:
         pneumo.load(tmp_path / "missing.mo")
     assert info.value.kind == "io"
