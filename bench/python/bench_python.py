@@ -83,8 +83,10 @@ def overhead(n, repeats):
 def throughput(n, repeats):
     import pneumo
     m = pneumo.load(KNEE)
-    # About 0.25 s of computing per case: the knee rig's first second.
-    stop = 1.0
+    # About 0.25 s of computing per case: as much of the knee rig's run as takes that long.
+    per_second = min(m.simulate(stop=1.0, vars=["theta_deg"]).stats["simulate_ms"]
+                     for _ in range(2)) / 1e3
+    stop = min(20.0, round(0.25 / per_second, 2))
     alone = min(m.simulate(stop=stop, vars=["theta_deg"]).stats["simulate_ms"]
                 for _ in range(2))
     gains = [p for p, info in m.parameters.items() if info.settable and info.value > 0]
@@ -110,7 +112,8 @@ def throughput(n, repeats):
         finally:
             client.close()
             cluster.close()
-    print(f"throughput: {n} knee-rig cases of {alone:.0f} ms (simulate_ms alone), varying {name}")
+    print(f"throughput: {n} knee-rig cases of {stop:g} s, {alone:.0f} ms each (simulate_ms "
+          f"alone), varying {name}")
     print(f"  one worker  : {times[1]:.2f} s ({n / times[1]:.2f} cases/s)")
     print(f"  two workers : {times[2]:.2f} s ({n / times[2]:.2f} cases/s)")
     print(f"  ratio two / one: {times[1] / times[2]:.2f}x (goal >= 1.8x, on {os.cpu_count()} cores)")

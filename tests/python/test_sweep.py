@@ -47,12 +47,15 @@ def test_sweep_gives_each_cases_simulation_and_the_closed_form(tank):
         assert abs(df["p_01"][k] / (6e5 * np.exp(-0.1 / tank_tau(v))) - 1) < 1e-6
 
 
-def test_a_failing_case_is_recorded_and_the_sweep_goes_on(tank):
+def test_a_failing_case_is_recorded_and_the_sweep_goes_on(tank, capsys):
     cases = [{"tank.V": 1e-4}, {"tank.V": -1.0}, {"tank.V": 2e-4}]
     df = pneumo.sweep(tank, cases, stop=0.05, vars=["tank.p"],
                       metrics={"p_end": lambda r: r["tank.p"][-1],
                                "bad": lambda r: 1 / 0 if r["tank.p"][0] < 0 else 0.0},
-                      progress=False)
+                      progress=True)
+    # The progress bar on stderr: cases done of all, the failed ones.
+    bar = capsys.readouterr().err
+    assert "3/3" in bar and "failed=1" in bar
     assert list(df["status"]) == ["ok", "failed", "ok"]
     assert "model error" in df["error"][1] and df["error"][0] == df["error"][2] == ""
     assert np.isnan(df["p_end"][1]) and df["p_end"][2] > df["p_end"][0]
