@@ -95,7 +95,7 @@ def throughput(n, repeats):
     cases = [{name: value * (1 + 1e-3 * k)} for k in range(n)]
     options = dict(stop=stop, vars=["theta_deg", "theta_d_deg"])
     metrics = {"err_max": pneumo.sweep.Metric("max", "|theta_deg - theta_d_deg|")}
-    times = {}
+    times, cores = {}, {}
     for workers in (1, 2):
         cluster, client = local_client(workers)
         try:
@@ -103,10 +103,16 @@ def throughput(n, repeats):
                          **options)
             best = float("inf")
             for _ in range(repeats):
+                cpu = sum(client.run(time.process_time).values())
                 began = time.perf_counter()
                 df = pneumo.sweep(m, cases, metrics=metrics, client=client, progress=False,
                                   **options)
-                best = min(best, time.perf_counter() - began)
+                wall = time.perf_counter() - began
+                if wall < best:
+                    # The CPU the workers got per second: on a busy machine, fewer cores
+                    # than workers, which bounds the ratio below.
+                    best, cores[workers] = wall, (sum(client.run(time.process_time).values())
+                                                  - cpu) / wall
                 assert (df["status"] == "ok").all(), df["error"].tolist()
             times[workers] = best
         finally:
@@ -114,8 +120,10 @@ def throughput(n, repeats):
             cluster.close()
     print(f"throughput: {n} knee-rig cases of {stop:g} s, {alone:.0f} ms each (simulate_ms "
           f"alone), varying {name}")
-    print(f"  one worker  : {times[1]:.2f} s ({n / times[1]:.2f} cases/s)")
-    print(f"  two workers : {times[2]:.2f} s ({n / times[2]:.2f} cases/s)")
+    print(f"  one worker  : {times[1]:.2f} s ({n / times[1]:.2f} cases/s; the worker got "
+          f"{cores[1]:.2f} cores of CPU)")
+    print(f"  two workers : {times[2]:.2f} s ({n / times[2]:.2f} cases/s; the workers got "
+          f"{cores[2]:.2f} cores of CPU)")
     print(f"  ratio two / one: {times[1] / times[2]:.2f}x (goal >= 1.8x, on {os.cpu_count()} cores)")
 
 
