@@ -4,12 +4,21 @@ add_library(pneumo_serial_kernels STATIC serial_kernels.cpp)
 target_include_directories(pneumo_serial_kernels PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(pneumo_serial_kernels PUBLIC SUNDIALS::nvecserial)
 
-# The simulation stage: the IDA driver (more sources join this list later).
+# The simulation stage: the IDA driver, initialisation and the simulation run.
 add_library(pneumo_sim STATIC
   ida_solver.cpp
+  ida_diagnostics.cpp
+  ida_projection.cpp
+  ida_roots.cpp
   fixed_step_solver.cpp
   simulate.cpp
+  compiled_dae.cpp
+  parameters.cpp
+  run.cpp
+  run_events.cpp
+  run_messages.cpp
   initialization.cpp
+  sparse_lu.cpp
   state_selection.cpp
 )
 target_include_directories(pneumo_sim PUBLIC ${PROJECT_SOURCE_DIR})

@@ -142,26 +142,4 @@ class IdaSolver {
   std::unique_ptr<Impl> impl_;
 };
 
-// Where the analytic Jacobian differs most from finite differences of the residual.
-struct JacobianCheck {
-  // Largest discrepancy |J - FD| / max(1, |J|, |FD|, 1e-4 R/N) over all n x n entries (entries
-  // outside the pattern count as analytic zeros; R is the size of the row's terms, N the
-  // column unknown's scale; FD the closest of the differences tried); row/column locate it
-  // (-1 when n is 0).
-  double maxError = 0.0;
-  int row = -1;
-  int column = -1;
-  double analytic = 0.0;
-  double finiteDifference = 0.0;
-};
-
-// Compares system.jacobian(t, y, yp, cj) with central finite differences of system.residual,
-// column by column (4 n residual evaluations, O(n) memory).
-JacobianCheck checkJacobian(DaeSystem& system, double t, std::span<const double> y,
-                            std::span<const double> yp, double cj);
-
-// The largest discrepancy of checkJacobian(): relative for entries above 1, absolute below.
-double maxJacobianError(DaeSystem& system, double t, std::span<const double> y,
-                        std::span<const double> yp, double cj);
-
 }  // namespace pneumo::sim

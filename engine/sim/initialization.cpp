@@ -1,6 +1,6 @@
+// The initialisation of a run (initialization.h): damped Newton on the compact system, block by
+// block where it is causal, homotopy continuation, and messages naming what failed.
 #include "engine/sim/initialization.h"
-
-#include <klu.h>
 
 #include <algorithm>
 #include <cmath>
@@ -12,6 +12,7 @@
 #include <string>
 
 #include "engine/lang/diagnostics.h"
+#include "engine/sim/sparse_lu.h"
 #include "engine/structure/initial_problem.h"
 
 namespace pneumo::sim {
@@ -31,8 +32,6 @@ constexpr double kArmijo = 1e-4;
 constexpr double kMinAlpha = 1e-10;
 // Newton steps that stay this close to a bound stop short of it.
 constexpr double kFractionToBound = 0.99;
-// Below this reciprocal condition number the Jacobian counts as singular.
-constexpr double kMinRcond = 1e-14;
 // Homotopy: first step, smallest step and most steps in lambda; Newton iterations per step.
 constexpr double kFirstLambdaStep = 0.1;
 constexpr double kMinLambdaStep = 1e-7;
@@ -46,51 +45,6 @@ std::string num(double v) {
   std::snprintf(buf, sizeof buf, "%.6g", v);
   return buf;
 }
-
-// KLU's LU factorisation of one sparsity pattern (RAII).
-class SparseLu {
- public:
-  SparseLu(int n, std::vector<int> colPtr, std::vector<int> rowIdx)
-      : n_(n), colPtr_(std::move(colPtr)), rowIdx_(std::move(rowIdx)) {
-    klu_defaults(&common_);
-    symbolic_ = klu_analyze(n_, colPtr_.data(), rowIdx_.data(), &common_);
-    if (!symbolic_) {
-      throw std::runtime_error("KLU could not analyse the initialisation Jacobian (status " +
-                               std::to_string(common_.status) + ")");
-    }
-  }
-  ~SparseLu() {
-    if (numeric_) klu_free_numeric(&numeric_, &common_);
-    if (symbolic_) klu_free_symbolic(&symbolic_, &common_);
-  }
-  SparseLu(const SparseLu&) = delete;
-  SparseLu& operator=(const SparseLu&) = delete;
-
-  // Factorises the values (CSC order); false when the matrix is (nearly) singular.
-  bool factor(std::vector<double>& values) {
-    if (numeric_) klu_free_numeric(&numeric_, &common_);
-    singularColumn_ = -1;
-    numeric_ = klu_factor(colPtr_.data(), rowIdx_.data(), values.data(), symbolic_, &common_);
-    if (!numeric_) {
-      if (common_.status == KLU_SINGULAR && common_.singular_col < n_)
-        singularColumn_ = common_.singular_col;
-      return false;
-    }
-    klu_rcond(symbolic_, numeric_, &common_);
-    return common_.rcond > kMinRcond;
-  }
-  // b := A^-1 b after a successful factor().
-  void solve(std::vector<double>& b) { klu_solve(symbolic_, numeric_, n_, 1, b.data(), &common_); }
-  int singularColumn() const { return singularColumn_; }
-
- private:
-  int n_;
-  std::vector<int> colPtr_, rowIdx_;
-  klu_common common_{};
-  klu_symbolic* symbolic_ = nullptr;
-  klu_numeric* numeric_ = nullptr;
-  int singularColumn_ = -1;
-};
 
 // The result of one Newton solve.
 struct Outcome {

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "engine/sim/ida_solver.h"
+#include "engine/sim/parameters.h"
 #include "engine/structure/compiled_model.h"
 
 namespace pneumo::sim {
@@ -98,10 +99,6 @@ struct SimulationResult {
   // Redundant initial equations the initialisation dropped because they held (warnings).
   std::vector<lang::Note> initWarnings;
 };
-
-// The parameter-bank values after overrides (throws lang::ModelError for a bad override).
-std::vector<double> parameterValues(const structure::CompiledModel& model,
-                                    const std::vector<std::pair<std::string, double>>& overrides);
 
 // The compiled model as the implicit DAE IDA integrates.
 class CompiledDae : public DaeSystem {

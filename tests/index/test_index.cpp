@@ -27,6 +27,7 @@
 #include "engine/sim/simulate.h"
 #include "engine/sim/state_selection.h"
 #include "engine/structure/compiled_model.h"
+#include "tests/support/jacobian_check.h"
 
 namespace pneumo {
 namespace {
@@ -300,7 +301,7 @@ TEST(Pendulum, DynamicSelectionSwitchesAwayFromSingularStates) {
   std::vector<double> yv(solver.y().begin(), solver.y().end()),
       ypv(solver.yp().begin(), solver.yp().end());
   for (double cj : {0.0, 1.0, 1e4})
-    EXPECT_LT(sim::maxJacobianError(dae, solver.time(), yv, ypv, cj), 1e-6) << "cj " << cj;
+    EXPECT_LT(testing::maxJacobianError(dae, solver.time(), yv, ypv, cj), 1e-6) << "cj " << cj;
 }
 
 // stateSelect = always keeps x, vx through the horizontal, where they are singular: the

@@ -1,5 +1,5 @@
 // The symbolic Jacobian dF/dy + cj dF/dy' of every model the repository ships, against
-// central finite differences of the residual (sim::checkJacobian).
+// central finite differences of the residual (testing::checkJacobian).
 //
 // The .mo files are found when the test runs: every file under examples/ and models/,
 // recursively. Each top-level, non-partial model, block or class in a file is compiled with
@@ -32,6 +32,7 @@
 #include "engine/sim/initialization.h"
 #include "engine/sim/simulate.h"
 #include "engine/structure/compiled_model.h"
+#include "tests/support/jacobian_check.h"
 
 namespace pneumo {
 namespace {
@@ -214,7 +215,7 @@ ModelSummary checkModel(lang::SourceManager& sources, const fs::path& file,
           << label << ": residual " << i << " is " << r[i] << " at " << p.what;
     }
     for (double cj : kCjValues) {
-      sim::JacobianCheck check = sim::checkJacobian(dae, p.t, p.y, p.yp, cj);
+      testing::JacobianCheck check = testing::checkJacobian(dae, p.t, p.y, p.yp, cj);
       summary.maxError = std::max(summary.maxError, check.maxError);
       EXPECT_LT(check.maxError, kMaxError)
           << label << ", " << p.what << ", cj = " << cj << ": d(residual " << check.row << ")/d("
@@ -298,9 +299,9 @@ TEST(Jacobian, MaxAndMinAtATieDifferentiateConsistently) {
   const std::vector<double> y = {2.0}, yp = {0.0};
   // Away from the tie both agree.
   const std::vector<double> yOff = {2.5}, ypOff = {-0.5};
-  EXPECT_LT(sim::maxJacobianError(dae, 0.0, yOff, ypOff, 1.0), kMaxError);
+  EXPECT_LT(testing::maxJacobianError(dae, 0.0, yOff, ypOff, 1.0), kMaxError);
   // At the tie: d(residual)/dx = cj + 1.
-  sim::JacobianCheck check = sim::checkJacobian(dae, 0.0, y, yp, 1.0);
+  testing::JacobianCheck check = testing::checkJacobian(dae, 0.0, y, yp, 1.0);
   EXPECT_NEAR(check.finiteDifference, 2.0, 1e-8);
   EXPECT_LT(check.maxError, kMaxError)
       << "analytic d(der(x) - 2 ps + max(x, ps) + min(x, ps))/dx "

@@ -11,8 +11,14 @@
 #include <utility>
 #include <vector>
 
+#include "tests/support/jacobian_check.h"
+
 namespace pneumo::sim {
 namespace {
+
+using testing::checkJacobian;
+using testing::JacobianCheck;
+using testing::maxJacobianError;
 
 // Compressed column pattern from (row, column) entries.
 SparsePattern patternFrom(int n, std::vector<std::pair<int, int>> entries) {

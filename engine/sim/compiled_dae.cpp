@@ -1,0 +1,189 @@
+// The compiled model as the implicit DAE IDA integrates, with the banks a run changes
+// (CompiledDae in simulate.h).
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+
+#include "engine/sim/parameters.h"
+#include "engine/sim/simulate.h"
+
+namespace pneumo::sim {
+namespace {
+
+// A parameter bank version no other bank has had (CompiledDae::parameterVersion).
+std::uint64_t newParameterVersion() {
+  static std::atomic<std::uint64_t> last{0};
+  return ++last;
+}
+
+}  // namespace
+
+CompiledDae::CompiledDae(const structure::CompiledModel& model, std::vector<double> parameters)
+    : model_(model),
+      parameters_(std::move(parameters)),
+      parameterVersion_(newParameterVersion()),
+      pre_(model.flat.variables.size(), 0.0),
+      relations_(model.flat.relations.size(), 0.0),
+      samples_(model.flat.samples.size(), 0.0),
+      differential_(model.differential),
+      outputTape_(&model.outputTape) {
+  const structure::CompiledModel::Events& ev = model.events;
+  // Every tape of the simulation: the shared work array fits each, and their pre() reads.
+  std::vector<const sym::Tape*> tapes = {
+      &model.residualTape,  &model.jacobianTape, &model.outputTape,
+      &model.stateSetTape,  &ev.relationTape,    &ev.crossingTape,
+      &ev.timeRelationTape, &ev.sampleTape,      &ev.whenTape};
+  for (const auto& branches : ev.clauses) {
+    for (const auto& branch : branches) {
+      for (const auto& action : branch.actions) tapes.push_back(&action.value);
+    }
+  }
+  std::size_t work = 1;
+  for (const sym::Tape* tape : tapes) work = std::max(work, tape->workSize());
+  work_.resize(work);
+  for (auto [tape, caches] : {std::pair{&model.residualTape, &residualCache_},
+                              std::pair{&model.jacobianTape, &jacobianCache_},
+                              std::pair{&ev.crossingTape, &rootsCache_}}) {
+    tape->prepare(caches->interpreted);
+    tape->prepare(caches->native);
+  }
+  model.outputTape.prepare(outputsCache_);
+  // The pre() values the simulation reads: an event iteration refreshes only these.
+  for (const sym::Tape* tape : tapes) {
+    for (std::uint32_t v : tape->indicesRead(structure::kBankPre)) preRead_.push_back(v);
+  }
+  std::sort(preRead_.begin(), preRead_.end());
+  preRead_.erase(std::unique(preRead_.begin(), preRead_.end()), preRead_.end());
+  std::vector<sym::Ex> roots;
+  for (std::uint32_t v : preRead_) roots.push_back(model.outputExpr[v]);
+  preTape_ = sym::Tape::compile(
+      model.flat.graph, roots, [&model](sym::SymbolId s) { return structure::slotOf(model, s); },
+      structure::kInvariantBanks);
+  preTape_.prepare(preCache_);
+  preValues_.resize(preRead_.size());
+}
+
+void CompiledDae::refreshPre(double t, const double* y, const double* yp, bool all) {
+  scalars_[0] = t;
+  const Banks banks = banksAt(y, yp);
+  if (all) {
+    std::vector<double> values(model_.outputTape.numOutputs());
+    model_.outputTape.eval(banks.data(), values.data(), work_.data());
+    std::copy(values.begin(), values.begin() + static_cast<long>(pre_.size()), pre_.begin());
+    return;
+  }
+  preTape_.evalCached(banks.data(), preValues_.data(), preCache_, parameterVersion_);
+  for (std::size_t k = 0; k < preRead_.size(); ++k) pre_[preRead_[k]] = preValues_[k];
+}
+
+void CompiledDae::setParameters(std::vector<double> values) {
+  parameters_ = std::move(values);
+  parameterVersion_ = newParameterVersion();
+}
+
+void CompiledDae::setParameter(std::size_t slot, double value) {
+  parameters_.at(slot) = value;
+  parameterVersion_ = newParameterVersion();
+}
+
+void CompiledDae::residual(double t, const double* y, const double* yp, double* r) {
+  if (interrupt_ && *interrupt_) throw Interrupted(t, static_cast<int>(*interrupt_));
+  scalars_[0] = t;
+  evalHot(model_.residualTape, native_.residual, residualCache_, banksAt(y, yp), r);
+}
+
+void CompiledDae::jacobian(double t, const double* y, const double* yp, double cj, double* values) {
+  scalars_[0] = t;
+  scalars_[1] = cj;
+  evalHot(model_.jacobianTape, native_.jacobian, jacobianCache_, banksAt(y, yp), values);
+}
+
+void CompiledDae::evalHot(const sym::Tape& tape, NativeFn native, HotCaches& caches,
+                          const Banks& banks, double* out) {
+  if (native) {
+    const bool recompute = tape.refreshInvariants(banks.data(), caches.native, parameterVersion_);
+    native(banks.data(), out, caches.native.work.data(), recompute ? 1 : 0);
+  } else {
+    tape.evalCached(banks.data(), out, caches.interpreted, parameterVersion_);
+  }
+}
+
+void CompiledDae::eval(const sym::Tape& tape, double t, const double* y, const double* yp,
+                       double* out) {
+  scalars_[0] = t;
+  const Banks banks = banksAt(y, yp);
+  tape.eval(banks.data(), out, work_.data());
+}
+
+void CompiledDae::roots(double t, const double* y, const double* yp, double* g) {
+  scalars_[0] = t;
+  evalHot(model_.events.crossingTape, native_.roots, rootsCache_, banksAt(y, yp), g);
+}
+
+double CompiledDae::nominal(int i) const {
+  const flat::Variable& v = model_.flat.variables[model_.unknownVar[i]];
+  double n = v.nominal ? std::abs(evalParameterExpr(*v.nominal)) : 1.0;
+  return n > 0.0 && std::isfinite(n) ? n : 1.0;
+}
+
+std::string CompiledDae::variableName(int i) const {
+  return model_.flat.variables[model_.unknownVar[i]].name;
+}
+
+std::string CompiledDae::equationDescription(int i) const {
+  if (i < 0 || static_cast<std::size_t>(i) >= model_.residualOrigin.size()) return "";
+  int origin = model_.residualOrigin[i];
+  if (origin < 0 || static_cast<std::size_t>(origin) >= model_.flat.equations.size()) return "";
+  const flat::Equation& e = model_.flat.equations[origin];
+  auto name = [this](sym::SymbolId s) { return model_.flat.symbolName(s); };
+  std::string text =
+      model_.flat.graph.toString(e.lhs, name) + " = " + model_.flat.graph.toString(e.rhs, name);
+  if (text.size() > 120) text = text.substr(0, 117) + "...";
+  return "'" + text + "'" + (e.loc.valid() ? " at " + e.loc.str() : "") +
+         (e.origin.empty() ? "" : " in " + e.origin);
+}
+
+double CompiledDae::evalParameterExpr(sym::Ex e) const {
+  return evalWithParameters(model_, e, parameters_);
+}
+
+std::vector<double> CompiledDae::initialY() const {
+  std::vector<double> y(model_.unknownVar.size(), 0.0);
+  for (std::size_t k = 0; k < y.size(); ++k) {
+    const flat::Variable& v = model_.flat.variables[model_.unknownVar[k]];
+    if (v.start) y[k] = evalParameterExpr(*v.start);
+  }
+  return y;
+}
+
+std::vector<double> CompiledDae::absoluteTolerances(double atol) const {
+  std::vector<double> tol(model_.unknownVar.size(), atol);
+  for (std::size_t k = 0; k < tol.size(); ++k) {
+    const flat::Variable& v = model_.flat.variables[model_.unknownVar[k]];
+    if (v.nominal) tol[k] = atol * std::abs(evalParameterExpr(*v.nominal));
+    if (!(tol[k] > 0.0)) tol[k] = atol;
+  }
+  return tol;
+}
+
+void CompiledDae::selectOutputs(const std::vector<int>& vars) {
+  std::vector<sym::Ex> roots;
+  for (int v : vars) roots.push_back(model_.outputExpr[v]);
+  std::size_t numVars = model_.flat.variables.size();
+  for (std::size_t a = numVars; a < model_.outputExpr.size(); ++a)
+    roots.push_back(model_.outputExpr[a]);
+  selectedOutputs_ = sym::Tape::compile(
+      model_.flat.graph, roots, [this](sym::SymbolId s) { return structure::slotOf(model_, s); },
+      structure::kInvariantBanks);
+  outputTape_ = &selectedOutputs_;
+  outputTape_->prepare(outputsCache_);
+}
+
+void CompiledDae::outputs(double t, const double* y, const double* yp, std::vector<double>& out) {
+  scalars_[0] = t;
+  const Banks banks = banksAt(y, yp);
+  out.resize(outputTape_->numOutputs());
+  outputTape_->evalCached(banks.data(), out.data(), outputsCache_, parameterVersion_);
+}
+
+}  // namespace pneumo::sim
