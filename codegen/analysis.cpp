@@ -94,7 +94,7 @@ void Generator::classifyParameters() {
 }
 
 void Generator::consistentPoint() {
-  sim::CompiledDae dae(cm_, defaults_);
+  sim::DaeRun dae(cm_, defaults_);
   y0_ = dae.initialY();
   yp0_.assign(static_cast<std::size_t>(n_), 0.0);
   params0_ = defaults_;
@@ -204,7 +204,7 @@ void Generator::analyzeEvents() {
 void Generator::checkSamples() {
   const std::size_t ns = fm_.samples.size();
   if (ns == 0) return;
-  sim::CompiledDae dae(cm_, defaults_);
+  sim::DaeRun dae(cm_, defaults_);
   std::vector<double> parts(2 * ns);
   dae.eval(cm_.events.sampleTape, start_, y0_.data(), yp0_.data(), parts.data());
   for (std::size_t k = 0; k < ns; ++k) {
@@ -237,7 +237,7 @@ void Generator::buildInitSystem() {
   initColOf_ = std::move(pattern.colOf);
   initSource_ = std::move(pattern.source);
   // Nominal sizes of the unknowns, and the start guess.
-  sim::CompiledDae dae(cm_, defaults_);
+  sim::DaeRun dae(cm_, defaults_);
   std::vector<double> start = dae.initialY();
   for (int c : st_.columns) {
     const flat::Variable& v =

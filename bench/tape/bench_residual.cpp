@@ -22,7 +22,7 @@ namespace {
 struct Subject {
   pneumo::lang::SourceManager sources;
   std::unique_ptr<pneumo::structure::CompiledModel> model;
-  std::unique_ptr<pneumo::sim::CompiledDae> dae;
+  std::unique_ptr<pneumo::sim::DaeRun> dae;
   std::unique_ptr<pneumo::codegen::NativeTapes> native;
   std::vector<double> y, yp, out;
 };
@@ -36,7 +36,7 @@ void load(const std::string& file) {
   Subject& s = subject();
   s.model = std::make_unique<pneumo::structure::CompiledModel>(
       pneumo::structure::compile(pneumo::flattenFile(s.sources, file, {})));
-  s.dae = std::make_unique<pneumo::sim::CompiledDae>(*s.model,
+  s.dae = std::make_unique<pneumo::sim::DaeRun>(*s.model,
                                                      pneumo::sim::parameterValues(*s.model, {}));
   s.y = s.dae->initialY();
   s.yp.assign(s.y.size(), 0.0);
@@ -64,19 +64,19 @@ void timeCalls(benchmark::State& state, Call call) {
 }
 
 void residual(benchmark::State& state) {
-  timeCalls(state, [](pneumo::sim::CompiledDae& dae, Subject& s) {
+  timeCalls(state, [](pneumo::sim::DaeRun& dae, Subject& s) {
     dae.residual(0.0, s.y.data(), s.yp.data(), s.out.data());
   });
 }
 
 void jacobian(benchmark::State& state) {
-  timeCalls(state, [](pneumo::sim::CompiledDae& dae, Subject& s) {
+  timeCalls(state, [](pneumo::sim::DaeRun& dae, Subject& s) {
     dae.jacobian(0.0, s.y.data(), s.yp.data(), 1e3, s.out.data());
   });
 }
 
 void roots(benchmark::State& state) {
-  timeCalls(state, [](pneumo::sim::CompiledDae& dae, Subject& s) {
+  timeCalls(state, [](pneumo::sim::DaeRun& dae, Subject& s) {
     dae.roots(0.0, s.y.data(), s.yp.data(), s.out.data());
   });
 }

@@ -253,7 +253,7 @@ Transcription::GuessFunction makeGuess(const Problem& p, const OptimizeOptions& 
           e.what() + ")");
     }
   }
-  sim::CompiledDae dae(p.model, p.parameters);
+  sim::DaeRun dae(p.model, p.parameters);
   std::vector<double> startY = dae.initialY();
   std::vector<int> yColumn(p.n, -1), uColumn(p.nu, -1);
   for (int k = 0; k < p.n; ++k)

@@ -12,7 +12,7 @@ add_library(pneumo_sim STATIC
   ida_roots.cpp
   fixed_step_solver.cpp
   simulate.cpp
-  compiled_dae.cpp
+  dae_run.cpp
   parameters.cpp
   run.cpp
   run_events.cpp

@@ -12,7 +12,7 @@ namespace pneumo::sim {
 
 using lang::ModelError;
 
-Run::Run(const structure::CompiledModel& model, CompiledDae& dae, SimulationResult& result,
+Run::Run(const structure::CompiledModel& model, DaeRun& dae, SimulationResult& result,
          RowSink& sink, std::vector<int> columns)
     : model_(model),
       ev_(model.events),

@@ -22,7 +22,7 @@ namespace pneumo::sim {
 // One simulation run: the solver, the discrete state and the event handling.
 class Run {
  public:
-  Run(const structure::CompiledModel& model, CompiledDae& dae, SimulationResult& result,
+  Run(const structure::CompiledModel& model, DaeRun& dae, SimulationResult& result,
       RowSink& sink, std::vector<int> columns);
 
   // Initialises at the start time, then integrates to the stop time: output rows, time and
@@ -116,7 +116,7 @@ class Run {
 
   const structure::CompiledModel& model_;
   const structure::CompiledModel::Events& ev_;
-  CompiledDae& dae_;
+  DaeRun& dae_;
   SimulationResult& result_;
   RowSink& sink_;
   std::vector<int> columns_;

@@ -70,7 +70,7 @@ SimulationResult simulate(const structure::CompiledModel& model, const Simulatio
   }
   for (int v : columns) names.push_back(fm.variables[v].name);
 
-  CompiledDae dae(model, parameterValues(model, options.overrides));
+  DaeRun dae(model, parameterValues(model, options.overrides));
   dae.useNative(options.native);
   dae.selectOutputs(columns);
   IdaOptions ida;

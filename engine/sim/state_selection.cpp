@@ -30,7 +30,7 @@ std::string timeText(double t) {
 
 }  // namespace
 
-StateSelector::StateSelector(const structure::CompiledModel& model, CompiledDae& dae)
+StateSelector::StateSelector(const structure::CompiledModel& model, DaeRun& dae)
     : model_(model), dae_(dae) {
   for (const StateSet& set : model.stateSets) current_.push_back(set.trueDerivatives);
   values_.resize(model.stateSetTape.numOutputs());

@@ -18,7 +18,7 @@ namespace pneumo::sim {
 
 class StateSelector {
  public:
-  StateSelector(const structure::CompiledModel& model, CompiledDae& dae);
+  StateSelector(const structure::CompiledModel& model, DaeRun& dae);
 
   // True when the model has a block to watch.
   bool active() const { return !current_.empty(); }
@@ -46,7 +46,7 @@ class StateSelector {
   std::string diagnosis(IdaSolver& solver);
 
   const structure::CompiledModel& model_;
-  CompiledDae& dae_;
+  DaeRun& dae_;
   // True derivatives per column of each watched block, as IDA integrates now.
   std::vector<std::vector<int>> current_;
   std::vector<double> values_, work_;

@@ -53,7 +53,7 @@ TEST(NativeTapes, KneeRigTapesMatchTheInterpreterBitForBit) {
   std::unique_ptr<codegen::NativeTapes> native =
       codegen::NativeTapes::build(model, cacheIn("knee"));
   ASSERT_FALSE(native->fromCache());
-  sim::CompiledDae dae(model, sim::parameterValues(model, {}));
+  sim::DaeRun dae(model, sim::parameterValues(model, {}));
   std::vector<double> y = dae.initialY(), yp(y.size(), 0.0);
   std::mt19937 random(7);
   std::uniform_real_distribution<double> spread(0.5, 1.5);

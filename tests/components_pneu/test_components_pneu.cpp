@@ -894,7 +894,7 @@ TEST(PneuValve, SpoolVelocityToleranceScalesWithTheSpoolFrequency) {
   for (double f : {125.0, 40.0}) {
     auto loaded =
         loadText("ValveBench.mo", valveBench("7.5", 3e5, "f_spool = " + std::to_string(f)));
-    sim::CompiledDae dae(loaded->model, sim::parameterValues(loaded->model, {}));
+    sim::DaeRun dae(loaded->model, sim::parameterValues(loaded->model, {}));
     const std::vector<double> tol = dae.absoluteTolerances(1e-5);
     int found = 0;
     for (int i = 0; i < dae.size(); ++i) {

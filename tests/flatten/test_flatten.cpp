@@ -292,7 +292,7 @@ TEST(FlattenParameters, BindingsAreParameterExpressions) {
   EXPECT_EQ(changed["b"], 12.0);
   EXPECT_EQ(changed["c"], 16.0);
   EXPECT_EQ(changed["d"], 7.0);
-  sim::CompiledDae dae(cm, over);
+  sim::DaeRun dae(cm, over);
   ASSERT_EQ(dae.initialY().size(), 1u);
   EXPECT_EQ(dae.initialY()[0], 16.0);  // x(start = c)
 }

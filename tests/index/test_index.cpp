@@ -255,7 +255,7 @@ TEST(Pendulum, SwingsOverTheHorizontalBySwitchingStates) {
 TEST(Pendulum, DynamicSelectionSwitchesAwayFromSingularStates) {
   Loaded l = loadExample("Pendulum.mo");
   const structure::CompiledModel& m = l.model;
-  sim::CompiledDae dae(m, sim::parameterValues(m, {{"theta0", 2.5}}));
+  sim::DaeRun dae(m, sim::parameterValues(m, {{"theta0", 2.5}}));
   sim::InitResult init = sim::initialize(m, dae.parameters(), {});
   sim::IdaOptions ida;
   ida.rtol = ida.atol = 1e-8;

@@ -82,7 +82,7 @@ struct Compiled {
     const structure::VarInfo& info = model->varInfo[var];
     if (info.role == structure::VarRole::Unknown) return r.y[info.unknown];
     if (info.parameter >= 0) return r.parameters[info.parameter];
-    sim::CompiledDae dae(*model, r.parameters);
+    sim::DaeRun dae(*model, r.parameters);
     std::vector<double> out;
     dae.outputs(0.0, r.y.data(), r.yp.data(), out);
     return out[var];

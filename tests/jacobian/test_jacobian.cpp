@@ -129,7 +129,7 @@ ModelSummary checkModel(lang::SourceManager& sources, const fs::path& file,
   LoadOptions options;
   options.modelName = modelName;
   structure::CompiledModel model = structure::compile(flattenFile(sources, file.string(), options));
-  sim::CompiledDae dae(model, sim::parameterValues(model, {}));
+  sim::DaeRun dae(model, sim::parameterValues(model, {}));
   const int n = dae.size();
   summary.size = n;
   if (n == 0) return summary;
@@ -294,7 +294,7 @@ TEST(Jacobian, MaxAndMinAtATieDifferentiateConsistently) {
   options.bundledLibrary = false;
   structure::CompiledModel model =
       structure::compile(flattenText(sources, "MaxMinTie.mo", text, options));
-  sim::CompiledDae dae(model, sim::parameterValues(model, {}));
+  sim::DaeRun dae(model, sim::parameterValues(model, {}));
   ASSERT_EQ(dae.size(), 1);
   const std::vector<double> y = {2.0}, yp = {0.0};
   // Away from the tie both agree.

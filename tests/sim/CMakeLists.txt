@@ -10,10 +10,12 @@ gtest_discover_tests(test_sim)
 
 # simulate() on small models: with and without the algebraic unknowns in the error test, with
 # algebraic loops torn for IDA, with either vector kernels, and with parameter changes reaching
-# the cached parameter-only instructions, restarts at sample instants, and the fixed-step solvers.
+# the cached parameter-only instructions, restarts at sample instants, the fixed-step solvers,
+# and one compiled model run on two threads at once.
 add_executable(test_sim_models simulate_algebraic_test.cpp simulate_torn_loop_test.cpp
                                simulate_kernels_test.cpp simulate_parameter_version_test.cpp
-                               simulate_sampled_restart_test.cpp simulate_fixed_step_test.cpp)
+                               simulate_sampled_restart_test.cpp simulate_fixed_step_test.cpp
+                               simulate_shared_model_test.cpp)
 target_link_libraries(test_sim_models PRIVATE pneumo_engine GTest::gtest_main)
 target_compile_definitions(test_sim_models PRIVATE PNEUMO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(test_sim_models)

@@ -1,6 +1,6 @@
 // The hot tapes compute their parameter-only instructions again only when the parameter bank
 // (parameters, inputs, discrete variables) has a new version: every way it changes (a
-// when-clause's assignment, CompiledDae::setParameter and setParameters) must give it one, or
+// when-clause's assignment, DaeRun::setParameter and setParameters) must give it one, or
 // the residual would go on with the old values. Checked against closed forms, on tapes whose
 // parameter-only part is long enough to be cached rather than rerun.
 #include <gtest/gtest.h>
@@ -59,7 +59,7 @@ TEST(SimulateParameterVersion, ADiscreteAssignmentReachesTheCachedParameterOnlyP
 
 TEST(SimulateParameterVersion, SetParameterAndSetParametersReachTheResidual) {
   const structure::CompiledModel model = compileText(discreteGainModel());
-  sim::CompiledDae dae(model, sim::parameterValues(model, {}));
+  sim::DaeRun dae(model, sim::parameterValues(model, {}));
   std::vector<double> y = dae.initialY(), yp(y.size(), 0.0), r(y.size());
   ASSERT_EQ(y.size(), 1u);
   // r = der(x) + g x, with der(x) = 0 and x = 1: r = g.
@@ -78,8 +78,8 @@ TEST(SimulateParameterVersion, SetParameterAndSetParametersReachTheResidual) {
   dae.setParameters(values);
   dae.residual(0.0, y.data(), yp.data(), r.data());
   EXPECT_NEAR(r[0], 0.5 * atOne, 1e-12);
-  // Another bank's versions are its own: a second CompiledDae never shares one.
-  sim::CompiledDae other(model, sim::parameterValues(model, {}));
+  // Another bank's versions are its own: a second DaeRun never shares one.
+  sim::DaeRun other(model, sim::parameterValues(model, {}));
   EXPECT_NE(other.parameterVersion(), dae.parameterVersion());
 }
 

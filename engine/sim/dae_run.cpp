@@ -1,5 +1,6 @@
-// The compiled model as the implicit DAE IDA integrates, with the banks a run changes
-// (CompiledDae in simulate.h).
+// One run's data of a compiled model as the DAE IDA integrates (dae_run.h).
+#include "engine/sim/dae_run.h"
+
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -10,7 +11,7 @@
 namespace pneumo::sim {
 namespace {
 
-// A parameter bank version no other bank has had (CompiledDae::parameterVersion).
+// A parameter bank version no other bank has had (DaeRun::parameterVersion).
 std::uint64_t newParameterVersion() {
   static std::atomic<std::uint64_t> last{0};
   return ++last;
@@ -18,7 +19,7 @@ std::uint64_t newParameterVersion() {
 
 }  // namespace
 
-CompiledDae::CompiledDae(const structure::CompiledModel& model, std::vector<double> parameters)
+DaeRun::DaeRun(const structure::CompiledModel& model, std::vector<double> parameters)
     : model_(model),
       parameters_(std::move(parameters)),
       parameterVersion_(newParameterVersion()),
@@ -63,7 +64,7 @@ CompiledDae::CompiledDae(const structure::CompiledModel& model, std::vector<doub
   preValues_.resize(preRead_.size());
 }
 
-void CompiledDae::refreshPre(double t, const double* y, const double* yp, bool all) {
+void DaeRun::refreshPre(double t, const double* y, const double* yp, bool all) {
   scalars_[0] = t;
   const Banks banks = banksAt(y, yp);
   if (all) {
@@ -76,30 +77,30 @@ void CompiledDae::refreshPre(double t, const double* y, const double* yp, bool a
   for (std::size_t k = 0; k < preRead_.size(); ++k) pre_[preRead_[k]] = preValues_[k];
 }
 
-void CompiledDae::setParameters(std::vector<double> values) {
+void DaeRun::setParameters(std::vector<double> values) {
   parameters_ = std::move(values);
   parameterVersion_ = newParameterVersion();
 }
 
-void CompiledDae::setParameter(std::size_t slot, double value) {
+void DaeRun::setParameter(std::size_t slot, double value) {
   parameters_.at(slot) = value;
   parameterVersion_ = newParameterVersion();
 }
 
-void CompiledDae::residual(double t, const double* y, const double* yp, double* r) {
+void DaeRun::residual(double t, const double* y, const double* yp, double* r) {
   if (interrupt_ && *interrupt_) throw Interrupted(t, static_cast<int>(*interrupt_));
   scalars_[0] = t;
   evalHot(model_.residualTape, native_.residual, residualCache_, banksAt(y, yp), r);
 }
 
-void CompiledDae::jacobian(double t, const double* y, const double* yp, double cj, double* values) {
+void DaeRun::jacobian(double t, const double* y, const double* yp, double cj, double* values) {
   scalars_[0] = t;
   scalars_[1] = cj;
   evalHot(model_.jacobianTape, native_.jacobian, jacobianCache_, banksAt(y, yp), values);
 }
 
-void CompiledDae::evalHot(const sym::Tape& tape, NativeFn native, HotCaches& caches,
-                          const Banks& banks, double* out) {
+void DaeRun::evalHot(const sym::Tape& tape, NativeFn native, HotCaches& caches, const Banks& banks,
+                     double* out) {
   if (native) {
     const bool recompute = tape.refreshInvariants(banks.data(), caches.native, parameterVersion_);
     native(banks.data(), out, caches.native.work.data(), recompute ? 1 : 0);
@@ -108,29 +109,28 @@ void CompiledDae::evalHot(const sym::Tape& tape, NativeFn native, HotCaches& cac
   }
 }
 
-void CompiledDae::eval(const sym::Tape& tape, double t, const double* y, const double* yp,
-                       double* out) {
+void DaeRun::eval(const sym::Tape& tape, double t, const double* y, const double* yp, double* out) {
   scalars_[0] = t;
   const Banks banks = banksAt(y, yp);
   tape.eval(banks.data(), out, work_.data());
 }
 
-void CompiledDae::roots(double t, const double* y, const double* yp, double* g) {
+void DaeRun::roots(double t, const double* y, const double* yp, double* g) {
   scalars_[0] = t;
   evalHot(model_.events.crossingTape, native_.roots, rootsCache_, banksAt(y, yp), g);
 }
 
-double CompiledDae::nominal(int i) const {
+double DaeRun::nominal(int i) const {
   const flat::Variable& v = model_.flat.variables[model_.unknownVar[i]];
   double n = v.nominal ? std::abs(evalParameterExpr(*v.nominal)) : 1.0;
   return n > 0.0 && std::isfinite(n) ? n : 1.0;
 }
 
-std::string CompiledDae::variableName(int i) const {
+std::string DaeRun::variableName(int i) const {
   return model_.flat.variables[model_.unknownVar[i]].name;
 }
 
-std::string CompiledDae::equationDescription(int i) const {
+std::string DaeRun::equationDescription(int i) const {
   if (i < 0 || static_cast<std::size_t>(i) >= model_.residualOrigin.size()) return "";
   int origin = model_.residualOrigin[i];
   if (origin < 0 || static_cast<std::size_t>(origin) >= model_.flat.equations.size()) return "";
@@ -143,11 +143,11 @@ std::string CompiledDae::equationDescription(int i) const {
          (e.origin.empty() ? "" : " in " + e.origin);
 }
 
-double CompiledDae::evalParameterExpr(sym::Ex e) const {
+double DaeRun::evalParameterExpr(sym::Ex e) const {
   return evalWithParameters(model_, e, parameters_);
 }
 
-std::vector<double> CompiledDae::initialY() const {
+std::vector<double> DaeRun::initialY() const {
   std::vector<double> y(model_.unknownVar.size(), 0.0);
   for (std::size_t k = 0; k < y.size(); ++k) {
     const flat::Variable& v = model_.flat.variables[model_.unknownVar[k]];
@@ -156,7 +156,7 @@ std::vector<double> CompiledDae::initialY() const {
   return y;
 }
 
-std::vector<double> CompiledDae::absoluteTolerances(double atol) const {
+std::vector<double> DaeRun::absoluteTolerances(double atol) const {
   std::vector<double> tol(model_.unknownVar.size(), atol);
   for (std::size_t k = 0; k < tol.size(); ++k) {
     const flat::Variable& v = model_.flat.variables[model_.unknownVar[k]];
@@ -166,7 +166,7 @@ std::vector<double> CompiledDae::absoluteTolerances(double atol) const {
   return tol;
 }
 
-void CompiledDae::selectOutputs(const std::vector<int>& vars) {
+void DaeRun::selectOutputs(const std::vector<int>& vars) {
   std::vector<sym::Ex> roots;
   for (int v : vars) roots.push_back(model_.outputExpr[v]);
   std::size_t numVars = model_.flat.variables.size();
@@ -179,7 +179,7 @@ void CompiledDae::selectOutputs(const std::vector<int>& vars) {
   outputTape_->prepare(outputsCache_);
 }
 
-void CompiledDae::outputs(double t, const double* y, const double* yp, std::vector<double>& out) {
+void DaeRun::outputs(double t, const double* y, const double* yp, std::vector<double>& out) {
   scalars_[0] = t;
   const Banks banks = banksAt(y, yp);
   out.resize(outputTape_->numOutputs());
