@@ -113,7 +113,7 @@ void Generator::consistentPoint() {
     y0_ = r.y;
     yp0_ = r.yp;
     params0_ = r.parameters;
-    dae.setParameters(r.parameters);
+    dae.setDiscreteState(r.parameters);
   } catch (const std::exception& e) {
     result_.notes.push_back(
         std::string("the interpreter's initialisation failed at code generation (") + e.what() +
@@ -190,7 +190,7 @@ void Generator::analyzeEvents() {
       if (in.op != sym::Op::Symbol) continue;
       pre = pre || in.b == structure::kBankPre;
       changeable = changeable || in.b == structure::kBankPre ||
-                   (in.b == structure::kBankParams && assigned.count(static_cast<int>(in.c))) ||
+                   (in.b == structure::kBankDiscreteState && assigned.count(static_cast<int>(in.c))) ||
                    (reinits && (in.b == structure::kBankY || in.b == structure::kBankYp));
     }
   };

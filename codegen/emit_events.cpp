@@ -46,7 +46,7 @@ std::string Generator::emitWhen() {
                 },
                 &scope);
             const std::string written =
-                reader(Banks{})(structure::kBankParams, static_cast<std::uint32_t>(a.slot));
+                reader(Banks{})(structure::kBankDiscreteState, static_cast<std::uint32_t>(a.slot));
             scope.forget(written);
             break;
           }

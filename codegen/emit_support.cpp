@@ -18,7 +18,7 @@ BankReader Generator::reader(const Banks& b) {
       case structure::kBankYp:
         return b.yp + "[" + str(static_cast<std::size_t>(index)) + "] /* der(" +
                commentSafe(unknownName(index)) + ") */";
-      case structure::kBankParams:
+      case structure::kBankDiscreteState:
         return "p_[" + str(static_cast<std::size_t>(index)) + "] /* " +
                commentSafe(fm_.variables[cm_.parameterVar[index]].name) + " */";
       case structure::kBankPre:

@@ -11,8 +11,8 @@
 namespace pneumo::sim {
 namespace {
 
-// A parameter bank version no other bank has had (DaeRun::parameterVersion).
-std::uint64_t newParameterVersion() {
+// A discrete-state version no other bank has had (DaeRun::discreteStateVersion).
+std::uint64_t newDiscreteStateVersion() {
   static std::atomic<std::uint64_t> last{0};
   return ++last;
 }
@@ -21,8 +21,8 @@ std::uint64_t newParameterVersion() {
 
 DaeRun::DaeRun(const structure::CompiledModel& model, std::vector<double> parameters)
     : model_(model),
-      parameters_(std::move(parameters)),
-      parameterVersion_(newParameterVersion()),
+      discreteState_(std::move(parameters)),
+      discreteStateVersion_(newDiscreteStateVersion()),
       pre_(model.flat.variables.size(), 0.0),
       relations_(model.flat.relations.size(), 0.0),
       samples_(model.flat.samples.size(), 0.0),
@@ -73,18 +73,18 @@ void DaeRun::refreshPre(double t, const double* y, const double* yp, bool all) {
     std::copy(values.begin(), values.begin() + static_cast<long>(pre_.size()), pre_.begin());
     return;
   }
-  preTape_.evalCached(banks.data(), preValues_.data(), preCache_, parameterVersion_);
+  preTape_.evalCached(banks.data(), preValues_.data(), preCache_, discreteStateVersion_);
   for (std::size_t k = 0; k < preRead_.size(); ++k) pre_[preRead_[k]] = preValues_[k];
 }
 
-void DaeRun::setParameters(std::vector<double> values) {
-  parameters_ = std::move(values);
-  parameterVersion_ = newParameterVersion();
+void DaeRun::setDiscreteState(std::vector<double> values) {
+  discreteState_ = std::move(values);
+  discreteStateVersion_ = newDiscreteStateVersion();
 }
 
-void DaeRun::setParameter(std::size_t slot, double value) {
-  parameters_.at(slot) = value;
-  parameterVersion_ = newParameterVersion();
+void DaeRun::setDiscreteValue(std::size_t slot, double value) {
+  discreteState_.at(slot) = value;
+  discreteStateVersion_ = newDiscreteStateVersion();
 }
 
 void DaeRun::residual(double t, const double* y, const double* yp, double* r) {
@@ -102,10 +102,11 @@ void DaeRun::jacobian(double t, const double* y, const double* yp, double cj, do
 void DaeRun::evalHot(const sym::Tape& tape, NativeFn native, HotCaches& caches, const Banks& banks,
                      double* out) {
   if (native) {
-    const bool recompute = tape.refreshInvariants(banks.data(), caches.native, parameterVersion_);
+    const bool recompute =
+        tape.refreshInvariants(banks.data(), caches.native, discreteStateVersion_);
     native(banks.data(), out, caches.native.work.data(), recompute ? 1 : 0);
   } else {
-    tape.evalCached(banks.data(), out, caches.interpreted, parameterVersion_);
+    tape.evalCached(banks.data(), out, caches.interpreted, discreteStateVersion_);
   }
 }
 
@@ -144,7 +145,7 @@ std::string DaeRun::equationDescription(int i) const {
 }
 
 double DaeRun::evalParameterExpr(sym::Ex e) const {
-  return evalWithParameters(model_, e, parameters_);
+  return evalWithParameters(model_, e, discreteState_);
 }
 
 std::vector<double> DaeRun::initialY() const {
@@ -183,7 +184,7 @@ void DaeRun::outputs(double t, const double* y, const double* yp, std::vector<do
   scalars_[0] = t;
   const Banks banks = banksAt(y, yp);
   out.resize(outputTape_->numOutputs());
-  outputTape_->evalCached(banks.data(), out.data(), outputsCache_, parameterVersion_);
+  outputTape_->evalCached(banks.data(), out.data(), outputsCache_, discreteStateVersion_);
 }
 
 }  // namespace pneumo::sim

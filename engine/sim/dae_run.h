@@ -44,11 +44,12 @@ class DaeRun : public DaeSystem {
 
   // Evaluate any of the model's tapes at (t, y, y') with the current discrete state.
   void eval(const sym::Tape& tape, double t, const double* y, const double* yp, double* out);
-  // The discrete state read by every tape: parameters, top-level inputs and discrete variables.
-  // Changed only through setParameters and setParameter, which give the bank a new version, so
-  // the hot tapes compare their parameter-only inputs only after a change.
-  void setParameters(std::vector<double> values);
-  void setParameter(std::size_t slot, double value);
+  // The discrete state read by every tape (the bank structure::kBankDiscreteState): parameters,
+  // top-level inputs and discrete variables. Changed only through setDiscreteState and
+  // setDiscreteValue, which give the bank a new version, so the hot tapes compare their
+  // invariant inputs only after a change.
+  void setDiscreteState(std::vector<double> values);
+  void setDiscreteValue(std::size_t slot, double value);
   std::vector<double>& preBank() { return pre_; }
   std::vector<double>& relationBank() { return relations_; }
   std::vector<double>& sampleBank() { return samples_; }
@@ -73,21 +74,22 @@ class DaeRun : public DaeSystem {
   void outputs(double t, const double* y, const double* yp, std::vector<double>& out);
   // The tape outputs() evaluates.
   const sym::Tape& outputTape() const { return *outputTape_; }
-  const std::vector<double>& parameters() const { return parameters_; }
-  // The version of the parameter bank (a new number after every change; never 0).
-  std::uint64_t parameterVersion() const { return parameterVersion_; }
+  const std::vector<double>& discreteState() const { return discreteState_; }
+  // The version of the discrete state (a new number after every change; never 0).
+  std::uint64_t discreteStateVersion() const { return discreteStateVersion_; }
 
  private:
   double evalParameterExpr(sym::Ex e) const;
   // The tape input banks (structure::Bank order) at y, y' with the current discrete state.
   using Banks = std::array<const double*, structure::kNumBanks>;
   Banks banksAt(const double* y, const double* yp) const {
-    return {scalars_, y, yp, parameters_.data(), pre_.data(), relations_.data(), samples_.data()};
+    return {scalars_,       y, yp, discreteState_.data(), pre_.data(), relations_.data(),
+            samples_.data()};
   }
 
   const structure::CompiledModel& model_;
-  std::vector<double> parameters_;
-  std::uint64_t parameterVersion_;
+  std::vector<double> discreteState_;
+  std::uint64_t discreteStateVersion_;
   double scalars_[3] = {0.0, 0.0, 0.0};
   std::vector<double> pre_, relations_, samples_;
   std::vector<bool> differential_;

@@ -27,7 +27,7 @@ Run::Run(const structure::CompiledModel& model, DaeRun& dae, SimulationResult& r
   for (const sym::Tape* tape :
        {&model.residualTape, &model.jacobianTape, &ev_.crossingTape, &model.stateSetTape}) {
     for (std::uint32_t v : tape->indicesRead(structure::kBankPre)) readByIntegration_[v] = 1;
-    for (std::uint32_t slot : tape->indicesRead(structure::kBankParams)) {
+    for (std::uint32_t slot : tape->indicesRead(structure::kBankDiscreteState)) {
       readByIntegration_[model.parameterVar[slot]] = 1;
     }
   }
@@ -48,10 +48,10 @@ void Run::execute(const IdaOptions& ida, InitOptions init,
   // (initialization.h).
   init.time = t0;
   init.eventBanks = {dae_.preBank().data(), dae_.relationBank().data(), dae_.sampleBank().data()};
-  InitResult consistent = initialize(model_, dae_.parameters(), init);
+  InitResult consistent = initialize(model_, dae_.discreteState(), init);
   y = consistent.y;
   yp = consistent.yp;
-  dae_.setParameters(consistent.parameters);
+  dae_.setDiscreteState(consistent.parameters);
   result_.initIterations = consistent.newtonIterations;
   result_.initHomotopySteps = consistent.homotopySteps;
   result_.initDefaultedStates = consistent.defaultedStates;

@@ -256,7 +256,7 @@ void Run::handleEvent(double t, const std::vector<int>& overrides,
   // Whether a sample's actions only changed discrete values (no reinit(), no relation).
   bool samplesOnly =
       !initial && std::find(samplesDue.begin(), samplesDue.end(), true) != samplesDue.end();
-  const std::vector<double>& params = dae_.parameters();
+  const std::vector<double>& params = dae_.discreteState();
   std::vector<std::pair<int, double>>& reinits = reinits_;
   reinits.clear();
   for (int iteration = 0;; ++iteration) {
@@ -294,7 +294,7 @@ void Run::handleEvent(double t, const std::vector<int>& overrides,
           switch (action.kind) {
             case flat::WhenAction::Kind::Assign:
               if (params[action.slot] != value) {
-                dae_.setParameter(action.slot, value);
+                dae_.setDiscreteValue(action.slot, value);
                 changedVars_.push_back(action.var);
               }
               break;

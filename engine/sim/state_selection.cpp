@@ -42,7 +42,7 @@ void StateSelector::evaluate(double t, const double* y, const double* yp) {
   const double* banks[structure::kNumBanks] = {scalars,
                                                y,
                                                yp,
-                                               dae_.parameters().data(),
+                                               dae_.discreteState().data(),
                                                dae_.preBank().data(),
                                                dae_.relationBank().data(),
                                                dae_.sampleBank().data()};
@@ -86,7 +86,7 @@ void StateSelector::apply(std::size_t set, const std::vector<int>& trueDerivativ
   std::vector<double> p = structure::selectionCoefficients(s, trueDerivatives);
   for (std::size_t i = 0; i < p.size(); ++i) {
     if (s.coefficientSlot[i] >= 0)
-      dae_.setParameter(static_cast<std::size_t>(s.coefficientSlot[i]), p[i]);
+      dae_.setDiscreteValue(static_cast<std::size_t>(s.coefficientSlot[i]), p[i]);
   }
   std::vector<bool>& differential = dae_.differentialFlags();
   for (auto [k, j] : s.pool) differential[model_.unknownOf(s.chain[k][j - 1])] = false;

@@ -249,7 +249,7 @@ sym::InputSlot slotOf(const CompiledModel& model, SymbolId s) {
   if ((info.role == VarRole::Parameter || info.role == VarRole::Input ||
        info.role == VarRole::Discrete) &&
       !isDerSymbol(s)) {
-    return {kBankParams, static_cast<std::uint32_t>(info.parameter)};
+    return {kBankDiscreteState, static_cast<std::uint32_t>(info.parameter)};
   }
   throw std::logic_error("pneumo internal error: symbol " + model.flat.symbolName(s) +
                          " has no slot");

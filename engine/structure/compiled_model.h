@@ -20,16 +20,16 @@ enum Bank : std::uint32_t {
   kBankScalars = 0,
   kBankY = 1,
   kBankYp = 2,
-  kBankParams = 3,     // parameters, top-level inputs and discrete variables
-  kBankPre = 4,        // pre(v) of every flat variable, by variable index
-  kBankRelations = 5,  // the held values of the event relations
-  kBankSamples = 6,    // 1 while a sample() instant is being handled
+  kBankDiscreteState = 3,  // the discrete state: parameters, top-level inputs, discrete variables
+  kBankPre = 4,            // pre(v) of every flat variable, by variable index
+  kBankRelations = 5,      // the held values of the event relations
+  kBankSamples = 6,        // 1 while a sample() instant is being handled
   kNumBanks = 7
 };
 // The bank whose values change rarely (parameters, and discrete variables at events): the hot
 // tapes are compiled with their instructions on it first, which Tape::evalCached skips while
 // it is unchanged.
-constexpr std::uint64_t kInvariantBanks = std::uint64_t{1} << kBankParams;
+constexpr std::uint64_t kInvariantBanks = std::uint64_t{1} << kBankDiscreteState;
 // kBankScalars holds time (0), the Jacobian factor cj (1) and initial() (2).
 constexpr sym::SymbolId kCjSymbol = 0xFFFFFFF0u;
 
@@ -38,21 +38,22 @@ enum class VarRole { Unknown, Eliminated, Alias, Parameter, Input, Discrete };
 
 struct VarInfo {
   VarRole role = VarRole::Eliminated;
-  int unknown = -1;    // index in y when role == Unknown
-  int parameter = -1;  // index in the parameter bank when Parameter, Input or Discrete
+  int unknown = -1;  // index in y when role == Unknown
+  int parameter =
+      -1;  // slot in the discrete state (kBankDiscreteState): Parameter, Input, Discrete
   int aliasRoot = -1;  // when Alias: the variable it equals aliasSign times
   double aliasSign = 1.0;
 };
 
 // Sizes and decisions, for `pneumo check`.
 struct StructureReport {
-  int variables = 0;           // unknowns of the flat model
+  int variables = 0;  // unknowns of the flat model
   int equations = 0;
-  int states = 0;              // variables appearing differentiated
-  int aliases = 0;             // removed by alias elimination
-  int eliminated = 0;          // solved explicitly and substituted
-  int eliminatedInLoops = 0;   // of those, inner variables of torn algebraic loops
-  int daeSize = 0;             // unknowns left for IDA
+  int states = 0;             // variables appearing differentiated
+  int aliases = 0;            // removed by alias elimination
+  int eliminated = 0;         // solved explicitly and substituted
+  int eliminatedInLoops = 0;  // of those, inner variables of torn algebraic loops
+  int daeSize = 0;            // unknowns left for IDA
   int jacobianNonZeros = 0;
   std::vector<int> blockSizes;  // BLT block sizes in evaluation order
   std::vector<int> blockTears;  // tearing variables of each BLT block (0 for a single equation)
@@ -82,7 +83,8 @@ struct CompiledModel {
   sym::SparsePattern pattern;
   sym::Tape jacobianTape;
 
-  // Parameters (and top-level inputs) in the parameter bank: flat variable of each slot.
+  // The discrete state's slots (parameters, top-level inputs, discrete variables): the flat
+  // variable of each.
   std::vector<int> parameterVar;
   std::vector<VarInfo> varInfo;
   // Value of every flat variable from (t, y, y', p), in flat variable order,
@@ -107,8 +109,8 @@ struct CompiledModel {
     sym::Tape whenTape;
     struct Action {
       flat::WhenAction::Kind kind;
-      int var = -1;       // flat variable
-      int slot = -1;      // parameter-bank slot (Assign) or unknown index (Reinit)
+      int var = -1;   // flat variable
+      int slot = -1;  // discrete-state slot (Assign) or unknown index (Reinit)
       // The new value (or assert condition), evaluated after the assignments before it.
       sym::Tape value;
       std::string message;
@@ -120,7 +122,9 @@ struct CompiledModel {
     };
     std::vector<std::vector<Branch>> clauses;
     int numConditions = 0;
-    bool any() const { return !clauses.empty() || relationTape.numOutputs() > 0 || sampleTape.numOutputs() > 0; }
+    bool any() const {
+      return !clauses.empty() || relationTape.numOutputs() > 0 || sampleTape.numOutputs() > 0;
+    }
   } events;
 
   // Initial equations, fixed start values and free parameters (initial_problem.h).
@@ -137,7 +141,7 @@ struct CompiledModel {
   int unknownOf(int var) const { return varInfo[var].unknown; }
 };
 
-// Where the tapes read a symbol (time, cj, y, y' or the parameter bank).
+// Where the tapes read a symbol (time, cj, y, y' or the discrete state).
 sym::InputSlot slotOf(const CompiledModel& model, sym::SymbolId s);
 
 // Alias elimination, matching, BLT, explicit elimination, Jacobian: the whole

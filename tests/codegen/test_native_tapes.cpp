@@ -64,9 +64,9 @@ TEST(NativeTapes, KneeRigTapesMatchTheInterpreterBitForBit) {
   for (int trial = 0; trial < 20; ++trial) {
     SCOPED_TRACE("trial " + std::to_string(trial));
     if (trial == 10) {
-      std::vector<double> scaled = dae.parameters();
+      std::vector<double> scaled = dae.discreteState();
       for (double& p : scaled) p *= 1.001;
-      dae.setParameters(scaled);
+      dae.setDiscreteState(scaled);
     }
     // Start values, then random points around them (and y' of either sign).
     if (trial > 0) {
@@ -79,7 +79,7 @@ TEST(NativeTapes, KneeRigTapesMatchTheInterpreterBitForBit) {
     const double* banks[structure::kNumBanks] = {scalars,
                                                  y.data(),
                                                  yp.data(),
-                                                 dae.parameters().data(),
+                                                 dae.discreteState().data(),
                                                  dae.preBank().data(),
                                                  dae.relationBank().data(),
                                                  dae.sampleBank().data()};

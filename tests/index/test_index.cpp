@@ -256,7 +256,7 @@ TEST(Pendulum, DynamicSelectionSwitchesAwayFromSingularStates) {
   Loaded l = loadExample("Pendulum.mo");
   const structure::CompiledModel& m = l.model;
   sim::DaeRun dae(m, sim::parameterValues(m, {{"theta0", 2.5}}));
-  sim::InitResult init = sim::initialize(m, dae.parameters(), {});
+  sim::InitResult init = sim::initialize(m, dae.discreteState(), {});
   sim::IdaOptions ida;
   ida.rtol = ida.atol = 1e-8;
   sim::IdaSolver solver(dae, 0.0, init.y, init.yp, ida);

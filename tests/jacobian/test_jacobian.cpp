@@ -149,7 +149,7 @@ ModelSummary checkModel(lang::SourceManager& sources, const fs::path& file,
   if (!relations.empty())
     dae.eval(model.events.relationTape, t0, y0.data(), yp0.data(), relations.data());
   init.eventBanks = {dae.preBank().data(), relations.data(), dae.sampleBank().data()};
-  sim::InitResult start = sim::initialize(model, dae.parameters(), init);
+  sim::InitResult start = sim::initialize(model, dae.discreteState(), init);
   sim::IdaSolver solver(dae, t0, start.y, start.yp, ida);
   // After a root, the relations take their values there, the crossed ones the side they
   // crossed to, and the integration restarts: the points stay on the model's trajectory.

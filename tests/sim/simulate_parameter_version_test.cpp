@@ -1,6 +1,6 @@
-// The hot tapes compute their parameter-only instructions again only when the parameter bank
+// The hot tapes compute their parameter-only instructions again only when the discrete state
 // (parameters, inputs, discrete variables) has a new version: every way it changes (a
-// when-clause's assignment, DaeRun::setParameter and setParameters) must give it one, or
+// when-clause's assignment, DaeRun::setDiscreteValue and setDiscreteState) must give it one, or
 // the residual would go on with the old values. Checked against closed forms, on tapes whose
 // parameter-only part is long enough to be cached rather than rerun.
 #include <gtest/gtest.h>
@@ -57,7 +57,7 @@ TEST(SimulateParameterVersion, ADiscreteAssignmentReachesTheCachedParameterOnlyP
   EXPECT_NEAR(x.back(), std::exp(-1.5), 1e-6);
 }
 
-TEST(SimulateParameterVersion, SetParameterAndSetParametersReachTheResidual) {
+TEST(SimulateParameterVersion, SetDiscreteValueAndSetDiscreteStateReachTheResidual) {
   const structure::CompiledModel model = compileText(discreteGainModel());
   sim::DaeRun dae(model, sim::parameterValues(model, {}));
   std::vector<double> y = dae.initialY(), yp(y.size(), 0.0), r(y.size());
@@ -68,19 +68,19 @@ TEST(SimulateParameterVersion, SetParameterAndSetParametersReachTheResidual) {
   EXPECT_NEAR(std::abs(atOne), 1.0, 1e-12);
   const int kSlot = model.varInfo[model.flat.find("k")].parameter;
   ASSERT_GE(kSlot, 0);
-  const std::uint64_t before = dae.parameterVersion();
-  dae.setParameter(static_cast<std::size_t>(kSlot), 3.0);
-  EXPECT_NE(dae.parameterVersion(), before);
+  const std::uint64_t before = dae.discreteStateVersion();
+  dae.setDiscreteValue(static_cast<std::size_t>(kSlot), 3.0);
+  EXPECT_NE(dae.discreteStateVersion(), before);
   dae.residual(0.0, y.data(), yp.data(), r.data());
   EXPECT_NEAR(r[0], 3.0 * atOne, 1e-12);
-  std::vector<double> values = dae.parameters();
+  std::vector<double> values = dae.discreteState();
   values[static_cast<std::size_t>(kSlot)] = 0.5;
-  dae.setParameters(values);
+  dae.setDiscreteState(values);
   dae.residual(0.0, y.data(), yp.data(), r.data());
   EXPECT_NEAR(r[0], 0.5 * atOne, 1e-12);
   // Another bank's versions are its own: a second DaeRun never shares one.
   sim::DaeRun other(model, sim::parameterValues(model, {}));
-  EXPECT_NE(other.parameterVersion(), dae.parameterVersion());
+  EXPECT_NE(other.discreteStateVersion(), dae.discreteStateVersion());
 }
 
 }  // namespace
