@@ -94,7 +94,7 @@ void Generator::classifyParameters() {
 }
 
 void Generator::consistentPoint() {
-  sim::CompiledDae dae(cm_, defaults_);
+  sim::DaeRun dae(cm_, defaults_);
   y0_ = dae.initialY();
   yp0_.assign(static_cast<std::size_t>(n_), 0.0);
   params0_ = defaults_;
@@ -109,7 +109,7 @@ void Generator::consistentPoint() {
     y0_ = point_.y;
     yp0_ = point_.yp;
     params0_ = point_.parameters;
-    dae.setParameters(point_.parameters);
+    dae.setDiscreteState(point_.parameters);
   } else {
     result_.notes.push_back(
         std::string("the interpreter's initialisation failed at code generation (") +
@@ -186,7 +186,7 @@ void Generator::analyzeEvents() {
       if (in.op != sym::Op::Symbol) continue;
       pre = pre || in.b == structure::kBankPre;
       changeable = changeable || in.b == structure::kBankPre ||
-                   (in.b == structure::kBankParams && assigned.count(static_cast<int>(in.c))) ||
+                   (in.b == structure::kBankDiscreteState && assigned.count(static_cast<int>(in.c))) ||
                    (reinits && (in.b == structure::kBankY || in.b == structure::kBankYp));
     }
   };
@@ -200,7 +200,7 @@ void Generator::analyzeEvents() {
 void Generator::checkSamples() {
   const std::size_t ns = fm_.samples.size();
   if (ns == 0) return;
-  sim::CompiledDae dae(cm_, defaults_);
+  sim::DaeRun dae(cm_, defaults_);
   std::vector<double> parts(2 * ns);
   dae.eval(cm_.events.sampleTape, start_, y0_.data(), yp0_.data(), parts.data());
   for (std::size_t k = 0; k < ns; ++k) {
@@ -233,7 +233,7 @@ void Generator::buildInitSystem() {
   initColOf_ = std::move(pattern.colOf);
   initSource_ = std::move(pattern.source);
   // Nominal sizes of the unknowns, and the start guess.
-  sim::CompiledDae dae(cm_, defaults_);
+  sim::DaeRun dae(cm_, defaults_);
   std::vector<double> start = dae.initialY();
   for (int c : st_.columns) {
     const flat::Variable& v =

@@ -13,7 +13,7 @@ codegen::InitialPoint initialPointForCodegen(const structure::CompiledModel& mod
   try {
     const double start = model.flat.experiment.startTime.value_or(0.0);
     const std::vector<double> defaults = sim::parameterValues(model, {});
-    sim::CompiledDae dae(model, defaults);
+    sim::DaeRun dae(model, defaults);
     const std::vector<double> y0 = dae.initialY();
     const std::vector<double> yp0(static_cast<std::size_t>(model.pattern.n), 0.0);
     // pre() of every variable and the relations' values at the start values, as the

@@ -53,7 +53,7 @@ TEST(NativeTapes, KneeRigTapesMatchTheInterpreterBitForBit) {
   std::unique_ptr<codegen::NativeTapes> native =
       codegen::NativeTapes::build(model, cacheIn("knee"));
   ASSERT_FALSE(native->fromCache());
-  sim::CompiledDae dae(model, sim::parameterValues(model, {}));
+  sim::DaeRun dae(model, sim::parameterValues(model, {}));
   std::vector<double> y = dae.initialY(), yp(y.size(), 0.0);
   std::mt19937 random(7);
   std::uniform_real_distribution<double> spread(0.5, 1.5);
@@ -64,9 +64,9 @@ TEST(NativeTapes, KneeRigTapesMatchTheInterpreterBitForBit) {
   for (int trial = 0; trial < 20; ++trial) {
     SCOPED_TRACE("trial " + std::to_string(trial));
     if (trial == 10) {
-      std::vector<double> scaled = dae.parameters();
+      std::vector<double> scaled = dae.discreteState();
       for (double& p : scaled) p *= 1.001;
-      dae.setParameters(scaled);
+      dae.setDiscreteState(scaled);
     }
     // Start values, then random points around them (and y' of either sign).
     if (trial > 0) {
@@ -79,7 +79,7 @@ TEST(NativeTapes, KneeRigTapesMatchTheInterpreterBitForBit) {
     const double* banks[structure::kNumBanks] = {scalars,
                                                  y.data(),
                                                  yp.data(),
-                                                 dae.parameters().data(),
+                                                 dae.discreteState().data(),
                                                  dae.preBank().data(),
                                                  dae.relationBank().data(),
                                                  dae.sampleBank().data()};

@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "engine/cli/pipeline.h"
+#include "engine/api/pipeline.h"
 #include "engine/lang/diagnostics.h"
 #include "engine/sim/simulate.h"
 #include "engine/structure/compiled_model.h"
@@ -31,7 +31,7 @@ std::unique_ptr<Run> simulateText(const std::string& text, double stop = 1.0,
                                   double interval = 0.01, std::vector<std::string> vars = {},
                                   double rtol = 1e-8) {
   lang::SourceManager sources;
-  structure::CompiledModel model = structure::compile(flattenText(sources, "arrays.mo", text, {}));
+  structure::CompiledModel model = structure::compileStructure(flattenText(sources, "arrays.mo", text, {}));
   sim::SimulationOptions options;
   options.stop = stop;
   options.interval = interval;
@@ -51,7 +51,7 @@ struct Failure {
 Failure errorOf(const std::string& text) {
   lang::SourceManager sources;
   try {
-    structure::compile(flattenText(sources, "bad.mo", text, {}));
+    structure::compileStructure(flattenText(sources, "bad.mo", text, {}));
   } catch (const lang::ModelError& e) {
     return {e.format(), e.loc().line, e.loc().col};
   }

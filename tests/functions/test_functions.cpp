@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "engine/cli/pipeline.h"
+#include "engine/api/pipeline.h"
 #include "engine/sim/ida_solver.h"
 #include "engine/sim/simulate.h"
 #include "engine/structure/compiled_model.h"
@@ -31,7 +31,7 @@ std::unique_ptr<Compiled> compileText(const std::string& text, const std::string
   LoadOptions options;
   options.bundledLibrary = false;
   options.modelName = name;
-  c->model = structure::compile(flattenText(*c->sources, "functions.mo", text, options));
+  c->model = structure::compileStructure(flattenText(*c->sources, "functions.mo", text, options));
   return c;
 }
 
@@ -299,7 +299,7 @@ equation
 end M;
 )mo",
                        "M");
-  sim::CompiledDae dae(c->model, sim::parameterValues(c->model, {}));
+  sim::DaeRun dae(c->model, sim::parameterValues(c->model, {}));
   ASSERT_GE(dae.size(), 1);
   std::vector<double> y(dae.size()), yp(dae.size());
   for (int i = 0; i < dae.size(); ++i) {

@@ -27,6 +27,7 @@
 #include "engine/sim/simulate.h"
 #include "engine/sim/state_selection.h"
 #include "engine/structure/compiled_model.h"
+#include "tests/support/jacobian_check.h"
 
 namespace pneumo {
 namespace {
@@ -254,8 +255,8 @@ TEST(Pendulum, SwingsOverTheHorizontalBySwitchingStates) {
 TEST(Pendulum, DynamicSelectionSwitchesAwayFromSingularStates) {
   Loaded l = loadExample("Pendulum.mo");
   const structure::CompiledModel& m = l.model;
-  sim::CompiledDae dae(m, sim::parameterValues(m, {{"theta0", 2.5}}));
-  sim::InitResult init = sim::initialize(m, dae.parameters(), {});
+  sim::DaeRun dae(m, sim::parameterValues(m, {{"theta0", 2.5}}));
+  sim::InitResult init = sim::initialize(m, dae.discreteState(), {});
   sim::IdaOptions ida;
   ida.rtol = ida.atol = 1e-8;
   sim::IdaSolver solver(dae, 0.0, init.y, init.yp, ida);
@@ -300,7 +301,7 @@ TEST(Pendulum, DynamicSelectionSwitchesAwayFromSingularStates) {
   std::vector<double> yv(solver.y().begin(), solver.y().end()),
       ypv(solver.yp().begin(), solver.yp().end());
   for (double cj : {0.0, 1.0, 1e4})
-    EXPECT_LT(sim::maxJacobianError(dae, solver.time(), yv, ypv, cj), 1e-6) << "cj " << cj;
+    EXPECT_LT(testing::maxJacobianError(dae, solver.time(), yv, ypv, cj), 1e-6) << "cj " << cj;
 }
 
 // stateSelect = always keeps x, vx through the horizontal, where they are singular: the
