@@ -122,7 +122,8 @@ commands:
             FIT.png, measured against fitted
 
 options:
-  --model NAME     the model to use (default: the last top-level model in FILE.mo)
+  --model NAME     the model to use (default: the last top-level model in FILE.mo); a full
+                   name such as Lib.Examples.Test needs no FILE.mo (the class is read from -L)
   -L DIR           add a library folder (searched after the bundled components/)
   --start, --stop, --interval   simulation time span and output interval in seconds
                    (default: the model's experiment annotation, else 0, 1 and (stop-start)/500)
@@ -308,7 +309,8 @@ Arguments parseArguments(int argc, char** argv) {
     else if (args.file.empty()) args.file = a;
     else throw UsageError{"unexpected argument '" + a + "' (only one model file is read)"};
   }
-  if (args.file.empty()) throw UsageError{"missing model file"};
+  // --model A.B.C alone names a library class (found through -L).
+  if (args.file.empty() && args.load.modelName.empty()) throw UsageError{"missing model file"};
   return args;
 }
 
@@ -456,7 +458,7 @@ void checkResultTargets(const Arguments& args, const std::vector<std::string>& i
 // Every file the run reads, for checkResultTargets.
 std::vector<std::string> inputFiles(const Arguments& args, const pneumo::lang::SourceManager& sources) {
   std::vector<std::string> inputs = sources.loadedPaths();
-  inputs.push_back(args.file);
+  if (!args.file.empty()) inputs.push_back(args.file);
   if (!args.optim.guessFile.empty()) inputs.push_back(args.optim.guessFile);
   return inputs;
 }

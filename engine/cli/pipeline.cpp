@@ -18,6 +18,39 @@ std::string bundledLibraryPath() {
 
 namespace {
 
+// NAME.Of.A.Class split at the dots.
+std::vector<std::string> dottedParts(const std::string& name) {
+  std::vector<std::string> parts;
+  for (std::size_t pos = 0;;) {
+    std::size_t dot = name.find('.', pos);
+    parts.push_back(name.substr(pos, dot - pos));
+    if (dot == std::string::npos) break;
+    pos = dot + 1;
+  }
+  return parts;
+}
+
+std::vector<std::string> searchPaths(const LoadOptions& options) {
+  std::vector<std::string> paths;
+  if (options.bundledLibrary) paths.push_back(bundledLibraryPath());
+  paths.insert(paths.end(), options.libraryPaths.begin(), options.libraryPaths.end());
+  return paths;
+}
+
+// --model A.B.C without a model file: the class is found in the library folders.
+flat::Model flattenLibraryClass(lang::SourceManager& sources, const LoadOptions& options) {
+  std::vector<std::string> paths = searchPaths(options);
+  paths.push_back(".");
+  flat::Library library(sources, paths);
+  lang::ClassDef* top = library.lookupGlobal(dottedParts(options.modelName));
+  if (!top) {
+    throw lang::ModelError({}, "--model " + options.modelName +
+                                   ": no such class in the library folders (give the folder "
+                                   "holding its top-level package with -L, or the model file)");
+  }
+  return flat::flatten(library, top);
+}
+
 flat::Model flattenSource(lang::SourceManager& sources, const lang::SourceFile& file,
                           const LoadOptions& options) {
   std::vector<std::string> paths;
@@ -51,6 +84,12 @@ flat::Model flattenSource(lang::SourceManager& sources, const lang::SourceFile& 
       pos = dot + 1;
     }
     top = library.lookup(nullptr, parts);
+    // A class of the file named by its simple or full name (the file may say 'within P;').
+    for (const lang::ClassPtr& cls : classes) {
+      if (!top && (cls->name == options.modelName ||
+                   flat::Library::fullName(cls.get()) == options.modelName))
+        top = cls.get();
+    }
     if (!top) {
       std::string names;
       for (const lang::ClassPtr& cls : classes) names += (names.empty() ? "" : ", ") + cls->name;
@@ -69,6 +108,7 @@ flat::Model flattenText(lang::SourceManager& sources, const std::string& fileNam
 
 flat::Model flattenFile(lang::SourceManager& sources, const std::string& path,
                         const LoadOptions& options) {
+  if (path.empty() && !options.modelName.empty()) return flattenLibraryClass(sources, options);
   return flattenSource(sources, *sources.load(path), options);
 }
 

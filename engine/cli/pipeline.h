@@ -27,7 +27,8 @@ std::string bundledLibraryPath();
 // Parse and flatten a model held in memory (file name used in messages).
 flat::Model flattenText(lang::SourceManager& sources, const std::string& fileName,
                         const std::string& text, const LoadOptions& options);
-// Parse and flatten a model file.
+// Parse and flatten a model file; with an empty path, the class options.modelName (a full
+// name) from the library folders.
 flat::Model flattenFile(lang::SourceManager& sources, const std::string& path,
                         const LoadOptions& options);
 

@@ -282,8 +282,24 @@ std::optional<Value> Flattener::classConstant(const ComponentRef& ref, Scope sco
   for (const auto& p : ref.parts) parts.push_back(p.name);
   // A constant of an enclosing class written by its simple name.
   if (parts.size() == 1) {
+    // A constant named by an import clause: import A.B.pi, import p = A.B.pi or import A.B.*.
+    auto imported = [&](ClassDef* c) -> std::optional<Value> {
+      for (const lang::ImportClause& imp : c->imports) {
+        bool unqualified = imp.kind == lang::ImportKind::Unqualified;
+        if (!unqualified && (imp.alias != parts[0] || imp.path.size() < 2)) continue;
+        std::vector<std::string> package = imp.path;
+        if (!unqualified) package.pop_back();
+        ClassDef* holder = lib_.lookupGlobal(package);
+        if (!holder) continue;
+        if (std::optional<Value> v =
+                constantOf(holder, unqualified ? parts[0] : imp.path.back(), ref.loc))
+          return v;
+      }
+      return std::nullopt;
+    };
     for (ClassDef* c = scope.lexical; c; c = c->parent) {
       if (std::optional<Value> v = constantOf(c, parts[0], ref.loc)) return v;
+      if (std::optional<Value> v = imported(c)) return v;
     }
     return std::nullopt;
   }

@@ -37,6 +37,13 @@ Mod toMod(const lang::Modification& m, Scope scope) {
   mod.scope = scope;
   mod.loc = m.value ? m.value->loc : m.loc;
   for (const lang::ElementModifier& arg : m.args) {
+    if (arg.redeclare || arg.replaceable) {
+      std::string user = scope.inst ? scope.inst->path : "";
+      throw ModelError(arg.loc, std::string("'") + (arg.redeclare ? "redeclare" : "replaceable") +
+                                    "' in a modification (of '" + arg.path[0] +
+                                    "') is not supported yet" +
+                                    (user.empty() ? "" : "; '" + user + "' needs it"));
+    }
     // a.b.c = v becomes nested single-element modifiers.
     Mod leaf = toMod(*arg.mod, scope);
     leaf.final = arg.final;
@@ -103,7 +110,9 @@ ClassDef* Flattener::resolveClass(const ComponentRef& typeName, ClassDef* scope,
 // Fill inst from class cls under the merged modification mod.
 void Flattener::elaborateClass(Instance& inst, ClassDef* cls, Mod mod) {
   // Follow short class definitions (type X = Real(...), connector C = input Real).
+  const std::string user = inst.path.empty() ? model_.name : inst.path;
   for (int depth = 0; cls && cls->isShort; ++depth) {
+    Library::requireSupported(*cls, user);
     if (depth > 50)
       throw ModelError(cls->loc, "short class definitions form a cycle at '" + cls->name + "'");
     const lang::ComponentClause& base = cls->shortBase;
@@ -127,6 +136,7 @@ void Flattener::elaborateClass(Instance& inst, ClassDef* cls, Mod mod) {
     }
     cls = next;
   }
+  Library::requireSupported(*cls, user);
   if (cls->isEnumeration) {
     makeLeaf(inst, BaseType::Enumeration, cls, mod);
     return;
@@ -205,6 +215,7 @@ void Flattener::makeLeaf(Instance& inst, BaseType type, ClassDef* enumClass, con
 void Flattener::addElements(Instance& inst, ClassDef* cls, const Mod& mod) {
   if (++inheritDepth_ > 100)
     throw ModelError(cls->loc, "'extends' forms a cycle through '" + cls->name + "'");
+  Library::requireSupported(*cls, inst.path.empty() ? model_.name : inst.path);
   for (const lang::ExtendsClause& ext : cls->extends) {
     bool builtin = false;
     BaseType type = BaseType::Real;
@@ -252,9 +263,21 @@ void Flattener::addComponent(Instance& inst, ClassDef* cls, const lang::Componen
     throw ModelError(decl.loc, "array declarations are not supported yet: declare '" + decl.name +
                                    "' as scalars");
   }
+  const std::string path = inst.path.empty() ? decl.name : inst.path + "." + decl.name;
   if (decl.condition) {
     throw ModelError(decl.condition->loc,
-                     "conditional components ('if' in a declaration) are not supported");
+                     "conditional components ('if' in a declaration) are not supported yet; '" +
+                         path + "' is one");
+  }
+  if (clause.isInner || clause.isOuter) {
+    throw ModelError(clause.loc, std::string("'") + (clause.isInner ? "inner" : "outer") +
+                                     "' components (dynamic scoping) are not supported yet; '" +
+                                     path + "' is one: pass the value through a parameter or "
+                                            "a connector");
+  }
+  if (clause.isRedeclare) {
+    throw ModelError(clause.loc, "'redeclare' of a component is not supported yet; '" + path +
+                                     "' is redeclared");
   }
   auto child = std::make_unique<Instance>();
   child->name = decl.name;

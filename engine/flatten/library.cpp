@@ -22,6 +22,49 @@ Library::Library(lang::SourceManager& sources, std::vector<std::string> libraryP
 
 std::vector<ClassPtr> Library::addFile(const lang::SourceFile& file) {
   lang::StoredDefinition def = lang::parseFile(file);
+  // within A.B.C: the classes are members of A.B.C, wherever the file lies.
+  ClassDef* within = nullptr;
+  if (def.within) {
+    std::vector<std::string> parts;
+    for (const lang::RefPart& p : def.within->parts) parts.push_back(p.name);
+    within = lookupGlobal(parts);
+    if (!within) {
+      throw lang::ModelError(def.within->loc,
+                             "'within " + def.within->str() +
+                                 "': no such package (add the folder holding '" + parts[0] +
+                                 "' with -L)");
+    }
+  }
+  if (within) {
+    std::vector<ClassPtr> classes;
+    std::error_code ec;
+    for (const ClassPtr& cls : def.classes) {
+      // The library's own file for this class: use the library's copy (one class, one object).
+      if (!within->directory.empty()) {
+        fs::path dir = within->directory;
+        bool same = fs::equivalent(file.path, dir / (cls->name + ".mo"), ec) ||
+                    fs::equivalent(file.path, dir / cls->name / "package.mo", ec);
+        if (same) {
+          if (ClassDef* known = child(within, cls->name)) {
+            for (const ClassPtr& nested : within->classes) {
+              if (nested.get() == known) {
+                classes.push_back(nested);
+                break;
+              }
+            }
+            if (!classes.empty() && classes.back().get() == known) continue;
+          }
+        }
+      }
+      linkParents(*cls);
+      cls->parent = within;
+      if (fs::path(file.path).filename() == "package.mo")
+        cls->directory = fs::path(file.path).parent_path().string();
+      keepAlive_.push_back(cls);
+      classes.push_back(cls);
+    }
+    return classes;
+  }
   for (const ClassPtr& cls : def.classes) {
     linkParents(*cls);
     auto [it, inserted] = topLevel_.emplace(cls->name, cls);
@@ -97,14 +140,60 @@ ClassDef* Library::child(ClassDef* cls, const std::string& name) {
 ClassDef* Library::lookup(ClassDef* scope, const std::vector<std::string>& parts) {
   if (parts.empty()) return nullptr;
   ClassDef* cls = nullptr;
-  // The first part: the scope itself, its enclosing classes, then the top level.
+  // The first part: in the scope and then each enclosing class, its own elements first and
+  // then its imports (imports are not inherited); then the top level.
   for (ClassDef* s = scope; s && !cls; s = s->parent) {
     cls = child(s, parts[0]);
+    if (!cls) cls = viaImports(s, parts[0]);
     if (!cls && s->name == parts[0] && !s->parent) cls = s;
   }
   if (!cls) cls = topLevel(parts[0]);
   for (std::size_t i = 1; cls && i < parts.size(); ++i) cls = child(cls, parts[i]);
   return cls;
+}
+
+ClassDef* Library::lookupGlobal(const std::vector<std::string>& parts) {
+  if (parts.empty()) return nullptr;
+  ClassDef* cls = topLevel(parts[0]);
+  for (std::size_t i = 1; cls && i < parts.size(); ++i) cls = child(cls, parts[i]);
+  return cls;
+}
+
+ClassDef* Library::viaImports(ClassDef* scope, const std::string& name) {
+  auto dotted = [](const std::vector<std::string>& parts) {
+    std::string s;
+    for (const std::string& p : parts) s += (s.empty() ? "" : ".") + p;
+    return s;
+  };
+  // Qualified and renaming imports name one class; they win over unqualified ones.
+  for (const lang::ImportClause& imp : scope->imports) {
+    if (imp.kind == lang::ImportKind::Unqualified || imp.alias != name) continue;
+    if (ClassDef* cls = lookupGlobal(imp.path)) return cls;
+    // An imported constant (import Modelica.Constants.pi) is no class: the caller looks further.
+    std::vector<std::string> package(imp.path.begin(), imp.path.end() - 1);
+    if (imp.path.size() > 1 && lookupGlobal(package)) return nullptr;
+    throw lang::ModelError(imp.loc, "import '" + dotted(imp.path) + "': no such class (imports "
+                                    "name classes by their full name; add the library with -L)");
+  }
+  for (const lang::ImportClause& imp : scope->imports) {
+    if (imp.kind != lang::ImportKind::Unqualified) continue;
+    ClassDef* package = lookupGlobal(imp.path);
+    if (!package) {
+      throw lang::ModelError(imp.loc, "import '" + dotted(imp.path) +
+                                          ".*': no such package (add the library with -L)");
+    }
+    if (ClassDef* cls = child(package, name)) return cls;
+  }
+  return nullptr;
+}
+
+void Library::requireSupported(const ClassDef& cls, const std::string& user) {
+  if (cls.deferred.empty()) return;
+  const lang::DeferredConstruct& d = cls.deferred.front();
+  throw lang::ModelError(d.loc, d.what + " is not supported yet (used in " +
+                                    lang::restrictionName(cls.restriction) + " '" + fullName(&cls) +
+                                    "', needed by '" + user + "')" +
+                                    (d.hint.empty() ? "" : ": " + d.hint));
 }
 
 std::string Library::fullName(const ClassDef* cls) {

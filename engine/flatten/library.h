@@ -29,6 +29,13 @@ class Library {
   lang::ClassDef* lookup(lang::ClassDef* scope, const std::vector<std::string>& parts);
   // Full dotted name of a class.
   static std::string fullName(const lang::ClassDef* cls);
+  // A class by its fully qualified name (as import clauses and 'within' name it), or null.
+  lang::ClassDef* lookupGlobal(const std::vector<std::string>& parts);
+  // The class that a simple name denotes through the import clauses of scope, or null.
+  lang::ClassDef* viaImports(lang::ClassDef* scope, const std::string& name);
+  // Throws for the first construct of cls that was read but is not supported
+  // (lang::DeferredConstruct), naming it and the instance `user` that needs it.
+  static void requireSupported(const lang::ClassDef& cls, const std::string& user);
 
  private:
   lang::ClassDef* loadFromFolder(const std::string& folder, const std::string& name,

@@ -63,12 +63,20 @@ struct Expr {
 struct Modification;
 
 // One argument of a modification: [each] [final] name.path(mods) = value.
+struct ComponentClause;
+struct ClassDef;
 struct ElementModifier {
   std::vector<std::string> path;
   std::shared_ptr<const Modification> mod;
   bool each = false;
   bool final = false;
   SourceLoc loc;
+  // redeclare / replaceable element in a modification: the new component or short class
+  // (parsed; an error when instantiated).
+  bool redeclare = false;
+  bool replaceable = false;
+  std::shared_ptr<const ComponentClause> redeclaredComponent;
+  std::shared_ptr<ClassDef> redeclaredClass;
 };
 
 // (args) = value, or either part alone.
@@ -108,6 +116,9 @@ struct ComponentClause {
   std::vector<ExprPtr> dims;
   std::vector<ComponentDecl> decls;
   SourceLoc loc;
+  // constrainedby Name(mods) of a replaceable component (parsed; redeclaration is not supported).
+  std::optional<ComponentRef> constrainedBy;
+  Modification constrainedByMod;
 };
 
 struct ExtendsClause {
@@ -138,7 +149,18 @@ struct Equation {
   std::string description;
 };
 
-enum class Restriction { Model, Block, Connector, Package, Record, Type, Function, Class, Optimization };
+enum class Restriction {
+  Model,
+  Block,
+  Connector,
+  Package,
+  Record,
+  Type,
+  Function,
+  Class,
+  Optimization,
+  Operator  // 'operator' classes (holding the functions of an operator record)
+};
 const char* restrictionName(Restriction r);
 
 struct EnumLiteral {
@@ -147,8 +169,23 @@ struct EnumLiteral {
   SourceLoc loc;
 };
 
-struct ClassDef;
 using ClassPtr = std::shared_ptr<ClassDef>;
+
+// import A.B.C; (Qualified, alias C) import A.B.*; (Unqualified) import M = A.B; (Renaming)
+enum class ImportKind { Qualified, Unqualified, Renaming };
+struct ImportClause {
+  ImportKind kind = ImportKind::Qualified;
+  std::string alias;              // the name the import introduces (not for Unqualified)
+  std::vector<std::string> path;  // the imported class (Unqualified: the package)
+  SourceLoc loc;
+};
+
+// A construct that is read but not supported: an error only when a model uses the class.
+struct DeferredConstruct {
+  std::string what;  // e.g. "'expandable connector'"
+  std::string hint;
+  SourceLoc loc;
+};
 
 struct ClassDef {
   Restriction restriction = Restriction::Model;
@@ -157,6 +194,15 @@ struct ClassDef {
   bool partial = false;
   bool encapsulated = false;
   bool expandable = false;
+  bool isOperator = false;  // operator record, operator function
+  bool isPure = false;      // pure function
+  bool isImpure = false;    // impure function
+  bool isReplaceable = false;
+  bool isRedeclare = false;
+  bool isClassExtends = false;  // class extends Name ... (extends the inherited class Name)
+  bool isInner = false;
+  bool isOuter = false;
+  std::optional<ComponentRef> constrainedBy;
   SourceLoc loc;
 
   // Short class definition: type Name = [prefixes] Base[dims](mods);
@@ -174,7 +220,10 @@ struct ClassDef {
   std::vector<EquationPtr> initialEquations;
   std::vector<EquationPtr> constraints;  // Optimica constraint section
   Modification annotation;
-  Modification classModification;  // optimization Name(objective = ...)
+  Modification classModification;  // optimization Name(objective = ...), class extends Name(...)
+  std::vector<ImportClause> imports;
+  // Constructs outside the supported subset, in the order read (see DeferredConstruct).
+  std::vector<DeferredConstruct> deferred;
 
   // Set by the loader: enclosing class, and the folder of a directory package.
   ClassDef* parent = nullptr;

@@ -19,8 +19,7 @@ bool isKeyword(const std::string& word) {
       "model",     "not",         "operator",     "or",        "outer",     "output",
       "package",   "parameter",   "partial",      "protected", "public",    "pure",
       "record",    "redeclare",   "replaceable",  "return",    "stream",    "then",
-      "true",      "type",        "when",         "while",     "within",    "optimization",
-      "constraint"};
+      "true",      "type",        "when",         "while",     "within"};
   return keywords.count(word) != 0;
 }
 
@@ -32,6 +31,8 @@ class Lexer {
 
   std::vector<Token> run() {
     std::vector<Token> tokens;
+    // A UTF-8 byte-order mark before the first token is allowed (and not a column).
+    if (text_.compare(0, 3, "\xEF\xBB\xBF") == 0) pos_ = 3;
     for (;;) {
       skipSpaceAndComments();
       Token tok;

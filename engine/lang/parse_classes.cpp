@@ -10,15 +10,28 @@ ClassPtr Parser::classDefinition() {
   cls->loc = peek().loc;
   if (acceptKeyword("encapsulated")) cls->encapsulated = true;
   if (acceptKeyword("partial")) cls->partial = true;
+  // class-prefixes: [expandable] connector, [pure|impure] [operator] function, [operator] record.
   if (acceptKeyword("expandable")) cls->expandable = true;
+  if (acceptKeyword("pure"))
+    cls->isPure = true;
+  else if (acceptKeyword("impure"))
+    cls->isImpure = true;
+  if (isKeyword("operator") && (isKeyword("record", 1) || isKeyword("function", 1))) {
+    next();
+    cls->isOperator = true;
+  }
   const Token& kw = peek();
-  if (kw.kind != Tok::Keyword) {
+  // 'optimization' is an Optimica word: a class keyword only when a class name follows.
+  bool optimization =
+      kw.kind == Tok::Ident && kw.text == "optimization" && peek(1).kind == Tok::Ident;
+  if (kw.kind != Tok::Keyword && !optimization) {
     fail(kw.loc,
          "expected a class definition (model, block, connector, package, record, "
          "type, function), found " +
              describe(kw));
   }
   std::string word = kw.text;
+  SourceLoc kwLoc = kw.loc;
   if (word == "model")
     cls->restriction = Restriction::Model;
   else if (word == "block")
@@ -35,34 +48,52 @@ ClassPtr Parser::classDefinition() {
     cls->restriction = Restriction::Function;
   else if (word == "class")
     cls->restriction = Restriction::Class;
-  else if (word == "optimization")
+  else if (optimization)
     cls->restriction = Restriction::Optimization;
   else if (word == "operator")
-    unsupported(kw.loc, "'operator' (operator records)", "");
-  else if (word == "pure" || word == "impure")
-    unsupported(kw.loc, "'" + word + " function'", "");
+    cls->restriction = Restriction::Operator;
   else {
     fail(kw.loc,
          "expected a class definition (model, block, connector, package, record, "
          "type, function), found " +
              describe(kw));
   }
+  if (cls->expandable && cls->restriction != Restriction::Connector)
+    fail(kwLoc, "'expandable' applies to connectors only, not to a " + word);
+  if ((cls->isPure || cls->isImpure) && cls->restriction != Restriction::Function)
+    fail(kwLoc, std::string("'") + (cls->isPure ? "pure" : "impure") +
+                    "' applies to functions only, not to a " + word);
   next();
-  if (cls->expandable)
-    unsupported(kw.loc, "'expandable connector'", "declare the connector's variables explicitly");
+  if (cls->expandable) {
+    cls->deferred.push_back(
+        {"'expandable connector'", "declare the connector's variables explicitly", kwLoc});
+  }
+  if (cls->isOperator || cls->restriction == Restriction::Operator) {
+    cls->deferred.push_back({std::string("'operator") + (cls->isOperator ? " " + word : "") +
+                                 "' (operator overloading)",
+                             "", kwLoc});
+  }
+  // class extends Name(mods) ... end Name; extends the inherited class of that name.
+  if (acceptKeyword("extends")) {
+    cls->isClassExtends = true;
+    cls->deferred.push_back({"'" + word + " extends'", "", kwLoc});
+  }
   cls->loc = peek().loc;
   cls->name = ident("after '" + word + "'");
 
   // Short class definition or enumeration.
-  if (accept(Tok::Equals)) {
+  if (!cls->isClassExtends && accept(Tok::Equals)) {
     shortClass(*cls);
     return cls;
   }
-  if (cls->restriction == Restriction::Optimization && peek().kind == Tok::LParen) {
+  if ((optimization || cls->isClassExtends) && peek().kind == Tok::LParen) {
     cls->classModification = classModification();
   }
   cls->description = stringComment();
+  bool enclosingOptimization = inOptimization_;
+  inOptimization_ = optimization;
   composition(*cls);
+  inOptimization_ = enclosingOptimization;
   const Token& endTok = peek();
   if (endTok.kind == Tok::End) {
     fail(cls->loc, "missing 'end " + cls->name + ";' for the " + word + " that starts here");
@@ -80,12 +111,23 @@ ClassPtr Parser::classDefinition() {
   return cls;
 }
 
+bool Parser::startsClassDefinition() const {
+  static const char* const words[] = {
+      "model", "block",   "connector",    "package",    "record",   "type", "function",
+      "class", "partial", "encapsulated", "expandable", "operator", "pure", "impure"};
+  for (const char* w : words) {
+    if (isKeyword(w)) return true;
+  }
+  return peek().kind == Tok::Ident && peek().text == "optimization" && peek(1).kind == Tok::Ident;
+}
+
 void Parser::shortClass(ClassDef& cls) {
   if (acceptKeyword("enumeration")) {
     cls.isEnumeration = true;
     expect(Tok::LParen, "after 'enumeration'");
-    if (peek().kind == Tok::Colon) unsupported(peek().loc, "'enumeration(:)'", "list the literals");
-    if (peek().kind != Tok::RParen) {
+    if (peek().kind == Tok::Colon) {
+      cls.deferred.push_back({"'enumeration(:)'", "list the literals", next().loc});
+    } else if (peek().kind != Tok::RParen) {
       do {
         EnumLiteral lit;
         lit.loc = peek().loc;
@@ -96,6 +138,17 @@ void Parser::shortClass(ClassDef& cls) {
       } while (accept(Tok::Comma));
     }
     expect(Tok::RParen, "to close the enumeration");
+  } else if (isKeyword("der") && peek(1).kind == Tok::LParen) {
+    // function Name = der(f, x, ...): the derivative of function f.
+    SourceLoc loc = next().loc;
+    next();
+    ComponentRef function = name();
+    std::string with;
+    while (accept(Tok::Comma))
+      with += (with.empty() ? "" : ", ") + ident("in der(function, input)");
+    expect(Tok::RParen, "to close der(...)");
+    cls.deferred.push_back(
+        {"the derivative function 'der(" + function.str() + ", " + with + ")'", "", loc});
   } else {
     cls.isShort = true;
     ComponentClause& base = cls.shortBase;
@@ -117,6 +170,12 @@ void Parser::composition(ClassDef& cls) {
   for (;;) {
     const Token& t = peek();
     if (t.kind == Tok::End) return;
+    // Optimica's constraint section (an identifier outside optimization classes).
+    if (inOptimization_ && t.kind == Tok::Ident && t.text == "constraint") {
+      next();
+      equationSection(cls.constraints, true);
+      continue;
+    }
     if (t.kind == Tok::Keyword) {
       if (t.text == "end") return;
       if (t.text == "public") {
@@ -134,25 +193,26 @@ void Parser::composition(ClassDef& cls) {
         equationSection(cls.equations, false);
         continue;
       }
-      if (t.text == "constraint") {
-        next();
-        equationSection(cls.constraints, true);
-        continue;
-      }
       if (t.text == "initial" && isKeyword("equation", 1)) {
         next();
         next();
         equationSection(cls.initialEquations, false);
         continue;
       }
-      if (t.text == "algorithm" && cls.restriction == Restriction::Function) {
-        unsupported(t.loc, "a user-defined function (the algorithm of '" + cls.name + "')",
-                    "write the expression inline where it is used");
+      // Read over and kept as deferred constructs: an error only when the class is used.
+      if (t.text == "initial" && isKeyword("algorithm", 1)) {
+        next();
+        skipDeferredSection(cls, "an 'initial algorithm' section", "");
+        continue;
       }
-      if (t.text == "algorithm" || (t.text == "initial" && isKeyword("algorithm", 1))) {
-        unsupported(t.loc, "an 'algorithm' section", "write the statements as equations");
+      if (t.text == "algorithm") {
+        skipDeferredSection(cls, "an 'algorithm' section", "");
+        continue;
       }
-      if (t.text == "external") unsupported(t.loc, "'external' functions", "");
+      if (t.text == "external") {
+        skipDeferredSection(cls, "an 'external' function declaration", "");
+        continue;
+      }
       if (t.text == "annotation") {
         next();
         cls.annotation = classModification();
@@ -173,9 +233,10 @@ void Parser::element(ClassDef& cls, bool isProtected) {
          "an equation cannot stand among the declarations: write 'equation' on a line before it");
   }
   const Token& t = peek();
-  if (isKeyword("import"))
-    unsupported(t.loc, "'import'",
-                "refer to classes by their full name, e.g. Pneumo.Chambers.Volume");
+  if (isKeyword("import")) {
+    importClause(cls);
+    return;
+  }
   if (isKeyword("extends")) {
     ExtendsClause ext;
     ext.loc = next().loc;
@@ -197,9 +258,13 @@ void Parser::element(ClassDef& cls, bool isProtected) {
       clause.isFinal = true;
       continue;
     }
-    if (isKeyword("inner") || isKeyword("outer")) {
-      unsupported(peek().loc, "'" + peek().text + "' (dynamic scoping)",
-                  "pass the value through a parameter or a connector");
+    if (acceptKeyword("inner")) {
+      clause.isInner = true;
+      continue;
+    }
+    if (acceptKeyword("outer")) {
+      clause.isOuter = true;
+      continue;
     }
     if (acceptKeyword("replaceable")) {
       clause.isReplaceable = true;
@@ -207,13 +272,31 @@ void Parser::element(ClassDef& cls, bool isProtected) {
     }
     break;
   }
-  if (clause.isRedeclare) unsupported(clause.loc, "'redeclare'", "");
   // A nested class definition.
-  if (isKeyword("model") || isKeyword("block") || isKeyword("connector") || isKeyword("package") ||
-      isKeyword("record") || isKeyword("type") || isKeyword("function") || isKeyword("class") ||
-      isKeyword("partial") || isKeyword("encapsulated") || isKeyword("expandable") ||
-      isKeyword("operator")) {
+  if (startsClassDefinition()) {
     ClassPtr nested = classDefinition();
+    nested->isRedeclare = clause.isRedeclare;
+    nested->isReplaceable = clause.isReplaceable;
+    nested->isInner = clause.isInner;
+    nested->isOuter = clause.isOuter;
+    if (clause.isReplaceable && isKeyword("constrainedby")) {
+      Modification ignored;
+      constrainingClause(nested->constrainedBy, ignored);
+    }
+    std::string kind = restrictionName(nested->restriction);
+    // These change the enclosing class's meaning: it cannot be used without them.
+    if (nested->isRedeclare) {
+      cls.deferred.push_back(
+          {"'redeclare " + kind + (nested->isClassExtends ? " extends " : " ") + nested->name + "'",
+           "", clause.loc});
+    } else if (nested->isClassExtends) {
+      cls.deferred.push_back({"'" + kind + " extends " + nested->name + "'", "", clause.loc});
+    }
+    if (nested->isInner || nested->isOuter) {
+      cls.deferred.push_back({std::string("'") + (nested->isInner ? "inner" : "outer") +
+                                  "' class '" + nested->name + "'",
+                              "", clause.loc});
+    }
     nested->parent = &cls;
     cls.classes.push_back(nested);
     return;
@@ -224,9 +307,88 @@ void Parser::element(ClassDef& cls, bool isProtected) {
   do {
     clause.decls.push_back(componentDeclaration());
   } while (accept(Tok::Comma));
-  if (clause.isReplaceable && isKeyword("constrainedby"))
-    unsupported(peek().loc, "'constrainedby'", "");
+  if (isKeyword("constrainedby")) {
+    if (!clause.isReplaceable)
+      fail(peek().loc, "'constrainedby' belongs to a replaceable element: add 'replaceable'");
+    constrainingClause(clause.constrainedBy, clause.constrainedByMod);
+  }
   cls.components.push_back(std::move(clause));
+}
+
+// constrainedby Name[(mods)] "comment" [annotation]
+void Parser::constrainingClause(std::optional<ComponentRef>& base, Modification& mod) {
+  expectKeyword("constrainedby", "");
+  base = name();
+  if (peek().kind == Tok::LParen) mod = classModification();
+  stringComment();
+  optionalAnnotation();
+}
+
+// import A.B.C; import A.B.*; import M = A.B; import A.B.{C, D};
+void Parser::importClause(ClassDef& cls) {
+  ImportClause imp;
+  imp.loc = next().loc;
+  auto partsOf = [](const ComponentRef& ref) {
+    std::vector<std::string> parts;
+    for (const RefPart& p : ref.parts) parts.push_back(p.name);
+    return parts;
+  };
+  if (peek().kind == Tok::Ident && peek(1).kind == Tok::Equals) {
+    imp.kind = ImportKind::Renaming;
+    imp.alias = next().text;
+    next();
+    imp.path = partsOf(name());
+    cls.imports.push_back(imp);
+  } else {
+    imp.path = partsOf(name());
+    if (peek().kind == Tok::ElemOp && peek().text == ".*") {
+      next();
+      imp.kind = ImportKind::Unqualified;
+      cls.imports.push_back(imp);
+    } else if (peek().kind == Tok::Dot && peek(1).kind == Tok::LBrace) {
+      next();
+      next();
+      do {
+        ImportClause one = imp;
+        one.alias = ident("in an import list");
+        one.path.push_back(one.alias);
+        cls.imports.push_back(std::move(one));
+      } while (accept(Tok::Comma));
+      expect(Tok::RBrace, "to close the import list");
+    } else {
+      imp.kind = ImportKind::Qualified;
+      imp.alias = imp.path.back();
+      cls.imports.push_back(imp);
+    }
+  }
+  stringComment();
+  optionalAnnotation();
+}
+
+// Reads over an algorithm section or an external clause, recording it in cls.deferred; stops
+// at the next section, the class annotation or the class's 'end Name;'.
+void Parser::skipDeferredSection(ClassDef& cls, const std::string& what, const std::string& hint) {
+  cls.deferred.push_back({what, hint, next().loc});
+  int depth = 0;
+  for (;;) {
+    const Token& t = peek();
+    if (t.kind == Tok::End) return;  // the caller reports the missing 'end'
+    if (t.kind == Tok::LParen || t.kind == Tok::LBracket || t.kind == Tok::LBrace) {
+      ++depth;
+    } else if (t.kind == Tok::RParen || t.kind == Tok::RBracket || t.kind == Tok::RBrace) {
+      if (depth > 0) --depth;
+    } else if (depth == 0 && t.kind == Tok::Keyword) {
+      if (t.text == "equation" || t.text == "algorithm" || t.text == "public" ||
+          t.text == "protected" || t.text == "external")
+        return;
+      if (t.text == "initial" && (isKeyword("equation", 1) || isKeyword("algorithm", 1))) return;
+      if (t.text == "annotation" && tokens_[pos_ - 1].kind == Tok::Semicolon) return;
+      if (t.text == "end" && peek(1).kind == Tok::Ident && peek(1).text == cls.name &&
+          peek(2).kind == Tok::Semicolon)
+        return;
+    }
+    next();
+  }
 }
 
 void Parser::typePrefix(ComponentClause& c) {
@@ -297,8 +459,46 @@ ElementModifier Parser::elementModifier() {
     }
     break;
   }
-  if (isKeyword("redeclare") || isKeyword("replaceable"))
-    unsupported(peek().loc, "'" + peek().text + "' in a modification", "");
+  // Element redeclaration / replaceable element: [redeclare] [each] [final] [replaceable]
+  // followed by a short class definition or a one-component clause.
+  if (isKeyword("redeclare") || isKeyword("replaceable")) {
+    if (acceptKeyword("redeclare")) em.redeclare = true;
+    for (;;) {
+      if (acceptKeyword("each")) {
+        em.each = true;
+      } else if (acceptKeyword("final")) {
+        em.final = true;
+      } else {
+        break;
+      }
+    }
+    if (acceptKeyword("replaceable")) em.replaceable = true;
+    std::optional<ComponentRef> constrainedBy;
+    Modification constrainedByMod;
+    if (startsClassDefinition()) {
+      em.redeclaredClass = classDefinition();
+      em.path.push_back(em.redeclaredClass->name);
+      if (em.replaceable && isKeyword("constrainedby")) {
+        constrainingClause(constrainedBy, constrainedByMod);
+        em.redeclaredClass->constrainedBy = constrainedBy;
+      }
+    } else {
+      auto clause = std::make_shared<ComponentClause>();
+      clause->loc = peek().loc;
+      clause->isRedeclare = em.redeclare;
+      clause->isReplaceable = em.replaceable;
+      typePrefix(*clause);
+      clause->typeName = name();
+      if (peek().kind == Tok::LBracket) clause->dims = subscripts();
+      clause->decls.push_back(componentDeclaration());
+      if (em.replaceable && isKeyword("constrainedby"))
+        constrainingClause(clause->constrainedBy, clause->constrainedByMod);
+      em.path.push_back(clause->decls[0].name);
+      em.redeclaredComponent = clause;
+    }
+    em.mod = std::make_shared<Modification>();
+    return em;
+  }
   em.path.push_back(ident("in a modification"));
   while (peek().kind == Tok::Dot) {
     next();

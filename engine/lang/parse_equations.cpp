@@ -10,10 +10,11 @@ void Parser::equationSection(std::vector<EquationPtr>& out, bool constraints) {
     if (t.kind == Tok::End) return;
     if (t.kind == Tok::Keyword &&
         (t.text == "end" || t.text == "equation" || t.text == "public" || t.text == "protected" ||
-         t.text == "algorithm" || t.text == "constraint" || t.text == "external" ||
+         t.text == "algorithm" || t.text == "external" ||
          (t.text == "initial" && (isKeyword("equation", 1) || isKeyword("algorithm", 1))))) {
       return;
     }
+    if (inOptimization_ && t.kind == Tok::Ident && t.text == "constraint") return;
     // The class annotation may follow the equations: composition() stores it.
     if (t.kind == Tok::Keyword && t.text == "annotation") return;
     out.push_back(equation(constraints));

@@ -17,6 +17,7 @@ const char* restrictionName(Restriction r) {
     case Restriction::Function: return "function";
     case Restriction::Class: return "class";
     case Restriction::Optimization: return "optimization";
+    case Restriction::Operator: return "operator";
   }
   return "class";
 }

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -224,6 +225,10 @@ class Parser {
   void shortClass(ClassDef& cls);
   void composition(ClassDef& cls);
   void element(ClassDef& cls, bool isProtected);
+  bool startsClassDefinition() const;
+  void constrainingClause(std::optional<ComponentRef>& base, Modification& mod);
+  void importClause(ClassDef& cls);
+  void skipDeferredSection(ClassDef& cls, const std::string& what, const std::string& hint);
   void typePrefix(ComponentClause& c);
   ComponentDecl componentDeclaration();
   Modification modification();
@@ -256,6 +261,8 @@ class Parser {
   std::vector<Token> tokens_;
   std::size_t pos_ = 0;
   int nesting_ = 0;
+  // Inside the body of an optimization class (where 'constraint' starts a section).
+  bool inOptimization_ = false;
 };
 
 }  // namespace pneumo::lang::detail

@@ -238,13 +238,13 @@ end M;
               3, 1, "an 'algorithm' section is not supported");
 }
 
-TEST(Unsupported, Import) {
+TEST(Unsupported, ImportOfAMissingClass) {
   expectError(R"mo(model M
-  import Pneumo.Chambers;
-  Real x;
+  import Pneumo.NoSuchClass;
+  NoSuchClass x;
 end M;
 )mo",
-              2, 3, "'import' is not supported");
+              2, 3, "import 'Pneumo.NoSuchClass': no such class");
 }
 
 TEST(Unsupported, WhenEquationNestedInIf) {
@@ -303,7 +303,7 @@ end M;
 }
 
 TEST(Unsupported, UserFunctionDefinition) {
-  // The algorithm of a function is reported as a user-defined function.
+  // A function with an algorithm is read; the call is what is refused.
   expectError(R"mo(function f
   input Real u;
   output Real y;
@@ -316,7 +316,7 @@ equation
   der(x) = f(x);
 end M;
 )mo",
-              4, 1, "a user-defined function (the algorithm of 'f') is not supported");
+              10, 12, "calls of user-defined functions ('f') are not supported yet");
 }
 
 TEST(StreamErrors, InStreamOfAVariableThatIsNotAStream) {
