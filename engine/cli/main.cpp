@@ -589,6 +589,8 @@ int run(const Arguments& args, pneumo::lang::SourceManager& sources) {
     }
     for (const pneumo::lang::Note& w : result.initWarnings)
       std::fputs(pneumo::lang::formatDiagnostic(w.loc, "warning", w.message).c_str(), stderr);
+    for (const pneumo::lang::Note& w : result.warnings)
+      std::fputs(pneumo::lang::formatDiagnostic(w.loc, "warning", w.message).c_str(), stderr);
     if (args.stats) {
       std::fprintf(stderr,
                    "stats: parse_to_ready_ms=%.3f simulate_ms=%.3f write_ms=%.3f steps=%ld residuals=%ld jacobians=%ld "

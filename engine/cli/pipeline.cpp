@@ -83,13 +83,14 @@ flat::Model flattenSource(lang::SourceManager& sources, const lang::SourceFile& 
       if (dot == std::string::npos) break;
       pos = dot + 1;
     }
-    top = library.lookup(nullptr, parts);
-    // A class of the file named by its simple or full name (the file may say 'within P;').
+    // A class of the file named by its simple or full name (the file may say 'within P;'),
+    // else any class by its full name.
     for (const lang::ClassPtr& cls : classes) {
       if (!top && (cls->name == options.modelName ||
                    flat::Library::fullName(cls.get()) == options.modelName))
         top = cls.get();
     }
+    if (!top) top = library.lookup(nullptr, parts);
     if (!top) {
       std::string names;
       for (const lang::ClassPtr& cls : classes) names += (names.empty() ? "" : ", ") + cls->name;

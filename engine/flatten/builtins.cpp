@@ -53,6 +53,29 @@ Value Flattener::translateCall(const Expr& e, Scope scope) {
                      : BaseType::Real;
     return {g.make(op, a.ex, b.ex), t, ""};
   }
+  // Integer division: div truncates toward zero, mod is floored, rem keeps the sign of x.
+  if (fn == "div" || fn == "mod" || fn == "rem") {
+    argCount(2);
+    Value x = numericArg(0);
+    Value y = numericArg(1);
+    BaseType t = x.type == BaseType::Integer && y.type == BaseType::Integer ? BaseType::Integer
+                                                                            : BaseType::Real;
+    Ex q = g.div(x.ex, y.ex);
+    Ex truncated = g.mul(g.make(Op::Sign, q), g.make(Op::Floor, g.make(Op::Abs, q)));
+    if (fn == "div") return {truncated, t, ""};
+    if (fn == "mod") return {g.sub(x.ex, g.mul(g.make(Op::Floor, q), y.ex)), t, ""};
+    return {g.sub(x.ex, g.mul(truncated, y.ex)), t, ""};
+  }
+  // Integer(E.literal): the literal's ordinal (1 for the first).
+  if (fn == "Integer") {
+    argCount(1);
+    Value a = translate(*e.args[0], scope);
+    if (a.type != BaseType::Enumeration) {
+      throw ModelError(e.args[0]->loc,
+                       "Integer() takes an enumeration value; use integer() to round a Real down");
+    }
+    return {a.ex, BaseType::Integer, ""};
+  }
   if (fn == "noEvent") {
     argCount(1);
     return withoutEvents([&] { return translate(*e.args[0], scope); });

@@ -1,5 +1,7 @@
 // Equations: the equation sections of the instance tree, when-equations and their
 // actions, if-equations over parameters, and assertions.
+#include <functional>
+
 #include "engine/flatten/flattener.h"
 
 namespace pneumo::flat::detail {
@@ -198,15 +200,33 @@ void Flattener::addAssertion(const Expr& call, Scope scope) {
     throw ModelError(call.loc, "assert() takes a condition and a message");
   Value c = withoutEvents([&] { return translate(*call.args[0], scope); });
   requireType(c, BaseType::Boolean, call.args[0]->loc, "assert()");
-  std::string message;
   const Expr* msg = call.args.size() >= 2 ? call.args[1].get() : nullptr;
+  const Expr* level = call.args.size() >= 3 ? call.args[2].get() : nullptr;
   for (const auto& na : call.namedArgs) {
     if (na.name == "message") msg = na.value.get();
+    if (na.name == "level") level = na.value.get();
   }
-  if (!msg || msg->kind != ExprKind::String)
-    throw ModelError(call.loc, "assert() needs a message string as its second argument");
-  message = msg->text;
-  model_.assertions.push_back({c.ex, message, call.loc, scope.inst->path});
+  if (!msg) throw ModelError(call.loc, "assert() needs a message string as its second argument");
+  // The message: string literals and String parameters, joined with '+'.
+  std::function<std::string(const Expr&)> text = [&](const Expr& part) -> std::string {
+    if (part.kind == ExprKind::Binary && part.binaryOp == lang::BinaryOp::Add)
+      return text(*part.args[0]) + text(*part.args[1]);
+    return stringValue(part, scope).first;
+  };
+  std::string message = text(*msg);
+  // level = AssertionLevel.warning reports and goes on; AssertionLevel.error (the default) stops.
+  bool warning = false;
+  if (level) {
+    bool known = level->kind == ExprKind::Ref && level->ref.parts.size() == 2 &&
+                 level->ref.parts[0].name == "AssertionLevel" &&
+                 (level->ref.parts[1].name == "warning" || level->ref.parts[1].name == "error");
+    if (!known) {
+      throw ModelError(level->loc,
+                       "the level of assert() is AssertionLevel.warning or AssertionLevel.error");
+    }
+    warning = level->ref.parts[1].name == "warning";
+  }
+  model_.assertions.push_back({c.ex, message, call.loc, scope.inst->path, warning});
 }
 
 void Flattener::addIfEquation(const lang::Equation& eq, Scope scope, std::vector<Equation>& out,

@@ -64,6 +64,8 @@ struct Assertion {
   std::string message;
   lang::SourceLoc loc;
   std::string origin;
+  // level = AssertionLevel.warning: a failure is reported, and the simulation goes on.
+  bool warning = false;
 };
 
 // Simulation defaults from annotation(experiment(...)).

@@ -219,7 +219,8 @@ void Flattener::addElements(Instance& inst, ClassDef* cls, const Mod& mod) {
   for (const lang::ExtendsClause& ext : cls->extends) {
     bool builtin = false;
     BaseType type = BaseType::Real;
-    ClassDef* base = resolveClass(ext.base, cls->parent ? cls->parent : cls, &builtin, &type);
+    // The base class is looked up in the class itself (its local classes and imports first).
+    ClassDef* base = resolveClass(ext.base, cls, &builtin, &type);
     if (builtin) {
       throw ModelError(ext.loc, "extending the built-in type '" + ext.base.str() +
                                     "' is not supported; use 'type X = " + ext.base.str() +

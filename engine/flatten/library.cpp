@@ -82,7 +82,21 @@ ClassDef* Library::topLevel(const std::string& name) {
   for (const std::string& dir : paths_) {
     if (ClassDef* cls = loadFromFolder(dir, name, nullptr)) return cls;
   }
-  return nullptr;
+  return predefined(name);
+}
+
+// Modelica's predefined enumeration types, as classes a model can name and use.
+ClassDef* Library::predefined(const std::string& name) {
+  static const std::map<std::string, std::string> kPredefined = {
+      {"StateSelect",
+       "type StateSelect = enumeration(never, avoid, default, prefer, always);\n"},
+      {"AssertionLevel", "type AssertionLevel = enumeration(warning, error);\n"}};
+  auto it = kPredefined.find(name);
+  if (it == kPredefined.end()) return nullptr;
+  const lang::SourceFile* file = sources_.add("<predefined " + name + ">", it->second);
+  lang::StoredDefinition def = lang::parseFile(*file);
+  topLevel_.emplace(name, def.classes.front());
+  return def.classes.front().get();
 }
 
 ClassDef* Library::adopt(lang::StoredDefinition def, const std::string& name,
@@ -171,7 +185,13 @@ ClassDef* Library::viaImports(ClassDef* scope, const std::string& name) {
     if (ClassDef* cls = lookupGlobal(imp.path)) return cls;
     // An imported constant (import Modelica.Constants.pi) is no class: the caller looks further.
     std::vector<std::string> package(imp.path.begin(), imp.path.end() - 1);
-    if (imp.path.size() > 1 && lookupGlobal(package)) return nullptr;
+    if (ClassDef* holder = imp.path.size() > 1 ? lookupGlobal(package) : nullptr) {
+      for (const lang::ComponentClause& clause : holder->components) {
+        for (const lang::ComponentDecl& decl : clause.decls) {
+          if (decl.name == imp.path.back()) return nullptr;
+        }
+      }
+    }
     throw lang::ModelError(imp.loc, "import '" + dotted(imp.path) + "': no such class (imports "
                                     "name classes by their full name; add the library with -L)");
   }

@@ -40,6 +40,7 @@ class Library {
  private:
   lang::ClassDef* loadFromFolder(const std::string& folder, const std::string& name,
                                  lang::ClassDef* parent);
+  lang::ClassDef* predefined(const std::string& name);
   lang::ClassDef* adopt(lang::StoredDefinition def, const std::string& name,
                         const std::string& path, lang::ClassDef* parent);
 

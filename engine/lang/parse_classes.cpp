@@ -16,6 +16,7 @@ ClassPtr Parser::classDefinition() {
     cls->isPure = true;
   else if (acceptKeyword("impure"))
     cls->isImpure = true;
+  SourceLoc operatorLoc = peek().loc;
   if (isKeyword("operator") && (isKeyword("record", 1) || isKeyword("function", 1))) {
     next();
     cls->isOperator = true;
@@ -71,7 +72,7 @@ ClassPtr Parser::classDefinition() {
   if (cls->isOperator || cls->restriction == Restriction::Operator) {
     cls->deferred.push_back({std::string("'operator") + (cls->isOperator ? " " + word : "") +
                                  "' (operator overloading)",
-                             "", kwLoc});
+                             "", cls->isOperator ? operatorLoc : kwLoc});
   }
   // class extends Name(mods) ... end Name; extends the inherited class of that name.
   if (acceptKeyword("extends")) {

@@ -9,6 +9,7 @@
 #include <functional>
 #include <limits>
 #include <memory>
+#include <set>
 #include <unordered_map>
 
 #include "engine/lang/diagnostics.h"
@@ -937,6 +938,12 @@ class Run {
     for (std::size_t a = numColumns; a < out_.size(); ++a) {
       if (out_[a] == 0.0) {
         const flat::Assertion& as = model_.flat.assertions[a - numColumns];
+        if (as.warning) {
+          if (warnedAssertions_.insert(a).second) {
+            result_.warnings.push_back({as.loc, "assertion failed at t = " + shortNumber(t) + (as.origin.empty() ? "" : " in " + as.origin) + ": " + as.message});
+          }
+          continue;
+        }
         throw ModelError(as.loc, "assertion failed at t = " + shortNumber(t) + (as.origin.empty() ? "" : " in " + as.origin) + ": " + as.message);
       }
     }
@@ -959,6 +966,8 @@ class Run {
   const structure::CompiledModel::Events& ev_;
   CompiledDae& dae_;
   SimulationResult& result_;
+  // Warning-level assertions already reported (each once).
+  std::set<std::size_t> warnedAssertions_;
   RowSink& sink_;
   std::vector<int> columns_;
   std::unique_ptr<IdaSolver> solver_;

@@ -97,6 +97,8 @@ struct SimulationResult {
   std::vector<std::string> initDefaultedStates;
   // Redundant initial equations the initialisation dropped because they held (warnings).
   std::vector<lang::Note> initWarnings;
+  // Failed assertions of level AssertionLevel.warning, each once (the first failure).
+  std::vector<lang::Note> warnings;
 };
 
 // The parameter-bank values after overrides (throws lang::ModelError for a bad override).

@@ -2,3 +2,15 @@
 add_executable(test_flatten test_flatten.cpp)
 target_link_libraries(test_flatten PRIVATE pneumo_engine GTest::gtest_main)
 gtest_discover_tests(test_flatten)
+# Name lookup across files: import, within, deferred constructs, --model Full.Name.
+add_executable(test_lookup test_lookup.cpp)
+target_link_libraries(test_lookup PRIVATE pneumo_engine GTest::gtest_main)
+target_compile_definitions(test_lookup PRIVATE PNEUMO_EXE="$<TARGET_FILE:pneumo>")
+add_dependencies(test_lookup pneumo)
+gtest_discover_tests(test_lookup)
+# div, mod, rem, Integer(enumeration), assert() messages and levels.
+add_executable(test_builtin_integer test_builtin_integer.cpp)
+target_link_libraries(test_builtin_integer PRIVATE pneumo_engine GTest::gtest_main)
+target_compile_definitions(test_builtin_integer PRIVATE PNEUMO_EXE="$<TARGET_FILE:pneumo>")
+add_dependencies(test_builtin_integer pneumo)
+gtest_discover_tests(test_builtin_integer)
