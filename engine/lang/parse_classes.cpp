@@ -172,7 +172,9 @@ void Parser::composition(ClassDef& cls) {
     const Token& t = peek();
     if (t.kind == Tok::End) return;
     // Optimica's constraint section (an identifier outside optimization classes).
-    if (inOptimization_ && t.kind == Tok::Ident && t.text == "constraint") {
+    if ((inOptimization_ || constraintSectionNext_) && t.kind == Tok::Ident &&
+        t.text == "constraint") {
+      constraintSectionNext_ = false;
       next();
       equationSection(cls.constraints, true);
       continue;

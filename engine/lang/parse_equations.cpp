@@ -14,7 +14,20 @@ void Parser::equationSection(std::vector<EquationPtr>& out, bool constraints) {
          (t.text == "initial" && (isKeyword("equation", 1) || isKeyword("algorithm", 1))))) {
       return;
     }
-    if (inOptimization_ && t.kind == Tok::Ident && t.text == "constraint") return;
+    // 'constraint' starts Optimica's section; elsewhere too when what follows cannot continue
+    // an equation that starts with a variable named constraint (the flattener then says that
+    // constraint sections belong to optimization classes).
+    if (t.kind == Tok::Ident && t.text == "constraint") {
+      const Token& after = peek(1);
+      bool continues =
+          (after.kind != Tok::Ident && after.kind != Tok::Number && after.kind != Tok::String &&
+           after.kind != Tok::Keyword && after.kind != Tok::LBrace && after.kind != Tok::End) ||
+          (after.kind == Tok::Keyword && (after.text == "and" || after.text == "or"));
+      if (inOptimization_ || !continues) {
+        constraintSectionNext_ = true;
+        return;
+      }
+    }
     // The class annotation may follow the equations: composition() stores it.
     if (t.kind == Tok::Keyword && t.text == "annotation") return;
     out.push_back(equation(constraints));

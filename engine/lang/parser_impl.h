@@ -263,6 +263,8 @@ class Parser {
   int nesting_ = 0;
   // Inside the body of an optimization class (where 'constraint' starts a section).
   bool inOptimization_ = false;
+  // An equation section ended at a line 'constraint' that starts a constraint section.
+  bool constraintSectionNext_ = false;
 };
 
 }  // namespace pneumo::lang::detail

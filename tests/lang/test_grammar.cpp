@@ -62,6 +62,11 @@ end O;
   EXPECT_EQ(o.restriction, Restriction::Optimization);
   EXPECT_EQ(o.equations.size(), 1u);
   EXPECT_EQ(o.constraints.size(), 1u);
+  // A constraint section in a model is still read as one (the flattener refuses it there).
+  StoredDefinition plain =
+      parse("model P\n  Real x;\nequation\n  x = 1;\nconstraint\n  x <= 1;\nend P;\n");
+  EXPECT_EQ(plain.classes[0]->equations.size(), 1u);
+  EXPECT_EQ(plain.classes[0]->constraints.size(), 1u);
 }
 
 TEST(Grammar, ImportClauses) {
