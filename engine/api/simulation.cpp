@@ -160,6 +160,8 @@ RunStats statsOf(const sim::SimulationResult& r, bool native, int daeSize) {
   s.writeMs = r.writeMs;
   for (const lang::Note& w : r.initWarnings)
     s.warnings.push_back(api::diagnosticAt(w.loc, "warning", w.message));
+  for (const lang::Note& w : r.warnings)
+    s.warnings.push_back(api::diagnosticAt(w.loc, "warning", w.message));
   s.native = native;
   return s;
 }

@@ -120,7 +120,8 @@ Arguments parseArguments(int argc, char** argv) {
     else
       throw UsageError("unexpected argument '" + a + "' (only one model file is read)");
   }
-  if (args.file.empty()) throw UsageError("missing model file");
+  // --model A.B.C alone names a library class (found through -L).
+  if (args.file.empty() && args.load.modelName.empty()) throw UsageError("missing model file");
   return args;
 }
 

@@ -70,7 +70,8 @@ commands:
             FIT.png, measured against fitted
 
 options:
-  --model NAME     the model to use (default: the last top-level model in FILE.mo)
+  --model NAME     the model to use (default: the last top-level model in FILE.mo); a full
+                   name such as Lib.Examples.Test needs no FILE.mo (the class is read from -L)
   -L DIR           add a library folder (searched after the bundled components/)
   --start, --stop, --interval   simulation time span and output interval in seconds
                    (default: the model's experiment annotation, else 0, 1 and (stop-start)/500)
@@ -117,7 +118,7 @@ where and why it stopped
 
 // Every file the run reads, for checkResultTargets.
 std::vector<std::string> inputFiles(const Arguments& args, std::vector<std::string> loaded) {
-  loaded.push_back(args.file);
+  if (!args.file.empty()) loaded.push_back(args.file);
   if (!args.optim.guessFile.empty()) loaded.push_back(args.optim.guessFile);
   return loaded;
 }

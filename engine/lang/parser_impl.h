@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <initializer_list>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -229,6 +230,9 @@ class Parser {
   void shortClass(ClassDef& cls);
   void composition(ClassDef& cls);
   void element(ClassDef& cls, bool isProtected);
+  bool startsClassDefinition() const;
+  void constrainingClause(std::optional<ComponentRef>& base, Modification& mod);
+  void importClause(ClassDef& cls);
   void typePrefix(ComponentClause& c);
   ComponentDecl componentDeclaration();
   Modification modification();
@@ -269,6 +273,10 @@ class Parser {
   std::vector<Token> tokens_;
   std::size_t pos_ = 0;
   int nesting_ = 0;
+  // Inside the body of an optimization class (where 'constraint' starts a section).
+  bool inOptimization_ = false;
+  // An equation section ended at a line 'constraint' that starts a constraint section.
+  bool constraintSectionNext_ = false;
 };
 
 }  // namespace pneumo::lang::detail

@@ -202,6 +202,14 @@ void Run::emit(double t) {
   for (std::size_t a = numColumns; a < out_.size(); ++a) {
     if (out_[a] == 0.0) {
       const flat::Assertion& as = model_.flat.assertions[a - numColumns];
+      if (as.warning) {
+        if (warnedAssertions_.insert(a).second) {
+          result_.warnings.push_back({as.loc, "assertion failed at t = " + shortNumber(t) +
+                                                  (as.origin.empty() ? "" : " in " + as.origin) +
+                                                  ": " + as.message});
+        }
+        continue;
+      }
       throw ModelError(as.loc, "assertion failed at t = " + shortNumber(t) +
                                    (as.origin.empty() ? "" : " in " + as.origin) + ": " +
                                    as.message);

@@ -7,6 +7,7 @@
 #include <deque>
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 #include <utility>
 #include <vector>
@@ -118,6 +119,8 @@ class Run {
   const structure::CompiledModel::Events& ev_;
   DaeRun& dae_;
   SimulationResult& result_;
+  // Warning-level assertions already reported (each once).
+  std::set<std::size_t> warnedAssertions_;
   RowSink& sink_;
   std::vector<int> columns_;
   std::unique_ptr<IdaSolver> solver_;

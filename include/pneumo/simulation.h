@@ -57,7 +57,8 @@ struct RunStats {
   double simulateMs = 0;
   // Of simulateMs, the time the rows took in the callback (or in filling the table).
   double writeMs = 0;
-  // Redundant initial equations the initialisation dropped because they held.
+  // Redundant initial equations the initialisation dropped because they held, then the
+  // failed assertions of level AssertionLevel.warning (each once, at its first failure).
   std::vector<Diagnostic> warnings;
   // True when the residual, Jacobian and root functions ran as native code.
   bool native = false;

@@ -228,13 +228,13 @@ end M;
 
 // --- Unsupported constructs, rejected by name ---------------------------------
 
-TEST(Unsupported, Import) {
+TEST(Unsupported, ImportOfAMissingClass) {
   expectError(R"mo(model M
-  import Pneumo.Chambers;
-  Real x;
+  import Pneumo.NoSuchClass;
+  NoSuchClass x;
 end M;
 )mo",
-              2, 3, "'import' is not supported");
+              2, 3, "import 'Pneumo.NoSuchClass': no such class");
 }
 
 TEST(Unsupported, WhenEquationNestedInIf) {

@@ -745,7 +745,7 @@ algorithm
 end f;
 )mo");
   EXPECT_EQ(f->restriction, Restriction::Function);
-  EXPECT_FALSE(f->isPure);
+  EXPECT_TRUE(f->isImpure);
   ASSERT_EQ(f->algorithms.size(), 2u);
   const auto& a = f->algorithms[0];
   ASSERT_EQ(a.size(), 6u);
