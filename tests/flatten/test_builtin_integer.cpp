@@ -10,7 +10,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "engine/cli/pipeline.h"
+#include "engine/api/pipeline.h"
 #include "engine/flatten/flat_model.h"
 #include "engine/lang/diagnostics.h"
 

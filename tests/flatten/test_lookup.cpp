@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "engine/cli/pipeline.h"
+#include "engine/api/pipeline.h"
 #include "engine/flatten/flat_model.h"
 #include "engine/lang/diagnostics.h"
 
