@@ -40,11 +40,11 @@ void Flattener::addEquation(const lang::Equation& eq, Scope scope, std::vector<E
                             bool initial) {
   switch (eq.kind) {
     case EquationKind::Simple: {
-      if (addRecordEquation(eq, scope, out)) return;
       if (mayBeArray(*eq.lhs, scope) || (eq.rhs && mayBeArray(*eq.rhs, scope))) {
         addArrayEquation(eq, scope, out);
         return;
       }
+      if (addRecordEquation(eq, scope, out)) return;
       Value l = translate(*eq.lhs, scope);
       if (!eq.rhs) throw ModelError(eq.loc, "expected '=' in the equation");
       Value r = translate(*eq.rhs, scope);

@@ -136,9 +136,10 @@ end P;
   EXPECT_EQ(nested(complex, "'+'").restriction, Restriction::Operator);
   const ClassDef& f = nested(p, "f");
   EXPECT_TRUE(f.isPure);
-  ASSERT_EQ(f.deferred.size(), 1u);
-  EXPECT_EQ(f.deferred[0].what, "an 'external' function declaration");
-  EXPECT_EQ(f.deferred[0].loc.line, 18u);
+  // The external clause is read (calling an external "C" function is refused at the call).
+  EXPECT_TRUE(f.deferred.empty());
+  ASSERT_TRUE(f.external.has_value());
+  EXPECT_EQ(f.external->functionName, "f_c");
   // The class annotation after the external clause is read.
   ASSERT_EQ(f.annotation.args.size(), 1u);
   EXPECT_EQ(f.annotation.args[0].path[0], "Inline");
@@ -148,7 +149,7 @@ end P;
   EXPECT_EQ(nested(p, "E").deferred[0].what, "'enumeration(:)'");
 }
 
-TEST(Grammar, AlgorithmSectionsAreReadOverAndLaterSectionsKept) {
+TEST(Grammar, AlgorithmSectionsAreReadAndLaterSectionsKept) {
   StoredDefinition def = parse(R"mo(model M
   Real x, y;
 algorithm
@@ -169,10 +170,11 @@ equation
 end M;
 )mo");
   const ClassDef& m = *def.classes[0];
-  ASSERT_EQ(m.deferred.size(), 2u);
-  EXPECT_EQ(m.deferred[0].what, "an 'algorithm' section");
-  EXPECT_EQ(m.deferred[0].loc.line, 3u);
-  EXPECT_EQ(m.deferred[1].what, "an 'initial algorithm' section");
+  EXPECT_TRUE(m.deferred.empty());
+  ASSERT_EQ(m.algorithms.size(), 1u);
+  EXPECT_EQ(m.algorithms[0].size(), 3u);  // :=, for, while
+  ASSERT_EQ(m.initialAlgorithms.size(), 1u);
+  EXPECT_EQ(m.initialAlgorithms[0].size(), 1u);
   EXPECT_EQ(m.equations.size(), 2u);
   EXPECT_EQ(m.components.size(), 2u);
   EXPECT_EQ(m.annotation.args[0].path[0], "experiment");
