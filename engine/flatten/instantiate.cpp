@@ -278,8 +278,9 @@ void Flattener::addComponent(Instance& inst, ClassDef* cls, const lang::Componen
   if (clause.isInner || clause.isOuter) {
     throw ModelError(clause.loc, std::string("'") + (clause.isInner ? "inner" : "outer") +
                                      "' components (dynamic scoping) are not supported yet; '" +
-                                     path + "' is one: pass the value through a parameter or "
-                                            "a connector");
+                                     path +
+                                     "' is one: pass the value through a parameter or "
+                                     "a connector");
   }
   if (clause.isRedeclare) {
     throw ModelError(clause.loc, "'redeclare' of a component is not supported yet; '" + path +

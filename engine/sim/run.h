@@ -23,8 +23,8 @@ namespace pneumo::sim {
 // One simulation run: the solver, the discrete state and the event handling.
 class Run {
  public:
-  Run(const structure::CompiledModel& model, DaeRun& dae, SimulationResult& result,
-      RowSink& sink, std::vector<int> columns);
+  Run(const structure::CompiledModel& model, DaeRun& dae, SimulationResult& result, RowSink& sink,
+      std::vector<int> columns);
 
   // Initialises at the start time, then integrates to the stop time: output rows, time and
   // state events (run_events.cpp), the solver restarted after an event that needs it.

@@ -307,7 +307,8 @@ end M;
     y[i] = 0.4 + 0.3 * i;
     yp[i] = -0.2 + 0.1 * i;
   }
-  for (double cj : {0.0, 1.0, 1e3}) EXPECT_LT(testing::checkJacobian(dae, 0.1, y, yp, cj).maxError, 1e-6);
+  for (double cj : {0.0, 1.0, 1e3})
+    EXPECT_LT(testing::checkJacobian(dae, 0.1, y, yp, cj).maxError, 1e-6);
   TableSink t = run(*c, 1.0);
   // The algebraic equation holds along the solution.
   for (std::size_t i = 0; i < t.times().size(); ++i) {
