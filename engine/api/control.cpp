@@ -86,7 +86,7 @@ LinearModel Model::linearize(const LinearizeOptions& options) {
     control::OperatingPointOptions at;
     at.at = options.at;
     at.start = options.start;
-    at.init = options.init == InitMode::Steady ? "steady" : "start";
+    at.init = options.init == InitMode::Steady ? sim::InitMode::Steady : sim::InitMode::Start;
     at.overrides = impl_->overrides;
     at.overrides.insert(at.overrides.end(), options.parameters.begin(), options.parameters.end());
     at.rtol = options.rtol;

@@ -92,20 +92,20 @@ class CallbackSink : public sim::RowSink {
   std::size_t width_ = 0;
 };
 
-const char* solverName(Solver solver) {
+std::optional<rt::Scheme> fixedStepScheme(Solver solver) {
   switch (solver) {
     case Solver::Sdirk2:
-      return "sdirk2";
+      return rt::Scheme::Sdirk2;
     case Solver::Sdirk3:
-      return "sdirk3";
+      return rt::Scheme::Sdirk3;
     case Solver::Bdf2:
-      return "bdf2";
+      return rt::Scheme::Bdf2;
     case Solver::Euler:
-      return "euler";
+      return rt::Scheme::ImplicitEuler;
     case Solver::Ida:
       break;
   }
-  return "ida";
+  return std::nullopt;
 }
 
 sim::SimulationOptions engineOptions(const Model::Impl& impl, const SimulationOptions& o) {
@@ -118,14 +118,15 @@ sim::SimulationOptions engineOptions(const Model::Impl& impl, const SimulationOp
   s.overrides = impl.overrides;
   s.overrides.insert(s.overrides.end(), o.parameters.begin(), o.parameters.end());
   s.vars = o.variables;
-  s.errorTest = o.errorTest == ErrorTest::States ? "states"
-                : o.errorTest == ErrorTest::All  ? "all"
-                                                 : "";
-  s.init = o.init == InitMode::Steady ? "steady" : "start";
-  s.vectorKernels = o.vectorKernels == VectorKernels::Sundials ? "sundials" : "pneumo";
-  s.solver = solverName(o.solver);
+  if (o.errorTest == ErrorTest::States) s.errorTest = sim::ErrorTest::States;
+  if (o.errorTest == ErrorTest::All) s.errorTest = sim::ErrorTest::All;
+  s.init = o.init == InitMode::Steady ? sim::InitMode::Steady : sim::InitMode::Start;
+  s.vectorKernels = o.vectorKernels == VectorKernels::Sundials ? sim::VectorKernels::Sundials
+                                                               : sim::VectorKernels::Pneumo;
+  s.fixedStep = fixedStepScheme(o.solver);
   s.step = o.step;
-  s.restartStep = o.restart == RestartStep::Ida ? "ida" : "learned";
+  s.restartStep = o.restart == RestartStep::Ida ? sim::IdaSolver::RestartStep::Estimate
+                                                : sim::IdaSolver::RestartStep::Learned;
   s.interrupt = o.interrupt;
   if (o.native && impl.native) s.native = impl.native->functions();
   return s;

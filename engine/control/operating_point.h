@@ -7,6 +7,7 @@
 #include <utility>
 #include <vector>
 
+#include "engine/sim/simulate.h"
 #include "engine/structure/compiled_model.h"
 
 namespace pneumo::control {
@@ -16,8 +17,8 @@ struct OperatingPointOptions {
   std::optional<double> at;
   // The start time (unset: the model's experiment StartTime, else 0).
   std::optional<double> start;
-  // Initialisation: "start" (start values, initial equations) or "steady" (der(x) = 0).
-  std::string init = "start";
+  // Initialisation: start values and initial equations, or a steady state (der(x) = 0).
+  sim::InitMode init = sim::InitMode::Start;
   // --set NAME=VALUE parameter overrides.
   std::vector<std::pair<std::string, double>> overrides;
   // Simulation settings (unset: the model's experiment annotation).

@@ -9,12 +9,20 @@
 
 namespace pneumo::sim {
 
-std::optional<rt::Scheme> fixedStepScheme(const std::string& name) {
-  if (name == "sdirk2") return rt::Scheme::Sdirk2;
-  if (name == "sdirk3") return rt::Scheme::Sdirk3;
-  if (name == "bdf2") return rt::Scheme::Bdf2;
-  if (name == "euler") return rt::Scheme::ImplicitEuler;
-  return std::nullopt;
+const char* fixedStepSchemeName(rt::Scheme scheme) {
+  switch (scheme) {
+    case rt::Scheme::Sdirk2:
+      return "sdirk2";
+    case rt::Scheme::Sdirk3:
+      return "sdirk3";
+    case rt::Scheme::Bdf2:
+      return "bdf2";
+    case rt::Scheme::ImplicitEuler:
+      return "euler";
+    case rt::Scheme::ExplicitEuler:
+      break;
+  }
+  return "explicit-euler";
 }
 
 namespace {

@@ -17,8 +17,8 @@ namespace pneumo::sim {
 // (codegen --dense-max default); larger models are for IDA or codegen's sparse LU.
 inline constexpr int kMaxFixedStepUnknowns = 32;
 
-// The scheme named on the command line (sdirk2, sdirk3, bdf2, euler), or none.
-std::optional<rt::Scheme> fixedStepScheme(const std::string& name);
+// The scheme's name on the command line (sdirk2, sdirk3, bdf2, euler), for messages.
+const char* fixedStepSchemeName(rt::Scheme scheme);
 
 // One fixed-step integration: step() advances y and y' by the step h from t to t + h.
 class FixedStepSolver {

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "engine/lang/diagnostics.h"
+#include "engine/sim/fixed_step_solver.h"
 #include "engine/sim/parameters.h"
 #include "engine/sim/run.h"
 #include "engine/sim/run_messages.h"
@@ -101,17 +102,10 @@ SimulationResult simulate(const structure::CompiledModel& model, const Simulatio
   ida.rtol = result.rtol;
   ida.atol = result.atol;
   ida.atolPerVariable = dae.absoluteTolerances(result.atol);
-  if (!options.errorTest.empty() && options.errorTest != "states" && options.errorTest != "all") {
-    throw ModelError({}, "--error-test must be 'states' or 'all', not '" + options.errorTest + "'");
-  }
   const bool statesOnly =
-      options.errorTest.empty() ? model.report.index <= 1 : options.errorTest == "states";
+      options.errorTest ? *options.errorTest == ErrorTest::States : model.report.index <= 1;
   ida.errorTest = statesOnly ? ErrorTest::States : ErrorTest::All;
-  if (options.vectorKernels != "pneumo" && options.vectorKernels != "sundials") {
-    throw ModelError(
-        {}, "--vector-kernels must be 'pneumo' or 'sundials', not '" + options.vectorKernels + "'");
-  }
-  ida.optimizedVectorKernels = options.vectorKernels == "pneumo";
+  ida.optimizedVectorKernels = options.vectorKernels == VectorKernels::Pneumo;
   // Output rows between IDA's steps need the algebraic unknowns solved only when the columns,
   // the assertions or the relations checked there (crossings) read them or a derivative.
   const auto readsAlgebraic = [&dae](const sym::Tape& tape) {
@@ -127,17 +121,10 @@ SimulationResult simulate(const structure::CompiledModel& model, const Simulatio
       (!model.events.crossingRelations.empty() && readsAlgebraic(model.events.relationTape));
   sink.header(names);
   Run run(model, dae, result, sink, columns);
-  if (options.restartStep != "learned" && options.restartStep != "ida") {
-    throw ModelError({}, "--restart must be 'learned' or 'ida', not '" + options.restartStep + "'");
-  }
-  run.learnRestartStep(options.restartStep == "learned");
-  if (options.solver != "ida") {
-    const std::optional<rt::Scheme> scheme = fixedStepScheme(options.solver);
-    if (!scheme)
-      throw ModelError(
-          {}, "--solver must be ida, sdirk2, sdirk3, bdf2 or euler, not '" + options.solver + "'");
+  run.learnRestartStep(options.restartStep == IdaSolver::RestartStep::Learned);
+  if (options.fixedStep) {
     if (model.report.index > 1)
-      throw ModelError({}, "--solver " + options.solver +
+      throw ModelError({}, std::string("--solver ") + fixedStepSchemeName(*options.fixedStep) +
                                ": the fixed-step solver takes index-1 models; this one is "
                                "index-reduced: use --solver ida");
     // The generated code's default step: the output interval, at most 1 ms.
@@ -148,14 +135,11 @@ SimulationResult simulate(const structure::CompiledModel& model, const Simulatio
       throw ModelError({}, "--step " + shortNumber(step) + " is longer than the run (" +
                                shortNumber(span) + " s)");
     rt::StepOptions stepOptions;
-    stepOptions.scheme = *scheme;
+    stepOptions.scheme = *options.fixedStep;
     run.useFixedStep(stepOptions, step);
   }
-  if (options.init != "start" && options.init != "steady") {
-    throw ModelError({}, "--init must be 'start' or 'steady', not '" + options.init + "'");
-  }
   InitOptions init;
-  init.steady = options.init == "steady";
+  init.steady = options.init == InitMode::Steady;
   dae.setInterrupt(options.interrupt);
   run.execute(ida, init, options.interrupt);
   result.simulateMs = run.elapsedMs();

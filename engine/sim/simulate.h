@@ -15,8 +15,15 @@
 #include "engine/sim/ida_solver.h"
 #include "engine/sim/parameters.h"
 #include "engine/structure/compiled_model.h"
+#include "runtime/fixed_step.h"
 
 namespace pneumo::sim {
+
+// Initialisation: start values and initial equations (Start), or der(x) = 0 (Steady).
+enum class InitMode { Start, Steady };
+
+// Vector arithmetic inside IDA: pneumo's kernels or SUNDIALS' serial ones.
+enum class VectorKernels { Pneumo, Sundials };
 
 struct SimulationOptions {
   // Unset values come from annotation(experiment(...)), then built-in defaults.
@@ -25,22 +32,24 @@ struct SimulationOptions {
   std::vector<std::pair<std::string, double>> overrides;
   // Output columns; empty means every variable of the model.
   std::vector<std::string> vars;
-  // Which unknowns IDA's local error test covers (--error-test): "states" (the algebraic
-  // values of each output row are then solved from the interpolated states), "all", or ""
-  // for the default: states for index-1 models, all for index-reduced ones (whose algebraic
-  // unknowns include the dummy derivatives and the constrained coordinates).
-  std::string errorTest;
-  // Initialisation: "start" (start values and initial equations) or "steady" (der(x) = 0).
-  std::string init = "start";
-  // Vector arithmetic inside IDA (--vector-kernels): "pneumo" (optimised kernels, the same
-  // results bit for bit) or "sundials" (the library's serial vector operations).
-  std::string vectorKernels = "pneumo";
-  // The first step after a sample's restart (--restart): "learned" from the first step after
-  // the previous sample (IdaSolver::RestartStep::Learned), or "ida" (IDA's own estimate).
-  std::string restartStep = "learned";
-  // --solver: "ida" (the default) or a fixed-step scheme of the generated runtime (sdirk2,
-  // sdirk3, bdf2, euler) with the step --step (default: the output interval, at most 1 ms).
-  std::string solver = "ida";
+  // Which unknowns IDA's local error test covers (--error-test): ErrorTest::States (the
+  // algebraic values of each output row are then solved from the interpolated states),
+  // ErrorTest::All, or unset for the default: states for index-1 models, all for
+  // index-reduced ones (whose algebraic unknowns include the dummy derivatives and the
+  // constrained coordinates).
+  std::optional<ErrorTest> errorTest;
+  // Initialisation (--init): start values and initial equations, or a steady state.
+  InitMode init = InitMode::Start;
+  // Vector arithmetic inside IDA (--vector-kernels): pneumo's optimised kernels (the same
+  // results bit for bit) or the library's serial vector operations.
+  VectorKernels vectorKernels = VectorKernels::Pneumo;
+  // The first step after a sample's restart (--restart): learned from the first step after
+  // the previous sample, or IDA's own estimate.
+  IdaSolver::RestartStep restartStep = IdaSolver::RestartStep::Learned;
+  // --solver: unset for IDA (the default), or a fixed-step scheme of the generated runtime
+  // (sdirk2, sdirk3, bdf2, euler) with the step --step (default: the output interval, at
+  // most 1 ms).
+  std::optional<rt::Scheme> fixedStep;
   std::optional<double> step;
   // Set asynchronously (e.g. by a signal handler) to the signal number to stop the run;
   // checked before every output step and in every residual evaluation.

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/sim/fixed_step_solver.h"
 #include "engine/sim/simulate.h"
 #include "tests/codegen/harness.h"
 
@@ -19,7 +20,12 @@ using namespace cgtest;
 
 Table fixedStep(const structure::CompiledModel& model, const std::string& scheme, double step) {
   sim::SimulationOptions options;
-  options.solver = scheme;
+  // The SIL's --scheme name of each of the engine's schemes.
+  options.fixedStep = scheme == "euler"    ? rt::Scheme::ImplicitEuler
+                      : scheme == "bdf2"   ? rt::Scheme::Bdf2
+                      : scheme == "sdirk2" ? rt::Scheme::Sdirk2
+                                           : rt::Scheme::Sdirk3;
+  EXPECT_EQ(sim::fixedStepSchemeName(*options.fixedStep), scheme);
   options.step = step;
   TableSink sink;
   sim::simulate(model, options, sink);

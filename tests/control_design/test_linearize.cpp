@@ -144,7 +144,7 @@ equation
 end TankSteady;
 )");
   control::OperatingPointOptions steady;
-  steady.init = "steady";
+  steady.init = sim::InitMode::Steady;
   control::LinearModel lin = linearizeModel(model, steady, {}, {"inlet.m_flow"});
   ASSERT_EQ(lin.states, std::vector<std::string>{"tank.p"});
   const double p = lin.stateValues[0];

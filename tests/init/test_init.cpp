@@ -166,7 +166,7 @@ TEST(SteadyState, ChamberBetweenTwoOrificesMatchesTheFlowBalance) {
 TEST(SteadyState, SimulationFromTheSteadyStateStaysThere) {
   Compiled c(kSteadyChamber);
   sim::SimulationOptions options;
-  options.init = "steady";
+  options.init = sim::InitMode::Steady;
   options.stop = 0.5;
   options.interval = 0.1;
   options.vars = {"tank.p"};

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -41,7 +42,7 @@ struct ModelRun {
   double stateError = 0.0, algebraicError = 0.0;
 };
 
-ModelRun simulateModel(const std::string& errorTest) {
+ModelRun simulateModel(std::optional<sim::ErrorTest> errorTest) {
   lang::SourceManager sources;
   structure::CompiledModel model =
       structure::compileStructure(flattenText(sources, "implicit.mo", kModel, {}));
@@ -68,15 +69,15 @@ ModelRun simulateModel(const std::string& errorTest) {
 // Both ways z is as accurate as x allows (|dz/dx| <= 200, at z = 0); the states-only test
 // needs fewer steps.
 TEST(SimulateAlgebraic, StatesOnlyErrorTestKeepsAlgebraicOutputsAccurate) {
-  const ModelRun statesOnly = simulateModel("");
-  const ModelRun all = simulateModel("all");
+  const ModelRun statesOnly = simulateModel(std::nullopt);
+  const ModelRun all = simulateModel(sim::ErrorTest::All);
   EXPECT_LT(statesOnly.stateError, 2e-5);
   EXPECT_LT(all.stateError, 2e-5);
   EXPECT_LT(statesOnly.algebraicError, 200 * statesOnly.stateError + 1e-6);
   EXPECT_LT(all.algebraicError, 200 * all.stateError + 1e-6);
   EXPECT_LT(statesOnly.steps, all.steps);
   // An index-1 model is tested on its states by default.
-  EXPECT_EQ(simulateModel("states").steps, statesOnly.steps);
+  EXPECT_EQ(simulateModel(sim::ErrorTest::States).steps, statesOnly.steps);
 }
 
 // Output rows that read only states (and time) skip the algebraic solve between steps; the
@@ -100,10 +101,6 @@ TEST(SimulateAlgebraic, RowsOfStatesAloneNeedNoAlgebraicSolve) {
   // Every row between steps (1001 rows, fewer steps) has its z solved.
   EXPECT_GT(both.stats.outputProjections, 1001 - both.stats.steps - 2);
   EXPECT_EQ(statesSink.column("x"), bothSink.column("x"));
-}
-
-TEST(SimulateAlgebraic, UnknownErrorTestIsAnError) {
-  EXPECT_THROW(simulateModel("some"), lang::ModelError);
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 
 #include "engine/api/pipeline.h"
 #include "engine/lang/diagnostics.h"
+#include "engine/sim/fixed_step_solver.h"
 #include "engine/sim/simulate.h"
 #include "engine/structure/compiled_model.h"
 #include "tests/support/table_sink.h"
@@ -28,16 +29,16 @@ equation
 end ForcedDecay;
 )";
 
-double largestError(const structure::CompiledModel& model, const std::string& scheme, double step) {
+double largestError(const structure::CompiledModel& model, rt::Scheme scheme, double step) {
   sim::SimulationOptions options;
-  options.solver = scheme;
+  options.fixedStep = scheme;
   options.step = step;
   options.stop = 2.0;
   options.interval = 0.1;
   testing::TableSink sink;
   const sim::SimulationResult result = sim::simulate(model, options, sink);
-  EXPECT_EQ(result.stats.steps, std::lround(2.0 / step)) << scheme;
-  EXPECT_EQ(result.unconvergedSteps, 0) << scheme;
+  EXPECT_EQ(result.stats.steps, std::lround(2.0 / step)) << sim::fixedStepSchemeName(scheme);
+  EXPECT_EQ(result.unconvergedSteps, 0) << sim::fixedStepSchemeName(scheme);
   double worst = 0.0;
   for (std::size_t i = 0; i < sink.times().size(); ++i) {
     const double t = sink.times()[i];
@@ -51,14 +52,18 @@ double largestError(const structure::CompiledModel& model, const std::string& sc
 TEST(SimulateFixedStep, EachSchemeConvergesAtItsOrder) {
   const structure::CompiledModel model = compileText(kForcedDecay);
   const struct {
-    const char* scheme;
+    rt::Scheme scheme;
     int order;
-  } schemes[] = {{"euler", 1}, {"bdf2", 2}, {"sdirk2", 2}, {"sdirk3", 3}};
+  } schemes[] = {{rt::Scheme::ImplicitEuler, 1},
+                 {rt::Scheme::Bdf2, 2},
+                 {rt::Scheme::Sdirk2, 2},
+                 {rt::Scheme::Sdirk3, 3}};
   for (const auto& s : schemes) {
     const double coarse = largestError(model, s.scheme, 0.02),
                  fine = largestError(model, s.scheme, 0.01);
     const double observed = std::log2(coarse / fine);
-    EXPECT_NEAR(observed, s.order, 0.2) << s.scheme << ": errors " << coarse << ", " << fine;
+    EXPECT_NEAR(observed, s.order, 0.2)
+        << sim::fixedStepSchemeName(s.scheme) << ": errors " << coarse << ", " << fine;
   }
 }
 
@@ -75,7 +80,7 @@ equation
 end SampledLoop;
 )");
   sim::SimulationOptions options;
-  options.solver = "sdirk3";
+  options.fixedStep = rt::Scheme::Sdirk3;
   options.step = 1e-3;
   options.stop = 1.0;
   options.interval = 0.01;
@@ -105,7 +110,7 @@ equation
 end M;
 )");
   sim::SimulationOptions options;
-  options.solver = "sdirk2";
+  options.fixedStep = rt::Scheme::Sdirk2;
   options.step = 3e-3;
   testing::TableSink sink;
   EXPECT_THROW(sim::simulate(model, options, sink), lang::ModelError);

@@ -19,7 +19,7 @@ namespace {
 
 // Every row of the run, values as bits, with the given kernels.
 std::vector<std::vector<std::uint64_t>> rows(const structure::CompiledModel& model,
-                                             const std::string& kernels, double stop,
+                                             sim::VectorKernels kernels, double stop,
                                              const std::vector<std::string>& names) {
   sim::SimulationOptions options;
   options.stop = stop;
@@ -45,8 +45,8 @@ TEST(SimulateKernels, KneeRigRowsAreTheSameBitForBitWithEitherKernels) {
       sources, std::string(PNEUMO_SOURCE_DIR) + "/models/KneeRig/KneeRigOpenLoop.mo", {}));
   const std::vector<std::string> names = {"rig.theta_meas", "rig.flexor.p", "rig.extensor.p",
                                           "rig.valveF.port_A.m_flow"};
-  const auto ours = rows(model, "pneumo", 5.0, names);
-  const auto library = rows(model, "sundials", 5.0, names);
+  const auto ours = rows(model, sim::VectorKernels::Pneumo, 5.0, names);
+  const auto library = rows(model, sim::VectorKernels::Sundials, 5.0, names);
   ASSERT_EQ(ours.size(), library.size());
   for (std::size_t i = 0; i < ours.size(); ++i) ASSERT_EQ(ours[i], library[i]) << "row " << i;
 }
@@ -56,8 +56,8 @@ TEST(SimulateKernels, ThreeWayChainRowsAreTheSameBitForBitWithEitherKernels) {
   const structure::CompiledModel model =
       structure::compileStructure(flattenText(sources, "chain.mo", testing::volumeChain(3), {}));
   const std::vector<std::string> names = {"volume_1.p", "volume_3.p", "orifice_2.port_a.m_flow"};
-  const auto ours = rows(model, "pneumo", 1.0, names);
-  const auto library = rows(model, "sundials", 1.0, names);
+  const auto ours = rows(model, sim::VectorKernels::Pneumo, 1.0, names);
+  const auto library = rows(model, sim::VectorKernels::Sundials, 1.0, names);
   ASSERT_EQ(ours.size(), library.size());
   for (std::size_t i = 0; i < ours.size(); ++i) ASSERT_EQ(ours[i], library[i]) << "row " << i;
 }

@@ -54,7 +54,7 @@ struct LoopRun {
   testing::TableSink sink;
 };
 
-void simulateLoop(const std::string& restartStep, LoopRun& run) {
+void simulateLoop(sim::IdaSolver::RestartStep restartStep, LoopRun& run) {
   const structure::CompiledModel model = compileText(kSampledLoop);
   sim::SimulationOptions options;
   options.stop = kStop;
@@ -85,7 +85,7 @@ void expectMatchesEverySample(const LoopRun& run) {
 
 TEST(SimulateSampledRestart, LearnedFirstStepMatchesTheDiscreteTimeSolutionAtEverySample) {
   LoopRun run;
-  simulateLoop("learned", run);
+  simulateLoop(sim::IdaSolver::RestartStep::Learned, run);
   expectMatchesEverySample(run);
   // Every sample changes u, which the residual reads: a restart each, all but the first one
   // (IDA's estimate, to learn from) with the learned first step.
@@ -95,8 +95,8 @@ TEST(SimulateSampledRestart, LearnedFirstStepMatchesTheDiscreteTimeSolutionAtEve
 
 TEST(SimulateSampledRestart, IdaEstimateMatchesTooAndTakesMoreSteps) {
   LoopRun ida, learned;
-  simulateLoop("ida", ida);
-  simulateLoop("learned", learned);
+  simulateLoop(sim::IdaSolver::RestartStep::Estimate, ida);
+  simulateLoop(sim::IdaSolver::RestartStep::Learned, learned);
   expectMatchesEverySample(ida);
   EXPECT_EQ(ida.result.stats.learnedRestarts, 0);
   // IDA's estimate (0.001 of the distance to the next output) ramps up from a far smaller step.
