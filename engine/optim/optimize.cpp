@@ -12,6 +12,7 @@
 
 #include "IpIpoptApplication.hpp"
 #include "IpSolveStatistics.hpp"
+#include "engine/lang/csv_table.h"
 #include "engine/lang/input_file.h"
 #include "engine/lang/number_text.h"
 #include "engine/optim/collocation.h"
@@ -71,28 +72,8 @@ class TrajectorySink : public sim::RowSink {
   Trajectory& out_;
 };
 
-// The cells of one CSV line; a cell in double quotes may hold commas and doubled quotes
-// (RFC 4180, as pneumo writes a header name such as 'a,b').
-std::vector<std::string> csvCells(const std::string& line) {
-  std::vector<std::string> cells(1);
-  bool quoted = false;
-  for (std::size_t i = 0; i < line.size(); ++i) {
-    const char c = line[i];
-    if (quoted && c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
-      cells.back() += '"';
-      ++i;
-    } else if (c == '"' && (quoted || cells.back().empty())) {
-      quoted = !quoted;
-    } else if (c == ',' && !quoted) {
-      cells.emplace_back();
-    } else {
-      cells.back() += c;
-    }
-  }
-  return cells;
-}
-
-// A CSV with a header row: time, then named columns.
+// A CSV with a header row: time, then named columns (a name in double quotes may hold commas,
+// as pneumo writes a header name such as 'a,b').
 Trajectory readCsv(const std::string& path) {
   std::string text;
   try {
@@ -100,44 +81,28 @@ Trajectory readCsv(const std::string& path) {
   } catch (const ModelError& e) {
     throw ModelError({}, "--guess: " + e.message());
   }
-  std::istringstream in(text);
-  Trajectory t;
-  std::string line;
-  int lineNo = 0;
-  while (std::getline(in, line)) {
-    ++lineNo;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty() || line[0] == '#') continue;
-    const std::vector<std::string> cells = csvCells(line);
-    if (t.names.empty()) {
-      if (cells.size() < 2)
-        throw ModelError(
-            {}, "--guess " + path + ": the header needs time and at least one variable name");
-      t.names.assign(cells.begin() + 1, cells.end());
-      continue;
-    }
-    if (cells.size() != t.names.size() + 1) {
-      throw ModelError({}, "--guess " + path + ":" + std::to_string(lineNo) + ": " +
-                               std::to_string(cells.size()) + " cells, the header has " +
-                               std::to_string(t.names.size() + 1));
-    }
-    std::vector<double> row;
-    double time = 0.0;
-    try {
-      time = std::stod(cells[0]);
-      for (std::size_t c = 1; c < cells.size(); ++c) row.push_back(std::stod(cells[c]));
-    } catch (const std::exception&) {
-      throw ModelError(
-          {}, "--guess " + path + ":" + std::to_string(lineNo) + ": a cell is not a number");
-    }
-    if (!t.time.empty() && time < t.time.back()) {
-      throw ModelError(
-          {}, "--guess " + path + ":" + std::to_string(lineNo) + ": time must not decrease");
-    }
-    t.time.push_back(time);
-    t.rows.push_back(row);
+  const lang::SourceFile file(path, std::move(text));
+  lang::CsvTable table;
+  try {
+    table = lang::readCsvTable(file, lang::CsvHeader::Required);
+  } catch (const ModelError& e) {
+    // The file's text lives only here: the location goes into the message.
+    throw ModelError({}, "--guess " + e.loc().str() + ": " + e.message());
   }
-  if (t.time.empty()) throw ModelError({}, "--guess " + path + ": no rows");
+  if (table.header.empty()) throw ModelError({}, "--guess " + path + ": no rows");
+  if (table.header.size() < 2)
+    throw ModelError({},
+                     "--guess " + path + ": the header needs time and at least one variable name");
+  if (table.rows.empty()) throw ModelError({}, "--guess " + path + ": no rows");
+  Trajectory t;
+  for (std::size_t c = 1; c < table.header.size(); ++c) t.names.push_back(table.header[c].text);
+  for (std::size_t r = 0; r < table.rows.size(); ++r) {
+    const std::vector<double>& cells = table.rows[r];
+    if (!t.time.empty() && cells[0] < t.time.back())
+      throw ModelError({}, "--guess " + table.rowLoc[r].str() + ": time must not decrease");
+    t.time.push_back(cells[0]);
+    t.rows.emplace_back(cells.begin() + 1, cells.end());
+  }
   return t;
 }
 
