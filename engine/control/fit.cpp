@@ -43,7 +43,9 @@ struct Run {
   std::vector<int> column;    // their columns in data
   std::vector<double> weight;
   std::unique_ptr<Linearizer> linearizer;
-  double start = 0.0, stop = 0.0, interval = 0.0;
+  double start = 0.0, stop = 0.0;
+  // The simulation's rows: the samples and the substeps between them.
+  std::vector<double> outputTimes;
 };
 
 // The closest names of a model's variables to a wanted one (by containment), for messages.
@@ -125,7 +127,8 @@ Run prepare(const flat::Model& base, const Experiment& e, const FitOptions& opti
       replayInput(fm, var, in, c);
     }
   }
-  run.model = std::make_unique<structure::CompiledModel>(structure::compileStructure(std::move(fm)));
+  run.model =
+      std::make_unique<structure::CompiledModel>(structure::compileStructure(std::move(fm)));
   const structure::CompiledModel& model = *run.model;
   run.params = resolveInputs(model, options.params, "--params");
   for (std::size_t j = 0; j < run.params.size(); ++j) {
@@ -156,21 +159,27 @@ Run prepare(const flat::Model& base, const Experiment& e, const FitOptions& opti
     throw lang::ModelError(m.columnLoc.empty() ? lang::SourceLoc{} : m.columnLoc[0],
                            m.path + " has input columns only: add a column of a measured variable");
   }
-  // Equally spaced samples: the simulation's rows fall on them.
-  const std::size_t n = m.time.size();
-  run.start = m.time.front();
-  run.stop = m.time.back();
-  const double spacing = (run.stop - run.start) / static_cast<double>(n - 1);
-  for (std::size_t i = 0; i < n; ++i) {
-    if (std::abs(m.time[i] - (run.start + static_cast<double>(i) * spacing)) > 1e-6 * spacing) {
+  // Rows at every sample exactly, and options.substeps - 1 evenly between two (the
+  // sensitivities' trapezoidal steps): the samples may come at any increasing times.
+  const std::vector<double>& time = m.time;
+  for (std::size_t i = 0; i < time.size(); ++i) {
+    if (!std::isfinite(time[i]) || (i > 0 && !(time[i] > time[i - 1]))) {
       throw lang::ModelError(m.rowLoc.empty() ? lang::SourceLoc{} : m.rowLoc[i],
-                             "the samples must be equally spaced in time (every " +
-                                 lang::shortNumber(spacing) + " s from " +
-                                 lang::shortNumber(run.start) + " s); this one is at " +
-                                 lang::shortNumber(m.time[i]) + " s");
+                             "time is not increasing: " + lang::shortNumber(time[i]) + " s" +
+                                 (i > 0 ? " after " + lang::shortNumber(time[i - 1]) + " s" : "") +
+                                 "; sort the rows by time and remove repeated times");
     }
   }
-  run.interval = spacing / options.substeps;
+  if (time.size() < 2)
+    throw lang::ModelError({}, m.path + ": a measurement needs at least two rows");
+  run.start = time.front();
+  run.stop = time.back();
+  for (std::size_t i = 0; i + 1 < time.size(); ++i) {
+    const double step = (time[i + 1] - time[i]) / options.substeps;
+    for (int j = 0; j < options.substeps; ++j)
+      run.outputTimes.push_back(time[i] + static_cast<double>(j) * step);
+  }
+  run.outputTimes.push_back(time.back());
   run.linearizer = std::make_unique<Linearizer>(*run.model, run.params, run.measured);
   return run;
 }
@@ -212,9 +221,7 @@ Evaluation evaluate(const Run& run, const std::vector<std::string>& names,
   const std::vector<std::pair<std::string, double>> overrides =
       withParameters(options, names, theta);
   sim::SimulationOptions sim;
-  sim.start = run.start;
-  sim.stop = run.stop;
-  sim.interval = run.interval;
+  sim.outputTimes = run.outputTimes;
   sim.rtol = options.rtol;
   sim.overrides = overrides;
   for (int var : model.unknownVar) sim.vars.push_back(fm.variables[var].name);
@@ -225,10 +232,9 @@ Evaluation evaluate(const Run& run, const std::vector<std::string>& names,
   // The row of every sample (event times add rows between them).
   const std::size_t samples = run.data->time.size();
   std::vector<std::size_t> sampleRow;
-  const double spacing = run.interval * options.substeps;
   for (std::size_t r = 0; r < rows.times.size() && sampleRow.size() < samples; ++r) {
-    if (std::abs(rows.times[r] - run.data->time[sampleRow.size()]) <= 1e-9 * spacing)
-      sampleRow.push_back(r);
+    const double t = run.data->time[sampleRow.size()];
+    if (std::abs(rows.times[r] - t) <= 1e-12 * std::max(1.0, std::abs(t))) sampleRow.push_back(r);
   }
   if (sampleRow.size() != samples) {
     throw lang::ModelError({}, "the simulation of " + run.data->path + " wrote no row at t = " +

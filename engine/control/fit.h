@@ -27,7 +27,8 @@ struct FitOptions {
   double rtol = 1e-8;
   // Levenberg-Marquardt iterations at most (0: the residuals and their Jacobian at the start).
   int maxIterations = 100;
-  // Simulation rows per sampling interval of the data (the sensitivities' trapezoidal steps).
+  // Simulation rows per interval between two samples (the sensitivities' trapezoidal steps);
+  // the samples may be unevenly spaced, each one a row.
   int substeps = 4;
 };
 
@@ -63,7 +64,7 @@ struct FitResult {
 };
 
 // Throws lang::ModelError for a column naming no variable, a parameter that is structural or
-// not free, unequally spaced samples, an unidentifiable parameter combination (naming it),
+// not free, sample times not increasing, an unidentifiable parameter combination (naming it),
 // or a simulation that fails at the starting values.
 FitResult fitParameters(const flat::Model& model, const std::vector<Experiment>& experiments,
                         const FitOptions& options);

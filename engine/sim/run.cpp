@@ -76,11 +76,15 @@ void Run::execute(const IdaOptions& ida, InitOptions init,
   advanceSamples(t0);
   emit(t0);
   long k = 1;
-  const long intervals = std::lround(std::ceil((result_.stop - t0) / result_.interval - 1e-9));
+  const long intervals =
+      !outputTimes_.empty() ? static_cast<long>(outputTimes_.size()) - 1
+                            : std::lround(std::ceil((result_.stop - t0) / result_.interval - 1e-9));
   double t = t0;
   while (k <= intervals && !result_.terminated) {
     if (interrupt_ && *interrupt_) throw Interrupted(t, static_cast<int>(*interrupt_));
-    double tOut = k == intervals ? result_.stop : t0 + static_cast<double>(k) * result_.interval;
+    double tOut = !outputTimes_.empty() ? outputTimes_[static_cast<std::size_t>(k)]
+                  : k == intervals      ? result_.stop
+                                        : t0 + static_cast<double>(k) * result_.interval;
     double tEvent = nextTimeEvent(t);
     bool eventFirst = tEvent <= tOut + 1e-12 * std::max(1.0, std::abs(tOut));
     double target = eventFirst ? tEvent : tOut;

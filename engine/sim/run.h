@@ -37,6 +37,9 @@ class Run {
   // SimulationOptions::restartStep.
   void learnRestartStep(bool learn) { learnRestartStep_ = learn; }
 
+  // SimulationOptions::outputTimes: rows at these times instead of every interval.
+  void useOutputTimes(std::vector<double> times) { outputTimes_ = std::move(times); }
+
   // Milliseconds since the solver was ready (SimulationResult::simulateMs).
   double elapsedMs() const;
 
@@ -55,7 +58,10 @@ class Run {
   const double* ypFor(const sym::Tape& tape) const {
     return tape.readsBank(structure::kBankYp) ? yp() : nullptr;
   }
-  double firstTarget() const { return std::min(result_.stop, result_.start + result_.interval); }
+  double firstTarget() const {
+    return outputTimes_.empty() ? std::min(result_.stop, result_.start + result_.interval)
+                                : outputTimes_[1];
+  }
 
   // A root of a crossing relation at tr: left-limit row, event, right-limit row.
   void stateEvent(double tr);
@@ -123,6 +129,7 @@ class Run {
   std::set<std::size_t> warnedAssertions_;
   RowSink& sink_;
   std::vector<int> columns_;
+  std::vector<double> outputTimes_;
   std::unique_ptr<IdaSolver> solver_;
   // The fixed-step integration (--solver other than ida): its options and step, and solver.
   std::optional<std::pair<rt::StepOptions, double>> fixedStep_;

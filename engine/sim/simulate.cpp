@@ -27,8 +27,23 @@ SimulationResult simulate(const structure::CompiledModel& model, const Simulatio
   SimulationResult result;
   result.start = options.start.value_or(fm.experiment.startTime.value_or(0.0));
   result.stop = options.stop.value_or(fm.experiment.stopTime.value_or(1.0));
+  const std::vector<double>& times = options.outputTimes;
+  if (!times.empty()) {
+    if (times.size() < 2) throw ModelError({}, "output times: at least two are needed");
+    for (std::size_t k = 0; k < times.size(); ++k) {
+      if (!std::isfinite(times[k]) || (k > 0 && !(times[k] > times[k - 1])))
+        throw ModelError({}, "output times must be finite and increasing: " +
+                                 shortNumber(times[k]) + " at position " + std::to_string(k + 1));
+    }
+    if (options.solver != "ida") throw ModelError({}, "output times need --solver ida");
+    result.start = times.front();
+    result.stop = times.back();
+  }
   double span = result.stop - result.start;
-  result.interval = options.interval.value_or(fm.experiment.interval.value_or(span / 500.0));
+  // With output times: their mean spacing (IDA's first step after a restart is guessed from it).
+  result.interval = !times.empty()
+                        ? span / static_cast<double>(times.size() - 1)
+                        : options.interval.value_or(fm.experiment.interval.value_or(span / 500.0));
   result.rtol = options.rtol.value_or(fm.experiment.tolerance.value_or(1e-6));
   result.atol = options.atol.value_or(result.rtol);
   if (!(span > 0.0))
@@ -131,6 +146,7 @@ SimulationResult simulate(const structure::CompiledModel& model, const Simulatio
     throw ModelError({}, "--restart must be 'learned' or 'ida', not '" + options.restartStep + "'");
   }
   run.learnRestartStep(options.restartStep == "learned");
+  if (!times.empty()) run.useOutputTimes(times);
   if (options.solver != "ida") {
     const std::optional<rt::Scheme> scheme = fixedStepScheme(options.solver);
     if (!scheme)

@@ -21,6 +21,9 @@ namespace pneumo::sim {
 struct SimulationOptions {
   // Unset values come from annotation(experiment(...)), then built-in defaults.
   std::optional<double> start, stop, interval, rtol, atol;
+  // Rows at these times (increasing; the first is the start, the last the stop) instead of
+  // every interval; IDA only (pneumo fit writes a row at every measured sample).
+  std::vector<double> outputTimes;
   // --set NAME=VALUE parameter overrides.
   std::vector<std::pair<std::string, double>> overrides;
   // Output columns; empty means every variable of the model.
