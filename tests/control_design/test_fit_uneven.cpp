@@ -4,8 +4,12 @@
 // giving the rows of a uniform output grid (the earlier path) to rounding, and the residual
 // Jacobian against central differences at uneven times.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <random>
 
 #include "engine/control/fit.h"
@@ -231,6 +235,42 @@ TEST(FitUneven, TimesNotIncreasingAreAnErrorAtTheirRow) {
     message = e.loc().str() + ": " + e.message();
   }
   EXPECT_NE(message.find("made.csv:7:1: time is not increasing"), std::string::npos) << message;
+}
+
+TEST(FitUneven, CommandFitsAJitteredLog) {
+  const std::string dir = ::testing::TempDir() + "/fit_uneven_" + std::to_string(getpid());
+  std::filesystem::create_directories(dir);
+  {
+    std::ofstream model(dir + "/Lag.mo");
+    model << kLag;
+    const control::Measurement m = jitteredLag(6, 0.02);
+    std::ofstream csv(dir + "/log.csv");
+    csv << "time,u,y\n";
+    char line[128];
+    for (std::size_t i = 0; i < m.time.size(); ++i) {
+      std::snprintf(line, sizeof line, "%.17g,%.17g,%.17g\n", m.time[i], m.values[0][i],
+                    m.values[1][i]);
+      csv << line;
+    }
+    std::ofstream repeated(dir + "/repeated.csv");
+    repeated << "time,u,y\n0,0,0\n0.13,0.13,0.03\n0.21,0.21,0.07\n0.21,0.21,0.07\n";
+  }
+  testing::CommandResult r =
+      testing::runPneumo("fit '" + dir + "/Lag.mo' --data '" + dir +
+                         "/log.csv' --params k,T --no-plot -o '" + dir + "/fit.json'");
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::ifstream json(dir + "/fit.json");
+  std::string text((std::istreambuf_iterator<char>(json)), std::istreambuf_iterator<char>());
+  const std::size_t at = text.find("\"value\": ");
+  ASSERT_NE(at, std::string::npos) << text;
+  EXPECT_NEAR(std::strtod(text.c_str() + at + 9, nullptr), 2.0, 0.05) << text;
+  r = testing::runPneumo("fit '" + dir + "/Lag.mo' --data '" + dir +
+                         "/repeated.csv' --params k,T --no-plot -o '" + dir + "/fit2.json'");
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("repeated.csv:5:1: error: time is not increasing: 0.21 after 0.21"),
+            std::string::npos)
+      << r.output;
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace
