@@ -10,12 +10,14 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
 #include <memory>
 #include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "pneumo/control.h"
 #include "pneumo/model.h"
 
 namespace py = pybind11;
@@ -301,6 +303,33 @@ py::dict optimize(const pneumo::Model& m, const std::string& scheme, int order, 
   return d;
 }
 
+// A matrix of a linear model as a 2-D NumPy array (rows x cols, copied: they are small).
+py::array_t<double> arrayOf(const pneumo::Matrix& m) {
+  py::array_t<double> a({static_cast<py::ssize_t>(m.rows), static_cast<py::ssize_t>(m.cols)});
+  std::copy(m.values.begin(), m.values.end(), a.mutable_data());
+  return a;
+}
+
+// The linear model at an operating point (`pneumo linearize`).
+pneumo::LinearModel linearize(pneumo::Model& m, std::optional<double> at,
+                              std::optional<double> start, const std::string& init,
+                              std::vector<std::pair<std::string, double>> values,
+                              std::optional<double> rtol, std::optional<double> interval,
+                              std::optional<std::vector<std::string>> inputs,
+                              std::optional<std::vector<std::string>> outputs) {
+  pneumo::LinearizeOptions o;
+  o.at = at;
+  o.start = start;
+  o.init = initMode(init);
+  o.parameters = std::move(values);
+  o.rtol = rtol;
+  o.interval = interval;
+  o.inputs = std::move(inputs);
+  o.outputs = std::move(outputs);
+  py::gil_scoped_release unlocked;
+  return m.linearize(o);
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_pneumo, module) {
@@ -372,5 +401,44 @@ PYBIND11_MODULE(_pneumo, module) {
            py::arg("fmu"), py::arg("controller"), py::arg("plant"))
       .def("optimize", &optimize, py::arg("scheme"), py::arg("order"), py::arg("intervals"),
            py::arg("guess"), py::arg("continuation"), py::arg("ipopt"), py::arg("interval"),
-           py::arg("print_level"));
+           py::arg("print_level"))
+      .def("linearize", &linearize, py::arg("at"), py::arg("start"), py::arg("init"),
+           py::arg("set"), py::arg("rtol"), py::arg("interval"), py::arg("inputs"),
+           py::arg("outputs"));
+
+  py::class_<pneumo::LinearModel>(module, "LinearModel")
+      .def_readonly("model", &pneumo::LinearModel::model)
+      .def_readonly("time", &pneumo::LinearModel::time)
+      .def_readonly("states", &pneumo::LinearModel::states)
+      .def_readonly("inputs", &pneumo::LinearModel::inputs)
+      .def_readonly("outputs", &pneumo::LinearModel::outputs)
+      .def_readonly("state_values", &pneumo::LinearModel::stateValues)
+      .def_readonly("state_derivatives", &pneumo::LinearModel::stateDerivatives)
+      .def_readonly("input_values", &pneumo::LinearModel::inputValues)
+      .def_readonly("output_values", &pneumo::LinearModel::outputValues)
+      .def_property_readonly("A", [](const pneumo::LinearModel& l) { return arrayOf(l.A); })
+      .def_property_readonly("B", [](const pneumo::LinearModel& l) { return arrayOf(l.B); })
+      .def_property_readonly("C", [](const pneumo::LinearModel& l) { return arrayOf(l.C); })
+      .def_property_readonly("D", [](const pneumo::LinearModel& l) { return arrayOf(l.D); })
+      .def("to_json", &pneumo::linearModelJson)
+      .def("to_modelica", &pneumo::linearModelModelica, py::arg("class_name"))
+      .def("eigenvalue_lines", &pneumo::describeEigenvalues);
+  module.def("read_linear_model", &pneumo::readLinearModel, py::arg("path"));
+  module.def("default_frequency_range", &pneumo::defaultFrequencyRange, py::arg("lin"));
+  module.def(
+      "frequency_response",
+      [](const pneumo::LinearModel& lin, int input, int output, double from, double to,
+         int points) {
+        std::vector<pneumo::BodePoint> r =
+            pneumo::frequencyResponse(lin, input, output, from, to, points);
+        std::vector<double> hz, db, deg;
+        for (const pneumo::BodePoint& p : r) {
+          hz.push_back(p.hz);
+          db.push_back(p.magnitudeDb);
+          deg.push_back(p.phaseDeg);
+        }
+        return py::make_tuple(hz, db, deg);
+      },
+      py::arg("lin"), py::arg("input"), py::arg("output"), py::arg("from_hz"), py::arg("to_hz"),
+      py::arg("points"));
 }

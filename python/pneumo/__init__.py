@@ -18,7 +18,13 @@ from ._errors import ModelError
 from .result import Result, read_csv
 
 __all__ = ["load", "load_string", "Model", "Result", "ModelError", "Parameter", "Variable",
-           "read_csv", "sweep", "grid", "sample"]
+           "read_csv", "sweep", "grid", "sample", "LinearModel", "read_linear_model", "bode"]
+
+# A linear model dx = A x + B u, y = C x + D u at an operating point (Model.linearize):
+# names (states, inputs, outputs), the operating point (time, state_values, ...) and the
+# matrices A, B, C, D as 2-D NumPy arrays; to_json() is LIN.json, to_modelica(name) the
+# Modelica model of `pneumo linearize --format modelica`.
+LinearModel = _pneumo.LinearModel
 
 # One parameter: its value now, unit, description, bounds (None: unbounded) and whether
 # set= and Model.set_parameter may change it.
@@ -193,10 +199,62 @@ class Model:
             out[table] = Result(time, names, data, {}, self._units_of(names))
         return out
 
+    def linearize(self, *, at=None, start=None, init="start", set=None, rtol=None,
+                  interval=None, inputs=None, outputs=None):
+        """The linear model at an operating point, as `pneumo linearize` computes it.
+
+        at= simulates from the start to that time first (else the initialisation's point);
+        init="steady" linearises at a steady state. inputs= (top-level inputs or parameters)
+        and outputs= (any variables) default to the model's top-level inputs and outputs.
+        Returns a LinearModel. Raises ModelError as the command does.
+        """
+        values = [(k, float(v)) for k, v in (set or {}).items()]
+        return self._native.linearize(_number(at), _number(start), init, values, _number(rtol),
+                                      _number(interval), None if inputs is None else list(inputs),
+                                      None if outputs is None else list(outputs))
+
     def _units_of(self, names):
         if self._variables is None:
             self.variables
         return {n: self._variables[n].unit if n in self._variables else "" for n in names}
+
+
+def read_linear_model(path):
+    """A LinearModel from a LIN.json that `pneumo linearize` (or LinearModel.to_json) wrote."""
+    return _pneumo.read_linear_model(os.fspath(path))
+
+
+def bode(lin, input=None, output=None, *, from_hz=None, to_hz=None, points=400):
+    """The frequency response from one input to one output, as `pneumo bode` computes it.
+
+    lin is a LinearModel or the path of a LIN.json; input and output are names (each may be
+    left out when the model has only one). The range defaults to that of `pneumo bode` (a
+    decade below the slowest and above the fastest non-zero eigenvalue of A). Returns a
+    pandas DataFrame with the columns hz, magnitude_db and phase_deg (unwrapped).
+    """
+    import pandas
+    if not isinstance(lin, _pneumo.LinearModel):
+        lin = read_linear_model(lin)
+
+    def index(names, name, what):
+        if name is None:
+            if len(names) != 1:
+                raise ValueError(f"the linear model has {len(names)} {what}s: name one of "
+                                 f"{', '.join(names)}")
+            return 0
+        if name not in names:
+            raise ValueError(f"the linear model has no {what} '{name}'; its {what}s: "
+                             f"{', '.join(names)}")
+        return names.index(name)
+
+    i, o = index(lin.inputs, input, "input"), index(lin.outputs, output, "output")
+    lo, hi = _pneumo.default_frequency_range(lin)
+    lo = lo if from_hz is None else float(from_hz)
+    hi = hi if to_hz is None else float(to_hz)
+    if not (0 < lo < hi) or int(points) < 2:
+        raise ValueError("bode needs 0 < from_hz < to_hz and at least 2 points")
+    hz, db, deg = _pneumo.frequency_response(lin, i, o, lo, hi, int(points))
+    return pandas.DataFrame({"hz": hz, "magnitude_db": db, "phase_deg": deg})
 
 
 def _number(x):

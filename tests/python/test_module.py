@@ -182,3 +182,33 @@ def test_optimize_double_integrator_closed_form():
     t = out["trajectory"].time
     x = out["trajectory"]["x"]
     assert np.max(np.abs(x - (3 * t**2 - 2 * t**3))) < 1e-6
+
+
+# Linearisation and Bode from Python: the lag T y' + y = k u of examples/control/FirstOrderLag.mo
+# (k = 2, T = 0.5) about the gain k as input: A = -1/T, B = u/T = 2, C = 1, D = 0; at the corner
+# 1/(2 pi T) the magnitude is 3.0103 dB below the low-frequency one and the phase -45 degrees.
+def test_linearize_and_bode_of_the_lag(tmp_path):
+    m = pneumo.load(os.path.join(SOURCE_DIR, "examples/control/FirstOrderLag.mo"))
+    lin = m.linearize(inputs=["lag.k"], outputs=["lag.y"])
+    assert lin.states and lin.inputs == ["lag.k"] and lin.outputs == ["lag.y"]
+    assert lin.A.shape == (1, 1) and lin.B.shape == (1, 1)
+    assert lin.A[0, 0] == pytest.approx(-2.0, abs=1e-12)
+    assert lin.B[0, 0] == pytest.approx(2.0, abs=1e-12)
+    assert lin.C[0, 0] == pytest.approx(1.0, abs=1e-12)
+    assert lin.D[0, 0] == pytest.approx(0.0, abs=1e-12)
+    corner = 1 / (2 * math.pi * 0.5)
+    b = pneumo.bode(lin, from_hz=1e-4, to_hz=corner, points=2)
+    assert list(b.columns) == ["hz", "magnitude_db", "phase_deg"]
+    assert b["magnitude_db"].iloc[0] == pytest.approx(0.0, abs=1e-6)
+    assert b["magnitude_db"].iloc[-1] == pytest.approx(-10 * math.log10(2.0), abs=1e-9)
+    assert b["phase_deg"].iloc[-1] == pytest.approx(-45.0, abs=1e-9)
+    # LIN.json round trip, and the same response from the file as `pneumo bode` reads it.
+    path = tmp_path / "lin.json"
+    path.write_text(lin.to_json())
+    back = pneumo.read_linear_model(path)
+    assert same_bits(back.A, lin.A) and same_bits(back.B, lin.B)
+    assert same_bits(pneumo.bode(path)["magnitude_db"], pneumo.bode(lin)["magnitude_db"])
+    with pytest.raises(ValueError, match="no input 'u'"):
+        pneumo.bode(lin, input="u")
+    with pytest.raises(pneumo.ModelError):
+        pneumo.read_linear_model(tmp_path / "none.json")
