@@ -37,17 +37,23 @@ Eigen::MatrixXd eigenOf(const Matrix& m) {
 
 std::vector<double> vectorOf(const Eigen::VectorXd& v) { return {v.data(), v.data() + v.size()}; }
 
+// The names and the operating point, alike in the public and the engine's linear model.
+template <class From, class To>
+void copyNamesAndPoint(const From& from, To& to) {
+  to.model = from.model;
+  to.time = from.time;
+  to.states = from.states;
+  to.inputs = from.inputs;
+  to.outputs = from.outputs;
+  to.stateValues = from.stateValues;
+  to.stateDerivatives = from.stateDerivatives;
+  to.inputValues = from.inputValues;
+  to.outputValues = from.outputValues;
+}
+
 LinearModel publicOf(const control::LinearModel& lin) {
   LinearModel out;
-  out.model = lin.model;
-  out.time = lin.time;
-  out.states = lin.states;
-  out.inputs = lin.inputs;
-  out.outputs = lin.outputs;
-  out.stateValues = lin.stateValues;
-  out.stateDerivatives = lin.stateDerivatives;
-  out.inputValues = lin.inputValues;
-  out.outputValues = lin.outputValues;
+  copyNamesAndPoint(lin, out);
   out.A = matrixOf(lin.A);
   out.B = matrixOf(lin.B);
   out.C = matrixOf(lin.C);
@@ -57,15 +63,7 @@ LinearModel publicOf(const control::LinearModel& lin) {
 
 control::LinearModel engineOf(const LinearModel& lin) {
   control::LinearModel out;
-  out.model = lin.model;
-  out.time = lin.time;
-  out.states = lin.states;
-  out.inputs = lin.inputs;
-  out.outputs = lin.outputs;
-  out.stateValues = lin.stateValues;
-  out.stateDerivatives = lin.stateDerivatives;
-  out.inputValues = lin.inputValues;
-  out.outputValues = lin.outputValues;
+  copyNamesAndPoint(lin, out);
   out.A = eigenOf(lin.A);
   out.B = eigenOf(lin.B);
   out.C = eigenOf(lin.C);
