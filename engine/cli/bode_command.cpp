@@ -22,35 +22,26 @@ struct BodeArguments {
 
 BodeArguments parseBode(const std::vector<std::string>& rest) {
   BodeArguments args;
-  for (std::size_t i = 0; i < rest.size(); ++i) {
-    const std::string& a = rest[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= rest.size()) throw UsageError(a + " needs a value");
-      return rest[++i];
-    };
+  ArgumentReader reader(rest);
+  while (reader.next()) {
+    const std::string& a = reader.current();
     if (a == "--input")
-      args.input = value();
+      args.input = reader.value();
     else if (a == "--output")
-      args.output = value();
+      args.output = reader.value();
     else if (a == "--from")
-      args.from = numberArgument(a, value());
+      args.from = numberArgument(a, reader.value());
     else if (a == "--to")
-      args.to = numberArgument(a, value());
-    else if (a == "--points") {
-      double n = numberArgument(a, value());
-      if (!(n >= 2 && n <= 1e6) || n != static_cast<int>(n))
-        throw UsageError("--points needs a whole number from 2 to 1000000");
-      args.points = static_cast<int>(n);
-    } else if (a == "--no-plot")
+      args.to = numberArgument(a, reader.value());
+    else if (a == "--points")
+      args.points = countArgument(a, reader.value(), 2, 1000000,
+                                  "--points needs a whole number from 2 to 1000000");
+    else if (a == "--no-plot")
       args.plot = false;
     else if (a == "-o")
-      args.csv = value();
-    else if (!a.empty() && a[0] == '-')
-      throw UsageError("unknown option '" + a + "' for bode");
-    else if (args.file.empty())
-      args.file = a;
+      args.csv = reader.value();
     else
-      throw UsageError("unexpected argument '" + a + "' (one linear model is read)");
+      reader.positional(args.file, "bode", "linear model");
   }
   if (args.file.empty()) throw UsageError("missing linear model (LIN.json, from pneumo linearize)");
   if (args.csv.empty()) throw UsageError("bode needs -o BODE.csv");

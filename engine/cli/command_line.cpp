@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <sstream>
+#include <utility>
 
 namespace pneumo::cli {
 
@@ -56,12 +57,37 @@ void parameterArgument(const std::string& text,
       {text.substr(0, eq), numberArgument("--set " + text.substr(0, eq), text.substr(eq + 1))});
 }
 
-bool loadArgument(const std::string& a, const std::function<std::string()>& value,
-                  ModelOptions& load) {
+ArgumentReader::ArgumentReader(std::vector<std::string> arguments, std::size_t first)
+    : arguments_(std::move(arguments)), at_(first) {}
+
+bool ArgumentReader::next() {
+  if (started_) ++at_;
+  started_ = true;
+  return at_ < arguments_.size();
+}
+
+std::string ArgumentReader::value() {
+  if (at_ + 1 >= arguments_.size()) throw UsageError(current() + " needs a value");
+  return arguments_[++at_];
+}
+
+void ArgumentReader::positional(std::string& into, const std::string& command,
+                                const std::string& what) {
+  const std::string& a = current();
+  if (a.size() > 1 && a[0] == '-') {
+    throw UsageError("unknown option '" + a + "'" + (command.empty() ? "" : " for " + command));
+  }
+  if (!into.empty())
+    throw UsageError("unexpected argument '" + a + "' (only one " + what + " is read)");
+  into = a;
+}
+
+bool loadArgument(ArgumentReader& reader, ModelOptions& load) {
+  const std::string& a = reader.current();
   if (a == "--model")
-    load.modelName = value();
+    load.modelName = reader.value();
   else if (a == "-L")
-    load.libraryPaths.push_back(value());
+    load.libraryPaths.push_back(reader.value());
   else if (a.rfind("-L", 0) == 0 && a.size() > 2)
     load.libraryPaths.push_back(a.substr(2));
   else

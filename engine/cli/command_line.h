@@ -3,7 +3,6 @@
 // values.
 #pragma once
 
-#include <functional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -43,9 +42,30 @@ std::vector<std::string> listArgument(const std::string& text);
 // NAME=VALUE of --set (a finite number), into parameters.
 void parameterArgument(const std::string& text,
                        std::vector<std::pair<std::string, double>>& parameters);
-// --model NAME, -L DIR and -LDIR into load; false for any other argument a. value() takes the
-// argument's value from the command line.
-bool loadArgument(const std::string& a, const std::function<std::string()>& value,
-                  ModelOptions& load);
+
+// Walks a command's arguments in order; an option's value is the argument after it.
+class ArgumentReader {
+ public:
+  // Reads arguments from index first on (the command's name comes before).
+  explicit ArgumentReader(std::vector<std::string> arguments, std::size_t first = 0);
+  // Moves to the next argument; false after the last.
+  bool next();
+  // The argument next() moved to.
+  const std::string& current() const { return arguments_[at_]; }
+  // The current option's value, the argument after it; a UsageError when there is none.
+  std::string value();
+  // The current argument as the command's one positional argument, put into `into`; a
+  // UsageError for an option `command` does not know or for a second positional argument
+  // (`what` says what the one is, e.g. "model file").
+  void positional(std::string& into, const std::string& command, const std::string& what);
+
+ private:
+  std::vector<std::string> arguments_;
+  std::size_t at_;
+  bool started_ = false;
+};
+
+// --model NAME, -L DIR and -LDIR into load; false for any other current argument.
+bool loadArgument(ArgumentReader& reader, ModelOptions& load);
 
 }  // namespace pneumo::cli

@@ -23,22 +23,19 @@ struct FitArguments {
 
 FitArguments parseFit(const std::vector<std::string>& rest) {
   FitArguments args;
-  for (std::size_t i = 0; i < rest.size(); ++i) {
-    const std::string& a = rest[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= rest.size()) throw UsageError(a + " needs a value");
-      return rest[++i];
-    };
-    if (loadArgument(a, value, args.load))
+  ArgumentReader reader(rest);
+  while (reader.next()) {
+    const std::string& a = reader.current();
+    if (loadArgument(reader, args.load))
       continue;
     else if (a == "--data") {
-      for (const std::string& f : listArgument(value())) args.data.push_back(f);
+      for (const std::string& f : listArgument(reader.value())) args.data.push_back(f);
     } else if (a == "--inputs-from") {
-      for (const std::string& f : listArgument(value())) args.inputsFrom.push_back(f);
+      for (const std::string& f : listArgument(reader.value())) args.inputsFrom.push_back(f);
     } else if (a == "--params") {
-      for (const std::string& p : listArgument(value())) args.fit.estimate.push_back(p);
+      for (const std::string& p : listArgument(reader.value())) args.fit.estimate.push_back(p);
     } else if (a == "--weights") {
-      for (const std::string& kv : listArgument(value())) {
+      for (const std::string& kv : listArgument(reader.value())) {
         std::size_t eq = kv.find('=');
         if (eq == std::string::npos || eq == 0)
           throw UsageError("--weights needs NAME=WEIGHT,..., got '" + kv + "'");
@@ -46,29 +43,21 @@ FitArguments parseFit(const std::vector<std::string>& rest) {
             numberArgument("--weights " + kv.substr(0, eq), kv.substr(eq + 1));
       }
     } else if (a == "--set")
-      parameterArgument(value(), args.fit.parameters);
+      parameterArgument(reader.value(), args.fit.parameters);
     else if (a == "--rtol")
-      args.fit.rtol = numberArgument(a, value());
-    else if (a == "--substeps") {
-      double n = numberArgument(a, value());
-      if (!(n >= 1 && n <= 100) || n != std::floor(n))
-        throw UsageError("--substeps needs a whole number from 1 to 100");
-      args.fit.substeps = static_cast<int>(n);
-    } else if (a == "--max-iterations") {
-      double n = numberArgument(a, value());
-      if (!(n >= 1 && n <= 10000) || n != std::floor(n))
-        throw UsageError("--max-iterations needs a whole number from 1 to 10000");
-      args.fit.maxIterations = static_cast<int>(n);
-    } else if (a == "--no-plot")
+      args.fit.rtol = positiveArgument(a, reader.value(), 1.0);
+    else if (a == "--substeps")
+      args.fit.substeps =
+          countArgument(a, reader.value(), 1, 100, "--substeps needs a whole number from 1 to 100");
+    else if (a == "--max-iterations")
+      args.fit.maxIterations = countArgument(
+          a, reader.value(), 1, 10000, "--max-iterations needs a whole number from 1 to 10000");
+    else if (a == "--no-plot")
       args.plot = false;
     else if (a == "-o")
-      args.output = value();
-    else if (!a.empty() && a[0] == '-')
-      throw UsageError("unknown option '" + a + "' for fit");
-    else if (args.file.empty())
-      args.file = a;
+      args.output = reader.value();
     else
-      throw UsageError("unexpected argument '" + a + "' (only one model file is read)");
+      reader.positional(args.file, "fit", "model file");
   }
   if (args.file.empty()) throw UsageError("missing model file");
   if (args.data.empty())
@@ -80,7 +69,6 @@ FitArguments parseFit(const std::vector<std::string>& rest) {
     throw UsageError("--inputs-from needs one file per --data file (" +
                      std::to_string(args.data.size()) + ")");
   }
-  if (!(args.fit.rtol > 0.0)) throw UsageError("--rtol needs a positive number");
   return args;
 }
 

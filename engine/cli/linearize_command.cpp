@@ -22,44 +22,37 @@ struct LinearizeArguments {
 
 LinearizeArguments parseLinearize(const std::vector<std::string>& rest) {
   LinearizeArguments args;
-  for (std::size_t i = 0; i < rest.size(); ++i) {
-    const std::string& a = rest[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= rest.size()) throw UsageError(a + " needs a value");
-      return rest[++i];
-    };
-    if (loadArgument(a, value, args.load))
+  ArgumentReader reader(rest);
+  while (reader.next()) {
+    const std::string& a = reader.current();
+    if (loadArgument(reader, args.load))
       continue;
     else if (a == "--at")
-      args.point.at = numberArgument(a, value());
+      args.point.at = numberArgument(a, reader.value());
     else if (a == "--init") {
-      const std::string init = value();
+      const std::string init = reader.value();
       if (init != "start" && init != "steady")
         throw UsageError("--init must be 'start' or 'steady', got '" + init + "'");
       args.point.init = init == "steady" ? InitMode::Steady : InitMode::Start;
     } else if (a == "--set")
-      parameterArgument(value(), args.point.parameters);
+      parameterArgument(reader.value(), args.point.parameters);
     else if (a == "--inputs")
-      args.point.inputs = listArgument(value());
+      args.point.inputs = listArgument(reader.value());
     else if (a == "--outputs")
-      args.point.outputs = listArgument(value());
+      args.point.outputs = listArgument(reader.value());
     else if (a == "--rtol")
-      args.point.rtol = numberArgument(a, value());
+      args.point.rtol = positiveArgument(a, reader.value(), 1.0);
     else if (a == "--interval")
-      args.point.interval = numberArgument(a, value());
+      args.point.interval = positiveArgument(a, reader.value());
     else if (a == "-o")
-      args.output = value();
+      args.output = reader.value();
     else if (a == "--format") {
-      args.format = value();
+      args.format = reader.value();
       if (args.format != "json" && args.format != "modelica") {
         throw UsageError("--format must be 'json' or 'modelica', got '" + args.format + "'");
       }
-    } else if (!a.empty() && a[0] == '-')
-      throw UsageError("unknown option '" + a + "' for linearize");
-    else if (args.file.empty())
-      args.file = a;
-    else
-      throw UsageError("unexpected argument '" + a + "' (only one model file is read)");
+    } else
+      reader.positional(args.file, "linearize", "model file");
   }
   if (args.file.empty()) throw UsageError("missing model file");
   if (args.point.at && args.point.init == InitMode::Steady) {
