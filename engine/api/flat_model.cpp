@@ -52,6 +52,13 @@ std::string FlatModel::text() const { return impl_->flat.toText(); }
 
 std::vector<std::string> FlatModel::sourceFiles() const { return impl_->sources->loadedPaths(); }
 
+std::vector<Diagnostic> FlatModel::warnings() const {
+  std::vector<Diagnostic> list;
+  for (const flat::Model::Warning& w : impl_->flat.warnings)
+    list.push_back(api::diagnosticAt(w.loc, "warning", w.message));
+  return list;
+}
+
 std::vector<Diagnostic> FlatModel::unitIssues(bool asErrors) const {
   std::vector<Diagnostic> list;
   for (const units::UnitIssue& issue : impl_->units()) {

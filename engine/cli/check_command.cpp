@@ -93,6 +93,7 @@ void printCheck(const CheckReport& r) {
 
 int runFlatten(const Arguments& args) {
   FlatModel model = FlatModel::fromFile(args.file, args.load);
+  for (const Diagnostic& w : model.warnings()) std::fputs(w.formatted.c_str(), stderr);
   std::fputs(model.text().c_str(), stdout);
   return kExitOk;
 }

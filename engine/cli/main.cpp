@@ -146,6 +146,7 @@ int run(const Arguments& args) {
   FlatModel flat = FlatModel::fromFile(args.file, args.load);
   // The library classes are known now: no result may overwrite one of them.
   checkResultTargets(args, inputFiles(args, flat.sourceFiles()));
+  for (const Diagnostic& w : flat.warnings()) std::fputs(w.formatted.c_str(), stderr);
   // Unit inconsistencies on stderr: warnings, or errors with --strict-units.
   std::vector<Diagnostic> units = flat.unitIssues(args.strictUnits);
   for (const Diagnostic& issue : units) std::fputs(issue.formatted.c_str(), stderr);

@@ -64,6 +64,8 @@ void Flattener::generateConnections() {
   };
   std::vector<Joined> joined;
   for (const PendingConnect& pc : connects_) {
+    // A connect() to a removed conditional component vanishes with it.
+    if (refersToRemoved(pc.a, pc.scope) || refersToRemoved(pc.b, pc.scope)) continue;
     bool outA = false, outB = false;
     // The for-iterators around the connect() give its subscripts.
     bindings_ = pc.bindings;

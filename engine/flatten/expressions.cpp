@@ -269,8 +269,10 @@ Instance* Flattener::resolveInstance(const ComponentRef& ref, Scope scope, std::
           throw ModelError(ref.loc, "'" + cur->path + "' is a " + typeWord(cur->builtin) +
                                         " variable and has no element '" + ref.parts[i].name + "'");
         }
+        std::string removed = removedNote(cur, ref.parts[i].name);
         throw ModelError(ref.loc, "'" + cur->path + "' has no element '" + ref.parts[i].name +
-                                      "'; its elements are: " + cur->childNames());
+                                      "'; its elements are: " + cur->childNames() +
+                                      (removed.empty() ? "" : "; " + removed));
       }
       cur = next;
       if (cur->isArray) return element();
@@ -305,6 +307,8 @@ Value Flattener::translateRef(const ComponentRef& ref, Scope scope) {
     }
     return leafValue(*inst, ref.loc);
   }
+  if (std::string note = removedNote(scope.inst, ref.parts[0].name); !note.empty() && !ref.global)
+    throw ModelError(ref.loc, "unknown variable '" + ref.str() + "': " + note);
   // Package constants and enumeration literals, found through class lookup.
   if (std::optional<Value> v = classConstant(ref, scope)) return *v;
   std::string where = scope.inst ? (scope.inst->path.empty() ? model_.name : scope.inst->path)

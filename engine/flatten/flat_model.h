@@ -43,6 +43,9 @@ struct Variable {
   std::optional<sym::Ex> initialGuess;
   // Set when a parameter's value selected equations at flattening time.
   bool structural = false;
+  // What a structural parameter decides, for the message that refuses to set it ("decides
+  // whether the conditional component 'd.heatPort' exists"); empty for the other uses.
+  std::string structuralUse;
   lang::SourceLoc loc;
   // Where the binding's expression was written (the modifier that set it), if any.
   lang::SourceLoc bindingLoc;
@@ -183,6 +186,13 @@ struct Model {
   std::vector<WhenClause> whenClauses;
   Experiment experiment;
   Optimization optimization;
+  // Warnings of the translation, where they arise (a default inner element added for an outer
+  // one without an inner, as its class's missingInnerMessage allows).
+  struct Warning {
+    lang::SourceLoc loc;
+    std::string message;
+  };
+  std::vector<Warning> warnings;
 
   // Index of a variable by dotted name, or -1.
   int find(const std::string& name) const;

@@ -27,8 +27,10 @@ Model Flattener::run() {
   root_.path = "";
   root_.loc = topClass_->loc;
   elaborateClass(root_, topClass_, Mod{});
+  completeInstanceTree();
   createVariables(root_);
   markDimensionParameters();
+  markConditionParameters();
   translateAttributes();
   collectEquations(root_);
   generateConnections();

@@ -85,6 +85,14 @@ struct Instance {
   // An array component: its elements (named x[1], x[2,1], ...) are the children, row-major.
   bool isArray = false;
   std::vector<int> dims;
+  // Conditional components declared here (conditional.cpp): those not decided yet, and those
+  // removed (condition false) with where their condition is written.
+  std::set<std::string> undecided;
+  std::map<std::string, SourceLoc> removed;
+  // inner / outer (inner_outer.cpp): the inner elements this instance offers to the outer
+  // declarations below it, and its outer elements (found in byName once resolved).
+  std::map<std::string, Instance*> inners;
+  std::set<std::string> outers;
 
   Instance* find(const std::string& n) const {
     auto it = byName.find(n);
@@ -133,6 +141,26 @@ struct InstanceArray {
   std::vector<Instance*> elems;
 };
 
+// A conditional component waiting for its condition (conditional.cpp): the declaration, the
+// modification it gets, and its place among its siblings.
+struct PendingConditional {
+  Instance* inst = nullptr;
+  ClassDef* cls = nullptr;
+  const lang::ComponentClause* clause = nullptr;
+  const lang::ComponentDecl* decl = nullptr;
+  Mod mod;
+  std::size_t position = 0;
+};
+
+// An outer element waiting for its inner (inner_outer.cpp).
+struct PendingOuter {
+  Instance* inst = nullptr;
+  ClassDef* cls = nullptr;
+  const lang::ComponentClause* clause = nullptr;
+  const lang::ComponentDecl* decl = nullptr;
+  bool resolved = false;
+};
+
 struct PendingConnect {
   ComponentRef a, b;
   Scope scope;
@@ -161,6 +189,23 @@ class Flattener {
   void addElements(Instance& inst, ClassDef* cls, const Mod& mod);
   void addComponent(Instance& inst, ClassDef* cls, const lang::ComponentClause& clause,
                     const lang::ComponentDecl& decl, const Mod& mod);
+
+  // --- Conditional components (conditional.cpp): decided once the instance tree stands
+  bool deferConditional(Instance& inst, ClassDef* cls, const lang::ComponentClause& clause,
+                        const lang::ComponentDecl& decl, const Mod& mod);
+  void completeInstanceTree();
+  void decideConditional(std::size_t k);
+  void markConditionParameters();
+  bool refersToRemoved(const ComponentRef& ref, Scope scope) const;
+  std::string removedNote(const Instance* holder, const std::string& name) const;
+
+  // --- inner / outer (inner_outer.cpp): outer elements resolved through the instance hierarchy
+  bool declareInnerOuter(Instance& inst, ClassDef* cls, const lang::ComponentClause& clause,
+                         const lang::ComponentDecl& decl, const Mod& mod);
+  bool resolveOuters(bool last);
+  void checkInnerFits(const Instance& inner, const Instance& user, ClassDef* outerType,
+                      bool outerBuiltin, BaseType outerBase, const SourceLoc& loc);
+  Instance* defaultInner(const PendingOuter& p, ClassDef* type);
 
   // --- Variables (variables.cpp): scalar variables, their attributes and bindings
   void createVariables(Instance& inst);
@@ -337,6 +382,14 @@ class Flattener {
   // Parameters that gave an array dimension (structural once variables exist).
   std::vector<Instance*> dimensionParams_;
   int placeholderCount_ = 0;
+  // Conditional components and outer elements waiting for the whole instance tree, the
+  // declarations being admitted past those checks, and the parameters that decide conditions.
+  std::vector<PendingConditional> conditionals_;
+  std::map<Instance*, std::size_t> admittedConditionals_;
+  const lang::ComponentDecl* admittingConditional_ = nullptr;
+  std::vector<PendingOuter> outers_;
+  const lang::ComponentDecl* admittingInner_ = nullptr;
+  std::vector<std::pair<Instance*, std::string>> conditionParams_;
 };
 
 }  // namespace pneumo::flat::detail

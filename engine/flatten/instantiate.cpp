@@ -178,7 +178,7 @@ void Flattener::elaborateClass(Instance& inst, ClassDef* cls, Mod mod) {
   addElements(inst, cls, mod);
   // Every modifier must name an element.
   for (const auto& [name, m] : mod.sub) {
-    if (!inst.find(name)) {
+    if (!inst.find(name) && !inst.undecided.count(name)) {
       throw ModelError(mod.subLoc.at(name),
                        "'" + (inst.path.empty() ? model_.name : inst.path) + "' (" +
                            Library::fullName(cls) + ") has no element '" + name +
@@ -270,18 +270,10 @@ void Flattener::addComponent(Instance& inst, ClassDef* cls, const lang::Componen
                      {{existing->loc, "first declared here"}});
   }
   const std::string path = inst.path.empty() ? decl.name : inst.path + "." + decl.name;
-  if (decl.condition) {
-    throw ModelError(decl.condition->loc,
-                     "conditional components ('if' in a declaration) are not supported yet; '" +
-                         path + "' is one");
-  }
-  if (clause.isInner || clause.isOuter) {
-    throw ModelError(clause.loc, std::string("'") + (clause.isInner ? "inner" : "outer") +
-                                     "' components (dynamic scoping) are not supported yet; '" +
-                                     path +
-                                     "' is one: pass the value through a parameter or "
-                                     "a connector");
-  }
+  // Conditional components wait for the whole tree (conditional.cpp), outer ones for their
+  // inner (inner_outer.cpp).
+  if (decl.condition && deferConditional(inst, cls, clause, decl, mod)) return;
+  if ((clause.isInner || clause.isOuter) && declareInnerOuter(inst, cls, clause, decl, mod)) return;
   if (clause.isRedeclare) {
     throw ModelError(clause.loc, "'redeclare' of a component is not supported yet; '" + path +
                                      "' is redeclared");

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <unordered_map>
 
@@ -13,6 +14,39 @@ namespace pneumo::sim {
 
 using lang::ModelError;
 using structure::VarRole;
+
+namespace {
+
+// Why a structural parameter cannot be set for a run, and the variant model that changes it:
+// model Variant extends M(d(useHeatPort = true)); end Variant;
+std::string structuralRefusal(const flat::Model& fm, const flat::Variable& v,
+                              const std::string& name, double value) {
+  std::string text = v.type == flat::BaseType::Boolean ? (value != 0.0 ? "true" : "false") : "";
+  if (text.empty()) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.10g", value);
+    text = buf;
+  }
+  std::string modifier, closing;
+  for (std::size_t start = 0;;) {
+    std::size_t dot = name.find('.', start);
+    if (dot == std::string::npos) {
+      modifier += name.substr(start) + " = " + text;
+      break;
+    }
+    modifier += name.substr(start, dot - start) + "(";
+    closing += ")";
+    start = dot + 1;
+  }
+  std::string simple = fm.name.substr(fm.name.rfind('.') + 1);
+  return "--set " + name + ": '" + name + "' " + v.structuralUse +
+         ", so it is structural: fixed when the model is translated, not settable for a run; "
+         "write a variant of the model instead: model " +
+         simple + "Variant extends " + fm.name + "(" + modifier + closing + "); end " + simple +
+         "Variant;";
+}
+
+}  // namespace
 
 double evalWithParameters(const structure::CompiledModel& model, sym::Ex e,
                           const std::vector<double>& params) {
@@ -49,6 +83,9 @@ std::vector<double> parameterValues(const structure::CompiledModel& model,
     if (v.variability == flat::Variability::Constant) {
       throw ModelError(v.loc,
                        "--set " + name + ": '" + name + "' is a constant and cannot be changed");
+    }
+    if (v.structural && !v.structuralUse.empty()) {
+      throw ModelError(v.loc, structuralRefusal(fm, v, name, value));
     }
     if (v.structural) {
       throw ModelError(v.loc, "--set " + name + ": '" + name +

@@ -47,6 +47,9 @@ class FlatModel {
   // The unit inconsistencies of the equations, in order; each formatted() as the command line
   // prints it, as a warning, or as an error when asErrors (`--strict-units`).
   std::vector<Diagnostic> unitIssues(bool asErrors = false) const;
+  // The warnings of the translation (a default inner element added for an outer one), each
+  // formatted() as the command line prints it.
+  std::vector<Diagnostic> warnings() const;
 
   // The implementation's state (engine/api/flat_model_impl.h; not part of the interface).
   struct Impl;

@@ -267,9 +267,6 @@ TEST_F(LibraryDir, UsedUnsupportedConstructsNameTheConstructAndTheInstance) {
       {"  Mixed.Complex z;\n",
        "Mixed.mo:4:3: error: 'operator record' (operator overloading) is not supported yet (used "
        "in record 'Mixed.Complex', needed by 'z')"},
-      {"  Mixed.WithInner wi;\n",
-       "Mixed.mo:23:5: error: 'inner' components (dynamic scoping) are not supported yet; "
-       "'wi.world' is one"},
       {"  Mixed.Holder h(redeclare Mixed.Plain part);\n",
        "M.mo:2:18: error: 'redeclare' in a modification (of 'part') is not supported yet"},
   };
