@@ -72,8 +72,9 @@ bool Flattener::declareInnerOuter(Instance& inst, ClassDef* cls,
   return true;
 }
 
-// Each outer element bound to its inner (found by walking up the instance tree). With last,
-// the ones still without an inner get a default inner (missingInnerMessage) or are an error;
+// Each outer element bound to its inner (found by walking up the instance tree). One without
+// an inner gets a default inner (missingInnerMessage) or is an error, unless an enclosing
+// conditional component of its name is still undecided (then it waits, except with last);
 // true when a default inner was added (its own components may wait for something).
 bool Flattener::resolveOuters(bool last) {
   bool added = false;
@@ -82,12 +83,14 @@ bool Flattener::resolveOuters(bool last) {
     PendingOuter p = outers_[k];
     const std::string& name = p.decl->name;
     Instance* inner = nullptr;
+    bool mayCome = false;  // an enclosing conditional component of that name, not decided yet
     for (Instance* up = p.inst->parent; up && !inner; up = up->parent) {
       if (auto it = up->inners.find(name); it != up->inners.end()) inner = it->second;
+      mayCome = mayCome || up->undecided.count(name);
     }
     bool builtin = false;
     BaseType base = BaseType::Real;
-    if (!inner && !last) continue;
+    if (!inner && mayCome && !last) continue;
     ClassDef* type = resolveClass(p.clause->typeName, p.cls, &builtin, &base);
     const std::string path = pathOf(*p.inst, name);
     if (!inner) {

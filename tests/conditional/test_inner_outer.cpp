@@ -51,6 +51,8 @@ const char* kLibrary = R"mo(package IO
   model Probe
     outer Environment environment;
     Real T(start = 350, fixed = true);
+    Real warm = T if environment.T > 300 "a condition that reads the (default) inner";
+    Real cool = T if environment.T < 300;
   equation
     2*der(T) = environment.T - T;
   end Probe;
@@ -149,7 +151,10 @@ TEST(InnerOuter, MissingInnerMessageGivesAWarningAndOneDefaultInner) {
   const double decay = std::exp(-0.5);
   EXPECT_NEAR(valueAt(m, "p1.T", 1.0), 280 + 70 * decay, 1e-6);
   EXPECT_NEAR(valueAt(m, "p2.T", 1.0), 280 + 70 * decay, 1e-6);
-  EXPECT_TRUE(has(names(m), "environment.T"));
+  std::vector<std::string> n = names(m);
+  EXPECT_TRUE(has(n, "environment.T"));
+  EXPECT_FALSE(has(n, "p1.warm"));
+  EXPECT_TRUE(has(n, "p1.cool"));
 }
 
 TEST(InnerOuter, InnerThatDoesNotFitTheOutersTypeIsAnError) {
