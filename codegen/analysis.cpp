@@ -236,13 +236,12 @@ void Generator::buildInitSystem() {
   sim::DaeRun dae(cm_, defaults_);
   std::vector<double> start = dae.initialY();
   for (int c : st_.columns) {
-    const flat::Variable& v =
-        fm_.variables[c >= 2 * n_ ? cm_.parameterVar[ip.freeParameters[c - 2 * n_]]
-                                  : cm_.unknownVar[c % n_]];
+    const flat::Variable& v = fm_.variables[c >= 2 * n_ ? cm_.parameterVar[ip.slotOfColumn(n_, c)]
+                                                        : cm_.unknownVar[c % n_]];
     double scale = v.nominal ? std::abs(fm_.graph.evaluate(
                                    *v.nominal, [&](sym::SymbolId s) { return paramValue(s); }))
                              : 0.0;
-    double base = c < 2 * n_ ? start[c % n_] : defaults_[ip.freeParameters[c - 2 * n_]];
+    double base = c < 2 * n_ ? start[c % n_] : defaults_[ip.slotOfColumn(n_, c)];
     if (!(scale > 0.0) || !std::isfinite(scale))
       scale = std::abs(base) > 0.0 ? std::abs(base) : 1.0;
     initScale_.push_back(scale);

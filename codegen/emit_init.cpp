@@ -122,7 +122,7 @@ std::string Generator::emitInit() {
     const int c = st_.columns[j];
     if (c < n_) return "y_[" + str(c) + "]";
     if (c < 2 * n_) return "yp_[" + str(c - n_) + "]";
-    return "p_[" + str(ip.freeParameters[c - 2 * n_]) + "]";
+    return "p_[" + str(ip.slotOfColumn(n_, c)) + "]";
   };
   s += "// The initialisation's unknowns: y, y' of states and parameters with fixed = false.\n";
   s += "void Model::initLoad(const double* z) {\n  (void)z;\n";

@@ -132,6 +132,11 @@ class Solver {
  private:
   // After the unknowns are loaded: dependent parameters, bounds, redundant rows, the result.
   void finish(InitResult& result) {
+    // Integer and Boolean unknowns take the whole number Newton's method converged to.
+    for (int slot : ip_.discreteUnknowns) {
+      if (cm_.flat.variables[cm_.parameterVar[slot]].type != flat::BaseType::Real)
+        params_[slot] = std::round(params_[slot]);
+    }
     // Parameters computed from free ones follow them.
     for (std::size_t k = 0; k < ip_.dependentSlots.size(); ++k) {
       params_[ip_.dependentSlots[k]] = evalParameters(ip_.dependentValues[k]);
@@ -212,8 +217,7 @@ class Solver {
     });
   }
   const flat::Variable& columnVariable(int column) const {
-    if (column >= 2 * n_)
-      return cm_.flat.variables[cm_.parameterVar[ip_.freeParameters[column - 2 * n_]]];
+    if (column >= 2 * n_) return cm_.flat.variables[cm_.parameterVar[ip_.slotOfColumn(n_, column)]];
     return cm_.flat.variables[cm_.unknownVar[column % n_]];
   }
 
@@ -232,7 +236,7 @@ class Solver {
       // or a pressure of 0 Pa makes many laws infinite).
       double guess = c < n_       ? (v.start || !std::isfinite(nominal) ? startValue_[c] : nominal)
                      : c < 2 * n_ ? 0.0
-                                  : params_[ip_.freeParameters[c - 2 * n_]];
+                                  : params_[ip_.slotOfColumn(n_, c)];
       // A start expression that cannot be evaluated at the start (a derivative's guess that
       // divides by a variable without a start value) is no guess.
       if (!std::isfinite(guess)) guess = nominal > 0.0 && std::isfinite(nominal) ? nominal : 0.0;
@@ -241,7 +245,7 @@ class Solver {
       if (!(scale > 0.0) || !std::isfinite(scale))
         scale = std::abs(base) > 0.0 ? std::abs(base) : 1.0;
       double lo = -inf, hi = inf;
-      if (c < n_ || c >= 2 * n_) {
+      if (c < n_ || (c >= 2 * n_ && !ip_.isDiscreteColumn(n_, c))) {
         if (v.min) lo = evalParameters(*v.min);
         if (v.max) hi = evalParameters(*v.max);
       }
@@ -305,7 +309,7 @@ class Solver {
       } else if (c < 2 * n_) {
         yp_[c - n_] = z[j];
       } else {
-        params_[ip_.freeParameters[c - 2 * n_]] = z[j];
+        params_[ip_.slotOfColumn(n_, c)] = z[j];
       }
     }
   }
@@ -567,9 +571,7 @@ class Solver {
         if (!(std::abs(o.lastStep[j]) > 0.0)) break;
         int c = st_.columns[j];
         const flat::Variable& v = columnVariable(c);
-        double value = c < n_       ? y_[c]
-                       : c < 2 * n_ ? yp_[c - n_]
-                                    : params_[ip_.freeParameters[c - 2 * n_]];
+        double value = c < n_ ? y_[c] : c < 2 * n_ ? yp_[c - n_] : params_[ip_.slotOfColumn(n_, c)];
         notes.push_back({v.loc, "large update: '" + structure::initialColumnName(cm_, c) +
                                     "' = " + lang::shortNumber(value) + ", last Newton step " +
                                     lang::shortNumber(o.lastStep[j] * scale_[j]) + " (nominal " +

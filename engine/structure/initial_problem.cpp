@@ -77,8 +77,9 @@ class Builder {
     }
     findFreeParameters();
     findDependentParameters();
+    classifyDiscreteEquations();
     std::vector<Ex> rows;
-    for (Ex r : cm_.residualExpr) rows.push_back(withParameters(r));
+    for (Ex r : cm_.residualExpr) rows.push_back(withParameters(withPre(r)));
     addInitialEquations();
     addFixedStarts();
     for (const InitialResidual& r : ip_.residuals) rows.push_back(r.expr);
@@ -180,10 +181,14 @@ class Builder {
     return d;
   }
 
-  // v = e or pre(v) = e (either way round) for a variable v assigned in a when-clause and e of
-  // fixed parameters: v's value before the first event (Modelica 3.6, 8.6: a when-clause that
-  // is not active at the initialisation holds v = pre(v)).
-  bool addDiscreteStart(const flat::Equation& eq, int index) {
+  // An initial equation v = e or pre(v) = e (either way round) for a variable v assigned in a
+  // when-clause: v, e, and whether e involves only fixed parameters.
+  struct DiscreteTarget {
+    int var = -1;
+    Ex value = 0;
+    bool ofParameters = false;
+  };
+  DiscreteTarget discreteTarget(const flat::Equation& eq) const {
     for (auto [side, other] : {std::pair{eq.lhs, eq.rhs}, std::pair{eq.rhs, eq.lhs}}) {
       const sym::Node& node = g_.node(side);
       if (node.op != sym::Op::Symbol) continue;
@@ -198,27 +203,59 @@ class Builder {
                      cm_.varInfo[varOfSymbol(x)].role == VarRole::Parameter &&
                      freeIndex_[cm_.varInfo[varOfSymbol(x)].parameter] < 0;
       }
-      if (!parameters) continue;
-      for (const DiscreteStart& d : ip_.discreteStarts) {
-        if (d.slot != cm_.varInfo[var].parameter) continue;
-        throw ModelError(eq.loc,
-                         "two initial equations give the value of '" +
-                             variable(static_cast<int>(var)).name +
-                             "' before the first event; remove one",
-                         {{fm_.initialEquations[d.equation].loc, "the other one"}});
-      }
-      ip_.discreteStarts.push_back({cm_.varInfo[var].parameter, other, index});
-      return true;
+      return {static_cast<int>(var), other, parameters};
     }
-    return false;
+    return {};
+  }
+
+  // Modelica 3.6, 8.6: a when-clause that is not active at the initialisation holds v = pre(v),
+  // so an initial equation on v (or pre(v)) determines v. A single one of fixed parameters gives
+  // v's value before the initialisation (a DiscreteStart); otherwise v is an unknown of the
+  // initial system, solved in causal order with the others, and pre(v) reads v.
+  void classifyDiscreteEquations() {
+    const std::size_t count = fm_.initialEquations.size();
+    discreteStart_.assign(count, false);
+    discreteIndex_.assign(cm_.parameterVar.size(), -1);
+    std::vector<DiscreteTarget> targets(count);
+    std::unordered_map<int, int> equationsOf;
+    for (std::size_t i = 0; i < count; ++i) {
+      targets[i] = discreteTarget(fm_.initialEquations[i]);
+      if (targets[i].var >= 0) ++equationsOf[targets[i].var];
+    }
+    for (std::size_t i = 0; i < count; ++i) {
+      const DiscreteTarget& t = targets[i];
+      if (t.var < 0) continue;
+      const int slot = cm_.varInfo[t.var].parameter;
+      if (equationsOf[t.var] == 1 && t.ofParameters) {
+        ip_.discreteStarts.push_back({slot, t.value, static_cast<int>(i)});
+        discreteStart_[i] = true;
+      } else if (discreteIndex_[slot] < 0) {
+        discreteIndex_[slot] = static_cast<int>(ip_.discreteUnknowns.size());
+        ip_.discreteUnknowns.push_back(slot);
+        preMap_[flat::preSymbol(static_cast<std::size_t>(t.var))] =
+            g_.symbol(valueSymbol(static_cast<std::size_t>(t.var)));
+      }
+    }
+  }
+  Ex withPre(Ex e) { return preMap_.empty() ? e : g_.substitute(e, preMap_); }
+
+  // Relations in an initial equation take their literal value at the initial instant.
+  Ex literalRelations(Ex e) {
+    std::unordered_map<SymbolId, Ex> map;
+    for (SymbolId s : g_.symbols(e)) {
+      if (!flat::isRelationSymbol(s)) continue;
+      const flat::Relation& rel = fm_.relations[s - flat::kRelationBase];
+      map[s] = g_.make(rel.op, rel.a, rel.b);
+    }
+    return map.empty() ? e : g_.substitute(e, map);
   }
 
   // Initial equations in (t, y, y', p): aliases and eliminated variables substituted.
   void addInitialEquations() {
     for (std::size_t i = 0; i < fm_.initialEquations.size(); ++i) {
       const flat::Equation& eq = fm_.initialEquations[i];
-      if (addDiscreteStart(eq, static_cast<int>(i))) continue;
-      Ex r = g_.sub(eq.lhs, eq.rhs);
+      if (discreteStart_[i]) continue;
+      Ex r = literalRelations(g_.sub(eq.lhs, eq.rhs));
       std::unordered_map<SymbolId, Ex> map;
       for (SymbolId s : g_.symbols(r)) {
         if (!isOwnVar(s)) continue;
@@ -237,7 +274,7 @@ class Builder {
                   "' is an algebraic variable, whose derivative is not part of the initialisation");
         }
       }
-      ip_.residuals.push_back({withParameters(map.empty() ? r : g_.substitute(r, map)),
+      ip_.residuals.push_back({withParameters(withPre(map.empty() ? r : g_.substitute(r, map))),
                                InitialKind::Equation, static_cast<int>(i), -1});
     }
   }
@@ -274,12 +311,15 @@ class Builder {
     if (info.role == VarRole::Parameter && !isDerSymbol(s) && freeIndex_[info.parameter] >= 0) {
       return 2 * n_ + freeIndex_[info.parameter];
     }
+    if (info.role == VarRole::Discrete && !isDerSymbol(s) && discreteIndex_[info.parameter] >= 0) {
+      return 2 * n_ + static_cast<int>(ip_.freeParameters.size()) + discreteIndex_[info.parameter];
+    }
     return -1;
   }
   SymbolId columnSymbol(int col) const {
     if (col < n_) return valueSymbol(cm_.unknownVar[col]);
     if (col < 2 * n_) return derSymbol(cm_.unknownVar[col - n_]);
-    return valueSymbol(cm_.parameterVar[ip_.freeParameters[col - 2 * n_]]);
+    return valueSymbol(cm_.parameterVar[ip_.slotOfColumn(n_, col)]);
   }
 
   // Residual and Jacobian tapes, plain and (with homotopy) blended, on one pattern.
@@ -310,7 +350,11 @@ class Builder {
       for (int c : cols) {
         Ex d = g_.diff(rows[r], columnSymbol(c));
         Ex db = homotopy ? g_.diff(blended[r], columnSymbol(c)) : d;
-        if (g_.isZero(d) && g_.isZero(db)) continue;
+        if (g_.isZero(d) && g_.isZero(db)) {
+          ip_.readRow.push_back(static_cast<int>(r));
+          ip_.readCol.push_back(c);
+          continue;
+        }
         ip_.entryRow.push_back(static_cast<int>(r));
         ip_.entryCol.push_back(c);
         entries.push_back(d);
@@ -337,6 +381,11 @@ class Builder {
   int n_;
   std::vector<int> freeIndex_;
   std::unordered_map<SymbolId, Ex> parameterMap_;
+  // Per discrete-state slot: index in discreteUnknowns, or -1; pre(v) -> v for those.
+  std::vector<int> discreteIndex_;
+  std::unordered_map<SymbolId, Ex> preMap_;
+  // Per initial equation: it is a DiscreteStart, not a row.
+  std::vector<bool> discreteStart_;
 };
 
 }  // namespace

@@ -44,8 +44,9 @@ struct DiscreteStart {
 };
 
 // Rows are the n DAE residuals, then the initial residuals. Columns are y
-// (0..n-1), y' (n..2n-1; only differential unknowns occur) and the free
-// parameters (2n + j for freeParameters[j]).
+// (0..n-1), y' (n..2n-1; only differential unknowns occur), the free
+// parameters (2n + j for freeParameters[j]) and the discrete unknowns
+// (2n + freeParameters.size() + j for discreteUnknowns[j]).
 struct InitialProblem {
   std::vector<InitialResidual> residuals;
   // Parameter-bank slots of the parameters with fixed = false.
@@ -55,8 +56,14 @@ struct InitialProblem {
   std::vector<sym::Ex> dependentValues;
   // Initial equations that set discrete variables (not rows of the system).
   std::vector<DiscreteStart> discreteStarts;
+  // Discrete-state slots of the when-assigned variables whose initial equations involve unknowns
+  // of the initialisation (or that have several): unknowns of the system, with pre(v) = v.
+  std::vector<int> discreteUnknowns;
   // Jacobian entries (entryRow[k], entryCol[k]), unique, in row-major order.
   std::vector<int> entryRow, entryCol;
+  // Columns a row reads with a zero derivative (inside a condition or a relation): not Jacobian
+  // entries, but the causal order must compute them before the row.
+  std::vector<int> readRow, readCol;
   // All rows, and the Jacobian entries; homotopy(a, b) evaluates a.
   sym::Tape residualTape, jacobianTape;
   // With homotopy(a, b) replaced by lambda a + (1 - lambda) b (only when some row has one).
@@ -68,7 +75,18 @@ struct InitialProblem {
   lang::SourceLoc unsupportedLoc;
 
   int numRows(int n) const { return n + static_cast<int>(residuals.size()); }
-  int numColumns(int n) const { return 2 * n + static_cast<int>(freeParameters.size()); }
+  int numColumns(int n) const {
+    return 2 * n + static_cast<int>(freeParameters.size() + discreteUnknowns.size());
+  }
+  // The discrete-state slot of column >= 2n (a free parameter or a discrete unknown).
+  int slotOfColumn(int n, int column) const {
+    const int j = column - 2 * n;
+    const int free = static_cast<int>(freeParameters.size());
+    return j < free ? freeParameters[j] : discreteUnknowns[j - free];
+  }
+  bool isDiscreteColumn(int n, int column) const {
+    return column - 2 * n >= static_cast<int>(freeParameters.size());
+  }
   bool isDependent(int slot) const;
 };
 

@@ -84,15 +84,16 @@ std::string initialColumnName(const CompiledModel& model, int column) {
   int n = model.pattern.n;
   if (column < n) return model.flat.variables[model.unknownVar[column]].name;
   if (column < 2 * n) return "der(" + model.flat.variables[model.unknownVar[column - n]].name + ")";
-  return model.flat.variables[model.parameterVar[model.initial.freeParameters[column - 2 * n]]]
-      .name;
+  return model.flat.variables[model.parameterVar[model.initial.slotOfColumn(n, column)]].name;
 }
 
 Note initialColumnNote(const CompiledModel& model, int column) {
   int n = model.pattern.n;
   if (column >= 2 * n) {
     const flat::Variable& v =
-        model.flat.variables[model.parameterVar[model.initial.freeParameters[column - 2 * n]]];
+        model.flat.variables[model.parameterVar[model.initial.slotOfColumn(n, column)]];
+    if (model.initial.isDiscreteColumn(n, column))
+      return {v.loc, "'" + v.name + "': discrete variable '" + v.name + "' declared here"};
     return {v.loc, "parameter '" + v.name + "' (fixed = false) declared here"};
   }
   const flat::Variable& v = model.flat.variables[model.unknownVar[column % std::max(n, 1)]];
@@ -261,7 +262,10 @@ ModelError determinacyError(const CompiledModel& model, const InitialStructure& 
 }
 
 // The BLT blocks of the compact system (rows, start rows, steady rows) of a square structure.
+// Rows are matched on their Jacobian entries; the order also follows what they read with a zero
+// derivative (rowReads: a condition on a variable computed by another block).
 std::vector<InitialStructure::Block> causalBlocks(const std::vector<std::vector<int>>& rowAdj,
+                                                  const std::vector<std::vector<int>>& rowReads,
                                                   const InitialStructure& st,
                                                   const std::vector<int>& compact, int n) {
   Incidence inc;
@@ -271,6 +275,10 @@ std::vector<InitialStructure::Block> causalBlocks(const std::vector<std::vector<
   inc.numEquations = static_cast<int>(inc.adj.size());
   inc.numVariables = st.size();
   Matching m = maximumMatching(inc);
+  for (std::size_t i = 0; i < st.rows.size(); ++i) {
+    const std::vector<int>& reads = rowReads[st.rows[i]];
+    inc.adj[i].insert(inc.adj[i].end(), reads.begin(), reads.end());
+  }
   std::vector<InitialStructure::Block> blocks;
   for (BltBlock& b : bltDecomposition(inc, m))
     blocks.push_back({std::move(b.equations), std::move(b.variables)});
@@ -295,10 +303,13 @@ InitialStructure analyzeInitial(const CompiledModel& model, bool steady) {
   for (int k = 0; k < n; ++k) {
     if (model.differential[k]) addColumn(n + k);
   }
-  for (std::size_t j = 0; j < ip.freeParameters.size(); ++j) addColumn(2 * n + static_cast<int>(j));
-  std::vector<std::vector<int>> rowAdj(numRows);
+  for (int c = 2 * n; c < ip.numColumns(n); ++c) addColumn(c);
+  std::vector<std::vector<int>> rowAdj(numRows), rowReads(numRows);
   for (std::size_t k = 0; k < ip.entryRow.size(); ++k) {
     if (compact[ip.entryCol[k]] >= 0) rowAdj[ip.entryRow[k]].push_back(compact[ip.entryCol[k]]);
+  }
+  for (std::size_t k = 0; k < ip.readRow.size(); ++k) {
+    if (compact[ip.readCol[k]] >= 0) rowReads[ip.readRow[k]].push_back(compact[ip.readCol[k]]);
   }
   // Mandatory rows: F, initial equations, fixed starts (not of states when steady), der(x) = 0.
   std::vector<bool> fixedState(n, false);
@@ -375,7 +386,7 @@ InitialStructure analyzeInitial(const CompiledModel& model, bool steady) {
     if (std::find(unmatchedRows.begin(), unmatchedRows.end(), r) != unmatchedRows.end()) continue;
     st.rows.push_back(r);
   }
-  st.blocks = causalBlocks(rowAdj, st, compact, n);
+  st.blocks = causalBlocks(rowAdj, rowReads, st, compact, n);
   return st;
 }
 

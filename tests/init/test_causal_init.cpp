@@ -247,5 +247,114 @@ end Counter;
   EXPECT_EQ(t.column("n").back(), 9.0);
 }
 
+// A discrete variable whose initial equation involves an unknown of the initialisation is an
+// unknown too, computed after what it reads: here `on` from x's initial value (x's start value
+// is 0, so a relation held at the start values would give false).
+std::string switchedDecay(const std::string& initial) {
+  return R"mo(model Switched
+  Boolean on;
+  Real x(start = 0);
+initial equation
+  )mo" + initial +
+         R"mo(
+equation
+  when x < 0.5 then on = false; end when;
+  der(x) = if on then -1 else 0;
+end Switched;
+)mo";
+}
+
+TEST(DiscreteInit, ABooleanFromARelationOnAState) {
+  // x = 1 - t while on, until x = 0.5 at t = 0.5; from x = 0.2, on is false and x stays.
+  for (double x0 : {1.0, 0.2}) {
+    Compiled c(switchedDecay("x = " + std::to_string(x0) + ";\n  on = x > 0.5;"));
+    TableSink t = c.simulate(1.0, 0.25);
+    const bool on = x0 > 0.5;
+    EXPECT_EQ(t.column("on").front(), on ? 1.0 : 0.0) << x0;
+    EXPECT_NEAR(t.column("x")[1], on ? 0.75 : x0, 1e-7) << x0;
+    EXPECT_NEAR(t.column("x").back(), on ? 0.5 : x0, 1e-7) << x0;
+    EXPECT_EQ(t.column("on").back(), 0.0) << x0;
+  }
+}
+
+TEST(DiscreteInit, ADiscreteRealFromAStateAndItsPre) {
+  // d = 2 x at the start and at every sample (t = 0.5, 1): der(x) = -0.1 d piecewise, so
+  // x(0.5) = 3 - 0.05 * 6 = 2.7 and x(1) = 2.7 - 0.05 * 5.4 = 2.43; the same with pre(d) = 2 x.
+  for (const char* eq : {"d = 2*x", "pre(d) = 2*x"}) {
+    Compiled c(std::string(R"mo(model Held
+  discrete Real d;
+  Real x(start = 3, fixed = true);
+initial equation
+  )mo") + eq + R"mo(;
+equation
+  when sample(0.5, 0.5) then d = 2*x; end when;
+  der(x) = -0.1*d;
+end Held;
+)mo");
+    sim::InitResult r = c.init();
+    EXPECT_DOUBLE_EQ(r.parameters[c.model->varInfo[c.model->flat.find("d")].parameter], 6.0) << eq;
+    TableSink t = c.simulate(1.0, 0.5);
+    EXPECT_NEAR(t.column("x").back(), 2.43, 1e-7) << eq;
+    EXPECT_NEAR(t.column("d").back(), 4.86, 1e-7) << eq;
+  }
+}
+
+TEST(DiscreteInit, AnIntegerFromAnotherDiscreteVariable) {
+  Compiled c(R"mo(model Chain
+  Boolean on;
+  Integer n;
+  Real x(start = 0, fixed = true);
+initial equation
+  pre(on) = true;
+  n = if on then 5 else 2;
+equation
+  when x > 1 then on = false; n = 3; end when;
+  der(x) = if on then 1 else 0;
+end Chain;
+)mo");
+  TableSink t = c.simulate(2.0, 0.5);
+  EXPECT_EQ(t.column("n").front(), 5.0);
+  EXPECT_EQ(t.column("on").front(), 1.0);
+  EXPECT_EQ(t.column("n").back(), 3.0);
+  EXPECT_NEAR(t.column("x").back(), 1.0, 1e-7);
+}
+
+TEST(DiscreteInit, TwoEqualInitialEquationsAreDroppedWithAWarning) {
+  Compiled c(switchedDecay("x = 1;\n  on = true;\n  pre(on) = true;"));
+  sim::InitResult r = c.init();
+  ASSERT_EQ(r.warnings.size(), 1u);
+  EXPECT_TRUE(contains(r.warnings[0].message, "redundant and dropped: initial equation 'pre(on)"))
+      << r.warnings[0].message;
+  EXPECT_EQ(r.warnings[0].loc.line, 7u);
+  Compiled bad(switchedDecay("x = 1;\n  on = true;\n  pre(on) = false;"));
+  ModelError e = errorOf([&] { bad.init(); });
+  EXPECT_TRUE(contains(e.message(), "is over-determined: 2 equations compete for 1 unknown (on)"))
+      << e.message();
+  bool named = false;
+  for (const lang::Note& n : e.notes())
+    named = named || (contains(n.message, "does not hold") && contains(n.message, "pre(on)"));
+  EXPECT_TRUE(named);
+}
+
+TEST(CausalInit, AConditionIsEvaluatedAfterTheVariableItTests) {
+  // sqrt(h) is NaN at h's start value, so the whole system fails and the blocks are solved in
+  // turn; s's equation reads h only in a condition (a zero derivative) yet must come after h's
+  // block: s^3 + s = 2 gives s = 1 (not -1, as at h = -1), and der(h) = -2 s sqrt(h) = -4.
+  Compiled c(R"mo(model Sign
+  Real s, h(start = -1);
+initial equation
+  h = 4;
+equation
+  der(h) = -2*s*sqrt(h);
+  s^3 + s = noEvent(if h > 1 then 2 else -2);
+end Sign;
+)mo");
+  sim::InitResult r = c.init();
+  const int h = c.model->unknownOf(c.model->flat.find("h"));
+  EXPECT_DOUBLE_EQ(r.y[h], 4.0);
+  EXPECT_NEAR(r.y[c.model->unknownOf(c.model->flat.find("s"))], 1.0, 1e-12);
+  EXPECT_NEAR(r.yp[h], -4.0, 1e-12);
+}
+
 }  // namespace
 }  // namespace pneumo
