@@ -1,6 +1,8 @@
 // KLU's sparse LU factorisation of one fixed sparsity pattern (sparse_lu.h).
 #include "engine/sim/sparse_lu.h"
 
+#include <algorithm>
+#include <cmath>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -31,6 +33,7 @@ SparseLu::~SparseLu() {
 bool SparseLu::factor(std::vector<double>& values) {
   if (numeric_) klu_free_numeric(&numeric_, &common_);
   singularColumn_ = -1;
+  columnScale_.clear();
   numeric_ = klu_factor(colPtr_.data(), rowIdx_.data(), values.data(), symbolic_, &common_);
   if (!numeric_) {
     if (common_.status == KLU_SINGULAR && common_.singular_col < n_)
@@ -38,7 +41,29 @@ bool SparseLu::factor(std::vector<double>& values) {
     return false;
   }
   klu_rcond(symbolic_, numeric_, &common_);
-  return common_.rcond > kMinRcond;
+  if (common_.rcond > kMinRcond) return true;
+  // KLU scales the rows; scaling the columns too makes the estimate independent of the units.
+  std::vector<double> scale(static_cast<std::size_t>(n_), 1.0), scaled(values);
+  for (int j = 0; j < n_; ++j) {
+    double largest = 0.0;
+    for (int p = colPtr_[j]; p < colPtr_[j + 1]; ++p)
+      largest = std::max(largest, std::abs(values[p]));
+    if (largest > 0.0 && std::isfinite(largest)) scale[j] = 1.0 / largest;
+    for (int p = colPtr_[j]; p < colPtr_[j + 1]; ++p) scaled[p] = values[p] * scale[j];
+  }
+  klu_free_numeric(&numeric_, &common_);
+  numeric_ = klu_factor(colPtr_.data(), rowIdx_.data(), scaled.data(), symbolic_, &common_);
+  if (!numeric_) return false;
+  klu_rcond(symbolic_, numeric_, &common_);
+  if (!(common_.rcond > kMinRcond)) return false;
+  columnScale_ = std::move(scale);
+  return true;
+}
+
+void SparseLu::solve(std::vector<double>& b) {
+  klu_solve(symbolic_, numeric_, n_, 1, b.data(), &common_);
+  // (A C)^-1 b = y gives A^-1 b = C y.
+  for (std::size_t j = 0; j < columnScale_.size(); ++j) b[j] *= columnScale_[j];
 }
 
 }  // namespace pneumo::sim

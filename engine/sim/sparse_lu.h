@@ -17,10 +17,13 @@ class SparseLu {
   SparseLu(const SparseLu&) = delete;
   SparseLu& operator=(const SparseLu&) = delete;
 
-  // Factorises the values (CSC order); false when the matrix is (nearly) singular.
+  // Factorises the values (CSC order); false when the matrix is (nearly) singular. A matrix whose
+  // columns differ by many orders of magnitude (der(x) = -k*x with k = 1e15 next to x = 1) is not
+  // singular: when the plain factorisation's condition estimate is too small, the matrix is
+  // factorised again with every column scaled to a largest entry of 1, and judged on that.
   bool factor(std::vector<double>& values);
   // b := A^-1 b after a successful factor().
-  void solve(std::vector<double>& b) { klu_solve(symbolic_, numeric_, n_, 1, b.data(), &common_); }
+  void solve(std::vector<double>& b);
   // The column KLU found no pivot for in the last failed factor(), or -1.
   int singularColumn() const { return singularColumn_; }
 
@@ -31,6 +34,8 @@ class SparseLu {
   klu_symbolic* symbolic_ = nullptr;
   klu_numeric* numeric_ = nullptr;
   int singularColumn_ = -1;
+  // Column scales of the last successful factor(), empty when it needed none.
+  std::vector<double> columnScale_;
 };
 
 }  // namespace pneumo::sim

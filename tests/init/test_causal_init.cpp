@@ -14,6 +14,7 @@
 #include "engine/lang/diagnostics.h"
 #include "engine/sim/initialization.h"
 #include "engine/sim/simulate.h"
+#include "engine/sim/sparse_lu.h"
 #include "engine/structure/compiled_model.h"
 #include "tests/support/table_sink.h"
 
@@ -138,6 +139,23 @@ TEST(CausalInit, FastDecayWithAHugeRateConstantInitialises) {
     EXPECT_DOUBLE_EQ(r.y[0], 1.0);
     EXPECT_NEAR(r.yp[0], -k, 1e-12 * k);
   }
+}
+
+TEST(SparseLuScaling, ColumnsOfVeryDifferentSizeAreNotSingular) {
+  // The Jacobian of x = 1, der(x) = -k x in (x, der(x)): {{1, 0}, {k, 1}}, in CSC order.
+  for (double k : {1e14, 1e15, 1e20}) {
+    sim::SparseLu lu(2, {0, 2, 3}, {0, 1, 1});
+    std::vector<double> values{1.0, k, 1.0};
+    ASSERT_TRUE(lu.factor(values)) << k;
+    std::vector<double> b{1.0, 0.0};
+    lu.solve(b);
+    EXPECT_DOUBLE_EQ(b[0], 1.0) << k;
+    EXPECT_DOUBLE_EQ(b[1], -k) << k;
+  }
+  // Equal columns stay singular, however they are scaled.
+  sim::SparseLu lu(2, {0, 2, 4}, {0, 1, 0, 1});
+  std::vector<double> values{1.0, 1e15, 2.0, 2e15};
+  EXPECT_FALSE(lu.factor(values));
 }
 
 TEST(CausalInit, AFailingBlockIsNamed) {
