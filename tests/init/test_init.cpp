@@ -450,5 +450,40 @@ TEST_F(Cli, CheckReportsAnUnderDeterminedSteadyState) {
   EXPECT_TRUE(contains(err_, "note: 'tank.p': variable 'tank.p' declared here")) << err_;
 }
 
+// The redundant start value in a component class, as a user runs it: a warning on
+// standard error naming the start value, and the run goes on; `check` gives the same warning.
+// With a different value, exit 1 and the over-determined error naming both.
+TEST_F(Cli, RedundantStartValueInAComponentIsAWarningOrAnError) {
+  auto model = [](const char* pStart) {
+    return std::string("model Rig\n  model Volume\n    parameter Real p_start = ") + pStart +
+           ";\n    Real p(start = 5e5, fixed = true);\n  initial equation\n    p = p_start;\n"
+           "  equation\n    der(p) = -p;\n  end Volume;\n  Volume tank;\nend Rig;\n";
+  };
+  write("rig.mo", model("5e5"));
+  ASSERT_EQ(run("simulate rig.mo --stop 1 --interval 1 -o out.csv"), 0) << err_;
+  const std::string warning =
+      "rig.mo:4:10: warning: redundant and dropped: 'tank.p' has fixed = true: tank.p = 5e+05 "
+      "(its start value) holds at the initial solution";
+  EXPECT_TRUE(contains(err_, warning)) << err_;
+  std::string csv = slurp(dir_ / "out.csv");
+  double t = -1, p = 0;
+  ASSERT_EQ(std::sscanf(csv.c_str() + csv.rfind('\n', csv.size() - 2) + 1, "%lf,%lf", &t, &p), 2);
+  EXPECT_NEAR(p, 5e5 * std::exp(-1.0), 1e-5 * 5e5);
+  ASSERT_EQ(run("check rig.mo"), 0) << err_;
+  EXPECT_TRUE(contains(err_, warning)) << err_;
+  write("rig.mo", model("4e5"));
+  EXPECT_EQ(run("simulate rig.mo --stop 1 -o bad.csv"), 1);
+  EXPECT_TRUE(contains(err_,
+                       "rig.mo:1:7: error: the initialisation of model 'Rig' is "
+                       "over-determined: 2 equations compete for 1 unknown (tank.p)"))
+      << err_;
+  EXPECT_TRUE(contains(err_, "rig.mo:6:5: note: initial equation 'tank.p = tank.p_start'")) << err_;
+  EXPECT_TRUE(contains(err_,
+                       "note: does not hold at the solution of the others (residual "
+                       "-100000, scaled -0.2): 'tank.p' has fixed = true"))
+      << err_;
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "bad.csv"));
+}
+
 }  // namespace
 }  // namespace pneumo
