@@ -10,6 +10,6 @@ target_compile_definitions(pneumo_pipeline PRIVATE PNEUMO_COMPONENTS_DIR="${PNEU
 # simulation to columns or a row callback, the check report, code generation, optimisation
 # and control design; the `pneumo` command line is its user.
 add_library(pneumo_api STATIC errors.cpp flat_model.cpp model.cpp simulation.cpp actions.cpp
-            control.cpp)
+            control.cpp regress.cpp)
 target_include_directories(pneumo_api PUBLIC ${PROJECT_SOURCE_DIR}/include PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(pneumo_api PRIVATE pneumo_pipeline pneumo_codegen pneumo_optim pneumo_control)
+target_link_libraries(pneumo_api PRIVATE pneumo_pipeline pneumo_codegen pneumo_optim pneumo_control pneumo_regress)

@@ -115,6 +115,7 @@ sim::SimulationOptions engineOptions(const Model::Impl& impl, const SimulationOp
   s.interval = o.interval;
   s.rtol = o.rtol;
   s.atol = o.atol;
+  s.outputTimes = o.outputTimes;
   s.overrides = impl.overrides;
   s.overrides.insert(s.overrides.end(), o.parameters.begin(), o.parameters.end());
   s.vars = o.variables;

@@ -33,6 +33,8 @@ std::string inputsTablePath(const std::string& output);
 int runLinearize(const std::vector<std::string>& args);
 int runBode(const std::vector<std::string>& args);
 int runFit(const std::vector<std::string>& args);
+// `pneumo regress LIBDIR --reference REFDIR ...` (regress_command.cpp).
+int runRegress(const std::vector<std::string>& args);
 
 // The signal that stopped `simulate` (0 when none did).
 int interruptingSignal();

@@ -68,6 +68,13 @@ commands:
             least-squares parameter estimates with standard errors and correlations (single
             shooting, Levenberg-Marquardt, sensitivities from the exact linearisation along the run);
             FIT.png, measured against fitted
+  regress   LIBDIR --reference REFDIR [--only PATTERN,...] [-j N] [--update] [-L DIR] [--timeout S]
+            every example class with a reference folder in REFDIR (REFDIR/Lib/Examples/Step/
+            {Step.csv, comparisonSignals.txt}) loaded from LIBDIR, simulated over the
+            reference's span and compared (docs/regress.md): one line per example (match,
+            differs with the worst signal, fails with the first error) and a summary; exit 1
+            when one differs or fails; -j N examples at once, each in its own process, stopped
+            after S seconds (default 120); --update writes pneumo's results in that layout
 
 options:
   --model NAME     the model to use (default: the last top-level model in FILE.mo); a full
@@ -164,11 +171,13 @@ namespace {
 int runCommandLine(int argc, char** argv) {
   try {
     const std::string command = argc > 1 ? argv[1] : "";
-    if (command == "linearize" || command == "bode" || command == "fit") {
+    if (command == "linearize" || command == "bode" || command == "fit" || command == "regress") {
       std::vector<std::string> rest(argv + 2, argv + argc);
-      return command == "linearize" ? runLinearize(rest)
-             : command == "fit"     ? runFit(rest)
-                                    : runBode(rest);
+      const int code = command == "linearize" ? runLinearize(rest)
+                       : command == "fit"     ? runFit(rest)
+                       : command == "regress" ? runRegress(rest)
+                                              : runBode(rest);
+      return command == "regress" && !closeStandardOutput() ? kExitModelError : code;
     }
     Arguments args = parseArguments(argc, argv);
     if (args.command != "check" && args.command != "flatten" && args.command != "simulate" &&

@@ -60,6 +60,10 @@ struct SimulationOptions {
   // annotation(experiment(...)), else 0, 1, (stop - start) / 500 and 1e-6 (atol = rtol; atol
   // is scaled by each variable's nominal).
   std::optional<double> start{}, stop{}, interval{}, rtol{}, atol{};
+  // Rows at these times (finite, increasing; the first and the last are the span, start and
+  // stop are then ignored) instead of one every interval; rows at events come as always. IDA
+  // only.
+  std::vector<double> outputTimes{};
   // Output columns by dotted name (any flat variable, alias-eliminated ones included); empty:
   // every variable of the model, in declaration order.
   std::vector<std::string> variables{};

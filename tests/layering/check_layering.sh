@@ -21,6 +21,7 @@
 #                              comes from its caller, computed before it: it never initialises,
 #                              so it may not include engine/sim/initialization.h)
 #   rank 6  engine/control     linearisation, frequency response, parameter estimation
+#           engine/regress     reference results (the MA's layout) and the comparison criterion
 #   rank 7  engine/api         the public C++ API (include/pneumo/*.h) and the pipeline under it
 #                              (load, parse, flatten: engine/api/pipeline.h)
 #   rank 8  engine/cli         the pneumo command line: a user of the public API only, so it
@@ -50,7 +51,7 @@ classify() {
     engine/structure) rank=3 ;;
     engine/sim) rank=4 ;;
     engine/optim | codegen) rank=5 ;;
-    engine/control) rank=6 ;;
+    engine/control | engine/regress) rank=6 ;;
     engine/api) rank=7 ;;
     engine/cli) rank=8 ;;
     include/pneumo) rank=9 ;;
