@@ -8,6 +8,7 @@
 // of the class names.
 #include <fcntl.h>
 #include <poll.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -175,7 +176,8 @@ std::string runCase(const ReferenceCase& c, const RegressArguments& args) {
 struct Outcome {
   std::string verdict;  // match, differs, fails, updated
   std::string detail;
-  double seconds = 0;
+  double seconds = 0;     // wall time, from the start of the child to its verdict
+  double cpuSeconds = 0;  // the child's user and system time
 };
 
 struct Child {
@@ -230,6 +232,12 @@ Child startChild(const std::vector<ReferenceCase>& cases, std::size_t index,
   return child;
 }
 
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n == 0 ? 0.0 : n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
 double secondsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -240,8 +248,11 @@ Outcome finish(Child& child, bool timedOut, double timeout) {
   out.seconds = secondsSince(child.start);
   if (timedOut) kill(child.pid, SIGKILL);
   int status = 0;
-  while (waitpid(child.pid, &status, 0) < 0 && errno == EINTR) {
+  rusage usage{};
+  while (wait4(child.pid, &status, 0, &usage) < 0 && errno == EINTR) {
   }
+  out.cpuSeconds = static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
+                   1e-6 * static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
   close(child.fd);
   const std::size_t tab = child.text.find('\t');
   const std::size_t end = child.text.find('\n');
@@ -328,38 +339,37 @@ int runRegress(const std::vector<std::string>& rest) {
   std::size_t width = 0;
   for (const ReferenceCase& c : cases) width = std::max(width, c.className.size());
   const auto print = [&](std::size_t index, const Outcome& o) {
-    std::printf("%-8s %-*s %6.3f s%s%s\n", o.verdict.c_str(), static_cast<int>(width),
-                cases[index].className.c_str(), o.seconds, o.detail.empty() ? "" : "  ",
-                o.detail.c_str());
+    std::printf("%-8s %-*s %6.3f s (cpu %.3f s)%s%s\n", o.verdict.c_str(), static_cast<int>(width),
+                cases[index].className.c_str(), o.seconds, o.cpuSeconds,
+                o.detail.empty() ? "" : "  ", o.detail.c_str());
     std::fflush(stdout);
   };
   const auto t0 = std::chrono::steady_clock::now();
   const std::vector<Outcome> outcomes = runAll(cases, args, print);
   const double total = secondsSince(t0);
 
-  std::size_t match = 0, differs = 0, fails = 0, updated = 0;
-  std::vector<double> seconds;
-  std::size_t slowest = 0;
+  std::size_t match = 0, differs = 0, fails = 0, updated = 0, slowest = 0;
+  std::vector<double> wall, cpu;
+  double cpuTotal = 0;
   for (std::size_t k = 0; k < outcomes.size(); ++k) {
     const Outcome& o = outcomes[k];
     match += o.verdict == "match";
     differs += o.verdict == "differs";
     fails += o.verdict == "fails";
     updated += o.verdict == "updated";
-    seconds.push_back(o.seconds);
+    wall.push_back(o.seconds);
+    cpu.push_back(o.cpuSeconds);
+    cpuTotal += o.cpuSeconds;
     if (o.seconds > outcomes[slowest].seconds) slowest = k;
   }
-  std::vector<double> sorted = seconds;
-  std::sort(sorted.begin(), sorted.end());
-  const std::size_t n = sorted.size();
-  const double median = n % 2 ? sorted[n / 2] : 0.5 * (sorted[n / 2 - 1] + sorted[n / 2]);
-  std::string counts =
+  const std::string counts =
       args.update ? std::to_string(updated) + " updated, "
                   : std::to_string(match) + " match, " + std::to_string(differs) + " differ, ";
   std::printf(
-      "%zu examples: %s%zu fail; %.3f s in all (-j %d), median %.3f s, slowest %.3f s (%s)\n", n,
-      counts.c_str(), fails, total, args.jobs, median, sorted.back(),
-      cases[slowest].className.c_str());
+      "%zu examples: %s%zu fail; %.3f s in all (-j %d), median %.3f s, slowest %.3f s (%s); "
+      "cpu %.3f s in all, median %.3f s\n",
+      outcomes.size(), counts.c_str(), fails, total, args.jobs, median(wall),
+      outcomes[slowest].seconds, cases[slowest].className.c_str(), cpuTotal, median(cpu));
   return differs + fails > 0 ? kExitModelError : kExitOk;
 }
 
