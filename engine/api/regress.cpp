@@ -71,6 +71,11 @@ CaseResult runReferenceCase(const ReferenceCase& referenceCase, const RegressOpt
         regress::readComparisonSignals(sources, referenceCase.signalsFile);
     std::error_code ec;
     const bool haveCsv = std::filesystem::exists(referenceCase.csv, ec);
+    if (!haveCsv && !options.simulateOnly) {
+      throw Error(ErrorKind::Io, referenceCase.csv +
+                                     ": no reference result (pneumo regress --update writes "
+                                     "pneumo's own there)");
+    }
     regress::Trajectory reference;
     if (haveCsv || !options.simulateOnly)
       reference = regress::readReferenceCsv(sources, referenceCase.csv, signals);
