@@ -27,6 +27,7 @@ Model Flattener::run() {
   root_.path = "";
   root_.loc = topClass_->loc;
   elaborateClass(root_, topClass_, Mod{});
+  elaborateExpandableConnectors();
   createVariables(root_);
   markDimensionParameters();
   translateAttributes();

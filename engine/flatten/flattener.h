@@ -162,6 +162,9 @@ class Flattener {
   void addComponent(Instance& inst, ClassDef* cls, const lang::ComponentClause& clause,
                     const lang::ComponentDecl& decl, const Mod& mod);
 
+  // --- Expandable connectors (expandable.cpp): what each bus holds, from the connect()s
+  void elaborateExpandableConnectors();
+
   // --- Variables (variables.cpp): scalar variables, their attributes and bindings
   void createVariables(Instance& inst);
   void translateAttributes();

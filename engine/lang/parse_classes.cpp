@@ -65,10 +65,6 @@ ClassPtr Parser::classDefinition() {
     fail(kwLoc, std::string("'") + (cls->isPure ? "pure" : "impure") +
                     "' applies to functions only, not to a " + word);
   next();
-  if (cls->expandable) {
-    cls->deferred.push_back(
-        {"'expandable connector'", "declare the connector's variables explicitly", kwLoc});
-  }
   if (cls->isOperator || cls->restriction == Restriction::Operator) {
     cls->deferred.push_back({std::string("'operator") + (cls->isOperator ? " " + word : "") +
                                  "' (operator overloading)",

@@ -20,3 +20,10 @@ target_link_libraries(test_builtin_integer PRIVATE pneumo_pipeline GTest::gtest_
 target_compile_definitions(test_builtin_integer PRIVATE PNEUMO_EXE="$<TARGET_FILE:pneumo>")
 add_dependencies(test_builtin_integer pneumo)
 gtest_discover_tests(test_builtin_integer)
+# Expandable connectors (signal buses) through the pneumo binary (tests/flatten/test_expandable.cpp).
+add_executable(test_expandable test_expandable.cpp)
+target_link_libraries(test_expandable PRIVATE GTest::gtest_main)
+target_include_directories(test_expandable PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(test_expandable PRIVATE PNEUMO_EXE="$<TARGET_FILE:pneumo>")
+add_dependencies(test_expandable pneumo)
+gtest_discover_tests(test_expandable)

@@ -261,9 +261,6 @@ TEST_F(LibraryDir, UsedUnsupportedConstructsNameTheConstructAndTheInstance) {
     const char* expected;
   };
   const Case cases[] = {
-      {"  Mixed.Bus bus;\n",
-       "Mixed.mo:2:14: error: 'expandable connector' is not supported yet (used in connector "
-       "'Mixed.Bus', needed by 'bus')"},
       {"  Mixed.Complex z;\n",
        "Mixed.mo:4:3: error: 'operator record' (operator overloading) is not supported yet (used "
        "in record 'Mixed.Complex', needed by 'z')"},

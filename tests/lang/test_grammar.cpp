@@ -128,8 +128,8 @@ end P;
   EXPECT_TRUE(p.deferred.empty());
   const ClassDef& bus = nested(p, "Bus");
   EXPECT_TRUE(bus.expandable);
-  ASSERT_EQ(bus.deferred.size(), 1u);
-  EXPECT_EQ(bus.deferred[0].what, "'expandable connector'");
+  // Expandable connectors are flattened (engine/flatten/expandable.cpp), not deferred.
+  EXPECT_TRUE(bus.deferred.empty());
   const ClassDef& complex = nested(p, "Complex");
   EXPECT_TRUE(complex.isOperator);
   EXPECT_EQ(complex.restriction, Restriction::Record);
