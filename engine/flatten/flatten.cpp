@@ -28,6 +28,7 @@ Model Flattener::run() {
   root_.loc = topClass_->loc;
   elaborateClass(root_, topClass_, Mod{});
   completeInstanceTree();
+  elaborateExpandableConnectors();
   createVariables(root_);
   markDimensionParameters();
   markConditionParameters();

@@ -207,6 +207,9 @@ class Flattener {
                       bool outerBuiltin, BaseType outerBase, const SourceLoc& loc);
   Instance* defaultInner(const PendingOuter& p, ClassDef* type);
 
+  // --- Expandable connectors (expandable.cpp): what each bus holds, from the connect()s
+  void elaborateExpandableConnectors();
+
   // --- Variables (variables.cpp): scalar variables, their attributes and bindings
   void createVariables(Instance& inst);
   void translateAttributes();
