@@ -244,6 +244,12 @@ class Flattener {
   void generateConnections();
 
   // --- Stream variables (streams.cpp): inStream() of the stream connection sets
+  struct StreamSums {
+    // Sums of w_k h_k and of w_k over members [0, i) (prefix) and [i, n) (suffix).
+    std::vector<Ex> weightedPrefix, weightPrefix, weightedSuffix, weightSuffix;
+  };
+  std::pair<Ex, Ex> streamOutflow(std::size_t k, int depth);
+  const StreamSums& streamSums(std::size_t set, int depth);
   std::optional<Ex> mixOfOthers(std::size_t key, int depth);
   Ex inStreamValue(std::size_t var, int depth);
   Ex outsideStreamValue(std::size_t key);
@@ -319,6 +325,7 @@ class Flattener {
   std::map<std::size_t, std::vector<std::size_t>> streamSets_;
   std::unordered_map<std::size_t, std::size_t> streamSetOf_;
   std::unordered_map<std::size_t, Ex> inStreamMemo_;
+  std::unordered_map<std::size_t, StreamSums> streamSums_;
   struct OutsideStream {
     std::size_t key;
     SourceLoc loc;

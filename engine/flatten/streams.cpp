@@ -1,40 +1,72 @@
 // Stream variables: inStream() of a connection set as the flow-weighted mix of
 // what the other members send out, and the outside stream equations.
+#include <algorithm>
+
 #include "engine/flatten/flattener.h"
 
 namespace pneumo::flat::detail {
+
+// What member k of a stream connection set sends out: (its outflow rate into the node, the
+// stream value).
+std::pair<Ex, Ex> Flattener::streamOutflow(std::size_t k, int depth) {
+  sym::Graph& g = model_.graph;
+  std::size_t v = k / 2;
+  Ex flow = g.symbol(valueSymbol(flowOfStream(v)));
+  // An inside connector sends out its h_outflow when its flow is negative; an outside
+  // connector passes on what enters the enclosing model from further out.
+  if (k % 2 == 0) return {g.neg(flow), g.symbol(valueSymbol(v))};
+  return {flow, inStreamValue(v, depth + 1)};
+}
+
+// The regularised outflows w_k and w_k h_k of a set's members, summed from the front and from
+// the back: the others of member i are prefix[i] + suffix[i + 1], so an N-member set costs
+// O(N) terms (and its Jacobian O(N) per flow) instead of N sums of N - 1 terms, and no sum of
+// others is formed by subtracting a member from the total (which cancels when that member
+// carries nearly all the flow).
+const Flattener::StreamSums& Flattener::streamSums(std::size_t set, int depth) {
+  auto known = streamSums_.find(set);
+  if (known != streamSums_.end()) return known->second;
+  sym::Graph& g = model_.graph;
+  const std::vector<std::size_t>& members = streamSets_.at(set);
+  const std::size_t n = members.size();
+  std::vector<Ex> weighted(n), weight(n);
+  Ex eps = g.constant(1e-7);
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto [rate, value] = streamOutflow(members[i], depth);
+    // w = (rate + sqrt(rate^2 + eps^2))/2, a smooth max(rate, 0), one op (engine/sym/expr.h):
+    // where the member draws from the node (rate < 0) it is computed without the sum's
+    // cancellation, whose finite differences would drown in rounding.
+    weight[i] = g.make(Op::PositiveMax, rate, eps);
+    weighted[i] = g.mul(weight[i], value);
+  }
+  StreamSums sums;
+  sums.weightedPrefix.assign(n + 1, g.zero());
+  sums.weightPrefix.assign(n + 1, g.zero());
+  sums.weightedSuffix.assign(n + 1, g.zero());
+  sums.weightSuffix.assign(n + 1, g.zero());
+  for (std::size_t i = 0; i < n; ++i) {
+    sums.weightedPrefix[i + 1] = g.add(sums.weightedPrefix[i], weighted[i]);
+    sums.weightPrefix[i + 1] = g.add(sums.weightPrefix[i], weight[i]);
+    sums.weightedSuffix[n - 1 - i] = g.add(weighted[n - 1 - i], sums.weightedSuffix[n - i]);
+    sums.weightSuffix[n - 1 - i] = g.add(weight[n - 1 - i], sums.weightSuffix[n - i]);
+  }
+  return streamSums_.emplace(set, std::move(sums)).first->second;
+}
 
 // What the members of element key's connection set other than key send out, mixed by
 // Modelica's rule with the flows regularised so that it stays defined at zero flow:
 // the single value itself for a two-member set, nullopt when key is alone.
 std::optional<Ex> Flattener::mixOfOthers(std::size_t key, int depth) {
   sym::Graph& g = model_.graph;
-  std::vector<std::pair<Ex, Ex>> others;  // (outflow rate into the node, stream value)
-  for (std::size_t k : streamSets_.at(streamSetOf_.at(key))) {
-    if (k == key) continue;
-    std::size_t v = k / 2;
-    Ex flow = g.symbol(valueSymbol(flowOfStream(v)));
-    if (k % 2 == 0) {
-      // An inside connector sends out its h_outflow when its flow is negative.
-      others.push_back({g.neg(flow), g.symbol(valueSymbol(v))});
-    } else {
-      // An outside connector passes on what enters the enclosing model from further out.
-      others.push_back({flow, inStreamValue(v, depth + 1)});
-    }
-  }
-  if (others.empty()) return std::nullopt;
-  if (others.size() == 1) return others[0].second;
-  Ex num = g.zero(), den = g.zero();
-  Ex eps = g.constant(1e-7);
-  for (const auto& [rate, value] : others) {
-    // w = (rate + sqrt(rate^2 + eps^2))/2, a smooth max(rate, 0), one op (engine/sym/expr.h):
-    // where the member draws from the node (rate < 0) it is computed without the sum's
-    // cancellation, whose finite differences would drown in rounding.
-    Ex w = g.make(Op::PositiveMax, rate, eps);
-    num = g.add(num, g.mul(w, value));
-    den = g.add(den, w);
-  }
-  return g.div(num, den);
+  const std::size_t set = streamSetOf_.at(key);
+  const std::vector<std::size_t>& members = streamSets_.at(set);
+  if (members.size() < 2) return std::nullopt;
+  const std::size_t i =
+      static_cast<std::size_t>(std::find(members.begin(), members.end(), key) - members.begin());
+  if (members.size() == 2) return streamOutflow(members[1 - i], depth).second;
+  const StreamSums& sums = streamSums(set, depth);
+  return g.div(g.add(sums.weightedPrefix[i], sums.weightedSuffix[i + 1]),
+               g.add(sums.weightPrefix[i], sums.weightSuffix[i + 1]));
 }
 
 // inStream(v) for the stream variable v of a connector: the mix over its connection set

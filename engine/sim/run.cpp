@@ -37,6 +37,8 @@ void Run::execute(const IdaOptions& ida, InitOptions init,
                   const volatile std::sig_atomic_t* interrupt) {
   interrupt_ = interrupt;
   const double t0 = result_.start;
+  const double span = std::max(std::abs(result_.start), std::abs(result_.stop));
+  timeScale_ = span > 0.0 ? std::min(1.0, span) : 1.0;
   std::vector<double> y = dae_.initialY();
   std::vector<double> yp(y.size(), 0.0);
   evalSamples();
@@ -86,9 +88,9 @@ void Run::execute(const IdaOptions& ida, InitOptions init,
                   : k == intervals      ? result_.stop
                                         : t0 + static_cast<double>(k) * result_.interval;
     double tEvent = nextTimeEvent(t);
-    bool eventFirst = tEvent <= tOut + 1e-12 * std::max(1.0, std::abs(tOut));
+    bool eventFirst = tEvent <= tOut + timeTolerance(tOut);
     double target = eventFirst ? tEvent : tOut;
-    bool outputToo = eventFirst && std::abs(tEvent - tOut) <= 1e-12 * std::max(1.0, std::abs(tOut));
+    bool outputToo = eventFirst && sameTime(tEvent, tOut);
     // Integrate; a root of a relation stops early.
     if (solver_) {
       // IDA never steps past the next time event, even when outputs come first.

@@ -87,9 +87,10 @@ class Run {
   double sampleInstant(std::size_t k) const {
     return sampleStart_[k] + static_cast<double>(sampleNext_[k]) * sampleInterval_[k];
   }
-  static bool sameTime(double a, double b) {
-    return std::abs(a - b) <= 1e-12 * std::max(1.0, std::abs(b));
-  }
+  // The time resolution of events near t: 1e-12 relative to t, and to the run's time scale
+  // (its span, at most 1 s) near zero, so a run of nanoseconds separates picosecond events.
+  double timeTolerance(double t) const { return 1e-12 * std::max(timeScale_, std::abs(t)); }
+  bool sameTime(double a, double b) const { return std::abs(a - b) <= timeTolerance(b); }
   std::vector<bool> samplesDueAt(double t) const;
   void advanceSamples(double t);
 
@@ -146,6 +147,8 @@ class Run {
   std::vector<int> changedVars_;
   std::vector<char> readByIntegration_;
   bool learnRestartStep_ = true;
+  // min(1, max(|start|, |stop|)) (1 when both are zero): see timeTolerance.
+  double timeScale_ = 1.0;
   std::deque<double> recentStateEvents_;
   const volatile std::sig_atomic_t* interrupt_ = nullptr;
 };

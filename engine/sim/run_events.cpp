@@ -78,7 +78,7 @@ void Run::settleAtSurfaces(double t) {
   if (!solver_ || nc == 0 || result_.terminated) return;
   std::vector<int> flips(nc, 0);
   std::vector<double> g0(nc), g1(nc), ya, ypa;
-  const double h = 1e-8 * std::max({1.0, std::abs(t), result_.interval});
+  const double h = 1e-8 * std::max({timeScale_, std::abs(t), result_.interval});
   for (std::size_t round = 0; round <= 2 * nc; ++round) {
     const std::span<const double> yv = solver_->y();
     const std::span<const double> ypv = solver_->yp();
@@ -145,7 +145,7 @@ void Run::evalSamples() {
     }
     // Instants closer than the event time resolution (sameTime) would merge: refused.
     const double resolution =
-        1e-12 * std::max({1.0, std::abs(result_.start), std::abs(result_.stop)});
+        timeTolerance(std::max(std::abs(result_.start), std::abs(result_.stop)));
     if (sampleInterval_[k] < kMinSampleSeparation * resolution) {
       throw ModelError(
           model_.flat.samples[k].loc,
@@ -170,7 +170,7 @@ std::vector<bool> Run::samplesDueAt(double t) const {
 
 void Run::advanceSamples(double t) {
   for (std::size_t k = 0; k < sampleNext_.size(); ++k) {
-    while (sampleInstant(k) <= t + 1e-12 * std::max(1.0, std::abs(t))) ++sampleNext_[k];
+    while (sampleInstant(k) <= t + timeTolerance(t)) ++sampleNext_[k];
   }
 }
 
@@ -184,7 +184,7 @@ void Run::timeRelationRoots(double t) {
     double slope = parts[2 * k], offset = parts[2 * k + 1];
     if (slope == 0.0) continue;
     double root = -offset / slope;
-    if (root > t + 1e-12 * std::max(1.0, std::abs(t))) timeRoots_[k] = root;
+    if (root > t + timeTolerance(t)) timeRoots_[k] = root;
   }
 }
 

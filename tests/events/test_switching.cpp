@@ -127,6 +127,27 @@ TEST(SlidingMode, ReportedWhereItStartsForAnyOutputInterval) {
   }
 }
 
+TEST(SlidingMode, ReportedAtTheReachingTimeOfASteeperApproach) {
+  // der(x) = -4 above x = 2 from x = 5: the surface at t = 3/4, off the output grids.
+  for (double interval : {0.1, 0.01, 0.001}) {
+    Compiled c(R"mo(model Steep
+  Real x(start = 5, fixed = true);
+  Real y(start = 0, fixed = true);
+equation
+  der(x) = if 2 <= x then -4 else 1;
+  der(y) = x;
+end Steep;
+)mo");
+    try {
+      c.simulate(3.0, interval);
+      ADD_FAILURE() << "no sliding mode reported with interval " << interval;
+    } catch (const sim::SolverError& e) {
+      EXPECT_NEAR(e.time(), 0.75, 1e-6) << "interval " << interval << ": " << e.what();
+      EXPECT_TRUE(contains(e.what(), "sliding mode")) << e.what();
+    }
+  }
+}
+
 TEST(SlidingMode, StartingOnTheSurfaceIsReportedAtTheStart) {
   Compiled c(R"mo(model OnSurface
   Real x(start = 2, fixed = true);
@@ -172,6 +193,19 @@ TEST(SampleIntervals, TicksAreCountedExactly) {
   EXPECT_EQ(t.column("n").back(), 10001.0);
   TableSink t2 = c.simulate(1.0, 0.5, {{"Ts", 0.1}});
   EXPECT_EQ(t2.column("n").back(), 11.0);
+}
+
+TEST(SampleIntervals, PicosecondTicksOfANanosecondRunAreCountedExactly) {
+  // The time resolution follows the run's span: 1e-12 s ticks over [0, 1e-8] are 10001.
+  Compiled c(kTicks);
+  sim::SimulationOptions options;
+  options.stop = 1e-8;
+  options.interval = 1e-9;
+  options.overrides = {{"Ts", 1e-12}};
+  TableSink t;
+  sim::simulate(*c.model, options, t);
+  EXPECT_EQ(t.column("n").back(), 10001.0);
+  EXPECT_DOUBLE_EQ(t.times().back(), 1e-8);
 }
 
 TEST(SampleIntervals, IntervalsBelowTheTimeResolutionAreRefused) {
@@ -223,7 +257,7 @@ equation
   when sample(0, 0.1) then held = pre(x) + x; end when;
 end PreOk;
 )mo",
-                                                 LoadOptions{})));
+                                                          LoadOptions{})));
 }
 
 TEST(FlattenerChecks, AVariableNamedTimeIsAnError) {
