@@ -114,7 +114,7 @@ end Sliding;
 )mo";
 
 TEST(SlidingMode, ReportedWhereItStartsForAnyOutputInterval) {
-  for (double interval : {0.5, 0.1, 0.01, 0.003}) {
+  for (double interval : {0.5, 0.1, 0.01, 0.003, 0.001}) {
     Compiled c(kSliding);
     try {
       c.simulate(3.0, interval);
@@ -144,6 +144,30 @@ end Steep;
     } catch (const sim::SolverError& e) {
       EXPECT_NEAR(e.time(), 0.75, 1e-6) << "interval " << interval << ": " << e.what();
       EXPECT_TRUE(contains(e.what(), "sliding mode")) << e.what();
+    }
+  }
+}
+
+TEST(SlidingMode, ASecondOrderSwitchReachingItsSurfaceIsReportedWhereItStarts) {
+  // x1'' = -1 while s = x1 + x1' > 0 from (1, 0): s = 1 - t^2/2 - t reaches zero at
+  // t = sqrt(3) - 1 heading down (s' = -1 - t), and below it s' = 1 - t > 0 drives it back up.
+  for (double interval : {0.1, 0.01, 0.001}) {
+    Compiled c(R"mo(model SecondOrder
+  Real x1(start = 1, fixed = true), x2(start = 0, fixed = true);
+equation
+  der(x1) = x2;
+  der(x2) = if x1 + x2 > 0 then -1 else 1;
+end SecondOrder;
+)mo");
+    try {
+      c.simulate(3.0, interval);
+      ADD_FAILURE() << "no sliding mode reported with interval " << interval;
+    } catch (const sim::SolverError& e) {
+      EXPECT_NEAR(e.time(), std::sqrt(3.0) - 1.0, 1e-6) << "interval " << interval;
+      // The root leaves s a hair on the new side, so IDA sees it cross back: found as a sliding
+      // mode at the root, or as chattering (200 state events within picoseconds) right after.
+      EXPECT_TRUE(contains(e.what(), "chattering")) << e.what();
+      EXPECT_TRUE(contains(e.what(), "x1 + x2 > 0")) << e.what();
     }
   }
 }
