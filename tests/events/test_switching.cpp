@@ -114,7 +114,7 @@ end Sliding;
 )mo";
 
 TEST(SlidingMode, ReportedWhereItStartsForAnyOutputInterval) {
-  for (double interval : {0.5, 0.1, 0.01, 0.003}) {
+  for (double interval : {0.5, 0.1, 0.01, 0.003, 0.001}) {
     Compiled c(kSliding);
     try {
       c.simulate(3.0, interval);
@@ -123,6 +123,51 @@ TEST(SlidingMode, ReportedWhereItStartsForAnyOutputInterval) {
       EXPECT_NEAR(e.time(), 1.0, 1e-6) << "interval " << interval << ": " << e.what();
       EXPECT_TRUE(contains(e.what(), "sliding mode")) << e.what();
       EXPECT_TRUE(contains(e.what(), "x >= 2")) << e.what();
+    }
+  }
+}
+
+TEST(SlidingMode, ReportedAtTheReachingTimeOfASteeperApproach) {
+  // der(x) = -4 above x = 2 from x = 5: the surface at t = 3/4, off the output grids.
+  for (double interval : {0.1, 0.01, 0.001}) {
+    Compiled c(R"mo(model Steep
+  Real x(start = 5, fixed = true);
+  Real y(start = 0, fixed = true);
+equation
+  der(x) = if 2 <= x then -4 else 1;
+  der(y) = x;
+end Steep;
+)mo");
+    try {
+      c.simulate(3.0, interval);
+      ADD_FAILURE() << "no sliding mode reported with interval " << interval;
+    } catch (const sim::SolverError& e) {
+      EXPECT_NEAR(e.time(), 0.75, 1e-6) << "interval " << interval << ": " << e.what();
+      EXPECT_TRUE(contains(e.what(), "sliding mode")) << e.what();
+    }
+  }
+}
+
+TEST(SlidingMode, ASecondOrderSwitchReachingItsSurfaceIsReportedWhereItStarts) {
+  // x1'' = -1 while s = x1 + x1' > 0 from (1, 0): s = 1 - t^2/2 - t reaches zero at
+  // t = sqrt(3) - 1 heading down (s' = -1 - t), and below it s' = 1 - t > 0 drives it back up.
+  for (double interval : {0.1, 0.01, 0.001}) {
+    Compiled c(R"mo(model SecondOrder
+  Real x1(start = 1, fixed = true), x2(start = 0, fixed = true);
+equation
+  der(x1) = x2;
+  der(x2) = if x1 + x2 > 0 then -1 else 1;
+end SecondOrder;
+)mo");
+    try {
+      c.simulate(3.0, interval);
+      ADD_FAILURE() << "no sliding mode reported with interval " << interval;
+    } catch (const sim::SolverError& e) {
+      EXPECT_NEAR(e.time(), std::sqrt(3.0) - 1.0, 1e-6) << "interval " << interval;
+      // The root leaves s a hair on the new side, so IDA sees it cross back: found as a sliding
+      // mode at the root, or as chattering (200 state events within picoseconds) right after.
+      EXPECT_TRUE(contains(e.what(), "chattering")) << e.what();
+      EXPECT_TRUE(contains(e.what(), "x1 + x2 > 0")) << e.what();
     }
   }
 }
@@ -174,6 +219,19 @@ TEST(SampleIntervals, TicksAreCountedExactly) {
   EXPECT_EQ(t2.column("n").back(), 11.0);
 }
 
+TEST(SampleIntervals, PicosecondTicksOfANanosecondRunAreCountedExactly) {
+  // The time resolution follows the run's span: 1e-12 s ticks over [0, 1e-8] are 10001.
+  Compiled c(kTicks);
+  sim::SimulationOptions options;
+  options.stop = 1e-8;
+  options.interval = 1e-9;
+  options.overrides = {{"Ts", 1e-12}};
+  TableSink t;
+  sim::simulate(*c.model, options, t);
+  EXPECT_EQ(t.column("n").back(), 10001.0);
+  EXPECT_DOUBLE_EQ(t.times().back(), 1e-8);
+}
+
 TEST(SampleIntervals, IntervalsBelowTheTimeResolutionAreRefused) {
   for (double ts : {1e-300, 1e-12}) {
     Compiled c(kTicks);
@@ -223,7 +281,7 @@ equation
   when sample(0, 0.1) then held = pre(x) + x; end when;
 end PreOk;
 )mo",
-                                                 LoadOptions{})));
+                                                          LoadOptions{})));
 }
 
 TEST(FlattenerChecks, AVariableNamedTimeIsAnError) {
