@@ -188,9 +188,7 @@ void Flattener::executeAssign(const lang::Statement& st, Scope scope, Ex alive) 
   if (st.lhs->kind == ExprKind::Tuple) {
     ClassDef* fn = nullptr;
     if (st.rhs->kind == ExprKind::Call) {
-      std::vector<std::string> parts;
-      for (const auto& p : st.rhs->ref.parts) parts.push_back(p.name);
-      fn = lib_.lookup(scope.lexical, parts);
+      fn = calledFunction(st.rhs->ref, scope);
     }
     if (!fn || fn->restriction != lang::Restriction::Function) {
       throw ModelError(st.rhs->loc,
@@ -275,9 +273,7 @@ void Flattener::execute(const std::vector<lang::StatementPtr>& body, Scope scope
           }
           break;
         }
-        std::vector<std::string> parts;
-        for (const auto& p : st.lhs->ref.parts) parts.push_back(p.name);
-        ClassDef* cls = lib_.lookup(scope.lexical, parts);
+        ClassDef* cls = calledFunction(st.lhs->ref, scope);
         if (!cls || cls->restriction != lang::Restriction::Function) {
           throw ModelError(st.loc, "'" + fn +
                                        "(...)' cannot stand alone as a statement here; only "

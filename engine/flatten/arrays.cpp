@@ -318,7 +318,7 @@ void Flattener::addArrayComponent(Instance& inst, ClassDef* cls,
   node->dims = dims;
   bool builtin = false;
   BaseType type = BaseType::Real;
-  ClassDef* typeClass = resolveClass(clause.typeName, cls, &builtin, &type);
+  ClassDef* typeClass = resolveClass(clause.typeName, cls, &builtin, &type, &inst);
   Instance* raw = node.get();
   inst.byName[decl.name] = raw;
   inst.children.push_back(std::move(node));

@@ -175,12 +175,7 @@ Value Flattener::translateCall(const Expr& e, Scope scope) {
     throw ModelError(e.loc, "reinit() is only allowed as a statement inside a when-equation");
   static const std::set<std::string> unsupported = {"delay", "spatialDistribution", "cardinality"};
   if (unsupported.count(fn)) throw ModelError(e.loc, fn + "() is not supported by pneumo");
-  ClassDef* cls = nullptr;
-  {
-    std::vector<std::string> parts;
-    for (const auto& p : e.ref.parts) parts.push_back(p.name);
-    cls = lib_.lookup(scope.lexical, parts);
-  }
+  ClassDef* cls = calledFunction(e.ref, scope);
   if (cls && cls->restriction == lang::Restriction::Function) {
     std::string builtin = builtinName(*cls);
     if (builtin == "interpolateCsv" || builtin == "interpolateCsv2D")

@@ -334,7 +334,8 @@ std::optional<Value> Flattener::classConstant(const ComponentRef& ref, Scope sco
       }
       return std::nullopt;
     };
-    for (ClassDef* c = scope.lexical; c; c = c->parent) {
+    // The enclosing classes, an inherited class's seen through the class inheriting it.
+    for (ClassDef* c : scopeChain(scope.lexical)) {
       if (std::optional<Value> v = constantOf(c, parts[0], ref.loc)) return v;
       if (std::optional<Value> v = imported(c)) return v;
     }
@@ -342,7 +343,8 @@ std::optional<Value> Flattener::classConstant(const ComponentRef& ref, Scope sco
   }
   for (std::size_t n = parts.size() - 1; n >= 1; --n) {
     std::vector<std::string> prefix(parts.begin(), parts.begin() + static_cast<long>(n));
-    ClassDef* cls = lib_.lookup(ref.global ? nullptr : scope.lexical, prefix);
+    // A package redeclared in the instance (Medium.R) counts (redeclare.cpp).
+    ClassDef* cls = lookupClass(prefix, scope, ref.global);
     if (!cls) continue;
     if (n != parts.size() - 1) {
       throw ModelError(ref.loc, "'" + ref.str() + "': '" + parts[n] + "' is not a class in '" +
@@ -351,7 +353,8 @@ std::optional<Value> Flattener::classConstant(const ComponentRef& ref, Scope sco
     while (cls->isShort) {
       bool builtin = false;
       BaseType t;
-      ClassDef* next = resolveClass(cls->shortBase.typeName, cls->parent, &builtin, &t);
+      Scope ignored;
+      ClassDef* next = shortBaseOf(cls, &builtin, &t, &ignored);
       if (builtin) break;
       cls = next;
     }
@@ -374,9 +377,13 @@ std::optional<Value> Flattener::classConstant(const ComponentRef& ref, Scope sco
   return std::nullopt;
 }
 
-// The value of `constant T name = value` declared in cls (or inherited).
+// The value of `constant T name = value` declared in cls (or inherited, then with the
+// modifiers of the extends clauses; partOf is the class that inherits cls).
 std::optional<Value> Flattener::constantOf(ClassDef* cls, const std::string& name,
-                                           const SourceLoc& loc) {
+                                           const SourceLoc& loc, ClassDef* partOf) {
+  // Names in an inherited declaration are seen through the class that inherits it.
+  ClassDef* where = partOf ? partOfView(partOf, cls) : cls;
+  const std::string owner = Library::fullName(partOf ? partOf : cls);
   for (const lang::ComponentClause& clause : cls->components) {
     for (const lang::ComponentDecl& decl : clause.decls) {
       if (decl.name != name) continue;
@@ -385,12 +392,12 @@ std::optional<Value> Flattener::constantOf(ClassDef* cls, const std::string& nam
                                   "' is not a constant; only constants can be used from a class");
       }
       if (!decl.mod.value) throw ModelError(decl.loc, "constant '" + name + "' has no value");
-      std::string key = Library::fullName(cls) + "." + name;
+      std::string key = owner + "." + name;
       auto it = constantCache_.find(key);
       if (it != constantCache_.end()) return it->second;
       if (!constantGuard_.insert(key).second)
         throw ModelError(decl.loc, "constant '" + key + "' depends on itself");
-      Value v = translate(*decl.mod.value, Scope{nullptr, cls});
+      Value v = translate(*decl.mod.value, Scope{nullptr, where});
       constantGuard_.erase(key);
       if (!model_.graph.symbols(v.ex).empty())
         throw ModelError(decl.loc, "constant '" + key + "' must have a constant value");
@@ -399,11 +406,26 @@ std::optional<Value> Flattener::constantOf(ClassDef* cls, const std::string& nam
     }
   }
   for (const lang::ExtendsClause& ext : cls->extends) {
+    // extends Base(R = 287): the value an inherited constant takes here.
+    for (const lang::ElementModifier& m : ext.mod.args) {
+      if (m.path.size() != 1 || m.path[0] != name || !m.mod || !m.mod->value) continue;
+      std::string key = owner + "." + name;
+      auto it = constantCache_.find(key);
+      if (it != constantCache_.end()) return it->second;
+      if (!constantGuard_.insert(key).second)
+        throw ModelError(m.loc, "constant '" + key + "' depends on itself");
+      Value v = translate(*m.mod->value, Scope{nullptr, where});
+      constantGuard_.erase(key);
+      if (!model_.graph.symbols(v.ex).empty())
+        throw ModelError(m.loc, "constant '" + key + "' must have a constant value");
+      constantCache_[key] = v;
+      return v;
+    }
     bool builtin = false;
     BaseType t;
     ClassDef* base = resolveClass(ext.base, cls->parent ? cls->parent : cls, &builtin, &t);
     if (!builtin) {
-      if (std::optional<Value> v = constantOf(base, name, loc)) return v;
+      if (std::optional<Value> v = constantOf(base, name, loc, partOf ? partOf : cls)) return v;
     }
   }
   return std::nullopt;

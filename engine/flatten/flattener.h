@@ -34,6 +34,7 @@ using sym::Ex;
 using sym::Op;
 
 struct Instance;
+struct Redeclaration;
 
 // Where names in an expression are resolved: the instance whose components
 // are visible, and the class (with its enclosing classes) the text is in.
@@ -56,7 +57,30 @@ struct Mod {
   std::vector<int> pickDims;  // the sizes of those dimensions
   std::map<std::string, Mod> sub;
   std::map<std::string, SourceLoc> subLoc;
+  // redeclare of this element: its new declaration (redeclare.cpp).
+  std::shared_ptr<const Redeclaration> redecl;
 };
+
+// redeclare Type c(...) or redeclare model Law = ... : the new declaration and where its names
+// are looked up.
+struct Redeclaration {
+  const lang::ComponentClause* clause = nullptr;  // a component's new declaration
+  const ClassDef* cls = nullptr;                  // a class's new definition
+  Scope scope;
+  SourceLoc loc;
+  bool final = false;
+};
+
+// What a class name of an instance stands for after a redeclaration, and the redeclaration.
+struct ClassBinding {
+  ClassDef* cls = nullptr;
+  const void* source = nullptr;
+  bool final = false;
+};
+
+// Merging of modifications (instantiate.cpp): the outer wins; a modification as written.
+Mod merge(const Mod& outer, const Mod& inner);
+Mod toMod(const lang::Modification& m, Scope scope);
 
 // One node of the instance tree.
 struct Instance {
@@ -155,12 +179,32 @@ class Flattener {
 
   // --- Instantiation (instantiate.cpp): class lookup, modifiers, the instance tree
   ClassDef* resolveClass(const ComponentRef& typeName, ClassDef* scope, bool* builtin,
-                         BaseType* type);
+                         BaseType* type, Instance* inst = nullptr);
   void elaborateClass(Instance& inst, ClassDef* cls, Mod mod);
   void makeLeaf(Instance& inst, BaseType type, ClassDef* enumClass, const Mod& mod);
   void addElements(Instance& inst, ClassDef* cls, const Mod& mod);
   void addComponent(Instance& inst, ClassDef* cls, const lang::ComponentClause& clause,
                     const lang::ComponentDecl& decl, const Mod& mod);
+
+  // --- Redeclarations (redeclare.cpp): replaceable classes and components, constrainedby, class
+  // lookup that sees an instance's redeclared classes and inherited classes
+  ClassDef* lookupClass(const ComponentRef& ref, Scope scope);
+  ClassDef* lookupClass(const std::vector<std::string>& parts, Scope scope, bool global);
+  std::vector<ClassDef*> scopeChain(ClassDef* lexical);
+  ClassDef* partOfView(ClassDef* derived, ClassDef* base);
+  ClassDef* classExtendsBase(ClassDef* cls);
+  ClassDef* memberClass(ClassDef* cls, const std::string& name);
+  ClassDef* inheritedClass(ClassDef* cls, const std::string& name);
+  ClassDef* shortBaseOf(ClassDef* cls, bool* builtin, BaseType* type, Scope* scope);
+  ClassDef* calledFunction(const ComponentRef& ref, Scope scope);
+  Mod beginClassElements(Instance& inst, ClassDef* cls, const Mod& mod);
+  void registerClassRedeclaration(Instance& inst, ClassDef* cls, const std::string& name,
+                                  const Redeclaration& r);
+  std::pair<const lang::ComponentClause*, const lang::ComponentDecl*> redeclaredElement(
+      Instance& inst, ClassDef* cls, const lang::ComponentClause& clause,
+      const lang::ComponentDecl& decl, const Mod& mod);
+  void checkConstraint(ClassDef* candidate, ClassDef* constraint, const SourceLoc& loc,
+                       const std::string& element);
 
   // --- Variables (variables.cpp): scalar variables, their attributes and bindings
   void createVariables(Instance& inst);
@@ -182,7 +226,8 @@ class Flattener {
   Instance* resolveInstance(const ComponentRef& ref, Scope scope, std::size_t* consumed);
   Value translateRef(const ComponentRef& ref, Scope scope);
   std::optional<Value> classConstant(const ComponentRef& ref, Scope scope);
-  std::optional<Value> constantOf(ClassDef* cls, const std::string& name, const SourceLoc& loc);
+  std::optional<Value> constantOf(ClassDef* cls, const std::string& name, const SourceLoc& loc,
+                                  ClassDef* partOf = nullptr);
 
   // --- Built-in functions (builtins.cpp): calls, der(), pre(), CSV tables
   Value translateCall(const Expr& e, Scope scope);
@@ -337,6 +382,21 @@ class Flattener {
   // Parameters that gave an array dimension (structural once variables exist).
   std::vector<Instance*> dimensionParams_;
   int placeholderCount_ = 0;
+  // Redeclarations (redeclare.cpp): the classes whose elements each instance holds, its
+  // redeclared class elements by name, short classes made by a redeclaration (their base and
+  // the scope of their modifiers), component types fixed by a redeclaration, inherited classes
+  // re-rooted in the class that inherits them.
+  std::map<const Instance*, std::set<const ClassDef*>> elementClasses_;
+  std::map<const Instance*, std::map<std::string, ClassBinding>> classRedecls_;
+  std::map<const ClassDef*, Scope> shortRedecls_;
+  // A re-rooted class: after the class it was re-rooted in, lookup goes on here.
+  std::map<const ClassDef*, ClassDef*> rerootResume_;
+  std::map<std::pair<const ClassDef*, const ClassDef*>, ClassDef*> views_;
+  std::map<const ComponentRef*, ClassDef*> redeclaredTypes_;
+  std::map<std::pair<const ClassDef*, std::string>, ClassDef*> inheritedClasses_;
+  std::vector<std::shared_ptr<ClassDef>> madeClasses_;
+  std::vector<std::shared_ptr<lang::ComponentClause>> madeClauses_;
+  std::vector<std::shared_ptr<lang::ComponentDecl>> madeDecls_;
 };
 
 }  // namespace pneumo::flat::detail

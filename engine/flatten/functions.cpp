@@ -446,9 +446,7 @@ FieldValues Flattener::recordValue(const Expr& e, Scope scope) {
     throw ModelError(e.loc, "'" + key + "' is not a record; a record value is expected here");
   }
   if (e.kind == ExprKind::Call) {
-    std::vector<std::string> parts;
-    for (const auto& p : e.ref.parts) parts.push_back(p.name);
-    ClassDef* cls = lib_.lookup(scope.lexical, parts);
+    ClassDef* cls = calledFunction(e.ref, scope);
     if (cls && (cls->restriction == lang::Restriction::Record ||
                 cls->restriction == lang::Restriction::Function)) {
       std::vector<FieldValues> outs = callFunction(e, scope, cls);
@@ -482,9 +480,7 @@ bool Flattener::addRecordEquation(const lang::Equation& eq, Scope scope,
   if (eq.lhs->kind == ExprKind::Tuple) {
     ClassDef* fn = nullptr;
     if (eq.rhs->kind == ExprKind::Call) {
-      std::vector<std::string> parts;
-      for (const auto& p : eq.rhs->ref.parts) parts.push_back(p.name);
-      fn = lib_.lookup(scope.lexical, parts);
+      fn = calledFunction(eq.rhs->ref, scope);
     }
     if (!fn || fn->restriction != lang::Restriction::Function) {
       throw ModelError(eq.rhs->loc,
@@ -526,9 +522,7 @@ void Flattener::recordBindingToFields(ClassDef* rec, Mod& mod) {
   const Expr& value = *mod.value;
   std::vector<std::pair<std::string, ExprPtr>> fields;
   if (value.kind == ExprKind::Call) {
-    std::vector<std::string> parts;
-    for (const auto& p : value.ref.parts) parts.push_back(p.name);
-    ClassDef* ctor = lib_.lookup(mod.scope.lexical, parts);
+    ClassDef* ctor = lookupClass(value.ref, mod.scope);
     if (ctor && ctor->restriction == lang::Restriction::Record) {
       const FunctionInfo& info = functionInfo(ctor, value.loc);
       if (value.args.size() > info.inputs.size()) {
@@ -553,6 +547,23 @@ void Flattener::recordBindingToFields(ClassDef* rec, Mod& mod) {
     recordFields(rec, "", leaves);
     std::set<std::string> top;
     for (const auto& [field, t] : leaves) top.insert(field.substr(0, field.find('.')));
+    // A final field keeps its declaration (computed from the others), as in the other record.
+    std::function<void(ClassDef*, int)> dropFinal = [&](ClassDef* c, int depth) {
+      if (depth > 50) return;
+      for (const lang::ExtendsClause& ext : c->extends) {
+        bool builtin = false;
+        BaseType t;
+        ClassDef* base = resolveClass(ext.base, c, &builtin, &t);
+        if (!builtin) dropFinal(base, depth + 1);
+      }
+      for (const lang::ComponentClause& clause : c->components) {
+        if (!clause.isFinal) continue;
+        for (const lang::ComponentDecl& decl : clause.decls) {
+          if (decl.mod.value) top.erase(decl.name);
+        }
+      }
+    };
+    dropFinal(rec, 0);
     for (const std::string& f : top) {
       auto e = std::make_shared<Expr>(value);
       e->ref.parts.push_back({f, {}});

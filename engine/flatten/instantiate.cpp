@@ -4,8 +4,6 @@
 
 namespace pneumo::flat::detail {
 
-namespace {
-
 // outer wins over inner, recursively.
 Mod merge(const Mod& outer, const Mod& inner) {
   Mod result = inner;
@@ -13,6 +11,11 @@ Mod merge(const Mod& outer, const Mod& inner) {
     throw ModelError(outer.loc, "cannot modify a 'final' element",
                      {{inner.loc, "declared final here"}});
   }
+  if (inner.final && inner.redecl && outer.redecl) {
+    throw ModelError(outer.loc, "cannot redeclare an element that was redeclared 'final'",
+                     {{inner.loc, "redeclared final here"}});
+  }
+  if (outer.redecl) result.redecl = outer.redecl;
   if (outer.value) {
     result.value = outer.value;
     result.scope = outer.scope;
@@ -40,15 +43,20 @@ Mod toMod(const lang::Modification& m, Scope scope) {
   mod.scope = scope;
   mod.loc = m.value ? m.value->loc : m.loc;
   for (const lang::ElementModifier& arg : m.args) {
-    if (arg.redeclare || arg.replaceable) {
-      std::string user = scope.inst ? scope.inst->path : "";
-      throw ModelError(arg.loc, std::string("'") + (arg.redeclare ? "redeclare" : "replaceable") +
-                                    "' in a modification (of '" + arg.path[0] +
-                                    "') is not supported yet" +
-                                    (user.empty() ? "" : "; '" + user + "' needs it"));
+    // redeclare Type c(mods) or redeclare model Law = ...: the new declaration (redeclare.cpp).
+    const bool redeclares = arg.redeclare || arg.replaceable;
+    Mod leaf = redeclares && arg.redeclaredComponent
+                   ? toMod(arg.redeclaredComponent->decls[0].mod, scope)
+                   : toMod(*arg.mod, scope);
+    if (redeclares) {
+      auto r = std::make_shared<Redeclaration>();
+      r->clause = arg.redeclaredComponent.get();
+      r->cls = arg.redeclaredClass.get();
+      r->scope = scope;
+      r->loc = arg.loc;
+      r->final = arg.final;
+      leaf.redecl = r;
     }
-    // a.b.c = v becomes nested single-element modifiers.
-    Mod leaf = toMod(*arg.mod, scope);
     leaf.final = arg.final;
     leaf.each = arg.each;
     if (!leaf.value && leaf.sub.empty()) leaf.loc = arg.loc;
@@ -63,7 +71,7 @@ Mod toMod(const lang::Modification& m, Scope scope) {
     }
     auto it = mod.sub.find(arg.path[0]);
     if (it != mod.sub.end()) {
-      if (leaf.value && it->second.value) {
+      if ((leaf.value && it->second.value) || (leaf.redecl && it->second.redecl)) {
         throw ModelError(arg.loc,
                          "'" + arg.path[0] + "' is modified twice in the same modification",
                          {{mod.subLoc[arg.path[0]], "first modified here"}});
@@ -77,6 +85,8 @@ Mod toMod(const lang::Modification& m, Scope scope) {
   return mod;
 }
 
+namespace {
+
 const std::set<std::string> kRealAttributes = {"start",       "fixed",    "min",         "max",
                                                "nominal",     "unit",     "displayUnit", "quantity",
                                                "stateSelect", "unbounded"};
@@ -85,8 +95,11 @@ const std::set<std::string> kRealAttributes = {"start",       "fixed",    "min",
 
 // Resolve a type name seen from a class, or report it as unknown.
 ClassDef* Flattener::resolveClass(const ComponentRef& typeName, ClassDef* scope, bool* builtin,
-                                  BaseType* type) {
+                                  BaseType* type, Instance* inst) {
   *builtin = false;
+  // The type of a component replaced by a redeclaration, looked up where it was written.
+  if (auto fixed = redeclaredTypes_.find(&typeName); fixed != redeclaredTypes_.end())
+    return fixed->second;
   std::vector<std::string> parts;
   for (const auto& p : typeName.parts) parts.push_back(p.name);
   if (parts.size() == 1) {
@@ -101,7 +114,14 @@ ClassDef* Flattener::resolveClass(const ComponentRef& typeName, ClassDef* scope,
       return nullptr;
     }
   }
-  ClassDef* cls = lib_.lookup(typeName.global ? nullptr : scope, parts);
+  // Seen from an instance, its redeclared classes and the classes it inherits count
+  // (redeclare.cpp).
+  bool rerooted = false;
+  if (!inst && !rerootResume_.empty()) {
+    for (ClassDef* s : scopeChain(scope)) rerooted = rerooted || rerootResume_.count(s);
+  }
+  ClassDef* cls = inst || rerooted ? lookupClass(typeName, Scope{inst, scope})
+                                   : lib_.lookup(typeName.global ? nullptr : scope, parts);
   if (!cls) {
     std::string hint =
         parts.size() == 1
@@ -131,10 +151,12 @@ void Flattener::elaborateClass(Instance& inst, ClassDef* cls, Mod mod) {
       inst.variability = base.variability;
     }
     if (base.connector != ConnectorKind::None) inst.connector = base.connector;
-    mod = merge(mod, toMod(base.decls[0].mod, Scope{nullptr, cls->parent}));
     bool builtin = false;
     BaseType type = BaseType::Real;
-    ClassDef* next = resolveClass(base.typeName, cls->parent, &builtin, &type);
+    // A short class made by a redeclaration has its base and modifiers where it was written.
+    Scope modScope{nullptr, cls->parent};
+    ClassDef* next = shortBaseOf(cls, &builtin, &type, &modScope);
+    mod = merge(mod, toMod(base.decls[0].mod, modScope));
     if (builtin) {
       makeLeaf(inst, type, nullptr, mod);
       return;
@@ -178,7 +200,7 @@ void Flattener::elaborateClass(Instance& inst, ClassDef* cls, Mod mod) {
   addElements(inst, cls, mod);
   // Every modifier must name an element.
   for (const auto& [name, m] : mod.sub) {
-    if (!inst.find(name)) {
+    if (!inst.find(name) && !(m.redecl && m.redecl->cls)) {
       throw ModelError(mod.subLoc.at(name),
                        "'" + (inst.path.empty() ? model_.name : inst.path) + "' (" +
                            Library::fullName(cls) + ") has no element '" + name +
@@ -219,10 +241,12 @@ void Flattener::makeLeaf(Instance& inst, BaseType type, ClassDef* enumClass, con
   }
 }
 
-void Flattener::addElements(Instance& inst, ClassDef* cls, const Mod& mod) {
+void Flattener::addElements(Instance& inst, ClassDef* cls, const Mod& outerMod) {
   if (++inheritDepth_ > 100)
     throw ModelError(cls->loc, "'extends' forms a cycle through '" + cls->name + "'");
   Library::requireSupported(*cls, inst.path.empty() ? model_.name : inst.path);
+  // Redeclared classes, redeclarations in the class body, class extends (redeclare.cpp).
+  const Mod mod = beginClassElements(inst, cls, outerMod);
   for (const lang::ExtendsClause& ext : cls->extends) {
     bool builtin = false;
     BaseType type = BaseType::Real;
@@ -244,6 +268,7 @@ void Flattener::addElements(Instance& inst, ClassDef* cls, const Mod& mod) {
     addElements(inst, base, merge(mod, toMod(ext.mod, Scope{&inst, cls})));
   }
   for (const lang::ComponentClause& clause : cls->components) {
+    if (clause.isRedeclare) continue;  // replaces an inherited element (beginClassElements)
     for (const lang::ComponentDecl& decl : clause.decls) addComponent(inst, cls, clause, decl, mod);
   }
   for (const EquationPtr& eq : cls->equations) inst.equations.push_back({eq, cls});
@@ -261,8 +286,13 @@ void Flattener::addElements(Instance& inst, ClassDef* cls, const Mod& mod) {
   --inheritDepth_;
 }
 
-void Flattener::addComponent(Instance& inst, ClassDef* cls, const lang::ComponentClause& clause,
-                             const lang::ComponentDecl& decl, const Mod& mod) {
+void Flattener::addComponent(Instance& inst, ClassDef* cls,
+                             const lang::ComponentClause& declaredClause,
+                             const lang::ComponentDecl& declaredDecl, const Mod& mod) {
+  // A redeclaration of the component gives its new declaration (redeclare.cpp).
+  const auto [newClause, newDecl] = redeclaredElement(inst, cls, declaredClause, declaredDecl, mod);
+  const lang::ComponentClause& clause = *newClause;
+  const lang::ComponentDecl& decl = *newDecl;
   if (Instance* existing = inst.find(decl.name)) {
     throw ModelError(decl.loc,
                      "'" + decl.name + "' is declared twice in '" +
@@ -281,10 +311,6 @@ void Flattener::addComponent(Instance& inst, ClassDef* cls, const lang::Componen
                                      path +
                                      "' is one: pass the value through a parameter or "
                                      "a connector");
-  }
-  if (clause.isRedeclare) {
-    throw ModelError(clause.loc, "'redeclare' of a component is not supported yet; '" + path +
-                                     "' is redeclared");
   }
   auto child = std::make_unique<Instance>();
   child->name = decl.name;
@@ -307,7 +333,8 @@ void Flattener::addComponent(Instance& inst, ClassDef* cls, const lang::Componen
   Mod effective = own;
   auto it = mod.sub.find(decl.name);
   if (it != mod.sub.end()) effective = merge(it->second, own);
-  if (clause.isFinal && it != mod.sub.end() && (it->second.value || !it->second.sub.empty())) {
+  if (clause.isFinal && it != mod.sub.end() &&
+      (it->second.value || !it->second.sub.empty() || it->second.redecl)) {
     throw ModelError(mod.subLoc.at(decl.name),
                      "'" + decl.name + "' is declared final and cannot be modified",
                      {{decl.loc, "declared here"}});
@@ -320,7 +347,7 @@ void Flattener::addComponent(Instance& inst, ClassDef* cls, const lang::Componen
   }
   bool builtin = false;
   BaseType type = BaseType::Real;
-  ClassDef* typeClass = resolveClass(clause.typeName, cls, &builtin, &type);
+  ClassDef* typeClass = resolveClass(clause.typeName, cls, &builtin, &type, &inst);
   Instance* raw = child.get();
   inst.byName[decl.name] = raw;
   inst.children.push_back(std::move(child));

@@ -77,7 +77,6 @@ ClassPtr Parser::classDefinition() {
   // class extends Name(mods) ... end Name; extends the inherited class of that name.
   if (acceptKeyword("extends")) {
     cls->isClassExtends = true;
-    cls->deferred.push_back({"'" + word + " extends'", "", kwLoc});
   }
   cls->loc = peek().loc;
   cls->name = ident("after '" + word + "'");
@@ -289,15 +288,7 @@ void Parser::element(ClassDef& cls, bool isProtected) {
       Modification ignored;
       constrainingClause(nested->constrainedBy, ignored);
     }
-    std::string kind = restrictionName(nested->restriction);
-    // These change the enclosing class's meaning: it cannot be used without them.
-    if (nested->isRedeclare) {
-      cls.deferred.push_back(
-          {"'redeclare " + kind + (nested->isClassExtends ? " extends " : " ") + nested->name + "'",
-           "", clause.loc});
-    } else if (nested->isClassExtends) {
-      cls.deferred.push_back({"'" + kind + " extends " + nested->name + "'", "", clause.loc});
-    }
+    // Inner and outer classes change the enclosing class's meaning: it cannot be used without them.
     if (nested->isInner || nested->isOuter) {
       cls.deferred.push_back({std::string("'") + (nested->isInner ? "inner" : "outer") +
                                   "' class '" + nested->name + "'",
@@ -457,6 +448,8 @@ ElementModifier Parser::elementModifier() {
     Modification constrainedByMod;
     if (startsClassDefinition()) {
       em.redeclaredClass = classDefinition();
+      em.redeclaredClass->isRedeclare = em.redeclare;
+      em.redeclaredClass->isReplaceable = em.replaceable;
       em.path.push_back(em.redeclaredClass->name);
       if (em.replaceable && isKeyword("constrainedby")) {
         constrainingClause(constrainedBy, constrainedByMod);

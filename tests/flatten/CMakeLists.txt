@@ -20,3 +20,9 @@ target_link_libraries(test_builtin_integer PRIVATE pneumo_pipeline GTest::gtest_
 target_compile_definitions(test_builtin_integer PRIVATE PNEUMO_EXE="$<TARGET_FILE:pneumo>")
 add_dependencies(test_builtin_integer pneumo)
 gtest_discover_tests(test_builtin_integer)
+# Replaceable classes and components, redeclare, constrainedby (tests/flatten/test_redeclare.cpp).
+add_executable(test_redeclare test_redeclare.cpp)
+target_link_libraries(test_redeclare PRIVATE pneumo_pipeline GTest::gtest_main)
+target_compile_definitions(test_redeclare PRIVATE PNEUMO_EXE="$<TARGET_FILE:pneumo>")
+add_dependencies(test_redeclare pneumo)
+gtest_discover_tests(test_redeclare)

@@ -247,11 +247,13 @@ end Mixed;
 
 TEST_F(LibraryDir, UnusedUnsupportedConstructsAreNoError) {
   write("Mixed.mo", kMixed);
-  std::string model =
-      write("M.mo", "model M\n  Mixed.Plain p(v = 2);\n  Mixed.Holder h;\nend M;\n");
+  std::string model = write("M.mo",
+                            "model M\n  Mixed.Plain p(v = 2);\n  Mixed.Holder h;\n"
+                            "  Mixed.Holder g(redeclare Mixed.Plain part(v = 3));\nend M;\n");
   flat::Model m = flattenPath(model);
   EXPECT_EQ(binding(m, "p.v"), 2.0);
   EXPECT_EQ(binding(m, "h.part.v"), 1.0);  // a replaceable component keeps its default
+  EXPECT_EQ(binding(m, "g.part.v"), 3.0);  // and is redeclared (tests/flatten/test_redeclare.cpp)
 }
 
 TEST_F(LibraryDir, UsedUnsupportedConstructsNameTheConstructAndTheInstance) {
@@ -270,8 +272,6 @@ TEST_F(LibraryDir, UsedUnsupportedConstructsNameTheConstructAndTheInstance) {
       {"  Mixed.WithInner wi;\n",
        "Mixed.mo:23:5: error: 'inner' components (dynamic scoping) are not supported yet; "
        "'wi.world' is one"},
-      {"  Mixed.Holder h(redeclare Mixed.Plain part);\n",
-       "M.mo:2:18: error: 'redeclare' in a modification (of 'part') is not supported yet"},
   };
   for (const Case& c : cases) {
     std::string model = write("M.mo", std::string("model M\n") + c.use + "end M;\n");

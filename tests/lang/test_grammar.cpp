@@ -223,9 +223,8 @@ end M;
   const ClassDef& base = nested(m, "Base");
   EXPECT_TRUE(base.isClassExtends);
   EXPECT_TRUE(base.isRedeclare);
-  // The redeclared class changes M: M records it as deferred.
-  ASSERT_EQ(m.deferred.size(), 1u);
-  EXPECT_EQ(m.deferred[0].what, "'redeclare model extends Base'");
+  // Redeclarations and class extensions are supported: nothing of M is deferred.
+  EXPECT_TRUE(m.deferred.empty());
 }
 
 TEST(Grammar, PrefixMisuseIsASyntaxError) {
