@@ -65,7 +65,7 @@ struct Mod {
 // are looked up.
 struct Redeclaration {
   const lang::ComponentClause* clause = nullptr;  // a component's new declaration
-  const ClassDef* cls = nullptr;                  // a class's new definition
+  ClassDef* cls = nullptr;                        // a class's new definition
   Scope scope;
   SourceLoc loc;
   bool final = false;

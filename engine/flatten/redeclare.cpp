@@ -274,7 +274,7 @@ void Flattener::registerClassRedeclaration(Instance& inst, ClassDef* cls, const 
                          lang::restrictionName(original->restriction) + " " + name + " = ...'",
                      {{original->loc, "declared here"}});
   }
-  ClassDef* binding = const_cast<ClassDef*>(r.cls);
+  ClassDef* binding = r.cls;
   if (r.cls->isShort) {
     // Its base and modifiers are read where the redeclaration is written.
     auto copy = std::make_shared<ClassDef>(*r.cls);

@@ -72,6 +72,27 @@ const char* kLaws = R"mo(package Laws
     extends Decay;
     redeclare model Law = Quadratic(k = 4);
   end Local;
+  function lin
+    input Real u;
+    output Real y;
+  algorithm
+    y := u;
+  end lin;
+  function sq
+    input Real u;
+    output Real y;
+  algorithm
+    y := u*u;
+  end sq;
+  model FnDecay "a replaceable function: der(x) = -f(x)"
+    replaceable function f = lin;
+    Real x(start = 1, fixed = true);
+  equation
+    der(x) = -f(x);
+  end FnDecay;
+  model SqDecay
+    extends FnDecay(redeclare function f = sq);
+  end SqDecay;
   model Tripled = Decay(redeclare model Law = Linear(k = 3)) "a short class with modifiers";
   model UsesTripled
     Tripled t;
@@ -93,6 +114,11 @@ const char* kGas = R"mo(package Gas
     algorithm
       d := p/(R*T);
     end density;
+    model BaseProperties
+      parameter Real p = 2e5;
+      parameter Real T = 400;
+      Real d = p/(R*T);
+    end BaseProperties;
   end PartialMedium;
   package Air
     extends PartialMedium(R = 287, cp = 1005);
@@ -106,6 +132,7 @@ const char* kGas = R"mo(package Gas
     parameter Real T = 300;
     Real d = Medium.density(p, T);
     Real kappa = Medium.cp/Medium.cv;
+    Medium.BaseProperties state;
   end Volume;
   model Rig
     replaceable package Medium = Air constrainedby PartialMedium;
@@ -258,6 +285,9 @@ TEST_F(Redeclare, ReplaceablePackageAsAMedium) {
   EXPECT_NEAR(rig.at("v.kappa"), kAir, 1e-12);
   EXPECT_NEAR(rig.at("n.d"), dN2, 1e-12);
   EXPECT_NEAR(rig.at("n.kappa"), kN2, 1e-12);
+  // Medium.BaseProperties, a model of the medium, uses the medium's R.
+  EXPECT_NEAR(rig.at("v.state.d"), 2e5 / (287.0 * 400.0), 1e-12);
+  EXPECT_NEAR(rig.at("n.state.d"), 2e5 / (296.8 * 400.0), 1e-12);
   // extends Rig(redeclare package Medium = Nitrogen) reaches v through Medium = Medium.
   auto n2 = finalRow("Gas.mo", "Gas.N2Rig", 1);
   EXPECT_NEAR(n2.at("v.d"), dN2, 1e-12);
@@ -288,6 +318,13 @@ TEST_F(Redeclare, RedeclareModelExtendsAddsToTheReplacedClass) {
   EXPECT_NEAR(d.at("law.y2"), 2.0 * std::exp(-1.0), 1e-5);
 }
 
+TEST_F(Redeclare, ReplaceableFunction) {
+  // extends FnDecay(redeclare function f = sq): der(x) = -x^2, x(1) = 1/2; the default
+  // f = lin gives exp(-1).
+  EXPECT_NEAR(finalRow("Laws.mo", "Laws.SqDecay", 1).at("x"), 0.5, 1e-5);
+  EXPECT_NEAR(finalRow("Laws.mo", "Laws.FnDecay", 1).at("x"), std::exp(-1.0), 1e-5);
+}
+
 TEST_F(Redeclare, ShortClassWithModifiers) {
   // model Tripled = Decay(redeclare model Law = Linear(k = 3)): x = exp(-3 t); with law(k = 5)
   // from outside, exp(-5 t); as the model itself, exp(-3 t).
@@ -296,6 +333,22 @@ TEST_F(Redeclare, ShortClassWithModifiers) {
   EXPECT_NEAR(u.at("u.x"), std::exp(-2.5), 1e-5);
   auto t = finalRow("Laws.mo", "Laws.Tripled", 0.5);
   EXPECT_NEAR(t.at("x"), std::exp(-1.5), 1e-5);
+}
+
+// The MSL binds machine records to other records (frictionParameters = data.frictionParameters)
+// whose final fields are computed from the others: the binding leaves them to their declaration.
+TEST_F(Redeclare, RecordBindingLeavesFinalFieldsToTheirDeclaration) {
+  write("Rec.mo", R"mo(model Rec
+  record R
+    parameter Real a = 1;
+    final parameter Real b = 2*a;
+  end R;
+  parameter R r1(a = 3);
+  parameter R r2 = r1;
+  Real y = r2.b;
+end Rec;
+)mo");
+  EXPECT_NEAR(finalRow("Rec.mo", "Rec", 1).at("y"), 6.0, 1e-12);
 }
 
 TEST_F(Redeclare, FinalRedeclarationCannotBeRedeclaredAgain) {
