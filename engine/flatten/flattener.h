@@ -71,10 +71,11 @@ struct Redeclaration {
   bool final = false;
 };
 
-// What a class name of an instance stands for after a redeclaration, and the redeclaration.
+// What a class name of an instance stands for after a redeclaration, and the redeclaration
+// (its class definition as written).
 struct ClassBinding {
   ClassDef* cls = nullptr;
-  const void* source = nullptr;
+  const ClassDef* source = nullptr;
   bool final = false;
 };
 

@@ -249,7 +249,7 @@ void Flattener::registerClassRedeclaration(Instance& inst, ClassDef* cls, const 
                                            const Redeclaration& r) {
   auto& table = classRedecls_[&inst];
   if (auto it = table.find(name); it != table.end()) {
-    if (it->second.source == &r) return;
+    if (it->second.source == r.cls) return;  // the same redeclaration, seen from a base
     // An outer redeclaration was registered first; it may not replace a final one.
     if (r.final) {
       throw ModelError(r.loc,
@@ -262,9 +262,11 @@ void Flattener::registerClassRedeclaration(Instance& inst, ClassDef* cls, const 
   const bool inBody = r.cls->parent == cls && r.scope.inst == &inst;
   ClassDef* original = inBody ? inheritedClass(cls, name) : memberClass(cls, name);
   if (!original) {
+    const std::string holder = Library::fullName(cls);
     throw ModelError(r.loc, "'redeclare " + std::string(lang::restrictionName(r.cls->restriction)) +
-                                " " + name + "': '" + user + "' (" + Library::fullName(cls) +
-                                ") has no class '" + name + "' to redeclare");
+                                " " + name + "': '" + user + "'" +
+                                (user == holder ? "" : " (" + holder + ")") + " has no class '" +
+                                name + "' to redeclare");
   }
   if (!original->isReplaceable) {
     throw ModelError(r.loc,
@@ -293,7 +295,7 @@ void Flattener::registerClassRedeclaration(Instance& inst, ClassDef* cls, const 
     madeClasses_.push_back(copy);
     binding = copy.get();
   }
-  table[name] = ClassBinding{binding, &r, r.final};
+  table[name] = ClassBinding{binding, r.cls, r.final};
   if (binding->isClassExtends) return;  // it extends the class it replaces
   // constrainedby: the new class must have the constraining class's elements.
   auto longClass = [&](ClassDef* c) -> ClassDef* {

@@ -126,6 +126,12 @@ const char* kGas = R"mo(package Gas
   package Nitrogen
     extends PartialMedium(R = 296.8, cp = 1039);
   end Nitrogen;
+  package Helium "a medium that extends its BaseProperties"
+    extends PartialMedium(R = 2077, cp = 5193);
+    redeclare model extends BaseProperties
+      Real d2 = 2*d;
+    end BaseProperties;
+  end Helium;
   model Volume
     replaceable package Medium = PartialMedium;
     parameter Real p = 1e5;
@@ -138,6 +144,7 @@ const char* kGas = R"mo(package Gas
     replaceable package Medium = Air constrainedby PartialMedium;
     Volume v(redeclare package Medium = Medium);
     Volume n(redeclare package Medium = Nitrogen);
+    Volume h(redeclare package Medium = Helium);
   end Rig;
   model N2Rig
     extends Rig(redeclare package Medium = Nitrogen);
@@ -288,6 +295,9 @@ TEST_F(Redeclare, ReplaceablePackageAsAMedium) {
   // Medium.BaseProperties, a model of the medium, uses the medium's R.
   EXPECT_NEAR(rig.at("v.state.d"), 2e5 / (287.0 * 400.0), 1e-12);
   EXPECT_NEAR(rig.at("n.state.d"), 2e5 / (296.8 * 400.0), 1e-12);
+  // Helium's redeclare model extends BaseProperties: the inherited d and the added d2 = 2 d.
+  EXPECT_NEAR(rig.at("h.state.d"), 2e5 / (2077.0 * 400.0), 1e-12);
+  EXPECT_NEAR(rig.at("h.state.d2"), 4e5 / (2077.0 * 400.0), 1e-12);
   // extends Rig(redeclare package Medium = Nitrogen) reaches v through Medium = Medium.
   auto n2 = finalRow("Gas.mo", "Gas.N2Rig", 1);
   EXPECT_NEAR(n2.at("v.d"), dN2, 1e-12);
