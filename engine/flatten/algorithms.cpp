@@ -4,7 +4,9 @@
 // while their condition is known, break and return end the paths they are on. An algorithm
 // section of a model becomes one equation per assigned variable (its final expression).
 #include <cmath>
+#include <functional>
 
+#include "engine/flatten/arrays.h"
 #include "engine/flatten/function_frame.h"
 
 namespace pneumo::flat::detail {
@@ -50,12 +52,28 @@ bool isOne(sym::Graph& g, Ex e) {
 std::optional<Value> Flattener::frameValue(const ComponentRef& ref, Scope scope) {
   FunctionFrame& f = *frame_;
   if (ref.global) return std::nullopt;
-  for (const auto& p : ref.parts) {
-    if (!p.subscripts.empty()) return std::nullopt;
+  if (f.function) {
+    if (scope.inst || !f.function->classes.count(scope.lexical)) return std::nullopt;
+    if (const FunctionVar* av = frameArrayVar(ref, scope)) {
+      ArrayValue a = frameArray(ref, *av, scope);
+      if (!a.scalar()) {
+        throw ModelError(ref.loc, "'" + ref.str() + "' is an array of " + sizeText(a.dims) +
+                                      " where a scalar is expected; choose an element, e.g. " +
+                                      av->name + "[1]");
+      }
+      return a.elems[0];
+    }
+    bool subscripted = false;
+    for (const auto& p : ref.parts) subscripted = subscripted || !p.subscripts.empty();
+    if (subscripted) {
+      if (f.function->find(ref.parts[0].name))
+        throw ModelError(ref.loc, "'" + ref.parts[0].name + "' of '" + f.function->name +
+                                      "' is not an array; it takes no subscripts");
+      return std::nullopt;
+    }
   }
   const std::string key = joinedName(ref);
   if (f.function) {
-    if (scope.inst || !f.function->classes.count(scope.lexical)) return std::nullopt;
     if (auto it = f.env.find(key); it != f.env.end()) return it->second;
     const FunctionVar* v = f.function->find(ref.parts[0].name);
     if (!v) return std::nullopt;
@@ -74,20 +92,15 @@ std::optional<Value> Flattener::frameValue(const ComponentRef& ref, Scope scope)
     throw ModelError(ref.loc,
                      "'" + key + "' of '" + f.function->name + "' is used before it is assigned");
   }
-  if (ref.parts.size() == 1) {
+  if (ref.parts.size() == 1 && ref.parts[0].subscripts.empty()) {
     if (auto it = f.env.find("for " + key); it != f.env.end()) return it->second;
   }
   if (!scope.inst) return std::nullopt;
   std::size_t consumed = 0;
   Instance* leaf = resolveInstance(ref, scope, &consumed);
   if (!leaf || !leaf->isBuiltin || consumed != ref.parts.size()) return std::nullopt;
-  if (auto it = f.env.find(leaf->path); it != f.env.end()) return it->second;
-  if (f.targets.count(leaf->path)) {
-    throw ModelError(ref.loc, "the algorithm reads '" + key +
-                                  "' before it assigns it; assign it first (pneumo does not "
-                                  "start algorithm variables from their start values yet)");
-  }
-  return std::nullopt;
+  if (!f.env.count(leaf->path) && !f.targets.count(leaf->path)) return std::nullopt;
+  return algorithmLeafValue(*leaf, ref.loc);
 }
 
 // True when an assignment's target is a whole record (or a record inside one).
@@ -109,8 +122,9 @@ bool Flattener::isRecordTarget(const ComponentRef& ref, Scope scope) {
   return inst && !inst->isBuiltin;
 }
 
-void Flattener::assignLocal(const ComponentRef& target, const FieldValues& value, Scope scope,
+void Flattener::assignLocal(const ComponentRef& target, const LocalValue& assigned, Scope scope,
                             Ex alive, const SourceLoc& loc) {
+  const FieldValues& value = assigned.fields;
   sym::Graph& g = model_.graph;
   FunctionFrame& f = *frame_;
   auto store = [&](const std::string& key, BaseType type, const std::string& enumName,
@@ -136,6 +150,29 @@ void Flattener::assignLocal(const ComponentRef& target, const FieldValues& value
       throw ModelError(loc, "input '" + v->name + "' of '" + f.function->name +
                                 "' cannot be assigned; copy it into a protected variable");
     }
+    if (!v->dims.empty()) {
+      // An array, one of its elements or a slice: element by element.
+      std::vector<int> kept;
+      std::vector<std::string> keys = frameSelection(target, *v, scope, &kept);
+      if (assigned.isArray ? assigned.array.dims != kept : !kept.empty()) {
+        throw ModelError(
+            loc, "dimension mismatch: '" + target.str() + "' is " + sizeText(kept) +
+                     ", the assigned value is " +
+                     (assigned.isArray ? sizeText(assigned.array.dims) : std::string("a scalar")));
+      }
+      if (!assigned.isArray && !value.count(""))
+        throw ModelError(loc, "'" + keys[0] + "' is not a record");
+      for (std::size_t k = 0; k < keys.size(); ++k) {
+        store(keys[k], v->type, v->enumName,
+              assigned.isArray ? assigned.array.elems[k] : value.at(""), keys[k]);
+      }
+      return;
+    }
+    if (assigned.isArray) {
+      throw ModelError(loc, "dimension mismatch: '" + key +
+                                "' is a scalar, the assigned value is " +
+                                sizeText(assigned.array.dims));
+    }
     for (const auto& [field, x] : value) {
       std::string full = field.empty() ? key : key + "." + field;
       if (!v->record) {
@@ -157,18 +194,37 @@ void Flattener::assignLocal(const ComponentRef& target, const FieldValues& value
     }
     return;
   }
-  std::size_t consumed = 0;
-  Instance* inst = resolveInstance(target, scope, &consumed);
-  if (!inst || consumed != target.parts.size())
+  InstanceArray selected = resolveArrayRef(target, scope);
+  if (selected.elems.empty() && selected.dims.empty())
     throw ModelError(loc, "the algorithm assigns '" + key + "', which is not a variable here");
-  std::vector<std::pair<std::string, Instance*>> leaves;
-  if (inst->isBuiltin)
-    leaves.push_back({"", inst});
-  else
-    instanceFields(*inst, "", leaves);
-  for (const auto& [field, leaf] : leaves) {
-    auto it = value.find(field);
-    if (it == value.end()) throw ModelError(loc, "the assigned value has no field '" + field + "'");
+  if (assigned.isArray ? assigned.array.dims != selected.dims : !selected.dims.empty()) {
+    throw ModelError(
+        loc, "dimension mismatch: '" + key + "' is " + sizeText(selected.dims) +
+                 ", the assigned value is " +
+                 (assigned.isArray ? sizeText(assigned.array.dims) : std::string("a scalar")));
+  }
+  std::vector<std::pair<Instance*, Value>> leaves;
+  if (assigned.isArray) {
+    for (std::size_t k = 0; k < selected.elems.size(); ++k) {
+      if (!selected.elems[k]->isBuiltin)
+        throw ModelError(loc, "'" + selected.elems[k]->path + "' is not a variable");
+      leaves.push_back({selected.elems[k], assigned.array.elems[k]});
+    }
+  } else {
+    Instance* inst = selected.elems[0];
+    std::vector<std::pair<std::string, Instance*>> fields;
+    if (inst->isBuiltin)
+      fields.push_back({"", inst});
+    else
+      instanceFields(*inst, "", fields);
+    for (const auto& [field, leaf] : fields) {
+      auto it = value.find(field);
+      if (it == value.end())
+        throw ModelError(loc, "the assigned value has no field '" + field + "'");
+      leaves.push_back({leaf, it->second});
+    }
+  }
+  for (const auto& [leaf, x] : leaves) {
     const Variable& var = model_.variables[leaf->var];
     if (var.variability == lang::Variability::Parameter ||
         var.variability == lang::Variability::Constant) {
@@ -180,7 +236,7 @@ void Flattener::assignLocal(const ComponentRef& target, const FieldValues& value
       f.order.push_back(leaf->path);
       f.leafOf[leaf->path] = leaf;
     }
-    store(leaf->path, var.type, var.enumName, it->second, leaf->path);
+    store(leaf->path, var.type, var.enumName, x, leaf->path);
   }
 }
 
@@ -197,7 +253,7 @@ void Flattener::executeAssign(const lang::Statement& st, Scope scope, Ex alive) 
                        "an output list (a, b) := needs a call of a user function on "
                        "the right side");
     }
-    std::vector<FieldValues> outs = callFunction(*st.rhs, scope, fn);
+    std::vector<LocalValue> outs = callFunction(*st.rhs, scope, fn);
     if (st.lhs->args.size() > outs.size()) {
       throw ModelError(st.lhs->loc, "'" + Library::fullName(fn) + "' has " +
                                         std::to_string(outs.size()) + " outputs, the list names " +
@@ -211,14 +267,28 @@ void Flattener::executeAssign(const lang::Statement& st, Scope scope, Ex alive) 
     }
     return;
   }
-  FieldValues value = isRecordTarget(st.lhs->ref, scope)
-                          ? recordValue(*st.rhs, scope)
-                          : FieldValues{{"", translate(*st.rhs, scope)}};
+  if (st.lhs->kind != ExprKind::Ref)
+    throw ModelError(st.lhs->loc, "the left side of ':=' must be a variable");
+  LocalValue value;
+  if (mayBeArray(*st.lhs, scope) || mayBeArray(*st.rhs, scope)) {
+    ArrayValue a = translateArray(*st.rhs, scope);
+    if (a.scalar()) {
+      value.fields[""] = a.elems[0];
+    } else {
+      value.isArray = true;
+      value.array = std::move(a);
+    }
+  } else if (isRecordTarget(st.lhs->ref, scope)) {
+    value.fields = recordValue(*st.rhs, scope);
+  } else {
+    value.fields[""] = translate(*st.rhs, scope);
+  }
   assignLocal(st.lhs->ref, value, scope, alive, st.loc);
 }
 
-// The values a for-loop runs over: a:b, a:s:b or {v1, v2, ...}, known before simulation.
-std::vector<double> Flattener::loopValues(const Expr& range, Scope scope) {
+// The values a for-loop runs over: a:b, a:s:b, {v1, v2, ...} or an array, known before
+// simulation when they are a range.
+std::vector<Value> Flattener::loopValues(const Expr& range, Scope scope) {
   sym::Graph& g = model_.graph;
   auto number = [&](const Expr& x) {
     Value v = translate(x, scope);
@@ -228,26 +298,29 @@ std::vector<double> Flattener::loopValues(const Expr& range, Scope scope) {
     if (!isTimeVarying(v.ex)) return evaluateStructural(v.ex, x.loc, "the for-loop range");
     throw NotUnrollable(x.loc, "a for-loop whose range depends on time-varying values");
   };
-  std::vector<double> values;
+  std::vector<Value> values;
   if (range.kind == ExprKind::Range) {
     double start = number(*range.args[0]);
     double step = range.args.size() == 3 ? number(*range.args[1]) : 1.0;
     double stop = number(*range.args.back());
     if (step == 0.0) throw ModelError(range.loc, "the step of the for-loop range is zero");
+    bool integer = start == std::floor(start) && step == std::floor(step);
     for (double v = start;
          step > 0 ? v <= stop + 1e-12 * std::fabs(stop) : v >= stop - 1e-12 * std::fabs(stop);
          v += step) {
-      values.push_back(v);
+      values.push_back({g.constant(v), integer ? BaseType::Integer : BaseType::Real, ""});
       if (values.size() > kMaxIterations)
         throw ModelError(range.loc, "the for-loop range has more than 1000000 values");
     }
     return values;
   }
-  if (range.kind == ExprKind::Array) {
-    for (const ExprPtr& a : range.args) values.push_back(number(*a));
-    return values;
+  // {v1, v2, ...}, a function array or any array expression: its elements as they are.
+  ArrayValue av = translateArray(range, scope);
+  if (av.dims.size() != 1) {
+    throw ModelError(range.loc, "a for-loop runs over a range a:b, a:step:b or a vector, found " +
+                                    sizeText(av.dims));
   }
-  throw ModelError(range.loc, "a for-loop runs over a range a:b, a:step:b or a list {v1, v2, ...}");
+  return av.elems;
 }
 
 void Flattener::execute(const std::vector<lang::StatementPtr>& body, Scope scope, Ex& alive,
@@ -309,15 +382,13 @@ void Flattener::execute(const std::vector<lang::StatementPtr>& body, Scope scope
         break;
       }
       case lang::StatementKind::For: {
-        std::vector<double> values = loopValues(*st.range, scope);
-        bool integer = true;
-        for (double v : values) integer = integer && v == std::floor(v);
+        std::vector<Value> values = loopValues(*st.range, scope);
         const std::string key = f.function ? st.iterator : "for " + st.iterator;
         std::optional<Value> shadowed;
         if (auto it = f.env.find(key); it != f.env.end()) shadowed = it->second;
         Ex broken = g.zero();
-        for (double v : values) {
-          f.env[key] = {g.constant(v), integer ? BaseType::Integer : BaseType::Real, ""};
+        for (const Value& v : values) {
+          f.env[key] = v;
           execute(st.branches[0], scope, alive, &broken);
           if (g.isZero(alive)) break;
         }
@@ -352,9 +423,8 @@ void Flattener::execute(const std::vector<lang::StatementPtr>& body, Scope scope
         break;
       }
       case lang::StatementKind::When:
-        throw ModelError(st.loc,
-                         "when-statements in algorithm sections are not supported yet; "
-                         "write a when-equation");
+        executeWhen(st, scope, alive);
+        break;
       case lang::StatementKind::Break:
         if (!broke) throw ModelError(st.loc, "'break' is only allowed inside a for- or while-loop");
         *broke = lor(g, *broke, alive);
@@ -366,6 +436,100 @@ void Flattener::execute(const std::vector<lang::StatementPtr>& body, Scope scope
         return;
     }
   }
+}
+
+// when c then ... elsewhen d then ... end when; in a model's algorithm: each branch executed on
+// its own (a variable not yet assigned in it reads its value before the event), its final
+// values the branch's when-actions, as a when-equation's.
+void Flattener::executeWhen(const lang::Statement& st, Scope scope, Ex alive) {
+  sym::Graph& g = model_.graph;
+  FunctionFrame& f = *frame_;
+  if (f.function) {
+    throw ModelError(st.loc, "a when-statement is not allowed in a function ('" + f.function->name +
+                                 "'); put it in an algorithm section of a model");
+  }
+  if (!isOne(g, alive)) {
+    throw ModelError(st.loc,
+                     "a when-statement cannot be nested in an if-statement or a loop "
+                     "whose condition changes during the simulation");
+  }
+  WhenClause clause;
+  clause.loc = st.loc;
+  clause.origin = f.where;
+  std::set<int> firstAssigned;
+  for (std::size_t i = 0; i < st.conditions.size(); ++i) {
+    WhenBranch branch;
+    branch.loc = st.conditions[i]->loc;
+    std::vector<const Expr*> parts;
+    if (st.conditions[i]->kind == ExprKind::Array) {
+      for (const ExprPtr& p : st.conditions[i]->args) parts.push_back(p.get());
+    } else {
+      parts.push_back(st.conditions[i].get());
+    }
+    for (const Expr* p : parts) {
+      for (const Value& c : translateArray(*p, scope).elems) {
+        requireType(c, BaseType::Boolean, p->loc, "a when-condition");
+        branch.conditions.push_back(c.ex);
+      }
+    }
+    // The branch's own frame: what the algorithm computed so far, its targets read as pre().
+    FunctionFrame inner = f;
+    inner.inWhen = true;
+    inner.order.clear();
+    std::function<void(const std::vector<lang::StatementPtr>&)> mark =
+        [&](const std::vector<lang::StatementPtr>& stmts) {
+          for (const lang::StatementPtr& s : stmts) {
+            if (s->kind == lang::StatementKind::Assign && s->lhs->kind == ExprKind::Ref) {
+              ComponentRef whole = s->lhs->ref;
+              for (auto& p : whole.parts) p.subscripts.clear();
+              for (Instance* inst : resolveArrayRef(whole, scope).elems) {
+                std::vector<std::pair<std::string, Instance*>> leaves;
+                if (inst->isBuiltin)
+                  leaves.push_back({"", inst});
+                else
+                  instanceFields(*inst, "", leaves);
+                for (const auto& l : leaves) inner.targets.insert(l.second->path);
+              }
+            }
+            for (const auto& b : s->branches) mark(b);
+          }
+        };
+    mark(st.branches[i]);
+    frame_ = &inner;
+    try {
+      Ex a = g.one();
+      withoutEvents([&] {
+        execute(st.branches[i], scope, a, nullptr);
+        return Value{};
+      });
+    } catch (...) {
+      frame_ = &f;
+      throw;
+    }
+    frame_ = &f;
+    std::set<int> assigned;
+    for (const std::string& path : inner.order) {
+      Instance* leaf = inner.leafOf.at(path);
+      const Value& v = inner.env.at(path);
+      checkAssignable(*leaf, v, inner.firstAssigned.at(path));
+      WhenAction action;
+      action.kind = WhenAction::Kind::Assign;
+      action.var = leaf->var;
+      action.value = v.ex;
+      action.loc = inner.firstAssigned.at(path);
+      branch.actions.push_back(action);
+      assigned.insert(leaf->var);
+      f.whenAssigned.insert(path);
+    }
+    if (i == 0) {
+      firstAssigned = assigned;
+    } else if (assigned != firstAssigned) {
+      throw ModelError(branch.loc,
+                       "each branch of a when-statement must assign the same variables");
+    }
+    clause.branches.push_back(std::move(branch));
+  }
+  model_.whenClauses.push_back(std::move(clause));
 }
 
 // An algorithm section of a model: each assigned variable equals its final expression.
@@ -387,17 +551,20 @@ void Flattener::addAlgorithm(const std::vector<lang::StatementPtr>& body, Scope 
               targets.push_back(st->lhs.get());
             }
             for (const Expr* t : targets) {
-              std::size_t consumed = 0;
-              Instance* inst = resolveInstance(t->ref, scope, &consumed);
-              if (!inst) continue;
-              std::vector<std::pair<std::string, Instance*>> leaves;
-              if (inst->isBuiltin)
-                leaves.push_back({"", inst});
-              else
-                instanceFields(*inst, "", leaves);
-              for (const auto& l : leaves) frame.targets.insert(l.second->path);
+              // x[i] := ... marks every element of x (i is known only when the loop runs).
+              ComponentRef whole = t->ref;
+              for (auto& p : whole.parts) p.subscripts.clear();
+              for (Instance* inst : resolveArrayRef(whole, scope).elems) {
+                std::vector<std::pair<std::string, Instance*>> leaves;
+                if (inst->isBuiltin)
+                  leaves.push_back({"", inst});
+                else
+                  instanceFields(*inst, "", leaves);
+                for (const auto& l : leaves) frame.targets.insert(l.second->path);
+              }
             }
           }
+          if (st->kind == lang::StatementKind::When) continue;  // their own frame
           for (const auto& b : st->branches) scan(b);
         }
       };
@@ -418,6 +585,14 @@ void Flattener::addAlgorithm(const std::vector<lang::StatementPtr>& body, Scope 
     throw;
   }
   frame_ = saved;
+  for (const std::string& path : frame.order) {
+    if (frame.whenAssigned.count(path)) {
+      throw ModelError(frame.firstAssigned.at(path),
+                       "'" + path +
+                           "' is assigned both inside and outside a when-statement "
+                           "of this algorithm; assign it in one place");
+    }
+  }
   for (const std::string& path : frame.order) {
     Instance* leaf = frame.leafOf.at(path);
     out.push_back(Equation{model_.graph.symbol(valueSymbol(static_cast<std::size_t>(leaf->var))),

@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "engine/flatten/arrays.h"
-#include "engine/flatten/flattener.h"
+#include "engine/flatten/function_frame.h"
 
 namespace pneumo::flat::detail {
 
@@ -137,7 +137,21 @@ ArrayValue Flattener::translateArrayCall(const Expr& e, Scope scope) {
   }
   if (fn == "size") {
     argCount(1, 2);
-    ArrayValue a = translateArray(*e.args[0], scope);
+    ArrayValue a;
+    // size() of a whole function array needs its size only, not its (maybe unassigned) values.
+    const FunctionVar* local =
+        e.args[0]->kind == ExprKind::Ref ? frameArrayVar(e.args[0]->ref, scope) : nullptr;
+    if (local && e.args[0]->ref.parts.size() == 1 && e.args[0]->ref.parts[0].subscripts.empty()) {
+      auto it = frame_->dims.find(local->name);
+      if (it == frame_->dims.end()) {
+        throw UnsizedArray(e.args[0]->loc, "the size of '" + local->name + "' of '" +
+                                               frame_->function->name +
+                                               "' is used before it is known");
+      }
+      a.dims = it->second;
+    } else {
+      a = translateArray(*e.args[0], scope);
+    }
     if (e.args.size() == 1) {
       ArrayValue out;
       out.dims = {static_cast<int>(a.dims.size())};
@@ -315,6 +329,7 @@ ArrayValue Flattener::translateArrayCall(const Expr& e, Scope scope) {
                  z};
     return out;
   }
+  if (ClassDef* cls = userFunctionOf(e, scope)) return arrayCall(e, scope, cls);
   return applyElementwise(e, scope);
 }
 

@@ -5,7 +5,7 @@
 #include <functional>
 
 #include "engine/flatten/arrays.h"
-#include "engine/flatten/flattener.h"
+#include "engine/flatten/function_frame.h"
 
 namespace pneumo::flat::detail {
 
@@ -36,6 +36,14 @@ bool Flattener::mayBeArray(const Expr& e, Scope scope) {
     case ExprKind::Colon:
       return true;
     case ExprKind::Ref: {
+      if (const FunctionVar* v = frameArrayVar(e.ref, scope)) {
+        const auto& subs = e.ref.parts[0].subscripts;
+        if (subs.size() < v->dims.size()) return true;
+        for (const ExprPtr& s : subs) {
+          if (s->kind == ExprKind::Colon || mayBeArray(*s, scope)) return true;
+        }
+        return false;
+      }
       if (boundName(e.ref) || !scope.inst || e.ref.global) return false;
       Instance* cur = scope.inst->find(e.ref.parts[0].name);
       for (std::size_t i = 0; cur && i < e.ref.parts.size(); ++i) {
@@ -59,6 +67,8 @@ bool Flattener::mayBeArray(const Expr& e, Scope scope) {
       for (const ExprPtr& a : e.args) {
         if (mayBeArray(*a, scope)) return true;
       }
+      // A user function whose (first) output is an array.
+      if (ClassDef* cls = userFunctionOf(e, scope)) return returnsArray(cls, e.loc);
       return false;
     }
     case ExprKind::Unary:
@@ -352,6 +362,7 @@ ArrayValue Flattener::translateArray(const Expr& e, Scope scope) {
     case ExprKind::Colon:
       throw ModelError(e.loc, "':' is only meaningful as an array subscript");
     case ExprKind::Ref: {
+      if (const FunctionVar* v = frameArrayVar(e.ref, scope)) return frameArray(e.ref, *v, scope);
       InstanceArray ia = resolveArrayRef(e.ref, scope);
       ArrayValue out;
       out.dims = ia.dims;
@@ -361,7 +372,7 @@ ArrayValue Flattener::translateArray(const Expr& e, Scope scope) {
                                           "), not variables; refer to one of their variables: " +
                                           inst->childNames());
         }
-        out.elems.push_back(leafValue(*inst, e.ref.loc));
+        out.elems.push_back(algorithmLeafValue(*inst, e.ref.loc));
       }
       return out;
     }
@@ -579,6 +590,8 @@ ArrayValue Flattener::translateArrayBinary(const Expr& e, Scope scope) {
 void Flattener::addArrayEquation(const lang::Equation& eq, Scope scope,
                                  std::vector<Equation>& out) {
   if (!eq.rhs) throw ModelError(eq.loc, "expected '=' in the equation");
+  // (a, b) = f(x) with array outputs: one equation per element of each output.
+  if (eq.lhs->kind == ExprKind::Tuple && addRecordEquation(eq, scope, out)) return;
   ArrayValue l = translateArray(*eq.lhs, scope);
   ArrayValue r = translateArray(*eq.rhs, scope);
   if (l.dims != r.dims) {

@@ -113,6 +113,7 @@ using FieldValues = std::map<std::string, Value>;
 
 struct FunctionInfo;
 struct FunctionFrame;
+struct FunctionVar;
 // A name bound to a value while translating: a for-iterator, or an element of an array
 // operand handed to a scalar rule (arrays.cpp).
 struct Binding {
@@ -125,6 +126,14 @@ struct ArrayValue {
   std::vector<int> dims;
   std::vector<Value> elems;
   bool scalar() const { return dims.empty(); }
+};
+
+// The value of a function's input or output, or of an assignment in an algorithm: a scalar
+// (fields {"": v}), a record's scalar fields by dotted suffix, or an array.
+struct LocalValue {
+  FieldValues fields;
+  bool isArray = false;
+  ArrayValue array;
 };
 
 // Instances named by a reference with slices: dims of the selection and the instances.
@@ -200,9 +209,9 @@ class Flattener {
   // --- User functions and algorithms (functions.cpp, algorithms.cpp): calls inlined by symbolic
   // execution of the algorithm, record values and constructors, algorithm sections of models
   const FunctionInfo& functionInfo(ClassDef* fn, const SourceLoc& loc);
-  std::vector<FieldValues> callFunction(const Expr& call, Scope scope, ClassDef* fn);
-  std::vector<FieldValues> runFunction(const Expr& call, ClassDef* fn,
-                                       const std::vector<std::optional<FieldValues>>& args);
+  std::vector<LocalValue> callFunction(const Expr& call, Scope scope, ClassDef* fn);
+  std::vector<LocalValue> runFunction(const Expr& call, ClassDef* fn,
+                                      const std::vector<std::optional<LocalValue>>& args);
   Value userCall(const Expr& call, Scope scope, ClassDef* fn);
   FieldValues recordValue(const Expr& e, Scope scope);
   ClassDef* resolveValueType(const ComponentRef& typeName, ClassDef* scope, BaseType* type,
@@ -216,9 +225,21 @@ class Flattener {
   std::optional<Value> frameValue(const ComponentRef& ref, Scope scope);
   void execute(const std::vector<lang::StatementPtr>& body, Scope scope, Ex& alive, Ex* broke);
   void executeAssign(const lang::Statement& st, Scope scope, Ex alive);
-  void assignLocal(const ComponentRef& target, const FieldValues& value, Scope scope, Ex alive,
+  void executeWhen(const lang::Statement& st, Scope scope, Ex alive);
+  void assignLocal(const ComponentRef& target, const LocalValue& value, Scope scope, Ex alive,
                    const SourceLoc& loc);
-  std::vector<double> loopValues(const Expr& range, Scope scope);
+  // Arrays in functions (function_arrays.cpp): sizes of a function's array variables, element
+  // selection by subscripts and slices, reads and whole-array results of calls.
+  const FunctionVar* frameArrayVar(const ComponentRef& ref, Scope scope) const;
+  std::vector<int> functionVarDims(const FunctionVar& v, const ArrayValue* binding);
+  std::vector<std::string> frameSelection(const ComponentRef& ref, const FunctionVar& v,
+                                          Scope scope, std::vector<int>* keptDims);
+  ArrayValue frameArray(const ComponentRef& ref, const FunctionVar& v, Scope scope);
+  ClassDef* userFunctionOf(const Expr& call, Scope scope);
+  bool returnsArray(ClassDef* fn, const SourceLoc& loc);
+  ArrayValue arrayCall(const Expr& call, Scope scope, ClassDef* fn);
+  Value algorithmLeafValue(Instance& leaf, const SourceLoc& loc);
+  std::vector<Value> loopValues(const Expr& range, Scope scope);
   bool addRecordEquation(const lang::Equation& eq, Scope scope, std::vector<Equation>& out);
   void addAlgorithm(const std::vector<lang::StatementPtr>& body, Scope scope,
                     std::vector<Equation>& out);

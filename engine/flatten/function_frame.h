@@ -22,6 +22,8 @@ struct FunctionVar {
   ClassDef* record = nullptr;  // a record type, whose scalar fields are `fields`
   std::vector<std::pair<std::string, BaseType>> fields;
   ExprPtr binding;  // default value of an input, initial value of the others
+  // Declared dimensions, outermost first (':' as a Colon expression); empty for a scalar.
+  std::vector<ExprPtr> dims;
   ClassDef* declaredIn = nullptr;
   SourceLoc loc;
 };
@@ -53,6 +55,12 @@ struct FunctionFrame {
   std::map<std::string, SourceLoc> firstAssigned;
   std::map<std::string, Instance*> leafOf;
   std::string where;  // instance path of the calling component, for messages
+  // Function: the sizes of its array variables in this call (elements are in env as "x[2,1]").
+  std::map<std::string, std::vector<int>> dims;
+  // Model algorithm: executing a when-statement's branch (unassigned targets read as pre()),
+  // and the variables when-statements assign (they get when-actions, not equations).
+  bool inWhen = false;
+  std::set<std::string> whenAssigned;
 };
 
 // Thrown when an algorithm cannot be unrolled into an expression (a loop bound or a while
@@ -60,6 +68,12 @@ struct FunctionFrame {
 struct NotUnrollable : std::runtime_error {
   NotUnrollable(const SourceLoc& l, const std::string& why) : std::runtime_error(why), loc(l) {}
   SourceLoc loc;
+};
+
+// Thrown when a size is asked of a function's array whose own size is not known yet (its
+// declaration comes later); the sizes are then taken in another pass.
+struct UnsizedArray : ModelError {
+  using ModelError::ModelError;
 };
 
 }  // namespace pneumo::flat::detail

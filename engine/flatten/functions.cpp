@@ -5,6 +5,7 @@
 // the graph that derivatives, tapes, codegen and the optimiser take as they are.
 #include <functional>
 
+#include "engine/flatten/arrays.h"
 #include "engine/flatten/function_frame.h"
 
 namespace pneumo::flat::detail {
@@ -108,17 +109,18 @@ const FunctionInfo& Flattener::functionInfo(ClassDef* fn, const SourceLoc& loc) 
   const bool isRecord = fn->restriction == lang::Restriction::Record;
   std::function<void(ClassDef*, int)> collect = [&](ClassDef* c, int depth) {
     if (depth > 50) throw ModelError(loc, "'" + info->name + "' extends itself");
-    if (c->isShort) throw ModelError(c->loc, "short function definitions are not supported yet");
     info->classes.insert(c);
-    for (const lang::ExtendsClause& ext : c->extends) {
+    // extends Base(x = value), or function F = Base(x = value): a new default or declaration
+    // value of an inherited variable.
+    auto inherit = [&](const ComponentRef& baseName, ClassDef* lookupScope,
+                       const lang::Modification& mod, const SourceLoc& at) {
       bool builtin = false;
       BaseType t;
-      ClassDef* base = resolveClass(ext.base, c, &builtin, &t);
-      if (builtin) throw ModelError(ext.loc, "a function cannot extend a built-in type");
+      ClassDef* base = resolveClass(baseName, lookupScope, &builtin, &t);
+      if (builtin) throw ModelError(at, "a function cannot extend a built-in type");
       const std::size_t first = info->vars.size();
       collect(base, depth + 1);
-      // extends Base(x = value): a new default or declaration value of an inherited variable.
-      for (const lang::ElementModifier& m : ext.mod.args) {
+      for (const lang::ElementModifier& m : mod.args) {
         if (m.path.size() != 1 || !m.mod || !m.mod->value) continue;
         for (std::size_t k = first; k < info->vars.size(); ++k) {
           if (info->vars[k].name != m.path[0]) continue;
@@ -126,23 +128,33 @@ const FunctionInfo& Flattener::functionInfo(ClassDef* fn, const SourceLoc& loc) 
           info->vars[k].declaredIn = c;
         }
       }
+    };
+    if (c->isShort) {
+      // function F = G(k = 2): G's variables and algorithm, with the given defaults.
+      if (!c->shortBase.dims.empty())
+        throw ModelError(c->loc, "a short function definition cannot have array dimensions");
+      inherit(c->shortBase.typeName, c->parent, c->shortBase.decls[0].mod, c->loc);
+      return;
     }
+    for (const lang::ExtendsClause& ext : c->extends) inherit(ext.base, c, ext.mod, ext.loc);
     for (const lang::ComponentClause& clause : c->components) {
       // A record constructor's inputs are the record's public, non-constant fields.
       if (isRecord && (clause.isProtected || clause.variability == lang::Variability::Constant))
         continue;
       for (const lang::ComponentDecl& decl : clause.decls) {
-        if (!clause.dims.empty() || !decl.dims.empty()) {
-          throw ModelError(decl.loc, "array variables in functions are not supported yet ('" +
-                                         decl.name + "' of '" + info->name + "')");
-        }
         FunctionVar v;
+        v.dims = decl.dims;
+        v.dims.insert(v.dims.end(), clause.dims.begin(), clause.dims.end());
         v.name = decl.name;
         v.causality = isRecord ? lang::Causality::Input : clause.causality;
         v.binding = decl.mod.value;
         v.declaredIn = c;
         v.loc = decl.loc;
         v.record = resolveValueType(clause.typeName, c, &v.type, &v.enumName);
+        if (v.record && !v.dims.empty()) {
+          throw ModelError(decl.loc, "arrays of records in functions are not supported yet ('" +
+                                         decl.name + "' of '" + info->name + "')");
+        }
         if (v.record) recordFields(v.record, "", v.fields);
         if (v.causality == lang::Causality::Input) info->inputs.push_back(info->vars.size());
         if (v.causality == lang::Causality::Output) info->outputs.push_back(info->vars.size());
@@ -157,7 +169,7 @@ const FunctionInfo& Flattener::functionInfo(ClassDef* fn, const SourceLoc& loc) 
 }
 
 // A call's outputs: bind the arguments in the caller's scope, then run the function on them.
-std::vector<FieldValues> Flattener::callFunction(const Expr& call, Scope scope, ClassDef* fn) {
+std::vector<LocalValue> Flattener::callFunction(const Expr& call, Scope scope, ClassDef* fn) {
   const FunctionInfo& info = functionInfo(fn, call.loc);
   const std::string where =
       scope.inst ? scope.inst->path : (frame_ ? frame_->where : std::string());
@@ -171,9 +183,42 @@ std::vector<FieldValues> Flattener::callFunction(const Expr& call, Scope scope, 
                                    std::to_string(call.args.size()) + " positional arguments" +
                                    inWhere(where));
   }
-  std::vector<std::optional<FieldValues>> args(info.inputs.size());
+  std::vector<std::optional<LocalValue>> args(info.inputs.size());
   auto bind = [&](std::size_t k, const Expr& a) {
     const FunctionVar& v = info.vars[info.inputs[k]];
+    auto typeOk = [&](const Value& x) {
+      return v.type == BaseType::Real ? isNumeric(x.type)
+                                      : x.type == v.type && x.enumName == v.enumName;
+    };
+    if (!v.dims.empty() || mayBeArray(a, scope)) {
+      // An array input takes an array of the same number of dimensions (sizes checked when
+      // the call runs, against the declared sizes).
+      ArrayValue x = translateArray(a, scope);
+      if (x.dims.size() != v.dims.size()) {
+        throw ModelError(
+            a.loc, "dimension mismatch: input '" + v.name + "' of '" + info.name + "' is " +
+                       (v.dims.empty()
+                            ? std::string("a scalar")
+                            : "an array of " + std::to_string(v.dims.size()) + " dimension(s)") +
+                       ", the argument is " + sizeText(x.dims) + inWhere(where));
+      }
+      for (const Value& el : x.elems) {
+        if (!typeOk(el)) {
+          throw ModelError(a.loc, std::string("type mismatch: input '") + v.name + "' of '" +
+                                      info.name + "' is " + typeWord(v.type) +
+                                      ", the argument is " + typeWord(el.type) + inWhere(where));
+        }
+      }
+      LocalValue lv;
+      if (v.dims.empty()) {
+        lv.fields[""] = x.elems[0];
+      } else {
+        lv.isArray = true;
+        lv.array = std::move(x);
+      }
+      args[k] = std::move(lv);
+      return;
+    }
     if (v.record) {
       FieldValues r = recordValue(a, scope);
       for (const auto& [field, type] : v.fields) {
@@ -183,18 +228,24 @@ std::vector<FieldValues> Flattener::callFunction(const Expr& call, Scope scope, 
                                       Library::fullName(v.record) + ")");
         }
       }
-      args[k] = std::move(r);
+      args[k] = LocalValue{std::move(r), false, {}};
       return;
     }
     Value x = translate(a, scope);
-    bool ok =
-        v.type == BaseType::Real ? isNumeric(x.type) : x.type == v.type && x.enumName == v.enumName;
-    if (!ok) {
+    // An Integer, Boolean or enumeration argument that is a parameter expression is taken by
+    // its value (the parameters become structural): the sizes, loops and branches it selects
+    // in the function are then known, as the sizes they declare must be.
+    if (x.type != BaseType::Real && x.type != BaseType::String && !model_.graph.isConst(x.ex) &&
+        !isTimeVarying(x.ex)) {
+      x.ex = model_.graph.constant(
+          evaluateStructural(x.ex, a.loc, "the argument for input '" + v.name + "'"));
+    }
+    if (!typeOk(x)) {
       throw ModelError(a.loc, std::string("type mismatch: input '") + v.name + "' of '" +
                                   info.name + "' is " + typeWord(v.type) + ", the argument is " +
                                   typeWord(x.type) + inWhere(where));
     }
-    args[k] = FieldValues{{"", x}};
+    args[k] = LocalValue{FieldValues{{"", x}}, false, {}};
   };
   for (std::size_t i = 0; i < call.args.size(); ++i) bind(i, *call.args[i]);
   for (const lang::NamedArg& na : call.namedArgs) {
@@ -228,17 +279,24 @@ std::vector<FieldValues> Flattener::callFunction(const Expr& call, Scope scope, 
     bool parametersOnly = true, anyOpen = false;
     for (const auto& a : args) {
       if (!a) continue;
-      for (const auto& [field, v] : *a) {
+      for (const auto& [field, v] : a->fields) {
+        if (isTimeVarying(v.ex)) parametersOnly = false;
+        if (!g.isConst(v.ex)) anyOpen = true;
+      }
+      for (const Value& v : a->array.elems) {
         if (isTimeVarying(v.ex)) parametersOnly = false;
         if (!g.isConst(v.ex)) anyOpen = true;
       }
     }
     if (parametersOnly && anyOpen) {
+      auto fold = [&](Value& v) {
+        v.ex =
+            g.constant(evaluateStructural(v.ex, call.loc, "the argument of '" + info.name + "'"));
+      };
       for (auto& a : args) {
         if (!a) continue;
-        for (auto& [field, v] : *a)
-          v.ex =
-              g.constant(evaluateStructural(v.ex, call.loc, "the argument of '" + info.name + "'"));
+        for (auto& [field, v] : a->fields) fold(v);
+        for (Value& v : a->array.elems) fold(v);
       }
       return runFunction(call, fn, args);
     }
@@ -251,8 +309,8 @@ std::vector<FieldValues> Flattener::callFunction(const Expr& call, Scope scope, 
   }
 }
 
-std::vector<FieldValues> Flattener::runFunction(
-    const Expr& call, ClassDef* fn, const std::vector<std::optional<FieldValues>>& args) {
+std::vector<LocalValue> Flattener::runFunction(const Expr& call, ClassDef* fn,
+                                               const std::vector<std::optional<LocalValue>>& args) {
   const FunctionInfo& info = functionInfo(fn, call.loc);
   if (callDepth_ >= 100) {
     throw NotUnrollable(call.loc, "calls of '" + info.name +
@@ -268,9 +326,38 @@ std::vector<FieldValues> Flattener::runFunction(
     int& n;
     ~EventRestore() { --n; }
   } restoreEvents{noEventDepth_};
-  auto store = [&](const FunctionVar& v, const FieldValues& value) {
-    for (const auto& [field, x] : value)
+  auto store = [&](const FunctionVar& v, const LocalValue& value) {
+    for (const auto& [field, x] : value.fields)
       frame.env[field.empty() ? v.name : v.name + "." + field] = x;
+    if (!value.isArray) return;
+    frame.dims[v.name] = value.array.dims;
+    std::vector<std::vector<int>> idx = allIndices(value.array.dims);
+    for (std::size_t i = 0; i < idx.size(); ++i) {
+      const Value& x = value.array.elems[i];
+      frame.env[v.name + indexText(idx[i])] = {x.ex, v.type == BaseType::Real ? v.type : x.type,
+                                               x.enumName};
+    }
+  };
+  // The declaration value of a variable: a record, an array of its declared size or a scalar.
+  auto declared = [&](const FunctionVar& v) {
+    Scope s{nullptr, v.declaredIn};
+    if (v.record) return LocalValue{recordValue(*v.binding, s), false, {}};
+    if (v.dims.empty()) return LocalValue{FieldValues{{"", translate(*v.binding, s)}}, false, {}};
+    LocalValue lv;
+    lv.isArray = true;
+    lv.array = translateArray(*v.binding, s);
+    std::vector<int> want = functionVarDims(v, &lv.array);
+    if (lv.array.scalar() && !want.empty()) {
+      // A scalar value of an array variable: every element (as fill() would give).
+      Value x = lv.array.elems[0];
+      lv.array.dims = want;
+      lv.array.elems.assign(elementCount(want), x);
+    } else if (lv.array.dims != want) {
+      throw ModelError(v.binding->loc, "dimension mismatch: '" + v.name + "' of '" + info.name +
+                                           "' is declared of " + sizeText(want) +
+                                           ", its value is of " + sizeText(lv.array.dims));
+    }
+    return lv;
   };
   for (std::size_t k = 0; k < info.inputs.size(); ++k) {
     if (args[k]) store(info.vars[info.inputs[k]], *args[k]);
@@ -280,30 +367,89 @@ std::vector<FieldValues> Flattener::runFunction(
   for (std::size_t k = 0; k < info.inputs.size(); ++k) {
     const FunctionVar& v = info.vars[info.inputs[k]];
     if (args[k]) continue;
-    Scope s{nullptr, v.declaredIn};
-    store(v, v.record ? recordValue(*v.binding, s) : FieldValues{{"", translate(*v.binding, s)}});
+    store(v, declared(v));
   }
+  // The sizes of array inputs against their declarations (c1[size(c0, 1)]).
+  for (std::size_t k = 0; k < info.inputs.size(); ++k) {
+    const FunctionVar& v = info.vars[info.inputs[k]];
+    if (!args[k] || v.dims.empty()) continue;
+    const std::vector<int>& given = frame.dims.at(v.name);
+    std::vector<int> want = functionVarDims(v, &args[k]->array);
+    if (want != given) {
+      throw ModelError(call.loc, "dimension mismatch: input '" + v.name + "' of '" + info.name +
+                                     "' is declared of " + sizeText(want) +
+                                     ", the argument is of " + sizeText(given) +
+                                     inWhere(frame.where));
+    }
+  }
+  // The sizes and declaration values of outputs and protected variables, in the order of
+  // declaration; a size may use a later one's (Real c0[size(a, 1)]), so those wait a pass.
+  std::vector<const FunctionVar*> pending;
   for (const FunctionVar& v : info.vars) {
-    if (v.causality == lang::Causality::Input || !v.binding) continue;
-    Scope s{nullptr, v.declaredIn};
-    store(v, v.record ? recordValue(*v.binding, s) : FieldValues{{"", translate(*v.binding, s)}});
+    if (v.causality != lang::Causality::Input && (v.binding || !v.dims.empty()))
+      pending.push_back(&v);
   }
-  std::vector<FieldValues> outputs;
+  while (!pending.empty()) {
+    std::vector<const FunctionVar*> left;
+    for (const FunctionVar* v : pending) {
+      try {
+        if (v->binding)
+          store(*v, declared(*v));
+        else
+          frame.dims[v->name] = functionVarDims(*v, nullptr);
+      } catch (const UnsizedArray&) {
+        if (pending.size() == 1) throw;
+        left.push_back(v);
+      }
+    }
+    if (left.size() == pending.size()) {
+      // No progress: the sizes depend on each other; report the first.
+      const FunctionVar* v = left[0];
+      throw ModelError(v->loc, "the sizes of '" + v->name + "' and the other arrays of '" +
+                                   info.name + "' depend on each other");
+    }
+    pending = std::move(left);
+  }
+  std::vector<LocalValue> outputs;
   if (fn->restriction == lang::Restriction::Record) {
     FieldValues rec;
     for (const FunctionVar& v : info.vars) {
+      if (!v.dims.empty()) {
+        throw ModelError(v.loc,
+                         "array fields of records are not supported yet in record "
+                         "constructors ('" +
+                             v.name + "' of '" + info.name + "')");
+      }
       if (!v.record) rec[v.name] = frame.env.at(v.name);
       for (const auto& [field, t] : v.fields)
         rec[v.name + "." + field] = frame.env.at(v.name + "." + field);
     }
-    outputs.push_back(std::move(rec));
+    outputs.push_back(LocalValue{std::move(rec), false, {}});
     return outputs;
   }
   if (info.external) {
     if (info.external->language != "builtin") {
-      throw ModelError(call.loc, "'" + info.name + "' is an external \"" + info.external->language +
-                                     "\" function; calling external functions other than "
-                                     "\"builtin\" ones is not supported yet" +
+      // Name the C function and its library (annotation Library = "..."), which pneumo does
+      // not compile or load.
+      const lang::ExternalDecl& ext = *info.external;
+      std::string cName = ext.functionName.empty() ? fn->name : ext.functionName;
+      std::string library;
+      for (const lang::ElementModifier& m : ext.annotation.args) {
+        if (m.path.size() != 1 || m.path[0] != "Library" || !m.mod || !m.mod->value) continue;
+        const Expr& v = *m.mod->value;
+        if (v.kind == ExprKind::String) library = v.text;
+        if (v.kind == ExprKind::Array) {
+          for (const ExprPtr& x : v.args) {
+            if (x->kind == ExprKind::String) library += (library.empty() ? "" : ", ") + x->text;
+          }
+        }
+      }
+      throw ModelError(call.loc, "'" + info.name + "' is an external \"" + ext.language +
+                                     "\" function (the C function '" + cName + "'" +
+                                     (library.empty() ? "" : " of the library " + library) +
+                                     "), which is not available: pneumo does not compile or "
+                                     "load external C code yet; only external \"builtin\" math "
+                                     "functions can be called" +
                                      inWhere(frame.where));
     }
     externalBuiltin(info, Scope{nullptr, fn});
@@ -322,8 +468,8 @@ std::vector<FieldValues> Flattener::runFunction(
   }
   for (std::size_t k : info.outputs) {
     const FunctionVar& v = info.vars[k];
-    FieldValues out;
-    auto take = [&](const std::string& key, const std::string& field) {
+    LocalValue out;
+    auto take = [&](const std::string& key) {
       auto it = frame.env.find(key);
       if (it == frame.env.end()) {
         throw ModelError(v.loc, "the algorithm of '" + info.name +
@@ -331,10 +477,17 @@ std::vector<FieldValues> Flattener::runFunction(
                                     std::to_string(call.loc.line) + inWhere(frame.where) +
                                     "); assign it on every path");
       }
-      out[field] = it->second;
+      return it->second;
     };
-    if (!v.record) take(v.name, "");
-    for (const auto& [field, t] : v.fields) take(v.name + "." + field, field);
+    if (!v.dims.empty()) {
+      out.isArray = true;
+      out.array.dims = frame.dims.at(v.name);
+      for (const std::vector<int>& idx : allIndices(out.array.dims))
+        out.array.elems.push_back(take(v.name + indexText(idx)));
+    } else if (!v.record) {
+      out.fields[""] = take(v.name);
+    }
+    for (const auto& [field, t] : v.fields) out.fields[field] = take(v.name + "." + field);
     outputs.push_back(std::move(out));
   }
   return outputs;
@@ -395,17 +548,21 @@ Value Flattener::externalBuiltin(const FunctionInfo& info, Scope scope) {
 
 // A call in an expression: the function's first output, which must be a scalar.
 Value Flattener::userCall(const Expr& call, Scope scope, ClassDef* fn) {
-  std::vector<FieldValues> outs = callFunction(call, scope, fn);
+  std::vector<LocalValue> outs = callFunction(call, scope, fn);
   const std::string name = Library::fullName(fn);
   if (outs.empty())
     throw ModelError(call.loc, "'" + name + "' has no output, so it gives no value here");
-  if (!outs[0].count("")) {
+  if (outs[0].isArray) {
+    throw ModelError(call.loc, "'" + name + "' gives an array of " + sizeText(outs[0].array.dims) +
+                                   " where a scalar is expected");
+  }
+  if (!outs[0].fields.count("")) {
     throw ModelError(call.loc, "'" + name +
                                    "' gives a record; use it where a record is expected, "
                                    "e.g. r = " +
                                    name + "(...)");
   }
-  return outs[0].at("");
+  return outs[0].fields.at("");
 }
 
 // A record-valued expression: a record variable, a record constructor or a function call.
@@ -451,9 +608,11 @@ FieldValues Flattener::recordValue(const Expr& e, Scope scope) {
     ClassDef* cls = lib_.lookup(scope.lexical, parts);
     if (cls && (cls->restriction == lang::Restriction::Record ||
                 cls->restriction == lang::Restriction::Function)) {
-      std::vector<FieldValues> outs = callFunction(e, scope, cls);
+      std::vector<LocalValue> outs = callFunction(e, scope, cls);
       if (outs.empty()) throw ModelError(e.loc, "'" + e.ref.str() + "' has no output");
-      return outs[0];
+      if (outs[0].isArray)
+        throw ModelError(e.loc, "'" + e.ref.str() + "' gives an array, not a record");
+      return outs[0].fields;
     }
   }
   throw ModelError(e.loc,
@@ -491,7 +650,7 @@ bool Flattener::addRecordEquation(const lang::Equation& eq, Scope scope,
                        "an output list (a, b) needs a call of a user function on the "
                        "right side");
     }
-    std::vector<FieldValues> outs = callFunction(*eq.rhs, scope, fn);
+    std::vector<LocalValue> outs = callFunction(*eq.rhs, scope, fn);
     if (eq.lhs->args.size() > outs.size()) {
       throw ModelError(eq.lhs->loc, "'" + Library::fullName(fn) + "' has " +
                                         std::to_string(outs.size()) + " outputs, the list names " +
@@ -500,11 +659,22 @@ bool Flattener::addRecordEquation(const lang::Equation& eq, Scope scope,
     for (std::size_t i = 0; i < eq.lhs->args.size(); ++i) {
       const ExprPtr& part = eq.lhs->args[i];
       if (!part) continue;
-      if (outs[i].count("")) {
+      if (outs[i].isArray) {
+        // An array output: one equation per element.
+        ArrayValue l = translateArray(*part, scope);
+        if (l.dims != outs[i].array.dims) {
+          throw ModelError(part->loc, "dimension mismatch: '" + Library::fullName(fn) +
+                                          "' gives output " + std::to_string(i + 1) + " as " +
+                                          sizeText(outs[i].array.dims) + ", the left side is " +
+                                          sizeText(l.dims));
+        }
+        for (std::size_t k = 0; k < l.elems.size(); ++k)
+          out.push_back(Equation{l.elems[k].ex, outs[i].array.elems[k].ex, eq.loc, origin, ""});
+      } else if (outs[i].fields.count("")) {
         Value l = translate(*part, scope);
-        out.push_back(Equation{l.ex, outs[i].at("").ex, eq.loc, origin, ""});
+        out.push_back(Equation{l.ex, outs[i].fields.at("").ex, eq.loc, origin, ""});
       } else {
-        equate(recordValue(*part, scope), outs[i], eq.loc);
+        equate(recordValue(*part, scope), outs[i].fields, eq.loc);
       }
     }
     return true;

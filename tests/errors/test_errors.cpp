@@ -369,15 +369,15 @@ TEST(FunctionErrors, ExternalCFunctionIsRefusedByName) {
   expectError(R"mo(function cfun
   input Real u;
   output Real y;
-external "C" y = cfun_impl(u);
+external "C" y = cfun_impl(u) annotation(Library = "cfunlib");
 end cfun;
 model M
   Real x = cfun(time);
 end M;
 )mo",
               7, 12,
-              "'cfun' is an external \"C\" function; calling external functions other "
-              "than \"builtin\" ones is not supported yet");
+              "'cfun' is an external \"C\" function (the C function 'cfun_impl' of the library "
+              "cfunlib), which is not available");
 }
 
 TEST(FunctionErrors, AlgorithmReadsBeforeAssigning) {

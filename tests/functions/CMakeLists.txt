@@ -3,3 +3,14 @@
 add_executable(test_functions test_functions.cpp)
 target_link_libraries(test_functions PRIVATE pneumo_pipeline GTest::gtest_main)
 gtest_discover_tests(test_functions)
+
+# Arrays in functions: array inputs, outputs and locals, slices, loops over elements, vectorised
+# calls and arrays in a model's algorithm, against textbook and hand-computed values.
+add_executable(test_function_arrays test_function_arrays.cpp)
+target_link_libraries(test_function_arrays PRIVATE pneumo_pipeline GTest::gtest_main)
+gtest_discover_tests(test_function_arrays)
+
+# when-statements in algorithm sections and short function definitions.
+add_executable(test_algorithm_when test_algorithm_when.cpp)
+target_link_libraries(test_algorithm_when PRIVATE pneumo_pipeline GTest::gtest_main)
+gtest_discover_tests(test_algorithm_when)

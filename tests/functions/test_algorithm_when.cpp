@@ -1,0 +1,175 @@
+// when-statements in a model's algorithm section (sampled counters and holds, elsewhen, the
+// value before the event read by a variable not yet assigned in the branch) and short function
+// definitions (function F = G(k = 3)), simulated against hand-computed values; the errors name
+// the file, line and column.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+#include <string>
+
+#include "engine/api/pipeline.h"
+#include "engine/lang/diagnostics.h"
+#include "engine/sim/simulate.h"
+#include "engine/structure/compiled_model.h"
+#include "tests/support/table_sink.h"
+
+namespace pneumo {
+namespace {
+
+using testing::TableSink;
+
+TableSink simulateText(const std::string& text, const std::string& name, double stop) {
+  lang::SourceManager sources;
+  LoadOptions options;
+  options.bundledLibrary = false;
+  options.modelName = name;
+  structure::CompiledModel model =
+      structure::compileStructure(flattenText(sources, "when.mo", text, options));
+  sim::SimulationOptions sim;
+  sim.start = 0.0;
+  sim.stop = stop;
+  sim.interval = 0.01;
+  sim.rtol = 1e-9;
+  TableSink sink;
+  sim::simulate(model, sim, sink);
+  return sink;
+}
+
+void expectError(const std::string& text, const std::string& name, std::uint32_t line,
+                 std::uint32_t col, const std::string& phrase) {
+  lang::SourceManager sources;
+  LoadOptions options;
+  options.bundledLibrary = false;
+  options.modelName = name;
+  try {
+    structure::compileStructure(flattenText(sources, "bad.mo", text, options));
+    ADD_FAILURE() << "expected an error containing \"" << phrase << "\"";
+  } catch (const lang::ModelError& e) {
+    SCOPED_TRACE("the error was: " + e.format());
+    EXPECT_EQ(e.loc().line, line);
+    EXPECT_EQ(e.loc().col, col);
+    EXPECT_NE(e.message().find(phrase), std::string::npos);
+  }
+}
+
+TEST(AlgorithmWhen, ASampledCounterAndHoldTakeTheirValuesAtEachSample) {
+  // Samples at 0, 0.25, 0.5, ...: after the k-th (k = 1, 2, ...) n = k, h = its time, and
+  // m = 2 h + n uses the values just assigned in the same branch.
+  TableSink t = simulateText(R"mo(model W
+  Integer n(start = 0, fixed = true);
+  discrete Real h(start = 0, fixed = true);
+  discrete Real m(start = 0, fixed = true);
+  Real x(start = 0, fixed = true);
+algorithm
+  when sample(0, 0.25) then
+    n := n + 1;
+    h := time;
+    m := 2*h + n;
+  end when;
+equation
+  der(x) = 1;
+end W;
+)mo",
+                             "W", 1.2);
+  for (std::size_t i = 0; i < t.times().size(); ++i) {
+    double tm = t.times()[i];
+    // Rows at an event instant show the values before and after it: skip them.
+    double phase = std::fmod(tm, 0.25);
+    if (phase < 1e-9 || 0.25 - phase < 1e-9) continue;
+    int k = static_cast<int>(std::floor(tm / 0.25)) + 1;
+    EXPECT_EQ(t.column("n")[i], k) << tm;
+    EXPECT_NEAR(t.column("h")[i], 0.25 * (k - 1), 1e-12) << tm;
+    EXPECT_NEAR(t.column("m")[i], 0.5 * (k - 1) + k, 1e-12) << tm;
+  }
+  EXPECT_EQ(t.last("n"), 5.0);
+}
+
+TEST(AlgorithmWhen, ElsewhenResetsWhatTheFirstBranchCounts) {
+  // n counts samples every 0.1 s; when x = time passes 0.55 the elsewhen branch resets it to
+  // 0, and the samples after that count again from 0: 0.6 -> 1, 0.7 -> 2.
+  TableSink t = simulateText(R"mo(model R
+  Integer n(start = 0, fixed = true);
+  Real x(start = 0, fixed = true);
+algorithm
+  when sample(0, 0.1) then
+    n := n + 1;
+  elsewhen x > 0.55 then
+    n := 0;
+  end when;
+equation
+  der(x) = 1;
+end R;
+)mo",
+                             "R", 0.75);
+  for (std::size_t i = 0; i < t.times().size(); ++i) {
+    double tm = t.times()[i];
+    if (std::fabs(tm - 0.525) < 0.02) {
+      EXPECT_EQ(t.column("n")[i], 6) << tm;
+    }
+    if (std::fabs(tm - 0.58) < 0.01) {
+      EXPECT_EQ(t.column("n")[i], 0) << tm;
+    }
+  }
+  EXPECT_EQ(t.last("n"), 2.0);
+}
+
+TEST(ShortFunctions, AShortDefinitionTakesTheBaseWithItsNewDefaults) {
+  TableSink t = simulateText(R"mo(package P
+  function gain
+    input Real u;
+    input Real k = 1;
+    output Real y;
+  algorithm
+    y := k*u;
+  end gain;
+  function triple = gain(k = 3);
+  function same = gain;
+end P;
+model M
+  Real a = P.triple(time);
+  Real b = P.triple(time, k = 5);
+  Real c = P.same(2*time);
+end M;
+)mo",
+                             "M", 1.0);
+  for (std::size_t i = 0; i < t.times().size(); ++i) {
+    double tm = t.times()[i];
+    EXPECT_NEAR(t.column("a")[i], 3 * tm, 1e-14);
+    EXPECT_NEAR(t.column("b")[i], 5 * tm, 1e-14);
+    EXPECT_NEAR(t.column("c")[i], 2 * tm, 1e-14);
+  }
+}
+
+TEST(AlgorithmWhenErrors, AWhenStatementInAFunctionIsRefused) {
+  expectError(R"mo(function f
+  input Real u;
+  output Real y;
+algorithm
+  y := u;
+  when u > 1 then
+    y := 0;
+  end when;
+end f;
+model M
+  Real z = f(time);
+end M;
+)mo",
+              "M", 6, 3, "a when-statement is not allowed in a function ('f')");
+}
+
+TEST(AlgorithmWhenErrors, AVariableAssignedInsideAndOutsideAWhenIsRefused) {
+  expectError(R"mo(model M
+  discrete Real h(start = 0, fixed = true);
+algorithm
+  when sample(0, 0.1) then
+    h := time;
+  end when;
+  h := 1;
+end M;
+)mo",
+              "M", 7, 3, "'h' is assigned both inside and outside a when-statement");
+}
+
+}  // namespace
+}  // namespace pneumo
