@@ -46,6 +46,21 @@ bool isOne(sym::Graph& g, Ex e) {
   return g.isConst(e, &v) && v != 0.0;
 }
 
+// The text of a message built from string literals and String(x) with '+', as far as it is
+// known before simulation (other parts shown as "...").
+std::string staticMessage(const Expr& e) {
+  if (e.kind == ExprKind::String) return e.text;
+  if (e.kind == ExprKind::Binary && e.binaryOp == lang::BinaryOp::Add)
+    return staticMessage(*e.args[0]) + staticMessage(*e.args[1]);
+  return "...";
+}
+
+// An external "C" function that stops the simulation with a message (ModelicaError).
+bool isModelicaError(const ClassDef& fn) {
+  return fn.external && fn.external->language == "C" &&
+         fn.external->functionName == "ModelicaError";
+}
+
 }  // namespace
 
 // The current value of a name in the algorithm being executed, if the frame holds it.
@@ -355,6 +370,13 @@ void Flattener::execute(const std::vector<lang::StatementPtr>& body, Scope scope
           throw ModelError(st.loc, "'" + fn +
                                        "(...)' cannot stand alone as a statement here; only "
                                        "user functions and assert() can");
+        }
+        if (isModelicaError(*cls)) {
+          // Modelica.Utilities.Streams.error(message): fails the run where it is reached.
+          std::string message = "error() was called";
+          if (!st.lhs->args.empty()) message = staticMessage(*st.lhs->args[0]);
+          model_.assertions.push_back({lnot(g, alive), message, st.loc, f.where});
+          break;
         }
         callFunction(*st.lhs, scope, cls);
         break;

@@ -4,6 +4,7 @@
 // for-equations. The array built-in functions live in array_builtins.cpp.
 #include "engine/flatten/arrays.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -167,6 +168,7 @@ double Flattener::instantiationValue(const Expr& e, Scope scope, const std::stri
         dimensionParams_.push_back(inst);
         return instantiationValue(*inst->mod.value, inst->mod.scope, what, depth + 1);
       }
+      if (std::optional<double> later = laterElementValue(e.ref, scope, what, depth)) return *later;
       if (std::optional<Value> v = classConstant(e.ref, scope)) {
         double x = 0;
         if (model_.graph.isConst(v->ex, &x)) return x;
@@ -229,17 +231,39 @@ double Flattener::instantiationValue(const Expr& e, Scope scope, const std::stri
       if (fn == "size" && (e.args.size() == 2 || e.args.size() == 1) &&
           e.args[0]->kind == ExprKind::Ref) {
         Instance* inst = find(e.args[0]->ref);
-        if (!inst || !inst->isArray)
+        std::vector<int> dims;
+        if (inst && inst->isArray) {
+          dims = inst->dims;
+        } else if (std::optional<std::vector<int>> later =
+                       inst ? std::nullopt : instantiationShape(*e.args[0], scope, what, depth + 1);
+                   later && !later->empty()) {
+          dims = *later;  // an array declared later in the class
+        } else {
           throw ModelError(e.args[0]->loc, "size() in " + what + " needs an array");
+        }
         double k = e.args.size() == 2 ? instantiationValue(*e.args[1], scope, what, depth + 1) : 1;
-        if (e.args.size() == 1 && inst->dims.size() != 1)
+        if (e.args.size() == 1 && dims.size() != 1)
           throw ModelError(e.loc, "size(a) is a vector here; write size(a, k) in " + what);
-        if (k < 1 || k > static_cast<double>(inst->dims.size()) || k != std::floor(k)) {
+        if (k < 1 || k > static_cast<double>(dims.size()) || k != std::floor(k)) {
           throw ModelError(e.loc, "size(" + e.args[0]->ref.str() + ", " + formatNumber(k) +
-                                      "): the array has " + std::to_string(inst->dims.size()) +
+                                      "): the array has " + std::to_string(dims.size()) +
                                       " dimension(s)");
         }
-        return inst->dims[static_cast<std::size_t>(k) - 1];
+        return dims[static_cast<std::size_t>(k) - 1];
+      }
+      if ((fn == "max" || fn == "min" || fn == "sum" || fn == "product") && e.args.size() == 1) {
+        // A reduction over an array of sizes, e.g. max([size(a, 1); size(b, 1)]).
+        std::vector<double> xs = instantiationElements(*e.args[0], scope, what, depth + 1);
+        if (xs.empty() && (fn == "max" || fn == "min"))
+          throw ModelError(e.loc, fn + "() of an empty array in " + what);
+        double r = fn == "sum" ? 0 : fn == "product" ? 1 : xs[0];
+        for (double x : xs) {
+          if (fn == "sum") r += x;
+          if (fn == "product") r *= x;
+          if (fn == "max") r = std::max(r, x);
+          if (fn == "min") r = std::min(r, x);
+        }
+        return r;
       }
       if ((fn == "integer" || fn == "floor") && e.args.size() == 1)
         return std::floor(instantiationValue(*e.args[0], scope, what, depth + 1));
@@ -284,8 +308,18 @@ void Flattener::addArrayComponent(Instance& inst, ClassDef* cls,
                                   const lang::ComponentClause& clause,
                                   const lang::ComponentDecl& decl, const Mod& effective,
                                   std::vector<int> dims) {
-  // x[:] = {..}: the size comes from the array constructor of the value.
+  // x[:] = value: the size comes from the value (an array constructor, fill(), a range,
+  // another array, ...).
   const Expr* value = effective.value.get();
+  if (value && std::count(dims.begin(), dims.end(), -1) > 0) {
+    std::optional<std::vector<int>> shape = instantiationShape(
+        *value, effective.scope, "the size of '" + decl.name + "' from its value", 0);
+    if (shape && shape->size() == dims.size()) {
+      for (std::size_t d = 0; d < dims.size(); ++d) {
+        if (dims[d] < 0) dims[d] = (*shape)[d];
+      }
+    }
+  }
   for (std::size_t d = 0; d < dims.size(); ++d) {
     if (dims[d] >= 0) continue;
     if (value && value->kind == ExprKind::Array && value->iterators.empty()) {
@@ -349,6 +383,10 @@ void Flattener::addArrayComponent(Instance& inst, ClassDef* cls,
 void Flattener::markDimensionParameters() {
   for (Instance* p : dimensionParams_) {
     if (p->var >= 0) model_.variables[p->var].structural = true;
+  }
+  for (const auto& [inst, name] : laterDimensionParams_) {
+    Instance* p = inst->find(name);
+    if (p && p->var >= 0) model_.variables[p->var].structural = true;
   }
 }
 

@@ -142,6 +142,13 @@ struct InstanceArray {
   std::vector<Instance*> elems;
 };
 
+// A component declaration found in a class or its bases, before it is instantiated.
+struct DeclaredElement {
+  const lang::ComponentClause* clause = nullptr;
+  const lang::ComponentDecl* decl = nullptr;
+  ClassDef* owner = nullptr;
+};
+
 struct PendingConnect {
   ComponentRef a, b;
   Scope scope;
@@ -281,6 +288,16 @@ class Flattener {
                          const lang::ComponentDecl& decl, const Mod& effective,
                          std::vector<int> dims);
   void markDimensionParameters();
+  // Sizes and values at instantiation from elements declared later and whole arrays
+  // (array_shapes.cpp).
+  std::optional<DeclaredElement> declarationOf(ClassDef* cls, const std::string& name, int depth);
+  const Expr* elementBinding(Instance& inst, const DeclaredElement& d, Scope* where);
+  std::optional<double> laterElementValue(const ComponentRef& ref, Scope scope,
+                                          const std::string& what, int depth);
+  std::optional<std::vector<int>> instantiationShape(const Expr& e, Scope scope,
+                                                     const std::string& what, int depth);
+  std::vector<double> instantiationElements(const Expr& e, Scope scope, const std::string& what,
+                                            int depth);
   const Value* boundName(const ComponentRef& ref) const;
   bool mayBeArray(const Expr& e, Scope scope);
   InstanceArray resolveArrayRef(const ComponentRef& ref, Scope scope);
@@ -357,6 +374,8 @@ class Flattener {
   std::vector<int> endSizes_;
   // Parameters that gave an array dimension (structural once variables exist).
   std::vector<Instance*> dimensionParams_;
+  // Parameters declared after the arrays whose sizes they gave: (instance, element name).
+  std::vector<std::pair<Instance*, std::string>> laterDimensionParams_;
   int placeholderCount_ = 0;
 };
 

@@ -4,6 +4,8 @@
 // take arrays), and the reads of model arrays inside a model's algorithm section. An array of a
 // function is held element by element in the frame ("x[2,1]"), as the scalars are.
 #include <cmath>
+#include <set>
+#include <string>
 
 #include "engine/flatten/arrays.h"
 #include "engine/flatten/function_frame.h"
@@ -121,6 +123,18 @@ ArrayValue Flattener::frameArray(const ComponentRef& ref, const FunctionVar& v, 
 // The user function a call names (null for built-in and table functions).
 ClassDef* Flattener::userFunctionOf(const Expr& call, Scope scope) {
   if (call.kind != ExprKind::Call || call.ref.parts.empty()) return nullptr;
+  // Names the translation of calls takes as built-ins before any lookup (builtins.cpp).
+  static const std::set<std::string> kBuiltins = {
+      "sqrt",        "exp",      "log",          "log10",   "sin",
+      "cos",         "tan",      "asin",         "acos",    "atan",
+      "sinh",        "cosh",     "tanh",         "abs",     "sign",
+      "floor",       "ceil",     "atan2",        "min",     "max",
+      "div",         "mod",      "rem",          "Integer", "noEvent",
+      "smooth",      "inStream", "actualStream", "pre",     "edge",
+      "change",      "initial",  "terminal",     "sample",  "homotopy",
+      "der",         "integer",  "reinit",       "delay",   "spatialDistribution",
+      "cardinality", "assert",   "terminate"};
+  if (call.ref.parts.size() == 1 && kBuiltins.count(call.ref.parts[0].name)) return nullptr;
   std::vector<std::string> parts;
   for (const auto& p : call.ref.parts) parts.push_back(p.name);
   ClassDef* cls = lib_.lookup(scope.lexical, parts);

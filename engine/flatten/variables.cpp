@@ -95,7 +95,21 @@ void Flattener::translateAttributes() {
         continue;
       }
       if (name == "stateSelect") {
-        v.stateSelect = stateSelectValue(*m.value);
+        const Expr& e = *m.value;
+        if (e.kind == ExprKind::Ref && e.ref.parts.size() == 2 &&
+            e.ref.parts[0].name == "StateSelect") {
+          v.stateSelect = stateSelectValue(e);
+          continue;
+        }
+        // stateSelect = a parameter of type StateSelect: its value, now (it becomes structural).
+        Value val = modValue(m, "attribute 'stateSelect' of '" + v.name + "'");
+        if (val.type != BaseType::Enumeration || val.enumName != "StateSelect") stateSelectValue(e);
+        static const flat::StateSelect kByOrdinal[] = {
+            flat::StateSelect::Never, flat::StateSelect::Avoid, flat::StateSelect::Default,
+            flat::StateSelect::Prefer, flat::StateSelect::Always};
+        double k = evaluateStructural(val.ex, e.loc, "the 'stateSelect' attribute");
+        if (k < 1 || k > 5 || k != std::floor(k)) stateSelectValue(e);
+        v.stateSelect = kByOrdinal[static_cast<int>(k) - 1];
         continue;
       }
       if (name == "unbounded") continue;

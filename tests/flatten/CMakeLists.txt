@@ -20,3 +20,7 @@ target_link_libraries(test_builtin_integer PRIVATE pneumo_pipeline GTest::gtest_
 target_compile_definitions(test_builtin_integer PRIVATE PNEUMO_EXE="$<TARGET_FILE:pneumo>")
 add_dependencies(test_builtin_integer pneumo)
 gtest_discover_tests(test_builtin_integer)
+# Sizes from later declarations, ':' from non-constructor values, stateSelect by a parameter.
+add_executable(test_array_shapes test_array_shapes.cpp)
+target_link_libraries(test_array_shapes PRIVATE pneumo_pipeline GTest::gtest_main)
+gtest_discover_tests(test_array_shapes)

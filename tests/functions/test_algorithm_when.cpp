@@ -1,7 +1,7 @@
 // when-statements in a model's algorithm section (sampled counters and holds, elsewhen, the
-// value before the event read by a variable not yet assigned in the branch) and short function
-// definitions (function F = G(k = 3)), simulated against hand-computed values; the errors name
-// the file, line and column.
+// value before the event read by a variable not yet assigned in the branch), short function
+// definitions (function F = G(k = 3)) and the MSL's error() in functions, simulated against
+// hand-computed values; the errors name the file, line and column.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -139,6 +139,56 @@ end M;
     EXPECT_NEAR(t.column("b")[i], 5 * tm, 1e-14);
     EXPECT_NEAR(t.column("c")[i], 2 * tm, 1e-14);
   }
+}
+
+TEST(ShortFunctions, AnErrorCallFailsTheRunOnlyWhereItIsReached) {
+  // error() of the MSL's Streams is external "C" ModelicaError: a branch that constant
+  // arguments rule out is dropped; one reached at run time stops the run with its message.
+  const std::string text = R"mo(package S
+  function error
+    input String string;
+  external "C" ModelicaError(string);
+  end error;
+  function checked
+    input Real u;
+    input Real limit;
+    output Real y;
+  algorithm
+    if u > limit then
+      error("u = " + String(u) + " is above the limit");
+    end if;
+    y := 2*u;
+  end checked;
+end S;
+model M
+  Real a = S.checked(3, 5);
+  Real b = S.checked(time, 0.5);
+end M;
+)mo";
+  lang::SourceManager sources;
+  LoadOptions options;
+  options.bundledLibrary = false;
+  options.modelName = "M";
+  structure::CompiledModel model =
+      structure::compileStructure(flattenText(sources, "err.mo", text, options));
+  sim::SimulationOptions sim;
+  sim.stop = 1.0;
+  sim.interval = 0.1;
+  TableSink sink;
+  try {
+    sim::simulate(model, sim, sink);
+    ADD_FAILURE() << "expected the run to stop after t = 0.5";
+  } catch (const lang::ModelError& e) {
+    EXPECT_NE(e.message().find("u = ... is above the limit"), std::string::npos) << e.message();
+    // Relations in functions make no events: the failure is seen at the first check after 0.5.
+    std::size_t at = e.message().find("t = ");
+    ASSERT_NE(at, std::string::npos) << e.message();
+    double when = std::stod(e.message().substr(at + 4));
+    EXPECT_GT(when, 0.5);
+    EXPECT_LE(when, 0.6 + 1e-12);
+    EXPECT_EQ(e.loc().line, 12u);
+  }
+  EXPECT_NEAR(sink.column("a")[0], 6.0, 1e-15);
 }
 
 TEST(AlgorithmWhenErrors, AWhenStatementInAFunctionIsRefused) {
