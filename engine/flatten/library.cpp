@@ -208,6 +208,19 @@ ClassDef* Library::viaImports(ClassDef* scope, const std::string& name) {
 }
 
 void Library::requireSupported(const ClassDef& cls, const std::string& user) {
+  // An external object (the MSL's table and random-number objects) is made by external C code.
+  for (const lang::ExtendsClause& ext : cls.extends) {
+    if (ext.base.str() != "ExternalObject") continue;
+    std::string made;
+    for (const lang::ClassPtr& c : cls.classes) {
+      if (c->name == "constructor" && c->external && !c->external->functionName.empty())
+        made = " (its constructor is the C function '" + c->external->functionName + "')";
+    }
+    throw lang::ModelError(ext.loc, "'" + fullName(&cls) + "', needed by '" + user +
+                                        "', is an external object" + made +
+                                        ", which is not available: pneumo does not compile or "
+                                        "load external C code yet");
+  }
   if (cls.deferred.empty()) return;
   const lang::DeferredConstruct& d = cls.deferred.front();
   throw lang::ModelError(d.loc, d.what + " is not supported yet (used in " +

@@ -221,5 +221,23 @@ end M;
               "M", 7, 3, "'h' is assigned both inside and outside a when-statement");
 }
 
+TEST(ExternalCode, AnExternalObjectIsRefusedNamingItsConstructor) {
+  expectError(R"mo(class Table
+  extends ExternalObject;
+  function constructor
+    input Real x;
+    output Table t;
+  external "C" t = table_init(x);
+  end constructor;
+end Table;
+model M
+  parameter Table id = Table(1);
+end M;
+)mo",
+              "M", 2, 3,
+              "'Table', needed by 'id', is an external object (its constructor is the C function "
+              "'table_init'), which is not available");
+}
+
 }  // namespace
 }  // namespace pneumo
