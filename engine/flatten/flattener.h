@@ -146,6 +146,7 @@ using FieldValues = std::map<std::string, Value>;
 
 struct FunctionInfo;
 struct FunctionFrame;
+struct FunctionVar;
 // A name bound to a value while translating: a for-iterator, or an element of an array
 // operand handed to a scalar rule (arrays.cpp).
 struct Binding {
@@ -158,6 +159,14 @@ struct ArrayValue {
   std::vector<int> dims;
   std::vector<Value> elems;
   bool scalar() const { return dims.empty(); }
+};
+
+// The value of a function's input or output, or of an assignment in an algorithm: a scalar
+// (fields {"": v}), a record's scalar fields by dotted suffix, or an array.
+struct LocalValue {
+  FieldValues fields;
+  bool isArray = false;
+  ArrayValue array;
 };
 
 // Instances named by a reference with slices: dims of the selection and the instances.
@@ -184,6 +193,13 @@ struct PendingOuter {
   const lang::ComponentClause* clause = nullptr;
   const lang::ComponentDecl* decl = nullptr;
   bool resolved = false;
+};
+
+// A component declaration found in a class or its bases, before it is instantiated.
+struct DeclaredElement {
+  const lang::ComponentClause* clause = nullptr;
+  const lang::ComponentDecl* decl = nullptr;
+  ClassDef* owner = nullptr;
 };
 
 struct PendingConnect {
@@ -294,9 +310,9 @@ class Flattener {
   // --- User functions and algorithms (functions.cpp, algorithms.cpp): calls inlined by symbolic
   // execution of the algorithm, record values and constructors, algorithm sections of models
   const FunctionInfo& functionInfo(ClassDef* fn, const SourceLoc& loc);
-  std::vector<FieldValues> callFunction(const Expr& call, Scope scope, ClassDef* fn);
-  std::vector<FieldValues> runFunction(const Expr& call, ClassDef* fn,
-                                       const std::vector<std::optional<FieldValues>>& args);
+  std::vector<LocalValue> callFunction(const Expr& call, Scope scope, ClassDef* fn);
+  std::vector<LocalValue> runFunction(const Expr& call, ClassDef* fn,
+                                      const std::vector<std::optional<LocalValue>>& args);
   Value userCall(const Expr& call, Scope scope, ClassDef* fn);
   FieldValues recordValue(const Expr& e, Scope scope);
   ClassDef* resolveValueType(const ComponentRef& typeName, ClassDef* scope, BaseType* type,
@@ -310,9 +326,21 @@ class Flattener {
   std::optional<Value> frameValue(const ComponentRef& ref, Scope scope);
   void execute(const std::vector<lang::StatementPtr>& body, Scope scope, Ex& alive, Ex* broke);
   void executeAssign(const lang::Statement& st, Scope scope, Ex alive);
-  void assignLocal(const ComponentRef& target, const FieldValues& value, Scope scope, Ex alive,
+  void executeWhen(const lang::Statement& st, Scope scope, Ex alive);
+  void assignLocal(const ComponentRef& target, const LocalValue& value, Scope scope, Ex alive,
                    const SourceLoc& loc);
-  std::vector<double> loopValues(const Expr& range, Scope scope);
+  // Arrays in functions (function_arrays.cpp): sizes of a function's array variables, element
+  // selection by subscripts and slices, reads and whole-array results of calls.
+  const FunctionVar* frameArrayVar(const ComponentRef& ref, Scope scope) const;
+  std::vector<int> functionVarDims(const FunctionVar& v, const ArrayValue* binding);
+  std::vector<std::string> frameSelection(const ComponentRef& ref, const FunctionVar& v,
+                                          Scope scope, std::vector<int>* keptDims);
+  ArrayValue frameArray(const ComponentRef& ref, const FunctionVar& v, Scope scope);
+  ClassDef* userFunctionOf(const Expr& call, Scope scope);
+  bool returnsArray(ClassDef* fn, const SourceLoc& loc);
+  ArrayValue arrayCall(const Expr& call, Scope scope, ClassDef* fn);
+  Value algorithmLeafValue(Instance& leaf, const SourceLoc& loc);
+  std::vector<Value> loopValues(const Expr& range, Scope scope);
   bool addRecordEquation(const lang::Equation& eq, Scope scope, std::vector<Equation>& out);
   void addAlgorithm(const std::vector<lang::StatementPtr>& body, Scope scope,
                     std::vector<Equation>& out);
@@ -360,6 +388,16 @@ class Flattener {
                          const lang::ComponentDecl& decl, const Mod& effective,
                          std::vector<int> dims);
   void markDimensionParameters();
+  // Sizes and values at instantiation from elements declared later and whole arrays
+  // (array_shapes.cpp).
+  std::optional<DeclaredElement> declarationOf(ClassDef* cls, const std::string& name, int depth);
+  const Expr* elementBinding(Instance& inst, const DeclaredElement& d, Scope* where);
+  std::optional<double> laterElementValue(const ComponentRef& ref, Scope scope,
+                                          const std::string& what, int depth);
+  std::optional<std::vector<int>> instantiationShape(const Expr& e, Scope scope,
+                                                     const std::string& what, int depth);
+  std::vector<double> instantiationElements(const Expr& e, Scope scope, const std::string& what,
+                                            int depth);
   const Value* boundName(const ComponentRef& ref) const;
   bool mayBeArray(const Expr& e, Scope scope);
   InstanceArray resolveArrayRef(const ComponentRef& ref, Scope scope);
@@ -437,6 +475,8 @@ class Flattener {
   std::vector<int> endSizes_;
   // Parameters that gave an array dimension (structural once variables exist).
   std::vector<Instance*> dimensionParams_;
+  // Parameters declared after the arrays whose sizes they gave: (instance, element name).
+  std::vector<std::pair<Instance*, std::string>> laterDimensionParams_;
   int placeholderCount_ = 0;
   // Conditional components and outer elements waiting for the whole instance tree, the
   // declarations being admitted past those checks, and the parameters that decide conditions.

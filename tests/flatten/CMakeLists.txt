@@ -33,3 +33,7 @@ target_link_libraries(test_redeclare PRIVATE pneumo_pipeline GTest::gtest_main)
 target_compile_definitions(test_redeclare PRIVATE PNEUMO_EXE="$<TARGET_FILE:pneumo>")
 add_dependencies(test_redeclare pneumo)
 gtest_discover_tests(test_redeclare)
+# Sizes from later declarations, ':' from non-constructor values, stateSelect by a parameter.
+add_executable(test_array_shapes test_array_shapes.cpp)
+target_link_libraries(test_array_shapes PRIVATE pneumo_pipeline GTest::gtest_main)
+gtest_discover_tests(test_array_shapes)
