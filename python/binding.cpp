@@ -178,6 +178,15 @@ pneumo::CodegenScheme codegenScheme(const std::string& s) {
   throw py::value_error("scheme is 'sdirk2', 'sdirk3', 'bdf2' or 'euler', not '" + s + "'");
 }
 
+pneumo::Solver solverOf(const std::string& s) {
+  if (s == "ida") return pneumo::Solver::Ida;
+  if (s == "sdirk2") return pneumo::Solver::Sdirk2;
+  if (s == "sdirk3") return pneumo::Solver::Sdirk3;
+  if (s == "bdf2") return pneumo::Solver::Bdf2;
+  if (s == "euler") return pneumo::Solver::Euler;
+  throw py::value_error("solver is 'ida', 'sdirk2', 'sdirk3', 'bdf2' or 'euler', not '" + s + "'");
+}
+
 pneumo::CollocationScheme collocationScheme(const std::string& s) {
   if (s == "default") return pneumo::CollocationScheme::Default;
   if (s == "radau") return pneumo::CollocationScheme::Radau;
@@ -217,7 +226,8 @@ py::tuple simulate(const pneumo::Model& m, std::optional<double> start, std::opt
                    std::optional<double> interval, std::optional<double> rtol,
                    std::optional<double> atol, std::vector<std::string> vars,
                    std::vector<std::pair<std::string, double>> set, const std::string& init,
-                   const std::string& error, bool sundialsKernels, bool native) {
+                   const std::string& error, bool sundialsKernels, bool native,
+                   const std::string& solver, std::optional<double> step) {
   pneumo::SimulationOptions o;
   o.start = start;
   o.stop = stop;
@@ -231,6 +241,8 @@ py::tuple simulate(const pneumo::Model& m, std::optional<double> start, std::opt
   o.vectorKernels =
       sundialsKernels ? pneumo::VectorKernels::Sundials : pneumo::VectorKernels::Pneumo;
   o.native = native;
+  o.solver = solverOf(solver);
+  o.step = step;
   pneumo::SimulationResult r;
   {
     py::gil_scoped_release unlocked;
@@ -395,7 +407,8 @@ PYBIND11_MODULE(_pneumo, module) {
            })
       .def("simulate", &simulate, py::arg("start"), py::arg("stop"), py::arg("interval"),
            py::arg("rtol"), py::arg("atol"), py::arg("vars"), py::arg("set"), py::arg("init"),
-           py::arg("error_test"), py::arg("sundials_kernels"), py::arg("native"))
+           py::arg("error_test"), py::arg("sundials_kernels"), py::arg("native"), py::arg("solver"),
+           py::arg("step"))
       .def("generate_code", &generateCode, py::arg("directory"), py::arg("step"), py::arg("name"),
            py::arg("scheme"), py::arg("newton"), py::arg("substeps"), py::arg("dense_max"),
            py::arg("fmu"), py::arg("controller"), py::arg("plant"))

@@ -158,9 +158,12 @@ class Model:
 
     def simulate(self, *, start=None, stop=None, interval=None, rtol=None, atol=None, set=None,
                  vars=None, init="start", error_test="default", vector_kernels="pneumo",
-                 native=True):
-        """Simulates with IDA, as `pneumo simulate` with the same options (bit for bit).
+                 native=True, solver="ida", step=None):
+        """Simulates as `pneumo simulate` with the same options (bit for bit).
 
+        solver: "ida" (variable step and order, the default), or a fixed-step scheme of the
+        generated runtime ("sdirk2", "sdirk3", "bdf2", "euler", `--solver`) with the step
+        step= (`--step`; unset: the output interval, at most 1 ms).
         Unset span and tolerances come from the model's experiment annotation. set= gives
         parameter values for this run only ({name: value}); vars= the output columns (default:
         every variable). Returns a Result. The GIL is released while the run goes on.
@@ -171,7 +174,8 @@ class Model:
         columns = [vars] if isinstance(vars, str) else list(vars or [])
         time, names, data, stats = self._native.simulate(
             _number(start), _number(stop), _number(interval), _number(rtol), _number(atol),
-            columns, values, init, error_test, vector_kernels == "sundials", native)
+            columns, values, init, error_test, vector_kernels == "sundials", native, solver,
+            _number(step))
         return Result(time, names, data, stats, self._units_of(names))
 
     def codegen(self, directory, *, step=None, name="", scheme="sdirk2", newton=2, substeps=1,

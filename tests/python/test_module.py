@@ -41,6 +41,9 @@ def test_check_reports_the_structure(tank):
      dict(set={"supply.p": 7e5}, rtol=1e-8, vars=["tank.p"])),
     # State events (the ball's bounces) and every variable as a column.
     (os.path.join(SOURCE_DIR, "examples", "events", "BouncingBall.mo"), [], {}),
+    # The deployed runtime's fixed-step integrator (--solver sdirk2 --step).
+    (TANK, ["--stop", "0.5", "--solver", "sdirk2", "--step", "1e-3", "--vars", "tank.p"],
+     dict(stop=0.5, solver="sdirk2", step=1e-3, vars=["tank.p"])),
 ])
 def test_results_equal_the_cli_bit_for_bit(tmp_path, model, cli_args, kwargs):
     out = tmp_path / "cli.csv"
@@ -51,6 +54,15 @@ def test_results_equal_the_cli_bit_for_bit(tmp_path, model, cli_args, kwargs):
     assert same_bits(r.time, cli["time"])
     for n in r.names:
         assert same_bits(r[n], cli[n]), n
+
+
+def test_fixed_step_solver_takes_the_steps_asked_and_stays_near_ida(tank):
+    fixed = tank.simulate(stop=0.14, interval=0.01, solver="sdirk2", step=1e-3, vars=["tank.p"])
+    expected = 6e5 * np.exp(-fixed.time / tank_tau(1e-4))
+    assert fixed.stats["steps"] == 140
+    assert np.max(np.abs(fixed["tank.p"] / expected - 1)) < 1e-3
+    with pytest.raises(ValueError, match="solver is 'ida', 'sdirk2'"):
+        tank.simulate(stop=0.1, solver="rk4")
 
 
 def test_tank_follows_the_closed_form_while_choked(tank):
