@@ -1,5 +1,5 @@
 within Pneumo.Mechanics;
-model Shank "Shank and foot swinging about the knee: inertia and gravity from Winter's anthropometric table, a load at its end, viscous joint friction"
+model Shank "Shank and foot swinging about the knee: inertia and gravity from Winter's anthropometric table, a load at its end, viscous and (smoothed) Coulomb joint friction"
   parameter Pneumo.Types.Mass M_body = 75 "Body mass of the wearer";
   parameter Pneumo.Types.Length H_body = 1.8 "Body height of the wearer";
   parameter Real m_frac(unit = "1") = 0.061 "Segment mass / body mass (Winter Table 4.1, foot and leg)";
@@ -14,6 +14,8 @@ model Shank "Shank and foot swinging about the knee: inertia and gravity from Wi
   parameter Pneumo.Types.Length l_load = L "Distance from the knee to the load (default: the end of the segment)";
   parameter Pneumo.Types.Inertia J_add = 0 "Further inertia about the knee (exoskeleton link, pulley)";
   parameter Pneumo.Types.RotationalDampingConstant d = 0.1 "Viscous friction of the joint";
+  parameter Pneumo.Types.Torque tau_coulomb(min = 0) = 0 "Coulomb friction of the joint (0: none), smoothed as tau_coulomb tanh(w / w_coulomb), without events";
+  parameter Pneumo.Types.AngularVelocity w_coulomb(min = 1e-12) = 0.01 "Velocity over which the Coulomb friction changes sign (tanh scale)";
   parameter Pneumo.Types.Angle theta_down = 0
     "Knee angle at which the shank hangs vertically down: 0 with the thigh vertical (default), pi/2 for a seated wearer with the thigh horizontal";
   parameter Pneumo.Types.Acceleration g = Pneumo.Constants.g_n "Acceleration of gravity";
@@ -33,8 +35,8 @@ equation
   flange.w = w;
   // Gravity pulls the centre of mass towards the hanging position theta_down
   tau_gravity = -mgl*sin(phi - theta_down);
-  // Viscous joint friction
-  tau_friction = d*w;
+  // Viscous joint friction, and Coulomb friction as a smooth sign function (no stick events)
+  tau_friction = d*w + tau_coulomb*tanh(w/w_coulomb);
   // Euler's law about the knee axis (the thigh is fixed)
   der(phi) = w;
   a = der(w);

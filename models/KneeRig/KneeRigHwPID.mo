@@ -1,0 +1,15 @@
+/* The knee rig with the hardware's imperfections (KneeRigHardwareLoop) under
+   a discrete PID at 1 kHz, with the study's tuned gains
+   (examples/paper/reproduce). Stop time 20 s. */
+model KneeRigHwPID "Knee rig with sensor noise, quantisation, valve hysteresis, knee friction and delay; PID at 1 kHz"
+  extends KneeRigHardwareLoop;
+  Pneumo.Control.SampledPID ctrl(kp = 60, ki = 100, kd = 3, Tf = 0.01, u_max = 40, Ts = Ts);
+equation
+  ctrl.r = theta_d;
+  ctrl.dr = dtheta_d;
+  ctrl.ddr = ddtheta_d;
+  ctrl.y = theta_meas_ctrl;
+  ctrl.dy = w_meas_ctrl;
+  tau_cmd = ctrl.u;
+  annotation(experiment(StartTime = 0, StopTime = 20, Interval = 0.01, Tolerance = 1e-5));
+end KneeRigHwPID;
