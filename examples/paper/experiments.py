@@ -1,12 +1,27 @@
-"""The seed paper's experiments in simulation, every run through pneumo.sweep: Table 3 (four
-controllers, 0.25 Hz sine, no load), Table 4 (EPSMC with 1-4 kg), the 0.4 and 0.8 Hz runs and
-gait tracking. Each controller is tuned once on the no-load 0.25 Hz case by Nelder-Mead over
-the logarithms of its gains with the same budget, then frozen. Writes OUTDIR/results.csv,
-OUTDIR/tuning.csv, OUTDIR/runs.txt, OUTDIR/timing.txt and one trace CSV per run for the plots
-(examples/paper/reproduce adds the figures and report.md).
+"""The seed paper's experiments in simulation on the rig with the hardware's imperfections
+(models/KneeRig/KneeRigHw*.mo: 17-bit encoder, noisy pressure sensors, valve hysteresis, knee
+Coulomb friction, a one-sample delay), every run through pneumo.sweep with the deployed
+runtime's fixed-step integrator (sdirk2, 1 ms).
+
+1. Tuning: each controller by multi-start Nelder-Mead over the logarithms of its gains
+   (examples/paper/tuning.py), the same budget of cost evaluations for all four, on the
+   training set (0, 1 and 2 kg at 0.25 Hz; cost: the mean over it of mean error + 0.1
+   MaxError).
+2. Evaluation of the frozen gains on the seed's whole test set: Table 3 (0.25 Hz, no load),
+   the 0.4 and 0.8 Hz sines, Table 4 (1-4 kg) and the gait, for every controller; the Table 3
+   run again with IDA as a cross-check of the fixed-step integrator.
+3. Robustness: each tuned controller on sampled rigs (muscle radii, valve conductances, knee
+   friction, load position varied uniformly), the same rigs for all four.
+4. Capacity: the torque the muscles can produce along the reference against the torque the
+   reference demands, per load and frequency.
+
+Writes OUTDIR/results.csv, tuning.csv, convergence.csv, ida_check.csv, diagnostics.csv,
+capacity.csv, runs.txt
+lines on standard output, timing.txt, trace CSVs and the PNG figures (matplotlib);
+examples/paper/reproduce adds the angle figures and report.md.
 
 usage: PYTHONPATH=build/python python3 examples/paper/experiments.py OUTDIR [--quick]
-       [--models DIR] [--scheduler ADDRESS | --local N]
+       [--models DIR] [--scheduler ADDRESS | --local N] [--budget N] [--samples N]
 With --scheduler the simulations run on that Dask cluster, with --local N on N local worker
 processes, else on threads of this process.
 """
@@ -15,6 +30,7 @@ import argparse
 import concurrent.futures
 import math
 import os
+import random
 import sys
 import threading
 import time
@@ -24,13 +40,32 @@ import numpy as np
 import pneumo
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+import tuning  # noqa: E402
+
 CONTROLLERS = [
-    ("EPSMC", "KneeRigEPSMC.mo", ["ctrl.Kp", "ctrl.H", "ctrl.I", "ctrl.Gamma"]),
-    ("PSMC", "KneeRigPSMC.mo", ["ctrl.K", "ctrl.B", "ctrl.L", "ctrl.H"]),
-    ("PID", "KneeRigPID.mo", ["ctrl.kp", "ctrl.ki", "ctrl.kd"]),
-    ("FUZZY", "KneeRigFUZZY.mo", ["ctrl.ke", "ctrl.kde", "ctrl.ku"]),
+    ("EPSMC", "KneeRigHwEPSMC.mo", ["ctrl.Kp", "ctrl.H", "ctrl.I", "ctrl.Gamma"]),
+    ("PSMC", "KneeRigHwPSMC.mo", ["ctrl.K", "ctrl.B", "ctrl.L", "ctrl.H"]),
+    ("PID", "KneeRigHwPID.mo", ["ctrl.kp", "ctrl.ki", "ctrl.kd"]),
+    ("FUZZY", "KneeRigHwFUZZY.mo", ["ctrl.ke", "ctrl.kde", "ctrl.ku"]),
 ]
 SETTLE = 1.0  # seconds left out of the errors (seed eq. 34: the samples after the first second)
+TRAINING = [(0.0, 0.25), (1.0, 0.25), (2.0, 0.25)]  # (load kg, frequency Hz)
+FIXED_STEP = dict(solver="sdirk2", step=1e-3, interval=1e-3)
+# The rig parameters the robustness study varies, each uniformly within +-spread of nominal.
+UNCERTAIN = [
+    ("rig.flexor.data.r0", 0.10),   # muscle radius: force ~ r0^2, +-21 %
+    ("rig.extensor.data.r0", 0.10),
+    ("rig.flexor.data.k_TL", 0.10),  # Tondu-Lopez k: force at a contraction
+    ("rig.extensor.data.k_TL", 0.10),
+    ("rig.valveF.C", 0.20),         # valve gain (sonic conductance of a path)
+    ("rig.valveE.C", 0.20),
+    ("rig.shank.d", 0.20),          # viscous knee friction
+    ("knee_coulomb", 0.20),         # Coulomb knee friction
+    ("rig.shank.l_load", 0.10),     # load position along the shank
+]
+# Load and frequency of each robustness run of a sampled rig.
+ROBUST_RUNS = [(0.0, 0.25), (2.0, 0.25), (4.0, 0.25), (0.0, 0.4), (0.0, 0.8)]
 
 
 def trace(r, settle=0.0):
@@ -54,139 +89,418 @@ def mean_error(r):
 
 
 METRICS = {"max_error": max_error, "mean_error": mean_error}
+EVALUATION_VARS = ["theta_deg", "theta_d_deg", "rig.flexor.p", "rig.extensor.p"]
+
+
+def where_it_fails(r, supply, freq):
+    """Where the largest error occurs (reference angle, phase in the cycle) and how close the
+    flexor comes to the supply: its peak gauge pressure (bar) and the fraction of the time
+    after SETTLE spent within 0.2 bar of the supply (saturated)."""
+    t = r.time
+    keep = np.ones(len(t), dtype=bool)
+    keep[1:] = t[1:] != t[:-1]
+    keep &= t >= SETTLE
+    err = np.abs(r["theta_d_deg"][keep] - r["theta_deg"][keep])
+    k = int(np.argmax(err))
+    phase = (t[keep][k] * freq) % 1.0 if freq > 0 else float("nan")
+    pf = r["rig.flexor.p"][keep]
+    saturated = float(np.mean(pf >= supply - 0.2e5))
+    return (f"{r['theta_d_deg'][keep][k]:g},{phase:g},{(pf.max() - 101325) / 1e5:g},"
+            f"{saturated:g}")
 
 
 class Experiments:
-    def __init__(self, models, out, quick, client):
+    def __init__(self, models, out, quick, client, budget, samples):
         self.models, self.out, self.quick, self.client = models, out, quick, client
-        self.stop = 4.0 if quick else 12.0
+        self.budget = budget or (12 if quick else 300)
+        self.samples = samples or (3 if quick else 200)
+        self.stop = 4.0 if quick else 20.0
+        self.tune_stop = 3.0 if quick else 8.0
+        self.robust_stop = 3.0 if quick else 8.0
         self.simulations = 0
         self.lock = threading.Lock()
 
-    def sweep(self, model, cases, stop, outdir=None):
+    def sweep(self, model, cases, stop, outdir=None, vars=("theta_deg", "theta_d_deg"),
+              **options):
         with self.lock:
             self.simulations += len(cases)
-        return pneumo.sweep(model, cases, stop=stop, vars=["theta_deg", "theta_d_deg"],
-                            metrics=METRICS, client=self.client, outdir=outdir, progress=False,
-                            interval=1e-3, rtol=1e-5)
+        options = options or FIXED_STEP
+        return pneumo.sweep(model, cases, stop=stop, vars=list(vars), metrics=METRICS,
+                            client=self.client, outdir=outdir, progress=False, **options)
 
     @staticmethod
-    def case(gain_names, gains, load=0.0, freq=0.25, gait=False):
+    def case(gain_names, gains, load=0.0, freq=0.25, gait=False, extra=None):
         c = dict(zip(gain_names, gains))
         c.update({"load_mass": load, "ref_freq": 0.5 if gait else freq,
                   "ref_gait": 1.0 if gait else 0.0})
+        c.update(extra or {})
         return c
 
     def tune(self, model, name, gain_names):
-        """Nelder-Mead over the log gains; each batch of cost evaluations is one sweep."""
-        n = len(gain_names)
-        budget = 6 if self.quick else 16
-        evaluations = 0
-        stop = 3.0 if self.quick else 6.0
+        """Multi-start Nelder-Mead over the log gains on the training set; each batch of
+        points is one sweep of points x training cases."""
+        stop = self.tune_stop
 
         def costs(points):
-            nonlocal evaluations
-            evaluations += len(points)
-            cases = [self.case(gain_names, [math.exp(x) for x in p]) for p in points]
+            cases = [self.case(gain_names, [math.exp(x) for x in p], load, freq)
+                     for p in points for load, freq in TRAINING]
             df = self.sweep(model, cases, stop)
-            return [row.mean_error + 0.1 * row.max_error if row.status == "ok" else 1e9
-                    for row in df.itertuples()]
+            per = [row.mean_error + 0.1 * row.max_error if row.status == "ok" else 1e3
+                   for row in df.itertuples()]
+            n = len(TRAINING)
+            return [float(np.mean(per[k * n:(k + 1) * n])) for k in range(len(points))]
 
-        start = [math.log(model.parameter(g)) for g in gain_names]
-        simplex = [list(start)]
-        for j in range(n):
-            p = list(start)
-            p[j] += 0.5
-            simplex.append(p)
-        f = costs(simplex)
-        while evaluations < budget:
-            order = sorted(range(n + 1), key=lambda j: f[j])
-            simplex, f = [simplex[j] for j in order], [f[j] for j in order]
-            centroid = [sum(simplex[j][i] for j in range(n)) / n for i in range(n)]
-
-            def along(t):
-                return [centroid[i] + t * (simplex[n][i] - centroid[i]) for i in range(n)]
-
-            r = along(-1.0)
-            fr, = costs([r])
-            if fr < f[0]:
-                e = along(-2.0)
-                fe, = costs([e])
-                simplex[n], f[n] = (e, fe) if fe < fr else (r, fr)
-            elif fr < f[n - 1]:
-                simplex[n], f[n] = r, fr
-            else:
-                k = along(0.5)
-                fk, = costs([k])
-                if fk < f[n]:
-                    simplex[n], f[n] = k, fk
-                else:
-                    for j in range(1, n + 1):
-                        simplex[j] = [simplex[0][i] + 0.5 * (simplex[j][i] - simplex[0][i])
-                                      for i in range(n)]
-                    f[1:] = costs(simplex[1:])
-        best = min(range(n + 1), key=lambda j: f[j])
-        gains = [math.exp(x) for x in simplex[best]]
-        rows = "".join(f"{name},{g},{v:g},{evaluations},{f[best]:g}\n"
-                       for g, v in zip(gain_names, gains))
-        return gains, rows
+        x0 = [math.log(model.parameter(g)) for g in gain_names]
+        best, cost, history = tuning.tune(costs, x0, self.budget, count=4, step=0.5,
+                                          spread=1.0, seed=1)
+        return [math.exp(x) for x in best], cost, history
 
     def controller(self, name, file, gain_names):
         model = pneumo.load(os.path.join(self.models, file))
-        gains, tuning = self.tune(model, name, gain_names)
+        gains, cost, history = self.tune(model, name, gain_names)
         runs = [("table3", 0.0, 0.25, False), ("frequency", 0.0, 0.4, False),
                 ("frequency", 0.0, 0.8, False), ("gait", 0.0, 0.0, True)]
-        if name == "EPSMC":
-            runs += [("table4", kg, 0.25, False) for kg in (1.0, 2.0, 3.0, 4.0)]
+        runs += [("table4", kg, 0.25, False) for kg in (1.0, 2.0, 3.0, 4.0)]
         cases = [self.case(gain_names, gains, load, freq, gait) for _, load, freq, gait in runs]
         folder = os.path.join(self.out, "sweeps", name)
-        df = self.sweep(model, cases, self.stop, outdir=folder)
+        df = self.sweep(model, cases, self.stop, outdir=folder, vars=EVALUATION_VARS)
+        supply = model.parameter("rig.p_supply")
         bad = df[df["status"] != "ok"]
         if len(bad):
             raise RuntimeError(f"{name}: {bad['error'].iloc[0]}")
-        rows, lines = [], []
+        rows, lines, diagnostics = [], [], []
         for k, (experiment, load, freq, gait) in enumerate(runs):
             mx, mean = df["max_error"][k], df["mean_error"][k]
-            rows.append(f"{experiment},{name},{load:g},{0.0 if gait else freq:g},{mx:g},{mean:g}\n")
+            rows.append(f"{experiment},{name},{load:g},{0.0 if gait else freq:g},{mx:g},{mean:g},\n")
             label = "gait" if gait else f"{freq:g}Hz"
             what = "gait" if gait else f"{freq:g} Hz"
             lines.append(f"{experiment:<9} {name:<6} load {load:.0f} kg {what:<7} MaxError "
                          f"{mx:6.2f} deg  mean {mean:6.2f} deg")
             r = pneumo.read_csv(os.path.join(folder, "cases", f"{k:06d}.csv"))
+            diagnostics.append(f"{experiment},{name},{load:g},{0.0 if gait else freq:g},"
+                               + where_it_fails(r, supply, 0.0 if gait else freq) + "\n")
             t, desired, actual = trace(r)
             with open(os.path.join(self.out, f"trace_{experiment}_{name}_{load:g}kg_{label}.csv"),
                       "w") as f:
                 f.write("time,desired_deg,actual_deg,error_deg\n")
                 for i in range(0, len(t), 10):
                     f.write(f"{t[i]:g},{desired[i]:g},{actual[i]:g},{desired[i] - actual[i]:g}\n")
-        return "".join(rows), tuning, lines
+        # The fixed-step integrator against IDA on the Table 3 run.
+        ida = self.sweep(model, [cases[0]], self.stop, interval=1e-3, rtol=1e-6)
+        check = (f"{name},{df['max_error'][0]:g},{df['mean_error'][0]:g},"
+                 f"{ida['max_error'][0]:g},{ida['mean_error'][0]:g}\n")
+        robust = self.robustness(model, name, gain_names, gains)
+        tuning_rows = "".join(f"{name},{g},{v:g},{len(history)},{cost:g}\n"
+                              for g, v in zip(gain_names, gains))
+        convergence = "".join(f"{name},{k + 1},{c:g}\n" for k, c in enumerate(history))
+        return dict(rows="".join(rows) + robust, tuning=tuning_rows, lines=lines,
+                    diagnostics="".join(diagnostics),
+                    convergence=convergence, check=check, history=history,
+                    converged=tuning.converged(history))
+
+    def rigs(self, model):
+        """The sampled rigs: the same for every controller (one seeded generator)."""
+        rng = random.Random(2026)
+        nominal = {n: model.parameter(n) for n, _ in UNCERTAIN}
+        out = []
+        for s in range(self.samples):
+            rig = {n: nominal[n] * (1 + rng.uniform(-w, w)) for n, w in UNCERTAIN}
+            rig["noise_seed"] = 1 + 7919 * (s + 1)
+            out.append(rig)
+        return out
+
+    def robustness(self, model, name, gain_names, gains):
+        # The controller keeps the nominal rig's model (EPSMC's gravity and friction terms).
+        known = {}
+        for n in ("mgl_model", "J_model", "d_model", "coulomb_model"):
+            if n in model.parameters:
+                known[n] = model.parameter(n)
+        rigs = self.rigs(model)
+        cases, index = [], []
+        for s, rig in enumerate(rigs):
+            for load, freq in ROBUST_RUNS:
+                # The controller's model of the load's torque stays at the nominal position.
+                extra = dict(rig, **known)
+                if "mgl_model" in known:
+                    extra["mgl_model"] = self.nominal_mgl(model, load)
+                    extra["J_model"] = self.nominal_J(model, load)
+                cases.append(self.case(gain_names, gains, load, freq, extra=extra))
+                index.append((s, load, freq))
+        df = self.sweep(model, cases, self.robust_stop)
+        rows = []
+        for k, (s, load, freq) in enumerate(index):
+            row = df.iloc[k]
+            if row["status"] != "ok":
+                mx = mean = float("nan")
+            else:
+                mx, mean = row["max_error"], row["mean_error"]
+            rows.append(f"robustness,{name},{load:g},{freq:g},{mx:g},{mean:g},{s}\n")
+        return "".join(rows)
+
+    @staticmethod
+    def nominal_mgl(model, load):
+        g = model.parameter("rig.shank.g")
+        return (model.parameter("rig.shank.m") * model.parameter("rig.shank.l_com")
+                + load * model.parameter("rig.shank.l_load")) * g
+
+    @staticmethod
+    def nominal_J(model, load):
+        return (model.parameter("rig.shank.J_segment") + model.parameter("rig.shank.J_add")
+                + load * model.parameter("rig.shank.l_load") ** 2)
 
     def run(self):
         os.makedirs(self.out, exist_ok=True)
         began = time.perf_counter()
-        # Two controllers at a time, as before: their sweeps share the cores or the cluster.
-        with concurrent.futures.ThreadPoolExecutor(max_workers=2) as pool:
+        # The four controllers at once: their sweeps share the cores or the cluster.
+        with concurrent.futures.ThreadPoolExecutor(max_workers=4) as pool:
             done = list(pool.map(lambda c: self.controller(*c), CONTROLLERS))
         with open(os.path.join(self.out, "results.csv"), "w") as f:
-            f.write("experiment,controller,load_kg,freq_hz,max_error_deg,mean_error_deg\n")
-            f.write("".join(rows for rows, _, _ in done))
+            f.write("experiment,controller,load_kg,freq_hz,max_error_deg,mean_error_deg,sample\n")
+            f.write("".join(d["rows"] for d in done))
         with open(os.path.join(self.out, "tuning.csv"), "w") as f:
             f.write("controller,gain,value,evaluations,cost_deg\n")
-            f.write("".join(tuning for _, tuning, _ in done))
-        for _, _, lines in done:
-            print("\n".join(lines))
+            f.write("".join(d["tuning"] for d in done))
+        with open(os.path.join(self.out, "convergence.csv"), "w") as f:
+            f.write("controller,evaluation,best_cost_deg\n")
+            f.write("".join(d["convergence"] for d in done))
+        with open(os.path.join(self.out, "diagnostics.csv"), "w") as f:
+            f.write("experiment,controller,load_kg,freq_hz,theta_d_at_max_error_deg,"
+                    "phase_at_max_error,flexor_p_max_bar,flexor_saturated_fraction\n")
+            f.write("".join(d["diagnostics"] for d in done))
+        with open(os.path.join(self.out, "ida_check.csv"), "w") as f:
+            f.write("controller,max_error_sdirk2,mean_error_sdirk2,max_error_ida,mean_error_ida\n")
+            f.write("".join(d["check"] for d in done))
+        for (name, _, _), d in zip(CONTROLLERS, done):
+            print("\n".join(d["lines"]))
+            print(f"tuning    {name:<6} converged: {'yes' if d['converged'] else 'no'}")
+        with open(os.path.join(self.out, "converged.csv"), "w") as f:
+            f.write("controller,evaluations,best_cost_deg,best_cost_at_two_thirds_deg,converged\n")
+            for (name, _, _), d in zip(CONTROLLERS, done):
+                h = d["history"]
+                f.write(f"{name},{len(h)},{h[-1]:g},{h[len(h) - len(h) // 3 - 1]:g},"
+                        f"{'yes' if d['converged'] else 'no'}\n")
+        rig_model = pneumo.load(os.path.join(self.models, CONTROLLERS[0][1]))
+        capacity(rig_model, self.out)
+        summaries(self.out)
+        rig_table(rig_model, self.out)
+        figures(self.out)
         seconds = time.perf_counter() - began
         where = "a Dask cluster" if self.client else f"{os.cpu_count()} threads"
         print(f"all runs: {seconds:.1f} s ({self.simulations} closed-loop simulations on {where})")
         with open(os.path.join(self.out, "timing.txt"), "w") as f:
-            f.write(f"total_s={seconds:g} simulations={self.simulations} run_length_s={self.stop:g}\n")
+            f.write(f"total_s={seconds:g} simulations={self.simulations} run_length_s={self.stop:g}"
+                    f" tuning_run_length_s={self.tune_stop:g}"
+                    f" robustness_run_length_s={self.robust_stop:g}"
+                    f" budget={self.budget} samples={self.samples}\n")
+
+
+def capacity(model, out):
+    """Static torque capacity of the muscle pair along the 10-70 deg sine against the torque
+    the reference demands (inverse dynamics of the shank), per load and frequency.
+
+    Capacity: the flexor at the supply pressure with the extensor vented (flexion), and the
+    reverse (extension), from the Tondu-Lopez law F = pi r0^2 p (a (1 - k eps)^2 - b), F >= 0,
+    at each muscle's contraction eps(theta) on the pulley."""
+    p = model.parameter
+    r, pa = p("rig.r"), p("rig.flexor.p_ambient")
+    ps = p("rig.p_supply") - pa
+    L0 = p("rig.flexor.L0")
+    r0, alpha0, k = p("rig.flexor.data.r0"), p("rig.flexor.data.alpha0"), p("rig.flexor.data.k_TL")
+    a, b = 3 / math.tan(alpha0) ** 2, 1 / math.sin(alpha0) ** 2
+    epsF0, epsE0 = p("rig.eps_flexor0"), p("rig.eps_extensor0")
+
+    def force(pg, eps):
+        return np.maximum(math.pi * r0 ** 2 * pg * (a * (1 - k * eps) ** 2 - b), 0.0)
+
+    m, lcom, L, g = p("rig.shank.m"), p("rig.shank.l_com"), p("rig.shank.l_load"), p("rig.shank.g")
+    Jseg, d = p("rig.shank.J_segment") + p("rig.shank.J_add"), p("rig.shank.d")
+    tc, wc = p("knee_coulomb"), p("rig.shank.w_coulomb")
+    off, amp = p("ref_offset_deg"), p("ref_amp_deg")
+    rows = ["load_kg,freq_hz,phase,theta_deg,demand_nm,flexion_max_nm,extension_max_nm\n"]
+    for load in (0.0, 1.0, 2.0, 3.0, 4.0):
+        for freq in (0.25, 0.4, 0.8):
+            w = 2 * math.pi * freq
+            phase = np.linspace(0, 1, 201)
+            t = phase / freq
+            th = np.radians(off - amp * np.cos(w * t))
+            dth = np.radians(amp * w * np.sin(w * t))
+            ddth = np.radians(amp * w ** 2 * np.cos(w * t))
+            J = Jseg + load * L ** 2
+            demand = J * ddth + (m * lcom + load * L) * g * np.sin(th) + d * dth + tc * np.tanh(dth / wc)
+            flex = r * force(ps, epsF0 + r * th / L0)
+            ext = r * force(ps, epsE0 - r * th / L0)
+            for i in range(len(phase)):
+                rows.append(f"{load:g},{freq:g},{phase[i]:g},{math.degrees(th[i]):g},"
+                            f"{demand[i]:g},{flex[i]:g},{-ext[i]:g}\n")
+    with open(os.path.join(out, "capacity.csv"), "w") as f:
+        f.write("".join(rows))
+
+
+def summaries(out):
+    """robustness_summary.csv (quantiles per controller and run) and capacity_summary.csv
+    (peak demand against the capacity at that angle, per load and frequency)."""
+    import pandas as pd
+    res = pd.read_csv(os.path.join(out, "results.csv"))
+    rob = res[res.experiment == "robustness"]
+    lines = ["controller,load_kg,freq_hz,rigs,failed,median_max_deg,p90_max_deg,worst_max_deg,"
+             "median_mean_deg,p90_mean_deg\n"]
+    for name in [c[0] for c in CONTROLLERS]:
+        for load, freq in ROBUST_RUNS:
+            v = rob[(rob.controller == name) & (rob.load_kg == load) & (rob.freq_hz == freq)]
+            ok = v.dropna(subset=["max_error_deg"])
+            if len(v) == 0:
+                continue
+            q = lambda col, x: float(np.quantile(ok[col], x)) if len(ok) else float("nan")
+            lines.append(f"{name},{load:g},{freq:g},{len(v)},{len(v) - len(ok)},"
+                         f"{q('max_error_deg', 0.5):.3f},{q('max_error_deg', 0.9):.3f},"
+                         f"{q('max_error_deg', 1.0):.3f},{q('mean_error_deg', 0.5):.3f},"
+                         f"{q('mean_error_deg', 0.9):.3f}\n")
+    with open(os.path.join(out, "robustness_summary.csv"), "w") as f:
+        f.write("".join(lines))
+    cap = pd.read_csv(os.path.join(out, "capacity.csv"))
+    lines = ["load_kg,freq_hz,peak_demand_nm,theta_at_peak_deg,flexion_capacity_there_nm,"
+             "demand_over_capacity_at_70deg\n"]
+    for (load, freq), c in cap.groupby(["load_kg", "freq_hz"]):
+        k = c.demand_nm.idxmax()
+        top = c.loc[c.theta_deg.idxmax()]
+        lines.append(f"{load:g},{freq:g},{c.demand_nm[k]:.2f},{c.theta_deg[k]:.1f},"
+                     f"{c.flexion_max_nm[k]:.2f},{top.demand_nm / top.flexion_max_nm:.2f}\n")
+    with open(os.path.join(out, "capacity_summary.csv"), "w") as f:
+        f.write("".join(lines))
+
+
+def rig_table(model, out):
+    """The rig's geometry and pressures (from the model) beside what the seed states."""
+    p = model.parameter
+    rows = [
+        ("pulley radius (moment arm)", f"{p('rig.r') * 1e3:g} mm", "30 mm"),
+        ("muscles", f"DMSP-20, L0 = {p('rig.flexor.L0') * 1e3:g} mm", "DMSP-20-200N-RM (length not stated)"),
+        ("supply pressure", f"{(p('rig.p_supply') - 101325) / 1e5:.1f} bar gauge",
+         "compressor 8 bar, regulator 0.5-8.5 bar (setting not stated)"),
+        ("flexor pre-stretch at 0 deg", f"{-p('rig.eps_flexor0') * 100:g} %", "not stated"),
+        ("extensor contraction at 0 deg", f"{p('rig.eps_extensor0') * 100:g} %", "not stated"),
+        ("shank and foot", f"{p('rig.shank.m'):.2f} kg, {p('rig.shank.L') * 1e3:.0f} mm (Winter, 1.8 m, 75 kg)",
+         "not stated"),
+        ("load position", f"{p('rig.shank.l_load') * 1e3:.0f} mm from the knee", "\"the end of shank part\""),
+        ("reference", f"{p('ref_offset_deg') - p('ref_amp_deg'):g}-{p('ref_offset_deg') + p('ref_amp_deg'):g} deg",
+         "+-60 deg sine (beyond the muscles' stroke on a 30 mm pulley)"),
+        ("mean pressure of the allocation", f"{(p('alloc.p_mean') - 101325) / 1e5:.1f} bar gauge", "not stated"),
+        ("sampling", f"{1 / p('Ts'):g} Hz", "xPC target (rate not stated)"),
+    ]
+    with open(os.path.join(out, "rig.csv"), "w") as f:
+        f.write("quantity|simulated rig|seed\n")
+        f.write("".join(f"{a}|{b}|{c}\n" for a, b, c in rows))
+
+
+def figures(out):
+    """Convergence, error summary, robustness box plots and capacity, from the CSVs."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import pandas as pd
+
+    colours = {"EPSMC": "tab:blue", "PSMC": "tab:orange", "PID": "tab:green",
+               "FUZZY": "tab:red"}
+    names = [c[0] for c in CONTROLLERS]
+    conv = pd.read_csv(os.path.join(out, "convergence.csv"))
+    for name in names:
+        c = conv[conv.controller == name]
+        fig, ax = plt.subplots(figsize=(6, 4))
+        ax.plot(c.evaluation, c.best_cost_deg, color=colours[name])
+        n = len(c)
+        ax.axvspan(n - n // 3, n, color="0.9", label="last third")
+        ax.set_xlabel("cost evaluations (each: 3 training runs)")
+        ax.set_ylabel("best cost (deg)")
+        ax.set_yscale("log")
+        ax.set_title(f"{name}: best cost against evaluations")
+        ax.legend()
+        fig.tight_layout()
+        fig.savefig(os.path.join(out, f"fig_tuning_{name}.png"), dpi=90)
+        plt.close(fig)
+
+    res = pd.read_csv(os.path.join(out, "results.csv"))
+    nominal = res[res.experiment != "robustness"]
+    fig, axes = plt.subplots(2, 2, figsize=(10, 7))
+    t3 = nominal[(nominal.freq_hz == 0.25)]
+    for name in names:
+        rows = t3[(t3.controller == name) & (t3.experiment.isin(["table3", "table4"]))]
+        rows = rows.sort_values("load_kg")
+        axes[0][0].plot(rows.load_kg, rows.max_error_deg, "o-", color=colours[name], label=name)
+        axes[1][0].plot(rows.load_kg, rows.mean_error_deg, "o-", color=colours[name], label=name)
+        fr = nominal[(nominal.controller == name) & (nominal.load_kg == 0) &
+                     (nominal.experiment.isin(["table3", "frequency"]))].sort_values("freq_hz")
+        axes[0][1].plot(fr.freq_hz, fr.max_error_deg, "o-", color=colours[name], label=name)
+        axes[1][1].plot(fr.freq_hz, fr.mean_error_deg, "o-", color=colours[name], label=name)
+    for ax, y, x in ((axes[0][0], "MaxError (deg)", "load (kg), 0.25 Hz"),
+                     (axes[1][0], "mean error (deg)", "load (kg), 0.25 Hz"),
+                     (axes[0][1], "MaxError (deg)", "frequency (Hz), no load"),
+                     (axes[1][1], "mean error (deg)", "frequency (Hz), no load")):
+        ax.set_ylabel(y)
+        ax.set_xlabel(x)
+        ax.grid(True, alpha=0.3)
+    axes[0][0].legend()
+    fig.suptitle("Tuned controllers on the nominal rig with imperfections")
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "fig_errors.png"), dpi=90)
+    plt.close(fig)
+
+    rob = res[res.experiment == "robustness"]
+    if len(rob):
+        runs = sorted({(l, f) for l, f in zip(rob.load_kg, rob.freq_hz)}, key=lambda x: (x[1], x[0]))
+        for metric, label in (("max_error_deg", "MaxError (deg)"), ("mean_error_deg", "mean error (deg)")):
+            fig, ax = plt.subplots(figsize=(11, 4.5))
+            positions, data, cols, ticks = [], [], [], []
+            for j, (load, freq) in enumerate(runs):
+                for i, name in enumerate(names):
+                    v = rob[(rob.controller == name) & (rob.load_kg == load) &
+                            (rob.freq_hz == freq)][metric].dropna()
+                    positions.append(j * (len(names) + 1) + i)
+                    data.append(v.to_numpy())
+                    cols.append(colours[name])
+                ticks.append((j * (len(names) + 1) + 1.5, f"{load:g} kg, {freq:g} Hz"))
+            bp = ax.boxplot(data, positions=positions, widths=0.8, patch_artist=True,
+                            showfliers=True, flierprops=dict(markersize=2))
+            for patch, col in zip(bp["boxes"], cols):
+                patch.set_facecolor(col)
+            ax.set_xticks([p for p, _ in ticks])
+            ax.set_xticklabels([s for _, s in ticks])
+            ax.set_ylabel(label)
+            ax.set_yscale("log")
+            ax.legend([plt.Rectangle((0, 0), 1, 1, color=colours[n]) for n in names], names)
+            n = int(rob["sample"].max()) + 1 if len(rob) else 0
+            ax.set_title(f"Robustness: {n} sampled rigs per controller")
+            fig.tight_layout()
+            fig.savefig(os.path.join(out, f"fig_robustness_{metric.split('_')[0]}.png"), dpi=90)
+            plt.close(fig)
+
+    cap = pd.read_csv(os.path.join(out, "capacity.csv"))
+    fig, axes = plt.subplots(1, 3, figsize=(14, 4.5), sharey=True)
+    loads = sorted(cap.load_kg.unique())
+    for ax, freq in zip(axes, (0.25, 0.4, 0.8)):
+        base = cap[(cap.freq_hz == freq) & (cap.load_kg == 0)]
+        ax.plot(base.phase, base.flexion_max_nm, "k--", label="flexion capacity (6 bar)")
+        ax.plot(base.phase, base.extension_max_nm, "k:", label="extension capacity (6 bar)")
+        for load in loads:
+            c = cap[(cap.freq_hz == freq) & (cap.load_kg == load)]
+            ax.plot(c.phase, c.demand_nm, label=f"demand, {load:g} kg")
+        ax.set_xlabel("phase of the cycle (0: 10 deg, 0.5: 70 deg)")
+        ax.set_title(f"{freq:g} Hz")
+        ax.grid(True, alpha=0.3)
+    axes[0].set_ylabel("knee torque (N.m, flexion positive)")
+    axes[0].legend(fontsize=7)
+    fig.suptitle("Torque the 10-70 deg sine demands against what the muscles can produce")
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "fig_capacity.png"), dpi=90)
+    plt.close(fig)
 
 
 def main():
     parser = argparse.ArgumentParser(prog="experiments.py", description=__doc__.split("\n\n")[0])
     parser.add_argument("out")
     parser.add_argument("--quick", action="store_true",
-                        help="short runs and a small tuning budget (for tests)")
+                        help="short runs, a small tuning budget, few sampled rigs (for tests)")
+    parser.add_argument("--budget", type=int, help="cost evaluations per controller (default 300)")
+    parser.add_argument("--samples", type=int, help="sampled rigs per controller (default 200)")
     parser.add_argument("--models", default=os.path.join(HERE, "..", "..", "models", "KneeRig"))
     where = parser.add_mutually_exclusive_group()
     where.add_argument("--scheduler", metavar="ADDRESS", help="a Dask scheduler to run on")
@@ -202,13 +516,14 @@ def main():
                                        host="127.0.0.1", dashboard_address=None)
                 client = Client(cluster)
             try:
-                Experiments(args.models, args.out, args.quick, client).run()
+                Experiments(args.models, args.out, args.quick, client, args.budget,
+                            args.samples).run()
             finally:
                 client.close()
                 if cluster is not None:
                     cluster.close()
         else:
-            Experiments(args.models, args.out, args.quick, None).run()
+            Experiments(args.models, args.out, args.quick, None, args.budget, args.samples).run()
     except pneumo.ModelError as e:
         print(e, file=sys.stderr)
         return 1

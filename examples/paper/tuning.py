@@ -1,0 +1,99 @@
+"""Multi-start Nelder-Mead over the logarithms of a controller's gains, with a fixed budget of
+cost evaluations shared by the starts.
+
+Each start is a Nelder-Mead search written as a generator: it yields the list of points it needs
+costed and receives their costs. tune() runs the starts in lockstep, so the points all starts
+ask for at one step are costed together (one sweep: one batch for the threads or the Dask
+cluster). The history records the best cost after every evaluation, in the order they were
+made, for the convergence plot.
+"""
+
+import math
+
+
+def nelder_mead(start, step):
+    """Generator: yields lists of points, receives their costs; never ends by itself."""
+    n = len(start)
+    simplex = [list(start)]
+    for j in range(n):
+        p = list(start)
+        p[j] += step
+        simplex.append(p)
+    f = yield simplex
+    f = list(f)
+    while True:
+        order = sorted(range(n + 1), key=lambda j: f[j])
+        simplex, f = [simplex[j] for j in order], [f[j] for j in order]
+        centroid = [sum(simplex[j][i] for j in range(n)) / n for i in range(n)]
+
+        def along(t):
+            return [centroid[i] + t * (simplex[n][i] - centroid[i]) for i in range(n)]
+
+        r = along(-1.0)
+        fr, = yield [r]
+        if fr < f[0]:
+            e = along(-2.0)
+            fe, = yield [e]
+            simplex[n], f[n] = (e, fe) if fe < fr else (r, fr)
+        elif fr < f[n - 1]:
+            simplex[n], f[n] = r, fr
+        else:
+            inside = fr >= f[n]
+            k = along(0.5 if inside else -0.5)
+            fk, = yield [k]
+            if fk < min(f[n], fr):
+                simplex[n], f[n] = k, fk
+            else:
+                shrunk = [[simplex[0][i] + 0.5 * (simplex[j][i] - simplex[0][i])
+                           for i in range(n)] for j in range(1, n + 1)]
+                f[1:] = list((yield shrunk))
+                simplex[1:] = shrunk
+
+
+def starts(x0, count, spread, seed):
+    """The first start at x0, the others drawn uniformly within +-spread (log units) of it."""
+    import random
+    rng = random.Random(seed)
+    points = [list(x0)]
+    for _ in range(count - 1):
+        points.append([x + rng.uniform(-spread, spread) for x in x0])
+    return points
+
+
+def tune(cost_batch, x0, budget, count=4, step=0.5, spread=1.0, seed=1):
+    """Minimises cost_batch (a function of a list of log-gain points giving a list of costs)
+    from `count` starts with `budget` evaluations in all. Returns (best point, best cost,
+    history) where history[k] is the best cost after k + 1 evaluations."""
+    searches = [nelder_mead(p, step) for p in starts(x0, count, spread, seed)]
+    asks = [next(s) for s in searches]
+    best, best_cost, history = None, math.inf, []
+    while len(history) < budget:
+        room = budget - len(history)
+        batch, owners = [], []
+        for k, points in enumerate(asks):
+            if points is not None and len(batch) + len(points) <= room:
+                batch += points
+                owners.append((k, len(points)))
+        if not batch:
+            break
+        costs = cost_batch(batch)
+        at = 0
+        for k, size in owners:
+            mine = costs[at:at + size]
+            for p, c in zip(batch[at:at + size], mine):
+                if c < best_cost:
+                    best, best_cost = list(p), c
+                history.append(best_cost)
+            at += size
+            asks[k] = searches[k].send(mine)
+    return best, best_cost, history
+
+
+def converged(history, tolerance=0.01):
+    """True when the best cost improved by less than `tolerance` (relative) over the last third
+    of the evaluations."""
+    n = len(history)
+    if n < 3:
+        return False
+    before = history[n - n // 3 - 1]
+    return before - history[-1] <= tolerance * before
