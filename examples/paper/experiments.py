@@ -16,7 +16,7 @@ runtime's fixed-step integrator (sdirk2, 1 ms).
    reference demands, per load and frequency.
 
 Writes OUTDIR/results.csv, tuning.csv, convergence.csv, ida_check.csv, diagnostics.csv,
-capacity.csv, runs.txt
+frequency_check.csv, capacity.csv, runs.txt
 lines on standard output, timing.txt, trace CSVs and the PNG figures (matplotlib);
 examples/paper/reproduce adds the angle figures and report.md.
 
@@ -198,6 +198,29 @@ class Experiments:
                     convergence=convergence, check=check, history=history,
                     converged=tuning.converged(history))
 
+    def frequency_check(self):
+        """The frequency runs again without gravity (rig.shank.g = 0), the tuned gains of
+        OUT/tuning.csv. At the top of the sine the knee needs the gravity torque less the
+        reference's deceleration J A w^2, which falls as the frequency rises; without gravity it
+        is J A w^2 alone, which grows. If the error then grows with the frequency, its fall on
+        the full rig comes from that torque balance at the top, not from the loop."""
+        import pandas as pd
+        tuned = pd.read_csv(os.path.join(self.out, "tuning.csv"))
+        lines = ["controller,freq_hz,gravity_scale,max_error_deg,mean_error_deg\n"]
+        for name, file, gain_names in CONTROLLERS:
+            model = pneumo.load(os.path.join(self.models, file))
+            gains = [float(tuned[(tuned.controller == name) & (tuned.gain == g)].value.iloc[0])
+                     for g in gain_names]
+            g = model.parameter("rig.shank.g")
+            runs = [(f, k) for k in (1.0, 0.0) for f in (0.25, 0.4, 0.8)]
+            cases = [self.case(gain_names, gains, 0.0, f, extra={"rig.shank.g": k * g})
+                     for f, k in runs]
+            df = self.sweep(model, cases, self.stop)
+            for i, (f, k) in enumerate(runs):
+                lines.append(f"{name},{f:g},{k:g},{df['max_error'][i]:g},{df['mean_error'][i]:g}\n")
+        with open(os.path.join(self.out, "frequency_check.csv"), "w") as f:
+            f.write("".join(lines))
+
     def rigs(self, model):
         """The sampled rigs: the same for every controller (one seeded generator)."""
         rng = random.Random(2026)
@@ -279,6 +302,7 @@ class Experiments:
                 h = d["history"]
                 f.write(f"{name},{len(h)},{h[-1]:g},{h[len(h) - len(h) // 3 - 1]:g},"
                         f"{'yes' if d['converged'] else 'no'}\n")
+        self.frequency_check()
         rig_model = pneumo.load(os.path.join(self.models, CONTROLLERS[0][1]))
         capacity(rig_model, self.out)
         summaries(self.out)
@@ -502,12 +526,26 @@ def main():
     parser.add_argument("--budget", type=int, help="cost evaluations per controller (default 300)")
     parser.add_argument("--samples", type=int, help="sampled rigs per controller (default 200)")
     parser.add_argument("--models", default=os.path.join(HERE, "..", "..", "models", "KneeRig"))
+    parser.add_argument("--frequency-check-only", action="store_true",
+                        help="only the frequency runs without gravity, with the "
+                             "gains of OUT/tuning.csv")
+    parser.add_argument("--report-only", action="store_true",
+                        help="no simulations: the summaries and figures again from OUT's CSVs")
     where = parser.add_mutually_exclusive_group()
     where.add_argument("--scheduler", metavar="ADDRESS", help="a Dask scheduler to run on")
     where.add_argument("--local", metavar="N", type=int, help="N local Dask worker processes")
     args = parser.parse_args()
     try:
-        if args.scheduler or args.local:
+        if args.frequency_check_only:
+            Experiments(args.models, args.out, args.quick, None, args.budget,
+                        args.samples).frequency_check()
+        elif args.report_only:
+            rig_model = pneumo.load(os.path.join(args.models, CONTROLLERS[0][1]))
+            capacity(rig_model, args.out)
+            summaries(args.out)
+            rig_table(rig_model, args.out)
+            figures(args.out)
+        elif args.scheduler or args.local:
             from distributed import Client, LocalCluster
             if args.scheduler:
                 cluster, client = None, Client(args.scheduler, timeout=30)

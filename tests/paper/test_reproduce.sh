@@ -22,6 +22,7 @@ check "sample only in robustness rows" '! awk -F, "NR > 1 && ((\$1 == \"robustne
 check "rigs 0-2 per controller" '[[ $(awk -F, "\$1 == \"robustness\" && \$2 == \"PID\" { print \$7 }" "$out/results.csv" | sort -u | tr "\n" " ") == "0 1 2 " ]]'
 check "errors are numbers" '! awk -F, "NR > 1 && \$1 != \"robustness\" && !(\$5 + 0 >= 0 && \$6 + 0 >= 0 && \$5 + 0 >= \$6 + 0)" "$out/results.csv" | grep -q .'
 check "convergence logged" '[[ $(grep -c "^EPSMC," "$out/convergence.csv") -eq 12 ]]'
+check "frequency check" '[[ $(($(wc -l < "$out/frequency_check.csv") - 1)) -eq 24 ]]'
 check "IDA cross-check" '[[ $(($(wc -l < "$out/ida_check.csv") - 1)) -eq 4 ]]'
 # Every Table 3 row of the report carries the values of results.csv.
 while IFS=, read -r exp ctrl load freq max mean sample; do
