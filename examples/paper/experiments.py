@@ -565,7 +565,7 @@ def main():
     except pneumo.ModelError as e:
         print(e, file=sys.stderr)
         return 1
-    except (OSError, RuntimeError) as e:
+    except (OSError, RuntimeError, ValueError) as e:
         print(f"experiments.py: {e}", file=sys.stderr)
         return 1
     return 0

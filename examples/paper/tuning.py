@@ -75,6 +75,9 @@ def tune(cost_batch, x0, budget, count=4, step=0.5, spread=1.0, seed=1):
                 batch += points
                 owners.append((k, len(points)))
         if not batch:
+            if not history:
+                raise ValueError(f"a tuning budget of {budget} evaluations is smaller than one "
+                                 f"simplex ({len(x0) + 1} points): give at least {len(x0) + 1}")
             break
         costs = cost_batch(batch)
         at = 0
