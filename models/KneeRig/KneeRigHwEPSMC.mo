@@ -10,7 +10,7 @@ model KneeRigHwEPSMC "Knee rig with sensor noise, quantisation, valve hysteresis
   parameter Pneumo.Types.Inertia J_model = rig.shank.J "Inertia as the controller knows it";
   parameter Pneumo.Types.RotationalDampingConstant d_model = rig.shank.d "Viscous friction as the controller knows it";
   parameter Pneumo.Types.Torque coulomb_model = knee_coulomb "Coulomb friction as the controller knows it";
-  Pneumo.Control.SampledEPSMC ctrl(J = J_model, Kp = 400, H = 20, I = 50, Gamma = 50, phi = 0.05, u_max = 40, Ts = Ts, p_start = (ref_offset_deg - ref_amp_deg)*deg);
+  Pneumo.Control.SampledEPSMC ctrl(J = J_model, Kp = 575.5, H = 66.18, I = 24.54, Gamma = 87.24, phi = 0.05, u_max = 40, Ts = Ts, p_start = (ref_offset_deg - ref_amp_deg)*deg);
 equation
   ctrl.r = theta_d;
   ctrl.dr = dtheta_d;

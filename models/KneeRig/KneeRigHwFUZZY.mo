@@ -3,7 +3,7 @@
    (examples/paper/reproduce). Stop time 20 s. */
 model KneeRigHwFUZZY "Knee rig with sensor noise, quantisation, valve hysteresis, knee friction and delay; FUZZY at 1 kHz"
   extends KneeRigHardwareLoop;
-  Pneumo.Control.SampledFuzzyPD ctrl(ke = 5, kde = 0.5, ku = 30, u_max = 40, Ts = Ts);
+  Pneumo.Control.SampledFuzzyPD ctrl(ke = 4.879, kde = 0.3824, ku = 123.3, u_max = 40, Ts = Ts);
 equation
   ctrl.r = theta_d;
   ctrl.dr = dtheta_d;

@@ -3,7 +3,7 @@
    (examples/paper/reproduce). Stop time 20 s. */
 model KneeRigHwPID "Knee rig with sensor noise, quantisation, valve hysteresis, knee friction and delay; PID at 1 kHz"
   extends KneeRigHardwareLoop;
-  Pneumo.Control.SampledPID ctrl(kp = 60, ki = 100, kd = 3, Tf = 0.01, u_max = 40, Ts = Ts);
+  Pneumo.Control.SampledPID ctrl(kp = 122.2, ki = 3904, kd = 31.56, Tf = 0.01, u_max = 40, Ts = Ts);
 equation
   ctrl.r = theta_d;
   ctrl.dr = dtheta_d;

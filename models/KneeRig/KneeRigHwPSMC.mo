@@ -3,7 +3,7 @@
    (examples/paper/reproduce). Stop time 20 s. */
 model KneeRigHwPSMC "Knee rig with sensor noise, quantisation, valve hysteresis, knee friction and delay; PSMC at 1 kHz"
   extends KneeRigHardwareLoop;
-  Pneumo.Control.SampledPSMC ctrl(K = 60, B = 3, L = 100, H = 0.05, u_max = 40, Ts = Ts);
+  Pneumo.Control.SampledPSMC ctrl(K = 217.8, B = 44.44, L = 7314, H = 0.00206, u_max = 40, Ts = Ts);
 equation
   ctrl.r = theta_d;
   ctrl.dr = dtheta_d;
