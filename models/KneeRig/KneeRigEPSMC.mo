@@ -2,10 +2,13 @@
    EPSMC, eqs. 26-28), sampled at 1 kHz. Its model-based term tau_model is the
    gravity and joint-friction torque the rig model predicts at the measured angle
    and velocity; J is the shank's inertia about the knee. The velocity is taken
-   from the joint (on the rig: the differentiated 17-bit encoder). Stop time 20 s. */
+   from the joint (on the rig: the differentiated 17-bit encoder). Stop time 20 s.
+   Gains: the study's tuned EPSMC gains (examples/paper/reproduce, tuning.csv;
+   docs/paper.md), tuned on the rig with the hardware's imperfections
+   (KneeRigHwEPSMC.mo) over 0-2 kg at 0.25 Hz, 300 evaluations, converged. */
 model KneeRigEPSMC "Knee rig, EPSMC at 1 kHz, tracking an offset sine (or the gait curve)"
   extends KneeRigLoop;
-  Pneumo.Control.SampledEPSMC ctrl(J = rig.shank.J, Kp = 400, H = 20, I = 50, Gamma = 50, phi = 0.05, u_max = 40, Ts = 1e-3, p_start = (ref_offset_deg - ref_amp_deg)*deg);
+  Pneumo.Control.SampledEPSMC ctrl(J = rig.shank.J, Kp = 575.5, H = 66.18, I = 24.54, Gamma = 87.24, phi = 0.05, u_max = 40, Ts = 1e-3, p_start = (ref_offset_deg - ref_amp_deg)*deg);
 equation
   ctrl.r = theta_d;
   ctrl.dr = dtheta_d;
