@@ -67,7 +67,7 @@ class KneeEpsmc {
   static constexpr double kKv = 5e-5;
 
  private:
-  static constexpr double kKp = 400, kH = 20, kI = 50, kGamma = 50, kPhi = 0.05, kUMax = 40;
+  static constexpr double kKp = 575.5, kH = 66.18, kI = 24.54, kGamma = 87.24, kPhi = 0.05, kUMax = 40;
   const double ts_ = 1e-3, deg_ = kKneePi / 180.0, wr_ = 2.0 * kKneePi * 0.25;
   const double m_ = 0.061 * 75, l_ = 0.246 * 1.8;
   const double j_ = m_ * (0.735 * l_) * (0.735 * l_);

@@ -20,7 +20,7 @@ model KneeController "Knee-rig controller side: reference, EPSMC at 1 kHz, alloc
   input Real p_extensor(start = 2.5e5, unit = "Pa") "Measured extensor pressure";
   output Real u_flexor(unit = "V") "Flexor valve voltage";
   output Real u_extensor(unit = "V") "Extensor valve voltage";
-  Pneumo.Control.SampledEPSMC ctrl(J = J_shank, Kp = 400, H = 20, I = 50, Gamma = 50, phi = 0.05, u_max = 40, Ts = 1e-3, p_start = (ref_offset_deg - ref_amp_deg)*deg);
+  Pneumo.Control.SampledEPSMC ctrl(J = J_shank, Kp = 575.5, H = 66.18, I = 24.54, Gamma = 87.24, phi = 0.05, u_max = 40, Ts = 1e-3, p_start = (ref_offset_deg - ref_amp_deg)*deg);
   Pneumo.Control.AntagonisticAllocation alloc(r = 0.03, kF = 1.8e-3, p_mean = 4e5, kv = 5e-5);
 protected
   Real wr(unit = "rad/s") = 2*Pneumo.Constants.pi*ref_freq "Angular frequency of the sine";
