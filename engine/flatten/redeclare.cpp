@@ -162,10 +162,8 @@ ClassDef* Flattener::calledFunction(const ComponentRef& ref, Scope scope) {
   for (int depth = 0; cls && cls->isShort && cls->restriction == lang::Restriction::Function;
        ++depth) {
     if (depth > 50) throw ModelError(cls->loc, "short function definitions form a cycle");
-    if (!cls->shortBase.decls[0].mod.empty()) {
-      throw ModelError(cls->loc, "modifiers in a short function definition ('function " +
-                                     cls->name + " = ...(...)') are not supported yet");
-    }
+    // function F = G(k = 2) is a function of its own: G's body with new defaults (functions.cpp).
+    if (!cls->shortBase.decls[0].mod.empty()) return cls;
     bool builtin = false;
     BaseType type = BaseType::Real;
     Scope ignored;
