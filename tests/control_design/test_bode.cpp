@@ -72,7 +72,7 @@ end ThreeLags;
 }
 
 TEST(BodeCommand, WritesTheCsvAndThePlot) {
-  const std::string dir = ::testing::TempDir();
+  const std::string dir = testing::scratchDir();
   testing::CommandResult r =
       runPneumo("linearize examples/control/FirstOrderLag.mo --inputs lag.u --outputs lag.y -o '" +
                 dir + "/lag.json'");
@@ -122,7 +122,7 @@ TEST(BodeCommand, WritesTheCsvAndThePlot) {
 
 TEST(BodeCommand, NoPathBetweenInputAndOutputIsAnError) {
   // The knee rig's centred valves are inside their overlap: no command reaches the angle.
-  const std::string dir = ::testing::TempDir();
+  const std::string dir = testing::scratchDir();
   testing::CommandResult r =
       runPneumo("linearize models/KneeRig/KneeRigAt40.mo -o '" + dir + "/knee40.json'");
   ASSERT_EQ(r.status, 0) << r.output;

@@ -289,7 +289,7 @@ end I;
 }
 
 TEST(FitCommand, FitsAFileAndReportsBadData) {
-  const std::string dir = ::testing::TempDir();
+  const std::string dir = testing::scratchDir();
   {
     std::ofstream model(dir + "/Lag.mo");
     model << kLag;

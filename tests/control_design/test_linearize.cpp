@@ -203,7 +203,7 @@ TEST(Linearize, JsonReadsBackBitForBit) {
   lang::SourceManager sources;
   structure::CompiledModel model = compileText(sources, kMassSpringDamper);
   control::LinearModel lin = linearizeModel(model, {}, {"F", "k"}, {"pos"});
-  const std::string path = ::testing::TempDir() + "/msd_lin.json";
+  const std::string path = testing::scratchDir() + "/msd_lin.json";
   control::writeFileAtomically(path, control::linearModelJson(lin));
   control::LinearModel back = control::readLinearModel(path);
   EXPECT_EQ(back.states, lin.states);
@@ -333,7 +333,7 @@ end Bad;
 }
 
 TEST(LinearizeCommand, WritesJsonAndModelicaAndPrintsTheEigenvalues) {
-  const std::string dir = ::testing::TempDir();
+  const std::string dir = testing::scratchDir();
   testing::CommandResult r =
       runPneumo("linearize examples/mechanics/MassSpringDamper.mo --outputs mass.s -o '" + dir +
                 "/msd.json' --format modelica");

@@ -1,8 +1,12 @@
 // Helpers of the control-design tests: compile a model text, linearise it, run the command.
 #pragma once
 
+#include <gtest/gtest.h>
+#include <unistd.h>
+
 #include <array>
 #include <cstdio>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -43,6 +47,16 @@ inline control::LinearModel linearizeDefaults(structure::CompiledModel& model,
   control::completeOperatingPoint(model, point);
   return control::linearize(model, point, control::topLevelInputs(model),
                             control::topLevelOutputs(model));
+}
+
+// A scratch folder of the running test's own (its name and the process id), so that suites
+// run at once from several build trees do not write each other's files.
+inline std::string scratchDir() {
+  const ::testing::TestInfo* test = ::testing::UnitTest::GetInstance()->current_test_info();
+  const std::string dir = ::testing::TempDir() + "/pneumo_" + test->test_suite_name() + "_" +
+                          test->name() + "_" + std::to_string(getpid());
+  std::filesystem::create_directories(dir);
+  return dir;
 }
 
 struct CommandResult {
