@@ -1,11 +1,59 @@
 // Expressions: translation of the AST into the symbolic graph (operators, names,
 // class constants) and evaluation of structural parameters.
 #include <functional>
+#include <map>
+#include <utility>
 
 #include "engine/flatten/arrays.h"
 #include "engine/flatten/flattener.h"
 
 namespace pneumo::flat::detail {
+
+namespace {
+
+struct RelationParts {
+  Op op;
+  Ex a, b;
+};
+
+// A relation with floor(u), integer(u) or ceil(u) as an operand, as the equivalent relation on u
+// itself (floor(u) > c is u >= floor(c) + 1, ceil(u) <= c is u <= floor(c), ...). The step
+// function's a - b jumps over zero at a step without crossing it, so IDA's root finding would
+// never see the event (when integer((time - t0)/T) > pre(count) would never fire); u - c
+// crosses zero at the step, and is linear in time when u is (an exactly scheduled event).
+RelationParts withoutStepOperand(sym::Graph& g, RelationParts r, bool aInteger, bool bInteger) {
+  auto isStep = [&](Ex e) {
+    Op op = g.node(e).op;
+    return op == Op::Floor || op == Op::Ceil;
+  };
+  if (!isStep(r.a) && isStep(r.b)) {
+    static const std::map<Op, Op> mirrored = {
+        {Op::Lt, Op::Gt}, {Op::Le, Op::Ge}, {Op::Gt, Op::Lt}, {Op::Ge, Op::Le}};
+    r = {mirrored.at(r.op), r.b, r.a};
+    std::swap(aInteger, bInteger);
+  }
+  if (!isStep(r.a)) return r;
+  bool floorStep = g.node(r.a).op == Op::Floor;
+  Ex u = g.node(r.a).a, c = r.b;
+  Ex down = bInteger ? c : g.make(Op::Floor, c);
+  Ex up = bInteger ? c : g.make(Op::Ceil, c);
+  switch (r.op) {
+    case Op::Gt:
+      return floorStep ? RelationParts{Op::Ge, u, g.add(down, g.one())}
+                       : RelationParts{Op::Gt, u, down};
+    case Op::Ge:
+      return floorStep ? RelationParts{Op::Ge, u, up}
+                       : RelationParts{Op::Gt, u, g.sub(up, g.one())};
+    case Op::Lt:
+      return floorStep ? RelationParts{Op::Lt, u, up}
+                       : RelationParts{Op::Le, u, g.sub(up, g.one())};
+    default:  // Op::Le
+      return floorStep ? RelationParts{Op::Lt, u, g.add(down, g.one())}
+                       : RelationParts{Op::Le, u, down};
+  }
+}
+
+}  // namespace
 
 // True for the value of a parameter (not time, der(), pre(), relations or samples).
 bool Flattener::isParameterSymbol(sym::SymbolId s) const {
@@ -181,7 +229,11 @@ Value Flattener::translateBinary(const Expr& e, Scope scope) {
     bool crossing = op == Op::Lt || op == Op::Le || op == Op::Gt || op == Op::Ge;
     if (noEventDepth_ == 0 && crossing && isNumeric(a.type) && isTimeVarying(rel)) {
       auto [it, inserted] = relationIndex_.emplace(rel, model_.relations.size());
-      if (inserted) model_.relations.push_back({op, a.ex, b.ex, e.loc});
+      if (inserted) {
+        RelationParts r = withoutStepOperand(g, {op, a.ex, b.ex}, a.type == BaseType::Integer,
+                                             b.type == BaseType::Integer);
+        model_.relations.push_back({r.op, r.a, r.b, e.loc});
+      }
       return {g.symbol(relationSymbol(it->second)), BaseType::Boolean, ""};
     }
     return {rel, BaseType::Boolean, ""};

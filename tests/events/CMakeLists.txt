@@ -7,3 +7,8 @@ gtest_discover_tests(test_events)
 add_executable(test_switching test_switching.cpp)
 target_link_libraries(test_switching PRIVATE pneumo_pipeline GTest::gtest_main)
 gtest_discover_tests(test_switching)
+
+# Relations with floor()/integer()/ceil() operands: events where the step's argument crosses.
+add_executable(test_step_relations test_step_relations.cpp)
+target_link_libraries(test_step_relations PRIVATE pneumo_pipeline GTest::gtest_main)
+gtest_discover_tests(test_step_relations)
