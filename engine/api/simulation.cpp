@@ -150,6 +150,8 @@ RunStats statsOf(const sim::SimulationResult& r, bool native, int daeSize) {
   s.convergenceFailures = r.stats.nonlinConvFails;
   s.outputProjections = r.stats.outputProjections;
   s.learnedRestarts = r.stats.learnedRestarts;
+  s.jacobianReuses = r.stats.jacobianReuses;
+  s.directConsistentRestarts = r.stats.directConsistentRestarts;
   s.unconvergedSteps = r.unconvergedSteps;
   s.daeSize = daeSize;
   s.stateEvents = r.stateEvents;

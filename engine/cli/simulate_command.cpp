@@ -96,7 +96,8 @@ int runSimulate(const Arguments& args, Model& model, double readyMs) {
                    "init_homotopy_steps=%d output_projections=%ld "
                    "native=%s native_tapes=%s compile_ms=%.3f restarts=%ld err_test_fails=%ld "
                    "conv_fails=%ld "
-                   "learned_restarts=%ld unconverged_steps=%ld time_events=%ld state_events=%ld\n",
+                   "learned_restarts=%ld jacobian_reuses=%ld direct_restarts=%ld "
+                   "unconverged_steps=%ld time_events=%ld state_events=%ld\n",
                    readyMs, s.simulateMs, s.writeMs, s.steps, s.residualEvaluations,
                    s.jacobianEvaluations, s.luFactorizations, s.rows, s.daeSize, s.initIterations,
                    s.initHomotopySteps, s.outputProjections,
@@ -105,8 +106,8 @@ int runSimulate(const Arguments& args, Model& model, double readyMs) {
                                       : "compiled",
                    native.built && !native.library.empty() ? native.library.c_str() : "none",
                    native.built ? native.buildMs : 0.0, s.restarts, s.errorTestFailures,
-                   s.convergenceFailures, s.learnedRestarts, s.unconvergedSteps, s.timeEvents,
-                   s.stateEvents);
+                   s.convergenceFailures, s.learnedRestarts, s.jacobianReuses,
+                   s.directConsistentRestarts, s.unconvergedSteps, s.timeEvents, s.stateEvents);
       std::string held;
       for (const std::string& name : s.initDefaultedStates) held += " " + name;
       if (!held.empty())

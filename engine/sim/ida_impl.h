@@ -129,6 +129,31 @@ struct IdaSolver::Impl {
   // After the first step of a Learned restart: the first step for the next one (its local
   // errors and weights in firstStepErrors, firstStepWeights, kept between restarts).
   void learnFromFirstStep();
+  // The current integration began with a Learned restart (the restart kept the Jacobian).
+  bool learnedSegment = false;
+  // IDA's cj bound is kDeltaCjLearned (else IDA's default).
+  bool learnedDeltaCj = false;
+
+  // Jacobian reuse in Learned segments (IdaSolver::reinit): dF/dy and dF/dy' at the last
+  // evaluation, the steps and convergence failures counted then; jacobianFn combines them
+  // for a new cj while usableJacobianParts().
+  bool jacobianPartsKept = false;
+  std::vector<double> jacobianDy, jacobianDyp;
+  long jacobianPartsStep = 0;
+  long jacobianPartsConvFails = 0;
+  long jacobianReuses = 0;
+  bool usableJacobianParts() const;
+  // Fills values with dF/dy + cj dF/dy' at (tt, y, y') and keeps its two parts.
+  void evaluateJacobianParts(double tt, const double* yv, const double* ypv, double cj,
+                             double* values);
+
+  // After a Learned restart: Newton on F = 0 for the algebraic y and the states' y' with the
+  // projection's factorisation (kept across such restarts); true when it converged, and IDA
+  // then restarts from the solution.
+  bool consistentAfterSample();
+  long directConsistentRestarts = 0;
+  // Residual evaluations of projectionNewton.
+  long projectionResiduals = 0;
 
   // Diagnostics gathered by the callbacks during the current IDA call.
   double callStart = 0.0;

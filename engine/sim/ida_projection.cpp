@@ -64,6 +64,7 @@ bool IdaSolver::Impl::projectionNewton(double tt, double stepScale, int maxItera
   double* r = N_VGetArrayPointer(rhs.get());
   for (int iteration = 0; iteration < maxIterations; ++iteration) {
     system.residual(tt, yv, ypv, r);
+    ++projectionResiduals;
     for (int i = 0; i < n; ++i) {
       if (!std::isfinite(r[i])) return false;
     }
@@ -128,6 +129,41 @@ void IdaSolver::Impl::projectAlgebraic(double tt) {
   }
   // Not solvable here (e.g. at a kink): the interpolated values stand.
   restore();
+}
+
+bool IdaSolver::Impl::consistentAfterSample() {
+  // y' is weighted by the first step to come: the error it makes over that step.
+  const double h = learnedStep;
+  if (!(h > 0.0)) return false;
+  double* yv = N_VGetArrayPointer(yy.get());
+  double* ypv = N_VGetArrayPointer(yp.get());
+  interpolatedY.assign(yv, yv + n);
+  interpolatedYp.assign(ypv, ypv + n);
+  const auto restore = [&]() {
+    std::copy(interpolatedY.begin(), interpolatedY.end(), yv);
+    std::copy(interpolatedYp.begin(), interpolatedYp.end(), ypv);
+  };
+  // Its residuals count with IDA's (IdaStats::residualEvals).
+  const long residualsBefore = projectionResiduals;
+  struct Count {
+    Impl& s;
+    long from;
+    ~Count() { s.before.residualEvals += s.projectionResiduals - from; }
+  } count{*this, residualsBefore};
+  // The factorisation of an earlier sample first, then a fresh one; the weights of the last
+  // step before the restart.
+  const bool stale = projectionFactored;
+  if (!projectionFactored) projectionFactored = factorProjection(t);
+  if (!projectionFactored || IDAGetErrWeights(mem.get(), weights.get()) != IDA_SUCCESS)
+    return false;
+  if (projectionNewton(t, h, stale ? kStaleProjectionIterations : kProjectionIterations))
+    return true;
+  restore();
+  if (!stale) return false;
+  projectionFactored = factorProjection(t);
+  if (projectionFactored && projectionNewton(t, h, kProjectionIterations)) return true;
+  restore();
+  return false;
 }
 
 }  // namespace pneumo::sim

@@ -139,6 +139,9 @@ IdaSolver::Impl::Impl(DaeSystem& sys, double t0, std::span<const double> y0,
   const sunindextype nnz = std::max(pattern.nonZeros(), 1);
   jac.reset(SUNSparseMatrix(n, n, nnz, CSC_MAT, ctx.get()));
   if (!jac) throw SolverError("could not allocate the sparse Jacobian", t0);
+  // IDA zeroes the matrix before every Jacobian call; jacobianFn writes its pattern and every
+  // value anyway.
+  jac->ops->zero = [](SUNMatrix) { return 0; };
   ls.reset(SUNLinSol_KLU(yy.get(), jac.get(), ctx.get()));
   if (!ls) throw SolverError("could not create the KLU linear solver", t0);
   ls->ops->setup = &Impl::kluSetupFn;
@@ -195,7 +198,7 @@ int IdaSolver::Impl::jacobianFn(realtype tt, realtype cj, N_Vector yy, N_Vector 
                                 SUNMatrix jac, void* user, N_Vector, N_Vector, N_Vector) {
   auto& self = *static_cast<Impl*>(user);
   try {
-    // IDA zeroes the whole sparse matrix (pattern included) before each call: copy it back.
+    // The matrix starts without a pattern (and IDA would zero it before each call): copy it in.
     const SparsePattern& p = self.pattern;
     const int nnz = p.nonZeros();
     if (SUNSparseMatrix_NNZ(jac) < std::max(nnz, 1)) {
@@ -206,7 +209,16 @@ int IdaSolver::Impl::jacobianFn(realtype tt, realtype cj, N_Vector yy, N_Vector 
     std::copy(p.colPtr.begin(), p.colPtr.end(), colPtr);
     std::copy(p.rowIdx.begin(), p.rowIdx.begin() + nnz, rowIdx);
     double* values = SUNSparseMatrix_Data(jac);
-    self.system.jacobian(tt, N_VGetArrayPointer(yy), N_VGetArrayPointer(yp), cj, values);
+    if (!self.learnedSegment) {
+      self.system.jacobian(tt, N_VGetArrayPointer(yy), N_VGetArrayPointer(yp), cj, values);
+    } else if (self.usableJacobianParts()) {
+      const double* a = self.jacobianDy.data();
+      const double* b = self.jacobianDyp.data();
+      for (int k = 0; k < nnz; ++k) values[k] = a[k] + cj * b[k];
+      ++self.jacobianReuses;
+    } else {
+      self.evaluateJacobianParts(tt, N_VGetArrayPointer(yy), N_VGetArrayPointer(yp), cj, values);
+    }
     for (int j = 0; j < self.n; ++j) {
       for (int k = p.colPtr[j]; k < p.colPtr[j + 1]; ++k) {
         if (!std::isfinite(values[k])) {
@@ -223,6 +235,36 @@ int IdaSolver::Impl::jacobianFn(realtype tt, realtype cj, N_Vector yy, N_Vector 
     self.callbackError = std::current_exception();
     return -1;
   }
+}
+
+// Steps a kept Jacobian may serve before it is evaluated afresh (as CVODE's default).
+constexpr long kJacobianMaxAge = 50;
+
+bool IdaSolver::Impl::usableJacobianParts() const {
+  if (!jacobianPartsKept) return false;
+  long steps = 0, convFails = 0;
+  IDAGetNumSteps(mem.get(), &steps);
+  IDAGetNumNonlinSolvConvFails(mem.get(), &convFails);
+  // A convergence failure since the evaluation may be the kept Jacobian's fault.
+  return before.steps + steps - jacobianPartsStep < kJacobianMaxAge &&
+         before.nonlinConvFails + convFails == jacobianPartsConvFails;
+}
+
+void IdaSolver::Impl::evaluateJacobianParts(double tt, const double* yv, const double* ypv,
+                                            double cj, double* values) {
+  const int nnz = pattern.nonZeros();
+  jacobianDy.resize(static_cast<std::size_t>(std::max(nnz, 1)));
+  jacobianDyp.resize(jacobianDy.size());
+  system.jacobian(tt, yv, ypv, 0.0, jacobianDy.data());
+  system.jacobian(tt, yv, ypv, cj, values);
+  // IDA's cj = alpha / h is positive.
+  for (int k = 0; k < nnz; ++k) jacobianDyp[k] = (values[k] - jacobianDy[k]) / cj;
+  long steps = 0, convFails = 0;
+  IDAGetNumSteps(mem.get(), &steps);
+  IDAGetNumNonlinSolvConvFails(mem.get(), &convFails);
+  jacobianPartsStep = before.steps + steps;
+  jacobianPartsConvFails = before.nonlinConvFails + convFails;
+  jacobianPartsKept = true;
 }
 
 void IdaSolver::Impl::errorFn(int code, const char*, const char*, char* msg, void* user) {
@@ -331,6 +373,11 @@ IdaSolver::~IdaSolver() = default;
 void IdaSolver::calcConsistentInitialConditions(double tout1) {
   Impl& s = *impl_;
   s.beginCall(tout1);
+  if (s.learnedSegment && s.consistentAfterSample()) {
+    s.checkSetup(IDAReInit(s.mem.get(), s.t, s.yy.get(), s.yp.get()), "IDAReInit");
+    ++s.directConsistentRestarts;
+    return;
+  }
   const int flag = IDACalcIC(s.mem.get(), IDA_YA_YDP_INIT, tout1);
   s.rethrowCallbackError();
   if (flag < 0) s.fail(flag, s.t, true);
@@ -446,6 +493,12 @@ void IdaSolver::Impl::learnFromFirstStep() {
   learnedStep = std::abs(h) * std::clamp(ratio, kRestartStepShrink, kRestartStepGrowth);
 }
 
+// IDA's bound on cj's change before a new setup (cj / cj_setup within (1 - d) / (1 + d) and
+// its inverse; IDASetDeltaCjLSetup, where a negative d restores IDA's default 0.25) in segments
+// after Learned restarts, where a setup costs a refactorisation only: the steps of the ramp-up
+// after a sample double without a setup each (fewer steps on the knee rig, docs/PERFORMANCE.md).
+constexpr double kDeltaCjLearned = 0.5;
+
 void IdaSolver::reinit(double t, std::span<const double> y, std::span<const double> yp,
                        RestartStep firstStep) {
   Impl& s = *impl_;
@@ -481,11 +534,20 @@ void IdaSolver::reinit(double t, std::span<const double> y, std::span<const doub
       "IDASetInitStep");
   s.measureFirstStep = firstStep == RestartStep::Learned;
   if (learned) ++s.learnedRestarts;
+  // A sample that changed only discrete inputs keeps the unknowns, the states and the
+  // equations: the Jacobian's parts and the projection's factorisation serve on (ida_solver.h).
+  s.learnedSegment = firstStep == RestartStep::Learned;
+  if (!s.learnedSegment) s.jacobianPartsKept = false;
+  if (s.learnedSegment != s.learnedDeltaCj) {
+    s.checkSetup(IDASetDeltaCjLSetup(s.mem.get(), s.learnedSegment ? kDeltaCjLearned : -1.0),
+                 "IDASetDeltaCjLSetup");
+    s.learnedDeltaCj = s.learnedSegment;
+  }
   // Which unknowns are differential may have changed (dynamic state selection).
   s.setDifferential();
   s.checkSetup(IDASetId(s.mem.get(), s.id.get()), "IDASetId");
   // The states or the equations may have changed: the projection's matrix is re-evaluated.
-  s.projectionFactored = false;
+  if (!s.learnedSegment) s.projectionFactored = false;
 }
 
 double IdaSolver::time() const { return impl_->t; }
@@ -511,6 +573,8 @@ IdaStats IdaSolver::stats() const {
   total.outputProjections = impl_->projections;
   total.luFactorizations = impl_->luFactorizations;
   total.learnedRestarts = impl_->learnedRestarts;
+  total.jacobianReuses = impl_->jacobianReuses;
+  total.directConsistentRestarts = impl_->directConsistentRestarts;
   if (current.steps > 0) {
     total.lastOrder = current.lastOrder;
     total.lastStep = current.lastStep;

@@ -63,6 +63,12 @@ struct IdaStats {
   double lastStep = 0.0;
   // Restarts whose first step came from an earlier restart (IdaSolver::RestartStep::Learned).
   long learnedRestarts = 0;
+  // Of jacobianEvals, those combined from the kept dF/dy and dF/dy' for a new cj without
+  // evaluating the Jacobian (after Learned restarts; IdaSolver::reinit).
+  long jacobianReuses = 0;
+  // Learned restarts made consistent by Newton on F = 0 with the kept factorisation instead
+  // of IDACalcIC (calcConsistentInitialConditions).
+  long directConsistentRestarts = 0;
 };
 
 // A solver failure with a message a user can act on: time reached, IDA's flag and text, the
@@ -124,6 +130,15 @@ class IdaSolver {
   // Restarts the integration at t with new y and y' after a discontinuity (IDAReInit), and
   // re-reads which unknowns are differential; call calcConsistentInitialConditions()
   // afterwards if they may be inconsistent.
+  // A Learned restart (a sample that changed only discrete inputs: the same unknowns, states
+  // and equations) keeps what the restart need not throw away. The Jacobian's parts dF/dy and
+  // dF/dy': each setup until the next other restart combines dF/dy + cj dF/dy' for its cj
+  // without evaluating the Jacobian, which is evaluated afresh when kJacobianMaxAge steps old
+  // and after a Newton convergence failure (IDA itself keeps a Jacobian while y moves, as
+  // long as cj stays within its bounds; these are kDeltaCjLearned instead of IDA's 0.25 in
+  // such a segment). And the projection's factorisation, with which
+  // calcConsistentInitialConditions() solves F = 0 for the algebraic y and the states' y'
+  // directly by Newton's method (IDACalcIC when that does not converge).
   void reinit(double t, std::span<const double> y, std::span<const double> yp,
               RestartStep firstStep = RestartStep::Estimate);
 

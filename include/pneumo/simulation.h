@@ -44,6 +44,9 @@ struct RunStats {
   // were solved from interpolated states (ErrorTest::States), and the restarts whose first
   // step came from an earlier one (RestartStep::Learned).
   long errorTestFailures = 0, convergenceFailures = 0, outputProjections = 0, learnedRestarts = 0;
+  // Of jacobianEvaluations, those combined from the Jacobian's parts kept across sample
+  // restarts instead of evaluated; learned restarts made consistent without IDACalcIC.
+  long jacobianReuses = 0, directConsistentRestarts = 0;
   // Fixed-step solvers: steps whose Newton iterations did not converge (the step stands).
   long unconvergedSteps = 0;
   // The size of the DAE integrated.

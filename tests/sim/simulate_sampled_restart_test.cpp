@@ -54,8 +54,29 @@ struct LoopRun {
   testing::TableSink sink;
 };
 
-void simulateLoop(sim::IdaSolver::RestartStep restartStep, LoopRun& run) {
-  const structure::CompiledModel model = compileText(kSampledLoop);
+// The same loop with the plant's input through an implicit algebraic unknown w
+// (w + 0.1 w^3 = u, so K (w + 0.1 w^3) = K u): after each sample w must be solved anew.
+const char* const kSampledLoopAlgebraic = R"(model SampledLoopAlgebraic
+  parameter Real T = 0.5;
+  parameter Real K = 2;
+  parameter Real kp = 0.8;
+  parameter Real r = 1;
+  parameter Real Ts = 0.01;
+  Real x(start = 0, fixed = true);
+  Real w(start = 0);
+  discrete Real u(start = 0);
+equation
+  T*der(x) + x = K*(w + 0.1*w^3);
+  w + 0.1*w^3 = u;
+  when sample(0, Ts) then
+    u = kp*(r - x);
+  end when;
+end SampledLoopAlgebraic;
+)";
+
+void simulateLoop(sim::IdaSolver::RestartStep restartStep, LoopRun& run,
+                  const char* text = kSampledLoop) {
+  const structure::CompiledModel model = compileText(text);
   sim::SimulationOptions options;
   options.stop = kStop;
   options.interval = kTs;
@@ -91,6 +112,39 @@ TEST(SimulateSampledRestart, LearnedFirstStepMatchesTheDiscreteTimeSolutionAtEve
   // (IDA's estimate, to learn from) with the learned first step.
   EXPECT_EQ(run.result.restarts, 200);
   EXPECT_EQ(run.result.stats.learnedRestarts, 199);
+}
+
+// After the first learned restart, every one keeps the Jacobian's parts (combined for each
+// new cj, not evaluated) and is made consistent by Newton with the kept factorisation instead
+// of IDACalcIC; the rows still match the discrete-time solution at every sample.
+TEST(SimulateSampledRestart, LearnedRestartsKeepTheJacobianAndSkipCalcIC) {
+  LoopRun run;
+  simulateLoop(sim::IdaSolver::RestartStep::Learned, run);
+  expectMatchesEverySample(run);
+  const sim::IdaStats& st = run.result.stats;
+  // The first learned restart has no learned step yet (IDA's estimate, IDACalcIC).
+  EXPECT_EQ(st.directConsistentRestarts, st.learnedRestarts - 1);
+  EXPECT_GT(st.jacobianReuses, 0);
+  // The plant is linear: one evaluation serves kJacobianMaxAge (50) steps; the rest of the
+  // setups (those before the first learned restart among them) are few.
+  EXPECT_GT(st.jacobianReuses, st.jacobianEvals * 3 / 4);
+  LoopRun ida;
+  simulateLoop(sim::IdaSolver::RestartStep::Estimate, ida);
+  EXPECT_EQ(ida.result.stats.jacobianReuses, 0);
+  EXPECT_EQ(ida.result.stats.directConsistentRestarts, 0);
+}
+
+// The direct consistency solve updates the algebraic unknown too: with w left at its value
+// before the sample, x would follow the previous u and miss the closed form.
+TEST(SimulateSampledRestart, DirectConsistencySolvesTheAlgebraicUnknowns) {
+  LoopRun run;
+  simulateLoop(sim::IdaSolver::RestartStep::Learned, run, kSampledLoopAlgebraic);
+  ASSERT_GT(run.result.stats.directConsistentRestarts, 150);
+  expectMatchesEverySample(run);
+  const std::vector<double>& w = run.sink.column("w");
+  const std::vector<double>& u = run.sink.column("u");
+  for (std::size_t i = 0; i < w.size(); ++i)
+    EXPECT_NEAR(w[i] + 0.1 * w[i] * w[i] * w[i], u[i], 1e-6) << "t = " << run.sink.times()[i];
 }
 
 TEST(SimulateSampledRestart, IdaEstimateMatchesTooAndTakesMoreSteps) {
