@@ -15,7 +15,11 @@
 //     (IdaSolver::RestartStep::Learned): the restart at t = 0 (pneumo's initialisation event)
 //     and the first one after it take IDA's estimate, each later one
 //     h1 * clamp(sqrt(0.01 / e1), 0.25, 2), with h1 and e1 (IDA's weighted local error norm)
-//     of the first step after the restart before (--restart ida in pneumo: without the flag).
+//     of the first step after the restart before (--restart ida in pneumo: without the flag);
+//   - with --direct-restart too, each learned restart as pneumo's default after a sample
+//     (IdaSolver::reinit): y' made consistent directly (the plant's explicit derivative)
+//     instead of by IDACalcIC, IDA's cj bound 0.5 (IDASetDeltaCjLSetup) from the first
+//     learned restart on; the plant's Jacobian is analytic and cheap, so nothing is kept.
 // The continuous variant integrates x and I (u and err are explicit functions of them) with
 // one stop time at the end and writes a row at every output time.
 #include <algorithm>
@@ -52,6 +56,7 @@ struct Settings {
   bool continuous = false;
   bool checkJacobian = false;
   bool learnedRestart = false;
+  bool directRestart = false;
   std::string output;
 };
 
@@ -298,15 +303,19 @@ void simulate(const Settings& s) {
     if (!changed) return;
     ++restarts;
     counters.add(mem.get());
+    // The restarts after the first learned one: y' from the plant, no IDACalcIC.
+    const bool direct = s.directRestart && s.learnedRestart && t > 0.0 && learnedStep > 0.0;
+    if (direct) plant.derivatives(t, y, dy);
     check(IDAReInit(mem.get(), t, yy.get(), yp.get()), "IDAReInit");
     // The sample at t = 0 belongs to the initialisation: pneumo learns from the samples after it.
     if (s.learnedRestart && t > 0.0) {
       check(IDASetInitStep(mem.get(), learnedStep), "IDASetInitStep");
       measureFirstStep = true;
+      if (s.directRestart) check(IDASetDeltaCjLSetup(mem.get(), 0.5), "IDASetDeltaCjLSetup");
     }
     stopTime = std::numeric_limits<double>::quiet_NaN();
     const double next = std::min(s.stop, t + s.interval);
-    if (next > t) {
+    if (next > t && !direct) {
       check(IDACalcIC(mem.get(), IDA_YA_YDP_INIT, next), "IDACalcIC");
       check(IDAGetConsistentIC(mem.get(), yy.get(), yp.get()), "IDAGetConsistentIC");
     }
@@ -393,6 +402,9 @@ int main(int argc, char** argv) {
                  "continuous PI controller (no sampling): ContinuousPlant.mo");
   parser.addFlag("--learned-restart", &s.learnedRestart,
                  "size the first step after a restart as pneumo's default --restart learned");
+  parser.addFlag("--direct-restart", &s.directRestart,
+                 "with --learned-restart: y' from the plant instead of IDACalcIC and IDA's cj "
+                 "bound 0.5 after learned restarts, as pneumo's default");
   parser.addFlag("--check-jacobian", &s.checkJacobian,
                  "compare the analytic Jacobian to finite differences, exit 0/1");
   if (!parser.parse(argc, argv)) return 2;
