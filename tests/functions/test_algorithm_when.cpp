@@ -12,6 +12,7 @@
 #include "engine/lang/diagnostics.h"
 #include "engine/sim/simulate.h"
 #include "engine/structure/compiled_model.h"
+#include "tests/functions/function_test_support.h"
 #include "tests/support/table_sink.h"
 
 namespace pneumo {
@@ -20,37 +21,12 @@ namespace {
 using testing::TableSink;
 
 TableSink simulateText(const std::string& text, const std::string& name, double stop) {
-  lang::SourceManager sources;
-  LoadOptions options;
-  options.bundledLibrary = false;
-  options.modelName = name;
-  structure::CompiledModel model =
-      structure::compileStructure(flattenText(sources, "when.mo", text, options));
-  sim::SimulationOptions sim;
-  sim.start = 0.0;
-  sim.stop = stop;
-  sim.interval = 0.01;
-  sim.rtol = 1e-9;
-  TableSink sink;
-  sim::simulate(model, sim, sink);
-  return sink;
+  return testing::runModel(testing::compileModelText(text, name, "when.mo")->model, stop, 0.01);
 }
 
 void expectError(const std::string& text, const std::string& name, std::uint32_t line,
                  std::uint32_t col, const std::string& phrase) {
-  lang::SourceManager sources;
-  LoadOptions options;
-  options.bundledLibrary = false;
-  options.modelName = name;
-  try {
-    structure::compileStructure(flattenText(sources, "bad.mo", text, options));
-    ADD_FAILURE() << "expected an error containing \"" << phrase << "\"";
-  } catch (const lang::ModelError& e) {
-    SCOPED_TRACE("the error was: " + e.format());
-    EXPECT_EQ(e.loc().line, line);
-    EXPECT_EQ(e.loc().col, col);
-    EXPECT_NE(e.message().find(phrase), std::string::npos);
-  }
+  testing::expectModelError(text, name, line, col, phrase);
 }
 
 TEST(AlgorithmWhen, ASampledCounterAndHoldTakeTheirValuesAtEachSample) {

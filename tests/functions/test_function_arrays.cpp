@@ -15,6 +15,7 @@
 #include "engine/lang/diagnostics.h"
 #include "engine/sim/simulate.h"
 #include "engine/structure/compiled_model.h"
+#include "tests/functions/function_test_support.h"
 #include "tests/support/table_sink.h"
 
 namespace pneumo {
@@ -22,51 +23,25 @@ namespace {
 
 using testing::TableSink;
 
-struct Compiled {
-  std::unique_ptr<lang::SourceManager> sources = std::make_unique<lang::SourceManager>();
-  structure::CompiledModel model;
-};
+using Compiled = testing::CompiledText;
 
 std::unique_ptr<Compiled> compileText(const std::string& text, const std::string& name) {
-  auto c = std::make_unique<Compiled>();
-  LoadOptions options;
-  options.bundledLibrary = false;
-  options.modelName = name;
-  c->model = structure::compileStructure(flattenText(*c->sources, "arrays.mo", text, options));
-  return c;
+  return testing::compileModelText(text, name, "arrays.mo");
 }
 
 TableSink run(const Compiled& c, double stop, double interval = 0.1) {
-  sim::SimulationOptions options;
-  options.start = 0.0;
-  options.stop = stop;
-  options.interval = interval;
-  options.rtol = 1e-9;
-  options.atol = 1e-12;
-  TableSink sink;
-  sim::simulate(c.model, options, sink);
-  return sink;
+  return testing::runModel(c.model, stop, interval, 1e-12);
 }
 
-// Compile and expect a ModelError at line:col whose message contains phrase.
+// Compile and expect a ModelError at line:col whose message contains phrase, formatted as
+// bad.mo:line:col: error:.
 void expectError(const std::string& text, const std::string& name, std::uint32_t line,
                  std::uint32_t col, const std::string& phrase) {
-  lang::SourceManager sources;
-  LoadOptions options;
-  options.bundledLibrary = false;
-  options.modelName = name;
-  try {
-    structure::compileStructure(flattenText(sources, "bad.mo", text, options));
-    ADD_FAILURE() << "expected an error containing \"" << phrase << "\"";
-  } catch (const lang::ModelError& e) {
-    SCOPED_TRACE("the error was: " + e.format());
-    EXPECT_EQ(e.loc().line, line);
-    EXPECT_EQ(e.loc().col, col);
-    EXPECT_NE(e.message().find(phrase), std::string::npos);
-    EXPECT_NE(
-        e.format().find("bad.mo:" + std::to_string(line) + ":" + std::to_string(col) + ": error:"),
-        std::string::npos);
-  }
+  const std::string formatted = testing::expectModelError(text, name, line, col, phrase);
+  if (formatted.empty()) return;
+  EXPECT_NE(
+      formatted.find("bad.mo:" + std::to_string(line) + ":" + std::to_string(col) + ": error:"),
+      std::string::npos);
 }
 
 // Butterworth low-pass prototypes as the MSL writes them: den2[i, :] = {1, -2 cos(...)} for

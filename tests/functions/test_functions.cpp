@@ -14,6 +14,7 @@
 #include "engine/sim/ida_solver.h"
 #include "engine/sim/simulate.h"
 #include "engine/structure/compiled_model.h"
+#include "tests/functions/function_test_support.h"
 #include "tests/support/jacobian_check.h"
 #include "tests/support/table_sink.h"
 
@@ -22,29 +23,14 @@ namespace {
 
 using testing::TableSink;
 
-struct Compiled {
-  std::unique_ptr<lang::SourceManager> sources = std::make_unique<lang::SourceManager>();
-  structure::CompiledModel model;
-};
+using Compiled = testing::CompiledText;
 
 std::unique_ptr<Compiled> compileText(const std::string& text, const std::string& name) {
-  auto c = std::make_unique<Compiled>();
-  LoadOptions options;
-  options.bundledLibrary = false;
-  options.modelName = name;
-  c->model = structure::compileStructure(flattenText(*c->sources, "functions.mo", text, options));
-  return c;
+  return testing::compileModelText(text, name, "functions.mo");
 }
 
 TableSink run(const Compiled& c, double stop, double interval = 0.1) {
-  sim::SimulationOptions options;
-  options.start = 0.0;
-  options.stop = stop;
-  options.interval = interval;
-  options.rtol = 1e-9;
-  TableSink sink;
-  sim::simulate(c.model, options, sink);
-  return sink;
+  return testing::runModel(c.model, stop, interval);
 }
 
 // The functions every test below may call.
