@@ -459,6 +459,22 @@ void Flattener::execute(const std::vector<lang::StatementPtr>& body, Scope scope
 // when c then ... elsewhen d then ... end when; in a model's algorithm: each branch executed on
 // its own (a variable not yet assigned in it reads its value before the event), its final
 // values the branch's when-actions, as a when-equation's.
+// Every scalar variable an assignment to ref may write: all elements and record fields of the
+// whole array (a subscript is known only when the statement runs).
+void Flattener::insertAssignedPaths(const ComponentRef& ref, Scope scope,
+                                    std::set<std::string>& paths) {
+  ComponentRef whole = ref;
+  for (auto& p : whole.parts) p.subscripts.clear();
+  for (Instance* inst : resolveArrayRef(whole, scope).elems) {
+    std::vector<std::pair<std::string, Instance*>> leaves;
+    if (inst->isBuiltin)
+      leaves.push_back({"", inst});
+    else
+      instanceFields(*inst, "", leaves);
+    for (const auto& l : leaves) paths.insert(l.second->path);
+  }
+}
+
 void Flattener::executeWhen(const lang::Statement& st, Scope scope, Ex alive) {
   sym::Graph& g = model_.graph;
   FunctionFrame& f = *frame_;
@@ -498,16 +514,7 @@ void Flattener::executeWhen(const lang::Statement& st, Scope scope, Ex alive) {
         [&](const std::vector<lang::StatementPtr>& stmts) {
           for (const lang::StatementPtr& s : stmts) {
             if (s->kind == lang::StatementKind::Assign && s->lhs->kind == ExprKind::Ref) {
-              ComponentRef whole = s->lhs->ref;
-              for (auto& p : whole.parts) p.subscripts.clear();
-              for (Instance* inst : resolveArrayRef(whole, scope).elems) {
-                std::vector<std::pair<std::string, Instance*>> leaves;
-                if (inst->isBuiltin)
-                  leaves.push_back({"", inst});
-                else
-                  instanceFields(*inst, "", leaves);
-                for (const auto& l : leaves) inner.targets.insert(l.second->path);
-              }
+              insertAssignedPaths(s->lhs->ref, scope, inner.targets);
             }
             for (const auto& b : s->branches) mark(b);
           }
@@ -570,16 +577,7 @@ void Flattener::addAlgorithm(const std::vector<lang::StatementPtr>& body, Scope 
             }
             for (const Expr* t : targets) {
               // x[i] := ... marks every element of x (i is known only when the loop runs).
-              ComponentRef whole = t->ref;
-              for (auto& p : whole.parts) p.subscripts.clear();
-              for (Instance* inst : resolveArrayRef(whole, scope).elems) {
-                std::vector<std::pair<std::string, Instance*>> leaves;
-                if (inst->isBuiltin)
-                  leaves.push_back({"", inst});
-                else
-                  instanceFields(*inst, "", leaves);
-                for (const auto& l : leaves) frame.targets.insert(l.second->path);
-              }
+              insertAssignedPaths(t->ref, scope, frame.targets);
             }
           }
           if (st->kind == lang::StatementKind::When) continue;  // their own frame

@@ -326,6 +326,7 @@ class Flattener {
   std::optional<Value> frameValue(const ComponentRef& ref, Scope scope);
   void execute(const std::vector<lang::StatementPtr>& body, Scope scope, Ex& alive, Ex* broke);
   void executeAssign(const lang::Statement& st, Scope scope, Ex alive);
+  void insertAssignedPaths(const ComponentRef& ref, Scope scope, std::set<std::string>& paths);
   void executeWhen(const lang::Statement& st, Scope scope, Ex alive);
   void assignLocal(const ComponentRef& target, const LocalValue& value, Scope scope, Ex alive,
                    const SourceLoc& loc);
