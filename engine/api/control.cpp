@@ -164,6 +164,12 @@ FitResult fitParameters(FlatModel& model, const std::vector<FitExperiment>& expe
     fit.rtol = options.rtol;
     fit.maxIterations = options.maxIterations;
     fit.substeps = options.substeps;
+    fit.method = options.method;
+    fit.order = options.order;
+    fit.meshPerSample = options.meshPerSample;
+    fit.hessian = options.hessian;
+    fit.ipopt = options.ipopt;
+    fit.printLevel = options.printLevel;
     control::FitResult r = control::fitParameters(impl.flat, engineExperiments, fit);
     out.names = r.names;
     out.initial = vectorOf(r.initial);
@@ -178,6 +184,12 @@ FitResult fitParameters(FlatModel& model, const std::vector<FitExperiment>& expe
     for (const control::FitSeries& s : r.series)
       out.series.push_back({s.experiment, s.variable, s.time, s.measured, s.fitted, s.rms});
     out.rms = r.rms;
+    out.method = r.method;
+    out.seconds = r.seconds;
+    out.status = r.status;
+    out.nlpVariables = r.nlpVariables;
+    out.nlpConstraints = r.nlpConstraints;
+    out.notes = r.notes;
   } catch (...) {
     api::rethrowAsError(api::Stage::Run, &places);
   }

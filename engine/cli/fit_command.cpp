@@ -52,7 +52,30 @@ FitArguments parseFit(const std::vector<std::string>& rest) {
     else if (a == "--max-iterations")
       args.fit.maxIterations = countArgument(
           a, reader.value(), 1, 10000, "--max-iterations needs a whole number from 1 to 10000");
-    else if (a == "--no-plot")
+    else if (a == "--method") {
+      args.fit.method = reader.value();
+      if (args.fit.method != "collocation" && args.fit.method != "shooting")
+        throw UsageError("--method takes collocation or shooting, got '" + args.fit.method + "'");
+    } else if (a == "--hessian") {
+      args.fit.hessian = reader.value();
+      if (args.fit.hessian != "gauss-newton" && args.fit.hessian != "exact" &&
+          args.fit.hessian != "gauss-newton-only") {
+        throw UsageError("--hessian takes gauss-newton, exact or gauss-newton-only, got '" +
+                         args.fit.hessian + "'");
+      }
+    } else if (a == "--mesh")
+      args.fit.meshPerSample =
+          countArgument(a, reader.value(), 1, 100, "--mesh needs a whole number from 1 to 100");
+    else if (a == "--order")
+      args.fit.order =
+          countArgument(a, reader.value(), 1, 5, "--order needs 1 to 5 Radau points per interval");
+    else if (a == "--ipopt") {
+      const std::string kv = reader.value();
+      const std::size_t eq = kv.find('=');
+      if (eq == std::string::npos || eq == 0)
+        throw UsageError("--ipopt needs NAME=VALUE, got '" + kv + "'");
+      args.fit.ipopt.push_back({kv.substr(0, eq), kv.substr(eq + 1)});
+    } else if (a == "--no-plot")
       args.plot = false;
     else if (a == "-o")
       args.output = reader.value();
@@ -84,6 +107,7 @@ std::string fitJson(const FitResult& r, const std::vector<std::string>& data) {
     if (std::isfinite(r.bounds[k].second)) p["max"] = r.bounds[k].second;
     params[r.names[k]] = p;
   }
+  j["method"] = r.method;
   j["parameters"] = params;
   ordered_json correlation = ordered_json::array();
   for (int a = 0; a < r.correlation.rows; ++a) {
@@ -111,6 +135,12 @@ std::string fitJson(const FitResult& r, const std::vector<std::string>& data) {
   j["degrees_of_freedom"] = r.points - static_cast<int>(r.names.size());
   j["iterations"] = r.iterations;
   j["converged"] = r.converged;
+  if (r.method == "collocation") {
+    j["ipopt_status"] = r.status;
+    j["nlp"] = {{"variables", r.nlpVariables}, {"constraints", r.nlpConstraints}};
+    j["notes"] = r.notes;
+  }
+  j["seconds"] = r.seconds;
   return j.dump(2) + "\n";
 }
 
@@ -173,9 +203,16 @@ int runFit(const std::vector<std::string>& rest) {
   FitResult r = fitParameters(model, experiments, args.fit);
   writeFileAtomically(args.output, fitJson(r, args.data));
   std::printf(
-      "fit: %s, %zu experiment%s, %d measured values, %zu parameters: %s after %d iterations\n",
-      model.name().c_str(), experiments.size(), experiments.size() == 1 ? "" : "s", r.points,
-      r.names.size(), r.converged ? "converged" : "NOT converged", r.iterations);
+      "fit (%s): %s, %zu experiment%s, %d measured values, %zu parameters: %s after %d "
+      "iterations, %.3g s\n",
+      r.method.c_str(), model.name().c_str(), experiments.size(),
+      experiments.size() == 1 ? "" : "s", r.points, r.names.size(),
+      r.converged ? "converged" : "NOT converged", r.iterations, r.seconds);
+  if (r.method == "collocation") {
+    std::printf("  NLP: %d variables, %d constraints; Ipopt: %s\n", r.nlpVariables,
+                r.nlpConstraints, r.status.c_str());
+    for (const std::string& note : r.notes) std::printf("  note: %s\n", note.c_str());
+  }
   for (std::size_t k = 0; k < r.names.size(); ++k) {
     std::printf("  %s = %.8g +- %.3g (start %.6g)\n", r.names[k].c_str(), r.value[k], r.stderrs[k],
                 r.initial[k]);

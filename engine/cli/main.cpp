@@ -64,10 +64,13 @@ commands:
   bode      LIN.json [--input U] [--output Y] [--from F1] [--to F2] [--points N] -o BODE.csv
             [--no-plot]   frequency response (Hz, dB, unwrapped degrees) and BODE.png (gnuplot)
   fit       FILE.mo [--model NAME] [-L DIR] --data MEAS.csv[,MEAS2.csv] --params A,B [--inputs-from IN.csv,...]
-            [--weights Y=W,...] [--set NAME=VALUE ...] [--rtol R] [--substeps N] -o FIT.json [--no-plot]
-            least-squares parameter estimates with standard errors and correlations (single
-            shooting, Levenberg-Marquardt, sensitivities from the exact linearisation along the run);
-            FIT.png, measured against fitted
+            [--weights Y=W,...] [--set NAME=VALUE ...] [--method collocation|shooting]
+            [--mesh N] [--order K] [--hessian gauss-newton|exact|gauss-newton-only] [--ipopt NAME=VALUE ...]
+            [--max-iterations N] [--rtol R] [--substeps N] -o FIT.json [--no-plot]
+            least-squares parameter estimates with standard errors and correlations: by collocation
+            with Ipopt (default; Radau K points, N mesh intervals per sampling interval) or by single
+            shooting (Levenberg-Marquardt, sensitivities from the exact linearisation along the run);
+            statistics from the sensitivities at the estimates; FIT.png, measured against fitted
   regress   LIBDIR --reference REFDIR [--only PATTERN,...] [-j N] [--update] [-L DIR] [--timeout S]
             every example class with a reference folder in REFDIR (REFDIR/Lib/Examples/Step/
             {Step.csv, comparisonSignals.txt}) loaded from LIBDIR, simulated over the

@@ -2,12 +2,23 @@
 // user scaling from the nominal values.
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include "IpTNLP.hpp"
 #include "engine/optim/transcription.h"
 
+namespace Ipopt {
+class IpoptApplication;
+}
+
 namespace pneumo::optim {
+
+// Ipopt's outcome in words.
+std::string statusText(Ipopt::SolverReturn s);
+// An Ipopt option from text (--ipopt name=value); a ModelError for an unknown name or a bad value.
+void setIpoptOption(Ipopt::IpoptApplication& app, const std::string& name,
+                    const std::string& value);
 
 class IpoptProblem : public Ipopt::TNLP {
  public:

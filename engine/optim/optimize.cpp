@@ -106,41 +106,6 @@ Trajectory readCsv(const std::string& path) {
   return t;
 }
 
-// Ipopt's outcome in words.
-std::string statusText(Ipopt::SolverReturn s) {
-  switch (s) {
-    case Ipopt::SUCCESS:
-      return "optimal solution found";
-    case Ipopt::STOP_AT_ACCEPTABLE_POINT:
-      return "solved to an acceptable level (not to the full tolerance)";
-    case Ipopt::MAXITER_EXCEEDED:
-      return "stopped at the iteration limit before converging";
-    case Ipopt::CPUTIME_EXCEEDED:
-      return "stopped at the time limit before converging";
-    case Ipopt::STOP_AT_TINY_STEP:
-      return "stopped because the steps became too small to make progress";
-    case Ipopt::LOCAL_INFEASIBILITY:
-      return "the constraints cannot be satisfied (Ipopt converged to a point of locally minimal "
-             "infeasibility)";
-    case Ipopt::RESTORATION_FAILURE:
-      return "the restoration phase failed: Ipopt could not find a less infeasible point";
-    case Ipopt::DIVERGING_ITERATES:
-      return "the iterates diverged (the problem may be unbounded)";
-    case Ipopt::ERROR_IN_STEP_COMPUTATION:
-      return "the step computation failed (a singular or badly scaled system)";
-    case Ipopt::INVALID_NUMBER_DETECTED:
-      return "a model function returned NaN or infinity";
-    case Ipopt::TOO_FEW_DEGREES_OF_FREEDOM:
-      return "there are more equality constraints than free variables";
-    case Ipopt::USER_REQUESTED_STOP:
-      return "stopped on request";
-    case Ipopt::INTERNAL_ERROR:
-      return "Ipopt failed with an internal error";
-    default:
-      return "Ipopt failed";
-  }
-}
-
 // The advice that goes with a failure.
 std::string advice(Ipopt::SolverReturn s) {
   switch (s) {
@@ -157,32 +122,6 @@ std::string advice(Ipopt::SolverReturn s) {
       return "try a finer mesh (--intervals), another starting trajectory (--guess) or bounds on "
              "the variables";
   }
-}
-
-void setIpoptOption(Ipopt::IpoptApplication& app, const std::string& name,
-                    const std::string& value) {
-  Ipopt::SmartPtr<const Ipopt::RegisteredOption> option = app.RegOptions()->GetOption(name);
-  if (!Ipopt::IsValid(option))
-    throw ModelError({}, "--ipopt " + name + "=" + value + ": Ipopt has no option '" + name + "'");
-  bool ok = false;
-  try {
-    switch (option->Type()) {
-      case Ipopt::OT_Number:
-        ok = app.Options()->SetNumericValue(name, std::stod(value));
-        break;
-      case Ipopt::OT_Integer:
-        ok = app.Options()->SetIntegerValue(name, std::stoi(value));
-        break;
-      default:
-        ok = app.Options()->SetStringValue(name, value);
-        break;
-    }
-  } catch (const std::exception&) {
-    ok = false;
-  }
-  if (!ok)
-    throw ModelError({},
-                     "--ipopt " + name + "=" + value + ": not a valid value for this Ipopt option");
 }
 
 // The starting trajectory: a CSV, else a simulation with the inputs at their start values,
@@ -300,6 +239,66 @@ bool hasIpoptOption(const OptimizeOptions& options, const std::string& name) {
 }
 
 }  // namespace
+
+std::string statusText(Ipopt::SolverReturn s) {
+  switch (s) {
+    case Ipopt::SUCCESS:
+      return "optimal solution found";
+    case Ipopt::STOP_AT_ACCEPTABLE_POINT:
+      return "solved to an acceptable level (not to the full tolerance)";
+    case Ipopt::MAXITER_EXCEEDED:
+      return "stopped at the iteration limit before converging";
+    case Ipopt::CPUTIME_EXCEEDED:
+      return "stopped at the time limit before converging";
+    case Ipopt::STOP_AT_TINY_STEP:
+      return "stopped because the steps became too small to make progress";
+    case Ipopt::LOCAL_INFEASIBILITY:
+      return "the constraints cannot be satisfied (Ipopt converged to a point of locally minimal "
+             "infeasibility)";
+    case Ipopt::RESTORATION_FAILURE:
+      return "the restoration phase failed: Ipopt could not find a less infeasible point";
+    case Ipopt::DIVERGING_ITERATES:
+      return "the iterates diverged (the problem may be unbounded)";
+    case Ipopt::ERROR_IN_STEP_COMPUTATION:
+      return "the step computation failed (a singular or badly scaled system)";
+    case Ipopt::INVALID_NUMBER_DETECTED:
+      return "a model function returned NaN or infinity";
+    case Ipopt::TOO_FEW_DEGREES_OF_FREEDOM:
+      return "there are more equality constraints than free variables";
+    case Ipopt::USER_REQUESTED_STOP:
+      return "stopped on request";
+    case Ipopt::INTERNAL_ERROR:
+      return "Ipopt failed with an internal error";
+    default:
+      return "Ipopt failed";
+  }
+}
+
+void setIpoptOption(Ipopt::IpoptApplication& app, const std::string& name,
+                    const std::string& value) {
+  Ipopt::SmartPtr<const Ipopt::RegisteredOption> option = app.RegOptions()->GetOption(name);
+  if (!Ipopt::IsValid(option))
+    throw ModelError({}, "--ipopt " + name + "=" + value + ": Ipopt has no option '" + name + "'");
+  bool ok = false;
+  try {
+    switch (option->Type()) {
+      case Ipopt::OT_Number:
+        ok = app.Options()->SetNumericValue(name, std::stod(value));
+        break;
+      case Ipopt::OT_Integer:
+        ok = app.Options()->SetIntegerValue(name, std::stoi(value));
+        break;
+      default:
+        ok = app.Options()->SetStringValue(name, value);
+        break;
+    }
+  } catch (const std::exception&) {
+    ok = false;
+  }
+  if (!ok)
+    throw ModelError({},
+                     "--ipopt " + name + "=" + value + ": not a valid value for this Ipopt option");
+}
 
 OptimizeResult optimize(structure::CompiledModel model, const OptimizeOptions& options) {
   Problem problem = buildProblem(std::move(model));

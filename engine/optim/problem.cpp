@@ -30,9 +30,13 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 class Builder {
  public:
-  explicit Builder(structure::CompiledModel model) { p_.model = std::move(model); }
+  explicit Builder(structure::CompiledModel model, const FitProblemSpec* fit = nullptr)
+      : fit_(fit) {
+    p_.model = std::move(model);
+  }
 
   Problem run() {
+    if (fit_) return runFit();
     const flat::Model& fm = p_.model.flat;
     p_.name = fm.name;
     p_.loc = fm.loc;
@@ -54,6 +58,28 @@ class Builder {
   }
 
  private:
+  // A fit: the given free parameters and horizon, no objective, the measured variables.
+  Problem runFit() {
+    const flat::Model& fm = p_.model.flat;
+    p_.name = fm.name;
+    p_.loc = fm.loc;
+    rejectUnsupported();
+    p_.parameters = fit_->parameters;
+    classifyVariables();
+    p_.startTime = fit_->startTime;
+    p_.finalTime = fit_->finalTime;
+    buildSubstitution();
+    buildGroups();
+    for (int v : fit_->measuredVar) {
+      p_.measuredVar.push_back(v);
+      const flat::Variable& var = fm.variables[v];
+      addRow(p_.measured, localize(g().symbol(flat::valueSymbol(v))),
+             {"measured variable '" + var.name + "'", var.loc}, -kInf, kInf);
+    }
+    differentiate(p_.measured);
+    return std::move(p_);
+  }
+
   sym::Graph& g() { return p_.model.flat.graph; }
   const flat::Model& fm() const { return p_.model.flat; }
 
@@ -114,11 +140,15 @@ class Builder {
     for (std::size_t v = 0; v < fm().variables.size(); ++v) {
       const flat::Variable& var = fm().variables[v];
       const structure::VarInfo& info = cm.varInfo[v];
-      if (info.role == VarRole::Input && var.type == flat::BaseType::Real) {
+      // A fit replays its inputs from the data; the others keep their values in the bank.
+      if (!fit_ && info.role == VarRole::Input && var.type == flat::BaseType::Real) {
         p_.inputVar.push_back(static_cast<int>(v));
         p_.inputSlot.push_back(info.parameter);
       }
-      if (var.free) {
+      const bool free = fit_ ? std::find(fit_->freeVar.begin(), fit_->freeVar.end(),
+                                         static_cast<int>(v)) != fit_->freeVar.end()
+                             : var.free;
+      if (free) {
         if (var.structural) {
           throw ModelError(var.loc,
                            "parameter '" + var.name +
@@ -278,7 +308,7 @@ class Builder {
       for (int v : cm.parameterVar) {
         const flat::Variable& var = fm().variables[v];
         SymbolId s = flat::valueSymbol(v);
-        if (var.free || !var.binding || final_.count(s)) continue;
+        if (freeSyms.count(s) || !var.binding || final_.count(s)) continue;
         for (SymbolId d : g().symbols(*var.binding)) {
           if (freeSyms.count(d)) {
             freeSyms.insert(s);
@@ -645,6 +675,7 @@ class Builder {
   }
 
   Problem p_;
+  const FitProblemSpec* fit_ = nullptr;
   std::vector<int> derivativeOf_;
   std::unordered_map<SymbolId, Ex> closed_, final_;
 };
@@ -652,6 +683,10 @@ class Builder {
 }  // namespace
 
 Problem buildProblem(structure::CompiledModel model) { return Builder(std::move(model)).run(); }
+
+Problem buildFitProblem(structure::CompiledModel model, const FitProblemSpec& spec) {
+  return Builder(std::move(model), &spec).run();
+}
 
 OptimizeOptions withModelSettings(const Problem& problem, OptimizeOptions options) {
   const ModelSettings& m = problem.settings;

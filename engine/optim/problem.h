@@ -101,11 +101,29 @@ struct Problem {
   // Values of the flat variables written to the trajectory (no derivatives).
   LocalFunctions outputs;
   std::vector<int> outputVar;
+  // Measured variables of a least-squares fit (buildFitProblem), with exact derivatives: the
+  // transcription's least-squares terms compare them with the data.
+  LocalFunctions measured;
+  std::vector<int> measuredVar;
 };
 
 // Build the problem from a compiled optimization class. Throws lang::ModelError for what the
 // optimiser cannot take (no objective, nothing to choose, free final time without bounds,
 // when-clauses, ...), naming the file, line and column.
 Problem buildProblem(structure::CompiledModel model);
+
+// The problem of a least-squares fit on a plain model (no optimization class): the parameters
+// freeVar (flat variables) become free parameters (decision variables constant in time, bounded
+// by their min/max), the top-level inputs stay at their values in the bank, the variables
+// measuredVar fill Problem::measured, over the fixed horizon [startTime, finalTime]. There is no
+// objective of the model's own: the caller adds least-squares terms to the transcription.
+// parameters is the model's parameter bank (with the caller's overrides and the starting values
+// of the free parameters).
+struct FitProblemSpec {
+  std::vector<int> freeVar, measuredVar;
+  std::vector<double> parameters;
+  double startTime = 0.0, finalTime = 1.0;
+};
+Problem buildFitProblem(structure::CompiledModel model, const FitProblemSpec& spec);
 
 }  // namespace pneumo::optim

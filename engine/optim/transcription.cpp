@@ -32,12 +32,29 @@ class Stopwatch {
 
 Transcription::Transcription(const Problem& problem, CollocationScheme scheme, int intervals)
     : problem_(problem), scheme_(std::move(scheme)), intervals_(intervals) {
+  build({});
+}
+
+Transcription::Transcription(const Problem& problem, CollocationScheme scheme, const FitTerms& fit)
+    : problem_(problem),
+      scheme_(std::move(scheme)),
+      intervals_(static_cast<int>(fit.mesh.size()) - 1),
+      fit_(fit) {
+  build(fit.mesh);
+}
+
+void Transcription::build(const std::vector<double>& mesh) {
   const Problem& p = problem_;
   const int K = scheme_.points;
   numPoints_ = intervals_ * K + 1;
-  h_ = 1.0 / intervals_;
+  // A uniform mesh keeps its points at (i + c_k) / N exactly.
+  const double uniformH = 1.0 / intervals_;
   for (int i = 0; i < intervals_; ++i) {
-    for (int k = (i == 0 ? 0 : 1); k <= K; ++k) pointTau_.push_back((i + scheme_.c[k]) * h_);
+    const double h = mesh.empty() ? uniformH : mesh[i + 1] - mesh[i];
+    intervalH_.push_back(h);
+    for (int k = (i == 0 ? 0 : 1); k <= K; ++k)
+      pointTau_.push_back(mesh.empty() ? (i + scheme_.c[k]) * uniformH
+                                       : mesh[i] + scheme_.c[k] * h);
   }
   pointTau_.back() = 1.0;
   const bool radau = scheme_.name == "radau";
@@ -60,7 +77,7 @@ Transcription::Transcription(const Problem& problem, CollocationScheme scheme, i
   // Quadrature weight of the Lagrange integrand at every point.
   std::vector<double> weight(numPoints_, 0.0);
   for (int i = 0; i < intervals_; ++i) {
-    for (int k = 0; k <= K; ++k) weight[i * K + k] += h_ * scheme_.b[k];
+    for (int k = 0; k <= K; ++k) weight[i * K + k] += intervalH_[i] * scheme_.b[k];
   }
 
   // Local function groups, point by point.
@@ -72,6 +89,7 @@ Transcription::Transcription(const Problem& problem, CollocationScheme scheme, i
     if (p.hasLagrange && weight[pt] != 0.0) addEvaluation(p.lagrange, pt, -1, weight[pt]);
     if (p.hasMayer && pt == numPoints_ - 1) addEvaluation(p.mayer, pt, -1, 1.0);
   }
+  addLeastSquares();
 
   // Collocation equations, after the point rows.
   defectRow_ = numRows_;
@@ -113,12 +131,50 @@ Transcription::Transcription(const Problem& problem, CollocationScheme scheme, i
   for (std::uint32_t b = 0; b < kNumLocalBanks; ++b) bankPtr_[b] = banks_[b].data();
   std::size_t work = problem_.outputs.value.workSize();
   std::size_t out = problem_.outputs.size();
-  for (const LocalFunctions* f : {&p.dae, &p.path, &p.start, &p.final, &p.mayer, &p.lagrange}) {
+  for (const LocalFunctions* f :
+       {&p.dae, &p.path, &p.start, &p.final, &p.mayer, &p.lagrange, &p.measured}) {
     work = std::max(work, f->workSize());
     out = std::max({out, f->value.numOutputs(), f->jacobian.numOutputs(), f->hessian.numOutputs()});
   }
   work_.assign(std::max<std::size_t>(work, 1), 0.0);
   out_.assign(std::max<std::size_t>(out, 1), 0.0);
+  measuredValue_.assign(std::max<std::size_t>(p.measured.value.numOutputs(), 1), 0.0);
+  measuredJacValue_.assign(std::max<std::size_t>(p.measured.jacobian.numOutputs(), 1), 0.0);
+  measuredHessValue_.assign(std::max<std::size_t>(p.measured.hessian.numOutputs(), 1), 0.0);
+}
+
+void Transcription::addLeastSquares() {
+  const LocalFunctions& m = problem_.measured;
+  std::stable_sort(
+      fit_.squares.begin(), fit_.squares.end(),
+      [](const LeastSquaresTerm& a, const LeastSquaresTerm& b) { return a.point < b.point; });
+  measuredJac_.assign(m.size(), {});
+  measuredHess_.assign(m.size(), {});
+  for (std::size_t k = 0; k < m.jacRow.size(); ++k) measuredJac_[m.jacRow[k]].push_back(int(k));
+  for (std::size_t k = 0; k < m.hessRow.size(); ++k) measuredHess_[m.hessRow[k]].push_back(int(k));
+  for (const LeastSquaresTerm& t : fit_.squares) {
+    squareHessStart_.push_back(static_cast<int>(hessTarget_.size()));
+    const std::vector<int>& jac = measuredJac_[t.measured];
+    for (std::size_t a = 0; a < jac.size(); ++a) {
+      for (std::size_t b = 0; b <= a; ++b) {
+        hessTarget_.push_back(
+            hessianEntry(globalOf(t.point, m.jacVar[jac[a]]), globalOf(t.point, m.jacVar[jac[b]])));
+      }
+    }
+    if (fit_.gaussNewton) continue;
+    for (int k : measuredHess_[t.measured]) {
+      hessTarget_.push_back(
+          hessianEntry(globalOf(t.point, m.hessVarA[k]), globalOf(t.point, m.hessVarB[k])));
+    }
+  }
+}
+
+void Transcription::evalMeasured(const double* x, int point, bool jacobian, bool hessian) {
+  const LocalFunctions& m = problem_.measured;
+  fillBanks(x, point);
+  m.value.eval(bankPtr_, measuredValue_.data(), work_.data());
+  if (jacobian) m.jacobian.eval(bankPtr_, measuredJacValue_.data(), work_.data());
+  if (hessian) m.hessian.eval(bankPtr_, measuredHessValue_.data(), work_.data());
 }
 
 int Transcription::uIndex(int point, int j) const {
@@ -203,6 +259,12 @@ double Transcription::objective(const double* x) {
     e.f->value.eval(bankPtr_, out_.data(), work_.data());
     f += e.weight * out_[0];
   }
+  int measuredAt = -1;
+  for (const LeastSquaresTerm& t : fit_.squares) {
+    if (t.point != measuredAt) evalMeasured(x, measuredAt = t.point, false, false);
+    const double r = measuredValue_[t.measured] - t.target;
+    f += t.weight * r * r;
+  }
   return f;
 }
 
@@ -216,6 +278,14 @@ void Transcription::gradient(const double* x, double* grad) {
     e.f->jacobian.eval(bankPtr_, out_.data(), work_.data());
     for (std::size_t k = 0; k < e.f->jacRow.size(); ++k)
       grad[gradTarget_[e.jacStart + k]] += e.weight * out_[k];
+  }
+  const LocalFunctions& m = problem_.measured;
+  int measuredAt = -1;
+  for (const LeastSquaresTerm& t : fit_.squares) {
+    if (t.point != measuredAt) evalMeasured(x, measuredAt = t.point, true, false);
+    const double r = measuredValue_[t.measured] - t.target;
+    for (int k : measuredJac_[t.measured])
+      grad[globalOf(t.point, m.jacVar[k])] += 2.0 * t.weight * r * measuredJacValue_[k];
   }
 }
 
@@ -237,7 +307,7 @@ void Transcription::constraints(const double* x, double* g) {
         int k = p.differentialUnknown[d];
         double sum = 0.0;
         for (int m = 0; m <= K; ++m) sum += scheme_.A[j][m] * x[ypIndex(i * K + m, d)];
-        g[row++] = x[yIndex(i * K + j, k)] - x[yIndex(i * K, k)] - h_ * H * sum;
+        g[row++] = x[yIndex(i * K + j, k)] - x[yIndex(i * K, k)] - intervalH_[i] * H * sum;
       }
     }
   }
@@ -265,10 +335,10 @@ void Transcription::jacobian(const double* x, double* values) {
         double sum = 0.0;
         for (int m = 0; m <= K; ++m) {
           if (scheme_.A[j][m] == 0.0) continue;
-          values[at++] = -h_ * H * scheme_.A[j][m];
+          values[at++] = -intervalH_[i] * H * scheme_.A[j][m];
           sum += scheme_.A[j][m] * x[ypIndex(i * K + m, d)];
         }
-        if (p.freeFinalTime) values[at++] = -h_ * sum;
+        if (p.freeFinalTime) values[at++] = -intervalH_[i] * sum;
       }
     }
   }
@@ -289,6 +359,25 @@ void Transcription::hessian(const double* x, double sigma, const double* lambda,
       values[hessTarget_[e.hessStart + k]] += factor * out_[k];
     }
   }
+  if (sigma != 0.0) {
+    int measuredAt = -1;
+    for (std::size_t s = 0; s < fit_.squares.size(); ++s) {
+      const LeastSquaresTerm& t = fit_.squares[s];
+      if (t.point != measuredAt) evalMeasured(x, measuredAt = t.point, true, !fit_.gaussNewton);
+      const double factor = 2.0 * sigma * t.weight;
+      int at = squareHessStart_[s];
+      const std::vector<int>& jac = measuredJac_[t.measured];
+      for (std::size_t a = 0; a < jac.size(); ++a) {
+        for (std::size_t b = 0; b <= a; ++b)
+          values[hessTarget_[at++]] +=
+              factor * measuredJacValue_[jac[a]] * measuredJacValue_[jac[b]];
+      }
+      if (fit_.gaussNewton) continue;
+      const double r = measuredValue_[t.measured] - t.target;
+      for (int k : measuredHess_[t.measured])
+        values[hessTarget_[at++]] += factor * r * measuredHessValue_[k];
+    }
+  }
   if (!problem_.freeFinalTime) return;
   // d2/dtf dx'_{i,m} of the collocation equation is -h A_jm.
   const Problem& p = problem_;
@@ -299,7 +388,7 @@ void Transcription::hessian(const double* x, double sigma, const double* lambda,
       for (int d = 0; d < p.nd; ++d, ++row) {
         for (int m = 0; m <= K; ++m) {
           if (scheme_.A[j][m] == 0.0) continue;
-          values[defectHessTarget_[at++]] += lambda[row] * (-h_ * scheme_.A[j][m]);
+          values[defectHessTarget_[at++]] += lambda[row] * (-intervalH_[i] * scheme_.A[j][m]);
         }
       }
     }

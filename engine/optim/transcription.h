@@ -11,6 +11,11 @@
 //   x_{i,j} - x_{i,0} - h (tf - t0) sum_k A_jk x'_{i,k} = 0,
 // the start rows (initial equations, fixed starts, x(startTime) constraints)
 // and the end rows (x(finalTime) constraints).
+//
+// A fit (pneumo fit --method collocation) gives its own mesh (interval ends in normalised time,
+// so that every sample time is a mesh point) and least-squares terms instead of an objective
+// of the problem's: weight (measured_m - target)^2 at a point, with the Gauss-Newton Hessian
+// 2 weight J^T J of each term, or its exact Hessian when asked.
 #pragma once
 
 #include <functional>
@@ -23,9 +28,26 @@
 
 namespace pneumo::optim {
 
+// weight * (Problem::measured[measured] at point - target)^2 in the objective.
+struct LeastSquaresTerm {
+  int point = 0, measured = 0;
+  double target = 0.0, weight = 1.0;
+};
+
+struct FitTerms {
+  // Interval ends in normalised time, 0 = mesh[0] < ... < mesh[intervals] = 1.
+  std::vector<double> mesh;
+  std::vector<LeastSquaresTerm> squares;
+  // Drop the terms' second derivatives (r * d2r) from the Hessian of the Lagrangian.
+  bool gaussNewton = true;
+};
+
 class Transcription {
  public:
+  // A uniform mesh of `intervals` intervals.
   Transcription(const Problem& problem, CollocationScheme scheme, int intervals);
+  // A fit's mesh (fit.mesh.size() == intervals + 1) with its least-squares terms.
+  Transcription(const Problem& problem, CollocationScheme scheme, const FitTerms& fit);
 
   int numVariables() const { return numVars_; }
   int numConstraints() const { return numRows_; }
@@ -94,6 +116,10 @@ class Transcription {
   };
   enum class Group { Dae, Path, Start, Final };
 
+  void build(const std::vector<double>& mesh);
+  void addLeastSquares();
+  // Measured values, their Jacobian and (exact Hessian) second derivatives at a point.
+  void evalMeasured(const double* x, int point, bool jacobian, bool hessian);
   int globalOf(int point, int local) const;
   void addEvaluation(const LocalFunctions& f, int point, int row, double weight);
   void fillBanks(const double* x, int point);
@@ -103,8 +129,16 @@ class Transcription {
   CollocationScheme scheme_;
   int intervals_ = 0, numPoints_ = 0, numVars_ = 0, numRows_ = 0;
   int uBase_ = 0, globalBase_ = 0, defectRow_ = 0, defectJacStart_ = 0;
-  double h_ = 0.0;
+  // Interval lengths in normalised time.
+  std::vector<double> intervalH_;
   std::vector<double> pointTau_;
+  FitTerms fit_;
+  // Per measured variable: its entries of the measured Jacobian and Hessian tapes.
+  std::vector<std::vector<int>> measuredJac_, measuredHess_;
+  // Per least-squares term: its first entry in hessTarget_ (the J^T J pairs, then the exact
+  // second derivatives).
+  std::vector<int> squareHessStart_;
+  std::vector<double> measuredValue_, measuredJacValue_, measuredHessValue_;
   std::vector<double> xLower_, xUpper_, gLower_, gUpper_;
   std::vector<int> jacRows_, jacCols_, hessRows_, hessCols_;
   std::vector<Evaluation> evals_;

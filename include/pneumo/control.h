@@ -96,10 +96,23 @@ struct FitOptions {
   std::map<std::string, double> weights{};
   std::vector<std::pair<std::string, double>> parameters{};
   double rtol = 1e-8;
-  // Levenberg-Marquardt iterations at most (0: the residuals and their Jacobian at the start).
+  // Levenberg-Marquardt or Ipopt iterations at most (shooting with 0: the residuals and their
+  // Jacobian at the start).
   int maxIterations = 100;
-  // Simulation rows per sampling interval of the data.
+  // Shooting: simulation rows per sampling interval of the data.
   int substeps = 4;
+  // "collocation" (Ipopt on the collocation transcription of pneumo optimize, the default) or
+  // "shooting" (Levenberg-Marquardt on simulations with sensitivities).
+  std::string method = "collocation";
+  // Collocation: Radau points per mesh interval (1..5), mesh intervals per sampling interval,
+  // the Hessian ("gauss-newton": J^T W J of the residuals plus the constraints' exact second
+  // derivatives; "exact"; "gauss-newton-only": J^T W J alone), Ipopt options (name, value) and
+  // Ipopt's print level (0: silent).
+  int order = 3;
+  int meshPerSample = 1;
+  std::string hessian = "gauss-newton";
+  std::vector<std::pair<std::string, std::string>> ipopt{};
+  int printLevel = 0;
 };
 
 // One measured series, with the fitted model's values at its times.
@@ -120,10 +133,18 @@ struct FitResult {
   std::vector<FitSeries> series;
   // Root mean square residual per measured variable over all experiments.
   std::vector<std::pair<std::string, double>> rms;
+  // "collocation" or "shooting"; wall time in seconds.
+  std::string method;
+  double seconds = 0;
+  // Collocation: Ipopt's outcome, the NLP's size, notes (where the start came from).
+  std::string status;
+  int nlpVariables = 0, nlpConstraints = 0;
+  std::vector<std::string> notes;
 };
 
-// Fits options.estimate to the experiments by single shooting and Levenberg-Marquardt, with
-// standard errors and correlations (the measurement files are read in order).
+// Fits options.estimate to the experiments by collocation with Ipopt or by single shooting and
+// Levenberg-Marquardt (options.method), with standard errors and correlations (the
+// measurement files are read in order).
 FitResult fitParameters(FlatModel& model, const std::vector<FitExperiment>& experiments,
                         const FitOptions& options);
 

@@ -91,6 +91,7 @@ control::FitOptions lagOptions() {
   control::FitOptions o;
   o.params = {"k", "T"};
   o.rtol = 1e-9;
+  o.method = "shooting";
   return o;
 }
 
@@ -221,6 +222,7 @@ end Product;
 )";
   control::FitOptions o;
   o.params = {"a", "b"};
+  o.method = "shooting";
   std::string message = fitError(product, lagData(1, 0.02), o);
   EXPECT_NE(message.find("m.mo:3:18: the data cannot determine the parameters (a singular fit): "
                          "changing them along "),

@@ -65,6 +65,7 @@ control::FitOptions lagOptions() {
   control::FitOptions o;
   o.params = {"k", "T"};
   o.rtol = 1e-9;
+  o.method = "shooting";
   return o;
 }
 
