@@ -11,6 +11,7 @@
 #include <pybind11/stl.h>
 
 #include <algorithm>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -18,6 +19,7 @@
 #include <vector>
 
 #include "pneumo/control.h"
+#include "pneumo/flat_model.h"
 #include "pneumo/model.h"
 
 namespace py = pybind11;
@@ -342,6 +344,64 @@ pneumo::LinearModel linearize(pneumo::Model& m, std::optional<double> at,
   return m.linearize(o);
 }
 
+// Least-squares estimation (`pneumo fit`) on a model file: the result as a dict laid out as
+// FIT.json, with the series measured against fitted.
+py::dict fit(const std::string& path, const std::string& model,
+             const std::vector<std::string>& libraries, bool strictUnits, bool bundled,
+             const std::vector<std::string>& data, const std::vector<std::string>& inputsFrom,
+             pneumo::FitOptions o) {
+  pneumo::FitResult r;
+  {
+    py::gil_scoped_release unlocked;
+    pneumo::FlatModel flat =
+        pneumo::FlatModel::fromFile(path, modelOptions(model, libraries, strictUnits, bundled));
+    std::vector<pneumo::FitExperiment> experiments;
+    for (std::size_t k = 0; k < data.size(); ++k) {
+      pneumo::FitExperiment e{data[k]};
+      if (k < inputsFrom.size()) e.inputs.push_back(inputsFrom[k]);
+      experiments.push_back(std::move(e));
+    }
+    r = pneumo::fitParameters(flat, experiments, o);
+  }
+  py::dict d;
+  d["method"] = r.method;
+  py::dict params;
+  for (std::size_t k = 0; k < r.names.size(); ++k) {
+    py::dict p;
+    p["value"] = r.value[k];
+    p["stderr"] = r.stderrs[k];
+    p["initial"] = r.initial[k];
+    p["min"] = r.bounds[k].first;
+    p["max"] = r.bounds[k].second;
+    params[py::str(r.names[k])] = p;
+  }
+  d["parameters"] = params;
+  d["correlation"] = arrayOf(r.correlation);
+  py::dict rms;
+  for (const auto& [name, value] : r.rms) rms[py::str(name)] = value;
+  d["residual_rms"] = rms;
+  py::list series;
+  for (const pneumo::FitSeries& s : r.series) {
+    py::dict one;
+    one["experiment"] = s.experiment;
+    one["variable"] = s.variable;
+    one["time"] = s.time;
+    one["measured"] = s.measured;
+    one["fitted"] = s.fitted;
+    one["rms"] = s.rms;
+    series.append(one);
+  }
+  d["series"] = series;
+  d["cost"] = r.cost;
+  d["points"] = r.points;
+  d["iterations"] = r.iterations;
+  d["converged"] = r.converged;
+  d["ipopt_status"] = r.status;
+  d["notes"] = r.notes;
+  d["seconds"] = r.seconds;
+  return d;
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_pneumo, module) {
@@ -437,6 +497,35 @@ PYBIND11_MODULE(_pneumo, module) {
       .def("to_modelica", &pneumo::linearModelModelica, py::arg("class_name"))
       .def("eigenvalue_lines", &pneumo::describeEigenvalues);
   module.def("read_linear_model", &pneumo::readLinearModel, py::arg("path"));
+  module.def(
+      "fit",
+      [](const std::string& path, const std::string& model,
+         const std::vector<std::string>& libraries, bool strictUnits, bool bundled,
+         const std::vector<std::string>& data, const std::vector<std::string>& inputsFrom,
+         const std::vector<std::string>& params, std::map<std::string, double> weights,
+         std::vector<std::pair<std::string, double>> set, const std::string& method, int mesh,
+         int order, const std::string& hessian,
+         std::vector<std::pair<std::string, std::string>> ipopt, double rtol, int maxIterations,
+         int substeps) {
+        pneumo::FitOptions o;
+        o.estimate = params;
+        o.weights = std::move(weights);
+        o.parameters = std::move(set);
+        o.method = method;
+        o.meshPerSample = mesh;
+        o.order = order;
+        o.hessian = hessian;
+        o.ipopt = std::move(ipopt);
+        o.rtol = rtol;
+        o.maxIterations = maxIterations;
+        o.substeps = substeps;
+        return fit(path, model, libraries, strictUnits, bundled, data, inputsFrom, o);
+      },
+      py::arg("path"), py::arg("model"), py::arg("libraries"), py::arg("strict_units"),
+      py::arg("bundled_library"), py::arg("data"), py::arg("inputs_from"), py::arg("params"),
+      py::arg("weights"), py::arg("set"), py::arg("method"), py::arg("mesh"), py::arg("order"),
+      py::arg("hessian"), py::arg("ipopt"), py::arg("rtol"), py::arg("max_iterations"),
+      py::arg("substeps"));
   module.def("default_frequency_range", &pneumo::defaultFrequencyRange, py::arg("lin"));
   module.def(
       "frequency_response",

@@ -203,7 +203,10 @@ FitResult fitByCollocation(const flat::Model& model, const std::vector<Experimen
   app->Options()->SetStringValue("nlp_scaling_method", "user-scaling");
   app->Options()->SetStringValue("linear_solver", "mumps");
   app->Options()->SetIntegerValue("max_iter", std::max(options.maxIterations, 1));
-  app->Options()->SetStringValue("mu_strategy", "adaptive");
+  // The monotone barrier update: the adaptive one (pneumo optimize's) can take a long first
+  // step into another basin of the least-squares objective (a lag's time constant driven to
+  // its bound from a start a factor 2 off).
+  app->Options()->SetStringValue("mu_strategy", "monotone");
   app->Options()->SetIntegerValue("mumps_permuting_scaling", 0);
   for (const auto& [name, value] : options.ipopt) optim::setIpoptOption(*app, name, value);
   if (app->Initialize() != Ipopt::Solve_Succeeded)
@@ -222,13 +225,36 @@ FitResult fitByCollocation(const flat::Model& model, const std::vector<Experimen
   }
   std::vector<double> x = nlp->solution().empty() ? nlp->start() : nlp->solution();
   Eigen::VectorXd theta(P);
-  for (Eigen::Index j = 0; j < P; ++j) theta(j) = x[nlp->parameterIndex(static_cast<int>(j))];
+  // Ipopt relaxes the bounds by a relative 1e-8; the model's min/max do not.
+  std::string atBound;
+  for (Eigen::Index j = 0; j < P; ++j) {
+    theta(j) = std::clamp(x[nlp->parameterIndex(static_cast<int>(j))], fitStart.lower(j),
+                          fitStart.upper(j));
+    const double margin = 1e-6 * std::max(std::abs(theta(j)), 1e-12);
+    if (theta(j) - fitStart.lower(j) <= margin || fitStart.upper(j) - theta(j) <= margin) {
+      atBound = options.params[j] + " = " + lang::shortNumber(theta(j));
+      notes.push_back(options.params[j] + " = " + lang::shortNumber(theta(j)) +
+                      " is at its bound: the least squares may have no minimum inside the "
+                      "bounds, or the start led Ipopt there (try another start with --set, or "
+                      "--method shooting)");
+    }
+  }
 
   // Statistics from a shooting pass at the estimates.
   FitOptions at = options;
   at.overrides = withValues(options, theta);
   at.maxIterations = 0;
-  FitResult result = fitByShooting(model, experiments, at);
+  FitResult result;
+  try {
+    result = fitByShooting(model, experiments, at);
+  } catch (const ModelError& e) {
+    // The sensitivities' central differences of the initialisation step beyond a bound.
+    if (atBound.empty()) throw;
+    throw ModelError(e.loc(), "the fit by collocation ended with " + atBound +
+                                  " at its bound, where the statistics cannot be computed (" +
+                                  e.message() +
+                                  "); try another start (--set) or --method shooting");
+  }
   result.method = "collocation";
   result.initial = fitStart.value;
   result.iterations = iterations;

@@ -18,7 +18,7 @@ from ._errors import ModelError
 from .result import Result, read_csv
 
 __all__ = ["load", "load_string", "Model", "Result", "ModelError", "Parameter", "Variable",
-           "read_csv", "sweep", "grid", "sample", "LinearModel", "read_linear_model", "bode"]
+           "read_csv", "sweep", "grid", "sample", "LinearModel", "read_linear_model", "bode", "fit"]
 
 # A linear model dx = A x + B u, y = C x + D u at an operating point (Model.linearize):
 # names (states, inputs, outputs), the operating point (time, state_values, ...) and the
@@ -259,6 +259,37 @@ def bode(lin, input=None, output=None, *, from_hz=None, to_hz=None, points=400):
         raise ValueError("bode needs 0 < from_hz < to_hz and at least 2 points")
     hz, db, deg = _pneumo.frequency_response(lin, i, o, lo, hi, int(points))
     return pandas.DataFrame({"hz": hz, "magnitude_db": db, "phase_deg": deg})
+
+
+def fit(path, data, params, *, model=None, libraries=(), inputs_from=(), weights=None, set=None,
+        method="collocation", mesh=1, order=3, hessian="gauss-newton", ipopt=None, rtol=1e-8,
+        max_iterations=100, substeps=4, strict_units=False, bundled_library=True):
+    """Least-squares estimates of params from measured trajectories, as `pneumo fit` does.
+
+    data is a CSV path or a list of them (one per experiment; columns naming top-level inputs
+    are replayed), inputs_from one more input file per experiment, weights a dict of the
+    measured variables' weights, set a dict of parameter values (the starting values among
+    them). method is "collocation" (Ipopt on the collocation transcription; mesh intervals per
+    sampling interval, order Radau points, hessian "gauss-newton", "exact" or
+    "gauss-newton-only", ipopt a dict of Ipopt options) or "shooting". Returns a dict laid out
+    as FIT.json (parameters with value, stderr, initial, min, max; correlation as a 2-D NumPy
+    array; residual_rms; cost, points, iterations, converged) with series (per experiment and
+    variable: time, measured, fitted). Raises ModelError as the command reports it.
+    """
+    if isinstance(data, (str, os.PathLike)):
+        data = [data]
+    if isinstance(inputs_from, (str, os.PathLike)):
+        inputs_from = [inputs_from]
+    if isinstance(params, str):
+        params = [params]
+    return _pneumo.fit(os.fspath(path), model or "", [os.fspath(p) for p in libraries],
+                       strict_units, bundled_library, [os.fspath(d) for d in data],
+                       [os.fspath(f) for f in inputs_from], list(params),
+                       {str(k): float(v) for k, v in (weights or {}).items()},
+                       [(str(k), float(v)) for k, v in (set or {}).items()], method, int(mesh),
+                       int(order), hessian,
+                       [(str(k), str(v)) for k, v in (ipopt or {}).items()], float(rtol),
+                       int(max_iterations), int(substeps))
 
 
 def _number(x):

@@ -224,3 +224,42 @@ def test_linearize_and_bode_of_the_lag(tmp_path):
         pneumo.bode(lin, input="u")
     with pytest.raises(pneumo.ModelError):
         pneumo.read_linear_model(tmp_path / "none.json")
+
+
+LAG_TEXT = """
+model Lag
+  parameter Real k(min = 0) = 1;
+  parameter Real T(min = 0.01, max = 10) = 1;
+  input Real u(start = 0);
+  Real y(start = 0, fixed = true);
+equation
+  T*der(y) + y = k*u;
+end Lag;
+"""
+
+
+def test_fit_of_the_lag_by_both_methods(tmp_path):
+    # A unit step from t = 0: y = k (1 - exp(-t/T)) with k = 2, T = 0.5, noise 0.01 (seeded).
+    import numpy
+    model = tmp_path / "Lag.mo"
+    model.write_text(LAG_TEXT)
+    t = numpy.linspace(0.0, 3.0, 31)
+    rng = numpy.random.default_rng(4)
+    y = 2.0 * (1 - numpy.exp(-t / 0.5)) + rng.normal(0.0, 0.01, t.size)
+    data = tmp_path / "lag.csv"
+    data.write_text("time,u,y\n" + "".join(f"{a!r},1,{b!r}\n" for a, b in zip(t, y)))
+    c = pneumo.fit(model, data, ["k", "T"])
+    s = pneumo.fit(model, data, ["k", "T"], method="shooting")
+    assert c["method"] == "collocation" and s["method"] == "shooting"
+    assert c["converged"] and s["converged"]
+    for name, truth in (("k", 2.0), ("T", 0.5)):
+        p = c["parameters"][name]
+        assert abs(p["value"] - truth) < 2 * p["stderr"]
+        assert p["value"] == pytest.approx(s["parameters"][name]["value"], abs=0.01 * p["stderr"])
+    assert c["correlation"].shape == (2, 2)
+    assert c["points"] == 31 and len(c["series"]) == 1
+    assert c["residual_rms"]["y"] == pytest.approx(0.01, rel=0.4)
+    with pytest.raises(pneumo.ModelError, match="names no variable"):
+        bad = tmp_path / "bad.csv"
+        bad.write_text("time,u,yy\n0,1,0\n0.1,1,0.3\n0.2,1,0.6\n")
+        pneumo.fit(model, bad, ["k"])
