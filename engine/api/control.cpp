@@ -190,6 +190,7 @@ FitResult fitParameters(FlatModel& model, const std::vector<FitExperiment>& expe
     out.nlpVariables = r.nlpVariables;
     out.nlpConstraints = r.nlpConstraints;
     out.notes = r.notes;
+    out.collocationStderrs = vectorOf(r.collocationStderrs);
   } catch (...) {
     api::rethrowAsError(api::Stage::Run, &places);
   }

@@ -103,6 +103,7 @@ std::string fitJson(const FitResult& r, const std::vector<std::string>& data) {
   ordered_json params = ordered_json::object();
   for (std::size_t k = 0; k < r.names.size(); ++k) {
     ordered_json p = {{"value", r.value[k]}, {"stderr", r.stderrs[k]}, {"initial", r.initial[k]}};
+    if (k < r.collocationStderrs.size()) p["stderr_collocation"] = r.collocationStderrs[k];
     if (std::isfinite(r.bounds[k].first)) p["min"] = r.bounds[k].first;
     if (std::isfinite(r.bounds[k].second)) p["max"] = r.bounds[k].second;
     params[r.names[k]] = p;

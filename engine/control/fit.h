@@ -78,6 +78,9 @@ struct FitResult {
   // Collocation: Ipopt's outcome, the NLP's size, what the user should know (the start).
   std::string status;
   int nlpVariables = 0, nlpConstraints = 0;
+  // Collocation: the standard errors from the collocation's own reduced Jacobian (empty when
+  // it cannot be formed), a cross-check of stderrs.
+  Eigen::VectorXd collocationStderrs;
   std::vector<std::string> notes;
 };
 

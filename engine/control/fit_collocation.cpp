@@ -1,5 +1,6 @@
 #include "engine/control/fit_collocation.h"
 
+#include <Eigen/SparseLU>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -137,6 +138,50 @@ optim::Transcription::GuessFunction makeGuess(const FitRun& run, Block& b,
   };
 }
 
+// The weighted residuals' Jacobian with respect to the parameters through the collocation
+// equations at a solution x of one block: with J_z and J_p the constraint Jacobian's columns
+// of the trajectory and of the parameters (J_z square: the transcription determines the
+// trajectory from the parameters), dz/dp = -J_z^-1 J_p and dr/dp = r_z dz/dp + r_p. Empty when
+// J_z is not square or is singular.
+Eigen::MatrixXd reducedJacobian(optim::Transcription& t, const std::vector<double>& x,
+                                double& cost) {
+  const int nz = t.pIndex(0), m = t.numConstraints(), P = t.problem().np;
+  if (m != nz) return {};
+  std::vector<double> values(t.jacobianRows().size());
+  t.jacobian(x.data(), values.data());
+  std::vector<Eigen::Triplet<double>> entries;
+  Eigen::MatrixXd jp = Eigen::MatrixXd::Zero(m, P);
+  for (std::size_t e = 0; e < values.size(); ++e) {
+    const int r = t.jacobianRows()[e], c = t.jacobianCols()[e];
+    if (c < nz) {
+      entries.emplace_back(r, c, values[e]);
+    } else {
+      jp(r, c - nz) += values[e];
+    }
+  }
+  Eigen::SparseMatrix<double> jz(m, nz);
+  jz.setFromTriplets(entries.begin(), entries.end());
+  Eigen::SparseLU<Eigen::SparseMatrix<double>> lu;
+  lu.compute(jz);
+  if (lu.info() != Eigen::Success) return {};
+  const Eigen::MatrixXd dz = lu.solve(-jp);
+  if (lu.info() != Eigen::Success) return {};
+  const std::vector<optim::LeastSquaresTerm>& squares = t.squares();
+  Eigen::MatrixXd j(static_cast<Eigen::Index>(squares.size()), P);
+  std::vector<std::pair<int, double>> gradient;
+  for (std::size_t s = 0; s < squares.size(); ++s) {
+    const double r = t.squareResidual(x.data(), s, gradient);
+    const double w = std::sqrt(squares[s].weight);
+    cost += squares[s].weight * r * r;
+    Eigen::RowVectorXd row = Eigen::RowVectorXd::Zero(P);
+    for (const auto& [var, d] : gradient)
+      row += var < nz ? Eigen::RowVectorXd(d * dz.row(var))
+                      : Eigen::RowVectorXd::Unit(P, var - nz) * d;
+    j.row(static_cast<Eigen::Index>(s)) = w * row;
+  }
+  return j;
+}
+
 }  // namespace
 
 FitResult fitByCollocation(const flat::Model& model, const std::vector<Experiment>& experiments,
@@ -240,6 +285,35 @@ FitResult fitByCollocation(const flat::Model& model, const std::vector<Experimen
     }
   }
 
+  // The collocation's own standard errors, from its reduced Jacobian (a cross-check of the
+  // shooting pass's).
+  Eigen::VectorXd collocationStderrs;
+  {
+    std::vector<Eigen::MatrixXd> parts;
+    Eigen::Index rows = 0;
+    double cost = 0.0;
+    bool complete = true;
+    for (std::size_t b = 0; b < blocks.size() && complete; ++b) {
+      parts.push_back(reducedJacobian(*blocks[b].nlp, nlp->blockVariables(b, x.data()), cost));
+      complete = parts.back().size() > 0;
+      rows += parts.back().rows();
+    }
+    if (complete && rows > P) {
+      Eigen::MatrixXd j(rows, P);
+      Eigen::Index at = 0;
+      for (const Eigen::MatrixXd& part : parts) {
+        j.middleRows(at, part.rows()) = part;
+        at += part.rows();
+      }
+      const Eigen::MatrixXd jtj = j.transpose() * j;
+      Eigen::FullPivLU<Eigen::MatrixXd> lu(jtj);
+      if (lu.isInvertible()) {
+        collocationStderrs =
+            (cost / static_cast<double>(rows - P) * lu.inverse()).diagonal().cwiseSqrt();
+      }
+    }
+  }
+
   // Statistics from a shooting pass at the estimates.
   FitOptions at = options;
   at.overrides = withValues(options, theta);
@@ -256,6 +330,7 @@ FitResult fitByCollocation(const flat::Model& model, const std::vector<Experimen
                                   "); try another start (--set) or --method shooting");
   }
   result.method = "collocation";
+  result.collocationStderrs = collocationStderrs;
   result.initial = fitStart.value;
   result.iterations = iterations;
   result.converged = converged;

@@ -460,4 +460,15 @@ void Transcription::outputs(const double* x, int point, double* out) {
   problem_.outputs.value.eval(bankPtr_, out, work_.data());
 }
 
+double Transcription::squareResidual(const double* x, std::size_t term,
+                                     std::vector<std::pair<int, double>>& gradient) {
+  const LeastSquaresTerm& t = fit_.squares[term];
+  const LocalFunctions& m = problem_.measured;
+  evalMeasured(x, t.point, true, false);
+  gradient.clear();
+  for (int k : measuredJac_[t.measured])
+    gradient.push_back({globalOf(t.point, m.jacVar[k]), measuredJacValue_[k]});
+  return measuredValue_[t.measured] - t.target;
+}
+
 }  // namespace pneumo::optim

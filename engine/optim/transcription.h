@@ -100,6 +100,11 @@ class Transcription {
   bool isUserRow(int row) const;
   // Values of Problem::outputVar at a point.
   void outputs(const double* x, int point, double* out);
+  // A least-squares term's residual (measured - target) and its gradient with respect to the
+  // variables (variable, derivative; the entries of one variable to be summed).
+  double squareResidual(const double* x, std::size_t term,
+                        std::vector<std::pair<int, double>>& gradient);
+  const std::vector<LeastSquaresTerm>& squares() const { return fit_.squares; }
 
   // CPU time spent in the functions above, in seconds, and how often they ran.
   double functionSeconds() const { return functionSeconds_; }

@@ -140,6 +140,10 @@ struct FitResult {
   std::string status;
   int nlpVariables = 0, nlpConstraints = 0;
   std::vector<std::string> notes;
+  // Collocation: the standard errors from the collocation's own reduced Jacobian (the
+  // residuals' sensitivity through the collocation equations; empty when it cannot be formed),
+  // a cross-check of stderrs, which come from a shooting pass at the estimates.
+  std::vector<double> collocationStderrs;
 };
 
 // Fits options.estimate to the experiments by collocation with Ipopt or by single shooting and

@@ -129,6 +129,10 @@ TEST(FitCollocation, AgreesWithShootingAndItsStandardErrors) {
   EXPECT_NEAR(c.value(0), s.value(0), 0.01 * s.stderrs(0));
   EXPECT_NEAR(c.value(1), s.value(1), 0.01 * s.stderrs(1));
   for (int j = 0; j < 2; ++j) EXPECT_NEAR(c.stderrs(j) / s.stderrs(j), 1.0, 0.1) << j;
+  // The collocation's own standard errors (its reduced Jacobian through the collocation
+  // equations), independent of the shooting pass.
+  ASSERT_EQ(c.collocationStderrs.size(), 2);
+  for (int j = 0; j < 2; ++j) EXPECT_NEAR(c.collocationStderrs(j) / s.stderrs(j), 1.0, 0.1) << j;
   EXPECT_NEAR(c.correlation(0, 1), s.correlation(0, 1), 0.05);
   EXPECT_NEAR(c.cost, s.cost, 1e-3 * s.cost);
 }
