@@ -170,8 +170,8 @@ TEST(PneuHose, FarEndOfAClosedHoseRisesAfterTheWaveTravelTimeAndDoubles) {
 }
 
 // Step response of a semi-infinite line with linear (Poiseuille) friction: the telegraph
-// equation p_tt + r p_t = c^2 p_xx, r = 32 mu/(rho d^2), with p(0, t) = dP H(t) has (Heaviside;
-// e.g. Morse and Feshbach, Methods of Theoretical Physics, 7.4)
+// equation p_tt + r p_t = c^2 p_xx, r = 32 mu/(rho d^2), with p(0, t) = dP H(t) has (Heaviside's
+// RL line: the inverse Laplace transform of dP exp(-(x/c) sqrt(s (s + r)))/s)
 //   p(x, t) = dP H(t - x/c) [exp(-a x/c) + a x/c int_{x/c}^t exp(-a s) I1(a q)/q ds],
 //   q = sqrt(s^2 - (x/c)^2), a = r/2.
 double telegraphStep(double x, double t, double c, double r, double dP) {
@@ -388,6 +388,36 @@ TEST(PneuHose, WallHeatTransferRelaxesExponentially) {
   EXPECT_LT(e, 1e-6);
   // Closed and rigid: p/T stays p_start/T_start
   EXPECT_NEAR(table.last("hose.p[4]") / table.last("hose.T[4]"), ps / Ts, 1e-6 * ps / Ts);
+}
+
+// The medium is replaceable: with helium's constants (R = 2077.1 J/(kg K), kappa = 1.667) the
+// same step arrives after L/c_He, c_He = sqrt(kappa R T) = 1007 m/s, and the mass is p V/(R T).
+// The sources take air's cp (they are not Medium-aware yet): the reservoir's T is chosen so that
+// its enthalpy cp_air T is helium's at 293.15 K.
+TEST(PneuHose, ReplaceableMediumSetsTheWaveSpeed) {
+  auto loaded =
+      loadText("HeliumStep.mo",
+               "model HeliumStep\n"
+               "  package Helium \"Air's structure with helium's constants\"\n"
+               "    extends Pneumo.Media.Air(R = 2077.1, kappa = 1.667);\n"
+               "  end Helium;\n"
+               "  Pneumo.Sources.FixedPressure source(p = 1.001e5, T = "
+               "293.15*Helium.cp/Pneumo.Media.Air.cp);\n"
+               "  Pneumo.Lines.Hose hose(redeclare package Medium = Helium, N = 50, L = 20, "
+               "useFriction = false, p_start = 1e5);\n"
+               "equation\n"
+               "  connect(source.port, hose.port_a);\n"
+               "end HeliumStep;\n");
+  const double R = 2077.1, kappa = 1.667, L = 20, p0 = 1e5, dP = 100;
+  const double c = std::sqrt(kappa * R * kT0), tWave = L / c;
+  EXPECT_NEAR(loaded->parameter("hose.t_wave"), tWave, 1e-12 * tWave);
+  TableSink table = run(*loaded, 1.5 * tWave, 1e-5, {"hose.p[50]", "hose.m_total"});
+  const double width = frontWidth(L, L / 50, c), tHalf = crossing(table, "hose.p[50]", p0 + dP);
+  report("helium: far end at dP, (t - L/c)/width", (tHalf - tWave) / width);
+  EXPECT_GT(tHalf, tWave);
+  EXPECT_LT(tHalf, tWave + width);
+  const double mass = p0 * kPi * 4e-3 * 4e-3 / 4 * L / (R * kT0);
+  EXPECT_NEAR(table.column("hose.m_total").front(), mass, 1e-12 * mass);
 }
 
 }  // namespace
