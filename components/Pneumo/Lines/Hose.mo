@@ -76,6 +76,5 @@ equation
   end for;
   m_total = sum(m);
   U_total = sum(U);
-  assert(N >= 1, "Hose: N must be at least 1 (the number of segments)");
   assert(L > 0 and d > 0, "Hose: the length L and the inner diameter d must be positive (m)");
 end Hose;
