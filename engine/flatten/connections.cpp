@@ -85,7 +85,14 @@ void Flattener::generateConnections() {
     bool outA = join.outA, outB = join.outB;
     Instance* a = join.a;
     Instance* b = join.b;
-    if (a == b) throw ModelError(pc.loc, "connect() joins '" + pc.a.str() + "' to itself");
+    // Connection sets are sets: a connector joined to itself adds no member and no equation
+    // (the MSL has such zero-length lines); a warning, as it is most likely a slip.
+    if (a == b) {
+      model_.warnings.push_back({pc.loc, "connect(" + pc.a.str() + ", " + pc.b.str() + ") joins '" +
+                                             pc.a.str() +
+                                             "' to itself; it adds no equation and is ignored"});
+      continue;
+    }
     std::vector<std::pair<std::string, Instance*>> la, lb;
     connectorLeaves(*a, "", la);
     connectorLeaves(*b, "", lb);

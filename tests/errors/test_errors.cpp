@@ -569,16 +569,6 @@ end M;
               5, 11, "'tank.p' is not a connector (Real)");
 }
 
-TEST(TypeErrors, ConnectToItself) {
-  expectError(R"mo(model M
-  Pneumo.Chambers.Volume tank;
-equation
-  connect(tank.port, tank.port);
-end M;
-)mo",
-              4, 3, "connect() joins 'tank.port' to itself");
-}
-
 TEST(TypeErrors, BooleanEqualsReal) {
   expectError(R"mo(model M
   Real x;

@@ -523,6 +523,44 @@ TEST(FlattenConnections, OutsideConnectorFlowsEnterWithMinus) {
   EXPECT_TRUE(f->ofKind("unconnected flow").empty());
 }
 
+// Connection sets are sets (Modelica 3.6, 9.2): connect(p, p) adds no member, so it changes no
+// equation; it is reported as a warning (the MSL has such zero-length lines).
+TEST(FlattenConnections, ConnectorJoinedToItselfAddsNothingAndWarns) {
+  auto f = flatten(std::string(kPins) +
+                   "model Looped\n"
+                   "  Pin p;\n"
+                   "  Node n;\n"
+                   "equation\n"
+                   "  connect(p, n.p);\n"
+                   "  connect(p, p);\n"
+                   "end Looped;\n"
+                   "model Top\n"
+                   "  Looped s;\n"
+                   "  Node e;\n"
+                   "  Node d;\n"
+                   "equation\n"
+                   "  connect(s.p, e.p);\n"
+                   "  connect(d.p, d.p);\n"
+                   "end Top;\n");
+  std::vector<std::string> connects;
+  for (const flat::Equation* eq : f->ofKind("connect"))
+    connects.push_back(f->text(eq->lhs) + " = " + f->text(eq->rhs));
+  // As without the self-connections: s.p's two flow sums and one potential set of three.
+  EXPECT_TRUE(contains(connects, "s.n.p.i - s.p.i = 0")) << joined(connects);
+  EXPECT_TRUE(contains(connects, "s.p.i + e.p.i = 0")) << joined(connects);
+  EXPECT_EQ(connects.size(), 4u) << joined(connects);
+  // d.p stays unconnected: its flow is zero.
+  std::vector<const flat::Equation*> zero = f->ofKind("unconnected flow");
+  ASSERT_EQ(zero.size(), 1u);
+  EXPECT_EQ(f->text(zero[0]->lhs), "d.p.i");
+  ASSERT_EQ(f->model.warnings.size(), 2u);
+  EXPECT_EQ(f->model.warnings[0].message,
+            "connect(d.p, d.p) joins 'd.p' to itself; it adds no equation and is ignored");
+  EXPECT_EQ(f->model.warnings[1].message,
+            "connect(p, p) joins 'p' to itself; it adds no equation and is ignored");
+  EXPECT_EQ(f->model.warnings[1].loc.line, 17u);
+}
+
 TEST(FlattenConnections, ConnectedModelIsBalanced) {
   // Two volumes through an orifice: the connection equations close the system.
   auto f = flatten(
