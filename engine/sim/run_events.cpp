@@ -341,6 +341,12 @@ void Run::handleEvent(double t, const std::vector<int>& overrides,
                     learned ? IdaSolver::RestartStep::Learned : IdaSolver::RestartStep::Estimate);
     if (!initial) ++result_.restarts;
     double next = std::min(result_.stop, t + result_.interval);
+    // An event a rounding error before the stop time (a sample accumulated to it) leaves IDA
+    // too short a span to size its first step: one output interval ahead serves (IDACalcIC
+    // only takes the step's scale from it, it does not integrate).
+    const double roundoff =
+        4.0 * std::numeric_limits<double>::epsilon() * (std::abs(t) + std::abs(next));
+    if (next > t && next - t < roundoff) next = t + result_.interval;
     if (next > t) solver_->calcConsistentInitialConditions(next);
   }
   if (restart && fixed_) {

@@ -201,7 +201,7 @@ bool Compiler::eliminateInner(const TornBlock& torn, std::span<const Ex> blockRe
   }
   for (int var : eliminated) {
     solved.erase(valueSymbol(var));
-    solvedVaries_.erase(valueSymbol(var));
+    solvedFollowsTime_.erase(valueSymbol(var));
     cm_.varInfo[var].role = VarRole::Unknown;
   }
   daeEquations_.resize(firstDae);
@@ -266,7 +266,7 @@ void Compiler::solveLinearLoop(bool statesNeedIt, std::unordered_map<SymbolId, E
     inner = g().substitute(inner, closed);
   }
   solved[x] = value;
-  solvedVaries_[x] = unknownsIn(value) > 0;
+  solvedFollowsTime_[x] = valueFollowsTimeOrEvents(value);
   cm_.varInfo[t].role = VarRole::Eliminated;
   daeEquations_.pop_back();
   daeVariables_.pop_back();
@@ -284,6 +284,23 @@ bool Compiler::eliminate(int eq, int var, std::unordered_map<SymbolId, Ex>& solv
   return true;
 }
 
+// Whether a value with the symbol follows time or events: time, initial(), pre(), an event
+// relation or sample(), or a variable solved to an expression of those (a sine source, a
+// switch's mode). Such a coefficient may pass through zero while the model runs.
+bool Compiler::followsTimeOrEvents(SymbolId s) const {
+  if (!isVarSymbol(s)) return s < flat::kStartTimeSymbol;
+  if (cm_.varInfo[varOfSymbol(s)].role != VarRole::Eliminated) return false;
+  auto it = solvedFollowsTime_.find(s);
+  return it != solvedFollowsTime_.end() && it->second;
+}
+
+bool Compiler::valueFollowsTimeOrEvents(Ex e) {
+  for (SymbolId s : g().symbols(e)) {
+    if (followsTimeOrEvents(s)) return true;
+  }
+  return false;
+}
+
 // How many distinct unknowns (values or derivatives) e references.
 std::size_t Compiler::unknownsIn(Ex e) {
   std::size_t count = 0;
@@ -291,8 +308,12 @@ std::size_t Compiler::unknownsIn(Ex e) {
   return count;
 }
 
-// x from a residual linear in x with a coefficient free of unknowns, in terms of states,
-// parameters and IDA unknowns (solved's closed values substituted); nullopt otherwise.
+// x from a residual linear in x with a coefficient that cannot vanish while the model runs,
+// in terms of states, parameters and IDA unknowns (solved's closed values substituted); nullopt
+// otherwise. A coefficient is fixed when it involves only parameters and constants: one that
+// involves time, an input, a discrete variable or an unknown (directly or through a closed
+// value that does) may pass through zero (a sine source, a switch that opens), so dividing by it
+// would give NaN at that instant and the equation stays a residual, as Modelica tools keep it.
 // The residual is differentiated before substitution: the variables solved so far come
 // earlier in BLT order and so do not depend on x, and their closed values, which nest
 // along chains of components, are not walked again for every equation.
@@ -303,20 +324,13 @@ std::optional<Ex> Compiler::solveExplicitly(Ex r, int var,
   if (g().isZero(c)) return std::nullopt;
   Ex closedC = g().substitute(c, solved);
   if (g().isZero(closedC)) return std::nullopt;
-  for (SymbolId s : g().symbols(c)) {
-    if (!isUnknownSymbol(s)) continue;
-    auto it = solvedVaries_.find(s);
-    if ((it == solvedVaries_.end() || it->second) && !g().isConst(closedC)) return std::nullopt;
+  if (!g().isConst(closedC)) {
+    for (SymbolId s : g().symbols(c)) {
+      if (isUnknownSymbol(s) || followsTimeOrEvents(s)) return std::nullopt;
+    }
   }
   Ex value = g().neg(g().div(g().substitute(r, {{x, g().zero()}}), c));
-  // Whether the closed value still involves unknowns, for the coefficients of later equations.
-  bool varies = false;
-  for (SymbolId s : g().symbols(value)) {
-    if (!isUnknownSymbol(s)) continue;
-    auto it = solvedVaries_.find(s);
-    varies = varies || it == solvedVaries_.end() || it->second;
-  }
-  solvedVaries_[x] = varies;
+  solvedFollowsTime_[x] = valueFollowsTimeOrEvents(value);
   return g().substitute(value, solved);
 }
 

@@ -58,6 +58,8 @@ class Compiler {
   Note variableNote(int var);
   void classifyVariables();
   bool isUnknownSymbol(SymbolId s) const;
+  bool followsTimeOrEvents(SymbolId s) const;
+  bool valueFollowsTimeOrEvents(Ex e);
   void buildResiduals();
   Incidence fullIncidence();
   template <typename F>
@@ -106,8 +108,8 @@ class Compiler {
   std::vector<bool> isState_;
   std::vector<int> daeEquations_, daeVariables_;
   std::unordered_map<SymbolId, Ex> solved_;
-  // For each variable solved explicitly: true when its closed value involves unknowns.
-  std::unordered_map<SymbolId, bool> solvedVaries_;
+  // For each variable solved explicitly: whether its value follows time or events.
+  std::unordered_map<SymbolId, bool> solvedFollowsTime_;
   IndexReductionResult ir_;
   std::unordered_set<int> dynamicEquation_, dynamicVariable_;
 };
