@@ -193,7 +193,7 @@ knee_vars=rig.shank.phi,rig.flexor.p,rig.extensor.p knee_interval=5e-3
 # Writes the pneumo models of a case: NAME.mo (library), NAME_flat.mo (flat equations) and, for
 # a chain, NAME_T0.mo (library, three-way connections, the orifices' upstream temperature the
 # constant T0 as in the peers' equations: useStreamTemperature = false) and NAME_2port.mo
-# (library, Chambers.VolumeTwoPort: no three-way connections).
+# (library, Chambers.Volume with nPorts = 2: no three-way connections).
 write_model() {
   local name=$1 n=$2 V=$3 p0=$4 p_up=$5 p_down=$6 stop=$7 names=volume
   if [[ $p_down == nan ]]; then

@@ -28,8 +28,8 @@ model ArrayChain$n "Chain of $n volumes joined by ISO 6358 orifices, written wit
 equation
   connect(supply.port, orifice[1].port_a);
   for i in 1:n loop
-    connect(orifice[i].port_b, volume[i].port);
-    connect(volume[i].port, orifice[i + 1].port_a);
+    connect(orifice[i].port_b, volume[i].ports[1]);
+    connect(volume[i].ports[1], orifice[i + 1].port_a);
   end for;
   connect(orifice[n + 1].port_b, exhaust.port);
   annotation(experiment(StartTime = 0, StopTime = 2, Interval = 1e-3, Tolerance = 1e-6));
@@ -45,8 +45,8 @@ echo "  Pneumo.Sources.FixedPressure exhaust(p = 1e5);"
 echo "equation"
 echo "  connect(supply.port, orifice_1.port_a);"
 for ((i = 1; i <= n; i++)); do
-  echo "  connect(orifice_$i.port_b, volume_$i.port);"
-  echo "  connect(volume_$i.port, orifice_$((i + 1)).port_a);"
+  echo "  connect(orifice_$i.port_b, volume_$i.ports[1]);"
+  echo "  connect(volume_$i.ports[1], orifice_$((i + 1)).port_a);"
 done
 echo "  connect(orifice_$((n + 1)).port_b, exhaust.port);"
 echo "  annotation(experiment(StartTime = 0, StopTime = 2, Interval = 1e-3, Tolerance = 1e-6));"

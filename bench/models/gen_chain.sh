@@ -9,7 +9,7 @@
 # --stream-temperature false gives the orifices useStreamTemperature = false (upstream
 # temperature the constant T = T0 instead of the mixed stream enthalpy); the default, true,
 # keeps the library default.
-# --two-port builds the chain of Chambers.VolumeTwoPort (orifice_i -> port_a, port_b ->
+# --two-port builds the chain of Chambers.Volume with nPorts = 2 (orifice_i -> ports[1], ports[2] ->
 # orifice_i+1), as a Modelica.Fluid user gives a volume one port per connection; the default
 # joins each Chambers.Volume and its two orifices in one three-member connection.
 set -euo pipefail
@@ -65,19 +65,19 @@ done
 # Declarations, in flow order.
 orifice="C = $C, b = $b, subsonicIndex = $m, pr_lam = $pr_lam"
 [[ $stream_temperature == false ]] && orifice+=", useStreamTemperature = false"
-volume=Volume port_in=port port_out=port
-[[ $two_port -eq 1 ]] && volume=VolumeTwoPort port_in=port_a port_out=port_b
+volume="V = $V, p_start = $p_start" port_in="ports[1]" port_out="ports[1]"
+[[ $two_port -eq 1 ]] && volume+=", nPorts = 2" port_out="ports[2]"
 echo "model VolumeChain$n \"Chain of $n volumes joined by ISO 6358 orifices (generated)\""
 echo "  Pneumo.Sources.FixedPressure supply(p = $p_supply);"
 for ((i = 1; i <= n; i++)); do
   echo "  Pneumo.Restrictions.OrificeISO6358 orifice_$i($orifice);"
-  echo "  Pneumo.Chambers.$volume volume_$i(V = $V, p_start = $p_start);"
+  echo "  Pneumo.Chambers.Volume volume_$i($volume);"
 done
 echo "  Pneumo.Restrictions.OrificeISO6358 orifice_$((n + 1))($orifice);"
 echo "  Pneumo.Sources.FixedPressure exhaust(p = $p_exhaust);"
 
 # Connections: every volume meets the orifice before and the orifice after it (at one port,
-# or with --two-port at port_a and port_b).
+# or with --two-port at ports[1] and ports[2]).
 echo "equation"
 echo "  connect(supply.port, orifice_1.port_a);"
 for ((i = 1; i <= n; i++)); do

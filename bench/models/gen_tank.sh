@@ -40,7 +40,7 @@ model Tank "Tank discharging through an ISO 6358 orifice (generated)"
   Pneumo.Restrictions.OrificeISO6358 orifice(C = $C, b = $b, subsonicIndex = $m, pr_lam = $pr_lam);
   Pneumo.Sources.FixedPressure ambient(p = $p_ambient);
 equation
-  connect(tank.port, orifice.port_a);
+  connect(tank.ports[1], orifice.port_a);
   connect(orifice.port_b, ambient.port);
   annotation(experiment(StartTime = 0, StopTime = $stop, Interval = $interval, Tolerance = $rtol));
 end Tank;

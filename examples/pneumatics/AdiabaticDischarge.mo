@@ -51,10 +51,10 @@ model AdiabaticDischarge "A 0.1 l tank at 6 bar blown down with isothermal, adia
   Pneumo.Sources.Atmosphere atmPoly "Ambient air at 101325 Pa and 293.15 K";
   Pneumo.Sources.Atmosphere atmHT "Ambient air at 101325 Pa and 293.15 K";
 equation
-  connect(tankIso.port, oIso.port_a);
-  connect(tankAd.port, oAd.port_a);
-  connect(tankPoly.port, oPoly.port_a);
-  connect(tankHT.port, oHT.port_a);
+  connect(tankIso.ports[1], oIso.port_a);
+  connect(tankAd.ports[1], oAd.port_a);
+  connect(tankPoly.ports[1], oPoly.port_a);
+  connect(tankHT.ports[1], oHT.port_a);
   connect(oIso.port_b, atmIso.port);
   connect(oAd.port_b, atmAd.port);
   connect(oPoly.port_b, atmPoly.port);

@@ -43,6 +43,6 @@ model TankCharge "0.1 l tank at 1 bar absolute charged from a 6 bar absolute sup
 equation
   // Supply -> orifice -> tank
   connect(supply.port, orifice.port_a);
-  connect(orifice.port_b, tank.port);
+  connect(orifice.port_b, tank.ports[1]);
   annotation(experiment(StartTime = 0, StopTime = 1, Interval = 0.001, Tolerance = 1e-6));
 end TankCharge;

@@ -44,7 +44,7 @@ model TankDischarge "0.1 l tank at 6 bar absolute discharging through an ISO 635
   Pneumo.Sources.Atmosphere atmosphere "Ambient air at 101325 Pa";
 equation
   // Tank -> orifice -> atmosphere
-  connect(tank.port, orifice.port_a);
+  connect(tank.ports[1], orifice.port_a);
   connect(orifice.port_b, atmosphere.port);
   annotation(experiment(StartTime = 0, StopTime = 1, Interval = 0.001, Tolerance = 1e-6));
 end TankDischarge;

@@ -10,6 +10,6 @@ model M
 equation
   connect(supply.port, valve.port_P);
   connect(valve.port_R, atmosphere.port);
-  connect(valve.port_A, tank.port);
+  connect(valve.port_A, tank.ports[1]);
   valve.u = 7;
 end M;

@@ -7,6 +7,6 @@ model M
   Pneumo.Restrictions.OrificeISO6358 orifice;
   Pneumo.Sources.Atmosphere atmosphere;
 equation
-  connect(tank.port, orifice.port_a);
+  connect(tank.ports[1], orifice.port_a);
   connect(orifice.port_b);
 end M;

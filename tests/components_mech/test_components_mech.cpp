@@ -821,7 +821,7 @@ TEST(PressureSensor, ReadsThePortRelativeToItsReferenceAndDrawsNoGas) {
       "  connect(supply.port, absolute.port);\n"
       "  connect(supply.port, gauge.port);\n"
       "  connect(supply.port, lagged.port);\n"
-      "  connect(tank.port, inTank.port);\n"
+      "  connect(tank.ports[1], inTank.port);\n"
       "end Gauge;\n";
   std::unique_ptr<Loaded> loaded = loadText("Gauge.mo", text);
   RunOptions o;

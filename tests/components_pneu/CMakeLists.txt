@@ -8,3 +8,12 @@ gtest_discover_tests(test_components_pneu)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   target_compile_options(test_components_pneu PRIVATE -Wno-restrict)
 endif()
+
+# The replaceable medium and force laws: Nitrogen against its sources, redeclared media against
+# closed forms, redeclared force laws against their formulas.
+add_executable(test_replaceable test_replaceable.cpp)
+target_link_libraries(test_replaceable PRIVATE pneumo_pipeline GTest::gtest_main)
+gtest_discover_tests(test_replaceable)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_compile_options(test_replaceable PRIVATE -Wno-restrict)
+endif()

@@ -351,12 +351,12 @@ TEST(PneuOrifice, TubeSteadyFlowIsTheSeriesOfItsTwoHalves) {
 std::string tankModel(const std::string& thermo, double V, double pStart, double TStart, double C,
                       double b, double pBoundary, double TBoundary, bool charge,
                       const std::string& extra = "", bool twoPort = false) {
-  // A two-port volume is used through port_a, with port_b left unconnected (closed).
-  const std::string port = twoPort ? "tank.port_a" : "tank.port";
+  // A two-port volume is used through ports[1], with ports[2] left unconnected (closed).
+  const std::string port = "tank.ports[1]";
   std::ostringstream s;
   s.precision(17);
   s << "model TankBench\n"
-    << "  Pneumo.Chambers." << (twoPort ? "VolumeTwoPort" : "Volume") << " tank(V = " << V << ", p_start = " << pStart << ", T_start = " << TStart
+    << "  Pneumo.Chambers.Volume tank(" << (twoPort ? "nPorts = 2, " : "") << "V = " << V << ", p_start = " << pStart << ", T_start = " << TStart
     << ", thermo = Pneumo.Types.Thermo." << thermo << extra << ");\n"
     << "  Pneumo.Restrictions.OrificeISO6358 orifice(C = " << C << ", b = " << b << ");\n"
     << "  Pneumo.Sources.FixedPressure boundary(p = " << pBoundary << ", T = " << TBoundary << ");\n"
@@ -434,10 +434,10 @@ TEST(PneuChamber, AdiabaticDischargeIsIsentropicWithClosedFormChokedPhase) {
   EXPECT_NEAR(table.last("tank.T"), Tend, 1e-5 * Tend);
 }
 
-// The same for the one-port Volume and for VolumeTwoPort filled through port_a.
+// The same for the one-port Volume and for a Volume with nPorts = 2 filled through ports[1].
 TEST(PneuChamber, AdiabaticChargeMatchesEnergyBalance) {
   for (bool twoPort : {false, true}) {
-    SCOPED_TRACE(twoPort ? "VolumeTwoPort" : "Volume");
+    SCOPED_TRACE(twoPort ? "Volume nPorts = 2" : "Volume");
     const double V = 1e-4, p0 = 1e5, T0c = 293.15, ps = 6e5, Ts = 320.0, C = 4e-9, b = 0.3;
     auto loaded = loadText("TankBench.mo", tankModel("Adiabatic", V, p0, T0c, C, b, ps, Ts, true, "", twoPort));
     TableSink table = run(*loaded, 1.0, 0.001, {"tank.p", "tank.T", "tank.m"});
@@ -493,21 +493,21 @@ TEST(PneuChamber, FlowThroughTwoPortVolumeConservesMassAndSettlesAtSupplyTempera
                          "model FlowThrough\n"
                          "  Pneumo.Sources.FixedPressure supply(p = 6e5, T = 320);\n"
                          "  Pneumo.Restrictions.OrificeISO6358 inlet(C = 4e-9, b = 0.3);\n"
-                         "  Pneumo.Chambers.VolumeTwoPort v(V = 1e-4, p_start = 1e5, thermo = Pneumo.Types.Thermo.Adiabatic);\n"
+                         "  Pneumo.Chambers.Volume v(nPorts = 2, V = 1e-4, p_start = 1e5, thermo = Pneumo.Types.Thermo.Adiabatic);\n"
                          "  Pneumo.Restrictions.OrificeISO6358 outlet(C = 3e-9, b = 0.3);\n"
                          "  Pneumo.Sources.FixedPressure exhaust(p = 1e5);\n"
                          "equation\n"
                          "  connect(supply.port, inlet.port_a);\n"
-                         "  connect(inlet.port_b, v.port_a);\n"
-                         "  connect(v.port_b, outlet.port_a);\n"
+                         "  connect(inlet.port_b, v.ports[1]);\n"
+                         "  connect(v.ports[2], outlet.port_a);\n"
                          "  connect(outlet.port_b, exhaust.port);\n"
                          "end FlowThrough;\n");
-  TableSink table = run(*loaded, 8.0, 5e-4, {"v.m", "v.m_flow_a", "v.m_flow_b", "v.p", "v.T", "inlet.m_flow"});
+  TableSink table = run(*loaded, 8.0, 5e-4, {"v.m", "v.ports[1].m_flow", "v.ports[2].m_flow", "v.p", "v.T", "inlet.m_flow"});
   // Mass: m(t) - m(0) against the trapezoidal integral of the port flows
   const std::vector<double>& t = table.times();
   const std::vector<double>& m = table.column("v.m");
-  const std::vector<double>& inflow = table.column("v.m_flow_a");
-  const std::vector<double>& outflow = table.column("v.m_flow_b");
+  const std::vector<double>& inflow = table.column("v.ports[1].m_flow");
+  const std::vector<double>& outflow = table.column("v.ports[2].m_flow");
   double integral = 0, eMass = 0, eFlow = 0;
   for (std::size_t i = 1; i < t.size(); ++i) {
     integral += 0.5 * (t[i] - t[i - 1]) * (inflow[i] + outflow[i] + inflow[i - 1] + outflow[i - 1]);
@@ -562,7 +562,7 @@ TEST(PneuChamber, WallHeatTransferRelaxesExponentially) {
                          "  Pneumo.Chambers.Volume tank(V = 1e-4, p_start = 5e5, T_start = 350, T_wall = 293.15,\n"
                          "    thermo = Pneumo.Types.Thermo.HeatTransfer);\n"
                          "end HeatBench;\n");
-  const double hA = loaded->parameter("tank.h_wall") * loaded->parameter("tank.A_wall");
+  const double hA = loaded->parameter("tank.heatTransfer.h") * loaded->parameter("tank.A_wall");
   const double m = 5e5 * 1e-4 / (kR * 350.0);
   const double tau = m * kCv / hA;
   TableSink table = run(*loaded, 3 * tau, tau / 100, {"tank.T", "tank.p", "tank.m"});
@@ -585,8 +585,8 @@ TEST(PneuChamber, TwoClosedVolumesConserveMassAndEnergy) {
                          "  Pneumo.Chambers.Volume v2(V = 2e-4, p_start = 1e5, T_start = 280, thermo = Pneumo.Types.Thermo.Adiabatic);\n"
                          "  Pneumo.Restrictions.OrificeISO6358 orifice(C = 2e-9);\n"
                          "equation\n"
-                         "  connect(v1.port, orifice.port_a);\n"
-                         "  connect(orifice.port_b, v2.port);\n"
+                         "  connect(v1.ports[1], orifice.port_a);\n"
+                         "  connect(orifice.port_b, v2.ports[1]);\n"
                          "end TwoVolumes;\n");
   TableSink table = run(*loaded, 2.0, 0.002, {"v1.m", "v2.m", "v1.U", "v2.U", "v1.p", "v2.p", "v1.T", "v2.T"});
   const double M0 = 6e5 * 1e-4 / (kR * 350) + 1e5 * 2e-4 / (kR * 280);
@@ -621,9 +621,9 @@ std::string isometricBench(const std::vector<MusclePoint>& points, const std::st
   s.precision(17);
   s << "model Isometric\n";
   for (std::size_t i = 0; i < points.size(); ++i) {
-    // An empty model name leaves forceModel at the library's default
+    // An empty law name leaves ForceLaw at the library's default
     s << "  Pneumo.Actuators.Muscle m" << i << "(p_start = " << 101325 + points[i].pGauge
-      << (model.empty() ? "" : ", forceModel = Pneumo.Types.MuscleForceModel." + model) << ");\n";
+      << (model.empty() ? "" : ", redeclare model ForceLaw = Pneumo.Actuators.ForceLaws." + model) << ");\n";
     s << "  Pneumo.Mechanics.Translational.Fixed a" << i << "(s0 = 0);\n";
     s << "  Pneumo.Mechanics.Translational.Fixed b" << i << "(s0 = " << -points[i].eps * 0.2 << ");\n";
   }
@@ -785,7 +785,7 @@ TEST(PneuMuscle, TensionIsNeverNegative) {
       << "end Drive;\n"
       << "model Driven\n"
       << "  Pneumo.Actuators.Muscle muscle(p_start = 301325, thermo = Pneumo.Types.Thermo.Adiabatic,\n"
-      << "    forceModel = Pneumo.Types.MuscleForceModel." << model << ");\n"
+      << "    redeclare model ForceLaw = Pneumo.Actuators.ForceLaws." << model << ");\n"
       << "  Pneumo.Mechanics.Translational.Fixed fixed(s0 = 0);\n"
       << "  Drive drive;\n"
       << "equation\n"
@@ -827,7 +827,7 @@ std::string valveBench(const std::string& command, double pStart, const std::str
     << "equation\n"
     << "  connect(supply.port, valve.port_P);\n"
     << "  connect(valve.port_R, exhaust.port);\n"
-    << "  connect(valve.port_A, chamber.port);\n"
+    << "  connect(valve.port_A, chamber.ports[1]);\n"
     << "  valve.u = " << command << ";\n"
     << "end ValveBench;\n";
   return s.str();

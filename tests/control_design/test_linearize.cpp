@@ -138,8 +138,8 @@ model TankSteady
   Pneumo.Sources.FixedPressure exhaust(p = 1e5);
 equation
   connect(supply.port, inlet.port_a);
-  connect(inlet.port_b, tank.port);
-  connect(tank.port, outlet.port_a);
+  connect(inlet.port_b, tank.ports[1]);
+  connect(tank.ports[1], outlet.port_a);
   connect(outlet.port_b, exhaust.port);
 end TankSteady;
 )");

@@ -422,7 +422,7 @@ end M;
                             2, 31, "has no element 'VV' to modify");
   ASSERT_TRUE(out.error);
   EXPECT_TRUE(contains(out.error->message(), "its elements are: thermo, T_start,") &&
-              contains(out.error->message(), ", m_flow, H_flow, Q_flow, port, V"))
+              contains(out.error->message(), ", m_flow, H_flow, Q_flow, V, nPorts, ports"))
       << out.error->message();
 }
 
@@ -489,13 +489,13 @@ end M;
 
 TEST(NameErrors, ComponentUsedAsAVariable) {
   expectError(R"mo(model M
-  Pneumo.Chambers.Volume tank;
+  Pneumo.Sources.FixedPressure supply;
   Real y;
 equation
-  y = tank.port;
+  y = supply.port;
 end M;
 )mo",
-              5, 7, "'tank.port' is a component (Pneumo.Interfaces.GasPort), not a variable");
+              5, 7, "'supply.port' is a component (Pneumo.Interfaces.GasPort), not a variable");
 }
 
 TEST(NameErrors, UnknownFunction) {
@@ -543,19 +543,19 @@ end M;
 // --- Connections and types ----------------------------------------------------
 
 TEST(TypeErrors, ConnectIncompatibleConnectors) {
-  expectError(R"mo(connector Pin
+  expectError(
+      R"mo(connector Pin
   Real v;
   flow Real i;
 end Pin;
 model M
-  Pneumo.Chambers.Volume tank;
+  Pneumo.Sources.FixedPressure supply;
   Pin pin;
 equation
-  connect(tank.port, pin);
+  connect(supply.port, pin);
 end M;
 )mo",
-              9, 3,
-              "incompatible connectors: 'tank.port' is Pneumo.Interfaces.GasPort and 'pin' is Pin");
+      9, 3, "incompatible connectors: 'supply.port' is Pneumo.Interfaces.GasPort and 'pin' is Pin");
 }
 
 TEST(TypeErrors, ConnectOfANonConnector) {
@@ -571,12 +571,12 @@ end M;
 
 TEST(TypeErrors, ConnectToItself) {
   expectError(R"mo(model M
-  Pneumo.Chambers.Volume tank;
+  Pneumo.Sources.FixedPressure supply;
 equation
-  connect(tank.port, tank.port);
+  connect(supply.port, supply.port);
 end M;
 )mo",
-              4, 3, "connect() joins 'tank.port' to itself");
+              4, 3, "connect() joins 'supply.port' to itself");
 }
 
 TEST(TypeErrors, BooleanEqualsReal) {
@@ -700,7 +700,7 @@ TEST(ParameterErrors, SetOfAnUnknownParameter) {
   Pneumo.Restrictions.OrificeISO6358 orifice;
 equation
   connect(supply.port, orifice.port_a);
-  connect(orifice.port_b, tank.port);
+  connect(orifice.port_b, tank.ports[1]);
 end M;
 )mo");
   ASSERT_FALSE(out.error) << out.error->format();

@@ -531,8 +531,8 @@ TEST(FlattenConnections, ConnectedModelIsBalanced) {
       "  Pneumo.Chambers.Volume v2;\n"
       "  Pneumo.Restrictions.OrificeISO6358 o;\n"
       "equation\n"
-      "  connect(v1.port, o.port_a);\n"
-      "  connect(o.port_b, v2.port);\n"
+      "  connect(v1.ports[1], o.port_a);\n"
+      "  connect(o.port_b, v2.ports[1]);\n"
       "end Top;\n",
       true);
   structure::CompiledModel cm = structure::compileStructure(std::move(f->model));

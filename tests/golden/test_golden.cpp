@@ -348,8 +348,8 @@ TEST(GoldenConservation, TwoVolumesKeepTheirTotalMass) {
       "  Pneumo.Chambers.Volume tank2(V = 3e-4, p_start = 1e5);\n"
       "  Pneumo.Restrictions.OrificeISO6358 orifice(C = 4e-9, b = 0.3);\n"
       "equation\n"
-      "  connect(tank1.port, orifice.port_a);\n"
-      "  connect(orifice.port_b, tank2.port);\n"
+      "  connect(tank1.ports[1], orifice.port_a);\n"
+      "  connect(orifice.port_b, tank2.ports[1]);\n"
       "end TwoVolumes;\n";
   std::unique_ptr<Loaded> loaded = loadText("TwoVolumes.mo", text);
   const double V1 = loaded->parameter("tank1.V"), V2 = loaded->parameter("tank2.V");

@@ -552,7 +552,7 @@ TEST(IndexReduction, TwoVolumesJoinedDirectlyShareOneState) {
   Pneumo.Chambers.Volume a(p_start = 3e5);
   Pneumo.Chambers.Volume b(p(fixed = false));
 equation
-  connect(a.port, b.port);
+  connect(a.ports[1], b.ports[1]);
 end Joined;
 )mo",
                       true);

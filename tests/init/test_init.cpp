@@ -134,8 +134,8 @@ const char* kSteadyChamber = R"mo(model SteadyChamber
   Pneumo.Sources.Atmosphere atmosphere;
 equation
   connect(supply.port, inlet.port_a);
-  connect(inlet.port_b, tank.port);
-  connect(tank.port, outlet.port_a);
+  connect(inlet.port_b, tank.ports[1]);
+  connect(tank.ports[1], outlet.port_a);
   connect(outlet.port_b, atmosphere.port);
 end SteadyChamber;
 )mo";
@@ -205,7 +205,7 @@ TEST(InitialEquation, FixesTheMassInsteadOfThePressure) {
   Pneumo.Restrictions.OrificeISO6358 orifice;
   Pneumo.Sources.Atmosphere atmosphere;
 equation
-  connect(tank.port, orifice.port_a);
+  connect(tank.ports[1], orifice.port_a);
   connect(orifice.port_b, atmosphere.port);
 initial equation
   tank.m = 5e-4;
@@ -303,7 +303,7 @@ TEST(Messages, OverDeterminedNamesTheCompetingEquations) {
   Pneumo.Restrictions.OrificeISO6358 orifice;
   Pneumo.Sources.Atmosphere atmosphere;
 equation
-  connect(tank.port, orifice.port_a);
+  connect(tank.ports[1], orifice.port_a);
   connect(orifice.port_b, atmosphere.port);
 initial equation
   tank.p = 3e5;

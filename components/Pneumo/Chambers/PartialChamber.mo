@@ -8,7 +8,7 @@ equation
   // Uniform pressure: the port sees the chamber pressure
   port.p = p;
   // Gas leaving the chamber has the chamber's enthalpy
-  port.h_outflow = Pneumo.Media.Air.cp*T;
+  port.h_outflow = Medium.cp*T;
   // Enthalpy carried in by the flow: the arriving enthalpy when filling, the chamber's own when emptying
-  H_flow = noEvent(if m_flow > 0 then m_flow*inStream(port.h_outflow) else m_flow*Pneumo.Media.Air.cp*T);
+  H_flow = noEvent(if m_flow > 0 then m_flow*inStream(port.h_outflow) else m_flow*Medium.cp*T);
 end PartialChamber;

@@ -1,10 +1,7 @@
 within Pneumo.Control;
 block PID "PID with a filtered derivative, back-calculation anti-windup and output limits"
   extends Pneumo.Control.PartialController;
-  parameter Real kp(unit = "N.m/rad") = 20 "Proportional gain";
-  parameter Real ki(unit = "N.m/(rad.s)") = 10 "Integral gain";
-  parameter Real kd(unit = "N.m.s/rad") = 1 "Derivative gain";
-  parameter Pneumo.Types.Time Tf(min = 1e-9) = 0.01 "Time constant of the derivative filter";
+  extends Pneumo.Control.PIDParameters(Tf(min = 1e-9));
   parameter Pneumo.Types.Time Tt(min = 1e-9) = 0.1 "Anti-windup tracking time constant";
   Real I(start = 0, fixed = true) "Integral of the error (rad.s)";
   Real xf(start = 0, fixed = true) "Derivative filter state (rad)";

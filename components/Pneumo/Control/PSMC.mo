@@ -7,10 +7,7 @@ block PSMC "Proxy-based sliding mode control (Kikuuwe et al. 2010), continuous t
        massless proxy    tau_a = tau_c,  u = tau_c.
      The force limit F bounds the torque; phi -> 0 recovers the set-valued law. */
   extends Pneumo.Control.PartialController;
-  parameter Real K(unit = "N.m/rad") = 20 "Proportional gain of the coupling";
-  parameter Real B(unit = "N.m.s/rad") = 1 "Derivative gain of the coupling";
-  parameter Real L(unit = "N.m/(rad.s)") = 10 "Integral gain of the coupling";
-  parameter Pneumo.Types.Time H(min = 0) = 0.05 "Sliding-surface time constant";
+  extends Pneumo.Control.PSMCParameters;
   parameter Pneumo.Types.Torque F = 20 "Torque limit of the sliding mode";
   parameter Real phi(unit = "rad", min = 1e-12) = 1e-3 "Boundary layer on sigma";
   parameter Pneumo.Types.Angle p_start = 0 "Initial proxy angle";

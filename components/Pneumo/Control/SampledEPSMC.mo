@@ -7,15 +7,7 @@ block SampledEPSMC "Extended proxy-based sliding mode control, sampled (semi-imp
        p_k = p_k-1 + Ts w_p_k,  Ip_k = Ip_k-1 + Ts (r - p_k)
        u_k = J [Kp (p_k - y) + ddr + H (dr - dy) + I (r - y)] - tau_model, held until the next sample. */
   extends Pneumo.Control.PartialSampled;
-  Pneumo.Interfaces.RealInput tau_model "Model-based torque acting on the joint besides u, N.m";
-  parameter Pneumo.Types.Inertia J = 0.1 "Inertia of the joint as the controller knows it";
-  parameter Real Kp(unit = "1/s2") = 400 "Proxy coupling stiffness";
-  parameter Real H(unit = "1/s") = 20 "Sliding-surface slope";
-  parameter Real I(unit = "1/s2") = 50 "Integral gain of the manifolds";
-  parameter Real Gamma(unit = "rad/s2") = 50 "Switching gain of the proxy";
-  parameter Real m_p(unit = "1") = 1 "Proxy mass (relative)";
-  parameter Real phi(unit = "rad/s", min = 1e-12) = 0.01 "Boundary layer on sigma_p";
-  parameter Pneumo.Types.Angle p_start = 0 "Initial proxy angle";
+  extends Pneumo.Control.EPSMCParameters;
   discrete Real p(start = p_start) "Proxy angle (rad)";
   discrete Real w_p(start = 0) "Proxy angular velocity (rad/s)";
   discrete Real Ip(start = 0) "Integral of r - p (rad.s)";

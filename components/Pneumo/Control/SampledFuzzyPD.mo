@@ -1,9 +1,7 @@
 within Pneumo.Control;
 block SampledFuzzyPD "Mamdani fuzzy PD controller, sampled, with the error rate as a backward difference"
   extends Pneumo.Control.PartialSampled;
-  parameter Real ke(unit = "1/rad") = 2 "Error normalisation";
-  parameter Real kde(unit = "s/rad") = 0.2 "Error-rate normalisation";
-  parameter Pneumo.Types.Torque ku = 20 "Output scaling: torque for v = 1";
+  extends Pneumo.Control.FuzzyPDParameters;
   Pneumo.Control.FuzzyInference fuzzy;
   discrete Real ek(start = 0) "Sampled error (rad)";
   discrete Real dek(start = 0) "Error rate by backward difference (rad/s)";

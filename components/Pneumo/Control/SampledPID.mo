@@ -1,10 +1,7 @@
 within Pneumo.Control;
 block SampledPID "Discrete PID (backward Euler) with a filtered derivative, clamping anti-windup and output limits"
   extends Pneumo.Control.PartialSampled;
-  parameter Real kp(unit = "N.m/rad") = 20 "Proportional gain";
-  parameter Real ki(unit = "N.m/(rad.s)") = 10 "Integral gain";
-  parameter Real kd(unit = "N.m.s/rad") = 1 "Derivative gain";
-  parameter Pneumo.Types.Time Tf(min = 0) = 0.01 "Time constant of the derivative filter (0: plain difference)";
+  extends Pneumo.Control.PIDParameters;
   discrete Real ek(start = 0) "Sampled error (rad)";
   discrete Real Ik(start = 0) "Integral of the error (rad.s)";
   discrete Real Dk(start = 0) "Filtered error derivative (rad/s)";

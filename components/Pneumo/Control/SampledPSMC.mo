@@ -12,10 +12,7 @@ block SampledPSMC "Proxy-based sliding mode control (Kikuuwe et al. 2010), discr
      With H = 0 and F -> infinity it is exactly the discrete PID
        tau_k = K e_k + B (e_k - e_k-1)/T + L T sum(e) (backward Euler). */
   extends Pneumo.Control.PartialSampled(u_max = 1e3);
-  parameter Real K(unit = "N.m/rad") = 20 "Proportional gain of the proxy coupling (P)";
-  parameter Real B(unit = "N.m.s/rad") = 1 "Derivative gain of the proxy coupling (D)";
-  parameter Real L(unit = "N.m/(rad.s)") = 10 "Integral gain of the proxy coupling (I)";
-  parameter Pneumo.Types.Time H(min = 0) = 0.05 "Sliding-surface time constant (seed: H = 1/H_s)";
+  extends Pneumo.Control.PSMCParameters;
   discrete Real sigma(start = 0) "Sliding variable (rad)";
   discrete Real tau_star(start = 0) "Unlimited torque (N.m)";
   discrete Real a(start = 0) "Integral of p - q (rad.s)";

@@ -1,10 +1,7 @@
 within Pneumo.Control;
 block SampledSlidingMode "Sampled sliding-mode control with a boundary layer"
   extends Pneumo.Control.PartialSampled;
-  parameter Real lambda(unit = "1/s") = 10 "Slope of the sliding surface s = de + lambda e";
-  parameter Real k(unit = "N.m") = 20 "Switching gain";
-  parameter Real kv(unit = "N.m.s/rad") = 0 "Linear gain on s";
-  parameter Real phi(unit = "rad/s", min = 1e-12) = 0.05 "Boundary-layer width on s";
+  extends Pneumo.Control.SlidingModeParameters;
   discrete Real sk(start = 0) "Sampled sliding variable (rad/s)";
 equation
   when sample(t0, Ts) then

@@ -1,10 +1,7 @@
 within Pneumo.Control;
 block SlidingMode "Sliding-mode control with a boundary layer"
   extends Pneumo.Control.PartialController;
-  parameter Real lambda(unit = "1/s") = 10 "Slope of the sliding surface s = de + lambda e";
-  parameter Real k(unit = "N.m") = 20 "Switching gain";
-  parameter Real kv(unit = "N.m.s/rad") = 0 "Linear gain on s (0: pure switching law)";
-  parameter Real phi(unit = "rad/s", min = 1e-12) = 0.05 "Boundary-layer width on s";
+  extends Pneumo.Control.SlidingModeParameters;
   Real s(unit = "rad/s") "Sliding variable";
 equation
   s = de + lambda*e;

@@ -1,5 +1,6 @@
 within Pneumo.Interfaces;
 partial model PartialTwoPort "Component with two gas ports that stores neither mass nor energy (isenthalpic, adiabatic)"
+  replaceable package Medium = Pneumo.Media.Air constrainedby Pneumo.Media.PartialMedium "Gas in the component (redeclare with a Pneumo.Media package)";
   Pneumo.Interfaces.GasPort port_a "Gas port a (positive m_flow enters here)";
   Pneumo.Interfaces.GasPort port_b "Gas port b (positive m_flow leaves here)";
   Pneumo.Types.MassFlowRate m_flow "Mass flow rate from port_a to port_b";

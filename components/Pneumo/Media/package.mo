@@ -1,4 +1,4 @@
 within Pneumo;
-package Media "Gas property constants"
-  annotation(Documentation(info = "Components take gas properties from these packages by full name (for example Pneumo.Media.Air.R) and never keep their own copies."));
+package Media "Gas media: the interface PartialMedium, dry air (the default) and nitrogen"
+  annotation(Documentation(info = "Every gas component declares replaceable package Medium = Pneumo.Media.Air constrainedby Pneumo.Media.PartialMedium and takes all gas properties from Medium; a model passes its medium down with redeclare package Medium = Medium."));
 end Media;

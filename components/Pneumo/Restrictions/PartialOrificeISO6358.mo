@@ -11,7 +11,7 @@ partial model PartialOrificeISO6358 "ISO 6358-1:2013 flow law with laminar linea
     "Pressure ratio above which the flow is linearised in the pressure difference (must lie between b and 1)";
   parameter Boolean useStreamTemperature = true
     "= true: the upstream temperature is that of the arriving gas (from its enthalpy); = false: the constant T below";
-  parameter Pneumo.Types.Temperature T = Pneumo.Media.Air.T0
+  parameter Pneumo.Types.Temperature T = Medium.T0
     "Upstream gas temperature used when useStreamTemperature = false (default: ISO 6358-1 reference temperature)";
   Real opening(unit = "1") "Factor on C: 1 for a fixed restriction, the metered opening of a valve path";
   Pneumo.Types.AbsolutePressure p_up(start = 1e5) "Upstream (higher) absolute pressure";
@@ -21,7 +21,7 @@ partial model PartialOrificeISO6358 "ISO 6358-1:2013 flow law with laminar linea
   Real phi_lam(unit = "1") "Flow function at pr = pr_lam, where the laminar branch starts";
   Real phi(unit = "1") "Flow function: 1 when choked, 0 at zero pressure drop";
   Real s_a(unit = "1", start = 0.5) "Weight of the gas arriving at port_a in T_up: 1 for flow a->b beyond the laminar band, 0 for b->a, a smooth step inside it";
-  Pneumo.Types.Temperature T_up(start = Pneumo.Media.Air.T0) "Temperature of the gas arriving at the upstream port";
+  Pneumo.Types.Temperature T_up(start = Medium.T0) "Temperature of the gas arriving at the upstream port";
   Pneumo.Types.MassFlowRate m_flow_mag "Magnitude of the mass flow rate";
 equation
   // Flow direction: the higher pressure is upstream
@@ -38,12 +38,12 @@ equation
   // continuous when the flow reverses
   s_a = noEvent(if dp >= (1 - pr_lam)*p_up then 1 elseif dp <= -(1 - pr_lam)*p_up then 0
     else 0.5 + dp/((1 - pr_lam)*p_up)*(0.75 - 0.25*(dp/((1 - pr_lam)*p_up))^2));
-  T_up = if useStreamTemperature then (s_a*inStream(port_a.h_outflow) + (1 - s_a)*inStream(port_b.h_outflow))/Pneumo.Media.Air.cp else T;
+  T_up = if useStreamTemperature then (s_a*inStream(port_a.h_outflow) + (1 - s_a)*inStream(port_b.h_outflow))/Medium.cp else T;
   // Mass flow magnitude from upstream density at the reference state
-  m_flow_mag = opening*C*Pneumo.Media.Air.rho0*p_up*sqrt(Pneumo.Media.Air.T0/T_up)*phi;
+  m_flow_mag = opening*C*Medium.rho0*p_up*sqrt(Medium.T0/T_up)*phi;
   // Mass flow from port_a to port_b; reverse flow when port_b.p > port_a.p. The laminar branch
   // is written linear in dp (= m_flow_mag with its sign), so that its derivative does not hinge
   // on which of max/min wins a tie at dp = 0
-  m_flow = noEvent(if pr > pr_lam then opening*C*Pneumo.Media.Air.rho0*sqrt(Pneumo.Media.Air.T0/T_up)*phi_lam/(1 - pr_lam)*dp
+  m_flow = noEvent(if pr > pr_lam then opening*C*Medium.rho0*sqrt(Medium.T0/T_up)*phi_lam/(1 - pr_lam)*dp
     elseif port_a.p >= port_b.p then m_flow_mag else -m_flow_mag);
 end PartialOrificeISO6358;

@@ -1,5 +1,6 @@
 within Pneumo.Restrictions;
 model Tube "Pneumatic tube or line: its gas volume between two ISO 6358-1 restrictions that together have the tube's conductance"
+  replaceable package Medium = Pneumo.Media.Air constrainedby Pneumo.Media.PartialMedium "Gas in the component (redeclare with a Pneumo.Media package)";
   Pneumo.Interfaces.GasPort port_a "Gas port a";
   Pneumo.Interfaces.GasPort port_b "Gas port b";
   parameter Real L(unit = "m", min = 0) = 1 "Tube length";
@@ -13,17 +14,17 @@ model Tube "Pneumatic tube or line: its gas volume between two ISO 6358-1 restri
   parameter Pneumo.Types.Thermo thermo = Pneumo.Types.Thermo.Isothermal
     "Thermodynamics of the gas in the tube (isothermal: a thin tube exchanges heat fast)";
   parameter Pneumo.Types.AbsolutePressure p_start = 1e5 "Initial pressure in the tube";
-  parameter Pneumo.Types.Temperature T_start = Pneumo.Media.Air.T0 "Initial (isothermal: constant) gas temperature";
+  parameter Pneumo.Types.Temperature T_start = Medium.T0 "Initial (isothermal: constant) gas temperature";
   Pneumo.Types.MassFlowRate m_flow_a "Mass flow rate into the tube at port_a";
   Pneumo.Types.MassFlowRate m_flow_b "Mass flow rate into the tube at port_b";
-  Pneumo.Restrictions.OrificeISO6358 resistance_a(C = 1.41421356237310*C, b = b, subsonicIndex = subsonicIndex) "First half of the tube's resistance";
-  Pneumo.Chambers.VolumeTwoPort volume(V = 3.14159265358979*d^2/4*L, thermo = thermo, p_start = p_start, T_start = T_start) "Gas volume of the tube";
-  Pneumo.Restrictions.OrificeISO6358 resistance_b(C = 1.41421356237310*C, b = b, subsonicIndex = subsonicIndex) "Second half of the tube's resistance";
+  Pneumo.Restrictions.OrificeISO6358 resistance_a(redeclare package Medium = Medium, C = 1.41421356237310*C, b = b, subsonicIndex = subsonicIndex) "First half of the tube's resistance";
+  Pneumo.Chambers.Volume volume(redeclare package Medium = Medium, nPorts = 2, V = 3.14159265358979*d^2/4*L, thermo = thermo, p_start = p_start, T_start = T_start) "Gas volume of the tube";
+  Pneumo.Restrictions.OrificeISO6358 resistance_b(redeclare package Medium = Medium, C = 1.41421356237310*C, b = b, subsonicIndex = subsonicIndex) "Second half of the tube's resistance";
 equation
   // port_a - resistance - volume - resistance - port_b
   connect(port_a, resistance_a.port_a);
-  connect(resistance_a.port_b, volume.port_a);
-  connect(volume.port_b, resistance_b.port_a);
+  connect(resistance_a.port_b, volume.ports[1]);
+  connect(volume.ports[2], resistance_b.port_a);
   connect(resistance_b.port_b, port_b);
   m_flow_a = port_a.m_flow;
   m_flow_b = port_b.m_flow;

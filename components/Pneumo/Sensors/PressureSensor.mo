@@ -1,5 +1,6 @@
 within Pneumo.Sensors;
 model PressureSensor "Pressure at a gas port, absolute or relative to a reference, with optional first-order dynamics"
+  replaceable package Medium = Pneumo.Media.Air constrainedby Pneumo.Media.PartialMedium "Gas in the component (redeclare with a Pneumo.Media package)";
   parameter Pneumo.Types.Time T(min = 0) = 0 "Time constant of the first-order dynamics (0: ideal, no dynamics)"
     annotation(Evaluate = true);
   parameter Pneumo.Types.AbsolutePressure p_ref = 0 "Reference subtracted from the absolute pressure (0: absolute sensor; 101325 for gauge pressure)";
@@ -10,7 +11,7 @@ model PressureSensor "Pressure at a gas port, absolute or relative to a referenc
 equation
   // The sensor draws no gas; it sends out air at the reference temperature, which carries no weight in the mixing since no gas flows
   port.m_flow = 0;
-  port.h_outflow = Pneumo.Media.Air.cp*Pneumo.Media.Air.T0;
+  port.h_outflow = Medium.cp*Medium.T0;
   // Sensor dynamics: a first-order lag, or none
   if T > 0 then
     T*der(p_lag) = port.p - p_lag;

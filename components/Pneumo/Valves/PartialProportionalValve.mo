@@ -1,5 +1,6 @@
 within Pneumo.Valves;
 partial model PartialProportionalValve "Spool of a proportional closed-centre valve: 0-10 V command (5 V closed), second-order spool dynamics, overlap and leakage; the metered openings of its paths"
+  replaceable package Medium = Pneumo.Media.Air constrainedby Pneumo.Media.PartialMedium "Gas in the component (redeclare with a Pneumo.Media package)";
   Pneumo.Interfaces.RealInput u(unit = "V") "Command voltage: 5 V closed, 10 V full P->A (and B->R), 0 V full A->R (and P->B)";
   parameter Real u_closed(unit = "V") = 5 "Command of the closed centre position (FESTO MPYE-5-...-B: 5 V)";
   parameter Real u_span(unit = "V") = 5 "Command change from the centre to full opening (0-10 V range)";

@@ -5,10 +5,10 @@ model ProportionalValve53 "5/3 closed-centre proportional valve (FESTO MPYE-5 ty
   Pneumo.Interfaces.GasPort port_A "Work port A (port 4; fed at u > 5 V)";
   Pneumo.Interfaces.GasPort port_B "Work port B (port 2; fed at u < 5 V)";
   Pneumo.Interfaces.GasPort port_R "Exhaust (ports 3 and 5, joined)";
-  Pneumo.Restrictions.VariableOrificeISO6358 pathPA(C = C, b = b, subsonicIndex = subsonicIndex) "Supply to A";
-  Pneumo.Restrictions.VariableOrificeISO6358 pathAR(C = C, b = b, subsonicIndex = subsonicIndex) "A to exhaust";
-  Pneumo.Restrictions.VariableOrificeISO6358 pathPB(C = C, b = b, subsonicIndex = subsonicIndex) "Supply to B";
-  Pneumo.Restrictions.VariableOrificeISO6358 pathBR(C = C, b = b, subsonicIndex = subsonicIndex) "B to exhaust";
+  Pneumo.Restrictions.VariableOrificeISO6358 pathPA(redeclare package Medium = Medium, C = C, b = b, subsonicIndex = subsonicIndex) "Supply to A";
+  Pneumo.Restrictions.VariableOrificeISO6358 pathAR(redeclare package Medium = Medium, C = C, b = b, subsonicIndex = subsonicIndex) "A to exhaust";
+  Pneumo.Restrictions.VariableOrificeISO6358 pathPB(redeclare package Medium = Medium, C = C, b = b, subsonicIndex = subsonicIndex) "Supply to B";
+  Pneumo.Restrictions.VariableOrificeISO6358 pathBR(redeclare package Medium = Medium, C = C, b = b, subsonicIndex = subsonicIndex) "B to exhaust";
 equation
   connect(port_P, pathPA.port_a);
   connect(pathPA.port_b, port_A);

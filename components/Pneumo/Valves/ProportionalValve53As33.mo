@@ -4,8 +4,8 @@ model ProportionalValve53As33 "The 5/3 proportional valve used as a 3/3 valve (w
   Pneumo.Interfaces.GasPort port_P "Supply (port 1)";
   Pneumo.Interfaces.GasPort port_A "Work port A (port 4; fed at u > 5 V, vented at u < 5 V)";
   Pneumo.Interfaces.GasPort port_R "Exhaust (port 5)";
-  Pneumo.Restrictions.VariableOrificeISO6358 pathPA(C = C, b = b, subsonicIndex = subsonicIndex) "Supply to A";
-  Pneumo.Restrictions.VariableOrificeISO6358 pathAR(C = C, b = b, subsonicIndex = subsonicIndex) "A to exhaust";
+  Pneumo.Restrictions.VariableOrificeISO6358 pathPA(redeclare package Medium = Medium, C = C, b = b, subsonicIndex = subsonicIndex) "Supply to A";
+  Pneumo.Restrictions.VariableOrificeISO6358 pathAR(redeclare package Medium = Medium, C = C, b = b, subsonicIndex = subsonicIndex) "A to exhaust";
 equation
   connect(port_P, pathPA.port_a);
   connect(pathPA.port_b, port_A);

@@ -15,8 +15,8 @@ equation
   // The valve opens linearly from t = 10 ms to t = 30 ms
   valve.u = min(max((time - 0.01)/0.02, 0), 1);
   connect(supply.port, valve.port_a);
-  connect(valve.port_b, dead.port);
-  connect(dead.port, outlet.port_a);
+  connect(valve.port_b, dead.ports[1]);
+  connect(dead.ports[1], outlet.port_a);
   connect(outlet.port_b, atmosphere.port);
   annotation(experiment(StartTime = 0, StopTime = 0.1, Interval = 0.001, Tolerance = 1e-8));
 end DeadVolume;
