@@ -1,6 +1,6 @@
 within Pneumo.Lines;
 model Hose "Pneumatic line (hose) of length L and inner diameter d discretised into N finite volumes on a staggered grid: mass, energy and momentum per segment, wall friction from the Reynolds number, optional wall heat transfer"
-  replaceable package Medium = Pneumo.Media.Air "Gas in the hose";
+  replaceable package Medium = Pneumo.Media.Air constrainedby Pneumo.Media.PartialMedium "Gas in the hose";
   Pneumo.Interfaces.GasPort port_a "End a: momentum cell 1 between this port and volume 1 (connect a volume, a source or a restriction)";
   Pneumo.Interfaces.GasPort port_b "End b: the pressure of volume N (connect a restriction or a valve, or leave it unconnected for a closed end; not a volume or a pressure source)";
   parameter Integer N(min = 1) = 10 "Number of segments (finite volumes)";
