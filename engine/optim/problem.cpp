@@ -126,6 +126,16 @@ class Builder {
     }
   }
 
+  void addFree(int v) {
+    const flat::Variable& var = fm().variables[v];
+    if (var.structural) {
+      throw ModelError(var.loc, "parameter '" + var.name +
+                                    "' cannot be free: its value selects equations of the model");
+    }
+    p_.freeVar.push_back(v);
+    p_.freeSlot.push_back(p_.model.varInfo[v].parameter);
+  }
+
   void classifyVariables() {
     const structure::CompiledModel& cm = p_.model;
     p_.n = static_cast<int>(cm.unknownVar.size());
@@ -145,18 +155,11 @@ class Builder {
         p_.inputVar.push_back(static_cast<int>(v));
         p_.inputSlot.push_back(info.parameter);
       }
-      const bool free = fit_ ? std::find(fit_->freeVar.begin(), fit_->freeVar.end(),
-                                         static_cast<int>(v)) != fit_->freeVar.end()
-                             : var.free;
-      if (free) {
-        if (var.structural) {
-          throw ModelError(var.loc,
-                           "parameter '" + var.name +
-                               "' cannot be free: its value selects equations of the model");
-        }
-        p_.freeVar.push_back(static_cast<int>(v));
-        p_.freeSlot.push_back(info.parameter);
-      }
+      if (!fit_ && var.free) addFree(static_cast<int>(v));
+    }
+    // A fit's free parameters in the caller's order (its estimates are read in that order).
+    if (fit_) {
+      for (int v : fit_->freeVar) addFree(v);
     }
     p_.nu = static_cast<int>(p_.inputVar.size());
     p_.np = static_cast<int>(p_.freeVar.size());

@@ -117,6 +117,19 @@ TEST(FitCollocation, RecoversTheLagWithinTwoStandardErrors) {
   EXPECT_NEAR(exact.value(1), 0.5, 1e-6);
 }
 
+TEST(FitCollocation, ParametersComeInTheOrderAsked) {
+  // T before k, against their order of declaration.
+  lang::SourceManager sources;
+  flat::Model model = modelOf(sources, kLag);
+  control::FitOptions o = lagOptions();
+  o.params = {"T", "k"};
+  control::FitResult r = control::fitParameters(model, {{lagData(1, 0.0), {}}}, o);
+  ASSERT_TRUE(r.converged);
+  EXPECT_NEAR(r.value(0), 0.5, 1e-6);
+  EXPECT_NEAR(r.value(1), 2.0, 1e-6);
+  EXPECT_EQ(r.initial(0), 1.0);
+}
+
 TEST(FitCollocation, AgreesWithShootingAndItsStandardErrors) {
   lang::SourceManager sources;
   flat::Model model = modelOf(sources, kLag);
