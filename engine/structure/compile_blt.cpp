@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "engine/structure/compiler.h"
+#include "engine/structure/mode_coefficients.h"
 
 namespace pneumo::structure::detail {
 
@@ -255,7 +256,7 @@ void Compiler::solveLinearLoop(bool statesNeedIt, std::unordered_map<SymbolId, E
   const SymbolId x = valueSymbol(t);
   const Ex r = g().substitute(residual_[torn.residualEquations[0]], solved);
   const Ex slope = g().diff(r, x);
-  if (g().isZero(slope)) return;
+  if (g().isZero(slope) || vanishesInSomeMode(g(), slope)) return;
   const std::vector<SymbolId> slopeSymbols = g().symbols(slope);
   if (std::find(slopeSymbols.begin(), slopeSymbols.end(), x) != slopeSymbols.end()) return;
   if (statesNeedIt && unknownsIn(slope) > 0) return;
@@ -303,6 +304,8 @@ std::optional<Ex> Compiler::solveExplicitly(Ex r, int var,
   if (g().isZero(c)) return std::nullopt;
   Ex closedC = g().substitute(c, solved);
   if (g().isZero(closedC)) return std::nullopt;
+  // A coefficient that is zero in some mode (if locked then 0 else 1) stays implicit.
+  if (vanishesInSomeMode(g(), c)) return std::nullopt;
   for (SymbolId s : g().symbols(c)) {
     if (!isUnknownSymbol(s)) continue;
     auto it = solvedVaries_.find(s);

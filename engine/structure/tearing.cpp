@@ -9,6 +9,7 @@
 
 #include "engine/structure/incidence.h"
 #include "engine/structure/matching.h"
+#include "engine/structure/mode_coefficients.h"
 
 namespace pneumo::structure {
 
@@ -41,7 +42,8 @@ bool solvable(sym::Graph& g, Ex r, SymbolId x, const std::unordered_set<SymbolId
   for (SymbolId s : g.symbols(c)) {
     if (unknowns.count(s)) return false;
   }
-  return true;
+  // A coefficient that is zero in some mode would divide by zero there.
+  return !vanishesInSomeMode(g, c);
 }
 
 // The block as a bipartite graph with the solvability of each edge.

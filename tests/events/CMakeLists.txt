@@ -12,3 +12,8 @@ gtest_discover_tests(test_switching)
 add_executable(test_step_relations test_step_relations.cpp)
 target_link_libraries(test_step_relations PRIVATE pneumo_pipeline GTest::gtest_main)
 gtest_discover_tests(test_step_relations)
+
+# Coulomb friction as a mode state machine (stick, breakaway, lock), MSL style.
+add_executable(test_friction test_friction.cpp)
+target_link_libraries(test_friction PRIVATE pneumo_pipeline GTest::gtest_main)
+gtest_discover_tests(test_friction)
