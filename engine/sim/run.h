@@ -109,6 +109,15 @@ class Run {
   bool evaluateRelations(double t, const double* yv, const double* ypv,
                          const std::vector<int>& overrides, bool firstIteration = true);
 
+  // With pre() fixed, relations whose operands depend on the mode they select, settled against
+  // y and y' made consistent with them (run_mixed_relations.cpp); yv and ypv take those
+  // consistent values when a relation moved. True if any relation changed.
+  bool settleMixedRelations(double t, std::vector<double>& yv, std::vector<double>& ypv,
+                            const std::vector<int>& overrides);
+  // y and y' consistent at t with the discrete state as it stands, from the states of yv
+  // (IDACalcIC), into yProbe_ and ypProbe_; false if there are none.
+  bool consistentAt(double t, const std::vector<double>& yv, const std::vector<double>& ypv);
+
   // Event iteration at t until pre() values settle; then restart IDA if anything changed.
   void handleEvent(double t, const std::vector<int>& overrides, const std::vector<bool>& samplesDue,
                    bool initial);
@@ -142,7 +151,7 @@ class Run {
   std::vector<long> sampleNext_;
   std::vector<double> literal_, literalAtStart_, when_, memory_, out_, row_;
   std::vector<int> literalOverrides_;
-  std::vector<double> yEvent_, ypEvent_;
+  std::vector<double> yEvent_, ypEvent_, yProbe_, ypProbe_;
   std::vector<std::pair<int, double>> reinits_;
   std::vector<int> changedVars_;
   std::vector<char> readByIntegration_;

@@ -273,6 +273,12 @@ void Run::handleEvent(double t, const std::vector<int>& overrides,
       samplesOnly = false;
       restart = true;
     }
+    // The discrete state moved since y' was consistent: relations that read the mode's
+    // continuous values are settled against consistent ones (the restart redoes them anyway).
+    if (solver_ && restart && !samplesOnly && (changed || iteration > 0) &&
+        settleMixedRelations(t, yv, ypv, overrides)) {
+      changed = true;
+    }
     when_.resize(ev_.whenTape.numOutputs());
     dae_.eval(ev_.whenTape, t, yv.data(), ypv.data(), when_.data());
     changedVars_.clear();

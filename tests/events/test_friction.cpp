@@ -119,5 +119,40 @@ TEST(CoulombFriction, ClutchLocksAtTheClosedFormTimeAndSpeed) {
   }
 }
 
+// The clutch reaches zero relative speed from backward sliding where neither sliding mode is
+// consistent (forward sliding would decelerate it again, backward sliding accelerate it on)
+// and the locking torque is within the breakaway torque: it must stick. J2 is light, so at the
+// event sa, read in the old mode, says "break away" in both directions: the relations depend
+// on the mode they select, and the event iteration settles them against consistent values.
+// Backward: w' = (T + Fc)/J1 - (-Fc)/J2 until w = 0 at t* = w0 / ((T + Fc)/J1 + Fc/J2); locked:
+// both accelerate at T/(J1 + J2) with the clutch torque T J2/(J1 + J2).
+TEST(CoulombFriction, ClutchSticksWhenNeitherSlidingDirectionIsConsistent) {
+  const std::string text =
+      "model ClutchCatch\n  parameter Real J1 = 1, J2 = 0.05, Fc = 2, Fs = 3, T = 10;\n"
+      "  Real w1(start = 0, fixed = true), w2(start = 3, fixed = true), w;\n" +
+      std::string(kModeVariables) +
+      "equation\n  J1*der(w1) = T - f;\n  J2*der(w2) = f;\n  w = w1 - w2;\n"
+      "  a = der(w1) - der(w2);\n" +
+      kModeMachine + "end ClutchCatch;\n";
+  TableSink t = simulateText(text, 0.2, 0.002);
+  const double J1 = 1, J2 = 0.05, Fc = 2, T = 10, w0 = 3;
+  const double tLock = w0 / ((T + Fc) / J1 + Fc / J2), wLock = (T + Fc) / J1 * tLock;
+  const double aLocked = T / (J1 + J2);
+  int lockedRows = 0;
+  for (std::size_t i = 0; i < t.times().size(); ++i) {
+    const double time = t.times()[i];
+    if (time < tLock - 1e-9) {
+      EXPECT_EQ(t.column("mode")[i], -1.0) << "t = " << time;
+    } else if (time > tLock + 1e-6) {
+      ++lockedRows;
+      EXPECT_EQ(t.column("locked")[i], 1.0) << "t = " << time;
+      EXPECT_NEAR(t.column("w1")[i], wLock + aLocked * (time - tLock), 1e-9) << "t = " << time;
+      EXPECT_NEAR(t.column("w2")[i], t.column("w1")[i], 1e-9) << "t = " << time;
+      EXPECT_NEAR(t.column("f")[i], T * J2 / (J1 + J2), 1e-9) << "t = " << time;
+    }
+  }
+  EXPECT_GT(lockedRows, 50);
+}
+
 }  // namespace
 }  // namespace pneumo
