@@ -2,6 +2,7 @@
 // actions, if-equations over parameters, and assertions.
 #include <functional>
 
+#include "engine/flatten/arrays.h"
 #include "engine/flatten/flattener.h"
 
 namespace pneumo::flat::detail {
@@ -184,13 +185,17 @@ WhenAction Flattener::whenAction(const lang::Equation& eq, Scope scope) {
       return action;
     }
     if (fn == "assert") {
-      if (call.args.size() < 2 || call.args[1]->kind != ExprKind::String)
+      const Expr* msg = call.args.size() >= 2 ? call.args[1].get() : nullptr;
+      for (const auto& na : call.namedArgs) {
+        if (na.name == "message") msg = na.value.get();
+      }
+      if (call.args.empty() || !msg)
         throw ModelError(call.loc, "assert() needs a condition and a message string");
       Value c = withoutEvents([&] { return translate(*call.args[0], scope); });
       requireType(c, BaseType::Boolean, call.args[0]->loc, "assert()");
       action.kind = WhenAction::Kind::Assert;
       action.value = c.ex;
-      action.message = call.args[1]->text;
+      action.message = assertMessage(*msg, scope);
       return action;
     }
     if (fn == "terminate") {
@@ -209,6 +214,34 @@ WhenAction Flattener::whenAction(const lang::Equation& eq, Scope scope) {
                    "supported inside a when-equation");
 }
 
+// The message of an assert(): string literals and String parameters joined with '+', and
+// String(x): x's value when it is a constant, else its name in braces (the message is fixed
+// when the model is translated, and parameters may still change with --set).
+std::string Flattener::assertMessage(const Expr& msg, Scope scope) {
+  if (msg.kind == ExprKind::Binary && msg.binaryOp == lang::BinaryOp::Add)
+    return assertMessage(*msg.args[0], scope) + assertMessage(*msg.args[1], scope);
+  if (msg.kind == ExprKind::Call && msg.ref.str() == "String" && !msg.args.empty()) {
+    const Expr& arg = *msg.args[0];
+    if (arg.kind == ExprKind::String) return arg.text;
+    Value v = withoutEvents([&] { return translate(arg, scope); });
+    double x = 0;
+    if (v.type != BaseType::String && model_.graph.isConst(v.ex, &x)) {
+      if (v.type == BaseType::Boolean) return x != 0.0 ? "true" : "false";
+      return formatNumber(x);
+    }
+    std::string name = "...";
+    if (arg.kind == ExprKind::Ref) {
+      std::size_t consumed = 0;
+      Instance* inst = resolveInstance(arg.ref, scope, &consumed);
+      name = inst ? inst->path : arg.ref.str();
+    }
+    std::string braced(1, '{');
+    braced.append(name).push_back('}');
+    return braced;
+  }
+  return stringValue(msg, scope).first;
+}
+
 void Flattener::addAssertion(const Expr& call, Scope scope) {
   if (call.args.empty() || call.args.size() > 3)
     throw ModelError(call.loc, "assert() takes a condition and a message");
@@ -221,13 +254,7 @@ void Flattener::addAssertion(const Expr& call, Scope scope) {
     if (na.name == "level") level = na.value.get();
   }
   if (!msg) throw ModelError(call.loc, "assert() needs a message string as its second argument");
-  // The message: string literals and String parameters, joined with '+'.
-  std::function<std::string(const Expr&)> text = [&](const Expr& part) -> std::string {
-    if (part.kind == ExprKind::Binary && part.binaryOp == lang::BinaryOp::Add)
-      return text(*part.args[0]) + text(*part.args[1]);
-    return stringValue(part, scope).first;
-  };
-  std::string message = text(*msg);
+  std::string message = assertMessage(*msg, scope);
   // level = AssertionLevel.warning reports and goes on; AssertionLevel.error (the default) stops.
   bool warning = false;
   if (level) {

@@ -356,6 +356,7 @@ class Flattener {
   // for-loops unrolled (arrays.cpp).
   void whenActions(const lang::Equation& eq, Scope scope, std::vector<WhenAction>& out);
   void addAssertion(const Expr& call, Scope scope);
+  std::string assertMessage(const Expr& msg, Scope scope);
   void addIfEquation(const lang::Equation& eq, Scope scope, std::vector<Equation>& out,
                      bool initial);
 

@@ -37,3 +37,7 @@ gtest_discover_tests(test_redeclare)
 add_executable(test_array_shapes test_array_shapes.cpp)
 target_link_libraries(test_array_shapes PRIVATE pneumo_pipeline GTest::gtest_main)
 gtest_discover_tests(test_array_shapes)
+# assert() messages with String() in when-equations; ':' sizes from a function's result.
+add_executable(test_message_and_sizes test_message_and_sizes.cpp)
+target_link_libraries(test_message_and_sizes PRIVATE pneumo_pipeline GTest::gtest_main)
+gtest_discover_tests(test_message_and_sizes)
