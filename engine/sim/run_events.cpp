@@ -15,6 +15,8 @@ using lang::ModelError;
 namespace {
 
 constexpr int kMaxEventIterations = 100;
+// Event iteration rounds that settle mixed relations (run_mixed_relations.cpp), at most.
+constexpr int kMaxMixedIterations = 20;
 // This many state events closer together than kChatterSpan * (stop - start) is chattering.
 constexpr std::size_t kChatterEvents = 200;
 constexpr double kChatterSpan = 1e-9;
@@ -275,8 +277,10 @@ void Run::handleEvent(double t, const std::vector<int>& overrides,
     }
     // The discrete state moved since y' was consistent: relations that read the mode's
     // continuous values are settled against consistent ones (the restart redoes them anyway).
+    // Rounds that do not settle with it (switches whose modes chase each other through pre())
+    // go on without it, as the plain event iteration.
     if (solver_ && restart && !samplesOnly && (changed || iteration > 0) &&
-        settleMixedRelations(t, yv, ypv, overrides)) {
+        iteration < kMaxMixedIterations && settleMixedRelations(t, yv, ypv, overrides)) {
       changed = true;
     }
     when_.resize(ev_.whenTape.numOutputs());
