@@ -322,7 +322,7 @@ class Flattener {
   void instanceFields(Instance& inst, const std::string& prefix,
                       std::vector<std::pair<std::string, Instance*>>& out);
   bool isRecordTarget(const ComponentRef& ref, Scope scope);
-  void recordBindingToFields(ClassDef* rec, Mod& mod);
+  void recordBindingToFields(ClassDef* rec, Mod& mod, Instance* recordInst);
   std::optional<Value> frameValue(const ComponentRef& ref, Scope scope);
   void execute(const std::vector<lang::StatementPtr>& body, Scope scope, Ex& alive, Ex* broke);
   void executeAssign(const lang::Statement& st, Scope scope, Ex alive);

@@ -688,9 +688,12 @@ bool Flattener::addRecordEquation(const lang::Equation& eq, Scope scope,
 
 // The binding of a record component, R r = R(a, b = 2) or R r = other, as modifiers of its
 // fields (r(a = a, b = 2)), so that each field stays a parameter or variable of its own.
-void Flattener::recordBindingToFields(ClassDef* rec, Mod& mod) {
+// The constructor of another record with the same fields (R r = R2()) also gives the
+// defaults of R2's inputs that the call leaves out, read where R2 declares them.
+void Flattener::recordBindingToFields(ClassDef* rec, Mod& mod, Instance* recordInst) {
   const Expr& value = *mod.value;
   std::vector<std::pair<std::string, ExprPtr>> fields;
+  std::map<std::string, Scope> defaultScopes;
   if (value.kind == ExprKind::Call) {
     ClassDef* ctor = lookupClass(value.ref, mod.scope);
     if (ctor && ctor->restriction == lang::Restriction::Record) {
@@ -710,6 +713,16 @@ void Flattener::recordBindingToFields(ClassDef* rec, Mod& mod) {
                                               "'; its inputs are: " + names(info, info.inputs));
         }
         fields.push_back({na.name, na.value});
+      }
+      if (ctor != rec) {
+        std::set<std::string> given;
+        for (const auto& f : fields) given.insert(f.first);
+        for (std::size_t i : info.inputs) {
+          const FunctionVar& in = info.vars[i];
+          if (given.count(in.name) || !in.binding) continue;
+          fields.push_back({in.name, in.binding});
+          defaultScopes[in.name] = Scope{recordInst, in.declaredIn ? in.declaredIn : ctor};
+        }
       }
     }
   } else if (value.kind == ExprKind::Ref) {
@@ -751,7 +764,8 @@ void Flattener::recordBindingToFields(ClassDef* rec, Mod& mod) {
     if (mod.sub.count(field) && mod.sub[field].value) continue;  // r(a = 1) = R(...): a = 1 wins
     Mod& m = mod.sub[field];
     m.value = e;
-    m.scope = mod.scope;
+    auto own = defaultScopes.find(field);
+    m.scope = own == defaultScopes.end() ? mod.scope : own->second;
     m.loc = e->loc;
     if (!mod.subLoc.count(field)) mod.subLoc[field] = e->loc;
   }

@@ -196,7 +196,8 @@ void Flattener::elaborateClass(Instance& inst, ClassDef* cls, Mod mod) {
         "'flow' applies to the variables of a connector, not to the connector '" + inst.name + "'");
   }
   // A record's binding (Box p = Box(2, 3), or = another record) becomes one per field.
-  if (cls->restriction == lang::Restriction::Record && mod.value) recordBindingToFields(cls, mod);
+  if (cls->restriction == lang::Restriction::Record && mod.value)
+    recordBindingToFields(cls, mod, &inst);
   addElements(inst, cls, mod);
   // Every modifier must name an element.
   for (const auto& [name, m] : mod.sub) {

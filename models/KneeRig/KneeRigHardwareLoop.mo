@@ -17,9 +17,10 @@
    - a one-sample computation delay: the valve voltages computed from the
      samples of t_k reach the valves at t_k+1 (xPC target: read, compute,
      write on the next tick).
-   The controllers read theta_meas_ctrl and w_meas_ctrl and write tau_cmd;
-   the allocation runs on the noisy sampled pressures. */
-partial model KneeRigHardwareLoop "Knee rig, reference and allocation with the hardware's imperfections: 17-bit encoder, noisy pressure sensors, valve hysteresis, knee Coulomb friction, one-sample delay"
+   The controller (replaceable model Controller, as in KneeRigLoop) reads
+   theta_meas_ctrl and w_meas_ctrl and writes tau_cmd; the allocation runs on
+   the noisy sampled pressures. */
+partial model KneeRigHardwareLoop "Knee rig, reference and allocation with the hardware's imperfections: 17-bit encoder, noisy pressure sensors, valve hysteresis, knee Coulomb friction, one-sample delay; the controller replaceable"
   extends KneeRigSetup(rig(shank(tau_coulomb = knee_coulomb)));
   parameter Pneumo.Types.Time Ts = 1e-3 "Sample period of the real-time computer";
   parameter Real encoder_bits = 17 "Encoder resolution in bits per turn (TS5700N8501)";
@@ -42,6 +43,9 @@ partial model KneeRigHardwareLoop "Knee rig, reference and allocation with the h
   Real theta_meas_ctrl(unit = "rad") "Angle the controller reads";
   Real w_meas_ctrl(unit = "rad/s") "Velocity the controller reads";
   Real tau_cmd(unit = "N.m") "Torque the controller asks for";
+  replaceable model Controller = Pneumo.Control.SampledPID constrainedby Pneumo.Control.PartialController
+    "Controller of the knee torque: reference r, dr, ddr and measurement y, dy in, torque command u out";
+  Controller ctrl "Controller, on the real-time computer";
 equation
   // Measurements as the real-time computer samples them
   encoderCount.u = rig.theta_meas;
@@ -60,4 +64,11 @@ equation
   bandE.u = delayE.y;
   rig.u_flexor = bandF.y;
   rig.u_extensor = bandE.y;
+  // The controller tracks the reference with the sampled angle and velocity
+  ctrl.r = theta_d;
+  ctrl.dr = dtheta_d;
+  ctrl.ddr = ddtheta_d;
+  ctrl.y = theta_meas_ctrl;
+  ctrl.dy = w_meas_ctrl;
+  tau_cmd = ctrl.u;
 end KneeRigHardwareLoop;

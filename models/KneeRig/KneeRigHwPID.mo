@@ -1,15 +1,8 @@
 /* The knee rig with the hardware's imperfections (KneeRigHardwareLoop) under
    a discrete PID at 1 kHz, with the study's tuned gains
-   (examples/paper/reproduce). Stop time 20 s. */
+   (examples/paper/reproduce). Stop time 20 s. The extends form (not a short
+   class) lets the modifier Ts = Ts name the loop's own sample period. */
 model KneeRigHwPID "Knee rig with sensor noise, quantisation, valve hysteresis, knee friction and delay; PID at 1 kHz"
-  extends KneeRigHardwareLoop;
-  Pneumo.Control.SampledPID ctrl(kp = 122.2, ki = 3904, kd = 31.56, Tf = 0.01, u_max = 40, Ts = Ts);
-equation
-  ctrl.r = theta_d;
-  ctrl.dr = dtheta_d;
-  ctrl.ddr = ddtheta_d;
-  ctrl.y = theta_meas_ctrl;
-  ctrl.dy = w_meas_ctrl;
-  tau_cmd = ctrl.u;
+  extends KneeRigHardwareLoop(redeclare model Controller = Pneumo.Control.SampledPID(kp = 122.2, ki = 3904, kd = 31.56, Tf = 0.01, u_max = 40, Ts = Ts));
   annotation(experiment(StartTime = 0, StopTime = 20, Interval = 0.01, Tolerance = 1e-5));
 end KneeRigHwPID;

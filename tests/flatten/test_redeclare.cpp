@@ -361,6 +361,41 @@ end Rec;
   EXPECT_NEAR(finalRow("Rec.mo", "Rec", 1).at("y"), 6.0, 1e-12);
 }
 
+// A record bound to the constructor of another record with the same fields (a muscle's data
+// set, data = DMSP10_200N()) takes that record's defaults for the fields the call leaves out,
+// including defaults that refer to the other fields, and the call's arguments for the others.
+TEST_F(Redeclare, RecordBindingToAnotherRecordsConstructorTakesItsDefaults) {
+  write("Data.mo", R"mo(model Data
+  record Small
+    parameter Real r = 1;
+    parameter Real L = 2;
+    parameter Real area = r*L;
+  end Small;
+  record Large
+    parameter Real r = 10;
+    parameter Real L = 20;
+    parameter Real area = 3*r*L;
+  end Large;
+  parameter Small a = Large();
+  parameter Small b = Large(L = 5);
+  parameter Small c = Small();
+  Real ya = a.r + 0*time;
+  Real yaL = a.L + 0*time;
+  Real yArea = a.area + 0*time;
+  Real yb = b.r + b.L + 0*time;
+  Real ybArea = b.area + 0*time;
+  Real yc = c.area + 0*time;
+end Data;
+)mo");
+  auto row = finalRow("Data.mo", "Data", 1);
+  EXPECT_NEAR(row.at("ya"), 10.0, 1e-12);
+  EXPECT_NEAR(row.at("yaL"), 20.0, 1e-12);
+  EXPECT_NEAR(row.at("yArea"), 600.0, 1e-12);
+  EXPECT_NEAR(row.at("yb"), 15.0, 1e-12);
+  EXPECT_NEAR(row.at("ybArea"), 150.0, 1e-12);
+  EXPECT_NEAR(row.at("yc"), 2.0, 1e-12);
+}
+
 TEST_F(Redeclare, FinalRedeclarationCannotBeRedeclaredAgain) {
   write("M.mo", "model M\n  Src.FinalRamp h(redeclare Src.Const src);\nend M;\n");
   EXPECT_NE(errorOf("M.mo", "M")
