@@ -31,13 +31,9 @@
 model KneeRig "Knee exoskeleton: supply, two MPYE valves, two DMSP-20 muscles on a 30 mm pulley, shank with a load; valve and muscle models replaceable"
   extends KneeRigParts.JointDrive;
   parameter Pneumo.Types.Mass load_mass = 0 "Load hung at the end of the shank (the seed's Table 4: 1-4 kg)";
-  Pneumo.Interfaces.RealOutput theta_meas "Measured knee angle (rad)";
   Pneumo.Mechanics.Shank shank(m_load = load_mass, phi_start = theta_start) "Shank and foot with the load";
-  Pneumo.Sensors.AngleSensor encoder "17-bit encoder";
 equation
-  // The drive's pulley turns the knee; the encoder reads it
+  // The drive's pulley, with its encoder, turns the knee
   connect(joint, shank.flange);
-  connect(shank.flange, encoder.flange);
-  connect(encoder.phi, theta_meas);
   annotation(experiment(StartTime = 0, StopTime = 10, Interval = 0.01, Tolerance = 1e-6));
 end KneeRig;

@@ -10,8 +10,8 @@ package KneeRigParts "Parts of the knee rig: the muscle pair that drives one joi
      Geometry: the flexor has the contraction eps_flexor0 at theta = 0 and contracts by
      r theta / L0 as the joint flexes; the extensor has eps_extensor0 and relaxes as it flexes.
      Both cables are just taut at theta_start, the end fittings at rest in balance there.
-     Inputs: the two valve voltages (0-10 V, 5 V closed). Outputs: the two muscle pressures and
-     the two cable forces. KneeRig is this drive on the shank; LegRig has two of them. */
+     Inputs: the two valve voltages (0-10 V, 5 V closed). Outputs: the joint angle (a 17-bit
+     encoder), the two muscle pressures and the two cable forces. KneeRig is this drive on the shank; LegRig has two of them. */
   model JointDrive "Muscle pair driving one joint: supply, two MPYE valves, two muscles, force sensors, end fittings and cables on the joint's pulley; valve and muscle models replaceable"
     replaceable model Valve = Pneumo.Valves.ProportionalValve53As33 constrainedby Pneumo.Valves.ProportionalValve53As33
       "Valve of each muscle: a 3/3 proportional valve with ports P, A, R and the paths pathPA, pathAR (FESTO MPYE-5-M5-010-B)";
@@ -28,6 +28,7 @@ package KneeRigParts "Parts of the knee rig: the muscle pair that drives one joi
       "= true: the valve paths take their upstream temperature from the arriving gas (the library default); = false, the default while both muscles are isothermal: from the supply when filling and from the muscle when venting, the only temperatures such a rig has, without the algebraic loop of the valves' stream mixing";
     Pneumo.Interfaces.RealInput u_flexor "Flexor valve command (V)";
     Pneumo.Interfaces.RealInput u_extensor "Extensor valve command (V)";
+    Pneumo.Interfaces.RealOutput theta_meas "Measured joint angle (rad)";
     Pneumo.Interfaces.RealOutput p_flexor_meas "Measured flexor pressure (Pa, absolute)";
     Pneumo.Interfaces.RealOutput p_extensor_meas "Measured extensor pressure (Pa, absolute)";
     Pneumo.Interfaces.RealOutput f_flexor_meas "Measured flexor cable force (N)";
@@ -57,6 +58,7 @@ package KneeRigParts "Parts of the knee rig: the muscle pair that drives one joi
     // Cables on the joint's pulley: taut exactly at the geometry above
     Pneumo.Mechanics.CablePulley cableF(r = r, sense = 1, s_taut = -eps_flexor0*flexor.L0) "Flexor cable";
     Pneumo.Mechanics.CablePulley cableE(r = r, sense = -1, s_taut = -eps_extensor0*extensor.L0) "Extensor cable";
+    Pneumo.Sensors.AngleSensor encoder "17-bit encoder on the joint";
     Pneumo.Interfaces.RotFlange_b joint "The joint's pulley: angle theta (flexion positive) and the torque the two cables put on it";
     Pneumo.Sensors.PressureSensor pressureF "Flexor pressure sensor";
     Pneumo.Sensors.PressureSensor pressureE "Extensor pressure sensor";
@@ -86,9 +88,11 @@ package KneeRigParts "Parts of the knee rig: the muscle pair that drives one joi
     connect(endE.flange_b, cableE.flange_a);
     connect(cableF.flange_b, joint);
     connect(cableE.flange_b, joint);
+    connect(joint, encoder.flange);
     // Sensors
     connect(flexor.port, pressureF.port);
     connect(extensor.port, pressureE.port);
+    connect(encoder.phi, theta_meas);
     connect(pressureF.p, p_flexor_meas);
     connect(pressureE.p, p_extensor_meas);
     connect(forceF.f, f_flexor_meas);
