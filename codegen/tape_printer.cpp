@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "engine/sym/function.h"
 #include "engine/sym/table.h"
 
 namespace pneumo::codegen {
@@ -75,6 +76,12 @@ std::string TapePrinter::expression(const sym::Tape& tape, const sym::Instr& in,
   const std::string b = sym::arity(in.op) >= 2 || sym::isTableOp(in.op) ? slot[in.b] : "";
   const std::string c = sym::arity(in.op) >= 3 && !sym::isTableOp(in.op) ? slot[in.c] : "";
   const sym::OpInfo& info = sym::opInfo(in.op);
+  if (sym::isCallOp(in.op)) {
+    throw std::runtime_error("the function '" + tape.calls().at(in.c).fn->name +
+                             "' runs at simulation time (its loops or recursion end on "
+                             "time-varying values), and generated C++ and FMUs cannot contain "
+                             "such functions yet; simulate the model with 'pneumo simulate'");
+  }
   if (sym::isTableOp(in.op)) {
     const sym::Table* t = tape.tables().at(in.c).get();
     return "pneumo::rt::tableEval(" + tables_.name(t) + ", " + std::to_string(info.tableKernel) +

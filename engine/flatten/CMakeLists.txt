@@ -1,7 +1,7 @@
 # Instantiation and flattening: library lookup, modifiers, connections.
 add_library(pneumo_flatten STATIC library.cpp flat_model.cpp flatten.cpp instantiate.cpp variables.cpp
             expressions.cpp builtins.cpp equations.cpp connections.cpp streams.cpp optimica.cpp
-            functions.cpp function_arrays.cpp algorithms.cpp arrays.cpp array_shapes.cpp
+            functions.cpp function_arrays.cpp function_programs.cpp algorithms.cpp arrays.cpp array_shapes.cpp
             array_expressions.cpp array_builtins.cpp conditional.cpp inner_outer.cpp expandable.cpp
             redeclare.cpp)
 target_include_directories(pneumo_flatten PUBLIC ${PROJECT_SOURCE_DIR})

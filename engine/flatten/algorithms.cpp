@@ -168,7 +168,17 @@ void Flattener::assignLocal(const ComponentRef& target, const LocalValue& assign
     if (!v->dims.empty()) {
       // An array, one of its elements or a slice: element by element.
       std::vector<int> kept;
-      std::vector<std::string> keys = frameSelection(target, *v, scope, &kept);
+      std::vector<std::string> keys;
+      try {
+        keys = frameSelection(target, *v, scope, &kept);
+      } catch (const RuntimeSubscript& rs) {
+        // x[i] := ... with i known only at run time: each element under i == k.
+        for (int k = 1; k <= rs.size; ++k) {
+          const Ex pick = land(g, alive, g.make(Op::Eq, rs.index, g.constant(k)));
+          assignLocal(withSubscript(target, rs.subscript, k), assigned, scope, pick, loc);
+        }
+        return;
+      }
       if (assigned.isArray ? assigned.array.dims != kept : !kept.empty()) {
         throw ModelError(
             loc, "dimension mismatch: '" + target.str() + "' is " + sizeText(kept) +
@@ -351,6 +361,8 @@ void Flattener::execute(const std::vector<lang::StatementPtr>& body, Scope scope
         const std::string fn = st.lhs->ref.str();
         if (fn == "assert") {
           if (st.lhs->args.empty()) throw ModelError(st.loc, "assert() needs a condition");
+          // (A function run at simulation time does not check its assertions.)
+          if (program_) break;
           Value c = translate(*st.lhs->args[0], scope);
           requireType(c, BaseType::Boolean, st.lhs->args[0]->loc, "assert()");
           if (!isOne(g, c.ex)) {
@@ -367,6 +379,7 @@ void Flattener::execute(const std::vector<lang::StatementPtr>& body, Scope scope
                                        "(...)' cannot stand alone as a statement here; only "
                                        "user functions and assert() can");
         }
+        if (isModelicaError(*cls) && program_) break;
         if (isModelicaError(*cls)) {
           // Modelica.Utilities.Streams.error(message): fails the run where it is reached.
           std::string message = "error() was called";
@@ -378,6 +391,11 @@ void Flattener::execute(const std::vector<lang::StatementPtr>& body, Scope scope
         break;
       }
       case lang::StatementKind::If: {
+        // In a function compiled to a program, a branch on time-varying values is a jump.
+        if (program_ && f.function && !st.conditions.empty()) {
+          Value c0 = translate(*st.conditions[0], scope);
+          if (!g.isConst(c0.ex) && compileIf(st, scope, alive)) break;
+        }
         Ex rest = alive, after = g.zero();
         bool ended = false;  // some branch ended a path (break or return)
         auto branch = [&](const std::vector<lang::StatementPtr>& stmts, Ex guard) {
@@ -418,6 +436,34 @@ void Flattener::execute(const std::vector<lang::StatementPtr>& body, Scope scope
         break;
       }
       case lang::StatementKind::While: {
+        if (program_ && f.function) {
+          // In a function compiled to a program: unrolled while the condition is known,
+          // else (from its start) a loop of the program.
+          const FieldValues env = f.env;
+          const std::size_t steps = program_->steps.size();
+          const Ex entry = alive;
+          try {
+            Ex broken = g.zero();
+            for (std::size_t n = 0;; ++n) {
+              if (n >= kMaxIterations) throw NotUnrollable(st.loc, "a long while-loop");
+              Value c = translate(*st.conditions[0], scope);
+              requireType(c, BaseType::Boolean, st.conditions[0]->loc, "a while-condition");
+              double cv = 0;
+              if (!g.isConst(c.ex, &cv)) throw NotUnrollable(st.loc, "a time-varying condition");
+              if (cv == 0.0) break;
+              execute(st.branches[0], scope, alive, &broken);
+              if (g.isZero(alive)) break;
+              if (alive != entry) throw NotUnrollable(st.loc, "a time-varying end");
+            }
+            alive = lor(g, alive, broken);
+          } catch (const NotUnrollable&) {
+            f.env = env;
+            program_->steps.resize(steps);
+            alive = entry;
+            compileWhile(st, scope, alive);
+          }
+          break;
+        }
         Ex broken = g.zero();
         const Ex entry = alive;
         for (std::size_t n = 0;; ++n) {

@@ -115,10 +115,13 @@ std::vector<int> Flattener::subscriptIndices(const Expr& s, int size, Scope scop
                                   "' must be an Integer, found " + typeWord(v.type));
     }
     if (isTimeVarying(v.ex)) {
-      throw ModelError(s.loc, "the subscript of '" + what +
-                                  "' changes during the simulation; subscripts are resolved when "
-                                  "the model is translated: use a parameter expression or a "
-                                  "for-iterator (or an if-expression over the elements)");
+      const std::string message =
+          "the subscript of '" + what +
+          "' changes during the simulation; subscripts are resolved when the model is "
+          "translated: use a parameter expression or a for-iterator (or an if-expression over "
+          "the elements)";
+      if (*sliced || v.type == BaseType::Real || size < 1) throw ModelError(s.loc, message);
+      throw RuntimeSubscript(s.loc, message, &s, v.ex, size);
     }
     double k = evaluateStructural(v.ex, s.loc, "an array subscript");
     if (k != std::floor(k)) {
@@ -131,6 +134,47 @@ std::vector<int> Flattener::subscriptIndices(const Expr& s, int size, Scope scop
                                   arrayWhere(scope) + "')");
     }
     out.push_back(static_cast<int>(k));
+  }
+  return out;
+}
+
+ComponentRef withSubscript(const ComponentRef& ref, const Expr* s, int k) {
+  ComponentRef out = ref;
+  for (auto& part : out.parts) {
+    for (ExprPtr& sub : part.subscripts) {
+      if (sub.get() != s) continue;
+      auto literal = std::make_shared<Expr>();
+      literal->kind = ExprKind::Number;
+      literal->loc = s->loc;
+      literal->number = k;
+      literal->isInteger = true;
+      sub = literal;
+    }
+  }
+  return out;
+}
+
+// x[i] with i changing during the simulation: if i == 1 then x[1] elseif i == 2 ... (each
+// element read by `at`), with an assertion that i is in range (outside functions run at
+// simulation time, which cannot report one); out of range it reads x[1].
+Value Flattener::selectElement(const RuntimeSubscript& rs, const ComponentRef& ref, Scope scope,
+                               const std::function<Value(const ComponentRef&)>& at) {
+  sym::Graph& g = model_.graph;
+  std::vector<Value> elems;
+  for (int k = 1; k <= rs.size; ++k) elems.push_back(at(withSubscript(ref, rs.subscript, k)));
+  Value out = elems[0];
+  for (int k = rs.size; k >= 2; --k) {
+    const Ex pick = g.make(Op::Eq, rs.index, g.constant(k));
+    out.ex = g.ifElse(pick, elems[static_cast<std::size_t>(k) - 1].ex, out.ex);
+  }
+  if (!program_) {
+    const Ex inRange = g.make(Op::And, g.make(Op::Ge, rs.index, g.one()),
+                              g.make(Op::Le, rs.index, g.constant(rs.size)));
+    subscriptAssertions_.push_back(model_.assertions.size());
+    model_.assertions.push_back(
+        {inRange,
+         "the subscript of '" + ref.str() + "' is out of range 1.." + std::to_string(rs.size),
+         rs.subscript->loc, arrayWhere(scope)});
   }
   return out;
 }
@@ -362,8 +406,21 @@ ArrayValue Flattener::translateArray(const Expr& e, Scope scope) {
     case ExprKind::Colon:
       throw ModelError(e.loc, "':' is only meaningful as an array subscript");
     case ExprKind::Ref: {
-      if (const FunctionVar* v = frameArrayVar(e.ref, scope)) return frameArray(e.ref, *v, scope);
-      InstanceArray ia = resolveArrayRef(e.ref, scope);
+      if (const FunctionVar* v = frameArrayVar(e.ref, scope)) {
+        try {
+          return frameArray(e.ref, *v, scope);
+        } catch (const RuntimeSubscript& rs) {
+          // One element chosen at run time (a slice is not).
+          return {{}, {translateRef(e.ref, scope)}};
+        }
+      }
+      std::optional<InstanceArray> found;
+      try {
+        found = resolveArrayRef(e.ref, scope);
+      } catch (const RuntimeSubscript&) {
+        return {{}, {translateRef(e.ref, scope)}};
+      }
+      InstanceArray ia = std::move(*found);
       ArrayValue out;
       out.dims = ia.dims;
       for (Instance* inst : ia.elems) {

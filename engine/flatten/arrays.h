@@ -25,6 +25,9 @@ std::string formatNumber(double v);
 ArrayValue concatenate(std::size_t k, const std::vector<ArrayValue>& parts,
                        const lang::SourceLoc& loc);
 
+// ref with its subscript s replaced by the Integer literal k (run-time subscripts).
+ComponentRef withSubscript(const ComponentRef& ref, const Expr* s, int k);
+
 // The body once for each combination of the iterators' values, each bound by its name.
 template <typename F>
 void Flattener::forEachIteration(const std::vector<lang::ForIterator>& its, std::size_t k,

@@ -143,11 +143,23 @@ Value Flattener::translate(const Expr& e, Scope scope) {
     case ExprKind::Binary:
       return translateBinary(e, scope);
     case ExprKind::If: {
+      // The run-time subscript assertions of a branch hold only where the branch is taken.
+      auto guardFrom = [&](std::size_t first, std::size_t end, Ex taken) {
+        for (std::size_t k : subscriptAssertions_) {
+          if (k < first || k >= end) continue;
+          Assertion& a = model_.assertions[k];
+          a.condition = g.make(Op::Or, g.make(Op::Not, taken), a.condition);
+        }
+      };
+      const std::size_t before = model_.assertions.size();
       Value result = translate(*e.values.back(), scope);
       for (std::size_t i = e.conditions.size(); i-- > 0;) {
         Value c = translate(*e.conditions[i], scope);
         requireType(c, BaseType::Boolean, e.conditions[i]->loc, "an if-condition");
+        const std::size_t branchStart = model_.assertions.size();
         Value v = translate(*e.values[i], scope);
+        guardFrom(branchStart, model_.assertions.size(), c.ex);
+        guardFrom(before, branchStart, g.make(Op::Not, c.ex));
         if (isNumeric(v.type) != isNumeric(result.type) ||
             (!isNumeric(v.type) && v.type != result.type)) {
           throw ModelError(e.values[i]->loc,
@@ -335,6 +347,15 @@ Instance* Flattener::resolveInstance(const ComponentRef& ref, Scope scope, std::
 }
 
 Value Flattener::translateRef(const ComponentRef& ref, Scope scope) {
+  try {
+    return translateFixedRef(ref, scope);
+  } catch (const RuntimeSubscript& rs) {
+    return selectElement(rs, ref, scope,
+                         [&](const ComponentRef& r) { return translateRef(r, scope); });
+  }
+}
+
+Value Flattener::translateFixedRef(const ComponentRef& ref, Scope scope) {
   if (const Value* bound = boundName(ref)) return *bound;
   if (ref.parts.size() == 1 && ref.parts[0].name == "time" && !ref.global) {
     return {model_.graph.symbol(kTimeSymbol), BaseType::Real, ""};

@@ -5,6 +5,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -41,6 +42,18 @@ struct Redeclaration;
 struct Scope {
   Instance* inst = nullptr;
   ClassDef* lexical = nullptr;
+};
+
+// Thrown for a scalar subscript that changes during the simulation (x[i] with i a discrete
+// variable); the readers that can choose the element at run time catch it, for the others it
+// is the error.
+struct RuntimeSubscript : ModelError {
+  RuntimeSubscript(const lang::SourceLoc& loc, const std::string& message, const lang::Expr* s,
+                   sym::Ex i, int n)
+      : ModelError(loc, message), subscript(s), index(i), size(n) {}
+  const lang::Expr* subscript;
+  sym::Ex index;
+  int size;
 };
 
 // A merged modification: value, attributes and nested element modifiers.
@@ -146,6 +159,8 @@ using FieldValues = std::map<std::string, Value>;
 
 struct FunctionInfo;
 struct FunctionFrame;
+struct ProgramBuilder;
+struct CompiledFunction;
 struct FunctionVar;
 // A name bound to a value while translating: a for-iterator, or an element of an array
 // operand handed to a scalar rule (arrays.cpp).
@@ -290,6 +305,10 @@ class Flattener {
   Value leafValue(Instance& leaf, const SourceLoc& loc);
   Instance* resolveInstance(const ComponentRef& ref, Scope scope, std::size_t* consumed);
   Value translateRef(const ComponentRef& ref, Scope scope);
+  Value translateFixedRef(const ComponentRef& ref, Scope scope);
+  // Run-time subscripts (array_expressions.cpp): the element a time-varying subscript picks.
+  Value selectElement(const RuntimeSubscript& rs, const ComponentRef& ref, Scope scope,
+                      const std::function<Value(const ComponentRef&)>& at);
   std::optional<Value> classConstant(const ComponentRef& ref, Scope scope);
   std::optional<Value> constantOf(ClassDef* cls, const std::string& name, const SourceLoc& loc,
                                   ClassDef* partOf = nullptr);
@@ -343,6 +362,16 @@ class Flattener {
   Value algorithmLeafValue(Instance& leaf, const SourceLoc& loc);
   std::vector<Value> loopValues(const Expr& range, Scope scope);
   bool addRecordEquation(const lang::Equation& eq, Scope scope, std::vector<Equation>& out);
+  // Functions run at simulation time (function_programs.cpp): a call whose algorithm cannot be
+  // unrolled compiles the function into a program (loops and branches on time-varying values
+  // become steps) and calls it; its outputs are call nodes.
+  std::vector<LocalValue> runtimeCall(const Expr& call, ClassDef* fn,
+                                      const std::vector<std::optional<LocalValue>>& args);
+  void flushFrame(std::vector<std::uint32_t> extraSlots = {}, std::vector<Ex> extraValues = {});
+  std::uint32_t newSlot();
+  Ex slotSymbol(std::uint32_t slot);
+  void compileWhile(const lang::Statement& st, Scope scope, Ex& alive);
+  bool compileIf(const lang::Statement& st, Scope scope, Ex alive);
   void addAlgorithm(const std::vector<lang::StatementPtr>& body, Scope scope,
                     std::vector<Equation>& out);
   Value externalBuiltin(const FunctionInfo& info, Scope scope);
@@ -470,6 +499,13 @@ class Flattener {
   std::map<ClassDef*, std::shared_ptr<FunctionInfo>> functions_;
   FunctionFrame* frame_ = nullptr;
   int callDepth_ = 0;
+  // The program being built while a function is compiled (null otherwise), the functions
+  // being executed (innermost last), and the compiled functions by signature.
+  ProgramBuilder* program_ = nullptr;
+  // The assertions that run-time subscripts added (an if-expression guards them by its branch).
+  std::vector<std::size_t> subscriptAssertions_;
+  std::vector<const ClassDef*> running_;
+  std::map<std::string, std::shared_ptr<CompiledFunction>> compiled_;
   // Names bound while translating (for-iterators, elements of array operands), innermost last.
   std::vector<Binding> bindings_;
   // Sizes of the dimensions whose subscripts are being read, for 'end'.

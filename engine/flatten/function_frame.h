@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "engine/flatten/flattener.h"
+#include "engine/sym/function.h"
 
 namespace pneumo::flat::detail {
 
@@ -61,6 +62,28 @@ struct FunctionFrame {
   // and the variables when-statements assign (they get when-actions, not equations).
   bool inWhen = false;
   std::set<std::string> whenAssigned;
+  // Function compiled to a program (function_programs.cpp): the slot each variable is kept in.
+  std::map<std::string, std::uint32_t> slots;
+};
+
+// The symbols of a program's slots while it is built in the model's graph (slot s is
+// kSlotBase + s); outside the ranges the model's symbols use (flat_model.h).
+constexpr sym::SymbolId kSlotBase = 0xE0000000u;
+
+// A function program being built: its steps, whose expressions are in the model's graph over
+// the slot symbols, and the next free slot.
+struct ProgramBuilder {
+  std::vector<sym::FunctionProgram::Step> steps;
+  std::uint32_t nextSlot = 0;
+};
+
+// A compiled function for one signature (array sizes and constant Integer, Boolean and
+// enumeration arguments): its program and the shape of its outputs, whose values' expressions
+// are the numbers of the program outputs they are.
+struct CompiledFunction {
+  std::shared_ptr<sym::FunctionProgram> program;
+  std::vector<LocalValue> outputs;
+  bool shaped = false;
 };
 
 // Thrown when an algorithm cannot be unrolled into an expression (a loop bound or a while

@@ -3,6 +3,7 @@
 // equations whose sides are records or output lists. A call is inlined: its algorithm is executed
 // symbolically (algorithms.cpp) on the arguments' expressions, so the outputs are expressions of
 // the graph that derivatives, tapes, codegen and the optimiser take as they are.
+#include <algorithm>
 #include <functional>
 
 #include "engine/flatten/arrays.h"
@@ -270,6 +271,10 @@ std::vector<LocalValue> Flattener::callFunction(const Expr& call, Scope scope, C
                                      names(info, info.inputs) + inWhere(where));
     }
   }
+  // A function that calls itself while it is compiled to a program calls that program.
+  if (program_ && std::count(running_.begin(), running_.end(), fn) > 0)
+    return runtimeCall(call, fn, args);
+  const std::size_t assertionsBefore = model_.assertions.size();
   try {
     return runFunction(call, fn, args);
   } catch (const NotUnrollable& nu) {
@@ -301,11 +306,10 @@ std::vector<LocalValue> Flattener::callFunction(const Expr& call, Scope scope, C
       return runFunction(call, fn, args);
     }
     if (callDepth_ > 0) throw;
-    throw ModelError(nu.loc, "calling '" + info.name + "' here" + inWhere(where) + " needs " +
-                                 nu.what() +
-                                 ", which is not supported yet: pneumo inlines functions, so "
-                                 "their loops and recursion must end on values known before "
-                                 "simulation (parameters and constants)");
+    // The function runs at simulation time (what the attempt to inline it left is dropped).
+    model_.assertions.resize(assertionsBefore);
+    std::erase_if(subscriptAssertions_, [&](std::size_t k) { return k >= assertionsBefore; });
+    return runtimeCall(call, fn, args);
   }
 }
 
@@ -321,6 +325,11 @@ std::vector<LocalValue> Flattener::runFunction(const Expr& call, ClassDef* fn,
   frame.function = &info;
   frame.where = frame_ ? frame_->where : std::string();
   FrameGuard guard(frame_, &frame, callDepth_);
+  running_.push_back(fn);
+  struct RunningRestore {
+    std::vector<const ClassDef*>& r;
+    ~RunningRestore() { r.pop_back(); }
+  } restoreRunning{running_};
   ++noEventDepth_;  // relations inside functions generate no events
   struct EventRestore {
     int& n;

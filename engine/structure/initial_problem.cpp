@@ -46,8 +46,8 @@ std::vector<Ex> blendHomotopy(sym::Graph& g, std::span<const Ex> roots, Ex lambd
       const Ex b = k >= 2 ? image.at(n.b) : 0;
       const Ex c = k >= 3 ? image.at(n.c) : 0;
       if (a != n.a || b != n.b || c != n.c) {
-        // Ops after Homotopy (table lookups) carry more than their operands.
-        if (n.op > sym::Op::Homotopy) {
+        // Table lookups and calls carry more than their operands.
+        if (sym::isTableOp(n.op) || sym::isCallOp(n.op)) {
           throw std::invalid_argument(std::string("homotopy() inside '") + sym::opName(n.op) +
                                       "' cannot be blended by the initialisation");
         }

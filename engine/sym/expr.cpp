@@ -1,7 +1,5 @@
 #include "engine/sym/expr.h"
 
-#include "engine/sym/table.h"
-
 #include <algorithm>
 #include <bit>
 #include <charconv>
@@ -11,6 +9,9 @@
 #include <stdexcept>
 #include <unordered_set>
 #include <utility>
+
+#include "engine/sym/function.h"
+#include "engine/sym/table.h"
 
 namespace pneumo::sym {
 
@@ -111,6 +112,48 @@ Ex Graph::lookup(Op op, std::uint32_t index, Ex a, Ex b) {
   return intern(Node{.op = op, .a = a, .b = twoD ? b : 0, .symbol = index});
 }
 
+Ex Graph::call(std::shared_ptr<const FunctionProgram> fn, std::uint32_t output,
+               std::span<const Ex> args) {
+  if (args.size() != fn->numInputs() || output >= fn->numOutputs())
+    throw std::invalid_argument("sym: call of '" + fn->name + "' with the wrong arguments");
+  Ex list = zero_;
+  for (std::size_t i = args.size(); i-- > 0;) list = make(Op::Arg, args[i], list);
+  const auto [it, added] = callIndex_.try_emplace(std::pair(fn.get(), output),
+                                                  static_cast<std::uint32_t>(callTargets_.size()));
+  if (added) callTargets_.push_back({std::move(fn), output});
+  return intern(Node{.op = Op::Call, .a = list, .symbol = it->second});
+}
+
+std::vector<Ex> Graph::callArgumentNodes(Ex call) const {
+  const Node& n = nodes_[call];
+  std::vector<Ex> out;
+  const std::size_t count = callTargets_.at(n.symbol).fn->numInputs();
+  Ex list = n.a;
+  for (std::size_t i = 0; i < count; ++i) {
+    out.push_back(list);
+    list = nodes_[list].b;
+  }
+  return out;
+}
+
+Ex Graph::callDerivative(Ex e, Ex da) {
+  const CallTarget target = callTargets_.at(nodes_[e].symbol);
+  std::vector<Ex> args;
+  for (Ex node : callArgumentNodes(e)) args.push_back(nodes_[node].a);
+  // The arguments' derivatives: the list da, which ends early (a zero) where the rest have none.
+  std::vector<Ex> both = args;
+  Ex list = da;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    if (nodes_[list].op == Op::Arg) {
+      both.push_back(nodes_[list].a);
+      list = nodes_[list].b;
+    } else {
+      both.push_back(zero_);
+    }
+  }
+  return call(target.fn->tangent(), target.output, both);
+}
+
 bool Graph::isConst(Ex e, double* v) const {
   const Node& n = nodes_[e];
   if (n.op != Op::Const) return false;
@@ -125,6 +168,8 @@ bool Graph::isZero(Ex e) const {
 
 // Folds constants and applies identities; interns the node when neither applies.
 Ex Graph::fold(Op op, Ex a, Ex b, Ex c) {
+  // An argument list keeps its elements (its value is only its first).
+  if (op == Op::Arg) return intern(Node{.op = op, .a = a, .b = b});
   const int n = arity(op);
   // All operands constant: evaluate now, unless that turns finite numbers into a
   // NaN or infinity, which stays in the graph so evaluation reports it.
@@ -267,10 +312,11 @@ Ex Graph::substitute(Ex e, const std::unordered_map<SymbolId, Ex>& bySymbol) {
       const Ex b = k >= 2 ? image[n.b] : 0;
       const Ex c = k >= 3 ? image[n.c] : 0;
       if (a != n.a || b != n.b || c != n.c) {
-        r = isTableOp(n.op) ? lookup(n.op, n.symbol, a, b)
-            : k == 1        ? make(n.op, a)
-            : k == 2        ? make(n.op, a, b)
-                            : ifElse(a, b, c);
+        r = isTableOp(n.op)  ? lookup(n.op, n.symbol, a, b)
+            : isCallOp(n.op) ? intern(Node{.op = n.op, .a = a, .symbol = n.symbol})
+            : k == 1         ? make(n.op, a)
+            : k == 2         ? make(n.op, a, b)
+                             : ifElse(a, b, c);
       }
     }
     image[x] = r;
@@ -363,6 +409,11 @@ double Graph::evaluate(Ex e, const std::function<double(SymbolId)>& symbolValue)
     double v = n.value;
     if (n.op == Op::Symbol) {
       v = symbolValue(n.symbol);
+    } else if (isCallOp(n.op)) {
+      std::vector<double> args;
+      for (Ex node : callArgumentNodes(x)) args.push_back(value.at(node));
+      const CallTarget& target = callTargets_.at(n.symbol);
+      v = target.fn->evaluate(args.data(), target.output);
     } else if (n.op != Op::Const) {
       const int k = arity(n.op);
       const double va = value.at(n.a), vb = k >= 2 ? value.at(n.b) : 0.0;
@@ -407,6 +458,23 @@ std::string Graph::toString(Ex e, const std::function<std::string(SymbolId)>& sy
     auto operand = [&](Ex x, int minPrec) {
       seq.push_back({nullptr, x, precedence(nodes_[x]) < minPrec});
     };
+    if (isCallOp(n.op)) {
+      // name(arguments); a function of several outputs shows which one (name.2(...)).
+      const CallTarget& target = callTargets_.at(n.symbol);
+      text(target.fn->name.c_str());
+      static const char* const kDigits[] = {".1", ".2", ".3", ".4", ".5", ".6", ".7", ".8", ".9"};
+      if (target.fn->numOutputs() > 1) text(target.output < 9 ? kDigits[target.output] : ".n");
+      text("(");
+      bool first = true;
+      for (Ex node : callArgumentNodes(item.e)) {
+        if (!first) text(", ");
+        first = false;
+        operand(nodes_[node].a, 0);
+      }
+      text(")");
+      stack.insert(stack.end(), seq.rbegin(), seq.rend());
+      continue;
+    }
     if (item.parens) text("(");
     const OpInfo& info = opInfo(n.op);
     switch (info.print) {

@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
 #include <span>
 #include <string>
@@ -24,6 +25,13 @@ using Ex = std::uint32_t;
 using SymbolId = std::uint32_t;
 
 struct Table;
+class FunctionProgram;
+
+// What a call node (Op::Call) runs: a function program and which of its outputs it gives.
+struct CallTarget {
+  std::shared_ptr<const FunctionProgram> fn;
+  std::uint32_t output = 0;
+};
 
 struct Node {
   Op op = Op::Const;
@@ -53,6 +61,17 @@ class Graph {
   std::shared_ptr<const Table> tablePtr(std::uint32_t index) const;
   // A lookup in table `index`: op is Table1D* (one operand) or Table2D* (two).
   Ex lookup(Op op, std::uint32_t index, Ex a, Ex b = 0);
+  // A call of a function evaluated at run time: output `output` of fn at args. The node is
+  // Op::Call; its operand is the list of arguments, Arg(args[0], Arg(args[1], ... 0)), and its
+  // symbol field the index of its CallTarget.
+  Ex call(std::shared_ptr<const FunctionProgram> fn, std::uint32_t output,
+          std::span<const Ex> args);
+  const CallTarget& callTarget(std::uint32_t index) const { return callTargets_.at(index); }
+  // The argument nodes of a call (each an Arg node, whose value is its argument's).
+  std::vector<Ex> callArgumentNodes(Ex call) const;
+  // The derivative of call e whose argument list has derivative da (an Arg list, or zero where
+  // the rest of the arguments have none): a call of the tangent program at (args, dargs).
+  Ex callDerivative(Ex e, Ex da);
 
   // Shorthands.
   Ex add(Ex a, Ex b) { return make(Op::Add, a, b); }
@@ -109,6 +128,8 @@ class Graph {
   std::unordered_map<SymbolId, std::unordered_map<Ex, Ex>> diffCache_;
   Ex zero_ = 0, one_ = 0;
   std::vector<std::shared_ptr<const Table>> tables_;
+  std::vector<CallTarget> callTargets_;
+  std::map<std::pair<const FunctionProgram*, std::uint32_t>, std::uint32_t> callIndex_;
 };
 
 // Evaluate an op on plain numbers (shared by folding, DAG evaluation and the tape).

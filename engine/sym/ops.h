@@ -22,9 +22,10 @@
 //   DERIVATIVE   the derivative as an expression of the Graph g, the node e, its operands a, b,
 //                its table t (lookups) and the operands' derivatives da, db, dc (expr.cpp).
 //
-// The lists are in enum order: leaves, then the value ops, then the table lookups. Adding an op
-// means adding a row here (and, when its kernel is more than one C++ operation, the kernel to
-// runtime/tape_ops.h); every switch over ops is generated from these lists.
+// The lists are in enum order: leaves, then the value ops, then the table lookups, then the
+// call. Adding an op means adding a row here (and, when its kernel is more than one C++
+// operation, the kernel to runtime/tape_ops.h); every switch over ops is generated from these
+// lists.
 #pragma once
 
 #include <cstddef>
@@ -128,7 +129,9 @@
     (a != 0.0 ? b : c), g.ifElse(a, db, dc))                                                      \
   /* homotopy(actual = a, simplified = b): a, except inside initialisation homotopy. */           \
   X(Homotopy, 2, "homotopy", Choice, false, 3u, Call, 8, 0, 0, "", SameHomotopyArguments, a,        \
-    g.make(Op::Homotopy, da, db))
+    g.make(Op::Homotopy, da, db))                                                                 \
+  /* The argument list of a call: Arg(first, rest), valued as its first (never folded). */          \
+  X(Arg, 2, "args", Choice, false, 3u, Call, 8, 0, 0, "", None, a, g.make(Op::Arg, da, db))
 
 // Table lookups: Node::symbol holds the table index (see Graph::addTable); t in DERIVATIVE.
 // Piecewise-linear (bilinear) tables: their slopes are tables too.
@@ -144,8 +147,14 @@
     g.mul(g.lookup(Op::Table2DdXY, t, a, b), da))                                                 \
   X(Table2DdXY,   2, "table2DdXY",   Table, false, 0u, Call, 8, 0, 0, "", None, 3, g.zero())
 
+// Calls of functions evaluated at run time (function.h): Node::symbol holds the call target
+// (Graph::call), the operand is the argument list; the derivative calls the tangent program.
+#define PNEUMO_SYM_CALL_OPS(X)                                                                    \
+  X(Call, 1, "call", Call, false, 1u, Call, 8, 0, 0, "", None, 0, g.callDerivative(e, da))
+
 // Every op in enum order.
-#define PNEUMO_SYM_OPS(X) PNEUMO_SYM_LEAF_OPS(X) PNEUMO_SYM_VALUE_OPS(X) PNEUMO_SYM_TABLE_OPS(X)
+#define PNEUMO_SYM_OPS(X)                                                                         \
+  PNEUMO_SYM_LEAF_OPS(X) PNEUMO_SYM_VALUE_OPS(X) PNEUMO_SYM_TABLE_OPS(X) PNEUMO_SYM_CALL_OPS(X)
 // clang-format on
 
 namespace pneumo::sym {
@@ -154,7 +163,16 @@ namespace pneumo::sym {
 enum class Op : std::uint8_t { PNEUMO_SYM_OPS(PNEUMO_SYM_OP_ENUMERATOR) };
 #undef PNEUMO_SYM_OP_ENUMERATOR
 
-enum class OpFamily : std::uint8_t { Leaf, Arithmetic, Function, Relation, Logic, Choice, Table };
+enum class OpFamily : std::uint8_t {
+  Leaf,
+  Arithmetic,
+  Function,
+  Relation,
+  Logic,
+  Choice,
+  Table,
+  Call
+};
 
 // How Graph::toString writes a node: a leaf, `a op b`, `op a`, `if a then b else c`, or a call
 // `name(a, b)` (a lookup also names its table: `table1D[label](a)`).
@@ -211,7 +229,8 @@ struct OpInfo {
          UnitRule::UNIT, "", EVAL},
 inline constexpr OpInfo kOps[] = {PNEUMO_SYM_LEAF_OPS(PNEUMO_SYM_OP_INFO)
                                   PNEUMO_SYM_VALUE_OPS(PNEUMO_SYM_VALUE_OP_INFO)
-                                  PNEUMO_SYM_TABLE_OPS(PNEUMO_SYM_TABLE_OP_INFO)};
+                                  PNEUMO_SYM_TABLE_OPS(PNEUMO_SYM_TABLE_OP_INFO)
+                                  PNEUMO_SYM_CALL_OPS(PNEUMO_SYM_OP_INFO)};
 #undef PNEUMO_SYM_TABLE_OP_INFO
 #undef PNEUMO_SYM_VALUE_OP_INFO
 #undef PNEUMO_SYM_OP_INFO
@@ -232,5 +251,7 @@ constexpr const char* opName(Op op) { return opInfo(op).name; }
 constexpr bool isRelation(Op op) { return opInfo(op).family == OpFamily::Relation; }
 // True for the table lookups Table1D..Table2DdXY.
 constexpr bool isTableOp(Op op) { return opInfo(op).family == OpFamily::Table; }
+// True for Op::Call.
+constexpr bool isCallOp(Op op) { return opInfo(op).family == OpFamily::Call; }
 
 }  // namespace pneumo::sym

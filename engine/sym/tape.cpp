@@ -9,6 +9,7 @@
 #include <string>
 #include <unordered_map>
 
+#include "engine/sym/function.h"
 #include "runtime/tape_ops.h"
 
 namespace pneumo::sym {
@@ -74,6 +75,11 @@ Tape Tape::compile(const Graph& g, std::span<const Ex> roots,
     }
   }
   for (Ex r : roots) lastUse[r] = kForever;
+  // A call reads its arguments from the slots of its argument list's nodes, which therefore
+  // keep them (Arg nodes are read by calls and by other Arg nodes only).
+  for (Ex x : order) {
+    if (g.node(x).op == Op::Arg) lastUse[x] = kForever;
+  }
 
   // Emit instructions; a slot returns to the free list after its last reader,
   // and may be reused by that reader's own result (operands are read first).
@@ -145,6 +151,13 @@ Tape Tape::compile(const Graph& g, std::span<const Ex> roots,
         if (!repeated && lastUse[operands[j]] == i) freeSlots.push_back(*fields[j]);
       }
       if (isTableOp(n.op)) in.c = tableField;
+      if (isCallOp(n.op)) {
+        const CallTarget& target = g.callTarget(n.symbol);
+        TapeCall call{target.fn, target.output, {}};
+        for (Ex node : g.callArgumentNodes(x)) call.argSlots.push_back(slot[node]);
+        in.c = static_cast<std::uint32_t>(t.calls_.size());
+        t.calls_.push_back(std::move(call));
+      }
       // (The divisor's slot is kept: the reciprocal's instruction read it.)
       if (i >= numInvariant && dividesByInvariant(n)) {
         in.op = Op::Mul;
@@ -310,8 +323,17 @@ constexpr std::size_t kPairForms = 30;
 // nothing and returns the addresses, indexed by (op * kNumOperandForms + operand form) *
 // kNumResultForms + result form, then the end marker's, then the pairs' (pair * kPairForms +
 // pairForm).
+// The value of a call instruction: its function run on the arguments in the work array.
+double callValue(const TapeCall& call, const double* work) {
+  thread_local std::vector<double> args;
+  if (args.size() < call.argSlots.size()) args.resize(call.argSlots.size());
+  for (std::size_t i = 0; i < call.argSlots.size(); ++i) args[i] = work[call.argSlots[i]];
+  // (The program copies its arguments before any nested call reuses this buffer.)
+  return call.fn->evaluate(args.data(), call.output);
+}
+
 const void* const* interpret(const ThreadedInstr* ip, const double* constants,
-                             const std::shared_ptr<const Table>* tables,
+                             const std::shared_ptr<const Table>* tables, const TapeCall* calls,
                              const double* const* inputs, double* work) {
 #define PNEUMO_TAPE_LABELS(OP, ...)                                                    \
   &&op_##OP##_w, &&op_##OP##_w_drop, &&op_##OP##_a, &&op_##OP##_a_drop, &&op_##OP##_b, \
@@ -359,6 +381,8 @@ const void* const* interpret(const ThreadedInstr* ip, const double* constants,
   PNEUMO_TAPE_SHARED(OP)
   PNEUMO_TAPE_TABLE_OPS(PNEUMO_TAPE_TABLE_CASE)
 #undef PNEUMO_TAPE_TABLE_CASE
+  PNEUMO_TAPE_BODY(op_Call_w, callValue(calls[ip->c], work))
+  PNEUMO_TAPE_SHARED(Call)
 #undef PNEUMO_TAPE_SHARED
 // Each op's code with its op a constant, so apply() folds to the one operation (and the loads
 // of operands it does not take are dropped), in each operand form.
@@ -410,7 +434,8 @@ op_End:
 
 // The form in which in takes the result of prev (nullptr: none).
 Operand operandForm(const Instr& in, const Instr* prev) {
-  if (prev == nullptr || in.op == Op::Const || in.op == Op::Symbol || isTableOp(in.op))
+  if (prev == nullptr || in.op == Op::Const || in.op == Op::Symbol || isTableOp(in.op) ||
+      isCallOp(in.op))
     return kFromWork;
   const int k = arity(in.op);
   if (k >= 1 && in.a == prev->dst) return kAFromLast;
@@ -448,7 +473,7 @@ std::size_t pairForm(Operand f, bool storeFirst, Operand g, bool storeSecond) {
 }  // namespace
 
 void Tape::thread() {
-  const void* const* codeOf = interpret(nullptr, nullptr, nullptr, nullptr, nullptr);
+  const void* const* codeOf = interpret(nullptr, nullptr, nullptr, nullptr, nullptr, nullptr);
   const void* const end = codeOf[std::size(kOpOrder) * kFormsPerOp];
   // How each instruction takes its operands; each part starts without a previous result.
   std::vector<Operand> form(code_.size(), kFromWork);
@@ -463,6 +488,12 @@ void Tape::thread() {
     const int n = slotsRead(code_[i], form[i], slots);
     for (int j = 0; j < n; ++j) {
       if (writer[slots[j]] < code_.size()) stored[writer[slots[j]]] = 1;
+    }
+    // A call reads its arguments from the work array.
+    if (isCallOp(code_[i].op)) {
+      for (std::uint32_t a : calls_[code_[i].c].argSlots) {
+        if (writer[a] < code_.size()) stored[writer[a]] = 1;
+      }
     }
     writer[code_[i].dst] = i;
   }
@@ -501,7 +532,8 @@ void Tape::thread() {
 
 void Tape::run(std::size_t begin, const double* const* inputs, double* work) const {
   if (threaded_.empty()) return;
-  interpret(threaded_.data() + begin, constants_.data(), tables_.data(), inputs, work);
+  interpret(threaded_.data() + begin, constants_.data(), tables_.data(), calls_.data(), inputs,
+            work);
 }
 
 #undef PNEUMO_TAPE_OPS

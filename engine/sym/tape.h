@@ -33,6 +33,14 @@ struct Instr {
   std::uint32_t a, b, c;
 };
 
+// A call instruction's function (Op::Call, named by the instruction's c field): the program,
+// its output, and the work slots that hold its arguments when it runs.
+struct TapeCall {
+  std::shared_ptr<const FunctionProgram> fn;
+  std::uint32_t output = 0;
+  std::vector<std::uint32_t> argSlots;
+};
+
 // One instruction as the interpreter runs it: the address of its op's code (direct threading),
 // then the fields of its Instr. Tapes build these themselves.
 struct ThreadedInstr {
@@ -98,6 +106,8 @@ class Tape {
   const std::vector<double>& constants() const { return constants_; }
   // Tables the lookups read, indexed by an instruction's c field (for codegen).
   const std::vector<std::shared_ptr<const Table>>& tables() const { return tables_; }
+  // Functions the calls run, indexed by an instruction's c field.
+  const std::vector<TapeCall>& calls() const { return calls_; }
   // Work slot holding root i after eval.
   const std::vector<std::uint32_t>& outputSlots() const { return outputSlots_; }
 
@@ -126,6 +136,7 @@ class Tape {
   std::uint64_t banksRead_ = 0;
   // Tables the lookups read (an instruction's c field indexes them).
   std::vector<std::shared_ptr<const Table>> tables_;
+  std::vector<TapeCall> calls_;
 };
 
 }  // namespace pneumo::sym

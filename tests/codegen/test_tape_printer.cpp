@@ -76,13 +76,14 @@ TEST(TapePrinter, EveryValueOpPrintsItsCppSpelling) {
       {Op::And, "(b != 0.0 && c != 0.0 ? 1.0 : 0.0)"},
       {Op::Or, "(b != 0.0 || c != 0.0 ? 1.0 : 0.0)"},
       {Op::Homotopy, "b"},
+      {Op::Arg, "b"},
   };
   for (const auto& [op, text] : binary) {
     EXPECT_EQ(printed(g, g.make(op, x, y)), text) << sym::opName(op);
   }
   EXPECT_EQ(printed(g, g.ifElse(x, y, z)), "(b != 0.0 ? c : a)");
   // Every value op is covered above.
-  EXPECT_EQ(unary.size() + binary.size() + 1, sym::kNumOps - 2 - 6);
+  EXPECT_EQ(unary.size() + binary.size() + 1, sym::kNumOps - 2 - 6 - 1);
 }
 
 TEST(TapePrinter, LookupsCallTheRuntimeKernel) {

@@ -345,8 +345,9 @@ end M;
               5, 3, "input 'u' of 'f' cannot be assigned");
 }
 
-TEST(FunctionErrors, WhileLoopOnATimeVaryingArgument) {
-  // Functions are inlined: a while-loop must end on values known before simulation.
+TEST(FunctionErrors, ForLoopOnATimeVaryingRangeInAFunctionRunAtSimulationTime) {
+  // A while-loop on a time-varying value makes the function run at simulation time; a for-loop
+  // whose range is time-varying is not supported there yet.
   expectError(R"mo(function halve
   input Real u;
   output Real y;
@@ -355,14 +356,15 @@ algorithm
   while y > 1 loop
     y := y/2;
   end while;
+  for i in 1:integer(u) loop
+    y := y + 1;
+  end for;
 end halve;
 model M
   Real x = halve(10 + time);
 end M;
 )mo",
-              6, 3,
-              "a while-loop whose condition depends on time-varying values, which is not "
-              "supported yet");
+              9, 14, "a for-loop whose range depends on time-varying values");
 }
 
 TEST(FunctionErrors, ExternalCFunctionIsRefusedByName) {

@@ -505,18 +505,19 @@ end C;
               "write 'each' before the modifier");
 }
 
-TEST(ArrayErrors, SubscriptThatVariesIsRefused) {
+TEST(ArrayErrors, SliceThatVariesIsRefused) {
+  // A scalar subscript that varies picks its element at run time; a slice that varies cannot.
   expectError(R"(model M
   Real x[3] = {1, 2, 3};
   Integer k(start = 1, fixed = true);
-  Real y = x[k];
+  Real y = sum(x[k:3]);
 equation
   when time > 0.5 then
     k = 2;
   end when;
 end M;
 )",
-              4, 14, "changes during the simulation");
+              4, 18, "the bounds of a range must be a parameter expression");
 }
 
 TEST(ArrayErrors, ScalarAndArrayNeedElementwiseAdd) {

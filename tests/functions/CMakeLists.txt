@@ -14,3 +14,9 @@ gtest_discover_tests(test_function_arrays)
 add_executable(test_algorithm_when test_algorithm_when.cpp)
 target_link_libraries(test_algorithm_when PRIVATE pneumo_pipeline GTest::gtest_main)
 gtest_discover_tests(test_algorithm_when)
+
+# Functions run at simulation time: loops, break, return and recursion on time-varying values,
+# their Jacobians against central differences, and recursion on parameters still inlined.
+add_executable(test_function_programs test_function_programs.cpp)
+target_link_libraries(test_function_programs PRIVATE pneumo_pipeline GTest::gtest_main)
+gtest_discover_tests(test_function_programs)

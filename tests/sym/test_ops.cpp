@@ -31,6 +31,11 @@ TEST(OpTable, EveryRowIsConsistent) {
         EXPECT_LE(info.tableKernel, info.arity == 1 ? 1 : 3);
         EXPECT_STREQ(info.cpp, "");
         break;
+      case OpFamily::Call:
+        // A call runs a program (function.h), not a C++ expression.
+        EXPECT_EQ(info.arity, 1);
+        EXPECT_STREQ(info.cpp, "");
+        break;
       default:
         // A value op has a C++ spelling that reads its operands a, b, c.
         EXPECT_GE(info.arity, 1);
@@ -67,7 +72,9 @@ TEST(OpTable, HelpersReadTheTable) {
   EXPECT_STREQ(opInfo(Op::Pow).cpp, "pneumo::rt::tpow(a, b)");
   EXPECT_STREQ(opInfo(Op::IfElse).cpp, "(a != 0.0 ? b : c)");
   EXPECT_EQ(opInfo(Op::Sqrt).unit, UnitRule::SquareRoot);
-  EXPECT_EQ(static_cast<std::size_t>(Op::Table2DdXY) + 1, kNumOps);
+  EXPECT_TRUE(isCallOp(Op::Call));
+  EXPECT_FALSE(isCallOp(Op::Arg));
+  EXPECT_EQ(static_cast<std::size_t>(Op::Call) + 1, kNumOps);
 }
 
 // The printed text follows the table's precedences: parentheses exactly where Modelica needs

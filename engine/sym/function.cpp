@@ -1,0 +1,141 @@
+#include "engine/sym/function.h"
+
+#include <algorithm>
+#include <limits>
+#include <stdexcept>
+#include <unordered_map>
+
+#include "engine/sym/table.h"
+
+namespace pneumo::sym {
+
+void FunctionProgram::finish() {
+  tapes_.clear();
+  tapes_.reserve(steps.size());
+  const auto slotOf = [](SymbolId s) { return InputSlot{0, s}; };
+  for (const Step& step : steps) {
+    tapes_.push_back(step.kind == Step::Kind::Jump ? Tape()
+                                                   : Tape::compile(graph, step.values, slotOf));
+    maxWork_ = std::max(maxWork_, tapes_.back().workSize());
+    maxValues_ = std::max(maxValues_, step.values.size());
+  }
+}
+
+double FunctionProgram::evaluate(const double* args, std::uint32_t output) const {
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  // One memory block per depth of nested calls (a call inside a step runs one deeper), kept
+  // from call to call.
+  thread_local std::vector<std::unique_ptr<std::vector<double>>> frames;
+  thread_local std::size_t depth = 0;
+  if (depth >= kMaxDepth) return kNaN;
+  if (frames.size() <= depth) frames.push_back(std::make_unique<std::vector<double>>());
+  std::vector<double>& memory = *frames[depth];
+  const std::size_t need = numSlots + maxWork_ + maxValues_;
+  if (memory.size() < need) memory.resize(need);
+  struct Deeper {
+    std::size_t& d;
+    explicit Deeper(std::size_t& x) : d(x) { ++d; }
+    ~Deeper() { --d; }
+    Deeper(const Deeper&) = delete;
+    Deeper& operator=(const Deeper&) = delete;
+  } deeper(depth);
+  double* slots = memory.data();
+  double* work = slots + numSlots;
+  double* values = work + maxWork_;
+  std::fill(slots, slots + numSlots, 0.0);
+  for (std::size_t k = 0; k < inputSlots.size(); ++k) slots[inputSlots[k]] = args[k];
+  const double* banks[1] = {slots};
+  std::size_t pc = 0, count = 0;
+  while (pc < steps.size()) {
+    if (++count > kMaxSteps) return kNaN;
+    const Step& step = steps[pc];
+    switch (step.kind) {
+      case Step::Kind::Assign:
+        tapes_[pc].eval(banks, values, work);
+        for (std::size_t i = 0; i < step.targets.size(); ++i) slots[step.targets[i]] = values[i];
+        ++pc;
+        break;
+      case Step::Kind::JumpUnless:
+        tapes_[pc].eval(banks, values, work);
+        pc = values[0] != 0.0 ? pc + 1 : step.jump;
+        break;
+      case Step::Kind::Jump:
+        pc = step.jump;
+        break;
+    }
+  }
+  return slots[outputSlots.at(output)];
+}
+
+std::shared_ptr<const FunctionProgram> FunctionProgram::tangent() const {
+  if (tangent_) return tangent_;
+  // Registered before it is built: a recursive function's tangent calls itself.
+  auto t = std::make_shared<FunctionProgram>();
+  tangent_ = t;
+  t->name = "der(" + name + ")";
+  t->graph = graph;
+  const std::uint32_t n = numSlots;
+  t->numSlots = 2 * n;
+  t->inputSlots = inputSlots;
+  for (std::uint32_t s : inputSlots) t->inputSlots.push_back(n + s);
+  for (std::uint32_t s : outputSlots) t->outputSlots.push_back(n + s);
+  Graph& g = t->graph;
+  // The derivative of an expression of the slots along their tangents (slot n + s).
+  const auto tangentOf = [&](Ex v) {
+    Ex d = g.zero();
+    for (SymbolId s : g.symbols(v)) {
+      if (s >= n) continue;
+      const Ex partial = g.diff(v, s);
+      if (!g.isZero(partial)) d = g.add(d, g.mul(partial, g.symbol(n + s)));
+    }
+    return d;
+  };
+  for (const Step& step : steps) {
+    Step ts = step;
+    if (step.kind == Step::Kind::Assign) {
+      for (std::size_t i = 0; i < step.targets.size(); ++i) {
+        ts.targets.push_back(n + step.targets[i]);
+        ts.values.push_back(tangentOf(step.values[i]));
+      }
+    }
+    t->steps.push_back(std::move(ts));
+  }
+  t->finish();
+  return t;
+}
+
+std::vector<Ex> copyExpressions(const Graph& src, std::span<const Ex> roots, Graph& dst,
+                                const std::function<Ex(SymbolId)>& symbolOf) {
+  std::unordered_map<Ex, Ex> image;
+  std::unordered_map<std::uint32_t, std::uint32_t> tableOf;
+  for (Ex x : src.topoOrder(roots)) {
+    const Node& n = src.node(x);
+    Ex r = 0;
+    if (n.op == Op::Const) {
+      r = dst.constant(n.value);
+    } else if (n.op == Op::Symbol) {
+      r = symbolOf(n.symbol);
+    } else if (isTableOp(n.op)) {
+      auto [it, added] = tableOf.try_emplace(n.symbol, 0);
+      if (added) it->second = dst.addTable(src.table(n.symbol));
+      r = dst.lookup(n.op, it->second, image.at(n.a), arity(n.op) == 2 ? image.at(n.b) : 0);
+    } else if (isCallOp(n.op)) {
+      std::vector<Ex> args;
+      for (Ex node : src.callArgumentNodes(x)) args.push_back(image.at(src.node(node).a));
+      const CallTarget& target = src.callTarget(n.symbol);
+      r = dst.call(target.fn, target.output, args);
+    } else if (arity(n.op) == 1) {
+      r = dst.make(n.op, image.at(n.a));
+    } else if (arity(n.op) == 2) {
+      r = dst.make(n.op, image.at(n.a), image.at(n.b));
+    } else {
+      r = dst.ifElse(image.at(n.a), image.at(n.b), image.at(n.c));
+    }
+    image[x] = r;
+  }
+  std::vector<Ex> out;
+  for (Ex e : roots) out.push_back(image.at(e));
+  return out;
+}
+
+}  // namespace pneumo::sym
