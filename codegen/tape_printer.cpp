@@ -52,7 +52,17 @@ std::string TableRegistry::definitions() const {
     s += array(n + "Z", t.z.empty() ? std::vector<double>{0.0} : t.z);
     s += "static const pneumo::rt::Table " + n + " = {" + std::to_string(t.x.size()) + ", " +
          std::to_string(t.y.size()) + ", " + n + "X, " + n + "Y, " + n + "Z, " +
-         (t.twoDimensional ? "true" : "false") + "};\n";
+         (t.twoDimensional ? "true" : "false");
+    if (t.standard) {
+      // A Modelica Standard Tables column: its slopes and settings (runtime/standard_tables.h).
+      s = s.substr(0, s.rfind("static const pneumo::rt::Table")) +
+          array(n + "D", t.d.empty() ? std::vector<double>{0.0} : t.d) +
+          s.substr(s.rfind("static const pneumo::rt::Table"));
+      s += ", true, " + (t.d.empty() ? std::string("nullptr") : n + "D") + ", " +
+           std::to_string(t.smoothness) + ", " + std::to_string(t.extrapolation) + ", " +
+           std::to_string(t.timeEvents) + ", " + literal(t.startTime) + ", " + literal(t.shiftTime);
+    }
+    s += "};\n";
   }
   return s;
 }

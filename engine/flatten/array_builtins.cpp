@@ -15,7 +15,8 @@ ArrayValue Flattener::applyElementwise(const Expr& e, Scope scope) {
   if (e.kind == ExprKind::If) {
     for (const ExprPtr& v : e.values) slots.push_back(&v);
     for (const ExprPtr& c : e.conditions) {
-      if (mayBeArray(*c, scope))
+      // size(a, 1) == 1 is a scalar even though it names an array: look at the value.
+      if (mayBeArray(*c, scope) && !translateArray(*c, scope).scalar())
         throw ModelError(c->loc, "the condition of an if-expression must be a scalar Boolean");
     }
   } else {
@@ -28,6 +29,16 @@ ArrayValue Flattener::applyElementwise(const Expr& e, Scope scope) {
     operands.push_back(translateArray(**s, scope));
     const ArrayValue& a = operands.back();
     if (a.scalar()) continue;
+    if (any && a.dims != dims && e.kind == ExprKind::If) {
+      // Branches of different sizes: the conditions, parameter expressions, pick one now.
+      for (std::size_t i = 0; i < e.conditions.size(); ++i) {
+        Value c = translate(*e.conditions[i], scope);
+        if (evaluateStructural(c.ex, e.conditions[i]->loc,
+                               "the condition choosing between arrays of different sizes") != 0.0)
+          return translateArray(*e.values[i], scope);
+      }
+      return translateArray(*e.values.back(), scope);
+    }
     if (any && a.dims != dims) {
       throw ModelError(
           e.loc,

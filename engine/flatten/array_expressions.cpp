@@ -1,6 +1,7 @@
 // Array expressions, scalarised: references with subscripts, slices and 'end', array and
 // matrix constructors, comprehensions, ranges, operators with their matrix meaning, and the
 // array and for-equations they give.
+#include <cctype>
 #include <cmath>
 #include <functional>
 
@@ -64,6 +65,13 @@ bool Flattener::mayBeArray(const Expr& e, Scope scope) {
       std::string fn = e.ref.str();
       if (kArrayFunctions.count(fn)) return true;
       if ((fn == "min" || fn == "max") && e.args.size() == 1) return true;
+      // The constructor of a table object (standard_tables.cpp) gives a scalar handle.
+      if (e.ref.parts.size() > 1 || std::isupper(static_cast<unsigned char>(fn[0]))) {
+        std::vector<std::string> parts;
+        for (const auto& p : e.ref.parts) parts.push_back(p.name);
+        ClassDef* cls = lib_.lookup(scope.lexical, parts);
+        if (cls && Library::nativeExternalObject(*cls)) return false;
+      }
       for (const ExprPtr& a : e.args) {
         if (mayBeArray(*a, scope)) return true;
       }
@@ -696,7 +704,67 @@ void Flattener::whenActions(const lang::Equation& eq, Scope scope, std::vector<W
     }
     return;
   }
+  if (eq.kind == EquationKind::Simple && eq.lhs && eq.rhs && eq.lhs->kind == ExprKind::Tuple) {
+    whenTupleActions(eq, scope, out);
+    return;
+  }
   out.push_back(whenAction(eq, scope));
+}
+
+// (a, b) = f(x) inside a when-equation: one assignment per output element.
+void Flattener::whenTupleActions(const lang::Equation& eq, Scope scope,
+                                 std::vector<WhenAction>& out) {
+  ClassDef* fn = eq.rhs->kind == ExprKind::Call ? calledFunction(eq.rhs->ref, scope) : nullptr;
+  if (!fn || fn->restriction != lang::Restriction::Function) {
+    throw ModelError(eq.rhs->loc,
+                     "an output list (a, b) needs a call of a user function on the right side");
+  }
+  ++noEventDepth_;
+  std::vector<LocalValue> outs = callFunction(*eq.rhs, scope, fn);
+  --noEventDepth_;
+  if (eq.lhs->args.size() > outs.size()) {
+    throw ModelError(eq.lhs->loc, "'" + Library::fullName(fn) + "' has " +
+                                      std::to_string(outs.size()) + " outputs, the list names " +
+                                      std::to_string(eq.lhs->args.size()));
+  }
+  auto assign = [&](Instance* inst, const Value& value, const SourceLoc& loc) {
+    if (!inst || !inst->isBuiltin)
+      throw ModelError(loc, "inside a when-equation the output list must name variables");
+    const Variable& v = model_.variables[inst->var];
+    if (v.variability == lang::Variability::Parameter ||
+        v.variability == lang::Variability::Constant) {
+      throw ModelError(loc, "the parameter '" + v.name + "' cannot be assigned in a when-equation");
+    }
+    checkAssignable(*inst, value, loc);
+    WhenAction a;
+    a.kind = WhenAction::Kind::Assign;
+    a.var = inst->var;
+    a.value = value.ex;
+    a.loc = eq.loc;
+    out.push_back(a);
+  };
+  for (std::size_t i = 0; i < eq.lhs->args.size(); ++i) {
+    const ExprPtr& part = eq.lhs->args[i];
+    if (!part) continue;
+    if (part->kind != ExprKind::Ref)
+      throw ModelError(part->loc, "inside a when-equation the output list must name variables");
+    if (outs[i].isArray) {
+      InstanceArray target = resolveArrayRef(part->ref, scope);
+      if (target.dims != outs[i].array.dims) {
+        throw ModelError(part->loc, "dimension mismatch: '" + Library::fullName(fn) +
+                                        "' gives output " + std::to_string(i + 1) + " as " +
+                                        sizeText(outs[i].array.dims) + ", the left side is " +
+                                        sizeText(target.dims));
+      }
+      for (std::size_t k = 0; k < target.elems.size(); ++k)
+        assign(target.elems[k], outs[i].array.elems[k], part->loc);
+    } else if (outs[i].fields.count("")) {
+      std::size_t consumed = 0;
+      assign(resolveInstance(part->ref, scope, &consumed), outs[i].fields.at(""), part->loc);
+    } else {
+      throw ModelError(part->loc, "record outputs in a when-equation are not supported yet");
+    }
+  }
 }
 
 }  // namespace pneumo::flat::detail

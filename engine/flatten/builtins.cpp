@@ -182,6 +182,7 @@ Value Flattener::translateCall(const Expr& e, Scope scope) {
       return tableCall(e, scope, builtin);
     return userCall(e, scope, cls);
   }
+  if (cls && Library::nativeExternalObject(*cls)) return externalObjectCall(e, scope, cls);
   if (cls && cls->restriction == lang::Restriction::Record) {
     throw ModelError(e.loc, "the record constructor '" + fn +
                                 "(...)' gives a record; use it where a record is expected, e.g. "
@@ -214,7 +215,25 @@ std::pair<std::string, SourceLoc> Flattener::stringValue(const Expr& e, Scope sc
   if (inst && inst->isBuiltin && inst->builtin == BaseType::String && inst->mod.value) {
     return stringValue(*inst->mod.value, inst->mod.scope, depth + 1);
   }
-  throw ModelError(e.loc, "expected a string (a literal or a String parameter with a value)");
+  // a + b joins strings.
+  if (e.kind == ExprKind::Binary && e.binaryOp == lang::BinaryOp::Add) {
+    return {stringValue(*e.args[0], scope, depth + 1).first +
+                stringValue(*e.args[1], scope, depth + 1).first,
+            e.loc};
+  }
+  // if c then s1 else s2, with c known when the model is translated.
+  if (e.kind == ExprKind::If) {
+    for (std::size_t i = 0; i < e.conditions.size(); ++i) {
+      if (structuralCondition(*e.conditions[i], scope))
+        return stringValue(*e.values[i], scope, depth + 1);
+    }
+    return stringValue(*e.values.back(), scope, depth + 1);
+  }
+  if (e.kind == ExprKind::Call && e.ref.parts.size() == 1 && e.ref.parts[0].name == "String")
+    return {stringOfValue(e, scope), e.loc};
+  throw ModelError(e.loc,
+                   "expected a string (a literal, a String parameter with a value, String(x), "
+                   "or strings joined with '+')");
 }
 
 // File named in a model: modelica://Pkg/path, absolute, or relative to the file naming it.

@@ -111,7 +111,7 @@ void Flattener::decideConditional(std::size_t k) {
                      what + " must be a Boolean parameter expression, e.g. 'if useHeatPort'");
   }
   std::size_t firstParam = dimensionParams_.size();
-  bool keep = instantiationValue(*decl.condition, scope, what) != 0.0;
+  bool keep = instantiationCondition(*decl.condition, scope, what);
   // The parameters read by the condition (and by their bindings) become structural.
   for (std::size_t i = firstParam; i < dimensionParams_.size(); ++i)
     conditionParams_.push_back({dimensionParams_[i], path});

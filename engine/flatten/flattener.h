@@ -5,6 +5,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -298,6 +299,33 @@ class Flattener {
   Value translateCall(const Expr& e, Scope scope);
   static std::string builtinName(const ClassDef& fn);
   std::pair<std::string, SourceLoc> stringValue(const Expr& e, Scope scope, int depth = 0);
+  // --- Modelica Standard Tables run natively (standard_tables.cpp)
+  struct StandardTable {
+    bool timeTable = true;
+    std::vector<std::vector<double>> rows;
+    std::vector<double> x;
+    std::vector<int> columns;
+    int smoothness = 1, extrapolation = 2, timeEvents = 1;
+    double startTime = -1.0e300, shiftTime = 0.0;
+    std::string label;
+    SourceLoc loc;
+    std::map<int, std::uint32_t> graphTables;
+    bool rangeAsserted = false;
+  };
+  Value externalObjectCall(const Expr& e, Scope scope, ClassDef* cls);
+  bool nativeExternal(const FunctionInfo& info, const std::string& cName, const Expr& call);
+  std::uint32_t standardColumn(double handle, double icol, const SourceLoc& loc);
+  void requireInRange(double handle, Ex abscissa, const Expr& call);
+  std::vector<std::vector<double>> readTableFile(const std::string& path, const std::string& name,
+                                                 const SourceLoc& loc);
+  std::vector<StandardTable> standardTables_;
+  // --- String expressions known when the model is translated (strings.cpp)
+  bool structuralCondition(const Expr& e, Scope scope);
+  bool instantiationCondition(const Expr& e, Scope scope, const std::string& what);
+  bool stringCondition(const Expr& e, Scope scope, const std::function<bool(const Expr&)>& other);
+  bool mentionsString(const Expr& e, Scope scope);
+  std::string stringOfValue(const Expr& call, Scope scope);
+  bool isStringExpression(const Expr& e, Scope scope);
   std::string resolveFile(const std::string& name, const SourceLoc& loc);
   std::vector<std::vector<double>> readCsv(const std::string& path, const SourceLoc& loc,
                                            bool gridHeader = false);
@@ -355,6 +383,7 @@ class Flattener {
   // The actions of one statement of a when-branch: arrays assigned element by element,
   // for-loops unrolled (arrays.cpp).
   void whenActions(const lang::Equation& eq, Scope scope, std::vector<WhenAction>& out);
+  void whenTupleActions(const lang::Equation& eq, Scope scope, std::vector<WhenAction>& out);
   void addAssertion(const Expr& call, Scope scope);
   void addIfEquation(const lang::Equation& eq, Scope scope, std::vector<Equation>& out,
                      bool initial);

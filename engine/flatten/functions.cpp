@@ -62,6 +62,10 @@ ClassDef* Flattener::resolveValueType(const ComponentRef& typeName, ClassDef* sc
     return nullptr;
   }
   if (cls->restriction == lang::Restriction::Record) return cls;
+  if (Library::nativeExternalObject(*cls)) {
+    *type = BaseType::Integer;
+    return nullptr;
+  }
   throw ModelError(typeName.loc, "'" + typeName.str() + "' is a " +
                                      lang::restrictionName(cls->restriction) +
                                      "; a function's variables are Real, Integer, Boolean, "
@@ -427,7 +431,15 @@ std::vector<LocalValue> Flattener::runFunction(const Expr& call, ClassDef* fn,
     outputs.push_back(LocalValue{std::move(rec), false, {}});
     return outputs;
   }
-  if (info.external) {
+  const lang::ExternalDecl* cExt =
+      info.external && info.external->language != "builtin" ? info.external : nullptr;
+  // The C functions pneumo implements natively (standard_tables.cpp) set the outputs.
+  const bool native =
+      cExt &&
+      nativeExternal(info, cExt->functionName.empty() ? fn->name : cExt->functionName, call);
+  if (native) {
+    // The outputs are set.
+  } else if (info.external) {
     if (info.external->language != "builtin") {
       // Name the C function and its library (annotation Library = "..."), which pneumo does
       // not compile or load.

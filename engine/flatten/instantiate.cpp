@@ -164,6 +164,11 @@ void Flattener::elaborateClass(Instance& inst, ClassDef* cls, Mod mod) {
     cls = next;
   }
   Library::requireSupported(*cls, user);
+  // An external object made natively is an Integer handle (standard_tables.cpp).
+  if (Library::nativeExternalObject(*cls)) {
+    makeLeaf(inst, BaseType::Integer, nullptr, mod);
+    return;
+  }
   if (cls->isEnumeration) {
     makeLeaf(inst, BaseType::Enumeration, cls, mod);
     return;

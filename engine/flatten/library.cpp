@@ -210,7 +210,7 @@ ClassDef* Library::viaImports(ClassDef* scope, const std::string& name) {
 void Library::requireSupported(const ClassDef& cls, const std::string& user) {
   // An external object (the MSL's table and random-number objects) is made by external C code.
   for (const lang::ExtendsClause& ext : cls.extends) {
-    if (ext.base.str() != "ExternalObject") continue;
+    if (ext.base.str() != "ExternalObject" || nativeExternalObject(cls)) continue;
     std::string made;
     for (const lang::ClassPtr& c : cls.classes) {
       if (c->name == "constructor" && c->external && !c->external->functionName.empty())

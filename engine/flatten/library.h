@@ -36,6 +36,9 @@ class Library {
   // Throws for the first construct of cls that was read but is not supported
   // (lang::DeferredConstruct), naming it and the instance `user` that needs it.
   static void requireSupported(const lang::ClassDef& cls, const std::string& user);
+  // True for an external object whose C constructor pneumo implements natively (the Modelica
+  // Standard Tables, engine/flatten/standard_tables.cpp).
+  static bool nativeExternalObject(const lang::ClassDef& cls);
 
  private:
   lang::ClassDef* loadFromFolder(const std::string& folder, const std::string& name,

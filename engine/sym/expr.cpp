@@ -104,7 +104,7 @@ std::shared_ptr<const Table> Graph::tablePtr(std::uint32_t index) const { return
 
 Ex Graph::lookup(Op op, std::uint32_t index, Ex a, Ex b) {
   if (!isTableOp(op)) throw std::invalid_argument(std::string("sym: not a table lookup: ") + opName(op));
-  const bool twoD = op >= Op::Table2D;
+  const bool twoD = arity(op) == 2;
   double va = 0.0, vb = 0.0;
   // Constant arguments: look the value up now.
   if (isConst(a, &va) && (!twoD || isConst(b, &vb))) return constant(tableOp(table(index), op, va, vb));

@@ -142,7 +142,14 @@
     g.mul(g.lookup(Op::Table2DdXY, t, a, b), db))                                                 \
   X(Table2DdY,    2, "table2DdY",    Table, false, 1u, Call, 8, 0, 0, "", None, 2,                  \
     g.mul(g.lookup(Op::Table2DdXY, t, a, b), da))                                                 \
-  X(Table2DdXY,   2, "table2DdXY",   Table, false, 0u, Call, 8, 0, 0, "", None, 3, g.zero())
+  X(Table2DdXY,   2, "table2DdXY",   Table, false, 0u, Call, 8, 0, 0, "", None, 3, g.zero())       \
+  /* Modelica Standard Tables columns at (abscissa, next time event); the next event itself. */ \
+  X(StdTable,     2, "stdTable",     Table, false, 1u, Call, 8, 0, 0, "", None, 4,                  \
+    g.mul(g.lookup(Op::StdTableDer, t, a, b), da))                                                \
+  X(StdTableDer,  2, "stdTableDer",  Table, false, 1u, Call, 8, 0, 0, "", None, 5,                  \
+    g.mul(g.lookup(Op::StdTableDer2, t, a, b), da))                                               \
+  X(StdTableDer2, 2, "stdTableDer2", Table, false, 0u, Call, 8, 0, 0, "", None, 6, g.zero())        \
+  X(StdTableNextEvent, 1, "stdTableNextEvent", Table, false, 0u, Call, 8, 0, 0, "", None, 7, g.zero())
 
 // Every op in enum order.
 #define PNEUMO_SYM_OPS(X) PNEUMO_SYM_LEAF_OPS(X) PNEUMO_SYM_VALUE_OPS(X) PNEUMO_SYM_TABLE_OPS(X)

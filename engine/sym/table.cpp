@@ -16,6 +16,13 @@ double tableOp(const Table& t, Op op, double a, double b) {
   view.y = t.y.data();
   view.z = t.z.data();
   view.twoDimensional = t.twoDimensional;
+  view.standard = t.standard;
+  view.d = t.d.empty() ? nullptr : t.d.data();
+  view.smoothness = t.smoothness;
+  view.extrapolation = t.extrapolation;
+  view.timeEvents = t.timeEvents;
+  view.startTime = t.startTime;
+  view.shiftTime = t.shiftTime;
   return rt::tableEval(view, opInfo(op).tableKernel, a, b);
 }
 

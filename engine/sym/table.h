@@ -15,6 +15,12 @@ struct Table {
   // 1-D: y(x). 2-D: z(x, y) with z stored row by row (x index major).
   std::vector<double> x, y, z;
   bool twoDimensional = false;
+  // A column of a Modelica Standard Tables table (see runtime/standard_tables.h): y at the
+  // breakpoints x, slopes d for cubic segments, and the table's settings.
+  bool standard = false;
+  std::vector<double> d = {};
+  int smoothness = 1, extrapolation = 2, timeEvents = 1;
+  double startTime = -1.0e300, shiftTime = 0.0;
 };
 
 // Value of a table op (Table1D ... Table2DdXY) at (a, b).

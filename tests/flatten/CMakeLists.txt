@@ -37,3 +37,7 @@ gtest_discover_tests(test_redeclare)
 add_executable(test_array_shapes test_array_shapes.cpp)
 target_link_libraries(test_array_shapes PRIVATE pneumo_pipeline GTest::gtest_main)
 gtest_discover_tests(test_array_shapes)
+# String(x), string conditions, size-chosen if-expressions, output lists in when-equations.
+add_executable(test_string_expressions test_string_expressions.cpp)
+target_link_libraries(test_string_expressions PRIVATE pneumo_pipeline GTest::gtest_main)
+gtest_discover_tests(test_string_expressions)

@@ -67,7 +67,7 @@ TEST(OpTable, HelpersReadTheTable) {
   EXPECT_STREQ(opInfo(Op::Pow).cpp, "pneumo::rt::tpow(a, b)");
   EXPECT_STREQ(opInfo(Op::IfElse).cpp, "(a != 0.0 ? b : c)");
   EXPECT_EQ(opInfo(Op::Sqrt).unit, UnitRule::SquareRoot);
-  EXPECT_EQ(static_cast<std::size_t>(Op::Table2DdXY) + 1, kNumOps);
+  EXPECT_EQ(static_cast<std::size_t>(Op::StdTableNextEvent) + 1, kNumOps);
 }
 
 // The printed text follows the table's precedences: parentheses exactly where Modelica needs
