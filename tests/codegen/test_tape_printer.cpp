@@ -81,8 +81,8 @@ TEST(TapePrinter, EveryValueOpPrintsItsCppSpelling) {
     EXPECT_EQ(printed(g, g.make(op, x, y)), text) << sym::opName(op);
   }
   EXPECT_EQ(printed(g, g.ifElse(x, y, z)), "(b != 0.0 ? c : a)");
-  // Every value op is covered above.
-  EXPECT_EQ(unary.size() + binary.size() + 1, sym::kNumOps - 2 - 6);
+  // Every value op is covered above (2 leaves, 6 interpolation and 4 standard-table lookups).
+  EXPECT_EQ(unary.size() + binary.size() + 1, sym::kNumOps - 2 - 6 - 4);
 }
 
 TEST(TapePrinter, LookupsCallTheRuntimeKernel) {
@@ -102,6 +102,19 @@ TEST(TapePrinter, LookupsCallTheRuntimeKernel) {
               "pneumo::rt::tableEval(kTable0, " + std::to_string(kernel) + ", b, c)")
         << sym::opName(op);
   }
+  // A Modelica Standard Tables column: value, derivatives at (time, next event); next event.
+  sym::Table column{"column", {0.0, 1.0}, {0.0, 2.0}, {}, false};
+  column.standard = true;
+  const std::uint32_t standard = g.addTable(std::move(column));
+  const std::vector<std::pair<Op, int>> standardOps = {
+      {Op::StdTable, 4}, {Op::StdTableDer, 5}, {Op::StdTableDer2, 6}};
+  for (const auto& [op, kernel] : standardOps) {
+    EXPECT_EQ(printed(g, g.lookup(op, standard, x, y)),
+              "pneumo::rt::tableEval(kTable0, " + std::to_string(kernel) + ", b, c)")
+        << sym::opName(op);
+  }
+  EXPECT_EQ(printed(g, g.lookup(Op::StdTableNextEvent, standard, x)),
+            "pneumo::rt::tableEval(kTable0, 7, b, 0.0)");
 }
 
 }  // namespace

@@ -65,8 +65,8 @@ end Box;
 
 TEST(StringExpressions, IfExpressionsOnSizesPickTheirBranch) {
   flat::Model m = flatten(R"mo(model Sizes
-  parameter Real v[:] = {4};
-  parameter Integer n = 3;
+  constant Real v[:] = {4};
+  constant Integer n = 3;
   parameter Real w[n] = if size(v, 1) == 1 then ones(n)*v[1] else v;
   parameter Real t[:, 2] = if n > 2 then [1, 2; 3, 4; 5, 6] else [0, 0];
 end Sizes;

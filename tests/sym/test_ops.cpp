@@ -26,9 +26,13 @@ TEST(OpTable, EveryRowIsConsistent) {
         EXPECT_EQ(info.print, PrintForm::Leaf);
         break;
       case OpFamily::Table:
-        // A lookup names the runtime kernel's op: value and slope in 1-D, up to d2/dxdy in 2-D.
+        // A lookup names the runtime kernel's op: value and slope in 1-D, up to d2/dxdy in 2-D;
+        // 4..7 the Modelica Standard Tables' value, derivatives and next event.
         EXPECT_GE(info.tableKernel, 0);
-        EXPECT_LE(info.tableKernel, info.arity == 1 ? 1 : 3);
+        if (info.tableKernel < 4) {
+          EXPECT_LE(info.tableKernel, info.arity == 1 ? 1 : 3);
+        }
+        EXPECT_LE(info.tableKernel, 7);
         EXPECT_STREQ(info.cpp, "");
         break;
       default:
