@@ -214,31 +214,10 @@ WhenAction Flattener::whenAction(const lang::Equation& eq, Scope scope) {
                    "supported inside a when-equation");
 }
 
-// The message of an assert(): string literals and String parameters joined with '+', and
-// String(x): x's value when it is a constant, else its name in braces (the message is fixed
-// when the model is translated, and parameters may still change with --set).
+// The message of an assert(): string literals, String parameters and String(x) joined with '+'
+// (stringValue; String(x) of a value not known when the model is translated shows its formula in
+// braces, since the message is fixed then and parameters may still change with --set).
 std::string Flattener::assertMessage(const Expr& msg, Scope scope) {
-  if (msg.kind == ExprKind::Binary && msg.binaryOp == lang::BinaryOp::Add)
-    return assertMessage(*msg.args[0], scope) + assertMessage(*msg.args[1], scope);
-  if (msg.kind == ExprKind::Call && msg.ref.str() == "String" && !msg.args.empty()) {
-    const Expr& arg = *msg.args[0];
-    if (arg.kind == ExprKind::String) return arg.text;
-    Value v = withoutEvents([&] { return translate(arg, scope); });
-    double x = 0;
-    if (v.type != BaseType::String && model_.graph.isConst(v.ex, &x)) {
-      if (v.type == BaseType::Boolean) return x != 0.0 ? "true" : "false";
-      return formatNumber(x);
-    }
-    std::string name = "...";
-    if (arg.kind == ExprKind::Ref) {
-      std::size_t consumed = 0;
-      Instance* inst = resolveInstance(arg.ref, scope, &consumed);
-      name = inst ? inst->path : arg.ref.str();
-    }
-    std::string braced(1, '{');
-    braced.append(name).push_back('}');
-    return braced;
-  }
   return stringValue(msg, scope).first;
 }
 

@@ -41,3 +41,7 @@ gtest_discover_tests(test_array_shapes)
 add_executable(test_message_and_sizes test_message_and_sizes.cpp)
 target_link_libraries(test_message_and_sizes PRIVATE pneumo_pipeline GTest::gtest_main)
 gtest_discover_tests(test_message_and_sizes)
+# String(x), string conditions, size-chosen if-expressions, output lists in when-equations.
+add_executable(test_string_expressions test_string_expressions.cpp)
+target_link_libraries(test_string_expressions PRIVATE pneumo_pipeline GTest::gtest_main)
+gtest_discover_tests(test_string_expressions)
