@@ -277,7 +277,7 @@ TEST(PneuHose, SingleSegmentChargesAsTheAdiabaticVolume) {
                          "  connect(src.port, o1.port_a);\n"
                          "  connect(o1.port_b, hose.port_b);\n"
                          "  connect(src2.port, o2.port_a);\n"
-                         "  connect(o2.port_b, vol.port);\n"
+                         "  connect(o2.port_b, vol.ports[1]);\n"
                          "end HoseOne;\n");
   EXPECT_NEAR(loaded->parameter("hose.V_seg"), kPi * 0.01 * 0.01 / 4, 1e-15);
   TableSink table = run(*loaded, 0.5, 1e-3, {"hose.p[1]", "vol.p", "hose.T[1]", "vol.T"});
@@ -339,10 +339,10 @@ TEST(PneuHose, MassAndEnergyBalanceOverARun) {
       "equation\n"
       "  connect(supply.port, valve.port_a);\n"
       "  connect(valve.port_b, hose.port_b);\n"
-      "  connect(hose.port_a, muscle.port);\n"
+      "  connect(hose.port_a, muscle.ports[1]);\n"
       "  der(M_in) = hose.port_a.m_flow + hose.port_b.m_flow;\n"
       "  der(E_in) = noEvent(if hose.port_a.m_flow > 0 then "
-      "hose.port_a.m_flow*muscle.port.h_outflow "
+      "hose.port_a.m_flow*muscle.ports[1].h_outflow "
       "else hose.port_a.m_flow*hose.port_a.h_outflow)\n"
       "    + noEvent(if hose.port_b.m_flow > 0 then hose.port_b.m_flow*valve.port_b.h_outflow "
       "else hose.port_b.m_flow*hose.port_b.h_outflow);\n"
