@@ -10,6 +10,7 @@
 #include "codegen/generator.h"
 #include "engine/lang/number_text.h"
 #include "engine/sim/simulate.h"
+#include "engine/sym/function.h"
 
 namespace pneumo::codegen::detail {
 
@@ -22,6 +23,17 @@ void Generator::checkSupported() {
   }
   if (!cm_.initial.unsupported.empty()) {
     throw ModelError(cm_.initial.unsupportedLoc, "codegen: " + cm_.initial.unsupported);
+  }
+  // Refused before any file is written: the emitted C++ has no interpreter for function programs.
+  const sym::Graph& g = fm_.graph;
+  for (sym::Ex e = 0; e < static_cast<sym::Ex>(g.size()); ++e) {
+    const sym::Node& n = g.node(e);
+    if (n.op != sym::Op::Call) continue;
+    throw ModelError(fm_.loc, "codegen: model '" + fm_.name + "' calls the function '" +
+                                  g.callTarget(n.symbol).fn->name +
+                                  "', which runs at simulation time (its loops or recursion end "
+                                  "on time-varying values); generated C++ and FMUs cannot contain "
+                                  "such functions yet: simulate the model with 'pneumo simulate'");
   }
 }
 
@@ -185,9 +197,10 @@ void Generator::analyzeEvents() {
     for (const sym::Instr& in : tape.instructions()) {
       if (in.op != sym::Op::Symbol) continue;
       pre = pre || in.b == structure::kBankPre;
-      changeable = changeable || in.b == structure::kBankPre ||
-                   (in.b == structure::kBankDiscreteState && assigned.count(static_cast<int>(in.c))) ||
-                   (reinits && (in.b == structure::kBankY || in.b == structure::kBankYp));
+      changeable =
+          changeable || in.b == structure::kBankPre ||
+          (in.b == structure::kBankDiscreteState && assigned.count(static_cast<int>(in.c))) ||
+          (reinits && (in.b == structure::kBankY || in.b == structure::kBankYp));
     }
   };
   bool relationsPre = false, relationsChangeable = false, whenPre = false, whenChangeable = false;

@@ -181,6 +181,49 @@ TEST(Codegen, SampleNotOnTheStepIsReported) {
   }
 }
 
+// A function whose loop ends on a time-varying value runs as a program in the engine; the
+// generated C++ has no such programs, so codegen refuses the model before writing a file.
+TEST(Codegen, FunctionRunAtSimulationTimeIsRefusedBeforeAnyFileIsWritten) {
+  const fs::path dir = kWork / "FunctionRunAtSimulationTime";
+  fs::create_directories(dir);
+  const fs::path file = dir / "Halving.mo";
+  std::ofstream(file) << R"mo(model Halving
+  function halvings "how many halvings bring x below 1"
+    input Real x;
+    output Real n = 0;
+  protected
+    Real y = x;
+  algorithm
+    while y >= 1 loop
+      y := y/2;
+      n := n + 1;
+    end while;
+  end halvings;
+  Real x(start = 1, fixed = true);
+  Real n;
+equation
+  der(x) = 1;
+  n = halvings(x);
+end Halving;
+)mo";
+  lang::SourceManager sources;
+  structure::CompiledModel model =
+      structure::compileStructure(flattenFile(sources, file.string(), LoadOptions{}));
+  const fs::path out = kWork / "FunctionRunAtSimulationTime" / "gen";
+  fs::remove_all(out);
+  try {
+    codegen::generate(model, {}, out.string(), pneumo::api::initialPointForCodegen(model));
+    FAIL() << "expected an error";
+  } catch (const lang::ModelError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("calls the function 'Halving.halvings', which runs at simulation time"),
+              std::string::npos)
+        << what;
+    EXPECT_NE(what.find("pneumo simulate"), std::string::npos) << what;
+  }
+  EXPECT_FALSE(fs::exists(out / "model.h"));
+}
+
 TEST(Codegen, SparseLuPathMatchesDense) {
   Built& dense = example("examples/mechanics/MassSpringDamper.mo", "msd");
   codegen::Options options;
