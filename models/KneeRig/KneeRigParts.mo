@@ -11,8 +11,10 @@ package KneeRigParts "Parts of the knee rig: the muscle pair that drives one joi
      r theta / L0 as the joint flexes; the extensor has eps_extensor0 and relaxes as it flexes.
      Both cables are just taut at theta_start, the end fittings at rest in balance there.
      Inputs: the two valve voltages (0-10 V, 5 V closed). Outputs: the joint angle (a 17-bit
-     encoder), the two muscle pressures and the two cable forces. KneeRig is this drive on the shank; LegRig has two of them. */
-  model JointDrive "Muscle pair driving one joint: supply, two MPYE valves, two muscles, force sensors, end fittings and cables on the joint's pulley; valve and muscle models replaceable"
+     encoder), the two muscle pressures and the two cable forces. KneeRig is this drive on the shank; LegRig has two of them.
+     With useHoses = true a hose (Pneumo.Lines.Hose: L_hose, d_hose, N_hose segments, wall heat
+     transfer h_hose) sits between each valve's port A and its muscle (KneeRigHoses.mo). */
+  model JointDrive "Muscle pair driving one joint: supply, two MPYE valves, two muscles, force sensors, end fittings and cables on the joint's pulley; valve and muscle models replaceable, hoses optional"
     replaceable model Valve = Pneumo.Valves.ProportionalValve53As33 constrainedby Pneumo.Valves.ProportionalValve53As33
       "Valve of each muscle: a 3/3 proportional valve with ports P, A, R and the paths pathPA, pathAR (FESTO MPYE-5-M5-010-B)";
     replaceable model MuscleModel = Pneumo.Actuators.Muscle constrainedby Pneumo.Actuators.Muscle
@@ -26,6 +28,12 @@ package KneeRigParts "Parts of the knee rig: the muscle pair that drives one joi
     parameter Pneumo.Types.Mass m_end = 0.05 "End fitting between muscle and cable (with the force sensor)";
     parameter Boolean streamTemperature = flexor.thermo <> Pneumo.Types.Thermo.Isothermal or extensor.thermo <> Pneumo.Types.Thermo.Isothermal
       "= true: the valve paths take their upstream temperature from the arriving gas (the library default); = false, the default while both muscles are isothermal: from the supply when filling and from the muscle when venting, the only temperatures such a rig has, without the algebraic loop of the valves' stream mixing";
+    // Hoses between the valves and the muscles (structural: a variant sets useHoses, not --set)
+    parameter Boolean useHoses = false "= true: a Pneumo.Lines.Hose between each valve's port A and its muscle (the pressure sensors stay at the muscles)";
+    parameter Pneumo.Types.Length L_hose = 1 "Length of each hose (with useHoses)";
+    parameter Pneumo.Types.Length d_hose = 4e-3 "Inner diameter of the hoses (with useHoses)";
+    parameter Integer N_hose = 10 "Segments per hose (with useHoses; structural)";
+    parameter Real h_hose(unit = "W/(m2.K)") = 24 "Gas-wall heat transfer coefficient of the hoses (with useHoses)";
     Pneumo.Interfaces.RealInput u_flexor "Flexor valve command (V)";
     Pneumo.Interfaces.RealInput u_extensor "Extensor valve command (V)";
     Pneumo.Interfaces.RealOutput theta_meas "Measured joint angle (rad)";
@@ -42,6 +50,9 @@ package KneeRigParts "Parts of the knee rig: the muscle pair that drives one joi
     Valve valveE(
       pathPA(useStreamTemperature = streamTemperature, T = supply.T),
       pathAR(useStreamTemperature = streamTemperature, T = extensor.T_start)) "Extensor valve (MPYE-5-M5-010-B)";
+    // Hoses (with useHoses): port_b (the pressure of the last segment) at the valve, port_a (a momentum cell) at the muscle
+    Pneumo.Lines.Hose hoseF(N = N_hose, L = L_hose, d = d_hose, h_wall = h_hose, p_start = p_muscle_start, T_start = flexor.T_start) if useHoses "Flexor hose";
+    Pneumo.Lines.Hose hoseE(N = N_hose, L = L_hose, d = d_hose, h_wall = h_hose, p_start = p_muscle_start, T_start = extensor.T_start) if useHoses "Extensor hose";
     // Muscles, fixed to the proximal segment at flange_a
     MuscleModel flexor(p_start = p_muscle_start) "Flexor muscle (DMSP-20-200N by default)";
     MuscleModel extensor(p_start = p_muscle_start) "Extensor muscle (DMSP-20-200N by default)";
@@ -73,8 +84,15 @@ package KneeRigParts "Parts of the knee rig: the muscle pair that drives one joi
     connect(supply.port, valveE.port_P);
     connect(valveF.port_R, exhaust.port);
     connect(valveE.port_R, exhaust.port);
-    connect(valveF.port_A, flexor.port);
-    connect(valveE.port_A, extensor.port);
+    if useHoses then
+      connect(valveF.port_A, hoseF.port_b);
+      connect(hoseF.port_a, flexor.port);
+      connect(valveE.port_A, hoseE.port_b);
+      connect(hoseE.port_a, extensor.port);
+    else
+      connect(valveF.port_A, flexor.port);
+      connect(valveE.port_A, extensor.port);
+    end if;
     connect(u_flexor, valveF.u);
     connect(u_extensor, valveE.u);
     // Muscle, force sensor, end fitting, cable, pulley
