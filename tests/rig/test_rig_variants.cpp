@@ -202,5 +202,33 @@ TEST(RigVariants, LegRigRestsWhereTheMuscleTorquesBalanceGravity) {
   EXPECT_GT(t2, 0.3);
 }
 
+// The drive's hoses (useHoses): the flexor valve opened fully at t = 0 reaches the muscle only
+// after the pressure wave has run the hose (t_wave = L/c, about 14.6 ms for 5 m at 20 degC),
+// while without hoses the muscle fills at once; the hose's bore holds pi d^2/4 L; the rig
+// without the option has no hose at all.
+TEST(RigVariants, HosesDelayTheValvesPressureAtTheMuscles) {
+  auto rigText = [](const std::string& option) {
+    return "model V\n  KneeRig rig(" + option +
+           ");\nequation\n  rig.u_flexor = 10;\n  rig.u_extensor = 5;\nend V;\n";
+  };
+  const double L = 5, d = 4e-3, pStart = 2.5e5;
+  const double tWave = L / std::sqrt(1.4 * 287.05 * 293.15);
+  const std::string hoses = "useHoses = true, L_hose = 5";
+  auto early = runText(rigText(hoses), 0.5 * tWave,
+                       {"rig.flexor.p", "rig.valveF.port_A.p", "rig.hoseF.t_wave"});
+  EXPECT_NEAR(early.at("rig.hoseF.t_wave"), tWave, 1e-3 * tWave);
+  EXPECT_NEAR(early.at("rig.flexor.p"), pStart, 1e-3 * pStart) << "the wave is still in the hose";
+  EXPECT_GT(early.at("rig.valveF.port_A.p"), pStart + 5e4) << "the valve's end of the hose fills";
+  auto late =
+      runText(rigText(hoses), 2 * tWave, {"rig.flexor.p", "rig.hoseF.V_seg", "rig.hoseE.N"});
+  EXPECT_GT(late.at("rig.flexor.p"), pStart + 1e4) << "the wave has reached the muscle";
+  EXPECT_NEAR(late.at("rig.hoseF.V_seg") * late.at("rig.hoseE.N"), std::numbers::pi * d * d / 4 * L,
+              1e-12);
+  auto direct = runText(rigText("useHoses = false"), 0.5 * tWave, {});
+  EXPECT_GT(direct.at("rig.flexor.p"), pStart + 1e4) << "without hoses the muscle fills at once";
+  EXPECT_EQ(direct.count("rig.hoseF.V_seg"), 0u);
+  EXPECT_EQ(direct.count("rig.hoseE.port_a.p"), 0u);
+}
+
 }  // namespace
 }  // namespace pneumo
