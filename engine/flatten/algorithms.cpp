@@ -600,7 +600,50 @@ void Flattener::executeWhen(const lang::Statement& st, Scope scope, Ex alive) {
     }
     clause.branches.push_back(std::move(branch));
   }
-  model_.whenClauses.push_back(std::move(clause));
+  mergeWhenStatement(std::move(clause), firstAssigned, f);
+}
+
+// Modelica 3.6, 11.2.7: when-statements of one algorithm may assign the same variable; they run
+// in order, so at an event where both fire the later one's value stands. That is the earlier
+// clause with the later one's branches put first (an elsewhen chain takes its first firing
+// branch), as long as the later statement assigns every variable the earlier one does.
+void Flattener::mergeWhenStatement(WhenClause clause, const std::set<int>& assigned,
+                                   FunctionFrame& f) {
+  std::set<std::size_t> earlier;
+  for (int var : assigned) {
+    auto it = f.whenClauseOf.find(var);
+    if (it != f.whenClauseOf.end()) earlier.insert(it->second);
+  }
+  if (earlier.empty()) {
+    for (int var : assigned) f.whenClauseOf[var] = model_.whenClauses.size();
+    model_.whenClauses.push_back(std::move(clause));
+    return;
+  }
+  const std::size_t target = *earlier.begin();
+  WhenClause& before = model_.whenClauses[target];
+  if (earlier.size() > 1) {
+    throw ModelError(clause.loc,
+                     "this when-statement assigns variables of several earlier when-statements "
+                     "of the algorithm; merging them is not supported: combine them with "
+                     "elsewhen",
+                     {{before.loc, "one of the earlier when-statements"}});
+  }
+  for (const WhenAction& a : before.branches.front().actions) {
+    if (a.kind != WhenAction::Kind::Assign || assigned.count(a.var)) continue;
+    const std::string& name = model_.variables[a.var].name;
+    throw ModelError(clause.loc,
+                     "this when-statement assigns a variable of an earlier when-statement of the "
+                     "algorithm but not '" +
+                         name +
+                         "', which that one also assigns; merging "
+                         "them is not supported: assign '" +
+                         name + "' here too, or use elsewhen",
+                     {{before.loc, "the earlier when-statement"}});
+  }
+  for (WhenBranch& b : before.branches) clause.branches.push_back(std::move(b));
+  clause.loc = before.loc;
+  before = std::move(clause);
+  for (int var : assigned) f.whenClauseOf[var] = target;
 }
 
 // An algorithm section of a model: each assigned variable equals its final expression.

@@ -374,6 +374,7 @@ class Flattener {
   void executeAssign(const lang::Statement& st, Scope scope, Ex alive);
   void insertAssignedPaths(const ComponentRef& ref, Scope scope, std::set<std::string>& paths);
   void executeWhen(const lang::Statement& st, Scope scope, Ex alive);
+  void mergeWhenStatement(WhenClause clause, const std::set<int>& assigned, FunctionFrame& f);
   void assignLocal(const ComponentRef& target, const LocalValue& value, Scope scope, Ex alive,
                    const SourceLoc& loc);
   // Arrays in functions (function_arrays.cpp): sizes of a function's array variables, element

@@ -62,6 +62,9 @@ struct FunctionFrame {
   // and the variables when-statements assign (they get when-actions, not equations).
   bool inWhen = false;
   std::set<std::string> whenAssigned;
+  // The when-clause (index in the flat model) each variable of this algorithm's when-statements
+  // is assigned in: a later when-statement that assigns it again is merged into that clause.
+  std::map<int, std::size_t> whenClauseOf;
   // Function compiled to a program (function_programs.cpp): the slot each variable is kept in.
   std::map<std::string, std::uint32_t> slots;
 };

@@ -1,5 +1,6 @@
-// when-statements in a model's algorithm section (sampled counters and holds, elsewhen, the
-// value before the event read by a variable not yet assigned in the branch), short function
+// when-statements in a model's algorithm section (sampled counters and holds, elsewhen, two
+// when-statements assigning one variable, the value before the event read by a variable not yet
+// assigned in the branch), short function
 // definitions (function F = G(k = 3)) and the MSL's error() in functions, simulated against
 // hand-computed values; the errors name the file, line and column.
 #include <gtest/gtest.h>
@@ -182,6 +183,62 @@ model M
 end M;
 )mo",
               "M", 6, 3, "a when-statement is not allowed in a function ('f')");
+}
+
+TEST(AlgorithmWhen, TwoWhenStatementsMayAssignOneVariableAndTheLaterOneWins) {
+  // Modelica 3.6, 11.2.7: the statements run in order. on switches on at 0.3 and off at 0.6;
+  // at 0.5 both statements on k fire and the second one's value, 2, stands.
+  TableSink t = simulateText(R"mo(model S
+  Boolean on(start = false, fixed = true);
+  Integer k(start = 0, fixed = true);
+  Real x(start = 0, fixed = true);
+algorithm
+  when x > 0.3 then
+    on := true;
+  end when;
+  when x > 0.6 then
+    on := false;
+  end when;
+  when x > 0.5 then
+    k := 1;
+  end when;
+  when x > 0.5 then
+    k := 2;
+  end when;
+equation
+  der(x) = 1;
+end S;
+)mo",
+                             "S", 0.8);
+  int checked = 0;
+  for (std::size_t i = 0; i < t.times().size(); ++i) {
+    double tm = t.times()[i];
+    if (std::abs(tm - 0.3) < 1e-6 || std::abs(tm - 0.5) < 1e-6 || std::abs(tm - 0.6) < 1e-6)
+      continue;
+    EXPECT_EQ(t.column("on")[i], tm > 0.3 && tm < 0.6 ? 1.0 : 0.0) << tm;
+    EXPECT_EQ(t.column("k")[i], tm > 0.5 ? 2.0 : 0.0) << tm;
+    ++checked;
+  }
+  EXPECT_GT(checked, 50);
+  EXPECT_EQ(t.last("on"), 0.0);
+  EXPECT_EQ(t.last("k"), 2.0);
+}
+
+TEST(AlgorithmWhenErrors, ALaterWhenStatementAssigningFewerVariablesIsRefused) {
+  expectError(R"mo(model M
+  discrete Real a(start = 0, fixed = true);
+  discrete Real b(start = 0, fixed = true);
+algorithm
+  when time > 0.5 then
+    a := 1;
+    b := 1;
+  end when;
+  when time > 0.7 then
+    a := 2;
+  end when;
+end M;
+)mo",
+              "M", 9, 3, "but not 'b', which that one also assigns");
 }
 
 TEST(AlgorithmWhenErrors, AVariableAssignedInsideAndOutsideAWhenIsRefused) {
