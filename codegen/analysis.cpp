@@ -24,6 +24,17 @@ void Generator::checkSupported() {
   if (!cm_.initial.unsupported.empty()) {
     throw ModelError(cm_.initial.unsupportedLoc, "codegen: " + cm_.initial.unsupported);
   }
+  if (!cm_.initial.preStarts.empty()) {
+    const structure::PreStart& p = cm_.initial.preStarts.front();
+    const std::string& name = fm_.variables[static_cast<std::size_t>(p.var)].name;
+    throw ModelError(fm_.initialEquations[static_cast<std::size_t>(p.equation)].loc,
+                     "codegen: the initial equation pre(" + name +
+                         ") = ... sets the value before "
+                         "the start of '" +
+                         name +
+                         "', which an equation computes; generated code "
+                         "does not support that yet: simulate the model with pneumo simulate");
+  }
   // Refused before any file is written: the emitted C++ has no interpreter for function programs.
   const sym::Graph& g = fm_.graph;
   for (sym::Ex e = 0; e < static_cast<sym::Ex>(g.size()); ++e) {

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "engine/lang/diagnostics.h"
+#include "engine/sim/parameters.h"
 #include "engine/sim/run_messages.h"
 
 namespace pneumo::sim {
@@ -45,6 +46,9 @@ void Run::execute(const IdaOptions& ida, InitOptions init,
   // The discrete state at the start: start values, relations as they stand.
   // pre() of every variable (the initialisation reads them).
   dae_.refreshPre(t0, y.data(), yp.data(), true);
+  for (const structure::PreStart& p : model_.initial.preStarts)
+    dae_.preBank()[static_cast<std::size_t>(p.var)] =
+        evalWithParameters(model_, p.value, dae_.discreteState());
   evaluateRelations(t0, y.data(), yp.data(), {});
   // Consistent y, y' and free parameters at t0, with the discrete state as it stands
   // (initialization.h).

@@ -222,6 +222,7 @@ class Builder {
       targets[i] = discreteTarget(fm_.initialEquations[i]);
       if (targets[i].var >= 0) ++equationsOf[targets[i].var];
     }
+    classifyPreStarts(targets);
     for (std::size_t i = 0; i < count; ++i) {
       const DiscreteTarget& t = targets[i];
       if (t.var < 0) continue;
@@ -234,6 +235,48 @@ class Builder {
         ip_.discreteUnknowns.push_back(slot);
         preMap_[flat::preSymbol(static_cast<std::size_t>(t.var))] =
             g_.symbol(valueSymbol(static_cast<std::size_t>(t.var)));
+      }
+    }
+  }
+  // pre(v) = e of fixed parameters, once, for a discrete-valued v that an equation computes
+  // (PreStart): not a row; the initialisation reads e for pre(v).
+  void classifyPreStarts(const std::vector<DiscreteTarget>& targets) {
+    std::unordered_map<int, int> equationOf, equationsOf;
+    for (std::size_t i = 0; i < targets.size(); ++i) {
+      if (targets[i].var >= 0) continue;
+      const flat::Equation& eq = fm_.initialEquations[i];
+      for (auto [side, other] : {std::pair{eq.lhs, eq.rhs}, std::pair{eq.rhs, eq.lhs}}) {
+        const sym::Node& node = g_.node(side);
+        if (node.op != sym::Op::Symbol || !flat::isPreSymbol(node.symbol)) continue;
+        const std::size_t var = node.symbol - flat::kPreBase;
+        if (var >= fm_.variables.size()) continue;
+        const flat::Variable& v = fm_.variables[var];
+        VarRole role = cm_.varInfo[var].role;
+        if (role != VarRole::Unknown && role != VarRole::Alias && role != VarRole::Eliminated)
+          continue;
+        if (v.type == flat::BaseType::Real && v.variability != flat::Variability::Discrete)
+          continue;
+        bool parameters = true;
+        for (SymbolId x : g_.symbols(other)) {
+          parameters = parameters && isOwnVar(x) && !isDerSymbol(x) &&
+                       cm_.varInfo[varOfSymbol(x)].role == VarRole::Parameter &&
+                       freeIndex_[cm_.varInfo[varOfSymbol(x)].parameter] < 0;
+        }
+        if (!parameters) continue;
+        ++equationsOf[static_cast<int>(var)];
+        equationOf[static_cast<int>(var)] = static_cast<int>(i);
+        break;
+      }
+    }
+    for (std::size_t i = 0; i < targets.size(); ++i) {
+      if (targets[i].var >= 0) continue;
+      for (const auto& [var, eq] : equationOf) {
+        if (eq != static_cast<int>(i) || equationsOf[var] != 1) continue;
+        const flat::Equation& e = fm_.initialEquations[i];
+        const sym::Node& lhs = g_.node(e.lhs);
+        bool onLeft = lhs.op == sym::Op::Symbol && lhs.symbol == flat::preSymbol(var);
+        ip_.preStarts.push_back({var, onLeft ? e.rhs : e.lhs, static_cast<int>(i)});
+        discreteStart_[i] = true;
       }
     }
   }

@@ -43,6 +43,15 @@ struct DiscreteStart {
   int equation = -1;  // flat initial equation
 };
 
+// An initial equation pre(v) = e of fixed parameters for a Boolean, Integer or discrete variable v
+// that an equation (not a when-clause) computes: Modelica 3.6, 8.6 makes pre(v) an unknown of the
+// initialisation, and this equation alone determines it, so it is the value pre(v) reads there.
+struct PreStart {
+  int var = -1;       // flat variable
+  sym::Ex value = 0;  // in the parameters
+  int equation = -1;  // flat initial equation
+};
+
 // Rows are the n DAE residuals, then the initial residuals. Columns are y
 // (0..n-1), y' (n..2n-1; only differential unknowns occur), the free
 // parameters (2n + j for freeParameters[j]) and the discrete unknowns
@@ -56,6 +65,7 @@ struct InitialProblem {
   std::vector<sym::Ex> dependentValues;
   // Initial equations that set discrete variables (not rows of the system).
   std::vector<DiscreteStart> discreteStarts;
+  std::vector<PreStart> preStarts;
   // Discrete-state slots of the when-assigned variables whose initial equations involve unknowns
   // of the initialisation (or that have several): unknowns of the system, with pre(v) = v.
   std::vector<int> discreteUnknowns;

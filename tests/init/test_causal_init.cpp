@@ -265,6 +265,32 @@ end Counter;
   EXPECT_EQ(t.column("n").back(), 9.0);
 }
 
+// Modelica 3.6, 8.6: pre(u) of a Boolean that an equation computes is an unknown of the
+// initialisation, set here by its initial equation (MSL's edge detectors write pre(u) = false).
+// u = time < 0.5 is true at the start, so the rising edge y = u and not pre(u) is true at the
+// initialisation exactly when pre(u) starts false: x = 1 then, x = 2 otherwise.
+TEST(DiscreteInit, PreOfAComputedBooleanTakesItsInitialEquation) {
+  for (bool p0 : {false, true}) {
+    Compiled c(std::string(R"mo(model Edge
+  parameter Boolean p0 = )mo") +
+               (p0 ? "true" : "false") + R"mo(;
+  Boolean u = time < 0.5;
+  Boolean y = u and not pre(u);
+  Real x;
+initial equation
+  pre(u) = p0;
+  x = if y then 1 else 2;
+equation
+  der(x) = 0;
+end Edge;
+)mo");
+    TableSink t = c.simulate(1.0, 0.25);
+    EXPECT_EQ(t.column("x").front(), p0 ? 2.0 : 1.0) << p0;
+    EXPECT_EQ(t.column("x").back(), p0 ? 2.0 : 1.0) << p0;
+    EXPECT_EQ(t.column("y").back(), 0.0) << p0;
+  }
+}
+
 // A discrete variable whose initial equation involves an unknown of the initialisation is an
 // unknown too, computed after what it reads: here `on` from x's initial value (x's start value
 // is 0, so a relation held at the start values would give false).
