@@ -183,6 +183,39 @@ TEST(Codegen, SampleNotOnTheStepIsReported) {
 
 // A function whose loop ends on a time-varying value runs as a program in the engine; the
 // generated C++ has no such programs, so codegen refuses the model before writing a file.
+TEST(Codegen, PreStartOfAComputedBooleanIsRefusedBeforeAnyFileIsWritten) {
+  const fs::path dir = kWork / "PreStartOfAComputedBoolean";
+  fs::create_directories(dir);
+  const fs::path file = dir / "Edge.mo";
+  std::ofstream(file) << R"mo(model Edge
+  Boolean u = time < 0.5;
+  Boolean y = u and not pre(u);
+  Real x;
+initial equation
+  pre(u) = false;
+  x = if y then 1 else 2;
+equation
+  der(x) = 0;
+end Edge;
+)mo";
+  lang::SourceManager sources;
+  structure::CompiledModel model =
+      structure::compileStructure(flattenFile(sources, file.string(), LoadOptions{}));
+  const fs::path out = dir / "gen";
+  fs::remove_all(out);
+  try {
+    codegen::generate(model, {}, out.string(), pneumo::api::initialPointForCodegen(model));
+    FAIL() << "expected an error";
+  } catch (const lang::ModelError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("the initial equation pre(u) = ... sets the value before the start"),
+              std::string::npos)
+        << what;
+    EXPECT_EQ(e.loc().line, 6u) << what;
+  }
+  EXPECT_FALSE(fs::exists(out / "model.h"));
+}
+
 TEST(Codegen, FunctionRunAtSimulationTimeIsRefusedBeforeAnyFileIsWritten) {
   const fs::path dir = kWork / "FunctionRunAtSimulationTime";
   fs::create_directories(dir);
