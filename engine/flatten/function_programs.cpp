@@ -279,6 +279,7 @@ std::vector<LocalValue> Flattener::runtimeCall(const Expr& call, ClassDef* fn,
     prog.inputSlots.clear();
     for (std::uint32_t i = 0; i < actual.size(); ++i) prog.inputSlots.push_back(i);
     prog.outputSlots = std::move(outputSlots);
+    prog.graph.disownCallsOf(&prog);
     prog.finish();
   }
   if (!compiled->shaped) {

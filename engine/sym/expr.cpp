@@ -101,14 +101,18 @@ std::uint32_t Graph::addTable(Table t) {
 
 const Table& Graph::table(std::uint32_t index) const { return *tables_.at(index); }
 
-std::shared_ptr<const Table> Graph::tablePtr(std::uint32_t index) const { return tables_.at(index); }
+std::shared_ptr<const Table> Graph::tablePtr(std::uint32_t index) const {
+  return tables_.at(index);
+}
 
 Ex Graph::lookup(Op op, std::uint32_t index, Ex a, Ex b) {
-  if (!isTableOp(op)) throw std::invalid_argument(std::string("sym: not a table lookup: ") + opName(op));
+  if (!isTableOp(op))
+    throw std::invalid_argument(std::string("sym: not a table lookup: ") + opName(op));
   const bool twoD = arity(op) == 2;
   double va = 0.0, vb = 0.0;
   // Constant arguments: look the value up now.
-  if (isConst(a, &va) && (!twoD || isConst(b, &vb))) return constant(tableOp(table(index), op, va, vb));
+  if (isConst(a, &va) && (!twoD || isConst(b, &vb)))
+    return constant(tableOp(table(index), op, va, vb));
   return intern(Node{.op = op, .a = a, .b = twoD ? b : 0, .symbol = index});
 }
 
@@ -122,6 +126,13 @@ Ex Graph::call(std::shared_ptr<const FunctionProgram> fn, std::uint32_t output,
                                                   static_cast<std::uint32_t>(callTargets_.size()));
   if (added) callTargets_.push_back({std::move(fn), output});
   return intern(Node{.op = Op::Call, .a = list, .symbol = it->second});
+}
+
+void Graph::disownCallsOf(const FunctionProgram* self) {
+  for (CallTarget& t : callTargets_) {
+    if (t.fn.get() == self)
+      t.fn = std::shared_ptr<const FunctionProgram>(std::shared_ptr<const FunctionProgram>(), self);
+  }
 }
 
 std::vector<Ex> Graph::callArgumentNodes(Ex call) const {
@@ -417,7 +428,8 @@ double Graph::evaluate(Ex e, const std::function<double(SymbolId)>& symbolValue)
     } else if (n.op != Op::Const) {
       const int k = arity(n.op);
       const double va = value.at(n.a), vb = k >= 2 ? value.at(n.b) : 0.0;
-      v = isTableOp(n.op) ? tableOp(table(n.symbol), n.op, va, vb) : applyOp(n.op, va, vb, k >= 3 ? value.at(n.c) : 0.0);
+      v = isTableOp(n.op) ? tableOp(table(n.symbol), n.op, va, vb)
+                          : applyOp(n.op, va, vb, k >= 3 ? value.at(n.c) : 0.0);
     }
     value.emplace(x, v);
   }

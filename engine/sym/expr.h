@@ -67,6 +67,10 @@ class Graph {
   Ex call(std::shared_ptr<const FunctionProgram> fn, std::uint32_t output,
           std::span<const Ex> args);
   const CallTarget& callTarget(std::uint32_t index) const { return callTargets_.at(index); }
+  // Makes the calls of self in this graph (self's own graph: a recursive function, or a
+  // tangent program calling itself) non-owning, so that a program does not own itself; self
+  // lives as long as its callers hold it.
+  void disownCallsOf(const FunctionProgram* self);
   // The argument nodes of a call (each an Arg node, whose value is its argument's).
   std::vector<Ex> callArgumentNodes(Ex call) const;
   // The derivative of call e whose argument list has derivative da (an Arg list, or zero where

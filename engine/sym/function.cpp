@@ -100,6 +100,8 @@ std::shared_ptr<const FunctionProgram> FunctionProgram::tangent() const {
     }
     t->steps.push_back(std::move(ts));
   }
+  t->graph.disownCallsOf(t.get());
+  t->graph.disownCallsOf(this);
   t->finish();
   return t;
 }
