@@ -12,50 +12,17 @@
 #include "engine/control/fit.h"
 #include "engine/control/measurement.h"
 #include "engine/sim/simulate.h"
+#include "tests/control_design/lag_fixture.h"
 #include "tests/control_design/test_support.h"
 
 namespace pneumo {
 namespace {
 
+using testing::kLag;
+using testing::kLagTruth;
+using testing::Rows;
+
 using testing::runPneumo;
-
-// T der(y) + y = k u, the input u replayed from the data.
-const char* kLag = R"(
-model Lag
-  parameter Real k(min = 0) = 1;
-  parameter Real T(min = 0.01, max = 10) = 1;
-  input Real u(start = 0);
-  Real y(start = 0, fixed = true);
-equation
-  T*der(y) + y = k*u;
-end Lag;
-)";
-
-// The same lag with k = 2, T = 0.5 and u = a ramp to 1 at t = 1, then held (piecewise linear
-// with its breakpoint on a sample, so the replayed input is exactly this one).
-const char* kLagTruth = R"(
-model LagTruth
-  parameter Real k = 2;
-  parameter Real T = 0.5;
-  Real u;
-  Real y(start = 0, fixed = true);
-equation
-  u = noEvent(min(time, 1));
-  T*der(y) + y = k*u;
-end LagTruth;
-)";
-
-class Rows : public sim::RowSink {
- public:
-  void header(const std::vector<std::string>&) override {}
-  void row(double t, const std::vector<double>& v) override {
-    if (!time.empty() && time.back() == t) return;
-    time.push_back(t);
-    values.push_back(v);
-  }
-  std::vector<double> time;
-  std::vector<std::vector<double>> values;
-};
 
 // 41 samples over 4 s of u and y, with y's noise of standard deviation sigma from seed.
 control::Measurement lagData(unsigned seed, double sigma) {

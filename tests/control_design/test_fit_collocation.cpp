@@ -12,47 +12,15 @@
 #include "engine/control/fit.h"
 #include "engine/control/measurement.h"
 #include "engine/sim/simulate.h"
+#include "tests/control_design/lag_fixture.h"
 #include "tests/control_design/test_support.h"
 
 namespace pneumo {
 namespace {
 
-// T der(y) + y = k u, the input u replayed from the data.
-const char* kLag = R"(
-model Lag
-  parameter Real k(min = 0) = 1;
-  parameter Real T(min = 0.01, max = 10) = 1;
-  input Real u(start = 0);
-  Real y(start = 0, fixed = true);
-equation
-  T*der(y) + y = k*u;
-end Lag;
-)";
-
-// The truth: k = 2, T = 0.5, u a ramp to 1 at t = 1, then held (its breakpoint on a sample).
-const char* kLagTruth = R"(
-model LagTruth
-  parameter Real k = 2;
-  parameter Real T = 0.5;
-  Real u;
-  Real y(start = 0, fixed = true);
-equation
-  u = noEvent(min(time, 1));
-  T*der(y) + y = k*u;
-end LagTruth;
-)";
-
-class Rows : public sim::RowSink {
- public:
-  void header(const std::vector<std::string>&) override {}
-  void row(double t, const std::vector<double>& v) override {
-    if (!time.empty() && time.back() == t) return;
-    time.push_back(t);
-    values.push_back(v);
-  }
-  std::vector<double> time;
-  std::vector<std::vector<double>> values;
-};
+using testing::kLag;
+using testing::kLagTruth;
+using testing::Rows;
 
 // Samples every `interval` over [0, stop] of `columns` of a truth model, with seeded noise of
 // standard deviation sigma on the columns from `noisyFrom` on.

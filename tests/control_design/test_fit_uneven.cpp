@@ -15,22 +15,14 @@
 #include "engine/control/fit.h"
 #include "engine/control/measurement.h"
 #include "engine/sim/simulate.h"
+#include "tests/control_design/lag_fixture.h"
 #include "tests/control_design/test_support.h"
 
 namespace pneumo {
 namespace {
 
-// T der(y) + y = k u, the input u replayed from the data.
-const char* kLag = R"(
-model Lag
-  parameter Real k(min = 0) = 1;
-  parameter Real T(min = 0.01, max = 10) = 1;
-  input Real u(start = 0);
-  Real y(start = 0, fixed = true);
-equation
-  T*der(y) + y = k*u;
-end Lag;
-)";
+using testing::kLag;
+using testing::Rows;
 
 // The lag's response to u = min(t, 1) from y(0) = 0, in closed form.
 double lagResponse(double k, double T, double t) {
@@ -134,18 +126,6 @@ TEST(FitUneven, TwoExperimentsEachWithItsOwnTimes) {
   EXPECT_EQ(r.series[0].time, a.time);
   EXPECT_EQ(r.series[1].time, b.time);
 }
-
-class Rows : public sim::RowSink {
- public:
-  void header(const std::vector<std::string>&) override {}
-  void row(double t, const std::vector<double>& v) override {
-    if (!time.empty() && time.back() == t) return;
-    time.push_back(t);
-    values.push_back(v);
-  }
-  std::vector<double> time;
-  std::vector<std::vector<double>> values;
-};
 
 TEST(FitUneven, EquallySpacedSamplesGiveTheRowsOfAUniformGrid) {
   // Before samples could be uneven, the fit simulated on the grid of interval spacing /
