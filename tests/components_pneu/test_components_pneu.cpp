@@ -24,9 +24,10 @@
 
 #include "engine/api/pipeline.h"
 #include "engine/sim/simulate.h"
-#include "tests/support/table_sink.h"
 #include "engine/structure/compiled_model.h"
+#include "tests/components_pneu/loaded_model.h"
 #include "tests/golden/tank_reference.h"
+#include "tests/support/table_sink.h"
 
 namespace pneumo {
 namespace {
@@ -42,27 +43,8 @@ constexpr double kPi = 3.14159265358979323846;
 
 using testing::TableSink;
 
-struct Loaded {
-  std::unique_ptr<lang::SourceManager> sources = std::make_unique<lang::SourceManager>();
-  structure::CompiledModel model;
-  std::map<std::string, double> parameters;
-  double parameter(const std::string& name) const {
-    auto it = parameters.find(name);
-    if (it == parameters.end()) throw std::out_of_range("the model has no parameter '" + name + "'");
-    return it->second;
-  }
-};
-
-std::unique_ptr<Loaded> loadText(const std::string& name, const std::string& text) {
-  auto loaded = std::make_unique<Loaded>();
-  loaded->model = structure::compileStructure(flattenText(*loaded->sources, name, text, LoadOptions{}));
-  std::vector<double> values = sim::parameterValues(loaded->model, {});
-  for (std::size_t slot = 0; slot < values.size(); ++slot) {
-    loaded->parameters[loaded->model.flat.variables[loaded->model.parameterVar[slot]].name] =
-        values[slot];
-  }
-  return loaded;
-}
+using testing::Loaded;
+using testing::loadText;
 
 TableSink run(const Loaded& loaded, double stop, double interval, std::vector<std::string> vars,
               double rtol = 1e-8) {
@@ -98,7 +80,8 @@ double isoMassFlow(double C, double b, double m, double prLam, double p1, double
 
 // The same with the arriving-gas temperatures of both sides, blended as the library does
 // inside the laminar band |dp| < (1 - pr_lam) p_up (a C1 step; upstream's alone outside it).
-double isoMassFlow2(double C, double b, double m, double prLam, double p1, double p2, double T1, double T2) {
+double isoMassFlow2(double C, double b, double m, double prLam, double p1, double p2, double T1,
+                    double T2) {
   double up = std::max(p1, p2), z = (p1 - p2) / ((1 - prLam) * up);
   double s = z >= 1 ? 1.0 : z <= -1 ? 0.0 : 0.5 + z * (0.75 - 0.25 * z * z);
   return isoMassFlow(C, b, m, prLam, p1, p2, s * T1 + (1 - s) * T2);
@@ -118,7 +101,8 @@ State rk4(const Rhs& f, State y, double t0, double t1, int steps) {
     State k3 = f(t + 0.5 * h, y3), y4 = y;
     for (std::size_t j = 0; j < y.size(); ++j) y4[j] = y[j] + h * k3[j];
     State k4 = f(t + h, y4);
-    for (std::size_t j = 0; j < y.size(); ++j) y[j] += h / 6.0 * (k1[j] + 2 * k2[j] + 2 * k3[j] + k4[j]);
+    for (std::size_t j = 0; j < y.size(); ++j)
+      y[j] += h / 6.0 * (k1[j] + 2 * k2[j] + 2 * k3[j] + k4[j]);
     t += h;
   }
   return y;
@@ -176,8 +160,10 @@ std::string orificeBench(const std::vector<OrificeCase>& cases, double C, double
   s.precision(17);
   s << "model OrificeBench\n";
   for (std::size_t i = 0; i < cases.size(); ++i) {
-    s << "  Pneumo.Sources.FixedPressure a" << i << "(p = " << cases[i].p1 << ", T = " << T1 << ");\n";
-    s << "  Pneumo.Sources.FixedPressure b" << i << "(p = " << cases[i].p2 << ", T = " << T2 << ");\n";
+    s << "  Pneumo.Sources.FixedPressure a" << i << "(p = " << cases[i].p1 << ", T = " << T1
+      << ");\n";
+    s << "  Pneumo.Sources.FixedPressure b" << i << "(p = " << cases[i].p2 << ", T = " << T2
+      << ");\n";
     s << "  Pneumo.Restrictions.OrificeISO6358 o" << i << "(C = " << C << ", b = " << b
       << ", subsonicIndex = " << m << ");\n";
   }
@@ -200,7 +186,8 @@ TEST(PneuOrifice, SteadyMassFlowMatchesISO6358AtSeveralPressureRatios) {
   auto loaded = loadText("OrificeBench.mo", orificeBench(cases, C, b, m, T1, T2));
   const double prLam = loaded->parameter("o0.pr_lam");
   std::vector<std::string> vars;
-  for (std::size_t i = 0; i < cases.size(); ++i) vars.push_back("o" + std::to_string(i) + ".m_flow");
+  for (std::size_t i = 0; i < cases.size(); ++i)
+    vars.push_back("o" + std::to_string(i) + ".m_flow");
   TableSink table = run(*loaded, 1e-3, 1e-3, vars);
   double worst = 0.0;
   for (std::size_t i = 0; i < cases.size(); ++i) {
@@ -209,19 +196,24 @@ TEST(PneuOrifice, SteadyMassFlowMatchesISO6358AtSeveralPressureRatios) {
     double sim = table.last("o" + std::to_string(i) + ".m_flow");
     double scale = C * kRho0 * std::max(cases[i].p1, cases[i].p2);
     worst = std::max(worst, std::abs(sim - ref) / scale);
-    EXPECT_NEAR(sim, ref, 1e-12 * scale) << "case " << i << ": p1 = " << cases[i].p1 << ", p2 = " << cases[i].p2;
+    EXPECT_NEAR(sim, ref, 1e-12 * scale)
+        << "case " << i << ": p1 = " << cases[i].p1 << ", p2 = " << cases[i].p2;
   }
   report("ISO 6358 steady flow, 22 cases, max |error| / (C rho0 p_up)", worst);
   // Choked flow is C rho0 p1 sqrt(T0/T1) independently of p2 (first four cases, r <= b)
   double choked = C * kRho0 * p1 * std::sqrt(kT0 / T1);
-  for (int i = 0; i < 4; ++i) EXPECT_NEAR(table.last("o" + std::to_string(i) + ".m_flow"), choked, 1e-12 * choked);
+  for (int i = 0; i < 4; ++i)
+    EXPECT_NEAR(table.last("o" + std::to_string(i) + ".m_flow"), choked, 1e-12 * choked);
 }
 
 TEST(PneuOrifice, ReverseFlowIsSymmetric) {
   const double C = 4e-9, b = 0.3, m = 0.5, T = 293.15;
-  std::vector<OrificeCase> cases = {{6e5, 1e5}, {1e5, 6e5}, {3e5, 2.5e5}, {2.5e5, 3e5}, {2e5, 1.9999e5}, {1.9999e5, 2e5}};
+  std::vector<OrificeCase> cases = {{6e5, 1e5},   {1e5, 6e5},      {3e5, 2.5e5},
+                                    {2.5e5, 3e5}, {2e5, 1.9999e5}, {1.9999e5, 2e5}};
   auto loaded = loadText("OrificeBench.mo", orificeBench(cases, C, b, m, T, T));
-  TableSink table = run(*loaded, 1e-3, 1e-3, {"o0.m_flow", "o1.m_flow", "o2.m_flow", "o3.m_flow", "o4.m_flow", "o5.m_flow"});
+  TableSink table =
+      run(*loaded, 1e-3, 1e-3,
+          {"o0.m_flow", "o1.m_flow", "o2.m_flow", "o3.m_flow", "o4.m_flow", "o5.m_flow"});
   double worst = 0.0;
   for (int i = 0; i < 6; i += 2) {
     double fwd = table.last("o" + std::to_string(i) + ".m_flow");
@@ -239,15 +231,19 @@ TEST(PneuOrifice, ContinuousWithFiniteSlopeAtTheLaminarSwitch) {
   // Probe the law around the switch pr = pr_lam and near zero pressure drop.
   const double prLam = 0.999;
   const double d = 1e-9;
-  std::vector<OrificeCase> cases = {
-      {p1, (prLam - d) * p1}, {p1, (prLam + d) * p1},           // across the switch
-      {p1, (prLam - 2 * d) * p1}, {p1, (prLam + 2 * d) * p1},   // one-sided slopes
-      {p1, p1 - 1.0}, {p1, p1 - 0.01}, {1e5 + 1.0, 1e5},        // laminar branch, two levels
-      {p1, p1}};                                                // zero drop
+  std::vector<OrificeCase> cases = {{p1, (prLam - d) * p1},
+                                    {p1, (prLam + d) * p1},  // across the switch
+                                    {p1, (prLam - 2 * d) * p1},
+                                    {p1, (prLam + 2 * d) * p1},  // one-sided slopes
+                                    {p1, p1 - 1.0},
+                                    {p1, p1 - 0.01},
+                                    {1e5 + 1.0, 1e5},  // laminar branch, two levels
+                                    {p1, p1}};         // zero drop
   auto loaded = loadText("OrificeBench.mo", orificeBench(cases, C, b, m, T, T));
   ASSERT_DOUBLE_EQ(loaded->parameter("o0.pr_lam"), prLam);
   std::vector<std::string> vars;
-  for (std::size_t i = 0; i < cases.size(); ++i) vars.push_back("o" + std::to_string(i) + ".m_flow");
+  for (std::size_t i = 0; i < cases.size(); ++i)
+    vars.push_back("o" + std::to_string(i) + ".m_flow");
   TableSink table = run(*loaded, 1e-3, 1e-3, vars);
   auto flow = [&](int i) { return table.last("o" + std::to_string(i) + ".m_flow"); };
   // Continuity: the jump across the switch vanishes with the probe distance
@@ -291,13 +287,16 @@ TEST(PneuOrifice, ConversionsFromQnKvAndCv) {
                          "  connect(s2.port, kv.port_a); connect(kv.port_b, d2.port);\n"
                          "  connect(s3.port, cv.port_a); connect(cv.port_b, d3.port);\n"
                          "end Conversions;\n");
-  TableSink table = run(*loaded, 1e-3, 1e-3, {"qn.m_flow", "kv.m_flow", "cv.m_flow", "qn.C", "kv.C"});
+  TableSink table =
+      run(*loaded, 1e-3, 1e-3, {"qn.m_flow", "kv.m_flow", "cv.m_flow", "qn.C", "kv.C"});
   // Qn is ANR volume flow: mass flow rho0 Qn at the nominal point
   double qnRef = kRho0 * 150.0 / 60000.0;
   double eQn = std::abs(table.last("qn.m_flow") - qnRef) / qnRef;
   // Kv: the VDI/VDE 2173 gas formula (subcritical), Q_N = 514 Kv sqrt(dp p2 / (rho_N T1)) in
   // m3/h at 0 degC and 1.01325 bar, with dp and p2 in bar and rho_N = 1.293 kg/m3
-  auto vdi = [](double Kv) { return 514.0 * Kv * std::sqrt(1.0 * 6.0 / (1.293 * 293.15)) * 1.293 / 3600.0; };
+  auto vdi = [](double Kv) {
+    return 514.0 * Kv * std::sqrt(1.0 * 6.0 / (1.293 * 293.15)) * 1.293 / 3600.0;
+  };
   double eKv = std::abs(table.last("kv.m_flow") - vdi(0.2)) / vdi(0.2);
   double eCv = std::abs(table.last("cv.m_flow") - vdi(0.865 * 0.2)) / vdi(0.865 * 0.2);
   report("Qn conversion: flow at the nominal point (relative)", eQn);
@@ -326,10 +325,16 @@ TEST(PneuOrifice, TubeSteadyFlowIsTheSeriesOfItsTwoHalves) {
   const double L = 2, d = 4e-3;
   // Default conductance: ideal nozzle of the bore, reduced by friction
   EXPECT_NEAR(C, 1.992e-3 * kPi * d * d / 4 / std::sqrt(1 + 0.03 * L / d), 1e-15);
-  TableSink table = run(*loaded, 1.0, 0.01, {"tube.m_flow_a", "tube.m_flow_b", "tube.volume.p", "tube.volume.m"});
+  TableSink table =
+      run(*loaded, 1.0, 0.01, {"tube.m_flow_a", "tube.m_flow_b", "tube.volume.p", "tube.volume.m"});
   // Steady state: equal flows through both halves (sqrt(2) C each) at the middle pressure
   double Ch = std::sqrt(2.0) * C;
-  double pm = bisect([&](double p) { return isoMassFlow(Ch, b, 0.5, 0.999, 7e5, p, kT0) - isoMassFlow(Ch, b, 0.5, 0.999, p, 1e5, kT0); }, 1e5, 7e5);
+  double pm = bisect(
+      [&](double p) {
+        return isoMassFlow(Ch, b, 0.5, 0.999, 7e5, p, kT0) -
+               isoMassFlow(Ch, b, 0.5, 0.999, p, 1e5, kT0);
+      },
+      1e5, 7e5);
   double mRef = isoMassFlow(Ch, b, 0.5, 0.999, 7e5, pm, kT0);
   double eFlow = std::abs(table.last("tube.m_flow_a") - mRef) / mRef;
   double eOut = std::abs(table.last("tube.m_flow_b") + mRef) / mRef;
@@ -356,10 +361,12 @@ std::string tankModel(const std::string& thermo, double V, double pStart, double
   std::ostringstream s;
   s.precision(17);
   s << "model TankBench\n"
-    << "  Pneumo.Chambers.Volume tank(" << (twoPort ? "nPorts = 2, " : "") << "V = " << V << ", p_start = " << pStart << ", T_start = " << TStart
-    << ", thermo = Pneumo.Types.Thermo." << thermo << extra << ");\n"
+    << "  Pneumo.Chambers.Volume tank(" << (twoPort ? "nPorts = 2, " : "") << "V = " << V
+    << ", p_start = " << pStart << ", T_start = " << TStart << ", thermo = Pneumo.Types.Thermo."
+    << thermo << extra << ");\n"
     << "  Pneumo.Restrictions.OrificeISO6358 orifice(C = " << C << ", b = " << b << ");\n"
-    << "  Pneumo.Sources.FixedPressure boundary(p = " << pBoundary << ", T = " << TBoundary << ");\n"
+    << "  Pneumo.Sources.FixedPressure boundary(p = " << pBoundary << ", T = " << TBoundary
+    << ");\n"
     << "equation\n";
   if (charge) {
     s << "  connect(boundary.port, orifice.port_a);\n  connect(orifice.port_b, " << port << ");\n";
@@ -387,14 +394,17 @@ TEST(PneuChamber, IsothermalChargeAndDischargeMatchClosedForms) {
       double ref = charge ? testref::chargePressure(q, t) : testref::dischargePressure(q, t);
       worst = std::max(worst, std::abs(table.column("tank.p")[i] - ref) / ref);
     }
-    report(std::string("isothermal ") + (charge ? "charge" : "discharge") + ": max |p - p_ref| / p_ref", worst);
+    report(std::string("isothermal ") + (charge ? "charge" : "discharge") +
+               ": max |p - p_ref| / p_ref",
+           worst);
     EXPECT_LT(worst, 1e-6);
   }
 }
 
 TEST(PneuChamber, AdiabaticDischargeIsIsentropicWithClosedFormChokedPhase) {
   const double V = 1e-4, ps = 6e5, Ts = 293.15, C = 4e-9, b = 0.3, pa = 101325;
-  auto loaded = loadText("TankBench.mo", tankModel("Adiabatic", V, ps, Ts, C, b, pa, 293.15, false));
+  auto loaded =
+      loadText("TankBench.mo", tankModel("Adiabatic", V, ps, Ts, C, b, pa, 293.15, false));
   TableSink table = run(*loaded, 1.0, 0.001, {"tank.p", "tank.T", "tank.m", "orifice.m_flow"});
   const double k = kKappa;
   // Choked phase: dp/dt = -k R C rho0 sqrt(T0) p sqrt(T)/V with T = Ts (p/ps)^((k-1)/k)
@@ -418,10 +428,14 @@ TEST(PneuChamber, AdiabaticDischargeIsIsentropicWithClosedFormChokedPhase) {
     double p = table.column("tank.p")[i], T = table.column("tank.T")[i];
     if (t <= tChokedEnd) eChoked = std::max(eChoked, std::abs(p - pChoked(t)) / pChoked(t));
     eRk = std::max(eRk, std::abs(p - y[0]) / y[0]);
-    eIsentropic = std::max(eIsentropic, std::abs(p / ps - std::pow(T / Ts, k / (k - 1))) / (p / ps));
-    eMass = std::max(eMass, std::abs(table.column("tank.m")[i] - p * V / (kR * T)) / (p * V / (kR * T)));
+    eIsentropic =
+        std::max(eIsentropic, std::abs(p / ps - std::pow(T / Ts, k / (k - 1))) / (p / ps));
+    eMass = std::max(eMass,
+                     std::abs(table.column("tank.m")[i] - p * V / (kR * T)) / (p * V / (kR * T)));
   }
-  report("adiabatic discharge, choked phase vs closed form (t < " + std::to_string(tChokedEnd) + " s)", eChoked);
+  report(
+      "adiabatic discharge, choked phase vs closed form (t < " + std::to_string(tChokedEnd) + " s)",
+      eChoked);
   report("adiabatic discharge, p vs RK4 of the isentropic ODE", eRk);
   report("adiabatic discharge, p/p0 vs (T/T0)^(k/(k-1))", eIsentropic);
   EXPECT_GT(tChokedEnd, 0.05);
@@ -439,7 +453,8 @@ TEST(PneuChamber, AdiabaticChargeMatchesEnergyBalance) {
   for (bool twoPort : {false, true}) {
     SCOPED_TRACE(twoPort ? "Volume nPorts = 2" : "Volume");
     const double V = 1e-4, p0 = 1e5, T0c = 293.15, ps = 6e5, Ts = 320.0, C = 4e-9, b = 0.3;
-    auto loaded = loadText("TankBench.mo", tankModel("Adiabatic", V, p0, T0c, C, b, ps, Ts, true, "", twoPort));
+    auto loaded = loadText("TankBench.mo",
+                           tankModel("Adiabatic", V, p0, T0c, C, b, ps, Ts, true, "", twoPort));
     TableSink table = run(*loaded, 1.0, 0.001, {"tank.p", "tank.T", "tank.m"});
     const double k = kKappa;
     // dU/dt = cp Ts mdot with U = p V/(k - 1): dp/dt = k R Ts mdot / V; dm/dt = mdot
@@ -474,7 +489,9 @@ TEST(PneuChamber, AdiabaticChargeMatchesEnergyBalance) {
     report("adiabatic charge, choked phase p and T vs closed form", eChoked);
     report("adiabatic charge, p vs RK4 of the energy balance", eRk);
     report("adiabatic charge, T vs RK4", eT);
-    report("adiabatic charge, final T vs ps/(p0/T0 + (ps-p0)/(k Ts)) (" + std::to_string(Tfinal) + " K)", eFinal);
+    report("adiabatic charge, final T vs ps/(p0/T0 + (ps-p0)/(k Ts)) (" + std::to_string(Tfinal) +
+               " K)",
+           eFinal);
     EXPECT_GT(tChokedEnd, 0.01);
     EXPECT_LT(eChoked, 1e-6);
     EXPECT_LT(eRk, 1e-6);
@@ -493,7 +510,8 @@ TEST(PneuChamber, FlowThroughTwoPortVolumeConservesMassAndSettlesAtSupplyTempera
                          "model FlowThrough\n"
                          "  Pneumo.Sources.FixedPressure supply(p = 6e5, T = 320);\n"
                          "  Pneumo.Restrictions.OrificeISO6358 inlet(C = 4e-9, b = 0.3);\n"
-                         "  Pneumo.Chambers.Volume v(nPorts = 2, V = 1e-4, p_start = 1e5, thermo = Pneumo.Types.Thermo.Adiabatic);\n"
+                         "  Pneumo.Chambers.Volume v(nPorts = 2, V = 1e-4, p_start = 1e5, thermo = "
+                         "Pneumo.Types.Thermo.Adiabatic);\n"
                          "  Pneumo.Restrictions.OrificeISO6358 outlet(C = 3e-9, b = 0.3);\n"
                          "  Pneumo.Sources.FixedPressure exhaust(p = 1e5);\n"
                          "equation\n"
@@ -502,7 +520,9 @@ TEST(PneuChamber, FlowThroughTwoPortVolumeConservesMassAndSettlesAtSupplyTempera
                          "  connect(v.ports[2], outlet.port_a);\n"
                          "  connect(outlet.port_b, exhaust.port);\n"
                          "end FlowThrough;\n");
-  TableSink table = run(*loaded, 8.0, 5e-4, {"v.m", "v.ports[1].m_flow", "v.ports[2].m_flow", "v.p", "v.T", "inlet.m_flow"});
+  TableSink table =
+      run(*loaded, 8.0, 5e-4,
+          {"v.m", "v.ports[1].m_flow", "v.ports[2].m_flow", "v.p", "v.T", "inlet.m_flow"});
   // Mass: m(t) - m(0) against the trapezoidal integral of the port flows
   const std::vector<double>& t = table.times();
   const std::vector<double>& m = table.column("v.m");
@@ -517,7 +537,10 @@ TEST(PneuChamber, FlowThroughTwoPortVolumeConservesMassAndSettlesAtSupplyTempera
   const double gain = *std::max_element(m.begin(), m.end()) - m[0];
   // Steady state: the pressure where the two ISO 6358 flows at Ts are equal
   const double pSteady = bisect(
-      [&](double p) { return isoMassFlow(C1, b, 0.5, 0.999, ps, p, Ts) - isoMassFlow(C2, b, 0.5, 0.999, p, pe, Ts); },
+      [&](double p) {
+        return isoMassFlow(C1, b, 0.5, 0.999, ps, p, Ts) -
+               isoMassFlow(C2, b, 0.5, 0.999, p, pe, Ts);
+      },
       pe, ps);
   const double ePressure = std::abs(table.last("v.p") - pSteady) / pSteady;
   const double eTemperature = std::abs(table.last("v.T") - Ts) / Ts;
@@ -534,7 +557,8 @@ TEST(PneuChamber, FlowThroughTwoPortVolumeConservesMassAndSettlesAtSupplyTempera
 
 TEST(PneuChamber, PolytropicDischargeChokedPhaseClosedForm) {
   const double V = 1e-4, ps = 6e5, Ts = 293.15, C = 4e-9, b = 0.3, pa = 101325;
-  auto loaded = loadText("TankBench.mo", tankModel("Polytropic", V, ps, Ts, C, b, pa, 293.15, false, ", n = 1.25"));
+  auto loaded = loadText("TankBench.mo",
+                         tankModel("Polytropic", V, ps, Ts, C, b, pa, 293.15, false, ", n = 1.25"));
   const double n = loaded->parameter("tank.n");
   ASSERT_DOUBLE_EQ(n, 1.25);
   TableSink table = run(*loaded, 0.2, 0.001, {"tank.p", "tank.T"});
@@ -557,11 +581,12 @@ TEST(PneuChamber, PolytropicDischargeChokedPhaseClosedForm) {
 
 TEST(PneuChamber, WallHeatTransferRelaxesExponentially) {
   // A closed chamber (port unconnected) hotter than its wall: m cv dT/dt = h A (T_wall - T)
-  auto loaded = loadText("HeatBench.mo",
-                         "model HeatBench\n"
-                         "  Pneumo.Chambers.Volume tank(V = 1e-4, p_start = 5e5, T_start = 350, T_wall = 293.15,\n"
-                         "    thermo = Pneumo.Types.Thermo.HeatTransfer);\n"
-                         "end HeatBench;\n");
+  auto loaded = loadText(
+      "HeatBench.mo",
+      "model HeatBench\n"
+      "  Pneumo.Chambers.Volume tank(V = 1e-4, p_start = 5e5, T_start = 350, T_wall = 293.15,\n"
+      "    thermo = Pneumo.Types.Thermo.HeatTransfer);\n"
+      "end HeatBench;\n");
   const double hA = loaded->parameter("tank.heatTransfer.h") * loaded->parameter("tank.A_wall");
   const double m = 5e5 * 1e-4 / (kR * 350.0);
   const double tau = m * kCv / hA;
@@ -581,14 +606,17 @@ TEST(PneuChamber, WallHeatTransferRelaxesExponentially) {
 TEST(PneuChamber, TwoClosedVolumesConserveMassAndEnergy) {
   auto loaded = loadText("TwoVolumes.mo",
                          "model TwoVolumes\n"
-                         "  Pneumo.Chambers.Volume v1(V = 1e-4, p_start = 6e5, T_start = 350, thermo = Pneumo.Types.Thermo.Adiabatic);\n"
-                         "  Pneumo.Chambers.Volume v2(V = 2e-4, p_start = 1e5, T_start = 280, thermo = Pneumo.Types.Thermo.Adiabatic);\n"
+                         "  Pneumo.Chambers.Volume v1(V = 1e-4, p_start = 6e5, T_start = 350, "
+                         "thermo = Pneumo.Types.Thermo.Adiabatic);\n"
+                         "  Pneumo.Chambers.Volume v2(V = 2e-4, p_start = 1e5, T_start = 280, "
+                         "thermo = Pneumo.Types.Thermo.Adiabatic);\n"
                          "  Pneumo.Restrictions.OrificeISO6358 orifice(C = 2e-9);\n"
                          "equation\n"
                          "  connect(v1.ports[1], orifice.port_a);\n"
                          "  connect(orifice.port_b, v2.ports[1]);\n"
                          "end TwoVolumes;\n");
-  TableSink table = run(*loaded, 2.0, 0.002, {"v1.m", "v2.m", "v1.U", "v2.U", "v1.p", "v2.p", "v1.T", "v2.T"});
+  TableSink table =
+      run(*loaded, 2.0, 0.002, {"v1.m", "v2.m", "v1.U", "v2.U", "v1.p", "v2.p", "v1.T", "v2.T"});
   const double M0 = 6e5 * 1e-4 / (kR * 350) + 1e5 * 2e-4 / (kR * 280);
   const double U0 = (6e5 * 1e-4 + 1e5 * 2e-4) / (kKappa - 1);
   double eM = 0, eU = 0;
@@ -623,9 +651,11 @@ std::string isometricBench(const std::vector<MusclePoint>& points, const std::st
   for (std::size_t i = 0; i < points.size(); ++i) {
     // An empty law name leaves ForceLaw at the library's default
     s << "  Pneumo.Actuators.Muscle m" << i << "(p_start = " << 101325 + points[i].pGauge
-      << (model.empty() ? "" : ", redeclare model ForceLaw = Pneumo.Actuators.ForceLaws." + model) << ");\n";
+      << (model.empty() ? "" : ", redeclare model ForceLaw = Pneumo.Actuators.ForceLaws." + model)
+      << ");\n";
     s << "  Pneumo.Mechanics.Translational.Fixed a" << i << "(s0 = 0);\n";
-    s << "  Pneumo.Mechanics.Translational.Fixed b" << i << "(s0 = " << -points[i].eps * 0.2 << ");\n";
+    s << "  Pneumo.Mechanics.Translational.Fixed b" << i << "(s0 = " << -points[i].eps * 0.2
+      << ");\n";
   }
   s << "equation\n";
   for (std::size_t i = 0; i < points.size(); ++i) {
@@ -662,12 +692,14 @@ TEST(PneuMuscle, IsometricForceMatchesTonduLopez) {
     double ref = kPi * r0 * r0 * points[i].pGauge * (a * std::pow(1 - k * points[i].eps, 2) - b);
     double sim = table.last("m" + std::to_string(i) + ".f");
     worst = std::max(worst, std::abs(sim - ref) / 1500.0);
-    EXPECT_NEAR(sim, ref, 1e-9 * 1500) << "P = " << points[i].pGauge << " Pa, eps = " << points[i].eps;
+    EXPECT_NEAR(sim, ref, 1e-9 * 1500)
+        << "P = " << points[i].pGauge << " Pa, eps = " << points[i].eps;
     // Isometric and closed: the pressure stays put
     EXPECT_NEAR(table.last("m" + std::to_string(i) + ".p"), 101325 + points[i].pGauge, 1e-6);
   }
   report("muscle isometric force vs Tondu-Lopez, 20 points, max |F - F_ref| / 1500 N", worst);
-  // The fit of docs/physics.md (Muscle force models): 1500 N at eps = 0 and 6 bar gauge, zero force at 25 %
+  // The fit of docs/physics.md (Muscle force models): 1500 N at eps = 0 and 6 bar gauge, zero force
+  // at 25 %
   double F0 = kPi * r0 * r0 * 6e5 * (a - b);
   EXPECT_NEAR(F0, 1500, 2.0);
   EXPECT_NEAR(a * std::pow(1 - k * 0.25, 2) - b, 0.0, 0.01);
@@ -692,21 +724,29 @@ TEST(PneuMuscle, IsometricForceOfThreeElementAndSeedModels) {
   const double r0 = 0.01, alpha0 = 25.3 * kPi / 180;
   const double a = 3 / std::pow(std::tan(alpha0), 2), b = 1 / std::pow(std::sin(alpha0), 2);
   // Serres et al. 2009, N/mm with P in kPa
-  auto KSerres = [](double PkPa) { return (PkPa <= 314 ? 32.7 - 0.0321 * PkPa : 17 + 0.0179 * PkPa) * 1e3; };
+  auto KSerres = [](double PkPa) {
+    return (PkPa <= 314 ? 32.7 - 0.0321 * PkPa : 17 + 0.0179 * PkPa) * 1e3;
+  };
   // The seed's set (32), P in bar, x in m
-  auto KSeed = [](double Pbar) { return Pbar <= 2 ? -63382 + 25085 * Pbar : -16352 - 787.9 * Pbar; };
+  auto KSeed = [](double Pbar) {
+    return Pbar <= 2 ? -63382 + 25085 * Pbar : -16352 - 787.9 * Pbar;
+  };
   for (const std::string model : {"ThreeElement", "ThreeElementSeedSet32"}) {
     auto loaded = loadText("Isometric.mo", isometricBench(points, model));
     std::vector<std::string> vars;
-    for (std::size_t i = 0; i < points.size(); ++i) vars.push_back("m" + std::to_string(i) + ".tension");
+    for (std::size_t i = 0; i < points.size(); ++i)
+      vars.push_back("m" + std::to_string(i) + ".tension");
     TableSink table = run(*loaded, 0.01, 0.01, vars);
     double worst = 0;
     for (std::size_t i = 0; i < points.size(); ++i) {
       double P = points[i].pGauge, x = points[i].eps * 0.2, ref;
-      if (model == "ThreeElement") ref = kPi * r0 * r0 * P * (a - b) - KSerres(P / 1e3) * x;
-      else ref = 194.8 + 204.0 * P / 1e5 - KSeed(P / 1e5) * x;
+      if (model == "ThreeElement")
+        ref = kPi * r0 * r0 * P * (a - b) - KSerres(P / 1e3) * x;
+      else
+        ref = 194.8 + 204.0 * P / 1e5 - KSeed(P / 1e5) * x;
       ref = std::max(ref, 0.0);
-      worst = std::max(worst, std::abs(table.last("m" + std::to_string(i) + ".tension") - ref) / 1500.0);
+      worst = std::max(worst,
+                       std::abs(table.last("m" + std::to_string(i) + ".tension") - ref) / 1500.0);
     }
     report("muscle isometric force, " + model + " vs its formula, max |error| / 1500 N", worst);
     EXPECT_LT(worst, 1e-9);
@@ -717,17 +757,20 @@ TEST(PneuMuscle, IsometricForceOfThreeElementAndSeedModels) {
 }
 
 TEST(PneuMuscle, TabulatedForceMatchesTheTondulopezItWasComputedFrom) {
-  std::vector<MusclePoint> points = {{1e5, 0.0}, {2.5e5, 0.06}, {4e5, 0.1}, {5.5e5, 0.13}, {6e5, 0.2}, {3e5, 0.24}};
+  std::vector<MusclePoint> points = {{1e5, 0.0},    {2.5e5, 0.06}, {4e5, 0.1},
+                                     {5.5e5, 0.13}, {6e5, 0.2},    {3e5, 0.24}};
   auto loaded = loadText("Isometric.mo", isometricBench(points, "Table"));
   std::vector<std::string> vars;
-  for (std::size_t i = 0; i < points.size(); ++i) vars.push_back("m" + std::to_string(i) + ".tension");
+  for (std::size_t i = 0; i < points.size(); ++i)
+    vars.push_back("m" + std::to_string(i) + ".tension");
   TableSink table = run(*loaded, 0.01, 0.01, vars);
   // The shipped table samples the Tondu-Lopez fit with a = 13.44, b = 5.48 on a grid of
   // 1 bar x 2.5 % contraction: bilinear interpolation of a law linear in P and quadratic in
   // eps errs by at most h^2/8 |d2F/deps2| = 0.84 N at 6 bar.
   double worst = 0;
   for (std::size_t i = 0; i < points.size(); ++i) {
-    double ref = std::max(0.0, kPi * 1e-4 * points[i].pGauge * (13.44 * std::pow(1 - 1.446 * points[i].eps, 2) - 5.48));
+    double ref = std::max(0.0, kPi * 1e-4 * points[i].pGauge *
+                                   (13.44 * std::pow(1 - 1.446 * points[i].eps, 2) - 5.48));
     worst = std::max(worst, std::abs(table.last("m" + std::to_string(i) + ".tension") - ref));
   }
   report("muscle tabulated force vs Tondu-Lopez, max |error| in N", worst);
@@ -754,13 +797,15 @@ TEST(PneuMuscle, ContractionStaysWithinTheStroke) {
   const double epsMax = loaded->parameter("muscle.data.eps_max");
   const double kStop = loaded->parameter("muscle.k_stop");
   const double L0 = loaded->parameter("muscle.L0");
-  TableSink table = run(*loaded, 0.5, 1e-4, {"muscle.eps", "muscle.x_dot", "muscle.f_stop", "muscle.tension"});
+  TableSink table =
+      run(*loaded, 0.5, 1e-4, {"muscle.eps", "muscle.x_dot", "muscle.f_stop", "muscle.tension"});
   const std::vector<double>& eps = table.column("muscle.eps");
   double epsPeak = *std::max_element(eps.begin(), eps.end());
   double vPeak = 0, stopPeak = 0;
   for (double v : table.column("muscle.x_dot")) vPeak = std::max(vPeak, std::abs(v));
   for (double f : table.column("muscle.f_stop")) stopPeak = std::max(stopPeak, f);
-  // An elastic stop of stiffness k stops a mass m arriving at v within v sqrt(m/k); damping only shortens it
+  // An elastic stop of stiffness k stops a mass m arriving at v within v sqrt(m/k); damping only
+  // shortens it
   double bound = epsMax + vPeak * std::sqrt(mass / kStop) / L0;
   report("free muscle: peak contraction (stroke " + std::to_string(epsMax) + ")", epsPeak);
   report("free muscle: elastic penetration bound", bound);
@@ -784,7 +829,8 @@ TEST(PneuMuscle, TensionIsNeverNegative) {
       << "  flange.v = -0.03*4*3.14159265358979*sin(4*3.14159265358979*time);\n"
       << "end Drive;\n"
       << "model Driven\n"
-      << "  Pneumo.Actuators.Muscle muscle(p_start = 301325, thermo = Pneumo.Types.Thermo.Adiabatic,\n"
+      << "  Pneumo.Actuators.Muscle muscle(p_start = 301325, thermo = "
+         "Pneumo.Types.Thermo.Adiabatic,\n"
       << "    redeclare model ForceLaw = Pneumo.Actuators.ForceLaws." << model << ");\n"
       << "  Pneumo.Mechanics.Translational.Fixed fixed(s0 = 0);\n"
       << "  Drive drive;\n"
@@ -793,13 +839,15 @@ TEST(PneuMuscle, TensionIsNeverNegative) {
       << "  connect(muscle.flange_b, drive.flange);\n"
       << "end Driven;\n";
     auto loaded = loadText("Driven.mo", s.str());
-    TableSink table = run(*loaded, 1.0, 1e-3, {"muscle.tension", "muscle.F_model", "muscle.eps", "muscle.p"});
+    TableSink table =
+        run(*loaded, 1.0, 1e-3, {"muscle.tension", "muscle.F_model", "muscle.eps", "muscle.p"});
     const auto& tension = table.column("muscle.tension");
     const auto& raw = table.column("muscle.F_model");
     double minTension = *std::min_element(tension.begin(), tension.end());
     double minRaw = *std::min_element(raw.begin(), raw.end());
     double clampError = 0;
-    for (std::size_t i = 0; i < raw.size(); ++i) clampError = std::max(clampError, std::abs(tension[i] - std::max(raw[i], 0.0)));
+    for (std::size_t i = 0; i < raw.size(); ++i)
+      clampError = std::max(clampError, std::abs(tension[i] - std::max(raw[i], 0.0)));
     report("driven muscle (" + model + "): min tension, N", minTension);
     report("driven muscle (" + model + "): min unclamped model force, N", minRaw);
     EXPECT_GE(minTension, 0.0);
@@ -854,7 +902,12 @@ TEST(PneuValve, ClosedAtFiveVoltsUpToLeakage) {
   double bound = Cl * kRho0 * 7e5;  // choked flow through one leak path from the supply
   double worst = 0;
   for (double m : table.column("chamber.m_flow")) worst = std::max(worst, std::abs(m));
-  double pEq = bisect([&](double p) { return isoMassFlow(Cl, b, 0.5, 0.999, 7e5, p, kT0) - isoMassFlow(Cl, b, 0.5, 0.999, p, 101325, kT0); }, 101325, 7e5);
+  double pEq = bisect(
+      [&](double p) {
+        return isoMassFlow(Cl, b, 0.5, 0.999, 7e5, p, kT0) -
+               isoMassFlow(Cl, b, 0.5, 0.999, p, 101325, kT0);
+      },
+      101325, 7e5);
   double eEq = std::abs(table.last("chamber.p") - pEq) / pEq;
   report("valve at 5 V: max |m_flow| / choked leak flow", worst / bound);
   report("valve at 5 V: final p vs leak balance (" + std::to_string(pEq) + " Pa)", eEq);
@@ -864,7 +917,8 @@ TEST(PneuValve, ClosedAtFiveVoltsUpToLeakage) {
 
 TEST(PneuValve, TenVoltsFillsAndZeroVoltsVents) {
   for (bool fill : {true, false}) {
-    auto loaded = loadText("ValveBench.mo", valveBench(fill ? "10" : "0", fill ? 1e5 : 7e5, "leakage = 0"));
+    auto loaded =
+        loadText("ValveBench.mo", valveBench(fill ? "10" : "0", fill ? 1e5 : 7e5, "leakage = 0"));
     // At full command the spool starts (at rest) fully open: one ISO path of conductance C,
     // the other closed, so the chamber follows the isothermal tank closed form
     testref::TankParams q;
@@ -881,7 +935,9 @@ TEST(PneuValve, TenVoltsFillsAndZeroVoltsVents) {
       double ref = fill ? testref::chargePressure(q, t) : testref::dischargePressure(q, t);
       worst = std::max(worst, std::abs(table.column("chamber.p")[i] - ref) / ref);
     }
-    report(std::string("valve at ") + (fill ? "10 V fills" : "0 V vents") + ": p vs isothermal closed form", worst);
+    report(std::string("valve at ") + (fill ? "10 V fills" : "0 V vents") +
+               ": p vs isothermal closed form",
+           worst);
     EXPECT_LT(worst, 1e-6);
     EXPECT_NEAR(table.last("chamber.p"), q.p_downstream_or_supply, 1.0);
     EXPECT_NEAR(table.last("valve.x"), fill ? 1.0 : -1.0, 1e-12);
@@ -913,7 +969,8 @@ TEST(PneuValve, SpoolVelocityToleranceScalesWithTheSpoolFrequency) {
 TEST(PneuValve, SpoolStepResponseMatchesSecondOrder) {
   // The spool starts at rest in the centre and the command is 7.5 V from t = 0
   const double t0 = 0.0, step = 0.5;
-  auto loaded = loadText("ValveBench.mo", valveBench("7.5", 3e5, "steadyStart = false, x_start = 0"));
+  auto loaded =
+      loadText("ValveBench.mo", valveBench("7.5", 3e5, "steadyStart = false, x_start = 0"));
   const double w = 2 * kPi * loaded->parameter("valve.f_spool");
   const double zeta = loaded->parameter("valve.zeta");
   ASSERT_GT(zeta, 0.0);
@@ -922,12 +979,15 @@ TEST(PneuValve, SpoolStepResponseMatchesSecondOrder) {
   auto xRef = [&](double t) {
     if (t < t0) return 0.0;
     double s = t - t0;
-    return step * (1 - std::exp(-zeta * w * s) * (std::cos(wd * s) + zeta / std::sqrt(1 - zeta * zeta) * std::sin(wd * s)));
+    return step *
+           (1 - std::exp(-zeta * w * s) *
+                    (std::cos(wd * s) + zeta / std::sqrt(1 - zeta * zeta) * std::sin(wd * s)));
   };
   TableSink table = run(*loaded, 0.04, 1e-6, {"valve.x"}, 1e-10);
   const auto& x = table.column("valve.x");
   double e = 0;
-  for (std::size_t i = 0; i < x.size(); ++i) e = std::max(e, std::abs(x[i] - xRef(table.times()[i])) / step);
+  for (std::size_t i = 0; i < x.size(); ++i)
+    e = std::max(e, std::abs(x[i] - xRef(table.times()[i])) / step);
   double peak = *std::max_element(x.begin(), x.end());
   double overshoot = (peak - step) / step;
   double overshootRef = std::exp(-zeta * kPi / std::sqrt(1 - zeta * zeta));
@@ -943,7 +1003,9 @@ TEST(PneuValve, SpoolStepResponseMatchesSecondOrder) {
   };
   double rise = crossing(0.9 * step) - crossing(0.1 * step);
   double tp = kPi / wd;  // the first peak, before which xRef rises monotonically
-  auto refCross = [&](double level) { return bisect([&](double t) { return xRef(t) - level; }, t0, t0 + tp); };
+  auto refCross = [&](double level) {
+    return bisect([&](double t) { return xRef(t) - level; }, t0, t0 + tp);
+  };
   double riseRef = refCross(0.9 * step) - refCross(0.1 * step);
   report("spool step: max |x - x_ref| / step", e);
   report("spool step: overshoot, simulated", overshoot);
@@ -968,7 +1030,8 @@ TEST(PneuSupply, CompressorTankHoldsItsPressureRange) {
                          "  connect(supply.port, consumer.port_a);\n"
                          "  connect(consumer.port_b, atmosphere.port);\n"
                          "end Supply;\n");
-  const double V = 0.002, pOn = loaded->parameter("supply.p_on"), pOff = loaded->parameter("supply.p_off");
+  const double V = 0.002, pOn = loaded->parameter("supply.p_on"),
+               pOff = loaded->parameter("supply.p_off");
   TableSink table = run(*loaded, 40.0, 0.01, {"supply.p", "supply.running"});
   const auto& p = table.column("supply.p");
   const auto& running = table.column("supply.running");
@@ -985,7 +1048,8 @@ TEST(PneuSupply, CompressorTankHoldsItsPressureRange) {
   double tau = V / (kR * kT0 * 1e-9 * kRho0);
   double firstStartRef = tau * std::log(pOff / pOn);
   report("compressor tank: pressure range seen, bar", (pMax - pMin) / 1e5);
-  report("compressor tank: first start time vs tau ln(p_off/p_on) (relative)", std::abs(firstStart - firstStartRef) / firstStartRef);
+  report("compressor tank: first start time vs tau ln(p_off/p_on) (relative)",
+         std::abs(firstStart - firstStartRef) / firstStartRef);
   EXPECT_GE(starts, 2);
   EXPECT_GT(pMin, pOn * (1 - 1e-6));
   EXPECT_LT(pMax, pOff * (1 + 1e-6));
@@ -996,13 +1060,18 @@ TEST(PneuSupply, ReliefValveLimitsThePressure) {
   // The pressure switch never stops the compressor: the relief valve must pass its delivery
   auto loaded = loadText("Relief.mo",
                          "model Relief\n"
-                         "  Pneumo.Sources.CompressorTank supply(V = 0.001, p_off = 2e6, p_start = 9e5, running_start = true);\n"
+                         "  Pneumo.Sources.CompressorTank supply(V = 0.001, p_off = 2e6, p_start = "
+                         "9e5, running_start = true);\n"
                          "end Relief;\n");
-  const double pr = loaded->parameter("supply.p_relief"), dpr = loaded->parameter("supply.dp_relief");
-  const double Cr = loaded->parameter("supply.C_relief"), mdot = loaded->parameter("supply.m_flow_compressor");
+  const double pr = loaded->parameter("supply.p_relief"),
+               dpr = loaded->parameter("supply.dp_relief");
+  const double Cr = loaded->parameter("supply.C_relief"),
+               mdot = loaded->parameter("supply.m_flow_compressor");
   TableSink table = run(*loaded, 60.0, 0.1, {"supply.p", "supply.relief.m_flow"});
-  // Steady state: the relief valve, choked, passes the delivery: u Cr rho0 p = mdot with u = (p - pr)/dpr
-  double pEq = bisect([&](double p) { return (p - pr) / dpr * Cr * kRho0 * p - mdot; }, pr, pr + dpr);
+  // Steady state: the relief valve, choked, passes the delivery: u Cr rho0 p = mdot with u = (p -
+  // pr)/dpr
+  double pEq =
+      bisect([&](double p) { return (p - pr) / dpr * Cr * kRho0 * p - mdot; }, pr, pr + dpr);
   double e = std::abs(table.last("supply.p") - pEq) / pEq;
   report("relief valve: steady pressure vs balance (" + std::to_string(pEq) + " Pa)", e);
   EXPECT_LT(e, 1e-6);

@@ -23,6 +23,7 @@
 #include "engine/api/pipeline.h"
 #include "engine/sim/simulate.h"
 #include "engine/structure/compiled_model.h"
+#include "tests/components_pneu/loaded_model.h"
 #include "tests/support/table_sink.h"
 
 namespace pneumo {
@@ -38,29 +39,8 @@ constexpr double kMu = 1.813e-5;  // the hose's default viscosity, checked in Fr
 
 using testing::TableSink;
 
-struct Loaded {
-  std::unique_ptr<lang::SourceManager> sources = std::make_unique<lang::SourceManager>();
-  structure::CompiledModel model;
-  std::map<std::string, double> parameters;
-  double parameter(const std::string& name) const {
-    auto it = parameters.find(name);
-    if (it == parameters.end())
-      throw std::out_of_range("the model has no parameter '" + name + "'");
-    return it->second;
-  }
-};
-
-std::unique_ptr<Loaded> loadText(const std::string& name, const std::string& text) {
-  auto loaded = std::make_unique<Loaded>();
-  loaded->model =
-      structure::compileStructure(flattenText(*loaded->sources, name, text, LoadOptions{}));
-  std::vector<double> values = sim::parameterValues(loaded->model, {});
-  for (std::size_t slot = 0; slot < values.size(); ++slot) {
-    loaded->parameters[loaded->model.flat.variables[loaded->model.parameterVar[slot]].name] =
-        values[slot];
-  }
-  return loaded;
-}
+using testing::Loaded;
+using testing::loadText;
 
 TableSink run(const Loaded& loaded, double stop, double interval, std::vector<std::string> vars,
               double rtol = 1e-8) {
