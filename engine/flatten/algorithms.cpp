@@ -363,7 +363,7 @@ void Flattener::execute(const std::vector<lang::StatementPtr>& body, Scope scope
           if (st.lhs->args.empty()) throw ModelError(st.loc, "assert() needs a condition");
           // (A function run at simulation time does not check its assertions.)
           if (program_) break;
-          Value c = translate(*st.lhs->args[0], scope);
+          Value c = inCardinalityContext([&] { return translate(*st.lhs->args[0], scope); });
           requireType(c, BaseType::Boolean, st.lhs->args[0]->loc, "assert()");
           if (!isOne(g, c.ex)) {
             std::string message = "assertion in an algorithm failed";
@@ -405,7 +405,7 @@ void Flattener::execute(const std::vector<lang::StatementPtr>& body, Scope scope
           after = lor(g, after, a);
         };
         for (std::size_t i = 0; i < st.conditions.size(); ++i) {
-          Value c = translate(*st.conditions[i], scope);
+          Value c = inCardinalityContext([&] { return translate(*st.conditions[i], scope); });
           requireType(c, BaseType::Boolean, st.conditions[i]->loc, "an if-condition");
           branch(st.branches[i], land(g, rest, c.ex));
           rest = land(g, rest, lnot(g, c.ex));

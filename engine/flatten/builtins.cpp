@@ -173,7 +173,9 @@ Value Flattener::translateCall(const Expr& e, Scope scope) {
   }
   if (fn == "reinit")
     throw ModelError(e.loc, "reinit() is only allowed as a statement inside a when-equation");
-  static const std::set<std::string> unsupported = {"delay", "spatialDistribution", "cardinality"};
+  if (fn == "cardinality") return translateCardinality(e, scope);
+  if (fn.rfind("Connections.", 0) == 0) return connectionsCall(e, scope);
+  static const std::set<std::string> unsupported = {"delay", "spatialDistribution"};
   if (unsupported.count(fn)) throw ModelError(e.loc, fn + "() is not supported by pneumo");
   ClassDef* cls = calledFunction(e.ref, scope);
   if (cls && cls->restriction == lang::Restriction::Function) {
@@ -188,6 +190,12 @@ Value Flattener::translateCall(const Expr& e, Scope scope) {
                                 "(...)' gives a record; use it where a record is expected, e.g. "
                                 "r = " +
                                 fn + "(...)");
+  }
+  if (!e.ref.global) {
+    std::vector<std::string> parts;
+    for (const auto& p : e.ref.parts) parts.push_back(p.name);
+    if (std::string note = lib_.encapsulationNote(scope.lexical, parts); !note.empty())
+      throw ModelError(e.loc, "unknown function '" + fn + "'" + note);
   }
   throw ModelError(e.loc, "unknown function '" + fn +
                               "'; built-in functions are sqrt, exp, log, log10, sin, cos, tan, "

@@ -80,6 +80,8 @@ void Flattener::generateConnections() {
     for (std::size_t k = 0; k < arrayA.elems.size(); ++k)
       joined.push_back({arrayA.elems[k], arrayB.elems[k], outA, outB, &pc});
   }
+  // Connectors with overdetermined records need the connection graph (overconstrained.cpp).
+  for (const Joined& join : joined) requireGraphFor(*join.a);
   for (const Joined& join : joined) {
     const PendingConnect& pc = *join.pc;
     bool outA = join.outA, outB = join.outB;
@@ -118,7 +120,9 @@ void Flattener::generateConnections() {
       throw ModelError(pc.loc, "connect(" + pc.a.str() + ", " + pc.b.str() +
                                    ") joins two outputs; connect an output to an input");
     }
+    const std::set<const Instance*> broken = brokenLeaves(*a, *b);
     for (std::size_t i = 0; i < la.size(); ++i) {
+      if (broken.count(la[i].second)) continue;
       std::size_t ka = static_cast<std::size_t>(la[i].second->var) * 2 + (outA ? 1 : 0);
       std::size_t kb = static_cast<std::size_t>(lb[i].second->var) * 2 + (outB ? 1 : 0);
       inSet[ka] = inSet[kb] = true;
@@ -184,6 +188,7 @@ void Flattener::generateConnections() {
                                         leaf->parent->parent ? leaf->parent->parent->path : "",
                                         "unconnected flow"});
   }
+  addEqualityConstraints();
 }
 
 }  // namespace pneumo::flat::detail

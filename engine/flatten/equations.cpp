@@ -86,6 +86,11 @@ void Flattener::addEquation(const lang::Equation& eq, Scope scope, std::vector<E
       if (fn == "terminate" || fn == "reinit") {
         throw ModelError(eq.loc, fn + "() is only allowed inside a when-equation");
       }
+      // Connections.branch/root/potentialRoot shape the connection graph, no equation.
+      if (fn.rfind("Connections.", 0) == 0) {
+        connectionsStatement(eq, scope);
+        return;
+      }
       throw ModelError(eq.loc,
                        "'" + fn + "(...)' cannot stand alone as an equation; write 'lhs = rhs'");
     }
@@ -224,7 +229,8 @@ std::string Flattener::assertMessage(const Expr& msg, Scope scope) {
 void Flattener::addAssertion(const Expr& call, Scope scope) {
   if (call.args.empty() || call.args.size() > 3)
     throw ModelError(call.loc, "assert() takes a condition and a message");
-  Value c = withoutEvents([&] { return translate(*call.args[0], scope); });
+  Value c = withoutEvents(
+      [&] { return inCardinalityContext([&] { return translate(*call.args[0], scope); }); });
   requireType(c, BaseType::Boolean, call.args[0]->loc, "assert()");
   const Expr* msg = call.args.size() >= 2 ? call.args[1].get() : nullptr;
   const Expr* level = call.args.size() >= 3 ? call.args[2].get() : nullptr;
@@ -255,7 +261,7 @@ void Flattener::addIfEquation(const lang::Equation& eq, Scope scope, std::vector
   std::vector<Value> conds;
   bool structural = true;
   for (const ExprPtr& c : eq.conditions) {
-    Value v = translate(*c, scope);
+    Value v = inCardinalityContext([&] { return translate(*c, scope); });
     requireType(v, BaseType::Boolean, c->loc, "an if-equation condition");
     conds.push_back(v);
     for (sym::SymbolId s : g.symbols(v.ex)) {

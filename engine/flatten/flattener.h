@@ -36,6 +36,7 @@ using sym::Op;
 
 struct Instance;
 struct Redeclaration;
+struct ConnectionGraph;
 
 // Where names in an expression are resolved: the instance whose components
 // are visible, and the class (with its enclosing classes) the text is in.
@@ -262,6 +263,7 @@ class Flattener {
   void checkInnerFits(const Instance& inner, const Instance& user, ClassDef* outerType,
                       bool outerBuiltin, BaseType outerBase, const SourceLoc& loc);
   Instance* defaultInner(const PendingOuter& p, ClassDef* type);
+  void bindOuterClasses(Instance& inst, ClassDef* cls);
 
   // --- Expandable connectors (expandable.cpp): what each bus holds, from the connect()s
   void elaborateExpandableConnectors();
@@ -418,12 +420,37 @@ class Flattener {
   void addIfEquation(const lang::Equation& eq, Scope scope, std::vector<Equation>& out,
                      bool initial);
 
+  // --- cardinality() (cardinality.cpp): connect() occurrences of a connector
+  void countConnections();
+  Value translateCardinality(const Expr& e, Scope scope);
+  // Translate an if-clause's condition or an assert's, where cardinality() is allowed.
+  template <typename F>
+  Value inCardinalityContext(F translateInner) {
+    ++cardinalityContext_;
+    Value v = translateInner();
+    --cardinalityContext_;
+    return v;
+  }
+
   // --- Connections (connections.cpp): connection sets, potential and flow equations
   void connectorLeaves(Instance& c, const std::string& prefix,
                        std::vector<std::pair<std::string, Instance*>>& out);
   InstanceArray connectorOf(const ComponentRef& ref, Scope scope, bool* outside);
   std::size_t findSet(std::size_t k);
   void generateConnections();
+
+  // --- Overconstrained connections (overconstrained.cpp): the virtual connection graph of
+  // overdetermined records, its spanning trees, Connections operators, equalityConstraint
+  bool isOverdetermined(Instance& inst);
+  void overdeterminedParts(Instance& c, const std::string& prefix,
+                           std::vector<std::pair<std::string, Instance*>>& out);
+  Instance* connectionsArgument(const Expr& call, std::size_t k, Scope scope);
+  void connectionsStatement(const lang::Equation& eq, Scope scope);
+  void buildConnectionGraph();
+  Value connectionsCall(const Expr& e, Scope scope);
+  void requireGraphFor(Instance& a);
+  std::set<const Instance*> brokenLeaves(Instance& a, Instance& b);
+  void addEqualityConstraints();
 
   // --- Stream variables (streams.cpp): inStream() of the stream connection sets
   struct StreamSums {
@@ -509,6 +536,16 @@ class Flattener {
   std::map<std::string, Value> constantCache_;
   std::set<std::string> constantGuard_;
   int inheritDepth_ = 0;
+  // cardinality(): the counts by connector, made on first use; where it may be used.
+  std::map<const Instance*, int> connectionCount_;
+  bool connectionsCounted_ = false;
+  int countingConnections_ = 0;
+  int cardinalityContext_ = 0;
+  // The connection graph of overdetermined records (built on first need), whether a
+  // Connections operator was met, and whether the graph is being built.
+  std::shared_ptr<ConnectionGraph> graph_;
+  bool overconstrainedSeen_ = false;
+  int buildingGraph_ = 0;
   int noEventDepth_ = 0;
   // Set while translating an optimization's objective and constraints (finalTime, x(finalTime)).
   bool optimizationContext_ = false;

@@ -52,10 +52,6 @@ bool Flattener::declareInnerOuter(Instance& inst, ClassDef* cls,
                        {{decl.loc, "declared outer here"}});
     }
   }
-  if (!clause.dims.empty() || !decl.dims.empty()) {
-    throw ModelError(decl.loc, "arrays of inner or outer elements are not supported yet; '" + path +
-                                   "' is one: declare a scalar component");
-  }
   if (clause.isInner) {
     admittingInner_ = &decl;
     addComponent(inst, cls, clause, decl, mod);
@@ -103,6 +99,14 @@ bool Flattener::resolveOuters(bool last) {
                              name + "'; add 'inner " + p.clause->typeName.str() + " " + name +
                              ";' to the model that holds it (e.g. '" + model_.name + "')");
       }
+      if (!p.clause->dims.empty() || !p.decl->dims.empty()) {
+        throw ModelError(p.decl->loc, "'" + path +
+                                          "' is an array declared 'outer', and no enclosing "
+                                          "model declares an 'inner' element '" +
+                                          name +
+                                          "'; pneumo adds default inners for scalars only: " +
+                                          "declare 'inner' " + name + " in the top model");
+      }
       model_.warnings.push_back(
           {p.decl->loc, "'" + path + "' is declared 'outer' and no enclosing model declares an " +
                             "'inner' element '" + name + "'; a default 'inner " +
@@ -112,7 +116,30 @@ bool Flattener::resolveOuters(bool last) {
       if (builtin) makeLeaf(*inner, base, nullptr, Mod{});
       added = true;
     }
-    checkInnerFits(*inner, *p.inst, type, builtin, base, p.decl->loc);
+    // An array outer names an inner array of the same sizes; each element must fit.
+    std::vector<int> dims;
+    if (!p.clause->dims.empty() || !p.decl->dims.empty())
+      dims = declaredDims(*p.clause, *p.decl, Scope{p.inst, p.cls});
+    const std::vector<int> innerDims = inner->isArray ? inner->dims : std::vector<int>{};
+    if (dims != innerDims) {
+      auto sizes = [](const std::vector<int>& d) {
+        if (d.empty()) return std::string("a scalar");
+        std::string s = "an array of size {";
+        for (std::size_t i = 0; i < d.size(); ++i) s += (i ? ", " : "") + std::to_string(d[i]);
+        return s + "}";
+      };
+      throw ModelError(p.decl->loc,
+                       "the outer element '" + path + "' is " + sizes(dims) + ", its inner '" +
+                           inner->path + "' is " + sizes(innerDims) +
+                           "; declare them with the same sizes",
+                       {{inner->loc, "inner '" + name + "' declared here"}});
+    }
+    if (inner->isArray) {
+      for (const auto& element : inner->children)
+        checkInnerFits(*element, *p.inst, type, builtin, base, p.decl->loc);
+    } else {
+      checkInnerFits(*inner, *p.inst, type, builtin, base, p.decl->loc);
+    }
     outers_[k].resolved = true;
     p.inst->byName[name] = inner;
   }
@@ -201,6 +228,64 @@ void Flattener::checkInnerFits(const Instance& inner, const Instance& user, Clas
     }
   };
   require(want, 0);
+}
+
+// The outer classes of cls (outer model X), as seen from inst: the inner class X of the nearest
+// enclosing instance whose classes declare one. Every use of X in inst then means that class,
+// as for a redeclaration. The inner must be of the same restriction (model, package, function);
+// that it is a subtype of the outer's class is the author's to ensure.
+void Flattener::bindOuterClasses(Instance& inst, ClassDef* cls) {
+  for (const lang::ClassPtr& nested : cls->classes) {
+    if (!nested->isOuter) continue;
+    const std::string user = inst.path.empty() ? model_.name : inst.path;
+    if (nested->isInner) {
+      throw ModelError(nested->loc, "'inner outer' classes are not supported; declare '" +
+                                        nested->name + "' either inner or outer");
+    }
+    if (nested->classModification.args.size() ||
+        (nested->isShort && !nested->shortBase.decls.empty() &&
+         (nested->shortBase.decls[0].mod.value || !nested->shortBase.decls[0].mod.args.empty()))) {
+      throw ModelError(nested->loc, "the outer class '" + nested->name + "' of '" + user +
+                                        "' cannot have modifications: it is the inner class of "
+                                        "an enclosing model (Modelica 3.6, 5.4); modify that one");
+    }
+    ClassDef* inner = nullptr;
+    Instance* holder = nullptr;
+    for (Instance* up = inst.parent; up && !inner; up = up->parent) {
+      auto classes = elementClasses_.find(up);
+      if (classes == elementClasses_.end()) continue;
+      for (const ClassDef* c : classes->second) {
+        for (const lang::ClassPtr& candidate : c->classes) {
+          if (candidate->isInner && candidate->name == nested->name) {
+            // Seen from that instance: a redeclaration of the inner class counts.
+            ClassDef* seen =
+                lookupClass({nested->name}, Scope{up, const_cast<ClassDef*>(c)}, false);
+            inner = seen ? seen : candidate.get();
+            holder = up;
+            break;
+          }
+        }
+        if (inner) break;
+      }
+    }
+    if (!inner) {
+      throw ModelError(nested->loc,
+                       "'" + user + "' declares 'outer " +
+                           lang::restrictionName(nested->restriction) + " " + nested->name +
+                           "', but no enclosing model declares an 'inner' class '" + nested->name +
+                           "'; add 'inner " + lang::restrictionName(nested->restriction) + " " +
+                           nested->name + " = ...;' to the model that holds '" + user + "'");
+    }
+    if (inner->restriction != nested->restriction) {
+      throw ModelError(nested->loc,
+                       "the outer class '" + nested->name + "' of '" + user + "' is a " +
+                           lang::restrictionName(nested->restriction) + ", its inner in '" +
+                           (holder->path.empty() ? model_.name : holder->path) + "' a " +
+                           lang::restrictionName(inner->restriction),
+                       {{inner->loc, "inner class declared here"}});
+    }
+    classRedecls_[&inst][nested->name] = ClassBinding{inner, inner, false};
+  }
 }
 
 }  // namespace pneumo::flat::detail

@@ -127,6 +127,9 @@ ClassDef* Flattener::resolveClass(const ComponentRef& typeName, ClassDef* scope,
         parts.size() == 1
             ? " (library classes are written with their full name, e.g. Pneumo.Chambers.Volume)"
             : "";
+    if (std::string note = typeName.global ? "" : lib_.encapsulationNote(scope, parts);
+        !note.empty())
+      hint = note;
     throw ModelError(typeName.loc, "unknown class '" + typeName.str() + "'" + hint);
   }
   return cls;

@@ -93,6 +93,8 @@ ClassDef* Library::predefined(const std::string& name) {
       {"AssertionLevel", "type AssertionLevel = enumeration(warning, error);\n"}};
   auto it = kPredefined.find(name);
   if (it == kPredefined.end()) return nullptr;
+  if (auto made = topLevel_.find(name); made != topLevel_.end())
+    return made->second.get();
   const lang::SourceFile* file = sources_.add("<predefined " + name + ">", it->second);
   lang::StoredDefinition def = lang::parseFile(*file);
   topLevel_.emplace(name, def.classes.front());
@@ -151,19 +153,44 @@ ClassDef* Library::child(ClassDef* cls, const std::string& name) {
   return nullptr;
 }
 
+namespace {
+
+// The first part of a class name: in the scope and then each enclosing class, its own elements
+// first and then its imports (imports are not inherited); then the top level. An encapsulated
+// class ends the search unless through is set.
+ClassDef* lookupFirst(Library& lib, ClassDef* scope, const std::string& name, bool through) {
+  for (ClassDef* s = scope; s; s = s->parent) {
+    if (ClassDef* cls = lib.child(s, name)) return cls;
+    if (ClassDef* cls = lib.viaImports(s, name)) return cls;
+    if (s->name == name && !s->parent) return s;
+    if (s->encapsulated && !through) return lib.predefined(name);
+  }
+  return lib.topLevel(name);
+}
+
+}  // namespace
+
 ClassDef* Library::lookup(ClassDef* scope, const std::vector<std::string>& parts) {
   if (parts.empty()) return nullptr;
-  ClassDef* cls = nullptr;
-  // The first part: in the scope and then each enclosing class, its own elements first and
-  // then its imports (imports are not inherited); then the top level.
-  for (ClassDef* s = scope; s && !cls; s = s->parent) {
-    cls = child(s, parts[0]);
-    if (!cls) cls = viaImports(s, parts[0]);
-    if (!cls && s->name == parts[0] && !s->parent) cls = s;
-  }
-  if (!cls) cls = topLevel(parts[0]);
+  ClassDef* cls = lookupFirst(*this, scope, parts[0], false);
   for (std::size_t i = 1; cls && i < parts.size(); ++i) cls = child(cls, parts[i]);
   return cls;
+}
+
+std::string Library::encapsulationNote(ClassDef* scope, const std::vector<std::string>& parts) {
+  const ClassDef* sealed = nullptr;
+  for (const ClassDef* s = scope; s && !sealed; s = s->parent) {
+    if (s->encapsulated) sealed = s;
+  }
+  if (!sealed || parts.empty()) return "";
+  ClassDef* cls = lookupFirst(*this, scope, parts[0], true);
+  for (std::size_t i = 1; cls && i < parts.size(); ++i) cls = child(cls, parts[i]);
+  if (!cls) return "";
+  return ": '" + parts[0] + "' is not visible inside the encapsulated " +
+         lang::restrictionName(sealed->restriction) + " '" + fullName(sealed) +
+         "', where name lookup stops (only its own elements, its imports and the predefined "
+         "names are visible); import it there, e.g. 'import " +
+         fullName(cls) + ";'";
 }
 
 ClassDef* Library::lookupGlobal(const std::vector<std::string>& parts) {

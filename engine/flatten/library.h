@@ -25,8 +25,12 @@ class Library {
   lang::ClassDef* child(lang::ClassDef* cls, const std::string& name);
   // Resolve a dotted class name as seen from inside `scope` (null = top level):
   // the first part is searched in scope, its enclosing classes, then the top
-  // level. Returns null when not found.
+  // level; an encapsulated class stops the search (Modelica 3.6, 5.3.1: only its own
+  // elements and imports are visible from it). Returns null when not found.
   lang::ClassDef* lookup(lang::ClassDef* scope, const std::vector<std::string>& parts);
+  // When a name is not found from scope because an encapsulated class stops the lookup but
+  // would be found past it: why, and how to import it ("" otherwise).
+  std::string encapsulationNote(lang::ClassDef* scope, const std::vector<std::string>& parts);
   // Full dotted name of a class.
   static std::string fullName(const lang::ClassDef* cls);
   // A class by its fully qualified name (as import clauses and 'within' name it), or null.
@@ -39,11 +43,12 @@ class Library {
   // True for an external object whose C constructor pneumo implements natively (the Modelica
   // Standard Tables, engine/flatten/standard_tables.cpp).
   static bool nativeExternalObject(const lang::ClassDef& cls);
+  // Modelica's predefined enumeration types (StateSelect, AssertionLevel) by name, or null.
+  lang::ClassDef* predefined(const std::string& name);
 
  private:
   lang::ClassDef* loadFromFolder(const std::string& folder, const std::string& name,
                                  lang::ClassDef* parent);
-  lang::ClassDef* predefined(const std::string& name);
   lang::ClassDef* adopt(lang::StoredDefinition def, const std::string& name,
                         const std::string& path, lang::ClassDef* parent);
 

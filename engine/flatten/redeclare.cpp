@@ -38,6 +38,8 @@ std::vector<ClassDef*> Flattener::scopeChain(ClassDef* lexical) {
   std::vector<ClassDef*> chain;
   for (ClassDef* s = lexical; s && chain.size() < 500;) {
     chain.push_back(s);
+    // An encapsulated class ends lexical lookup (Modelica 3.6, 5.3.1).
+    if (s->encapsulated) break;
     auto resume = rerootResume_.find(s);
     if (resume == rerootResume_.end()) {
       s = s->parent;
@@ -64,8 +66,11 @@ ClassDef* Flattener::lookupClass(const std::vector<std::string>& parts, Scope sc
     return nullptr;
   };
   ClassDef* cls = nullptr;
+  bool sealed = false;  // the lexical scopes end at an encapsulated class
   if (!global) {
-    for (ClassDef* s : scopeChain(scope.lexical)) {
+    const std::vector<ClassDef*> chain = scopeChain(scope.lexical);
+    sealed = !chain.empty() && chain.back()->encapsulated;
+    for (ClassDef* s : chain) {
       cls = redeclared(s, parts[0]);
       if (!cls) cls = memberClass(s, parts[0]);
       if (!cls) cls = lib_.viaImports(s, parts[0]);
@@ -73,7 +78,7 @@ ClassDef* Flattener::lookupClass(const std::vector<std::string>& parts, Scope sc
       if (cls) break;
     }
   }
-  if (!cls) cls = lib_.topLevel(parts[0]);
+  if (!cls) cls = sealed ? lib_.predefined(parts[0]) : lib_.topLevel(parts[0]);
   for (std::size_t i = 1; cls && i < parts.size(); ++i) {
     // Through short classes (package Medium = Air) to the class that holds the members.
     for (int depth = 0; cls && cls->isShort; ++depth) {
@@ -181,6 +186,7 @@ Mod Flattener::beginClassElements(Instance& inst, ClassDef* cls, const Mod& oute
   for (const auto& [name, m] : outerMod.sub) {
     if (m.redecl && m.redecl->cls) registerClassRedeclaration(inst, cls, name, *m.redecl);
   }
+  bindOuterClasses(inst, cls);  // outer model X: the inner X of an enclosing instance
   Mod body;
   for (const lang::ClassPtr& nested : cls->classes) {
     if (!nested->isRedeclare) continue;

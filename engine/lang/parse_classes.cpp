@@ -284,12 +284,6 @@ void Parser::element(ClassDef& cls, bool isProtected) {
       Modification ignored;
       constrainingClause(nested->constrainedBy, ignored);
     }
-    // Inner and outer classes change the enclosing class's meaning: it cannot be used without them.
-    if (nested->isInner || nested->isOuter) {
-      cls.deferred.push_back({std::string("'") + (nested->isInner ? "inner" : "outer") +
-                                  "' class '" + nested->name + "'",
-                              "", clause.loc});
-    }
     nested->parent = &cls;
     cls.classes.push_back(nested);
     return;

@@ -45,3 +45,10 @@ gtest_discover_tests(test_message_and_sizes)
 add_executable(test_string_expressions test_string_expressions.cpp)
 target_link_libraries(test_string_expressions PRIVATE pneumo_pipeline GTest::gtest_main)
 gtest_discover_tests(test_string_expressions)
+# cardinality(), overconstrained connections, inner/outer classes, encapsulated lookup
+# (tests/flatten/test_language_constructs.cpp), through the pneumo binary.
+add_executable(test_language_constructs test_language_constructs.cpp)
+target_link_libraries(test_language_constructs PRIVATE pneumo_pipeline GTest::gtest_main)
+target_compile_definitions(test_language_constructs PRIVATE PNEUMO_EXE="$<TARGET_FILE:pneumo>")
+add_dependencies(test_language_constructs pneumo)
+gtest_discover_tests(test_language_constructs)
