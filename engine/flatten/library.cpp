@@ -250,6 +250,13 @@ void Library::requireSupported(const ClassDef& cls, const std::string& user) {
   }
   if (cls.deferred.empty()) return;
   const lang::DeferredConstruct& d = cls.deferred.front();
+  // enumeration(:) is valid Modelica that a redeclaration completes, not an unsupported construct.
+  if (cls.isEnumeration && cls.literals.empty()) {
+    throw lang::ModelError(d.loc, lang::restrictionName(cls.restriction) + std::string(" '") +
+                                      fullName(&cls) + "' is " + d.what +
+                                      ", whose literals are left open, and '" + user +
+                                      "' uses it: " + d.hint);
+  }
   throw lang::ModelError(d.loc, d.what + " is not supported yet (used in " +
                                     lang::restrictionName(cls.restriction) + " '" + fullName(&cls) +
                                     "', needed by '" + user + "')" +

@@ -122,7 +122,11 @@ void Parser::shortClass(ClassDef& cls) {
     cls.isEnumeration = true;
     expect(Tok::LParen, "after 'enumeration'");
     if (peek().kind == Tok::Colon) {
-      cls.deferred.push_back({"'enumeration(:)'", "list the literals", next().loc});
+      // An enumeration whose literals a redeclaration gives (Modelica 3.6, 4.9.5.1).
+      cls.deferred.push_back({"'enumeration(:)'",
+                              "redeclare it with an enumeration type, e.g. 'redeclare type " +
+                                  cls.name + " = MyEnumeration'",
+                              next().loc});
     } else if (peek().kind != Tok::RParen) {
       do {
         EnumLiteral lit;

@@ -313,6 +313,23 @@ const char* kRooms = R"mo(package Rooms
 end Rooms;
 )mo";
 
+// enumeration(:): a replaceable enumeration type whose literals the user's redeclaration gives.
+const char* kOpenEnum = R"mo(package OpenEnum
+  type Colors = enumeration(red, green, blue);
+  model Lamp
+    replaceable type E = enumeration(:);
+    parameter E c;
+    Real x = if c == E.red then 1 else 2;
+  end Lamp;
+  model Use
+    Lamp l(redeclare type E = Colors, c = Colors.green);
+  end Use;
+  model Bare
+    Lamp l;
+  end Bare;
+end OpenEnum;
+)mo";
+
 class LanguageConstructs : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -325,6 +342,7 @@ class LanguageConstructs : public ::testing::Test {
     write("Sealed.mo", kSealed);
     write("Planar.mo", kPlanar);
     write("Rooms.mo", kRooms);
+    write("OpenEnum.mo", kOpenEnum);
   }
   void TearDown() override { fs::remove_all(root_); }
 
@@ -518,6 +536,17 @@ TEST_F(LanguageConstructs, ArraysOfInnerAndOuterComponents) {
   std::string modified = errorOf("Rooms.mo", "Rooms.ModifiedOuter");
   EXPECT_NE(modified.find("'s.amb' is an outer element and cannot be modified"), std::string::npos)
       << modified;
+}
+
+TEST_F(LanguageConstructs, AnOpenEnumerationTakesTheLiteralsOfItsRedeclaration) {
+  // c = Colors.green is not E.red (Colors.red): x = 2.
+  EXPECT_DOUBLE_EQ(finalRow("OpenEnum.mo", "OpenEnum.Use", 1).at("l.x"), 2.0);
+  std::string bare = errorOf("OpenEnum.mo", "OpenEnum.Bare");
+  EXPECT_NE(bare.find("type 'OpenEnum.Lamp.E' is 'enumeration(:)', whose literals are left open, "
+                      "and 'l.c' uses it: redeclare it with an enumeration type, e.g. 'redeclare "
+                      "type E = MyEnumeration'"),
+            std::string::npos)
+      << bare;
 }
 
 }  // namespace
