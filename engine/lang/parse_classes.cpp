@@ -122,7 +122,11 @@ void Parser::shortClass(ClassDef& cls) {
     cls.isEnumeration = true;
     expect(Tok::LParen, "after 'enumeration'");
     if (peek().kind == Tok::Colon) {
-      cls.deferred.push_back({"'enumeration(:)'", "list the literals", next().loc});
+      // An enumeration whose literals a redeclaration gives (Modelica 3.6, 4.9.5.1).
+      cls.deferred.push_back({"'enumeration(:)'",
+                              "redeclare it with an enumeration type, e.g. 'redeclare type " +
+                                  cls.name + " = MyEnumeration'",
+                              next().loc});
     } else if (peek().kind != Tok::RParen) {
       do {
         EnumLiteral lit;
@@ -283,12 +287,6 @@ void Parser::element(ClassDef& cls, bool isProtected) {
     if (clause.isReplaceable && isKeyword("constrainedby")) {
       Modification ignored;
       constrainingClause(nested->constrainedBy, ignored);
-    }
-    // Inner and outer classes change the enclosing class's meaning: it cannot be used without them.
-    if (nested->isInner || nested->isOuter) {
-      cls.deferred.push_back({std::string("'") + (nested->isInner ? "inner" : "outer") +
-                                  "' class '" + nested->name + "'",
-                              "", clause.loc});
     }
     nested->parent = &cls;
     cls.classes.push_back(nested);
