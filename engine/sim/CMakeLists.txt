@@ -16,6 +16,7 @@ add_library(pneumo_sim STATIC
   parameters.cpp
   run.cpp
   run_events.cpp
+  run_jumps.cpp
   run_mixed_relations.cpp
   run_messages.cpp
   initialization.cpp

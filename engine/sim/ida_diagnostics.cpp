@@ -93,8 +93,8 @@ void structuralDeficiency(const SparsePattern& p, std::vector<int>& freeColumns,
 
 }  // namespace
 
-SolverError::SolverError(std::string msg, double time)
-    : std::runtime_error(std::move(msg)), time_(time) {}
+SolverError::SolverError(std::string msg, double time, std::vector<int> stalledUnknowns)
+    : std::runtime_error(std::move(msg)), time_(time), stalled_(std::move(stalledUnknowns)) {}
 
 void IdaSolver::Impl::checkSetup(int flag, const char* call) const {
   if (flag >= 0) return;
@@ -127,26 +127,38 @@ std::string IdaSolver::Impl::equationText(int row) const {
   return text;
 }
 
-std::string IdaSolver::Impl::largestLocalErrors() const {
+std::vector<double> IdaSolver::Impl::weightedLocalErrors() const {
   VectorPtr ele(N_VClone(yy.get()));
   VectorPtr ewt(N_VClone(yy.get()));
-  if (!ele || !ewt) return "";
-  if (IDAGetEstLocalErrors(mem.get(), ele.get()) != IDA_SUCCESS) return "";
-  if (IDAGetErrWeights(mem.get(), ewt.get()) != IDA_SUCCESS) return "";
+  if (!ele || !ewt) return {};
+  if (IDAGetEstLocalErrors(mem.get(), ele.get()) != IDA_SUCCESS) return {};
+  if (IDAGetErrWeights(mem.get(), ewt.get()) != IDA_SUCCESS) return {};
   const double* e = N_VGetArrayPointer(ele.get());
   const double* w = N_VGetArrayPointer(ewt.get());
-  const double* y = N_VGetArrayPointer(yy.get());
-  // Weighted errors; NaN ranks first since it is the most telling.
+  // NaN ranks first since it is the most telling.
   std::vector<double> weighted(n);
   for (int i = 0; i < n; ++i) {
     const double v = std::abs(e[i] * w[i]);
     weighted[i] = std::isnan(v) ? std::numeric_limits<double>::infinity() : v;
   }
+  return weighted;
+}
+
+std::vector<int> IdaSolver::Impl::rankedByLocalError(const std::vector<double>& weighted) const {
   std::vector<int> order(n);
   std::iota(order.begin(), order.end(), 0);
+  if (weighted.size() != order.size()) return order;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return weighted[a] > weighted[b]; });
+  return order;
+}
+
+std::string IdaSolver::Impl::largestLocalErrors() const {
+  const std::vector<double> weighted = weightedLocalErrors();
+  if (weighted.empty()) return "";
+  const double* y = N_VGetArrayPointer(yy.get());
+  const std::vector<int> order = rankedByLocalError(weighted);
   const auto count = std::min<std::size_t>(3, order.size());
-  std::partial_sort(order.begin(), order.begin() + count, order.end(),
-                    [&](int a, int b) { return weighted[a] > weighted[b]; });
   std::string out;
   for (std::size_t k = 0; k < count; ++k) {
     const int i = order[k];
@@ -154,7 +166,7 @@ std::string IdaSolver::Impl::largestLocalErrors() const {
     if (!(weighted[i] > 0.0)) break;
     if (k > 0) out += ", ";
     out += system.variableName(i) + " (value " + lang::shortNumber(y[i]) + ", weighted error " +
-           lang::shortNumber(std::abs(e[i] * w[i])) + ")";
+           lang::shortNumber(weighted[i]) + ")";
   }
   return out;
 }
@@ -282,7 +294,12 @@ void IdaSolver::Impl::fail(int flag, double tt, bool initial) const {
     if (!errors.empty()) msg += "; largest local errors: " + errors;
   }
   msg += "; likely cause: " + likelyCause(flag, tt, initial);
-  throw SolverError(msg, tt);
+  // A collapsed step may be a solution branch of the algebraic unknowns that ended: the caller
+  // may look for another one (Run::jumpAlgebraic).
+  std::vector<int> stalled;
+  if (!initial && (flag == IDA_CONV_FAIL || flag == IDA_ERR_FAIL))
+    stalled = rankedByLocalError(weightedLocalErrors());
+  throw SolverError(msg, tt, std::move(stalled));
 }
 
 }  // namespace pneumo::sim

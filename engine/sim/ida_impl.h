@@ -92,6 +92,10 @@ struct IdaSolver::Impl {
   // Builds the failure message and throws SolverError.
   [[noreturn]] void fail(int flag, double t, bool initial) const;
   std::string largestLocalErrors() const;
+  // |local error estimate * error weight| per unknown (NaN as infinity); empty if unavailable.
+  std::vector<double> weightedLocalErrors() const;
+  // All unknowns, the largest of weighted first (index order when weighted is empty).
+  std::vector<int> rankedByLocalError(const std::vector<double>& weighted) const;
   std::string likelyCause(int flag, double t, bool initial) const;
   std::string singularCause() const;
   std::string equationText(int row) const;

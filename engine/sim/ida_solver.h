@@ -75,12 +75,17 @@ struct IdaStats {
 // unknowns with the largest local errors where relevant, and a likely cause in plain words.
 class SolverError : public std::runtime_error {
  public:
-  SolverError(std::string msg, double time);
+  SolverError(std::string msg, double time, std::vector<int> stalledUnknowns = {});
   // Simulation time at which the failure happened.
   double time() const { return time_; }
+  // When IDA's Newton iteration or error test kept failing as its step size collapsed
+  // (IDA_CONV_FAIL, IDA_ERR_FAIL) during the integration: the unknowns, largest weighted local
+  // error first (all of them, also those with a zero estimate); empty for other failures.
+  const std::vector<int>& stalledUnknowns() const { return stalled_; }
 
  private:
   double time_;
+  std::vector<int> stalled_;
 };
 
 // One IDA integration of a DaeSystem using the KLU sparse direct linear solver (RAII: owns the

@@ -87,6 +87,26 @@ class Solver {
     for (int k : st_.startRows)
       result.defaultedStates.push_back(cm_.flat.variables[cm_.unknownVar[k]].name);
     std::vector<double> z = guess_;
+    if (size_ > 0 && ip_.hasHomotopy && options_.homotopy) {
+      // A model with homotopy() starts along it: where the actual model has several solutions
+      // (a Schmitt trigger inside its hysteresis band), the simplified one says which is
+      // meant. When the continuation fails, the plain Newton below (and the continuation again,
+      // for its messages) follow as for any model.
+      InitResult along = result;
+      try {
+        along.homotopySteps = continuation(z, Outcome{}, along);
+        Outcome last = newton(z, 1.0, false, options_.tolerance, options_.maxIterations, whole_);
+        along.newtonIterations += last.iterations;
+        if (last.converged) {
+          along.residualNorm = maxAbs(last.scaledResidual);
+          load(z);
+          finish(along);
+          return along;
+        }
+      } catch (const ModelError&) {
+      }
+      z = guess_;
+    }
     if (size_ > 0) {
       // The whole system from the start values first (the points models initialised at before
       // the causal solve, to the last bit); when that fails, block by block in causal order,

@@ -98,7 +98,14 @@ void Run::execute(const IdaOptions& ida, InitOptions init,
     // Integrate; a root of a relation stops early.
     if (solver_) {
       // IDA never steps past the next time event, even when outputs come first.
-      bool root = selector_.advanceTo(*solver_, target, std::min(tEvent, result_.stop));
+      bool root = false;
+      try {
+        root = selector_.advanceTo(*solver_, target, std::min(tEvent, result_.stop));
+      } catch (const SolverError& failure) {
+        if (!jumpAlgebraic(failure, target)) throw;
+        t = solver_->time();
+        continue;
+      }
       if (root) {
         double tr = solver_->time();
         stateEvent(tr);

@@ -131,6 +131,13 @@ class Run {
   // One output row, after checking the model's assertions.
   void emit(double t);
 
+  // After IDA failed with a collapsed step (failure.stalledUnknowns() not empty) on its way to
+  // target: holds the states and looks for a solution of the algebraic equations a moment
+  // later, from the values as they stand and then from each stalled algebraic unknown moved by
+  // 1, 10 and 100 times its scale either way; restarts IDA there (rows before and after) and
+  // returns true, or returns false with the solver as it failed (run_jumps.cpp).
+  bool jumpAlgebraic(const SolverError& failure, double target);
+
   const structure::CompiledModel& model_;
   const structure::CompiledModel::Events& ev_;
   DaeRun& dae_;
@@ -159,6 +166,7 @@ class Run {
   // min(1, max(|start|, |stop|)) (1 when both are zero): see timeTolerance.
   double timeScale_ = 1.0;
   std::deque<double> recentStateEvents_;
+  std::deque<double> recentJumps_;
   const volatile std::sig_atomic_t* interrupt_ = nullptr;
 };
 

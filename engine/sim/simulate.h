@@ -87,6 +87,8 @@ struct SimulationResult {
   // Events after the start after which IDA was restarted (the others changed nothing the
   // integration reads).
   long restarts = 0;
+  // Jumps of the algebraic unknowns after IDA's step size collapsed (Run::jumpAlgebraic).
+  long algebraicJumps = 0;
   // Fixed-step solvers: steps whose Newton iterations did not converge (the step stands).
   long unconvergedSteps = 0;
   // Set when the model called terminate(): the message, and the time.

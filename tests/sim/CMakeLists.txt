@@ -16,7 +16,8 @@ add_executable(test_sim_models simulate_algebraic_test.cpp simulate_torn_loop_te
                                simulate_kernels_test.cpp simulate_parameter_version_test.cpp
                                simulate_sampled_restart_test.cpp simulate_fixed_step_test.cpp
                                simulate_shared_model_test.cpp
-                               simulate_vanishing_coefficient_test.cpp)
+                               simulate_vanishing_coefficient_test.cpp
+                               simulate_algebraic_jump_test.cpp)
 target_link_libraries(test_sim_models PRIVATE pneumo_pipeline GTest::gtest_main)
 target_compile_definitions(test_sim_models PRIVATE PNEUMO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(test_sim_models)
