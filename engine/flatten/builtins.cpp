@@ -1,11 +1,9 @@
 // Built-in functions: the calls the language provides (math, events, noEvent,
 // pre/edge/change, der) and the CSV table functions interpolateCsv and interpolateCsv2D.
 #include <algorithm>
-#include <cstdlib>
-#include <fstream>
-#include <sstream>
 
 #include "engine/flatten/flattener.h"
+#include "engine/lang/csv_table.h"
 #include "engine/lang/input_file.h"
 #include "engine/sym/table.h"
 
@@ -255,58 +253,28 @@ std::string Flattener::resolveFile(const std::string& name, const SourceLoc& loc
   return cut == std::string::npos ? name : dir.substr(0, cut + 1) + name;
 }
 
-// Rows of numbers from a CSV file (a non-numeric first line is a header).
-// With gridHeader, the first row is a 2-D table's breakpoint row, whose first cell is a label.
+// Rows of numbers from a CSV file (a non-numeric first line is a header); rows of a 1-D table
+// may differ in width (tableCall checks the column it reads). With gridHeader, the first row is a
+// 2-D table's breakpoint row, whose first cell is a label, and all rows are as wide as it.
 std::vector<std::vector<double>> Flattener::readCsv(const std::string& path, const SourceLoc& loc,
                                                     bool gridHeader) {
-  std::string text;
+  const lang::SourceFile* file = nullptr;
   try {
-    text = lang::readInputFile(path, "a CSV table");
+    file = lib_.sources().add(path, lang::readInputFile(path, "a CSV table"));
   } catch (const ModelError& e) {
     throw ModelError(loc, "cannot open the table file '" + path + "': " + e.message());
   }
-  std::istringstream in(text);
-  std::vector<std::vector<double>> rows;
-  std::string line;
-  int lineNo = 0;
-  bool header = false;
-  while (std::getline(in, line)) {
-    ++lineNo;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    std::size_t first = line.find_first_not_of(" \t");
-    if (first == std::string::npos || line[first] == '#') continue;
-    std::vector<double> row;
-    bool numeric = true;
-    std::stringstream cells(line);
-    bool labelCell = gridHeader && rows.empty();
-    for (std::string cell; std::getline(cells, cell, ',');) {
-      if (labelCell) {
-        labelCell = false;
-        row.push_back(0.0);
-        continue;
-      }
-      char* end = nullptr;
-      double v = std::strtod(cell.c_str(), &end);
-      while (end && (*end == ' ' || *end == '\t')) ++end;
-      if (end == cell.c_str() || (end && *end != '\0')) {
-        numeric = false;
-        break;
-      }
-      row.push_back(v);
-    }
-    if (!numeric) {
-      if (rows.empty() && !header) {
-        header = true;
-        continue;
-      }
-      throw ModelError(
-          loc, path + ":" + std::to_string(lineNo) + ": not a row of numbers: '" + line + "'");
-    }
-    rows.push_back(std::move(row));
+  lang::CsvTable table;
+  try {
+    table = lang::readCsvTable(*file, {.header = lang::CsvHeader::IfNotNumeric,
+                                       .cornerLabel = gridHeader,
+                                       .raggedRows = !gridHeader});
+  } catch (const ModelError& e) {
+    throw ModelError(e.loc(), e.message(), {{loc, "the table is read here"}});
   }
-  if (rows.size() < 2)
+  if (table.rows.size() < 2)
     throw ModelError(loc, "the table file '" + path + "' needs at least two rows of numbers");
-  return rows;
+  return std::move(table.rows);
 }
 
 void Flattener::requireIncreasing(const std::vector<double>& v, const std::string& what,
@@ -372,10 +340,6 @@ Value Flattener::tableCall(const Expr& e, Scope scope, const std::string& builti
     t.label = "\"" + fileName + "\"";
     t.y.assign(rows[0].begin() + 1, rows[0].end());
     for (std::size_t r = 1; r < rows.size(); ++r) {
-      if (rows[r].size() != rows[0].size())
-        throw ModelError(fileLoc, "row " + std::to_string(r + 1) + " of '" + path + "' has " +
-                                      std::to_string(rows[r].size()) + " cells, the first row " +
-                                      std::to_string(rows[0].size()));
       t.x.push_back(rows[r][0]);
       t.z.insert(t.z.end(), rows[r].begin() + 1, rows[r].end());
     }

@@ -39,6 +39,8 @@ class Library {
   // True for an external object whose C constructor pneumo implements natively (the Modelica
   // Standard Tables, engine/flatten/standard_tables.cpp).
   static bool nativeExternalObject(const lang::ClassDef& cls);
+  // The files of this compilation (models, and the data files they read, such as CSV tables).
+  lang::SourceManager& sources() { return sources_; }
 
  private:
   lang::ClassDef* loadFromFolder(const std::string& folder, const std::string& name,

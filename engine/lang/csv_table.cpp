@@ -84,7 +84,7 @@ bool parseFiniteNumber(std::string_view text, double& value) {
   return true;
 }
 
-CsvTable readCsvTable(const SourceFile& file, CsvHeader header) {
+CsvTable readCsvTable(const SourceFile& file, const CsvLayout& layout) {
   CsvTable table;
   bool first = true;
   for (std::uint32_t line = 1; line <= file.lineStarts.size(); ++line) {
@@ -95,8 +95,13 @@ CsvTable readCsvTable(const SourceFile& file, CsvHeader header) {
     std::vector<double> row;
     row.reserve(cells.size());
     const CsvCell* bad = nullptr;
+    const bool corner = layout.cornerLabel && table.rows.empty();
     for (const CsvCell& cell : cells) {
       double v = 0.0;
+      if (corner && row.empty()) {
+        row.push_back(v);
+        continue;
+      }
       if (!parseFiniteNumber(cell.text, v)) {
         bad = &cell;
         break;
@@ -105,7 +110,7 @@ CsvTable readCsvTable(const SourceFile& file, CsvHeader header) {
     }
     if (first) {
       first = false;
-      if (header == CsvHeader::Required || bad) {
+      if (layout.header == CsvHeader::Required || bad) {
         table.header = std::move(cells);
         continue;
       }
@@ -113,7 +118,7 @@ CsvTable readCsvTable(const SourceFile& file, CsvHeader header) {
     const std::size_t width = !table.header.empty() ? table.header.size()
                               : !table.rows.empty() ? table.rows.front().size()
                                                     : cells.size();
-    if (cells.size() != width) {
+    if (!layout.raggedRows && cells.size() != width) {
       throw ModelError({&file, line, 1}, "this row has " + std::to_string(cells.size()) +
                                              " cells, the " +
                                              (table.header.empty() ? "first row " : "header ") +

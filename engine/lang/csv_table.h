@@ -40,10 +40,24 @@ struct CsvTable {
   std::vector<SourceLoc> rowLoc;
 };
 
+// What a reader expects of a table's layout beyond its header.
+struct CsvLayout {
+  CsvHeader header = CsvHeader::Required;
+  // The first row of numbers starts with a label cell (a 2-D grid's corner, left of the column
+  // breakpoints and above the row breakpoints): any text, read as 0.
+  bool cornerLabel = false;
+  // Rows may differ in width (a 1-D table whose users check the columns they read); otherwise
+  // every row is as wide as the header (or the first row, without a header).
+  bool raggedRows = false;
+};
+
 // Reads file as a numeric table. Blank lines and lines whose first non-blank is '#' are skipped;
 // a file without rows gives an empty table (the user says what it needs). Throws ModelError at
 // the cell for a cell that is not a finite number, and at the row for a row whose width differs
-// from the header's (or from the first row's, without a header).
-CsvTable readCsvTable(const SourceFile& file, CsvHeader header);
+// from the header's (or from the first row's, without a header) unless layout.raggedRows.
+CsvTable readCsvTable(const SourceFile& file, const CsvLayout& layout);
+inline CsvTable readCsvTable(const SourceFile& file, CsvHeader header) {
+  return readCsvTable(file, CsvLayout{header});
+}
 
 }  // namespace pneumo::lang

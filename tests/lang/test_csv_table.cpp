@@ -72,5 +72,43 @@ TEST(CsvTable, OptionalHeaderOnlyWhenTheFirstLineIsNotNumbers) {
   EXPECT_EQ(t.rows.size(), 1u);
 }
 
+TEST(CsvTable, GridCornerLabelIsReadAsZero) {
+  SourceFile grid("t.csv", "x\\y,0,1\n0,1,2\n1,3,4\n");
+  CsvTable t = readCsvTable(grid, {.header = CsvHeader::IfNotNumeric, .cornerLabel = true});
+  EXPECT_TRUE(t.header.empty());
+  ASSERT_EQ(t.rows.size(), 3u);
+  EXPECT_EQ(t.rows[0], (std::vector<double>{0.0, 0.0, 1.0}));
+  EXPECT_EQ(t.rows[2], (std::vector<double>{1.0, 3.0, 4.0}));
+  // Only the first row has a label; a grid row is as wide as the breakpoint row.
+  SourceFile labelled("t.csv", "x\\y,0,1\nz,1,2\n");
+  try {
+    readCsvTable(labelled, {.header = CsvHeader::IfNotNumeric, .cornerLabel = true});
+    FAIL() << "a label outside the corner was read";
+  } catch (const ModelError& e) {
+    EXPECT_EQ(e.loc().str() + ": " + e.message(), "t.csv:2:1: 'z' is not a finite number");
+  }
+  SourceFile short_("t.csv", "c,0,1\n0,1\n");
+  try {
+    readCsvTable(short_, {.header = CsvHeader::IfNotNumeric, .cornerLabel = true});
+    FAIL() << "a short grid row was read";
+  } catch (const ModelError& e) {
+    EXPECT_EQ(e.loc().str() + ": " + e.message(),
+              "t.csv:2:1: this row has 2 cells, the first row 3");
+  }
+}
+
+TEST(CsvTable, RaggedRowsWhenTheLayoutAllowsThem) {
+  SourceFile file("t.csv", "t,y\n0,1,7\n1,2\n");
+  CsvTable t = readCsvTable(file, {.header = CsvHeader::IfNotNumeric, .raggedRows = true});
+  EXPECT_EQ(t.header.size(), 2u);
+  ASSERT_EQ(t.rows.size(), 2u);
+  EXPECT_EQ(t.rows[0], (std::vector<double>{0.0, 1.0, 7.0}));
+  EXPECT_EQ(t.rows[1], (std::vector<double>{1.0, 2.0}));
+  // A bad cell is still an error.
+  SourceFile bad("t.csv", "0,1\n1,x,2\n");
+  EXPECT_THROW(readCsvTable(bad, {.header = CsvHeader::IfNotNumeric, .raggedRows = true}),
+               ModelError);
+}
+
 }  // namespace
 }  // namespace pneumo::lang

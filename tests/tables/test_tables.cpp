@@ -105,6 +105,41 @@ TEST(Tables, BadTableFilesAreReportedWithTheirLocation) {
   expectError("Pneumo.Functions.interpolateCsv(\"missing.csv\", 2, time)", "cannot open the table file");
   expectError("Pneumo.Functions.interpolateCsv(\"ramp.csv\", 7, time)", "column 7 does not exist");
   expectError("Pneumo.Functions.interpolateCsv(\"ramp.csv\", 2)", "takes (fileName, column, x)");
+  expectError("Pneumo.Functions.interpolateCsv(\"ragged.csv\", 3, time)",
+              "column 3 does not exist in");
+}
+
+// A 1-D table's rows may differ in width: a column that every row has is read.
+TEST(Tables, RaggedOneDimensionalRowsReadTheirCommonColumns) {
+  lang::SourceManager sources;
+  std::string text =
+      "model M\n  Real y = Pneumo.Functions.interpolateCsv(\"ragged.csv\", 2, time);\nend M;\n";
+  structure::CompiledModel model = structure::compileStructure(
+      flattenText(sources, std::string(PNEUMO_SOURCE_DIR) + "/tests/tables/ragged.mo", text, {}));
+  Rows rows;
+  sim::SimulationOptions options;
+  options.stop = 1.0;
+  options.interval = 0.25;
+  sim::simulate(model, options, rows);
+  EXPECT_NEAR(rows.at.at(0.5).at("y"), 5.0, 1e-12);
+}
+
+// A bad cell of a table is reported where it is in the CSV file, with a note at the call.
+TEST(Tables, BadCellOfATableIsReportedInTheCsvFile) {
+  lang::SourceManager sources;
+  std::string text =
+      "model M\n  Real z = Pneumo.Functions.interpolateCsv2D(\"short_grid.csv\", time, 1);\n"
+      "end M;\n";
+  try {
+    flattenText(sources, std::string(PNEUMO_SOURCE_DIR) + "/tests/tables/bad.mo", text, {});
+    FAIL() << "a grid with a short row flattened";
+  } catch (const lang::ModelError& e) {
+    EXPECT_EQ(e.loc().str() + ": " + e.message(),
+              std::string(PNEUMO_SOURCE_DIR) +
+                  "/tests/tables/short_grid.csv:3:1: this row has 2 cells, the first row 3");
+    ASSERT_EQ(e.notes().size(), 1u);
+    EXPECT_EQ(e.notes()[0].loc.line, 2u);
+  }
 }
 
 }  // namespace
