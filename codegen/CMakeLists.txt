@@ -62,12 +62,12 @@ add_library(pneumo_codegen STATIC
   emit_programs.cpp
   emit_source.cpp
   emit_support.cpp
-  compiler.cpp
   fmu.cpp
   lu_program.cpp
   native_tapes.cpp
   output_folder.cpp
   split.cpp
+  system_compiler.cpp
   tape_printer.cpp
   templates.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/embedded_files.cpp

@@ -45,8 +45,8 @@ std::string Generator::printTape(
 }
 
 sym::Tape Generator::tapeOf(const std::vector<sym::Ex>& roots) const {
-  return sym::Tape::compile(fm_.graph, roots,
-                            [this](sym::SymbolId s) { return structure::slotOf(cm_, s); });
+  return sym::Tape::lower(fm_.graph, roots,
+                          [this](sym::SymbolId s) { return structure::slotOf(cm_, s); });
 }
 
 std::vector<int> Generator::logColumns() const {

@@ -12,7 +12,7 @@
 #include <stdexcept>
 
 #include "codegen/codegen.h"
-#include "codegen/compiler.h"
+#include "codegen/system_compiler.h"
 #include "codegen/tape_printer.h"
 #include "codegen/templates.h"
 #include "engine/lang/number_text.h"

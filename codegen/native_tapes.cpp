@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "codegen/codegen.h"
-#include "codegen/compiler.h"
+#include "codegen/system_compiler.h"
 #include "codegen/tape_printer.h"
 
 namespace pneumo::codegen {

@@ -115,8 +115,8 @@ class Partials {
         roots.push_back(d);
       }
     }
-    tape_ = sym::Tape::compile(g, roots,
-                               [&model](sym::SymbolId s) { return structure::slotOf(model, s); });
+    tape_ = sym::Tape::lower(g, roots,
+                             [&model](sym::SymbolId s) { return structure::slotOf(model, s); });
   }
 
   struct Blocks {

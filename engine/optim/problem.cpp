@@ -546,7 +546,7 @@ class Builder {
     for (LocalFunctions* grp : {&p_.dae, &p_.path, &p_.start, &p_.final, &p_.mayer, &p_.lagrange})
       differentiate(*grp);
     auto slotOf = [this](SymbolId s) { return slot(s); };
-    p_.outputs.value = sym::Tape::compile(g(), p_.outputs.expr, slotOf);
+    p_.outputs.value = sym::Tape::lower(g(), p_.outputs.expr, slotOf);
   }
 
   // A path constraint on one decision variable alone, lower <= a v + b <= upper with a and b
@@ -672,9 +672,9 @@ class Builder {
       }
     }
     auto slotOf = [this](SymbolId s) { return slot(s); };
-    f.value = sym::Tape::compile(g(), f.expr, slotOf);
-    f.jacobian = sym::Tape::compile(g(), jac, slotOf);
-    f.hessian = sym::Tape::compile(g(), hess, slotOf);
+    f.value = sym::Tape::lower(g(), f.expr, slotOf);
+    f.jacobian = sym::Tape::lower(g(), jac, slotOf);
+    f.hessian = sym::Tape::lower(g(), hess, slotOf);
   }
 
   Problem p_;

@@ -57,7 +57,7 @@ DaeRun::DaeRun(const structure::CompiledModel& model, std::vector<double> parame
   preRead_.erase(std::unique(preRead_.begin(), preRead_.end()), preRead_.end());
   std::vector<sym::Ex> roots;
   for (std::uint32_t v : preRead_) roots.push_back(model.outputExpr[v]);
-  preTape_ = sym::Tape::compile(
+  preTape_ = sym::Tape::lower(
       model.flat.graph, roots, [&model](sym::SymbolId s) { return structure::slotOf(model, s); },
       structure::kInvariantBanks);
   preTape_.prepare(preCache_);
@@ -173,7 +173,7 @@ void DaeRun::selectOutputs(const std::vector<int>& vars) {
   std::size_t numVars = model_.flat.variables.size();
   for (std::size_t a = numVars; a < model_.outputExpr.size(); ++a)
     roots.push_back(model_.outputExpr[a]);
-  selectedOutputs_ = sym::Tape::compile(
+  selectedOutputs_ = sym::Tape::lower(
       model_.flat.graph, roots, [this](sym::SymbolId s) { return structure::slotOf(model_, s); },
       structure::kInvariantBanks);
   outputTape_ = &selectedOutputs_;

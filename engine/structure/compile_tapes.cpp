@@ -26,7 +26,7 @@ void Compiler::assembleDae() {
     residuals.push_back(g().substitute(residual_[eq], solved_));
     cm_.residualOrigin.push_back(eq);
   }
-  cm_.residualTape = sym::Tape::compile(g(), residuals, slotOf, kInvariantBanks);
+  cm_.residualTape = sym::Tape::lower(g(), residuals, slotOf, kInvariantBanks);
   cm_.residualExpr = residuals;
   // Jacobian entries column by column.
   std::vector<std::map<int, Ex>> columns(daeVariables_.size());
@@ -53,7 +53,7 @@ void Compiler::assembleDae() {
     }
     cm_.pattern.colPtr.push_back(static_cast<int>(cm_.pattern.rowIdx.size()));
   }
-  cm_.jacobianTape = sym::Tape::compile(g(), entries, slotOf, kInvariantBanks);
+  cm_.jacobianTape = sym::Tape::lower(g(), entries, slotOf, kInvariantBanks);
   cm_.report.daeSize = cm_.pattern.n;
   cm_.report.jacobianNonZeros = cm_.pattern.nonZeros();
   // Every variable's value, then the assertion conditions.
@@ -69,11 +69,11 @@ void Compiler::assembleDae() {
   }
   for (const flat::Assertion& a : fm().assertions)
     cm_.outputExpr.push_back(g().substitute(a.condition, finalMap));
-  cm_.outputTape = sym::Tape::compile(g(), cm_.outputExpr, slotOf, kInvariantBanks);
+  cm_.outputTape = sym::Tape::lower(g(), cm_.outputExpr, slotOf, kInvariantBanks);
   // The selection matrices of index reduction's state sets (state_sets.h).
   std::vector<Ex> setEntries;
   for (Ex e : ir_.entries) setEntries.push_back(g().substitute(e, finalMap));
-  cm_.stateSetTape = sym::Tape::compile(g(), setEntries, slotOf);
+  cm_.stateSetTape = sym::Tape::lower(g(), setEntries, slotOf);
   cm_.stateSets = std::move(ir_.sets);
   assembleEvents(finalMap, slotOf);
 }
@@ -202,7 +202,7 @@ void Compiler::assembleEvents(const std::unordered_map<SymbolId, Ex>& finalMap,
         }
         if (a.kind != flat::WhenAction::Kind::Terminate) {
           Ex value = sign > 0 ? closed(a.value) : g().neg(closed(a.value));
-          act.value = sym::Tape::compile(g(), std::vector<Ex>{value}, slotOf);
+          act.value = sym::Tape::lower(g(), std::vector<Ex>{value}, slotOf);
         }
         b.actions.push_back(std::move(act));
       }
@@ -210,11 +210,11 @@ void Compiler::assembleEvents(const std::unordered_map<SymbolId, Ex>& finalMap,
     }
     ev.clauses.push_back(std::move(branches));
   }
-  ev.relationTape = sym::Tape::compile(g(), literal, slotOf);
-  ev.crossingTape = sym::Tape::compile(g(), crossing, slotOf, kInvariantBanks);
-  ev.timeRelationTape = sym::Tape::compile(g(), timeParts, slotOf);
-  ev.sampleTape = sym::Tape::compile(g(), samples, slotOf);
-  ev.whenTape = sym::Tape::compile(g(), when, slotOf);
+  ev.relationTape = sym::Tape::lower(g(), literal, slotOf);
+  ev.crossingTape = sym::Tape::lower(g(), crossing, slotOf, kInvariantBanks);
+  ev.timeRelationTape = sym::Tape::lower(g(), timeParts, slotOf);
+  ev.sampleTape = sym::Tape::lower(g(), samples, slotOf);
+  ev.whenTape = sym::Tape::lower(g(), when, slotOf);
 }
 
 }  // namespace pneumo::structure::detail

@@ -1,6 +1,6 @@
 // The structure stage's Compiler, private to engine/structure/: the state shared
 // by its passes over a flat model, which live in one file per part (listed at
-// the declarations below). The public entry is compile() in compiled_model.h.
+// the declarations below). The public entry is compileStructure() in compiled_model.h.
 #pragma once
 
 #include <cstddef>

@@ -408,12 +408,12 @@ class Builder {
       if (s == kLambdaSymbol) return {kBankScalars, 1};
       return slotOf(cm_, s);
     };
-    ip_.residualTape = sym::Tape::compile(g_, rows, slot);
-    ip_.jacobianTape = sym::Tape::compile(g_, entries, slot);
+    ip_.residualTape = sym::Tape::lower(g_, rows, slot);
+    ip_.jacobianTape = sym::Tape::lower(g_, entries, slot);
     ip_.hasHomotopy = homotopy;
     if (homotopy) {
-      ip_.homotopyResidualTape = sym::Tape::compile(g_, blended, slot);
-      ip_.homotopyJacobianTape = sym::Tape::compile(g_, blendedEntries, slot);
+      ip_.homotopyResidualTape = sym::Tape::lower(g_, blended, slot);
+      ip_.homotopyJacobianTape = sym::Tape::lower(g_, blendedEntries, slot);
     }
   }
 

@@ -136,7 +136,7 @@ struct InitialPattern {
 InitialPattern initialPattern(const CompiledModel& model, const InitialStructure& st);
 
 // Fills model.initial from the compiled DAE, the initial equations and the
-// start attributes (run by compile()). Throws lang::ModelError for free
+// start attributes (run by compileStructure()). Throws lang::ModelError for free
 // parameters that cannot be free and derivatives the initialisation lacks.
 void buildInitialProblem(CompiledModel& model);
 

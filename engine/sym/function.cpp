@@ -15,7 +15,7 @@ void FunctionProgram::finish() {
   const auto slotOf = [](SymbolId s) { return InputSlot{0, s}; };
   for (const Step& step : steps) {
     tapes_.push_back(step.kind == Step::Kind::Jump ? Tape()
-                                                   : Tape::compile(graph, step.values, slotOf));
+                                                   : Tape::lower(graph, step.values, slotOf));
     maxWork_ = std::max(maxWork_, tapes_.back().workSize());
     maxValues_ = std::max(maxValues_, step.values.size());
   }

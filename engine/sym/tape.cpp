@@ -36,8 +36,8 @@ namespace {
 
 double applyOp(Op op, double a, double b, double c) { return apply(op, a, b, c); }
 
-Tape Tape::compile(const Graph& g, std::span<const Ex> roots,
-                   const std::function<InputSlot(SymbolId)>& slotOf, std::uint64_t invariantBanks) {
+Tape Tape::lower(const Graph& g, std::span<const Ex> roots,
+                 const std::function<InputSlot(SymbolId)>& slotOf, std::uint64_t invariantBanks) {
   std::vector<Ex> order = g.topoOrder(roots);
   constexpr std::size_t kForever = std::numeric_limits<std::size_t>::max();
 

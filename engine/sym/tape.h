@@ -68,9 +68,9 @@ class Tape {
   // depends only on constants and on the banks set in invariantBanks (bit b
   // for inputs[b], banks that change rarely, such as parameters) come first,
   // and their results keep their work slots, so evalCached can skip them.
-  static Tape compile(const Graph& g, std::span<const Ex> roots,
-                      const std::function<InputSlot(SymbolId)>& slotOf,
-                      std::uint64_t invariantBanks = 0);
+  static Tape lower(const Graph& g, std::span<const Ex> roots,
+                    const std::function<InputSlot(SymbolId)>& slotOf,
+                    std::uint64_t invariantBanks = 0);
 
   // Evaluate all roots: outputs[i] = value of roots[i]. work must hold
   // workSize() doubles. Allocation-free.

@@ -19,7 +19,7 @@ using sym::Op;
 // The statement printed for root, its operands read as "b", "c" and "a" (operand names that are
 // themselves the table's placeholders, so a second substitution would show).
 std::string printed(const sym::Graph& g, Ex root) {
-  const sym::Tape tape = sym::Tape::compile(g, {&root, 1}, [](sym::SymbolId id) {
+  const sym::Tape tape = sym::Tape::lower(g, {&root, 1}, [](sym::SymbolId id) {
     return sym::InputSlot{1, id};
   });
   TableRegistry tables;

@@ -18,7 +18,7 @@ inline InputSlot bankZero(SymbolId id) { return InputSlot{0, id}; }
 
 // Value of e at x, computed by a freshly compiled tape.
 inline double tapeValue(const Graph& g, Ex e, const std::vector<double>& x) {
-  const Tape t = Tape::compile(g, {&e, 1}, bankZero);
+  const Tape t = Tape::lower(g, {&e, 1}, bankZero);
   std::vector<double> work(t.workSize());
   const double* banks[] = {x.data()};
   double out = 0.0;

@@ -25,7 +25,7 @@ TEST(TapeTest, ReadsInputBanksAndConstants) {
   const Ex x = g.symbol(0), y = g.symbol(1);
   const Ex f = g.add(g.mul(x, y), g.make(Op::Sin, x));
   const Ex roots[] = {f, f, x, g.constant(2.5)};
-  const Tape t = Tape::compile(g, roots, [](SymbolId id) {
+  const Tape t = Tape::lower(g, roots, [](SymbolId id) {
     return id == 0 ? InputSlot{1, 0} : InputSlot{2, 3};
   });
   // x, y, x*y, sin(x), the sum and the constant: shared nodes appear once.
@@ -60,14 +60,14 @@ TEST(TapeTest, SharedSubexpressionsOnce) {
   Graph g;
   const Ex s = g.add(g.symbol(0), g.symbol(1));
   const Ex f = g.add(g.mul(s, s), g.make(Op::Exp, s));
-  const Tape t = Tape::compile(g, {&f, 1}, test::bankZero);
+  const Tape t = Tape::lower(g, {&f, 1}, test::bankZero);
   EXPECT_EQ(t.instructions().size(), 6u);
   EXPECT_DOUBLE_EQ(test::tapeValue(g, f, {1.0, 2.0}), 9.0 + std::exp(3.0));
 }
 
 TEST(TapeTest, EmptyRoots) {
   Graph g;
-  const Tape t = Tape::compile(g, {}, test::bankZero);
+  const Tape t = Tape::lower(g, {}, test::bankZero);
   EXPECT_EQ(t.numOutputs(), 0u);
   EXPECT_TRUE(t.instructions().empty());
   t.eval(nullptr, nullptr, nullptr);
@@ -159,7 +159,7 @@ TEST(TapeTest, RandomExpressionsAgreeWithGraphEvaluation) {
   for (const Sample& s : samples) {
     roots.push_back(s.e);
     const double reference = g.evaluate(s.e, symbolValue);
-    const Tape single = Tape::compile(g, {&s.e, 1}, slotOf);
+    const Tape single = Tape::lower(g, {&s.e, 1}, slotOf);
     std::vector<double> work(single.workSize());
     double out = 0.0;
     single.eval(banks, &out, work.data());
@@ -172,7 +172,7 @@ TEST(TapeTest, RandomExpressionsAgreeWithGraphEvaluation) {
   EXPECT_GT(clean, 300);
 
   // One tape for all roots: slot reuse must not clobber live values.
-  const Tape all = Tape::compile(g, roots, slotOf);
+  const Tape all = Tape::lower(g, roots, slotOf);
   EXPECT_LT(all.workSize(), all.instructions().size());
   std::vector<double> work(all.workSize()), out(roots.size());
   all.eval(banks, out.data(), work.data());
@@ -191,8 +191,8 @@ TEST(TapeTest, CachedEvaluationSkipsInvariantInstructionsAndMatchesEval) {
   std::vector<Ex> roots;
   for (int i = 0; i < 300; ++i) roots.push_back(gen.make(5).e);
   auto slotOf = [](SymbolId id) { return InputSlot{id % 2, id / 2}; };
-  const Tape plain = Tape::compile(g, roots, slotOf);
-  const Tape hoisted = Tape::compile(g, roots, slotOf, std::uint64_t{1} << 1);
+  const Tape plain = Tape::lower(g, roots, slotOf);
+  const Tape hoisted = Tape::lower(g, roots, slotOf, std::uint64_t{1} << 1);
   EXPECT_EQ(plain.numInvariant(), 0u);
   EXPECT_GT(hoisted.numInvariant(), hoisted.instructions().size() / 10);
   // The same instructions, and the reciprocals of the invariant divisors.
@@ -258,7 +258,7 @@ TEST(TapeTest, VersionedCacheComparesTheInvariantBankOnlyAtANewVersion) {
     invariant = g.add(g.mul(invariant, g.constant(1.0 + i * 1e-3)), g.constant(0.5));
   const std::vector<Ex> roots = {g.add(x, invariant)};
   auto slotOf = [](SymbolId id) { return InputSlot{id, 0}; };
-  const Tape tape = Tape::compile(g, roots, slotOf, std::uint64_t{1} << 1);
+  const Tape tape = Tape::lower(g, roots, slotOf, std::uint64_t{1} << 1);
   ASSERT_GT(tape.numInvariant(), 32u);
   double bank0[] = {1.0}, bank1[] = {2.0};
   const double* banks[] = {bank0, bank1};
@@ -320,7 +320,7 @@ TEST(TapeTest, OperandsThatAreThePreviousResultInEveryPosition) {
   cases.push_back(g.ifElse(z, y, last));
   const double* banks[] = {values};
   for (const Ex e : cases) {
-    const Tape t = Tape::compile(g, {&e, 1}, test::bankZero);
+    const Tape t = Tape::lower(g, {&e, 1}, test::bankZero);
     const std::vector<Instr>& code = t.instructions();
     // The root reads the instruction just before it.
     ASSERT_GE(code.size(), 2u);
@@ -359,7 +359,7 @@ TEST(TapeTest, OperandsThatAreThePreviousResultInEveryPosition) {
       }
       for (const Ex e : pairs) {
         const Ex roots[] = {before, e};
-        const Tape t = Tape::compile(g, roots, test::bankZero);
+        const Tape t = Tape::lower(g, roots, test::bankZero);
         std::vector<double> work(t.workSize());
         double out[2] = {0.0, 0.0};
         t.eval(banks, out, work.data());
@@ -379,7 +379,7 @@ TEST(TapeTest, DivisionsByInvariantsMultiplyByTheReciprocal) {
   // Bank 0 varies (x), bank 1 is invariant (c); c appears in two divisions, one reciprocal.
   auto slotOf = [](SymbolId id) { return InputSlot{id, 0}; };
   const Ex roots[] = {g.div(x, c), g.div(g.add(x, g.constant(1.0)), c), g.div(c, x)};
-  const Tape t = Tape::compile(g, roots, slotOf, std::uint64_t{1} << 1);
+  const Tape t = Tape::lower(g, roots, slotOf, std::uint64_t{1} << 1);
   int variantDivisions = 0, invariantDivisions = 0;
   for (std::size_t i = 0; i < t.instructions().size(); ++i) {
     if (t.instructions()[i].op != Op::Div) continue;
@@ -423,11 +423,11 @@ TEST(TapeTest, DeepChainOfAdditions) {
     wantDx += yv * std::cos(ci + xv);
   }
   const Ex roots[] = {s, g.diff(s, 0), g.diff(s, 1)};
-  const Tape t = Tape::compile(g, roots, test::bankZero);
+  const Tape t = Tape::lower(g, roots, test::bankZero);
   EXPECT_GT(t.instructions().size(), 4u * n);
   // Alone, the sum needs few live slots; with its derivatives, the shared sin
   // and argument nodes stay live until the derivative roots read them.
-  EXPECT_LT(Tape::compile(g, {&s, 1}, test::bankZero).workSize(), 100u);
+  EXPECT_LT(Tape::lower(g, {&s, 1}, test::bankZero).workSize(), 100u);
   const double in[] = {xv, yv};
   const double* banks[] = {in};
   std::vector<double> work(t.workSize());

@@ -1,4 +1,4 @@
-#include "codegen/compiler.h"
+#include "codegen/system_compiler.h"
 
 #include <spawn.h>
 #include <sys/wait.h>
