@@ -29,18 +29,9 @@ DaeRun::DaeRun(const structure::CompiledModel& model, std::vector<double> parame
       differential_(model.differential),
       outputTape_(&model.outputTape) {
   const structure::CompiledModel::Events& ev = model.events;
-  // Every tape of the simulation: the shared work array fits each, and their pre() reads.
-  std::vector<const sym::Tape*> tapes = {
-      &model.residualTape,  &model.jacobianTape, &model.outputTape,
-      &model.stateSetTape,  &ev.relationTape,    &ev.crossingTape,
-      &ev.timeRelationTape, &ev.sampleTape,      &ev.whenTape};
-  for (const auto& branches : ev.clauses) {
-    for (const auto& branch : branches) {
-      for (const auto& action : branch.actions) tapes.push_back(&action.value);
-    }
-  }
+  // The shared work array fits every tape of the simulation.
   std::size_t work = 1;
-  for (const sym::Tape* tape : tapes) work = std::max(work, tape->workSize());
+  for (const sym::Tape* tape : model.simulationTapes()) work = std::max(work, tape->workSize());
   work_.resize(work);
   for (auto [tape, caches] : {std::pair{&model.residualTape, &residualCache_},
                               std::pair{&model.jacobianTape, &jacobianCache_},
@@ -49,19 +40,8 @@ DaeRun::DaeRun(const structure::CompiledModel& model, std::vector<double> parame
     tape->prepare(caches->native);
   }
   model.outputTape.prepare(outputsCache_);
-  // The pre() values the simulation reads: an event iteration refreshes only these.
-  for (const sym::Tape* tape : tapes) {
-    for (std::uint32_t v : tape->indicesRead(structure::kBankPre)) preRead_.push_back(v);
-  }
-  std::sort(preRead_.begin(), preRead_.end());
-  preRead_.erase(std::unique(preRead_.begin(), preRead_.end()), preRead_.end());
-  std::vector<sym::Ex> roots;
-  for (std::uint32_t v : preRead_) roots.push_back(model.outputExpr[v]);
-  preTape_ = sym::Tape::lower(
-      model.flat.graph, roots, [&model](sym::SymbolId s) { return structure::slotOf(model, s); },
-      structure::kInvariantBanks);
-  preTape_.prepare(preCache_);
-  preValues_.resize(preRead_.size());
+  model.preTape.prepare(preCache_);
+  preValues_.resize(model.preRead.size());
 }
 
 void DaeRun::refreshPre(double t, const double* y, const double* yp, bool all) {
@@ -73,8 +53,8 @@ void DaeRun::refreshPre(double t, const double* y, const double* yp, bool all) {
     std::copy(values.begin(), values.begin() + static_cast<long>(pre_.size()), pre_.begin());
     return;
   }
-  preTape_.evalCached(banks.data(), preValues_.data(), preCache_, discreteStateVersion_);
-  for (std::size_t k = 0; k < preRead_.size(); ++k) pre_[preRead_[k]] = preValues_[k];
+  model_.preTape.evalCached(banks.data(), preValues_.data(), preCache_, discreteStateVersion_);
+  for (std::size_t k = 0; k < model_.preRead.size(); ++k) pre_[model_.preRead[k]] = preValues_[k];
 }
 
 void DaeRun::setDiscreteState(std::vector<double> values) {

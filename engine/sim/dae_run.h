@@ -106,9 +106,7 @@ class DaeRun : public DaeSystem {
                double* out);
   HotCaches residualCache_, jacobianCache_, rootsCache_;
   sym::TapeCache outputsCache_;
-  // The variables whose pre() the simulation's tapes read, and their values' tape.
-  std::vector<std::uint32_t> preRead_;
-  sym::Tape preTape_;
+  // The cache of the model's preTape and its values.
   sym::TapeCache preCache_;
   std::vector<double> preValues_;
   const volatile std::sig_atomic_t* interrupt_ = nullptr;

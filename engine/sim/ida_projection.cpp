@@ -15,6 +15,17 @@ constexpr int kProjectionIterations = 10;
 // by the last step size), i.e. well inside the local error test.
 constexpr double kProjectionTolerance = 1e-2;
 
+// Keeps y and y' (n values each) in keptY and keptYp; the function returned puts them back.
+auto keptForRestore(double* y, double* yp, int n, std::vector<double>& keptY,
+                    std::vector<double>& keptYp) {
+  keptY.assign(y, y + n);
+  keptYp.assign(yp, yp + n);
+  return [y, yp, &keptY, &keptYp]() {
+    std::copy(keptY.begin(), keptY.end(), y);
+    std::copy(keptYp.begin(), keptYp.end(), yp);
+  };
+}
+
 }  // namespace
 
 bool IdaSolver::Impl::factorProjection(double tt) {
@@ -98,12 +109,7 @@ void IdaSolver::Impl::projectAlgebraic(double tt) {
   if (IDAGetLastStep(mem.get(), &h) != IDA_SUCCESS) h = 0.0;
   double* yv = N_VGetArrayPointer(yy.get());
   double* ypv = N_VGetArrayPointer(yp.get());
-  interpolatedY.assign(yv, yv + n);
-  interpolatedYp.assign(ypv, ypv + n);
-  const auto restore = [&]() {
-    std::copy(interpolatedY.begin(), interpolatedY.end(), yv);
-    std::copy(interpolatedYp.begin(), interpolatedYp.end(), ypv);
-  };
+  const auto restore = keptForRestore(yv, ypv, n, interpolatedY, interpolatedYp);
   // Newton from the current values with the current factorisation, IDA's weights.
   const auto converges = [&](int iterations) {
     return projectionFactored && IDAGetErrWeights(mem.get(), weights.get()) == IDA_SUCCESS &&
@@ -137,12 +143,7 @@ bool IdaSolver::Impl::consistentAfterSample() {
   if (!(h > 0.0)) return false;
   double* yv = N_VGetArrayPointer(yy.get());
   double* ypv = N_VGetArrayPointer(yp.get());
-  interpolatedY.assign(yv, yv + n);
-  interpolatedYp.assign(ypv, ypv + n);
-  const auto restore = [&]() {
-    std::copy(interpolatedY.begin(), interpolatedY.end(), yv);
-    std::copy(interpolatedYp.begin(), interpolatedYp.end(), ypv);
-  };
+  const auto restore = keptForRestore(yv, ypv, n, interpolatedY, interpolatedYp);
   // Its residuals count with IDA's (IdaStats::residualEvals).
   const long residualsBefore = projectionResiduals;
   struct Count {

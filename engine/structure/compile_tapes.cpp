@@ -76,6 +76,20 @@ void Compiler::assembleDae() {
   cm_.stateSetTape = sym::Tape::lower(g(), setEntries, slotOf);
   cm_.stateSets = std::move(ir_.sets);
   assembleEvents(finalMap, slotOf);
+  assemblePreTape(slotOf);
+}
+
+// The variables whose pre() the simulation reads, once every tape that may read one exists.
+template <typename SlotOf>
+void Compiler::assemblePreTape(const SlotOf& slotOf) {
+  for (const sym::Tape* tape : cm_.simulationTapes()) {
+    for (std::uint32_t v : tape->indicesRead(kBankPre)) cm_.preRead.push_back(v);
+  }
+  std::sort(cm_.preRead.begin(), cm_.preRead.end());
+  cm_.preRead.erase(std::unique(cm_.preRead.begin(), cm_.preRead.end()), cm_.preRead.end());
+  std::vector<Ex> roots;
+  for (std::uint32_t v : cm_.preRead) roots.push_back(cm_.outputExpr[v]);
+  cm_.preTape = sym::Tape::lower(g(), roots, slotOf, kInvariantBanks);
 }
 
 // A loop's equation whose unknowns cancel once the others are solved into it depends
@@ -218,3 +232,25 @@ void Compiler::assembleEvents(const std::unordered_map<SymbolId, Ex>& finalMap,
 }
 
 }  // namespace pneumo::structure::detail
+
+namespace pneumo::structure {
+
+std::vector<const sym::Tape*> CompiledModel::simulationTapes() const {
+  std::vector<const sym::Tape*> tapes = {&residualTape,
+                                         &jacobianTape,
+                                         &outputTape,
+                                         &stateSetTape,
+                                         &events.relationTape,
+                                         &events.crossingTape,
+                                         &events.timeRelationTape,
+                                         &events.sampleTape,
+                                         &events.whenTape};
+  for (const auto& branches : events.clauses) {
+    for (const auto& branch : branches) {
+      for (const auto& action : branch.actions) tapes.push_back(&action.value);
+    }
+  }
+  return tapes;
+}
+
+}  // namespace pneumo::structure

@@ -135,10 +135,18 @@ struct CompiledModel {
   std::vector<StateSet> stateSets;
   sym::Tape stateSetTape;
 
+  // The flat variables whose pre() one of the simulationTapes() reads (increasing), and the tape
+  // of their values from (t, y, y', p): an event iteration refreshes only these.
+  std::vector<std::uint32_t> preRead;
+  sym::Tape preTape;
+
   StructureReport report;
 
   // Index of the unknown for flat variable var, or -1.
   int unknownOf(int var) const { return varInfo[var].unknown; }
+  // Every tape a simulation evaluates over the run's work array: the DAE, outputs, state sets,
+  // events and when-clause actions.
+  std::vector<const sym::Tape*> simulationTapes() const;
 };
 
 // Where the tapes read a symbol (time, cj, y, y' or the discrete state).

@@ -19,25 +19,12 @@
 #include "engine/structure/compiled_model.h"
 #include "engine/structure/index_reduction.h"
 #include "engine/structure/matching.h"
+#include "engine/structure/pass_names.h"
 #include "engine/structure/tearing.h"
 
 namespace pneumo::structure {
 
-using flat::derSymbol;
-using flat::isDerSymbol;
-using flat::isVarSymbol;
-using flat::kTimeSymbol;
-using flat::valueSymbol;
-using flat::varOfSymbol;
-using lang::ModelError;
-using lang::Note;
-using sym::Ex;
-using sym::SymbolId;
-
 namespace detail {
-
-// At most this many equations or variables are listed in one message.
-constexpr std::size_t kMaxListed = 12;
 
 class Compiler {
  public:
@@ -93,6 +80,8 @@ class Compiler {
                                        const std::function<Ex(Ex)>& closed);
   template <typename SlotOf>
   void assembleEvents(const std::unordered_map<SymbolId, Ex>& finalMap, const SlotOf& slotOf);
+  template <typename SlotOf>
+  void assemblePreTape(const SlotOf& slotOf);
 
   CompiledModel cm_;
   std::vector<int> unknowns_;

@@ -11,22 +11,9 @@
 
 #include "engine/lang/diagnostics.h"
 #include "engine/structure/index_reduction.h"
+#include "engine/structure/pass_names.h"
 
 namespace pneumo::structure::index_detail {
-
-using flat::derSymbol;
-using flat::isDerSymbol;
-using flat::isVarSymbol;
-using flat::kTimeSymbol;
-using flat::valueSymbol;
-using flat::varOfSymbol;
-using lang::ModelError;
-using lang::Note;
-using sym::Ex;
-using sym::SymbolId;
-
-// At most this many equations or variables are listed in one message.
-constexpr std::size_t kMaxListed = 12;
 
 // A node of Pantelides' graph: derivative `order` of flat variable `var`, and the node of
 // its next derivative once it exists.

@@ -12,19 +12,9 @@
 #include "engine/structure/blt.h"
 #include "engine/structure/compiled_model.h"
 #include "engine/structure/matching.h"
+#include "engine/structure/pass_names.h"
 
 namespace pneumo::structure {
-
-using flat::derSymbol;
-using flat::isDerSymbol;
-using flat::isVarSymbol;
-using flat::kTimeSymbol;
-using flat::valueSymbol;
-using flat::varOfSymbol;
-using lang::ModelError;
-using lang::Note;
-using sym::Ex;
-using sym::SymbolId;
 
 namespace {
 

@@ -12,24 +12,11 @@
 #include "engine/structure/compiled_model.h"
 #include "engine/structure/initial_problem.h"
 #include "engine/structure/matching.h"
+#include "engine/structure/pass_names.h"
 
 namespace pneumo::structure {
 
-using flat::derSymbol;
-using flat::isDerSymbol;
-using flat::isVarSymbol;
-using flat::kTimeSymbol;
-using flat::valueSymbol;
-using flat::varOfSymbol;
-using lang::ModelError;
-using lang::Note;
-using sym::Ex;
-using sym::SymbolId;
-
 namespace {
-
-// At most this many equations or variables are listed in one message.
-constexpr std::size_t kMaxListed = 12;
 
 std::string clip(std::string text) {
   if (text.size() > 120) text = text.substr(0, 117) + "...";

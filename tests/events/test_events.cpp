@@ -246,6 +246,14 @@ TEST(Events, SamplesHoldThePreValuesOfAlgebraicAndDiscreteVariables) {
                                                                   "  end when;\n"
                                                                   "end HeldSamples;\n",
                                                                   {}));
+  // The compiled model lists exactly the variables whose pre() a tape reads (v and count, not
+  // x or held), and its pre() tape has one value for each.
+  std::vector<std::uint32_t> expected;
+  for (const char* name : {"v", "count"})
+    expected.push_back(static_cast<std::uint32_t>(model.flat.find(name)));
+  std::sort(expected.begin(), expected.end());
+  EXPECT_EQ(model.preRead, expected);
+  ASSERT_EQ(model.preTape.numOutputs(), 2u);
   TableSink table;
   sim::SimulationOptions options;
   options.stop = 0.95;
