@@ -45,6 +45,8 @@ class Library {
   static bool nativeExternalObject(const lang::ClassDef& cls);
   // Modelica's predefined enumeration types (StateSelect, AssertionLevel) by name, or null.
   lang::ClassDef* predefined(const std::string& name);
+  // The files of this compilation (models, and the data files they read, such as CSV tables).
+  lang::SourceManager& sources() { return sources_; }
 
  private:
   lang::ClassDef* loadFromFolder(const std::string& folder, const std::string& name,
