@@ -10,6 +10,7 @@ add_library(pneumo_sim STATIC
   ida_diagnostics.cpp
   ida_projection.cpp
   ida_roots.cpp
+  klu_solve.cpp
   fixed_step_solver.cpp
   simulate.cpp
   dae_run.cpp

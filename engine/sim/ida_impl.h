@@ -72,6 +72,8 @@ struct IdaSolver::Impl {
   static void errorFn(int code, const char* module, const char* function, char* msg, void* user);
   static int kluSetupFn(SUNLinearSolver ls, SUNMatrix jac);
   static int kluInitializeFn(SUNLinearSolver ls);
+  // jacobianFn has written the pattern into the matrix.
+  bool jacobianPatternSet = false;
 
   // Throws SolverError when a setup call of IDA failed.
   void checkSetup(int flag, const char* call) const;

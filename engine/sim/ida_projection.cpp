@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "engine/sim/ida_impl.h"
+#include "engine/sim/klu_solve.h"
 
 namespace pneumo::sim {
 namespace {
@@ -26,6 +27,7 @@ bool IdaSolver::Impl::factorProjection(double tt) {
     if (!projectionMatrix) return false;
     projectionSolver.reset(SUNLinSol_KLU(yy.get(), projectionMatrix.get(), ctx.get()));
     if (!projectionSolver || SUNLinSolInitialize(projectionSolver.get()) != 0) return false;
+    if (options.optimizedVectorKernels) useDirectKluSolve(projectionSolver.get());
     delta.reset(N_VClone(yy.get()));
     rhs.reset(N_VClone(yy.get()));
     weights.reset(N_VClone(yy.get()));

@@ -9,6 +9,7 @@
 #include <utility>
 
 #include "engine/sim/ida_impl.h"
+#include "engine/sim/klu_solve.h"
 #include "engine/sim/serial_kernels.h"
 
 namespace pneumo::sim {
@@ -146,6 +147,7 @@ IdaSolver::Impl::Impl(DaeSystem& sys, double t0, std::span<const double> y0,
   if (!ls) throw SolverError("could not create the KLU linear solver", t0);
   ls->ops->setup = &Impl::kluSetupFn;
   ls->ops->initialize = &Impl::kluInitializeFn;
+  if (options.optimizedVectorKernels) useDirectKluSolve(ls.get());
   // KLU's user data (for a user ordering function; COLAMD ignores it) finds the solver.
   SUNLinSol_KLUGetCommon(ls.get())->user_data = this;
   checkLsSetup(IDASetLinearSolver(mem.get(), ls.get(), jac.get()), "IDASetLinearSolver");
@@ -155,9 +157,13 @@ IdaSolver::Impl::Impl(DaeSystem& sys, double t0, std::span<const double> y0,
 int IdaSolver::Impl::residualFn(realtype tt, N_Vector yy, N_Vector yp, N_Vector rr, void* user) {
   auto& self = *static_cast<Impl*>(user);
   try {
-    double* r = N_VGetArrayPointer(rr);
-    self.system.residual(tt, N_VGetArrayPointer(yy), N_VGetArrayPointer(yp), r);
-    for (int i = 0; i < self.n; ++i) {
+    // (IDA's vectors are serial: their data directly, without the library's accessor call.)
+    double* r = NV_DATA_S(rr);
+    self.system.residual(tt, NV_DATA_S(yy), NV_DATA_S(yp), r);
+    // r - r is 0 for a finite r and NaN otherwise: one test for all before the search.
+    double probe = 0.0;
+    for (int i = 0; i < self.n; ++i) probe += r[i] - r[i];
+    for (int i = 0; probe != 0.0 && i < self.n; ++i) {
       if (!std::isfinite(r[i])) {
         // Recoverable at first: IDA retries with a smaller step.
         self.nonFiniteResidual = true;
@@ -179,15 +185,17 @@ int IdaSolver::Impl::residualFn(realtype tt, N_Vector yy, N_Vector yp, N_Vector 
 // without the factor leaving the algebraic unknowns out would loosen the differential test.
 int IdaSolver::Impl::weightFn(N_Vector yy, N_Vector ewt, void* user) {
   auto& self = *static_cast<Impl*>(user);
-  const double* y = N_VGetArrayPointer(yy);
-  const double* idData = N_VGetArrayPointer(self.id.get());
-  double* w = N_VGetArrayPointer(ewt);
+  const double* y = NV_DATA_S(yy);
+  const double* idData = NV_DATA_S(self.id.get());
+  double* w = NV_DATA_S(ewt);
   const int nd = self.differentialCount;
   const double scale = nd > 0 ? std::sqrt(static_cast<double>(self.n) / nd) : 1.0;
+  const double rtol = self.options.rtol, atol = self.options.atol;
+  const double* atolOf =
+      self.options.atolPerVariable.empty() ? nullptr : self.options.atolPerVariable.data();
   for (int i = 0; i < self.n; ++i) {
-    const double a =
-        self.options.atolPerVariable.empty() ? self.options.atol : self.options.atolPerVariable[i];
-    const double tol = self.options.rtol * std::abs(y[i]) + a;
+    const double a = atolOf == nullptr ? atol : atolOf[i];
+    const double tol = rtol * std::abs(y[i]) + a;
     if (!(tol > 0.0)) return -1;
     w[i] = (idData[i] > 0.0 ? scale : 1.0) / tol;
   }
@@ -204,22 +212,26 @@ int IdaSolver::Impl::jacobianFn(realtype tt, realtype cj, N_Vector yy, N_Vector 
     if (SUNSparseMatrix_NNZ(jac) < std::max(nnz, 1)) {
       throw std::logic_error("DaeSystem: the Jacobian pattern grew after the solver was set up");
     }
-    sunindextype* colPtr = SUNSparseMatrix_IndexPointers(jac);
-    sunindextype* rowIdx = SUNSparseMatrix_IndexValues(jac);
-    std::copy(p.colPtr.begin(), p.colPtr.end(), colPtr);
-    std::copy(p.rowIdx.begin(), p.rowIdx.begin() + nnz, rowIdx);
+    // (Once: IDA's zeroing is a no-op, and nothing else writes the pattern.)
+    if (!self.jacobianPatternSet) {
+      std::copy(p.colPtr.begin(), p.colPtr.end(), SUNSparseMatrix_IndexPointers(jac));
+      std::copy(p.rowIdx.begin(), p.rowIdx.begin() + nnz, SUNSparseMatrix_IndexValues(jac));
+      self.jacobianPatternSet = true;
+    }
     double* values = SUNSparseMatrix_Data(jac);
     if (!self.learnedSegment) {
-      self.system.jacobian(tt, N_VGetArrayPointer(yy), N_VGetArrayPointer(yp), cj, values);
+      self.system.jacobian(tt, NV_DATA_S(yy), NV_DATA_S(yp), cj, values);
     } else if (self.usableJacobianParts()) {
       const double* a = self.jacobianDy.data();
       const double* b = self.jacobianDyp.data();
       for (int k = 0; k < nnz; ++k) values[k] = a[k] + cj * b[k];
       ++self.jacobianReuses;
     } else {
-      self.evaluateJacobianParts(tt, N_VGetArrayPointer(yy), N_VGetArrayPointer(yp), cj, values);
+      self.evaluateJacobianParts(tt, NV_DATA_S(yy), NV_DATA_S(yp), cj, values);
     }
-    for (int j = 0; j < self.n; ++j) {
+    double probe = 0.0;
+    for (int k = 0; k < nnz; ++k) probe += values[k] - values[k];
+    for (int j = 0; probe != 0.0 && j < self.n; ++j) {
       for (int k = p.colPtr[j]; k < p.colPtr[j + 1]; ++k) {
         if (!std::isfinite(values[k])) {
           self.nonFiniteJacobian = true;

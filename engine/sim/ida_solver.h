@@ -41,7 +41,8 @@ struct IdaOptions {
   bool projectOutputs = true;
   // Vector arithmetic by the optimised kernels of serial_kernels.h (the same results bit for
   // bit as SUNDIALS' serial vector, which Debian builds without optimisation); false keeps
-  // the library's own (simulate --vector-kernels sundials).
+  // the library's own (simulate --vector-kernels sundials). With it, KLU's solves run on
+  // klu_solve.h's one-right-hand-side code (the same results bit for bit) too.
   bool optimizedVectorKernels = true;
 };
 

@@ -241,10 +241,15 @@ int opWrmsNormMaskVectorArray(int nvec, N_Vector* X, N_Vector* W, N_Vector id, d
   return 0;
 }
 
+// The data pointer, as N_VGetArrayPointer_Serial (which IDA and the callbacks call at every
+// step; the library's unoptimised build takes a dozen instructions for the one load).
+double* opGetArrayPointer(N_Vector v) { return NV_DATA_S(v); }
+
 }  // namespace
 
 void useOptimizedSerialKernels(N_Vector v) {
   N_Vector_Ops ops = v->ops;
+  ops->nvgetarraypointer = opGetArrayPointer;
   ops->nvlinearsum = opLinearSum;
   ops->nvconst = opConst;
   ops->nvprod = opProd;

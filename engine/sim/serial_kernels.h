@@ -15,8 +15,9 @@
 namespace pneumo::sim {
 
 // Replaces the arithmetic, norm, fused and vector-array operations of the serial vector v
-// (every operation IDA calls during a step); creation, destruction and data access stay
-// SUNDIALS' own. v must be a serial vector (N_VNew_Serial or N_VMake_Serial).
+// (every operation IDA calls during a step) and the data pointer's accessor; creation,
+// destruction and the other accessors stay SUNDIALS' own. v must be a serial vector (N_VNew_Serial
+// or N_VMake_Serial).
 void useOptimizedSerialKernels(N_Vector v);
 
 // Whether v's operation table holds these kernels.

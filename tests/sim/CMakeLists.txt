@@ -4,8 +4,10 @@ add_executable(test_sim
   ida_solver_test.cpp
   suppress_algebraic_test.cpp
   serial_kernels_test.cpp
+  klu_solve_test.cpp
 )
-target_link_libraries(test_sim PRIVATE pneumo_sim GTest::gtest_main)
+# klu.h for the direct KLU solve's test.
+target_link_libraries(test_sim PRIVATE pneumo_sim SUNDIALS::KLU GTest::gtest_main)
 gtest_discover_tests(test_sim)
 
 # simulate() on small models: with and without the algebraic unknowns in the error test, with
