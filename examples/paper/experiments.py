@@ -6,17 +6,21 @@ runtime's fixed-step integrator (sdirk2, 1 ms).
 1. Tuning: each controller by multi-start Nelder-Mead over the logarithms of its gains
    (examples/paper/tuning.py), the same budget of cost evaluations for all four, on the
    training set (0, 1 and 2 kg at 0.25 Hz; cost: the mean over it of mean error + 0.1
-   MaxError).
+   MaxError after the first second).
 2. Evaluation of the frozen gains on the seed's whole test set: Table 3 (0.25 Hz, no load),
-   the 0.4 and 0.8 Hz sines, Table 4 (1-4 kg) and the gait, for every controller; the Table 3
-   run again with IDA as a cross-check of the fixed-step integrator.
+   the 0.4 and 0.8 Hz sines, Table 4 (1-4 kg) and the gait, for every controller, with the
+   errors over the cycles after the first (the start-up cycle and the last cycle apart); the
+   Table 3 run again with IDA as a cross-check of the fixed-step integrator.
 3. Robustness: each tuned controller on sampled rigs (muscle radii, valve conductances, knee
    friction, load position varied uniformly), the same rigs for all four.
 4. Capacity: the torque the muscles can produce along the reference against the torque the
    reference demands, per load and frequency.
+5. Frequency: the frequency runs without gravity, and sines of several amplitudes and
+   frequencies (a linear loop's error grows with the frequency; the large swing's need not).
+6. Hoses between the valves and the muscles (IDA; the fixed-step integrator at 1 ms fails).
 
 Writes OUTDIR/results.csv, tuning.csv, convergence.csv, ida_check.csv, diagnostics.csv,
-frequency_check.csv, capacity.csv, runs.txt
+frequency_check.csv, frequency_amplitude.csv, hoses.csv, capacity.csv, runs.txt
 lines on standard output, timing.txt, trace CSVs and the PNG figures (matplotlib);
 examples/paper/reproduce adds the angle figures and report.md.
 
@@ -49,7 +53,7 @@ CONTROLLERS = [
     ("PID", "KneeRigHwPID.mo", ["ctrl.kp", "ctrl.ki", "ctrl.kd"]),
     ("FUZZY", "KneeRigHwFUZZY.mo", ["ctrl.ke", "ctrl.kde", "ctrl.ku"]),
 ]
-SETTLE = 1.0  # seconds left out of the errors (seed eq. 34: the samples after the first second)
+SETTLE = 1.0  # seconds left out of the tuning cost, and of the errors of runs shorter than two cycles
 TRAINING = [(0.0, 0.25), (1.0, 0.25), (2.0, 0.25)]  # (load kg, frequency Hz)
 FIXED_STEP = dict(solver="sdirk2", step=1e-3, interval=1e-3)
 # The rig parameters the robustness study varies, each uniformly within +-spread of nominal.
@@ -64,6 +68,14 @@ UNCERTAIN = [
     ("knee_coulomb", 0.20),         # Coulomb knee friction
     ("rig.shank.l_load", 0.10),     # load position along the shank
 ]
+# The frequency-amplitude experiment: sine amplitudes about 40 deg and frequencies (no load).
+AMPLITUDES = (5.0, 10.0, 20.0, 30.0)
+SWEEP_FREQUENCIES = (0.1, 0.25, 0.4, 0.6, 0.8, 1.0)
+# The hose experiment: hoses of these lengths (4 mm bore) between each valve and its muscle,
+# N_HOSE segments each; IDA, since the fixed-step integrator at 1 ms does not converge on them.
+HOSE_LENGTHS = (0.5, 1.0, 2.0)
+N_HOSE = 4
+IDA = dict(interval=1e-3, rtol=1e-6)
 # Load and frequency of each robustness run of a sampled rig.
 ROBUST_RUNS = [(0.0, 0.25), (2.0, 0.25), (4.0, 0.25), (0.0, 0.4), (0.0, 0.8)]
 
@@ -78,28 +90,69 @@ def trace(r, settle=0.0):
     return t[keep], r["theta_d_deg"][keep], r["theta_deg"][keep]
 
 
+def period(r):
+    """The reference's cycle: 1 / ref_freq (the gait runs set ref_freq = 1 / gait period)."""
+    return 1.0 / float(r["ref_freq"][0])
+
+
+def steady_start(r):
+    """Errors are taken over the whole cycles after the first. The first cycle is the start-up:
+    the loop, its integrators and the muscles' pressures settle from their start values, and
+    its error is mostly the largest of the run. A fixed settling time would leave it in the
+    slow runs only (the first cycle ends at 4 s at 0.25 Hz, at 1.25 s at 0.8 Hz) and make the
+    error fall with the frequency. Runs shorter than two cycles (--quick) leave out SETTLE."""
+    T = period(r)
+    return T if 2 * T <= r.time[-1] + 1e-9 else SETTLE
+
+
 def max_error(r):
-    _, desired, actual = trace(r, SETTLE)
+    _, desired, actual = trace(r, steady_start(r))
     return float(np.max(np.abs(desired - actual)))
 
 
 def mean_error(r):
-    _, desired, actual = trace(r, SETTLE)
+    _, desired, actual = trace(r, steady_start(r))
     return float(np.mean(np.abs(desired - actual)))
 
 
-METRICS = {"max_error": max_error, "mean_error": mean_error}
-EVALUATION_VARS = ["theta_deg", "theta_d_deg", "rig.flexor.p", "rig.extensor.p"]
+def startup_max_error(r):
+    """The largest error in the first cycle (the start-up, left out of max_error)."""
+    t, desired, actual = trace(r)
+    first = t <= period(r)
+    return float(np.max(np.abs(desired[first] - actual[first])))
+
+
+def last_cycle_max_error(r):
+    """The largest error in the run's last whole cycle: the steady state where the loop has
+    settled (EPSMC's integral term settles over several cycles at 0.25 Hz)."""
+    t, desired, actual = trace(r)
+    T = period(r)
+    last = t >= (t[-1] - T if t[-1] >= 2 * T else steady_start(r))
+    return float(np.max(np.abs(desired[last] - actual[last])))
+
+
+def settled_error(r):
+    """The tuning cost of one run: mean error + 0.1 MaxError over the samples after the first
+    second (seed eq. 34), so that the tuning weighs the start-up as well as the steady state."""
+    _, desired, actual = trace(r, SETTLE)
+    e = np.abs(desired - actual)
+    return float(np.mean(e) + 0.1 * np.max(e))
+
+
+METRICS = {"max_error": max_error, "mean_error": mean_error,
+           "startup_max_error": startup_max_error, "last_cycle_max_error": last_cycle_max_error,
+           "tuning_cost": settled_error}
+EVALUATION_VARS = ["theta_deg", "theta_d_deg", "ref_freq", "rig.flexor.p", "rig.extensor.p"]
 
 
 def where_it_fails(r, supply, freq):
     """Where the largest error occurs (reference angle, phase in the cycle) and how close the
     flexor comes to the supply: its peak gauge pressure (bar) and the fraction of the time
-    after SETTLE spent within 0.2 bar of the supply (saturated)."""
+    after the first cycle spent within 0.2 bar of the supply (saturated)."""
     t = r.time
     keep = np.ones(len(t), dtype=bool)
     keep[1:] = t[1:] != t[:-1]
-    keep &= t >= SETTLE
+    keep &= t >= steady_start(r)
     err = np.abs(r["theta_d_deg"][keep] - r["theta_deg"][keep])
     k = int(np.argmax(err))
     phase = (t[keep][k] * freq) % 1.0 if freq > 0 else float("nan")
@@ -112,7 +165,7 @@ def where_it_fails(r, supply, freq):
 class Experiments:
     def __init__(self, models, out, quick, client, budget, samples):
         self.models, self.out, self.quick, self.client = models, out, quick, client
-        self.budget = budget or (12 if quick else 300)
+        self.budget = budget or (12 if quick else 400)
         self.samples = samples or (3 if quick else 200)
         self.stop = 4.0 if quick else 20.0
         self.tune_stop = 3.0 if quick else 8.0
@@ -120,7 +173,7 @@ class Experiments:
         self.simulations = 0
         self.lock = threading.Lock()
 
-    def sweep(self, model, cases, stop, outdir=None, vars=("theta_deg", "theta_d_deg"),
+    def sweep(self, model, cases, stop, outdir=None, vars=("theta_deg", "theta_d_deg", "ref_freq"),
               **options):
         with self.lock:
             self.simulations += len(cases)
@@ -145,8 +198,7 @@ class Experiments:
             cases = [self.case(gain_names, [math.exp(x) for x in p], load, freq)
                      for p in points for load, freq in TRAINING]
             df = self.sweep(model, cases, stop)
-            per = [row.mean_error + 0.1 * row.max_error if row.status == "ok" else 1e3
-                   for row in df.itertuples()]
+            per = [row.tuning_cost if row.status == "ok" else 1e3 for row in df.itertuples()]
             n = len(TRAINING)
             return [float(np.mean(per[k * n:(k + 1) * n])) for k in range(len(points))]
 
@@ -178,7 +230,9 @@ class Experiments:
                          f"{mx:6.2f} deg  mean {mean:6.2f} deg")
             r = pneumo.read_csv(os.path.join(folder, "cases", f"{k:06d}.csv"))
             diagnostics.append(f"{experiment},{name},{load:g},{0.0 if gait else freq:g},"
-                               + where_it_fails(r, supply, 0.0 if gait else freq) + "\n")
+                               + where_it_fails(r, supply, 0.0 if gait else freq)
+                               + f",{df['startup_max_error'][k]:g},"
+                               + f"{df['last_cycle_max_error'][k]:g}\n")
             t, desired, actual = trace(r)
             with open(os.path.join(self.out, f"trace_{experiment}_{name}_{load:g}kg_{label}.csv"),
                       "w") as f:
@@ -219,6 +273,60 @@ class Experiments:
             for i, (f, k) in enumerate(runs):
                 lines.append(f"{name},{f:g},{k:g},{df['max_error'][i]:g},{df['mean_error'][i]:g}\n")
         with open(os.path.join(self.out, "frequency_check.csv"), "w") as f:
+            f.write("".join(lines))
+
+    def frequency_amplitude(self):
+        """Each tuned controller (gains of OUT/tuning.csv) on sines of every amplitude and
+        frequency of AMPLITUDES x SWEEP_FREQUENCIES about 40 deg, no load: a tracking loop's
+        error grows with the frequency where it is linear (small amplitudes); where it does
+        not, the large swing (the muscles' force at their largest contraction) sets it."""
+        import pandas as pd
+        tuned = pd.read_csv(os.path.join(self.out, "tuning.csv"))
+        amps = (5.0, 30.0) if self.quick else AMPLITUDES
+        freqs = (0.25, 0.8) if self.quick else SWEEP_FREQUENCIES
+        lines = ["controller,amp_deg,freq_hz,max_error_deg,mean_error_deg,startup_max_error_deg,"
+                 "last_cycle_max_error_deg\n"]
+        for name, file, gain_names in CONTROLLERS:
+            model = pneumo.load(os.path.join(self.models, file))
+            gains = [float(tuned[(tuned.controller == name) & (tuned.gain == g)].value.iloc[0])
+                     for g in gain_names]
+            runs = [(a, f) for a in amps for f in freqs]
+            cases = [self.case(gain_names, gains, 0.0, f,
+                               extra={"ref_offset_deg": 40.0, "ref_amp_deg": a}) for a, f in runs]
+            df = self.sweep(model, cases, self.stop)
+            for i, (a, f) in enumerate(runs):
+                lines.append(f"{name},{a:g},{f:g},{df['max_error'][i]:g},{df['mean_error'][i]:g},"
+                             f"{df['startup_max_error'][i]:g},{df['last_cycle_max_error'][i]:g}\n")
+        with open(os.path.join(self.out, "frequency_amplitude.csv"), "w") as f:
+            f.write("".join(lines))
+
+    def hoses(self):
+        """Each tuned controller with a hose between each valve and its muscle (the library's
+        Pneumo.Lines.Hose, KneeRigParts.JointDrive's useHoses), Table 3's run and 2 kg, with
+        IDA; and whether the deployed runtime's fixed-step integrator (sdirk2, 1 ms) completes
+        the same run."""
+        import pandas as pd
+        tuned = pd.read_csv(os.path.join(self.out, "tuning.csv"))
+        lengths = (1.0,) if self.quick else HOSE_LENGTHS
+        lines = ["controller,hose_m,load_kg,max_error_deg,mean_error_deg,sdirk2_1ms\n"]
+        for name, file, gain_names in CONTROLLERS:
+            base = file[:-3]
+            text = (f"model {base}Hoses\n  extends {base}(rig(useHoses = true, L_hose = L_hose, "
+                    f"N_hose = {N_HOSE}));\n  parameter Real L_hose(unit = \"m\") = 1;\n"
+                    f"end {base}Hoses;\n")
+            model = pneumo.load_string(text, f"{base}Hoses.mo", libraries=[self.models])
+            gains = [float(tuned[(tuned.controller == name) & (tuned.gain == g)].value.iloc[0])
+                     for g in gain_names]
+            runs = [(L, load) for L in lengths for load in (0.0, 2.0)]
+            cases = [self.case(gain_names, gains, load, 0.25, extra={"L_hose": L})
+                     for L, load in runs]
+            df = self.sweep(model, cases, self.stop, **IDA)
+            fixed = self.sweep(model, cases, self.stop)
+            for i, (L, load) in enumerate(runs):
+                ok = "yes" if fixed["status"][i] == "ok" else "no"
+                lines.append(f"{name},{L:g},{load:g},{df['max_error'][i]:g},{df['mean_error'][i]:g},"
+                             f"{ok}\n")
+        with open(os.path.join(self.out, "hoses.csv"), "w") as f:
             f.write("".join(lines))
 
     def rigs(self, model):
@@ -288,7 +396,8 @@ class Experiments:
             f.write("".join(d["convergence"] for d in done))
         with open(os.path.join(self.out, "diagnostics.csv"), "w") as f:
             f.write("experiment,controller,load_kg,freq_hz,theta_d_at_max_error_deg,"
-                    "phase_at_max_error,flexor_p_max_bar,flexor_saturated_fraction\n")
+                    "phase_at_max_error,flexor_p_max_bar,flexor_saturated_fraction,"
+                    "startup_max_error_deg,last_cycle_max_error_deg\n")
             f.write("".join(d["diagnostics"] for d in done))
         with open(os.path.join(self.out, "ida_check.csv"), "w") as f:
             f.write("controller,max_error_sdirk2,mean_error_sdirk2,max_error_ida,mean_error_ida\n")
@@ -303,6 +412,8 @@ class Experiments:
                 f.write(f"{name},{len(h)},{h[-1]:g},{h[len(h) - len(h) // 3 - 1]:g},"
                         f"{'yes' if d['converged'] else 'no'}\n")
         self.frequency_check()
+        self.frequency_amplitude()
+        self.hoses()
         rig_model = pneumo.load(os.path.join(self.models, CONTROLLERS[0][1]))
         capacity(rig_model, self.out)
         summaries(self.out)
@@ -497,6 +608,24 @@ def figures(out):
             fig.savefig(os.path.join(out, f"fig_robustness_{metric.split('_')[0]}.png"), dpi=90)
             plt.close(fig)
 
+    amp_file = os.path.join(out, "frequency_amplitude.csv")
+    if os.path.exists(amp_file):
+        fa = pd.read_csv(amp_file)
+        fig, axes = plt.subplots(1, len(names), figsize=(14, 4), sharey=True)
+        for ax, name in zip(axes, names):
+            for amp, c in fa[fa.controller == name].groupby("amp_deg"):
+                ax.plot(c.freq_hz, c.max_error_deg, "o-", label=f"+-{amp:g} deg")
+            ax.set_title(name)
+            ax.set_xlabel("frequency (Hz)")
+            ax.set_yscale("log")
+            ax.grid(True, alpha=0.3)
+        axes[0].set_ylabel("MaxError after the first cycle (deg)")
+        axes[0].legend(fontsize=8)
+        fig.suptitle("Sines about 40 deg: MaxError against frequency for each amplitude, no load")
+        fig.tight_layout()
+        fig.savefig(os.path.join(out, "fig_frequency_amplitude.png"), dpi=90)
+        plt.close(fig)
+
     cap = pd.read_csv(os.path.join(out, "capacity.csv"))
     fig, axes = plt.subplots(1, 3, figsize=(14, 4.5), sharey=True)
     loads = sorted(cap.load_kg.unique())
@@ -523,12 +652,12 @@ def main():
     parser.add_argument("out")
     parser.add_argument("--quick", action="store_true",
                         help="short runs, a small tuning budget, few sampled rigs (for tests)")
-    parser.add_argument("--budget", type=int, help="cost evaluations per controller (default 300)")
+    parser.add_argument("--budget", type=int, help="cost evaluations per controller (default 400)")
     parser.add_argument("--samples", type=int, help="sampled rigs per controller (default 200)")
     parser.add_argument("--models", default=os.path.join(HERE, "..", "..", "models", "KneeRig"))
     parser.add_argument("--frequency-check-only", action="store_true",
-                        help="only the frequency runs without gravity, with the "
-                             "gains of OUT/tuning.csv")
+                        help="only the frequency runs without gravity, the frequency-amplitude "
+                             "runs and the hose runs, with the gains of OUT/tuning.csv")
     parser.add_argument("--report-only", action="store_true",
                         help="no simulations: the summaries and figures again from OUT's CSVs")
     where = parser.add_mutually_exclusive_group()
@@ -537,8 +666,10 @@ def main():
     args = parser.parse_args()
     try:
         if args.frequency_check_only:
-            Experiments(args.models, args.out, args.quick, None, args.budget,
-                        args.samples).frequency_check()
+            study = Experiments(args.models, args.out, args.quick, None, args.budget, args.samples)
+            study.frequency_check()
+            study.frequency_amplitude()
+            study.hoses()
         elif args.report_only:
             rig_model = pneumo.load(os.path.join(args.models, CONTROLLERS[0][1]))
             capacity(rig_model, args.out)

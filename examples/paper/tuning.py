@@ -2,28 +2,53 @@
 cost evaluations shared by the starts.
 
 Each start is a Nelder-Mead search written as a generator: it yields the list of points it needs
-costed and receives their costs. tune() runs the starts in lockstep, so the points all starts
-ask for at one step are costed together (one sweep: one batch for the threads or the Dask
-cluster). The history records the best cost after every evaluation, in the order they were
+costed and receives their costs. A search whose simplex has collapsed (all its points within
+`min_size` of the best, in log units) or whose costs have become equal starts again from its best
+point with a fresh simplex of half the previous step (Kelley's restarted Nelder-Mead), so that a
+long budget keeps searching instead of shrinking a simplex that stalled in a narrow valley.
+tune() runs the starts in lockstep, so the points all starts ask for at one step are costed
+together (one sweep: one batch for the threads or the Dask cluster). The history records the best cost after every evaluation, in the order they were
 made, for the convergence plot.
 """
 
 import math
 
 
-def nelder_mead(start, step):
-    """Generator: yields lists of points, receives their costs; never ends by itself."""
-    n = len(start)
+def axis_simplex(start, step):
+    """start and a point `step` along each axis from it."""
     simplex = [list(start)]
-    for j in range(n):
+    for j in range(len(start)):
         p = list(start)
         p[j] += step
         simplex.append(p)
+    return simplex
+
+
+def collapsed(simplex, f, min_size, flat):
+    """True when every point lies within min_size of the best (max norm) or the costs differ by
+    at most `flat` relative to the best's."""
+    best = simplex[0]
+    size = max(abs(p[i] - best[i]) for p in simplex[1:] for i in range(len(best)))
+    return size <= min_size or max(f) - f[0] <= flat * abs(f[0])
+
+
+def nelder_mead(start, step, min_size=1e-3, flat=1e-6, simplex=None):
+    """Generator: yields lists of points, receives their costs; never ends by itself. Restarts
+    from its best point, with half the step, when the simplex has collapsed (min_size = 0 and
+    flat = 0: never). The first simplex is the axis simplex of start and step unless given."""
+    n = len(start)
+    simplex = [list(p) for p in simplex] if simplex else axis_simplex(start, step)
     f = yield simplex
     f = list(f)
     while True:
         order = sorted(range(n + 1), key=lambda j: f[j])
         simplex, f = [simplex[j] for j in order], [f[j] for j in order]
+        if collapsed(simplex, f, min_size, flat):
+            step = max(0.5 * step, 4 * min_size)
+            fresh = axis_simplex(simplex[0], step)[1:]
+            f[1:] = list((yield fresh))
+            simplex[1:] = fresh
+            continue
         centroid = [sum(simplex[j][i] for j in range(n)) / n for i in range(n)]
 
         def along(t):

@@ -23,6 +23,11 @@ check "rigs 0-2 per controller" '[[ $(awk -F, "\$1 == \"robustness\" && \$2 == \
 check "errors are numbers" '! awk -F, "NR > 1 && \$1 != \"robustness\" && !(\$5 + 0 >= 0 && \$6 + 0 >= 0 && \$5 + 0 >= \$6 + 0)" "$out/results.csv" | grep -q .'
 check "convergence logged" '[[ $(grep -c "^EPSMC," "$out/convergence.csv") -eq 12 ]]'
 check "frequency check" '[[ $(($(wc -l < "$out/frequency_check.csv") - 1)) -eq 24 ]]'
+# 4 controllers x 2 amplitudes x 2 frequencies, and 4 controllers x 1 hose x 2 loads (--quick).
+check "frequency-amplitude runs" '[[ $(($(wc -l < "$out/frequency_amplitude.csv") - 1)) -eq 16 ]]'
+check "hose runs" '[[ $(($(wc -l < "$out/hoses.csv") - 1)) -eq 8 ]]'
+check "hose section" 'grep -q "^## Hoses between the valves and the muscles" "$out/report.md"'
+check "start-up and last cycle in the diagnostics" '[[ $(head -n 1 "$out/diagnostics.csv") == *",startup_max_error_deg,last_cycle_max_error_deg" ]]'
 check "IDA cross-check" '[[ $(($(wc -l < "$out/ida_check.csv") - 1)) -eq 4 ]]'
 # Every Table 3 row of the report carries the values of results.csv.
 while IFS=, read -r exp ctrl load freq max mean sample; do

@@ -7,7 +7,7 @@
 if(NOT TARGET pneumo_python)
   return()
 endif()
-set(python_tests module sweep dask plot)
+set(python_tests module sweep dask plot tuning)
 foreach(name IN LISTS python_tests)
   add_test(NAME Python.${name}
            COMMAND ${PNEUMO_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider
