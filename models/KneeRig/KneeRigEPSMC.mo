@@ -7,8 +7,8 @@
    docs/paper.md), tuned on the rig with the hardware's imperfections
    (KneeRigHwEPSMC.mo) over 0-2 kg at 0.25 Hz, 300 evaluations, converged. */
 model KneeRigEPSMC "Knee rig, EPSMC at 1 kHz, tracking an offset sine (or the gait curve)"
-  extends KneeRigLoop(redeclare model Controller = Pneumo.Control.SampledEPSMC(J = rig.shank.J, Kp = 575.5, H = 66.18, I = 24.54,
-    Gamma = 87.24, phi = 0.05, u_max = 40, Ts = 1e-3, p_start = (ref_offset_deg - ref_amp_deg)*deg));
+  extends KneeRigLoop(redeclare model Controller = Pneumo.Control.SampledEPSMC(J = rig.shank.J, Kp = 412.4, H = 47.03, I = 152.8,
+    Gamma = 54.24, phi = 0.05, u_max = 40, Ts = 1e-3, p_start = (ref_offset_deg - ref_amp_deg)*deg));
 equation
   // The model-based term: the rig model's gravity and friction torque
   ctrl.tau_model = rig.shank.tau_gravity - rig.shank.tau_friction;

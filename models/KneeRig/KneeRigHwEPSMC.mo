@@ -5,8 +5,8 @@
    follow the rig's parameters unless set (the robustness study keeps them at
    the nominal rig's values while it varies the rig). Stop time 20 s. */
 model KneeRigHwEPSMC "Knee rig with sensor noise, quantisation, valve hysteresis, knee friction and delay; EPSMC at 1 kHz"
-  extends KneeRigHardwareLoop(redeclare model Controller = Pneumo.Control.SampledEPSMC(J = J_model, Kp = 575.5, H = 66.18, I = 24.54,
-    Gamma = 87.24, phi = 0.05, u_max = 40, Ts = Ts, p_start = (ref_offset_deg - ref_amp_deg)*deg));
+  extends KneeRigHardwareLoop(redeclare model Controller = Pneumo.Control.SampledEPSMC(J = J_model, Kp = 412.4, H = 47.03, I = 152.8,
+    Gamma = 54.24, phi = 0.05, u_max = 40, Ts = Ts, p_start = (ref_offset_deg - ref_amp_deg)*deg));
   parameter Pneumo.Types.Torque mgl_model = rig.shank.mgl "Largest gravity torque as the controller knows it";
   parameter Pneumo.Types.Inertia J_model = rig.shank.J "Inertia as the controller knows it";
   parameter Pneumo.Types.RotationalDampingConstant d_model = rig.shank.d "Viscous friction as the controller knows it";

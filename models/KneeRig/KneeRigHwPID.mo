@@ -3,6 +3,6 @@
    (examples/paper/reproduce). Stop time 20 s. The extends form (not a short
    class) lets the modifier Ts = Ts name the loop's own sample period. */
 model KneeRigHwPID "Knee rig with sensor noise, quantisation, valve hysteresis, knee friction and delay; PID at 1 kHz"
-  extends KneeRigHardwareLoop(redeclare model Controller = Pneumo.Control.SampledPID(kp = 122.2, ki = 3904, kd = 31.56, Tf = 0.01, u_max = 40, Ts = Ts));
+  extends KneeRigHardwareLoop(redeclare model Controller = Pneumo.Control.SampledPID(kp = 124.5, ki = 3844, kd = 31.59, Tf = 0.01, u_max = 40, Ts = Ts));
   annotation(experiment(StartTime = 0, StopTime = 20, Interval = 0.01, Tolerance = 1e-5));
 end KneeRigHwPID;
