@@ -1,7 +1,7 @@
 # One test executable per pipeline stage, plus end-to-end suites.
 include(GoogleTest)
 set(PNEUMO_TEST_SUITES "" CACHE STRING "Test suites to build (empty: all)")
-set(all_suites layering lang sym flatten conditional functions structure sim golden errors cli jacobian events units init components_mech streams tables index control components_pneu codegen paper rig bad optim_rig optim control_design answers api python regress)
+set(all_suites layering lang sym flatten conditional functions external_c structure sim golden errors cli jacobian events units init components_mech streams tables index control components_pneu codegen paper rig bad optim_rig optim control_design answers api python regress)
 if(PNEUMO_TEST_SUITES)
   set(all_suites ${PNEUMO_TEST_SUITES})
 endif()

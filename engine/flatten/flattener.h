@@ -332,6 +332,9 @@ class Flattener {
   };
   Value externalObjectCall(const Expr& e, Scope scope, ClassDef* cls);
   bool nativeExternal(const FunctionInfo& info, const std::string& cName, const Expr& call);
+  // An external "C" function compiled and loaded (external_c.cpp): sets its outputs in frame_.
+  void externalC(const FunctionInfo& info, const Expr& call);
+  std::map<const void*, std::shared_ptr<sym::FunctionProgram>> externalPrograms_;
   std::uint32_t standardColumn(double handle, double icol, const SourceLoc& loc);
   void requireInRange(double handle, Ex abscissa, const Expr& call);
   std::vector<std::vector<double>> readTableFile(const std::string& path, const std::string& name,

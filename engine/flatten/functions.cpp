@@ -449,31 +449,17 @@ std::vector<LocalValue> Flattener::runFunction(const Expr& call, ClassDef* fn,
   if (native) {
     // The outputs are set.
   } else if (info.external) {
-    if (info.external->language != "builtin") {
-      // Name the C function and its library (annotation Library = "..."), which pneumo does
-      // not compile or load.
-      const lang::ExternalDecl& ext = *info.external;
-      std::string cName = ext.functionName.empty() ? fn->name : ext.functionName;
-      std::string library;
-      for (const lang::ElementModifier& m : ext.annotation.args) {
-        if (m.path.size() != 1 || m.path[0] != "Library" || !m.mod || !m.mod->value) continue;
-        const Expr& v = *m.mod->value;
-        if (v.kind == ExprKind::String) library = v.text;
-        if (v.kind == ExprKind::Array) {
-          for (const ExprPtr& x : v.args) {
-            if (x->kind == ExprKind::String) library += (library.empty() ? "" : ", ") + x->text;
-          }
-        }
-      }
-      throw ModelError(call.loc, "'" + info.name + "' is an external \"" + ext.language +
-                                     "\" function (the C function '" + cName + "'" +
-                                     (library.empty() ? "" : " of the library " + library) +
-                                     "), which is not available: pneumo does not compile or "
-                                     "load external C code yet; only external \"builtin\" math "
+    if (info.external->language == "C") {
+      externalC(info, call);
+    } else if (info.external->language != "builtin") {
+      throw ModelError(call.loc, "'" + info.name + "' is an external \"" +
+                                     info.external->language +
+                                     "\" function: only external \"C\" and \"builtin\" "
                                      "functions can be called" +
                                      inWhere(frame.where));
+    } else {
+      externalBuiltin(info, Scope{nullptr, fn});
     }
-    externalBuiltin(info, Scope{nullptr, fn});
   } else if (info.algorithms.empty()) {
     bool allBound = true;
     for (std::size_t k : info.outputs) allBound = allBound && info.vars[k].binding;

@@ -1,6 +1,7 @@
 #include "engine/sym/function.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <stdexcept>
 #include <unordered_map>
@@ -22,6 +23,7 @@ void FunctionProgram::finish() {
 }
 
 double FunctionProgram::evaluate(const double* args, std::uint32_t output) const {
+  if (native) return evaluateNative(args, output);
   constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   // One memory block per depth of nested calls (a call inside a step runs one deeper), kept
   // from call to call.
@@ -69,6 +71,7 @@ double FunctionProgram::evaluate(const double* args, std::uint32_t output) const
 
 std::shared_ptr<const FunctionProgram> FunctionProgram::tangent() const {
   if (tangent_) return tangent_;
+  if (native) return nativeTangent();
   // Registered before it is built: a recursive function's tangent calls itself.
   auto t = std::make_shared<FunctionProgram>();
   tangent_ = t;
@@ -103,6 +106,46 @@ std::shared_ptr<const FunctionProgram> FunctionProgram::tangent() const {
   t->graph.disownCallsOf(t.get());
   t->graph.disownCallsOf(this);
   t->finish();
+  return t;
+}
+
+double FunctionProgram::evaluateNative(const double* args, std::uint32_t output) const {
+  thread_local std::vector<double> outputs;
+  if (outputs.size() < numOutputs()) outputs.resize(numOutputs());
+  if (!native(args, outputs.data())) return std::numeric_limits<double>::quiet_NaN();
+  return outputs[output];
+}
+
+// Native code has no expressions to differentiate: the tangent is the central difference
+// (f(x + h dx) - f(x - h dx)) / 2h, h scaled to the arguments and to the direction.
+std::shared_ptr<const FunctionProgram> FunctionProgram::nativeTangent() const {
+  auto t = std::make_shared<FunctionProgram>();
+  t->name = "der(" + name + ")";
+  const std::size_t n = numInputs(), m = numOutputs();
+  for (std::uint32_t k = 0; k < 2 * n; ++k) t->inputSlots.push_back(k);
+  t->outputSlots = outputSlots;
+  t->numSlots = static_cast<std::uint32_t>(std::max(2 * n, m));
+  // Buffers of this tangent's own (a tangent of a tangent has others).
+  t->native = [f = native, n, m, x = std::vector<double>(n), up = std::vector<double>(m),
+               down = std::vector<double>(m)](const double* args, double* dy) mutable {
+    double scale = 1.0, length = 0.0;
+    for (std::size_t k = 0; k < n; ++k) {
+      scale = std::max(scale, std::fabs(args[k]));
+      length = std::max(length, std::fabs(args[n + k]));
+    }
+    if (length == 0.0) {
+      std::fill(dy, dy + m, 0.0);
+      return true;
+    }
+    const double h = std::cbrt(std::numeric_limits<double>::epsilon()) * scale / length;
+    for (std::size_t k = 0; k < n; ++k) x[k] = args[k] + h * args[n + k];
+    if (!f(x.data(), up.data())) return false;
+    for (std::size_t k = 0; k < n; ++k) x[k] = args[k] - h * args[n + k];
+    if (!f(x.data(), down.data())) return false;
+    for (std::size_t i = 0; i < m; ++i) dy[i] = (up[i] - down[i]) / (2.0 * h);
+    return true;
+  };
+  tangent_ = t;
   return t;
 }
 

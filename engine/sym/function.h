@@ -10,6 +10,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -40,6 +41,12 @@ class FunctionProgram {
   // The slots that receive the arguments and hold the results, in order.
   std::vector<std::uint32_t> inputSlots, outputSlots;
   std::vector<Step> steps;
+  // A function run by native code instead of steps (an external "C" function loaded from a
+  // shared object, engine/flatten/external_library.h): writes all numOutputs() outputs from
+  // the numInputs() arguments, false when the call failed (its value is then NaN). Its tangent
+  // program differentiates it by central differences. inputSlots and outputSlots still give
+  // the counts.
+  std::function<bool(const double* args, double* outputs)> native;
 
   // Lowers every step to its tape; once the steps are complete, before any run.
   void finish();
@@ -57,6 +64,9 @@ class FunctionProgram {
   static constexpr std::size_t kMaxDepth = 2000;
 
  private:
+  double evaluateNative(const double* args, std::uint32_t output) const;
+  std::shared_ptr<const FunctionProgram> nativeTangent() const;
+
   std::vector<Tape> tapes_;
   std::size_t maxWork_ = 1, maxValues_ = 1;
   mutable std::shared_ptr<FunctionProgram> tangent_;

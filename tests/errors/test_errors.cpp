@@ -378,8 +378,8 @@ model M
 end M;
 )mo",
               7, 12,
-              "'cfun' is an external \"C\" function (the C function 'cfun_impl' of the library "
-              "cfunlib), which is not available");
+              "'cfun' (the C function 'cfun_impl') cannot be called: its library 'cfunlib' "
+              "(annotation Library) is neither in the LibraryDirectory");
 }
 
 TEST(FunctionErrors, AlgorithmReadsBeforeAssigning) {

@@ -1,0 +1,359 @@
+#include "engine/flatten/external_library.h"
+
+#include <dlfcn.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <sstream>
+#include <stdexcept>
+
+extern char** environ;
+
+namespace pneumo::flat::detail {
+
+namespace {
+
+// ModelicaUtilities.h as the loaded code sees it (the functions of the Modelica
+// specification's section 12.9.6 that a C function may call).
+constexpr const char* kUtilitiesHeader = R"(#ifndef PNEUMO_MODELICA_UTILITIES_H
+#define PNEUMO_MODELICA_UTILITIES_H
+#include <stdarg.h>
+#include <stddef.h>
+#if defined(__GNUC__)
+#define PNEUMO_NORETURN __attribute__((noreturn))
+#define PNEUMO_FORMAT(f, a) __attribute__((format(printf, f, a)))
+#else
+#define PNEUMO_NORETURN
+#define PNEUMO_FORMAT(f, a)
+#endif
+void ModelicaMessage(const char* string);
+void ModelicaFormatMessage(const char* format, ...) PNEUMO_FORMAT(1, 2);
+void ModelicaVFormatMessage(const char* format, va_list args);
+void ModelicaWarning(const char* string);
+void ModelicaFormatWarning(const char* format, ...) PNEUMO_FORMAT(1, 2);
+void ModelicaVFormatWarning(const char* format, va_list args);
+PNEUMO_NORETURN void ModelicaError(const char* string);
+PNEUMO_NORETURN void ModelicaFormatError(const char* format, ...) PNEUMO_FORMAT(1, 2);
+PNEUMO_NORETURN void ModelicaVFormatError(const char* format, va_list args);
+char* ModelicaAllocateString(size_t len);
+char* ModelicaAllocateStringWithErrorReturn(size_t len);
+char* ModelicaDuplicateString(const char* str);
+char* ModelicaDuplicateStringWithErrorReturn(const char* str);
+#endif
+)";
+
+// Their definitions: messages and warnings go to standard error; an error jumps back to the
+// glue with its message; strings live until the call returns.
+constexpr const char* kUtilitiesSource = R"(#include <setjmp.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "ModelicaUtilities.h"
+static jmp_buf* pneumo_jump = NULL;
+static char pneumo_message[4096];
+static void** pneumo_strings = NULL;
+static size_t pneumo_string_count = 0, pneumo_string_capacity = 0;
+static void pneumo_free_strings(void) {
+  size_t k;
+  for (k = 0; k < pneumo_string_count; ++k) free(pneumo_strings[k]);
+  pneumo_string_count = 0;
+}
+void ModelicaMessage(const char* string) { fputs(string, stderr); }
+void ModelicaVFormatMessage(const char* format, va_list args) { vfprintf(stderr, format, args); }
+void ModelicaFormatMessage(const char* format, ...) {
+  va_list args;
+  va_start(args, format);
+  ModelicaVFormatMessage(format, args);
+  va_end(args);
+}
+void ModelicaWarning(const char* string) { fprintf(stderr, "warning: %s\n", string); }
+void ModelicaVFormatWarning(const char* format, va_list args) {
+  fputs("warning: ", stderr);
+  vfprintf(stderr, format, args);
+  fputc('\n', stderr);
+}
+void ModelicaFormatWarning(const char* format, ...) {
+  va_list args;
+  va_start(args, format);
+  ModelicaVFormatWarning(format, args);
+  va_end(args);
+}
+void ModelicaVFormatError(const char* format, va_list args) {
+  vsnprintf(pneumo_message, sizeof pneumo_message, format, args);
+  if (pneumo_jump) longjmp(*pneumo_jump, 1);
+  fprintf(stderr, "error: %s\n", pneumo_message);
+  abort();
+}
+void ModelicaFormatError(const char* format, ...) {
+  va_list args;
+  va_start(args, format);
+  ModelicaVFormatError(format, args);
+  va_end(args);
+}
+void ModelicaError(const char* string) { ModelicaFormatError("%s", string); }
+char* ModelicaAllocateStringWithErrorReturn(size_t len) {
+  char* s;
+  if (pneumo_string_count == pneumo_string_capacity) {
+    size_t capacity = pneumo_string_capacity ? 2 * pneumo_string_capacity : 16;
+    void** grown = (void**)realloc(pneumo_strings, capacity * sizeof(void*));
+    if (!grown) return NULL;
+    pneumo_strings = grown;
+    pneumo_string_capacity = capacity;
+  }
+  s = (char*)malloc(len + 1);
+  if (!s) return NULL;
+  s[len] = '\0';
+  pneumo_strings[pneumo_string_count++] = s;
+  return s;
+}
+char* ModelicaAllocateString(size_t len) {
+  char* s = ModelicaAllocateStringWithErrorReturn(len);
+  if (!s) ModelicaFormatError("cannot allocate a string of %lu characters", (unsigned long)len);
+  return s;
+}
+char* ModelicaDuplicateStringWithErrorReturn(const char* str) {
+  char* s = ModelicaAllocateStringWithErrorReturn(strlen(str));
+  if (s) strcpy(s, str);
+  return s;
+}
+char* ModelicaDuplicateString(const char* str) {
+  char* s = ModelicaAllocateString(strlen(str));
+  strcpy(s, str);
+  return s;
+}
+)";
+
+const char* cType(ExternalArgument::Type t) {
+  switch (t) {
+    case ExternalArgument::Type::Real:
+      return "double";
+    case ExternalArgument::Type::Size:
+      return "size_t";
+    default:
+      return "int";
+  }
+}
+
+// The C text of the glue: pneumo_external_call(in, out, message) converts the inputs, calls
+// the function under a setjmp that ModelicaError returns to, and converts the outputs.
+std::string glueSource(const ExternalCall& call) {
+  std::ostringstream c;
+  c << kUtilitiesSource << "\n/* Include annotation */\n" << call.include << "\n";
+  if (call.include.empty()) {
+    c << (call.returns ? cType(call.result.type) : "void") << " " << call.function << "(";
+    for (std::size_t k = 0; k < call.args.size(); ++k) {
+      const ExternalArgument& a = call.args[k];
+      c << (k ? ", " : "") << (!a.output && a.count ? "const " : "") << cType(a.type)
+        << (a.output || a.count ? "*" : "");
+    }
+    c << (call.args.empty() ? "void" : "") << ");\n";
+  }
+  c << "int pneumo_external_call(const double* in, double* out, const char** message) {\n"
+       "  jmp_buf jump;\n  jmp_buf* outer = pneumo_jump;\n";
+  for (std::size_t k = 0; k < call.args.size(); ++k) {
+    const ExternalArgument& a = call.args[k];
+    c << "  " << cType(a.type) << " a" << k;
+    if (a.count) c << "[" << a.count << "]";
+    c << ";\n";
+  }
+  if (call.returns) c << "  " << cType(call.result.type) << " r;\n";
+  c << "  size_t i;\n  (void)i;\n  pneumo_jump = &jump;\n"
+       "  if (setjmp(jump)) {\n    pneumo_jump = outer;\n    pneumo_free_strings();\n"
+       "    *message = pneumo_message;\n    return 1;\n  }\n";
+  std::size_t in = 0, out = call.returns ? 1 : 0;
+  for (std::size_t k = 0; k < call.args.size(); ++k) {
+    const ExternalArgument& a = call.args[k];
+    const std::string cast = std::string("(") + cType(a.type) + ")";
+    if (a.output) {
+      // An output starts at zero.
+      if (a.count)
+        c << "  for (i = 0; i < " << a.count << "; ++i) a" << k << "[i] = 0;\n";
+      else
+        c << "  a" << k << " = 0;\n";
+    } else if (a.count) {
+      c << "  for (i = 0; i < " << a.count << "; ++i) a" << k << "[i] = " << cast << "in[" << in
+        << " + i];\n";
+      in += a.count;
+    } else {
+      c << "  a" << k << " = " << cast << "in[" << in++ << "];\n";
+    }
+  }
+  c << "  " << (call.returns ? "r = " : "") << call.function << "(";
+  for (std::size_t k = 0; k < call.args.size(); ++k)
+    c << (k ? ", " : "") << (call.args[k].output && !call.args[k].count ? "&" : "") << "a" << k;
+  c << ");\n";
+  if (call.returns) c << "  out[0] = (double)r;\n";
+  for (std::size_t k = 0; k < call.args.size(); ++k) {
+    const ExternalArgument& a = call.args[k];
+    if (!a.output) continue;
+    if (a.count) {
+      c << "  for (i = 0; i < " << a.count << "; ++i) out[" << out << " + i] = (double)a" << k
+        << "[i];\n";
+      out += a.count;
+    } else {
+      c << "  out[" << out++ << "] = (double)a" << k << ";\n";
+    }
+  }
+  c << "  pneumo_jump = outer;\n  pneumo_free_strings();\n  *message = 0;\n  return 0;\n}\n";
+  return c.str();
+}
+
+std::uint64_t fnv1a(const std::string& text) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char ch : text) {
+    h ^= ch;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+// Runs argv (no shell) and gives its exit status (-1: not started) and its output.
+int run(const std::vector<std::string>& argv, std::string* output) {
+  std::vector<char*> args;
+  for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  int fds[2];
+  if (pipe(fds) != 0) return -1;
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addclose(&actions, fds[0]);
+  posix_spawn_file_actions_adddup2(&actions, fds[1], STDOUT_FILENO);
+  posix_spawn_file_actions_adddup2(&actions, fds[1], STDERR_FILENO);
+  posix_spawn_file_actions_addclose(&actions, fds[1]);
+  pid_t pid = 0;
+  const int spawned = posix_spawnp(&pid, args[0], &actions, nullptr, args.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  close(fds[1]);
+  char buffer[4096];
+  for (ssize_t got; spawned == 0 && ((got = read(fds[0], buffer, sizeof buffer)) > 0 ||
+                                     (got < 0 && errno == EINTR));) {
+    if (got > 0) output->append(buffer, static_cast<std::size_t>(got));
+  }
+  close(fds[0]);
+  if (spawned != 0) return -1;
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0) {
+    if (errno != EINTR) return -1;
+  }
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
+}
+
+std::string firstLines(const std::string& text, int lines) {
+  std::size_t end = 0;
+  for (int k = 0; k < lines && end != std::string::npos; ++k) {
+    end = text.find('\n', end == 0 ? 0 : end + 1);
+  }
+  return end == std::string::npos ? text : text.substr(0, end);
+}
+
+}  // namespace
+
+bool ExternalFunction::call(const double* in, double* out, std::string* message) const {
+  const char* error = nullptr;
+  if (glue_(in, out, &error) == 0) return true;
+  if (message) *message = error ? error : "";
+  return false;
+}
+
+std::string externalCacheFolder() {
+  std::string base;
+  if (const char* p = std::getenv("PNEUMO_CACHE"); p && *p)
+    base = p;
+  else if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x)
+    base = std::string(x) + "/pneumo";
+  else if (const char* home = std::getenv("HOME"); home && *home)
+    base = std::string(home) + "/.cache/pneumo";
+  else
+    base = (std::filesystem::temp_directory_path() / "pneumo").string();
+  return base + "/external";
+}
+
+std::shared_ptr<const ExternalFunction> loadExternalFunction(const ExternalCall& call) {
+  std::size_t inputs = 0, outputs = call.returns ? 1 : 0;
+  for (const ExternalArgument& a : call.args)
+    (a.output ? outputs : inputs) += a.count ? a.count : 1;
+  const std::string source = glueSource(call);
+  const char* cc = std::getenv("CC");
+  const std::string compiler = cc && *cc ? cc : "cc";
+  std::vector<std::string> command = {compiler, "-O2", "-fPIC", "-shared", "-w"};
+  const std::string folder = externalCacheFolder();
+  command.push_back("-I" + folder + "/include");
+  for (const std::string& d : call.includeDirs) command.push_back("-I" + d);
+  command.push_back("glue.c");
+  for (const std::string& s : call.sources) command.push_back(s);
+  for (const std::string& d : call.libraryDirs) {
+    command.push_back("-L" + d);
+    command.push_back("-Wl,-rpath," + d);
+  }
+  for (const std::string& l : call.libraries) command.push_back("-l" + l);
+  command.insert(command.end(), {"-lm", "-Wl,-Bsymbolic"});
+  // The key: the glue, the command and the sources' text.
+  std::string keyText = source;
+  for (const std::string& a : command) keyText.append("\n").append(a);
+  for (const std::string& s : call.sources) {
+    std::ifstream f(s, std::ios::binary);
+    std::ostringstream text;
+    text << f.rdbuf();
+    keyText.append("\n").append(text.str());
+  }
+  char key[17];
+  std::snprintf(key, sizeof key, "%016llx", static_cast<unsigned long long>(fnv1a(keyText)));
+
+  static std::mutex mutex;
+  static std::map<std::string, std::shared_ptr<const ExternalFunction>> loaded;
+  std::lock_guard<std::mutex> lock(mutex);
+  if (auto it = loaded.find(key); it != loaded.end()) return it->second;
+
+  const std::string object = folder + "/" + key + ".so";
+  std::error_code ec;
+  if (!std::filesystem::exists(object, ec)) {
+    const std::string work = folder + "/" + key + ".build." + std::to_string(getpid());
+    std::filesystem::create_directories(work + "/include", ec);
+    std::filesystem::create_directories(folder + "/include", ec);
+    if (ec)
+      throw std::runtime_error("cannot create the cache folder '" + folder + "': " + ec.message() +
+                               " (set PNEUMO_CACHE to a writable folder)");
+    std::ofstream(folder + "/include/ModelicaUtilities.h.tmp" + std::to_string(getpid()))
+        << kUtilitiesHeader;
+    std::filesystem::rename(folder + "/include/ModelicaUtilities.h.tmp" + std::to_string(getpid()),
+                            folder + "/include/ModelicaUtilities.h", ec);
+    std::ofstream(work + "/glue.c") << source;
+    command[std::find(command.begin(), command.end(), "glue.c") - command.begin()] =
+        work + "/glue.c";
+    command.push_back("-o");
+    command.push_back(work + "/out.so");
+    std::string output;
+    const int status = run(command, &output);
+    if (status == -1 || status == 127) {
+      std::filesystem::remove_all(work, ec);
+      throw std::runtime_error("the C compiler '" + compiler +
+                               "' cannot be run, which external C functions need: install a C "
+                               "compiler (gcc or clang), or name one in $CC");
+    }
+    if (status != 0) {
+      std::filesystem::remove_all(work, ec);
+      throw std::runtime_error("the C compiler failed on the call of '" + call.function + "':\n" +
+                               firstLines(output, 12));
+    }
+    std::filesystem::rename(work + "/out.so", object, ec);
+    std::filesystem::remove_all(work, ec);
+    if (ec) throw std::runtime_error("cannot store '" + object + "': " + ec.message());
+  }
+  void* handle = dlopen(object.c_str(), RTLD_NOW | RTLD_LOCAL);
+  if (!handle) throw std::runtime_error(std::string("cannot load '") + object + "': " + dlerror());
+  auto glue = reinterpret_cast<ExternalFunction::Glue>(dlsym(handle, "pneumo_external_call"));
+  if (!glue) throw std::runtime_error("'" + object + "' has no pneumo_external_call");
+  auto fn = std::make_shared<const ExternalFunction>(glue, inputs, outputs);
+  loaded[key] = fn;
+  return fn;
+}
+
+}  // namespace pneumo::flat::detail

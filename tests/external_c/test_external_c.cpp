@@ -1,0 +1,230 @@
+// External "C" functions (engine/flatten/external_c.cpp, external_library.cpp): our own C
+// code from Include annotations and from a library, called at flattening (constant
+// arguments) and at run time, against hand-computed values and closed forms; ModelicaError,
+// a missing library and a missing C compiler as errors.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <string>
+
+#include "engine/sym/function.h"
+#include "tests/functions/function_test_support.h"
+
+namespace pneumo {
+namespace {
+
+using testing::TableSink;
+
+// Each test process caches its shared objects in its own folder of the build tree.
+class ExternalC : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const std::string cache = std::string(PNEUMO_EXTC_CACHE) + "/" + std::to_string(getpid());
+    setenv("PNEUMO_CACHE", cache.c_str(), 1);
+  }
+};
+
+const std::string kSources = PNEUMO_EXTC_SOURCES;
+const std::string kLibrary = PNEUMO_EXTC_LIBRARY;
+
+// The functions of the tests, over the C code in tests/external_c/c.
+std::string functions() {
+  return R"(package P
+  function poly "3 + 2 x + x^2"
+    input Real x;
+    output Real y;
+  external "C" y = ext_poly(x) annotation(IncludeDirectory = ")" +
+         kSources + R"(", Include = "#include \"ext_poly.h\"");
+  end poly;
+  function scaled "the default mapping with Integer and Boolean inputs"
+    input Real x;
+    input Integer k;
+    input Boolean on;
+    output Real y;
+  external "C" y = ext_scaled(x, k, on) annotation(IncludeDirectory = ")" +
+         kSources + R"(", Include = "#include \"ext_poly.h\"");
+  end scaled;
+  function asum "the sum of an array, from a library"
+    input Real u[:];
+    output Real s;
+  external "C" s = ext_sum(u, size(u, 1)) annotation(LibraryDirectory = ")" +
+         kLibrary + R"(", Library = "ext_sum");
+  end asum;
+  function ext_ramp "the default mapping: array sizes as size_t, outputs by pointer"
+    input Real u[:];
+    output Real y[size(u, 1)];
+    output Integer count;
+  external "C" annotation(LibraryDirectory = ")" +
+         kLibrary + R"(", Library = {"ext_sum", "m"});
+  end ext_ramp;
+  function cube "code in the Include annotation itself"
+    input Real x;
+    output Real y;
+  external "C" y = ext_cube(x) annotation(Include = "static double ext_cube(double x) { return x*x*x; }");
+  end cube;
+  function checkedSqrt
+    input Real x;
+    output Real y;
+  external "C" y = ext_checked_sqrt(x) annotation(IncludeDirectory = ")" +
+         kSources + R"(", Include = "#include \"ext_checked.h\"");
+  end checkedSqrt;
+)";
+}
+
+std::unique_ptr<testing::CompiledText> compileText(const std::string& model) {
+  return testing::compileModelText(functions() + model + "end P;\n", "P.M", "extc.mo");
+}
+
+std::size_t callNodes(const structure::CompiledModel& m) {
+  std::size_t n = 0;
+  for (sym::Ex e : m.flat.graph.topoOrder(m.outputExpr)) {
+    if (m.flat.graph.node(e).op == sym::Op::Call) ++n;
+  }
+  return n;
+}
+
+TEST_F(ExternalC, ConstantArgumentsAreEvaluatedWhenFlattening) {
+  auto c = compileText(R"(  model M
+    Real a = poly(2.0);
+    Real b = asum({1.5, 2.5, 4.0});
+    Real d = scaled(1.5, 4, true) + scaled(1.5, 4, false);
+    Real e = cube(3.0);
+    Real r[3];
+    Integer n;
+  equation
+    (r, n) = ext_ramp({1.0, 2.0, 4.0});
+  end M;
+)");
+  EXPECT_EQ(callNodes(c->model), 0u);
+  TableSink t = testing::runModel(c->model, 1.0, 0.5);
+  EXPECT_DOUBLE_EQ(t.column("a")[0], 11.0);  // 3 + 4 + 4
+  EXPECT_DOUBLE_EQ(t.column("b")[0], 8.0);
+  EXPECT_DOUBLE_EQ(t.column("d")[0], 2.0);  // 6 - 4
+  EXPECT_DOUBLE_EQ(t.column("e")[0], 27.0);
+  EXPECT_DOUBLE_EQ(t.column("r[1]")[0], 1.0);
+  EXPECT_DOUBLE_EQ(t.column("r[2]")[0], 4.0);
+  EXPECT_DOUBLE_EQ(t.column("r[3]")[0], 12.0);
+  EXPECT_DOUBLE_EQ(t.column("n")[0], 6.0);
+}
+
+// der(x) = 3 - poly(x) = -x (2 + x), x(0) = 1: x/(x + 2) = e^(-2t)/3.
+TEST_F(ExternalC, RunTimeCallsFollowTheClosedForm) {
+  auto c = compileText(R"(  model M
+    Real x(start = 1, fixed = true);
+    Real s = asum({x, 2*x, 3.0});
+    Real q = cube(x);
+  equation
+    der(x) = 3 - poly(x);
+  end M;
+)");
+  EXPECT_GT(callNodes(c->model), 0u);
+  TableSink t = testing::runModel(c->model, 2.0, 0.25);
+  for (std::size_t k = 0; k < t.times().size(); ++k) {
+    const double time = t.times()[k];
+    const double q = std::exp(-2.0 * time) / 3.0;
+    const double x = 2.0 * q / (1.0 - q);
+    EXPECT_NEAR(t.column("x")[k], x, 1e-7) << "t = " << time;
+    EXPECT_NEAR(t.column("s")[k], 3.0 * t.column("x")[k] + 3.0, 1e-12);
+    EXPECT_NEAR(t.column("q")[k], std::pow(t.column("x")[k], 3), 1e-12);
+  }
+}
+
+TEST_F(ExternalC, ModelicaErrorWithConstantArgumentsIsAnErrorAtTheCall) {
+  const std::string model = R"(  model M
+    Real y = checkedSqrt(-4.0);
+  end M;
+)";
+  const std::string text = functions() + model + "end P;\n";
+  // The call: the line of "Real y = checkedSqrt(-4.0);", column of the call.
+  std::uint32_t line = 1;
+  for (std::size_t k = 0; k < text.find("checkedSqrt(-4.0)"); ++k) line += text[k] == '\n';
+  const std::size_t col =
+      text.find("checkedSqrt(-4.0)") - text.rfind('\n', text.find("checkedSqrt(-4.0)"));
+  lang::SourceManager sources;
+  LoadOptions options;
+  options.bundledLibrary = false;
+  options.modelName = "P.M";
+  try {
+    structure::compileStructure(flattenText(sources, "extc.mo", text, options));
+    ADD_FAILURE() << "expected the C function's error";
+  } catch (const lang::ModelError& e) {
+    EXPECT_EQ(e.loc().line, line);
+    EXPECT_EQ(e.loc().col, col);
+    EXPECT_NE(e.message().find("ext_checked_sqrt: negative argument -4"), std::string::npos)
+        << e.format();
+    EXPECT_NE(e.message().find("'P.checkedSqrt'"), std::string::npos) << e.format();
+  }
+}
+
+TEST_F(ExternalC, ModelicaErrorAtRunTimeFailsTheRun) {
+  // sqrt(1 - t) is fine until t = 1, then the C function reports the negative argument.
+  auto c = compileText(R"(  model M
+    Real y = checkedSqrt(1 - time);
+  end M;
+)");
+  TableSink ok = testing::runModel(c->model, 0.75, 0.25);
+  EXPECT_NEAR(ok.last("y"), 0.5, 1e-12);
+  EXPECT_ANY_THROW(testing::runModel(c->model, 2.0, 0.25));
+}
+
+TEST_F(ExternalC, AMissingLibraryIsNamed) {
+  const std::string text = R"(package Q
+  function f
+    input Real x;
+    output Real y;
+  external "C" y = no_such_function(x) annotation(Library = "pneumoNoSuchLibrary");
+  end f;
+  model M
+    Real y = f(time);
+  end M;
+end Q;
+)";
+  lang::SourceManager sources;
+  LoadOptions options;
+  options.bundledLibrary = false;
+  options.modelName = "Q.M";
+  try {
+    structure::compileStructure(flattenText(sources, "missing.mo", text, options));
+    ADD_FAILURE() << "expected an error naming the library";
+  } catch (const lang::ModelError& e) {
+    EXPECT_EQ(e.loc().line, 8u);
+    EXPECT_EQ(e.loc().col, 14u);
+    EXPECT_NE(e.message().find("'Q.f' (the C function 'no_such_function')"), std::string::npos)
+        << e.format();
+    EXPECT_NE(e.message().find("its library 'pneumoNoSuchLibrary'"), std::string::npos)
+        << e.format();
+  }
+}
+
+TEST_F(ExternalC, WithoutACompilerTheErrorSaysWhatToInstall) {
+  setenv("CC", "/nonexistent/pneumo-cc", 1);
+  const std::string text = R"(package Q
+  function f
+    input Real x;
+    output Real y;
+  external "C" y = twice(x) annotation(Include = "static double twice(double x) { return 2*x; }");
+  end f;
+  model M
+    Real y = f(time);
+  end M;
+end Q;
+)";
+  lang::SourceManager sources;
+  LoadOptions options;
+  options.bundledLibrary = false;
+  options.modelName = "Q.M";
+  std::string message;
+  try {
+    structure::compileStructure(flattenText(sources, "nocc.mo", text, options));
+  } catch (const lang::ModelError& e) {
+    message = e.message();
+  }
+  unsetenv("CC");
+  EXPECT_NE(message.find("'Q.f' (the C function 'twice')"), std::string::npos) << message;
+  EXPECT_NE(message.find("install a C compiler"), std::string::npos) << message;
+}
+
+}  // namespace
+}  // namespace pneumo
