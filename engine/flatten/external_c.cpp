@@ -239,7 +239,9 @@ void Flattener::externalC(const FunctionInfo& info, const Expr& call) {
     next += a.arg.count ? a.arg.count : 1;
   }
   std::vector<Ex> inputs;
-  bool constant = true;
+  // An impure function is called when the model runs, even on constant arguments, unless it
+  // has no outputs (a call for its side effect, made once now).
+  bool constant = !fn->isImpure || info.outputs.empty();
   for (const Argument& a : args) {
     for (Ex x : a.values) {
       inputs.push_back(x);
@@ -273,6 +275,12 @@ void Flattener::externalC(const FunctionInfo& info, const Expr& call) {
       set(info.vars[k].name, [&](std::size_t i) { return model_.graph.constant(out[i]); });
     }
     return;
+  }
+  if (info.outputs.empty()) {
+    throw ModelError(call.loc, what +
+                                   " has no outputs: calling it for its side effect on values "
+                                   "that change while the model runs is not supported yet" +
+                                   where);
   }
   // At run time: one native program per loaded function, whose failure is reported where the
   // call is written (the solver then sees a NaN).

@@ -50,18 +50,19 @@ char* ModelicaDuplicateStringWithErrorReturn(const char* str);
 #endif
 )";
 
-// Their definitions: messages and warnings go to standard error; an error jumps back to the
-// glue with its message; strings live until the call returns.
+// Their definitions, compiled once into their own shared object that the glue and the
+// libraries compiled from sources link: messages and warnings go to standard error; an error
+// jumps back to the glue with its message; strings live until the call returns.
 constexpr const char* kUtilitiesSource = R"(#include <setjmp.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include "ModelicaUtilities.h"
-static jmp_buf* pneumo_jump = NULL;
-static char pneumo_message[4096];
+jmp_buf* pneumo_jump = NULL;
+char pneumo_message[4096];
 static void** pneumo_strings = NULL;
 static size_t pneumo_string_count = 0, pneumo_string_capacity = 0;
-static void pneumo_free_strings(void) {
+void pneumo_free_strings(void) {
   size_t k;
   for (k = 0; k < pneumo_string_count; ++k) free(pneumo_strings[k]);
   pneumo_string_count = 0;
@@ -146,7 +147,10 @@ const char* cType(ExternalArgument::Type t) {
 // the function under a setjmp that ModelicaError returns to, and converts the outputs.
 std::string glueSource(const ExternalCall& call) {
   std::ostringstream c;
-  c << kUtilitiesSource << "\n/* Include annotation */\n" << call.include << "\n";
+  c << "#include <setjmp.h>\n#include <stddef.h>\n#include \"ModelicaUtilities.h\"\n"
+       "extern jmp_buf* pneumo_jump;\nextern char pneumo_message[];\n"
+       "void pneumo_free_strings(void);\n/* Include annotation */\n"
+    << call.include << "\n";
   if (call.include.empty()) {
     c << (call.returns ? cType(call.result.type) : "void") << " " << call.function << "(";
     for (std::size_t k = 0; k < call.args.size(); ++k) {
@@ -276,83 +280,134 @@ std::string externalCacheFolder() {
   return base + "/external";
 }
 
+namespace {
+
+// Compiles into folder/NAME-KEY.so (KEY a hash of keyText and the command) unless it is
+// there; gives its path. The command's "-o" target is added here.
+std::string compiled(const std::string& name, std::vector<std::string> command,
+                     const std::string& keyText, const std::string& what) {
+  std::string text = keyText;
+  for (const std::string& a : command) text.append("\n").append(a);
+  char key[17];
+  std::snprintf(key, sizeof key, "%016llx", static_cast<unsigned long long>(fnv1a(text)));
+  const std::string folder = externalCacheFolder();
+  const std::string object = folder + "/" + name + "-" + key + ".so";
+  std::error_code ec;
+  if (std::filesystem::exists(object, ec)) return object;
+  const std::string part = object + ".part" + std::to_string(getpid());
+  command.push_back("-o");
+  command.push_back(part);
+  std::string output;
+  const int status = run(command, &output);
+  if (status == -1 || status == 127) {
+    std::filesystem::remove(part, ec);
+    throw std::runtime_error("the C compiler '" + command[0] +
+                             "' cannot be run, which external C functions need: install a C "
+                             "compiler (gcc or clang), or name one in $CC");
+  }
+  if (status != 0) {
+    std::filesystem::remove(part, ec);
+    throw std::runtime_error("the C compiler failed on " + what + ":\n" + firstLines(output, 12));
+  }
+  std::filesystem::rename(part, object, ec);
+  if (ec) throw std::runtime_error("cannot store '" + object + "': " + ec.message());
+  return object;
+}
+
+// Writes path with text unless it holds it (by a rename, for concurrent runs).
+void writeFile(const std::string& path, const std::string& text) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream have;
+  have << in.rdbuf();
+  if (in && have.str() == text) return;
+  const std::string part = path + ".part" + std::to_string(getpid());
+  std::ofstream(part, std::ios::binary) << text;
+  std::error_code ec;
+  std::filesystem::rename(part, path, ec);
+  if (ec) throw std::runtime_error("cannot write '" + path + "': " + ec.message());
+}
+
+}  // namespace
+
 std::shared_ptr<const ExternalFunction> loadExternalFunction(const ExternalCall& call) {
   std::size_t inputs = 0, outputs = call.returns ? 1 : 0;
   for (const ExternalArgument& a : call.args)
     (a.output ? outputs : inputs) += a.count ? a.count : 1;
-  const std::string source = glueSource(call);
   const char* cc = std::getenv("CC");
   const std::string compiler = cc && *cc ? cc : "cc";
-  std::vector<std::string> command = {compiler, "-O2", "-fPIC", "-shared", "-w"};
   const std::string folder = externalCacheFolder();
-  command.push_back("-I" + folder + "/include");
+
+  static std::mutex mutex;
+  static std::map<std::string, std::shared_ptr<const ExternalFunction>> loaded;
+  std::lock_guard<std::mutex> lock(mutex);
+  std::error_code ec;
+  std::filesystem::create_directories(folder + "/include", ec);
+  if (ec)
+    throw std::runtime_error("cannot create the cache folder '" + folder + "': " + ec.message() +
+                             " (set PNEUMO_CACHE to a writable folder)");
+  writeFile(folder + "/include/ModelicaUtilities.h", kUtilitiesHeader);
+  const std::vector<std::string> flags = {compiler,  "-O2", "-fPIC",
+                                          "-shared", "-w",  "-I" + folder + "/include"};
+  // ModelicaUtilities, then the library compiled from sources (one object each, so the state
+  // the C code keeps in static variables is shared by all the functions that use it).
+  writeFile(folder + "/include/pneumo_modelica_utilities.c", kUtilitiesSource);
+  std::vector<std::string> command = flags;
+  command.push_back(folder + "/include/pneumo_modelica_utilities.c");
+  const std::string utilities =
+      compiled("utilities", command, kUtilitiesSource, "ModelicaUtilities");
+  std::string sources;
+  if (!call.sources.empty()) {
+    command = flags;
+    std::string text;
+    for (const std::string& d : call.includeDirs) command.push_back("-I" + d);
+    for (const std::string& s : call.sources) {
+      std::ifstream f(s, std::ios::binary);
+      std::ostringstream t;
+      t << f.rdbuf();
+      text.append("\n").append(t.str());
+      command.push_back(s);
+    }
+    command.insert(command.end(), {utilities, "-lm"});
+    sources = compiled("sources", command, text, "the C sources of '" + call.function + "'");
+  }
+  const std::string source = glueSource(call);
+  const std::string gluePath = folder + "/include/glue-" + std::to_string(getpid()) + ".c";
+  command = flags;
   for (const std::string& d : call.includeDirs) command.push_back("-I" + d);
-  command.push_back("glue.c");
-  for (const std::string& s : call.sources) command.push_back(s);
+  command.push_back(gluePath);
+  if (!sources.empty()) command.push_back(sources);
+  command.push_back(utilities);
   for (const std::string& d : call.libraryDirs) {
     command.push_back("-L" + d);
     command.push_back("-Wl,-rpath," + d);
   }
   for (const std::string& l : call.libraries) command.push_back("-l" + l);
   command.insert(command.end(), {"-lm", "-Wl,-Bsymbolic"});
-  // The key: the glue, the command and the sources' text.
   std::string keyText = source;
-  for (const std::string& a : command) keyText.append("\n").append(a);
-  for (const std::string& s : call.sources) {
-    std::ifstream f(s, std::ios::binary);
-    std::ostringstream text;
-    text << f.rdbuf();
-    keyText.append("\n").append(text.str());
+  std::string object;
+  {
+    // The glue's key leaves out the glue's own (per-process) file name.
+    std::vector<std::string> keyed = command;
+    keyed.erase(std::find(keyed.begin(), keyed.end(), gluePath));
+    for (const std::string& a : keyed) keyText.append("\n").append(a);
   }
-  char key[17];
-  std::snprintf(key, sizeof key, "%016llx", static_cast<unsigned long long>(fnv1a(keyText)));
-
-  static std::mutex mutex;
-  static std::map<std::string, std::shared_ptr<const ExternalFunction>> loaded;
-  std::lock_guard<std::mutex> lock(mutex);
-  if (auto it = loaded.find(key); it != loaded.end()) return it->second;
-
-  const std::string object = folder + "/" + key + ".so";
-  std::error_code ec;
-  if (!std::filesystem::exists(object, ec)) {
-    const std::string work = folder + "/" + key + ".build." + std::to_string(getpid());
-    std::filesystem::create_directories(work + "/include", ec);
-    std::filesystem::create_directories(folder + "/include", ec);
-    if (ec)
-      throw std::runtime_error("cannot create the cache folder '" + folder + "': " + ec.message() +
-                               " (set PNEUMO_CACHE to a writable folder)");
-    std::ofstream(folder + "/include/ModelicaUtilities.h.tmp" + std::to_string(getpid()))
-        << kUtilitiesHeader;
-    std::filesystem::rename(folder + "/include/ModelicaUtilities.h.tmp" + std::to_string(getpid()),
-                            folder + "/include/ModelicaUtilities.h", ec);
-    std::ofstream(work + "/glue.c") << source;
-    command[std::find(command.begin(), command.end(), "glue.c") - command.begin()] =
-        work + "/glue.c";
-    command.push_back("-o");
-    command.push_back(work + "/out.so");
-    std::string output;
-    const int status = run(command, &output);
-    if (status == -1 || status == 127) {
-      std::filesystem::remove_all(work, ec);
-      throw std::runtime_error("the C compiler '" + compiler +
-                               "' cannot be run, which external C functions need: install a C "
-                               "compiler (gcc or clang), or name one in $CC");
+  if (auto it = loaded.find(keyText); it != loaded.end()) return it->second;
+  {
+    std::ofstream(gluePath) << source;
+    try {
+      object = compiled("glue", command, keyText, "the call of '" + call.function + "'");
+    } catch (...) {
+      std::filesystem::remove(gluePath, ec);
+      throw;
     }
-    if (status != 0) {
-      std::filesystem::remove_all(work, ec);
-      throw std::runtime_error("the C compiler failed on the call of '" + call.function + "':\n" +
-                               firstLines(output, 12));
-    }
-    std::filesystem::rename(work + "/out.so", object, ec);
-    std::filesystem::remove_all(work, ec);
-    if (ec) throw std::runtime_error("cannot store '" + object + "': " + ec.message());
+    std::filesystem::remove(gluePath, ec);
   }
   void* handle = dlopen(object.c_str(), RTLD_NOW | RTLD_LOCAL);
   if (!handle) throw std::runtime_error(std::string("cannot load '") + object + "': " + dlerror());
   auto glue = reinterpret_cast<ExternalFunction::Glue>(dlsym(handle, "pneumo_external_call"));
   if (!glue) throw std::runtime_error("'" + object + "' has no pneumo_external_call");
   auto fn = std::make_shared<const ExternalFunction>(glue, inputs, outputs);
-  loaded[key] = fn;
+  loaded[keyText] = fn;
   return fn;
 }
 

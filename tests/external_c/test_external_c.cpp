@@ -3,7 +3,6 @@
 // arguments) and at run time, against hand-computed values and closed forms; ModelicaError,
 // a missing library and a missing C compiler as errors.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <cstdlib>
@@ -17,13 +16,11 @@ namespace {
 
 using testing::TableSink;
 
-// Each test process caches its shared objects in its own folder of the build tree.
+// The tests cache their shared objects in a folder of the build tree (concurrent processes
+// store each object by a rename, so they may share it).
 class ExternalC : public ::testing::Test {
  protected:
-  void SetUp() override {
-    const std::string cache = std::string(PNEUMO_EXTC_CACHE) + "/" + std::to_string(getpid());
-    setenv("PNEUMO_CACHE", cache.c_str(), 1);
-  }
+  void SetUp() override { setenv("PNEUMO_CACHE", PNEUMO_EXTC_CACHE, 1); }
 };
 
 const std::string kSources = PNEUMO_EXTC_SOURCES;
@@ -64,6 +61,29 @@ std::string functions() {
     output Real y;
   external "C" y = ext_cube(x) annotation(Include = "static double ext_cube(double x) { return x*x*x; }");
   end cube;
+  impure function counted "an impure function: a counter kept by the C code"
+    input Real x;
+    output Real y;
+  external "C" y = ext_counted(x) annotation(Include = "static int ext_calls = 0; static double ext_counted(double x) { return x + ++ext_calls; }");
+  end counted;
+  impure function setSeed "sets the state of the library compiled from C sources"
+    input Integer seed;
+  external "C" ext_set_seed(seed) annotation(LibraryDirectory = ")" +
+         kSources + R"(/Resources/Library", Library = "ext_state");
+  end setSeed;
+  function initSeed
+    input Integer seed;
+    output Integer id;
+  algorithm
+    setSeed(seed);
+    id := seed;
+  end initSeed;
+  function seedTimes "reads the state that setSeed set"
+    input Real x;
+    output Real y;
+  external "C" y = ext_seed_times(x) annotation(LibraryDirectory = ")" +
+         kSources + R"(/Resources/Library", Library = "ext_state");
+  end seedTimes;
   function checkedSqrt
     input Real x;
     output Real y;
@@ -129,6 +149,31 @@ TEST_F(ExternalC, RunTimeCallsFollowTheClosedForm) {
     EXPECT_NEAR(t.column("s")[k], 3.0 * t.column("x")[k] + 3.0, 1e-12);
     EXPECT_NEAR(t.column("q")[k], std::pow(t.column("x")[k], 3), 1e-12);
   }
+}
+
+// An impure function on constant arguments is not folded: it runs when the model is evaluated.
+TEST_F(ExternalC, AnImpureFunctionIsCalledWhenTheModelRuns) {
+  auto c = compileText(R"(  model M
+    Real y = counted(0.5);
+  end M;
+)");
+  EXPECT_EQ(callNodes(c->model), 1u);
+  TableSink t = testing::runModel(c->model, 1.0, 0.5);
+  EXPECT_GE(t.column("y")[0], 1.5);
+  EXPECT_GT(t.last("y"), t.column("y")[0]);
+}
+
+// The library's sources are compiled into one shared object: the state setSeed keeps (when
+// the parameter is translated) is the state seedTimes reads at run time.
+TEST_F(ExternalC, ALibraryFromCSourcesSharesItsStateBetweenFunctions) {
+  auto c = compileText(R"(  model M
+    parameter Integer id = initSeed(7);
+    Real y = seedTimes(time);
+  end M;
+)");
+  TableSink t = testing::runModel(c->model, 1.0, 0.5);
+  for (std::size_t k = 0; k < t.times().size(); ++k)
+    EXPECT_DOUBLE_EQ(t.column("y")[k], 7.0 * t.times()[k]);
 }
 
 TEST_F(ExternalC, ModelicaErrorWithConstantArgumentsIsAnErrorAtTheCall) {
