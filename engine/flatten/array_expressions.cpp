@@ -70,7 +70,8 @@ bool Flattener::mayBeArray(const Expr& e, Scope scope) {
         std::vector<std::string> parts;
         for (const auto& p : e.ref.parts) parts.push_back(p.name);
         ClassDef* cls = lib_.lookup(scope.lexical, parts);
-        if (cls && Library::nativeExternalObject(*cls)) return false;
+        if (cls && (Library::nativeExternalObject(*cls) || Library::compiledExternalObject(*cls)))
+          return false;
       }
       for (const ExprPtr& a : e.args) {
         if (mayBeArray(*a, scope)) return true;

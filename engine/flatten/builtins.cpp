@@ -183,6 +183,7 @@ Value Flattener::translateCall(const Expr& e, Scope scope) {
     return userCall(e, scope, cls);
   }
   if (cls && Library::nativeExternalObject(*cls)) return externalObjectCall(e, scope, cls);
+  if (cls && Library::compiledExternalObject(*cls)) return compiledObject(e, scope, cls);
   if (cls && cls->restriction == lang::Restriction::Record) {
     throw ModelError(e.loc, "the record constructor '" + fn +
                                 "(...)' gives a record; use it where a record is expected, e.g. "

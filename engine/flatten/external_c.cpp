@@ -63,6 +63,81 @@ bool hasLibrary(const std::string& dir, const std::string& name) {
 
 }  // namespace
 
+// The annotations of fn's external clause into c; directories default to the top-level
+// package's Resources. The library folders searched go to *libraryDirs (for messages).
+void Flattener::describeExternalCall(const FunctionInfo& info, ExternalCall& c,
+                                     std::vector<std::string>* libraryDirs) {
+  ClassDef* fn = info.cls;
+  const lang::ExternalDecl& ext = *info.external;
+  c.function = ext.functionName.empty() ? fn->name : ext.functionName;
+  for (const std::string& s : annotationStrings(ext.annotation, "Include")) c.include += s + "\n";
+  ClassDef* top = fn;
+  while (top->parent) top = top->parent;
+  const SourceLoc& at = ext.loc;
+  std::string topFolder = top->directory;
+  if (topFolder.empty() && top->loc.file)
+    topFolder = fs::path(top->loc.file->path).parent_path().string();
+  if (topFolder.empty()) topFolder = ".";
+  const auto folders = [&](const std::string& name, const std::string& fallback) {
+    std::vector<std::string> out;
+    for (const std::string& d : annotationStrings(ext.annotation, name))
+      out.push_back(resolveFile(d, at));
+    if (out.empty()) out.push_back(topFolder + "/Resources/" + fallback);
+    return out;
+  };
+  c.includeDirs = folders("IncludeDirectory", "Include");
+  // Each library from a LibraryDirectory (or its platform folder), else from the C sources next
+  // to it, else from the linker's own search path (system libraries such as m).
+  *libraryDirs = folders("LibraryDirectory", "Library");
+  for (const std::string& name : annotationStrings(ext.annotation, "Library")) {
+    bool found = false;
+    for (const std::string& d : *libraryDirs) {
+      for (const char* sub : {"", "/linux64", "/x86_64-linux"}) {
+        if (found || !hasLibrary(d + sub, name)) continue;
+        c.libraryDirs.push_back(d + sub);
+        c.libraries.push_back(name);
+        found = true;
+      }
+      const std::string sources = fs::path(d).parent_path().string() + "/C-Sources";
+      if (found) continue;
+      std::vector<std::string> files;
+      for (const std::string& s : librarySources(name)) {
+        std::error_code ec;
+        if (fs::exists(sources + "/" + s, ec)) files.push_back(sources + "/" + s);
+      }
+      if (files.empty()) continue;
+      c.sources.insert(c.sources.end(), files.begin(), files.end());
+      c.includeDirs.push_back(sources);
+      found = true;
+    }
+    if (!found) c.libraries.push_back(name);
+  }
+}
+
+// The destructor of the external object whose constructor is ctor, loaded.
+std::shared_ptr<const ExternalFunction> Flattener::objectDestructor(const FunctionInfo& ctor,
+                                                                    const SourceLoc& loc) {
+  ClassDef* owner = ctor.cls->parent;
+  ClassDef* dtor = nullptr;
+  for (const lang::ClassPtr& c : owner ? owner->classes : std::vector<lang::ClassPtr>{}) {
+    if (c->name == "destructor" && c->external) dtor = c.get();
+  }
+  if (!dtor) return nullptr;
+  const FunctionInfo& info = functionInfo(dtor, loc);
+  ExternalCall c;
+  std::vector<std::string> dirs;
+  describeExternalCall(info, c, &dirs);
+  ExternalArgument object;
+  object.type = ExternalArgument::Type::Object;
+  c.args.push_back(object);
+  try {
+    return loadExternalFunction(c);
+  } catch (const std::runtime_error& e) {
+    throw ModelError(
+        loc, "the destructor of '" + Library::fullName(owner) + "' cannot be called: " + e.what());
+  }
+}
+
 void Flattener::externalC(const FunctionInfo& info, const Expr& call) {
   ClassDef* fn = info.cls;
   const lang::ExternalDecl& ext = *info.external;
@@ -86,7 +161,7 @@ void Flattener::externalC(const FunctionInfo& info, const Expr& call) {
                                 where);
     }
     Argument a;
-    a.arg.type = cTypeOf(v.type);
+    a.arg.type = v.externalObject ? ExternalArgument::Type::Object : cTypeOf(v.type);
     const bool isInput = v.causality == lang::Causality::Input;
     a.arg.output = !isInput;
     std::vector<std::string> keys;
@@ -157,55 +232,13 @@ void Flattener::externalC(const FunctionInfo& info, const Expr& call) {
                                   where);
   }
 
-  // The annotations; directories default to the top-level package's Resources.
   ExternalCall c;
-  c.function = cName;
-  for (const std::string& s : annotationStrings(ext.annotation, "Include")) c.include += s + "\n";
-  ClassDef* top = fn;
-  while (top->parent) top = top->parent;
-  const SourceLoc& at = ext.loc;
-  std::string topFolder = top->directory;
-  if (topFolder.empty() && top->loc.file)
-    topFolder = fs::path(top->loc.file->path).parent_path().string();
-  if (topFolder.empty()) topFolder = ".";
-  const auto folders = [&](const std::string& name, const std::string& fallback) {
-    std::vector<std::string> out;
-    for (const std::string& d : annotationStrings(ext.annotation, name))
-      out.push_back(resolveFile(d, at));
-    if (out.empty()) out.push_back(topFolder + "/Resources/" + fallback);
-    return out;
-  };
-  c.includeDirs = folders("IncludeDirectory", "Include");
-  // Each library from a LibraryDirectory (or its platform folder), else from the C sources next
-  // to it, else from the linker's own search path (system libraries such as m).
-  const std::vector<std::string> libraryDirs = folders("LibraryDirectory", "Library");
+  std::vector<std::string> libraryDirs;
+  describeExternalCall(info, c, &libraryDirs);
   const std::vector<std::string> libraries = annotationStrings(ext.annotation, "Library");
-  for (const std::string& name : libraries) {
-    bool found = false;
-    for (const std::string& d : libraryDirs) {
-      for (const char* sub : {"", "/linux64", "/x86_64-linux"}) {
-        if (found || !hasLibrary(d + sub, name)) continue;
-        c.libraryDirs.push_back(d + sub);
-        c.libraries.push_back(name);
-        found = true;
-      }
-      const std::string sources = fs::path(d).parent_path().string() + "/C-Sources";
-      if (found) continue;
-      std::vector<std::string> files;
-      for (const std::string& s : librarySources(name)) {
-        std::error_code ec;
-        if (fs::exists(sources + "/" + s, ec)) files.push_back(sources + "/" + s);
-      }
-      if (files.empty()) continue;
-      c.sources.insert(c.sources.end(), files.begin(), files.end());
-      c.includeDirs.push_back(sources);
-      found = true;
-    }
-    if (!found) c.libraries.push_back(name);
-  }
   if (result) {
     c.returns = true;
-    c.result.type = cTypeOf(result->type);
+    c.result.type = result->externalObject ? ExternalArgument::Type::Object : cTypeOf(result->type);
   }
   for (const Argument& a : args) c.args.push_back(a.arg);
 
@@ -269,12 +302,22 @@ void Flattener::externalC(const FunctionInfo& info, const Expr& call) {
       in.push_back(value);
     }
     std::string message;
-    if (!loaded->call(in.data(), out.data(), &message))
+    void* made = nullptr;
+    if (!loaded->call(in.data(), out.data(), &message, &made))
       throw ModelError(call.loc, what + " stopped with the error: " + message + where);
+    // A constructor: the object is kept with its destructor, and its handle is the value.
+    if (result && result->externalObject)
+      out[0] = registerExternalObject(made, objectDestructor(info, call.loc));
     for (std::size_t k : info.outputs) {
       set(info.vars[k].name, [&](std::size_t i) { return model_.graph.constant(out[i]); });
     }
     return;
+  }
+  if (result && result->externalObject) {
+    throw ModelError(call.loc, what +
+                                   " makes an external object: its arguments must be known "
+                                   "before simulation (parameters or constants)" +
+                                   where);
   }
   if (info.outputs.empty()) {
     throw ModelError(call.loc, what +

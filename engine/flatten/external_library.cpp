@@ -138,6 +138,8 @@ const char* cType(ExternalArgument::Type t) {
       return "double";
     case ExternalArgument::Type::Size:
       return "size_t";
+    case ExternalArgument::Type::Object:
+      return "void*";
     default:
       return "int";
   }
@@ -147,7 +149,8 @@ const char* cType(ExternalArgument::Type t) {
 // the function under a setjmp that ModelicaError returns to, and converts the outputs.
 std::string glueSource(const ExternalCall& call) {
   std::ostringstream c;
-  c << "#include <setjmp.h>\n#include <stddef.h>\n#include \"ModelicaUtilities.h\"\n"
+  c << "#include <math.h>\n#include <setjmp.h>\n#include <stddef.h>\n#include "
+       "\"ModelicaUtilities.h\"\n"
        "extern jmp_buf* pneumo_jump;\nextern char pneumo_message[];\n"
        "void pneumo_free_strings(void);\n/* Include annotation */\n"
     << call.include << "\n";
@@ -160,7 +163,8 @@ std::string glueSource(const ExternalCall& call) {
     }
     c << (call.args.empty() ? "void" : "") << ");\n";
   }
-  c << "int pneumo_external_call(const double* in, double* out, const char** message) {\n"
+  c << "int pneumo_external_call(const double* in, double* out, const char** message,\n"
+       "                         void* const* objects, void** made) {\n"
        "  jmp_buf jump;\n  jmp_buf* outer = pneumo_jump;\n";
   for (std::size_t k = 0; k < call.args.size(); ++k) {
     const ExternalArgument& a = call.args[k];
@@ -169,13 +173,16 @@ std::string glueSource(const ExternalCall& call) {
     c << ";\n";
   }
   if (call.returns) c << "  " << cType(call.result.type) << " r;\n";
-  c << "  size_t i;\n  (void)i;\n  pneumo_jump = &jump;\n"
+  c << "  size_t i;\n  (void)i;\n  (void)objects;\n  (void)made;\n  pneumo_jump = &jump;\n"
        "  if (setjmp(jump)) {\n    pneumo_jump = outer;\n    pneumo_free_strings();\n"
        "    *message = pneumo_message;\n    return 1;\n  }\n";
   std::size_t in = 0, out = call.returns ? 1 : 0;
   for (std::size_t k = 0; k < call.args.size(); ++k) {
     const ExternalArgument& a = call.args[k];
-    const std::string cast = std::string("(") + cType(a.type) + ")";
+    // Integers and handles arrive as exact doubles (rounded, should a difference quotient
+    // have moved them).
+    const std::string cast = a.type == ExternalArgument::Type::Real ? "" : "(long)floor(0.5 + ";
+    const std::string end = a.type == ExternalArgument::Type::Real ? "" : ")";
     if (a.output) {
       // An output starts at zero.
       if (a.count)
@@ -184,17 +191,23 @@ std::string glueSource(const ExternalCall& call) {
         c << "  a" << k << " = 0;\n";
     } else if (a.count) {
       c << "  for (i = 0; i < " << a.count << "; ++i) a" << k << "[i] = " << cast << "in[" << in
-        << " + i];\n";
+        << " + i]" << end << ";\n";
       in += a.count;
     } else {
-      c << "  a" << k << " = " << cast << "in[" << in++ << "];\n";
+      if (a.type == ExternalArgument::Type::Object)
+        c << "  a" << k << " = objects[" << cast << "in[" << in++ << "]" << end << "];\n";
+      else
+        c << "  a" << k << " = " << cast << "in[" << in++ << "]" << end << ";\n";
     }
   }
   c << "  " << (call.returns ? "r = " : "") << call.function << "(";
   for (std::size_t k = 0; k < call.args.size(); ++k)
     c << (k ? ", " : "") << (call.args[k].output && !call.args[k].count ? "&" : "") << "a" << k;
   c << ");\n";
-  if (call.returns) c << "  out[0] = (double)r;\n";
+  if (call.returns && call.result.type == ExternalArgument::Type::Object)
+    c << "  *made = r;\n  out[0] = 0;\n";
+  else if (call.returns)
+    c << "  out[0] = (double)r;\n";
   for (std::size_t k = 0; k < call.args.size(); ++k) {
     const ExternalArgument& a = call.args[k];
     if (!a.output) continue;
@@ -260,9 +273,47 @@ std::string firstLines(const std::string& text, int lines) {
 
 }  // namespace
 
-bool ExternalFunction::call(const double* in, double* out, std::string* message) const {
+namespace {
+
+// The external objects made so far: their pointers (0 is no object) and destructors.
+struct ObjectRegistry {
+  std::vector<void*> objects = {nullptr};
+  std::vector<std::shared_ptr<const ExternalFunction>> destructors = {nullptr};
+  ~ObjectRegistry() { destroy(); }
+  void destroy() {
+    for (std::size_t k = objects.size(); k-- > 1;) {
+      if (!objects[k]) continue;
+      const double handle = static_cast<double>(k);
+      double unused = 0.0;
+      std::string message;
+      if (destructors[k]) destructors[k]->call(&handle, &unused, &message);
+      objects[k] = nullptr;
+    }
+  }
+};
+
+ObjectRegistry& registry() {
+  static ObjectRegistry r;
+  return r;
+}
+
+}  // namespace
+
+double registerExternalObject(void* object, std::shared_ptr<const ExternalFunction> destructor) {
+  registry().objects.push_back(object);
+  registry().destructors.push_back(std::move(destructor));
+  return static_cast<double>(registry().objects.size() - 1);
+}
+
+void destroyExternalObjects() { registry().destroy(); }
+
+bool ExternalFunction::call(const double* in, double* out, std::string* message,
+                            void** made) const {
   const char* error = nullptr;
-  if (glue_(in, out, &error) == 0) return true;
+  void* object = nullptr;
+  const int status = glue_(in, out, &error, registry().objects.data(), &object);
+  if (made) *made = object;
+  if (status == 0) return true;
   if (message) *message = error ? error : "";
   return false;
 }
@@ -403,7 +454,15 @@ std::shared_ptr<const ExternalFunction> loadExternalFunction(const ExternalCall&
     std::filesystem::remove(gluePath, ec);
   }
   void* handle = dlopen(object.c_str(), RTLD_NOW | RTLD_LOCAL);
-  if (!handle) throw std::runtime_error(std::string("cannot load '") + object + "': " + dlerror());
+  if (!handle) {
+    const std::string why = dlerror();
+    if (why.find("undefined symbol: " + call.function) != std::string::npos) {
+      throw std::runtime_error("the C function '" + call.function +
+                               "' is defined neither by the Include annotation nor by a library "
+                               "(name its library in the Library annotation)");
+    }
+    throw std::runtime_error("cannot load '" + object + "': " + why);
+  }
   auto glue = reinterpret_cast<ExternalFunction::Glue>(dlsym(handle, "pneumo_external_call"));
   if (!glue) throw std::runtime_error("'" + object + "' has no pneumo_external_call");
   auto fn = std::make_shared<const ExternalFunction>(glue, inputs, outputs);

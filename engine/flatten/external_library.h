@@ -14,7 +14,8 @@ namespace pneumo::flat::detail {
 
 // One argument of the C call, in order, or its return value.
 struct ExternalArgument {
-  enum class Type { Real, Integer, Boolean, Size };
+  // Object: an external object's pointer, an Integer handle in the engine.
+  enum class Type { Real, Integer, Boolean, Size, Object };
   Type type = Type::Real;
   // Written by the C function (an output passed by pointer).
   bool output = false;
@@ -42,12 +43,13 @@ struct ExternalCall {
 // arguments' values in order.
 class ExternalFunction {
  public:
-  using Glue = int (*)(const double* in, double* out, const char** message);
+  using Glue = int (*)(const double* in, double* out, const char** message, void* const* objects,
+                       void** made);
   ExternalFunction(Glue glue, std::size_t inputs, std::size_t outputs)
       : glue_(glue), inputs_(inputs), outputs_(outputs) {}
   // False when the function called ModelicaError (or ModelicaFormatError), whose message is
-  // then in *message.
-  bool call(const double* in, double* out, std::string* message) const;
+  // then in *message. A constructor of an external object gives the object in *made.
+  bool call(const double* in, double* out, std::string* message, void** made = nullptr) const;
   std::size_t numInputs() const { return inputs_; }
   std::size_t numOutputs() const { return outputs_; }
 
@@ -60,6 +62,13 @@ class ExternalFunction {
 // loaded; kept loaded until the process ends. Throws std::runtime_error saying what failed
 // (no C compiler, the compiler's messages, a library that does not load).
 std::shared_ptr<const ExternalFunction> loadExternalFunction(const ExternalCall& call);
+
+// Registers an external object a constructor made, with its destructor (a function of the
+// object alone); gives its handle (1, 2, ...), by which calls find it.
+double registerExternalObject(void* object, std::shared_ptr<const ExternalFunction> destructor);
+// Calls the destructors of the objects made so far, the last made first; also done when the
+// process ends.
+void destroyExternalObjects();
 
 // The folder the shared objects are cached in: $PNEUMO_CACHE, else $XDG_CACHE_HOME/pneumo,
 // else ~/.cache/pneumo; then /external.

@@ -158,6 +158,8 @@ inline bool isNumeric(BaseType t) { return t == BaseType::Real || t == BaseType:
 using FieldValues = std::map<std::string, Value>;
 
 struct FunctionInfo;
+struct ExternalCall;
+class ExternalFunction;
 struct FunctionFrame;
 struct ProgramBuilder;
 struct CompiledFunction;
@@ -334,6 +336,14 @@ class Flattener {
   bool nativeExternal(const FunctionInfo& info, const std::string& cName, const Expr& call);
   // An external "C" function compiled and loaded (external_c.cpp): sets its outputs in frame_.
   void externalC(const FunctionInfo& info, const Expr& call);
+  // The C call of an external clause: its annotations and libraries (external_c.cpp).
+  void describeExternalCall(const FunctionInfo& info, ExternalCall& c,
+                            std::vector<std::string>* libraryDirs);
+  // An external object compiled from C (external_objects.cpp): Obj(args) made now, its handle.
+  Value compiledObject(const Expr& e, Scope scope, ClassDef* cls);
+  bool isExternalObjectType(const ComponentRef& typeName, ClassDef* scope);
+  std::shared_ptr<const ExternalFunction> objectDestructor(const FunctionInfo& ctor,
+                                                          const SourceLoc& loc);
   std::map<const void*, std::shared_ptr<sym::FunctionProgram>> externalPrograms_;
   std::uint32_t standardColumn(double handle, double icol, const SourceLoc& loc);
   void requireInRange(double handle, Ex abscissa, const Expr& call);

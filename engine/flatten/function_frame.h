@@ -21,6 +21,7 @@ struct FunctionVar {
   std::string enumName;
   lang::Causality causality = lang::Causality::None;
   ClassDef* record = nullptr;  // a record type, whose scalar fields are `fields`
+  bool externalObject = false;  // an external object compiled from C (an Integer handle)
   std::vector<std::pair<std::string, BaseType>> fields;
   ExprPtr binding;  // default value of an input, initial value of the others
   // Declared dimensions, outermost first (':' as a Colon expression); empty for a scalar.

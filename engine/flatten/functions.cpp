@@ -63,7 +63,7 @@ ClassDef* Flattener::resolveValueType(const ComponentRef& typeName, ClassDef* sc
     return nullptr;
   }
   if (cls->restriction == lang::Restriction::Record) return cls;
-  if (Library::nativeExternalObject(*cls)) {
+  if (Library::nativeExternalObject(*cls) || Library::compiledExternalObject(*cls)) {
     *type = BaseType::Integer;
     return nullptr;
   }
@@ -156,6 +156,7 @@ const FunctionInfo& Flattener::functionInfo(ClassDef* fn, const SourceLoc& loc) 
         v.declaredIn = c;
         v.loc = decl.loc;
         v.record = resolveValueType(clause.typeName, c, &v.type, &v.enumName);
+        v.externalObject = v.type == BaseType::Integer && isExternalObjectType(clause.typeName, c);
         if (v.record && !v.dims.empty()) {
           throw ModelError(decl.loc, "arrays of records in functions are not supported yet ('" +
                                          decl.name + "' of '" + info->name + "')");

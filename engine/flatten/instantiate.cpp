@@ -165,7 +165,7 @@ void Flattener::elaborateClass(Instance& inst, ClassDef* cls, Mod mod) {
   }
   Library::requireSupported(*cls, user);
   // An external object made natively is an Integer handle (standard_tables.cpp).
-  if (Library::nativeExternalObject(*cls)) {
+  if (Library::nativeExternalObject(*cls) || Library::compiledExternalObject(*cls)) {
     makeLeaf(inst, BaseType::Integer, nullptr, mod);
     return;
   }

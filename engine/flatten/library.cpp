@@ -210,7 +210,9 @@ ClassDef* Library::viaImports(ClassDef* scope, const std::string& name) {
 void Library::requireSupported(const ClassDef& cls, const std::string& user) {
   // An external object (the MSL's table and random-number objects) is made by external C code.
   for (const lang::ExtendsClause& ext : cls.extends) {
-    if (ext.base.str() != "ExternalObject" || nativeExternalObject(cls)) continue;
+    if (ext.base.str() != "ExternalObject" || nativeExternalObject(cls) ||
+        compiledExternalObject(cls))
+      continue;
     std::string made;
     for (const lang::ClassPtr& c : cls.classes) {
       if (c->name == "constructor" && c->external && !c->external->functionName.empty())
@@ -218,8 +220,9 @@ void Library::requireSupported(const ClassDef& cls, const std::string& user) {
     }
     throw lang::ModelError(ext.loc, "'" + fullName(&cls) + "', needed by '" + user +
                                         "', is an external object" + made +
-                                        ", which is not available: pneumo does not compile or "
-                                        "load external C code yet");
+                                        ", which pneumo cannot make: only external objects "
+                                        "whose constructor is an external \"C\" function are "
+                                        "supported");
   }
   if (cls.deferred.empty()) return;
   const lang::DeferredConstruct& d = cls.deferred.front();

@@ -39,6 +39,9 @@ class Library {
   // True for an external object whose C constructor pneumo implements natively (the Modelica
   // Standard Tables, engine/flatten/standard_tables.cpp).
   static bool nativeExternalObject(const lang::ClassDef& cls);
+  // True for any other external object whose constructor is an external "C" function: made
+  // and destroyed by its compiled C code (engine/flatten/external_objects.cpp).
+  static bool compiledExternalObject(const lang::ClassDef& cls);
 
  private:
   lang::ClassDef* loadFromFolder(const std::string& folder, const std::string& name,

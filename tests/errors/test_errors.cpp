@@ -367,7 +367,7 @@ end M;
               9, 14, "a for-loop whose range depends on time-varying values");
 }
 
-TEST(FunctionErrors, ExternalCFunctionIsRefusedByName) {
+TEST(FunctionErrors, ExternalCFunctionWithAMissingLibraryIsNamed) {
   expectError(R"mo(function cfun
   input Real u;
   output Real y;

@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <string>
 
+#include "engine/flatten/external_library.h"
 #include "engine/sym/function.h"
 #include "tests/functions/function_test_support.h"
 
@@ -84,6 +85,33 @@ std::string functions() {
   external "C" y = ext_seed_times(x) annotation(LibraryDirectory = ")" +
          kSources + R"(/Resources/Library", Library = "ext_state");
   end seedTimes;
+  class Gain "an external object"
+    extends ExternalObject;
+    function constructor
+      input Real gain;
+      output Gain g;
+    external "C" g = ext_gain_new(gain) annotation(LibraryDirectory = ")" +
+         kSources + R"(/Resources/Library", Library = "ext_state");
+    end constructor;
+    function destructor
+      input Gain g;
+    external "C" ext_gain_free(g) annotation(LibraryDirectory = ")" +
+         kSources + R"(/Resources/Library", Library = "ext_state");
+    end destructor;
+  end Gain;
+  function applyGain
+    input Gain g;
+    input Real x;
+    output Real y;
+  external "C" y = ext_gain_apply(g, x) annotation(LibraryDirectory = ")" +
+         kSources + R"(/Resources/Library", Library = "ext_state");
+  end applyGain;
+  function liveGains "the number of Gain objects not destroyed"
+    input Integer unused;
+    output Integer n;
+  external "C" n = ext_live_gains(unused) annotation(LibraryDirectory = ")" +
+         kSources + R"(/Resources/Library", Library = "ext_state");
+  end liveGains;
   function checkedSqrt
     input Real x;
     output Real y;
@@ -174,6 +202,28 @@ TEST_F(ExternalC, ALibraryFromCSourcesSharesItsStateBetweenFunctions) {
   TableSink t = testing::runModel(c->model, 1.0, 0.5);
   for (std::size_t k = 0; k < t.times().size(); ++k)
     EXPECT_DOUBLE_EQ(t.column("y")[k], 7.0 * t.times()[k]);
+}
+
+// An external object made by its C constructor, used by a function at run time, destroyed by
+// its destructor when the objects are destroyed (at the latest when the process ends).
+TEST_F(ExternalC, AnExternalObjectIsMadeUsedAndDestroyed) {
+  auto c = compileText(R"(  model M
+    parameter Gain g = Gain(2.5);
+    parameter Gain h = Gain(-1);
+    Real y = applyGain(g, time) + applyGain(h, 1);
+  end M;
+)");
+  TableSink t = testing::runModel(c->model, 1.0, 0.25);
+  for (std::size_t k = 0; k < t.times().size(); ++k)
+    EXPECT_DOUBLE_EQ(t.column("y")[k], 2.5 * t.times()[k] - 1.0);
+  const auto live = [](int arg) {
+    auto m = compileText("  model M\n    Integer n = liveGains(" + std::to_string(arg) +
+                         ");\n  end M;\n");
+    return testing::runModel(m->model, 1.0, 1.0).column("n")[0];
+  };
+  EXPECT_GE(live(0), 2.0);
+  flat::detail::destroyExternalObjects();
+  EXPECT_EQ(live(1), 0.0);
 }
 
 TEST_F(ExternalC, ModelicaErrorWithConstantArgumentsIsAnErrorAtTheCall) {

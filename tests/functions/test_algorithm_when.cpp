@@ -254,7 +254,7 @@ end M;
               "M", 7, 3, "'h' is assigned both inside and outside a when-statement");
 }
 
-TEST(ExternalCode, AnExternalObjectIsRefusedNamingItsConstructor) {
+TEST(ExternalCode, AnExternalObjectWhoseConstructorIsDefinedNowhereIsNamed) {
   expectError(R"mo(class Table
   extends ExternalObject;
   function constructor
@@ -267,9 +267,9 @@ model M
   parameter Table id = Table(1);
 end M;
 )mo",
-              "M", 2, 3,
-              "'Table', needed by 'id', is an external object (its constructor is the C function "
-              "'table_init'), which is not available");
+              "M", 11, 24,
+              "'Table.constructor' (the C function 'table_init') cannot be called: the C function "
+              "'table_init' is defined neither by the Include annotation nor by a library");
 }
 
 }  // namespace
