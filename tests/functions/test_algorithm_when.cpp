@@ -267,7 +267,7 @@ model M
   parameter Table id = Table(1);
 end M;
 )mo",
-              "M", 11, 24,
+              "M", 10, 24,
               "'Table.constructor' (the C function 'table_init') cannot be called: the C function "
               "'table_init' is defined neither by the Include annotation nor by a library");
 }
