@@ -47,6 +47,9 @@ class Library {
   lang::ClassDef* predefined(const std::string& name);
   // The files of this compilation (models, and the data files they read, such as CSV tables).
   lang::SourceManager& sources() { return sources_; }
+  // True for any other external object whose constructor is an external "C" function: made
+  // and destroyed by its compiled C code (engine/flatten/external_objects.cpp).
+  static bool compiledExternalObject(const lang::ClassDef& cls);
 
  private:
   lang::ClassDef* loadFromFolder(const std::string& folder, const std::string& name,

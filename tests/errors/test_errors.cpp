@@ -367,7 +367,7 @@ end M;
               9, 14, "a for-loop whose range depends on time-varying values");
 }
 
-TEST(FunctionErrors, ExternalCFunctionIsRefusedByName) {
+TEST(FunctionErrors, ExternalCFunctionWithAMissingLibraryIsNamed) {
   expectError(R"mo(function cfun
   input Real u;
   output Real y;
@@ -378,8 +378,8 @@ model M
 end M;
 )mo",
               7, 12,
-              "'cfun' is an external \"C\" function (the C function 'cfun_impl' of the library "
-              "cfunlib), which is not available");
+              "'cfun' (the C function 'cfun_impl') cannot be called: its library 'cfunlib' "
+              "(annotation Library) is neither in the LibraryDirectory");
 }
 
 TEST(FunctionErrors, AlgorithmReadsBeforeAssigning) {
