@@ -267,12 +267,32 @@ double Flattener::instantiationValue(const Expr& e, Scope scope, const std::stri
       }
       if ((fn == "integer" || fn == "floor") && e.args.size() == 1)
         return std::floor(instantiationValue(*e.args[0], scope, what, depth + 1));
+      if (fn == "ceil" && e.args.size() == 1)
+        return std::ceil(instantiationValue(*e.args[0], scope, what, depth + 1));
+      if (fn == "abs" && e.args.size() == 1)
+        return std::abs(instantiationValue(*e.args[0], scope, what, depth + 1));
       if ((fn == "div" || fn == "mod" || fn == "min" || fn == "max") && e.args.size() == 2) {
         double a = instantiationValue(*e.args[0], scope, what, depth + 1);
         double b = instantiationValue(*e.args[1], scope, what, depth + 1);
         if (fn == "div") return std::trunc(a / b);
         if (fn == "mod") return a - std::floor(a / b) * b;
         return fn == "min" ? std::min(a, b) : std::max(a, b);
+      }
+      if (userFunctionOf(e, scope)) {
+        // A user function of scalar parameter arguments (a size computed by a while loop):
+        // run with the arguments' values, as Modelica evaluates it at translation.
+        Expr folded = e;
+        auto fold = [&](ExprPtr& arg) {
+          auto lit = std::make_shared<Expr>();
+          lit->loc = arg->loc;
+          lit->number = instantiationValue(*arg, scope, what, depth + 1);
+          lit->isInteger = lit->number == std::floor(lit->number);
+          arg = lit;
+        };
+        for (ExprPtr& arg : folded.args) fold(arg);
+        for (lang::NamedArg& arg : folded.namedArgs) fold(arg.value);
+        double v = 0;
+        if (model_.graph.isConst(translate(folded, scope).ex, &v)) return v;
       }
       break;
     }

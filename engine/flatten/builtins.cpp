@@ -1,10 +1,12 @@
 // Built-in functions: the calls the language provides (math, events, noEvent,
 // pre/edge/change, der) and the CSV table functions interpolateCsv and interpolateCsv2D.
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
 
+#include "engine/flatten/arrays.h"
 #include "engine/flatten/flattener.h"
 #include "engine/lang/input_file.h"
 #include "engine/sym/table.h"
@@ -215,6 +217,12 @@ std::pair<std::string, SourceLoc> Flattener::stringValue(const Expr& e, Scope sc
   if (inst && inst->isBuiltin && inst->builtin == BaseType::String && inst->mod.value) {
     return stringValue(*inst->mod.value, inst->mod.scope, depth + 1);
   }
+  // A String parameter without a value takes its start value, as numeric parameters do.
+  if (inst && inst->isBuiltin && inst->builtin == BaseType::String) {
+    auto start = inst->mod.sub.find("start");
+    if (start != inst->mod.sub.end() && start->second.value)
+      return stringValue(*start->second.value, start->second.scope, depth + 1);
+  }
   // a + b joins strings.
   if (e.kind == ExprKind::Binary && e.binaryOp == lang::BinaryOp::Add) {
     return {stringValue(*e.args[0], scope, depth + 1).first +
@@ -231,6 +239,28 @@ std::pair<std::string, SourceLoc> Flattener::stringValue(const Expr& e, Scope sc
   }
   if (e.kind == ExprKind::Call && e.ref.parts.size() == 1 && e.ref.parts[0].name == "String")
     return {stringOfValue(e, scope), e.loc};
+  // Modelica.Utilities.Strings.substring(s, startIndex, endIndex): characters start..end.
+  if (e.kind == ExprKind::Call && !e.ref.parts.empty() && e.ref.parts.back().name == "substring" &&
+      e.args.size() == 3 && e.namedArgs.empty()) {
+    const std::string text = stringValue(*e.args[0], scope, depth + 1).first;
+    auto index = [&](const Expr& x) {
+      Value v = translate(x, scope);
+      requireNumeric(v, x.loc, "the index of substring()");
+      return evaluateStructural(v.ex, x.loc, "the index of substring()");
+    };
+    const double first = index(*e.args[1]);
+    const double last = index(*e.args[2]);
+    const double size = static_cast<double>(text.size());
+    if (first != std::floor(first) || last != std::floor(last) || first < 1 || first > size ||
+        last < first || last > size) {
+      throw ModelError(e.loc, "substring(\"" + text + "\", " + formatNumber(first) + ", " +
+                                  formatNumber(last) + "): the indices must satisfy 1 <= " +
+                                  "startIndex <= endIndex <= " + std::to_string(text.size()));
+    }
+    return {text.substr(static_cast<std::size_t>(first) - 1,
+                        static_cast<std::size_t>(last - first) + 1),
+            e.loc};
+  }
   throw ModelError(e.loc,
                    "expected a string (a literal, a String parameter with a value, String(x), "
                    "or strings joined with '+')");

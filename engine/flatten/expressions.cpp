@@ -114,6 +114,11 @@ double Flattener::evaluateStructural(Ex e, const SourceLoc& loc, const std::stri
 
 Value Flattener::translate(const Expr& e, Scope scope) {
   sym::Graph& g = model_.graph;
+  // A string comparison (C1 == "D") is decided on the strings when the model is translated.
+  if (e.kind == ExprKind::Binary &&
+      (e.binaryOp == lang::BinaryOp::Eq || e.binaryOp == lang::BinaryOp::Ne) &&
+      (isStringExpression(*e.args[0], scope) || isStringExpression(*e.args[1], scope)))
+    return {g.constant(structuralCondition(e, scope) ? 1.0 : 0.0), BaseType::Boolean, ""};
   // Operators and calls over arrays (x*y, sum(x), x[2:3]*k) go through the array rules.
   if ((e.kind == ExprKind::Call || e.kind == ExprKind::Binary || e.kind == ExprKind::Unary ||
        e.kind == ExprKind::If) &&

@@ -382,19 +382,6 @@ std::vector<LocalValue> Flattener::runFunction(const Expr& call, ClassDef* fn,
     if (args[k]) continue;
     store(v, declared(v));
   }
-  // The sizes of array inputs against their declarations (c1[size(c0, 1)]).
-  for (std::size_t k = 0; k < info.inputs.size(); ++k) {
-    const FunctionVar& v = info.vars[info.inputs[k]];
-    if (!args[k] || v.dims.empty()) continue;
-    const std::vector<int>& given = frame.dims.at(v.name);
-    std::vector<int> want = functionVarDims(v, &args[k]->array);
-    if (want != given) {
-      throw ModelError(call.loc, "dimension mismatch: input '" + v.name + "' of '" + info.name +
-                                     "' is declared of " + sizeText(want) +
-                                     ", the argument is of " + sizeText(given) +
-                                     inWhere(frame.where));
-    }
-  }
   // The sizes and declaration values of outputs and protected variables, in the order of
   // declaration; a size may use a later one's (Real c0[size(a, 1)]), so those wait a pass.
   std::vector<const FunctionVar*> pending;
@@ -422,6 +409,20 @@ std::vector<LocalValue> Flattener::runFunction(const Expr& call, ClassDef* fn,
                                    info.name + "' depend on each other");
     }
     pending = std::move(left);
+  }
+  // The sizes of array inputs against their declarations (c1[size(c0, 1)]), once the protected
+  // constants a size may name (input Real v[m]; protected constant Integer m = 3) are known.
+  for (std::size_t k = 0; k < info.inputs.size(); ++k) {
+    const FunctionVar& v = info.vars[info.inputs[k]];
+    if (!args[k] || v.dims.empty()) continue;
+    const std::vector<int>& given = frame.dims.at(v.name);
+    std::vector<int> want = functionVarDims(v, &args[k]->array);
+    if (want != given) {
+      throw ModelError(call.loc, "dimension mismatch: input '" + v.name + "' of '" + info.name +
+                                     "' is declared of " + sizeText(want) +
+                                     ", the argument is of " + sizeText(given) +
+                                     inWhere(frame.where));
+    }
   }
   std::vector<LocalValue> outputs;
   if (fn->restriction == lang::Restriction::Record) {

@@ -25,7 +25,8 @@ bool Flattener::isStringExpression(const Expr& e, Scope scope) {
       }
     }
     case ExprKind::Call:
-      return e.ref.parts.size() == 1 && e.ref.parts[0].name == "String";
+      return (e.ref.parts.size() == 1 && e.ref.parts[0].name == "String") ||
+             (!e.ref.parts.empty() && e.ref.parts.back().name == "substring" && e.args.size() == 3);
     case ExprKind::Binary:
       return e.binaryOp == lang::BinaryOp::Add && isStringExpression(*e.args[0], scope);
     case ExprKind::If:

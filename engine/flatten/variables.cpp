@@ -113,6 +113,8 @@ void Flattener::translateAttributes() {
         continue;
       }
       if (name == "unbounded") continue;
+      // Attributes of a String (start = "Y") are carried for documentation only, as its value.
+      if (v.type == BaseType::String) continue;
       Value val = modValue(m, "attribute '" + name + "' of '" + v.name + "'");
       if (name == "fixed") {
         if (val.type != BaseType::Boolean)

@@ -31,7 +31,8 @@ std::unique_ptr<Run> simulateText(const std::string& text, double stop = 1.0,
                                   double interval = 0.01, std::vector<std::string> vars = {},
                                   double rtol = 1e-8) {
   lang::SourceManager sources;
-  structure::CompiledModel model = structure::compileStructure(flattenText(sources, "arrays.mo", text, {}));
+  structure::CompiledModel model =
+      structure::compileStructure(flattenText(sources, "arrays.mo", text, {}));
   sim::SimulationOptions options;
   options.stop = stop;
   options.interval = interval;
@@ -540,6 +541,52 @@ equation
 end M;
 )",
               8, 3, "'a' is size {2} and 'b' size {3}");
+}
+
+TEST(Arrays, DimensionsFromParameterFunctionsWithWhileLoopsAndCeil) {
+  // ns is computed by a function with a while loop when the model is translated (the MSL's
+  // realFFTsamplePoints): the smallest power of two >= 5 * 10 / 1 = 50, so 64; nf uses ceil():
+  // ceil(14.5) + 1 = 16 (floor would give 15). total() sizes its input by a protected constant
+  // declared after it: y = (1*1 + 2*2 + 3*3) t = 14 t.
+  auto run = simulateText(R"mo(model Sized
+  function samples
+    input Real fMax;
+    input Real fRes;
+    input Integer factor = 2;
+    output Integer n;
+  algorithm
+    n := 1;
+    while n < factor * fMax / fRes loop
+      n := 2 * n;
+    end while;
+  end samples;
+  function total
+    input Real v[m];
+    output Real s;
+  protected
+    constant Integer m = 3;
+  algorithm
+    s := 0;
+    for k in 1:m loop
+      s := s + k * v[k];
+    end for;
+  end total;
+  parameter Real fMax = 10;
+  parameter Real fRes = 1;
+  final parameter Integer ns = samples(fMax, fRes, factor = 5);
+  final parameter Integer nf = max(1, min(integer(ceil(1.45 * fMax / fRes)) + 1, div(ns, 2)));
+  Real buf[ns](each start = 1, each fixed = true);
+  Real w[nf] = fill(2, nf);
+  Real y = total({1, 2, 3} * time);
+equation
+  der(buf) = fill(1, ns);
+end Sized;
+)mo");
+  EXPECT_NEAR(run->sink.last("buf[64]"), 2.0, 1e-9);
+  EXPECT_THROW(run->sink.column("buf[65]"), std::out_of_range);
+  EXPECT_DOUBLE_EQ(run->sink.last("w[16]"), 2.0);
+  EXPECT_THROW(run->sink.column("w[17]"), std::out_of_range);
+  EXPECT_NEAR(run->sink.last("y"), 14.0, 1e-9);
 }
 
 }  // namespace

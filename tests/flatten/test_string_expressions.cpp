@@ -114,5 +114,41 @@ end Draw;
   EXPECT_DOUBLE_EQ(rows.at.at(0.875).at("r"), 0.5);
 }
 
+TEST(StringExpressions, StringStartValuesSubstringAndComparisonsInBindings) {
+  // A String parameter without a value takes its start value (as a numeric one does); a
+  // comparison of strings in a binding is decided when the model is translated, and substring()
+  // picks characters (the MSL's transformer data: C1 = substring(VectorGroup, 1, 1)).
+  flat::Model m = flatten(R"mo(model Transformer
+  parameter String group = "Dy05";
+  parameter String c1(start = "Y");
+  parameter String c2 = Modelica.Utilities.Strings.substring(group, 2, 2);
+  parameter String c3 = Modelica.Utilities.Strings.substring(group, 1, 3);
+  parameter Real v1 = 400 / (if c1 == "D" then 1 else 2);
+  parameter Real v2 = 230 / (if c2 == "y" then 1 else 10);
+  parameter Real v3 = if c3 <> "Dy0" then 1 else 7;
+  parameter Real v4 = if Modelica.Utilities.Strings.substring(group, 1, 1) == "D" then 3 else 4;
+end Transformer;
+)mo");
+  EXPECT_DOUBLE_EQ(constantBinding(m, "v1"), 200.0);
+  EXPECT_DOUBLE_EQ(constantBinding(m, "v2"), 230.0);
+  EXPECT_DOUBLE_EQ(constantBinding(m, "v3"), 7.0);
+  EXPECT_DOUBLE_EQ(constantBinding(m, "v4"), 3.0);
+}
+
+TEST(StringExpressions, SubstringOutOfRangeIsAnError) {
+  try {
+    flatten(R"mo(model Bad
+  parameter String group = "Dy";
+  parameter Real v = if Modelica.Utilities.Strings.substring(group, 2, 3) == "y" then 1 else 2;
+end Bad;
+)mo");
+    FAIL() << "expected an error";
+  } catch (const lang::ModelError& e) {
+    EXPECT_NE(e.message().find("substring(\"Dy\", 2, 3)"), std::string::npos) << e.message();
+    EXPECT_NE(e.message().find("<= 2"), std::string::npos) << e.message();
+    EXPECT_EQ(e.loc().line, 3u);
+  }
+}
+
 }  // namespace
 }  // namespace pneumo
