@@ -1,6 +1,7 @@
 // Pantelides' algorithm: the graph of equations and variable derivatives, augmenting paths,
 // the equations to differentiate, and the BLT blocks of the highest-derivative system.
 #include <algorithm>
+#include <numeric>
 
 #include "engine/structure/blt.h"
 #include "engine/structure/index_reduction_impl.h"
@@ -191,20 +192,91 @@ void Reducer::sortHighest() {
   int maxOrder = 0;
   bool algebraic = false;
   for (int j : highVar) algebraic = algebraic || vars_[j].order == 0;
-  for (const BltBlock& b : bltDecomposition(inc, m)) {
-    ReducedBlock block;
-    bool reduced = false;
-    for (int i : b.equations) {
-      block.equations.push_back(eqs_[highEq[i]].eq);
-      reduced = reduced || eqs_[highEq[i]].order > 0;
+  const std::vector<BltBlock> blt = bltDecomposition(inc, m);
+  // The BLT block that solves each highest-derivative variable, and the blocks that hold a
+  // differentiated equation (whose variables are put up for demotion).
+  std::vector<int> blockOf(highVar.size(), -1);
+  std::vector<char> reduced(blt.size(), 0);
+  for (std::size_t b = 0; b < blt.size(); ++b) {
+    for (int i : blt[b].equations) {
+      reduced[b] = reduced[b] || eqs_[highEq[i]].order > 0;
       maxOrder = std::max(maxOrder, eqs_[highEq[i]].order);
     }
-    if (!reduced) continue;
-    for (int j : b.variables) block.variables.push_back(vars_[highVar[j]].var);
-    // Declaration order, for readable reports and new variables.
+    for (int j : blt[b].variables) blockOf[j] = static_cast<int>(b);
+  }
+  // The matching decides which variables a block demotes, which can be the ones stateSelect
+  // prefers (phi_rel(stateSelect = prefer) = phi - phi0 with phi solved by w = der(phi), or a
+  // chain of such blocks). Reduced blocks linked by their differentiated equations are chosen
+  // together when their variables' stateSelect differ, and a differentiated variable of a
+  // block without differentiated equations is a candidate when it has a lower stateSelect, so
+  // that the choice keeps the preferred states (Modelica 3.6, 4.9.8 stateSelect). Blocks
+  // whose variables all have the same stateSelect keep the matching's choice.
+  std::vector<int> group(blt.size());
+  std::iota(group.begin(), group.end(), 0);
+  auto root = [&](int b) {
+    while (group[b] != b) b = group[b] = group[group[b]];
+    return b;
+  };
+  auto differentiatedVars = [&](std::size_t b, auto&& visit) {
+    for (int i : blt[b].equations) {
+      if (eqs_[highEq[i]].order < 1) continue;
+      for (int j : eqs_[highEq[i]].vars) {
+        if (varAt[j] >= 0 && vars_[j].order >= 1) visit(j, varAt[j]);
+      }
+    }
+  };
+  for (std::size_t b = 0; b < blt.size(); ++b) {
+    if (!reduced[b]) continue;
+    differentiatedVars(b, [&](int, int at) {
+      if (reduced[blockOf[at]]) group[root(static_cast<int>(b))] = root(blockOf[at]);
+    });
+  }
+  const auto selectOf = [&](int highVarIndex) {
+    return fm_.variables[vars_[highVar[highVarIndex]].var].stateSelect;
+  };
+  std::vector<flat::StateSelect> lowest(blt.size(), flat::StateSelect::Always);
+  std::vector<flat::StateSelect> highest(blt.size(), flat::StateSelect::Never);
+  for (std::size_t b = 0; b < blt.size(); ++b) {
+    if (!reduced[b]) continue;
+    const int r = root(static_cast<int>(b));
+    for (int j : blt[b].variables) {
+      lowest[r] = std::min(lowest[r], selectOf(j));
+      highest[r] = std::max(highest[r], selectOf(j));
+    }
+  }
+  std::vector<int> reducedBlockOf(blt.size(), -1);
+  std::vector<flat::StateSelect> blockHighest;
+  for (std::size_t b = 0; b < blt.size(); ++b) {
+    if (!reduced[b]) continue;
+    const int r = root(static_cast<int>(b));
+    const int key = lowest[r] < highest[r] ? r : static_cast<int>(b);
+    if (reducedBlockOf[key] < 0) {
+      reducedBlockOf[key] = static_cast<int>(blocks_.size());
+      blocks_.emplace_back();
+      blockHighest.push_back(flat::StateSelect::Never);
+    }
+    reducedBlockOf[b] = reducedBlockOf[key];
+    ReducedBlock& block = blocks_[reducedBlockOf[b]];
+    for (int i : blt[b].equations) block.equations.push_back(eqs_[highEq[i]].eq);
+    for (int j : blt[b].variables) {
+      block.variables.push_back(vars_[highVar[j]].var);
+      blockHighest[reducedBlockOf[b]] = std::max(blockHighest[reducedBlockOf[b]], selectOf(j));
+    }
+  }
+  std::vector<char> offered(highVar.size(), 0);
+  for (std::size_t b = 0; b < blt.size(); ++b) {
+    if (!reduced[b]) continue;
+    const int k = reducedBlockOf[b];
+    differentiatedVars(b, [&](int j, int at) {
+      if (reduced[blockOf[at]] || offered[at] || selectOf(at) >= blockHighest[k]) return;
+      offered[at] = 1;
+      blocks_[k].variables.push_back(vars_[j].var);
+    });
+  }
+  // Declaration order, for readable reports and new variables.
+  for (ReducedBlock& block : blocks_) {
     std::sort(block.equations.begin(), block.equations.end());
     std::sort(block.variables.begin(), block.variables.end());
-    blocks_.push_back(std::move(block));
   }
   result_.index = maxOrder + (algebraic ? 1 : 0);
 }
