@@ -64,6 +64,7 @@ add_library(pneumo_codegen STATIC
   emit_support.cpp
   compiler.cpp
   fmu.cpp
+  function_printer.cpp
   lu_program.cpp
   native_tapes.cpp
   output_folder.cpp

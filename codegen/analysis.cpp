@@ -35,17 +35,6 @@ void Generator::checkSupported() {
                          "', which an equation computes; generated code "
                          "does not support that yet: simulate the model with pneumo simulate");
   }
-  // Refused before any file is written: the emitted C++ has no interpreter for function programs.
-  const sym::Graph& g = fm_.graph;
-  for (sym::Ex e = 0; e < static_cast<sym::Ex>(g.size()); ++e) {
-    const sym::Node& n = g.node(e);
-    if (n.op != sym::Op::Call) continue;
-    throw ModelError(fm_.loc, "codegen: model '" + fm_.name + "' calls the function '" +
-                                  g.callTarget(n.symbol).fn->name +
-                                  "', which runs at simulation time (its loops or recursion end "
-                                  "on time-varying values); generated C++ and FMUs cannot contain "
-                                  "such functions yet: simulate the model with 'pneumo simulate'");
-  }
 }
 
 void Generator::chooseTimes() {

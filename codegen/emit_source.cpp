@@ -255,7 +255,10 @@ void Generator::emitSource() {
   if (!stepDense_) s += emitLuProgram(stepLu_, "kStepLu");
   if (!stepDense_) s += emitLuProgram(projLu_, "kProjLu");
   if (!dense(st_.size())) s += emitLuProgram(initLu_, "kInitLu");
+  // (Printing the functions may add tables: they come first, the functions after them.)
+  const std::string functions = functions_.definitions(printer_);
   s += tables_.definitions();
+  s += functions;
   s += "// The message of each assert(): the equations' ones, then those in when-clauses.\n";
   s += "const char* const kAssertionMessages[] = {";
   {

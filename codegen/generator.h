@@ -41,7 +41,7 @@ class Generator {
         opt_(options),
         dir_(std::move(directory)),
         point_(point),
-        printer_(tables_) {}
+        printer_(tables_, &functions_) {}
 
   // Analyses the model, then writes the folder (codegen.cpp).
   Result run();
@@ -161,6 +161,7 @@ class Generator {
   // The initialisation's solution, computed by the caller (codegen.h).
   const InitialPoint& point_;
   TableRegistry tables_;
+  FunctionRegistry functions_;
   TapePrinter printer_;
   Result result_;
   std::string name_;

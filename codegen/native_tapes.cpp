@@ -133,14 +133,16 @@ std::string damage(const std::string& path) {
   if (!in || !std::getline(in, expected)) return "it has no check file " + path + ".check";
   const std::string actual = checkLineOf(path);
   if (actual == expected) return "";
-  return "its size and hash are " + (actual.empty() ? std::string("unreadable") : actual) + ", not " + expected;
+  return "its size and hash are " + (actual.empty() ? std::string("unreadable") : actual) +
+         ", not " + expected;
 }
 
 }  // namespace
 
 std::string nativeTapeSource(const structure::CompiledModel& model) {
   TableRegistry tables;
-  TapePrinter printer(tables);
+  FunctionRegistry programs;
+  TapePrinter printer(tables, &programs);
   const BankReader read = [](std::uint32_t bank, std::uint32_t index) {
     return "in[" + std::to_string(bank) + "][" + std::to_string(index) + "]";
   };
@@ -159,7 +161,11 @@ std::string nativeTapeSource(const structure::CompiledModel& model) {
       model.flat.name +
       "' as native code (codegen/native_tapes.h).\n#include <cmath>\n#include <limits>\n\n";
   std::string ops = runtimeFile("runtime/tape_ops.h");
-  src += ops + "\n" + tables.definitions() + "\n" + functions;
+  // The functions run at simulation time that the tapes call, in the file's own namespace.
+  const std::string programText = programs.definitions(printer);
+  src += ops + "\n" + tables.definitions() + "\n";
+  if (!programText.empty()) src += "namespace {\n\n" + programText + "}  // namespace\n\n";
+  src += functions;
   return src;
 }
 
@@ -185,7 +191,8 @@ std::unique_ptr<NativeTapes> NativeTapes::build(const structure::CompiledModel& 
   if (tapes->fromCache_) {
     // Loading a truncated shared object would end the process with SIGBUS.
     if (const std::string why = damage(tapes->path_); !why.empty()) {
-      tapes->cacheNote_ = "the cached native tapes '" + tapes->path_ + "' are damaged (" + why + "): compiled again";
+      tapes->cacheNote_ = "the cached native tapes '" + tapes->path_ + "' are damaged (" + why +
+                          "): compiled again";
       tapes->fromCache_ = false;
     }
   }
@@ -226,7 +233,8 @@ std::unique_ptr<NativeTapes> NativeTapes::build(const structure::CompiledModel& 
       out << check << "\n";
       out.close();
       if (!out || check.empty())
-        throw std::runtime_error("cannot write '" + stem + ".check' (set PNEUMO_CACHE to a writable folder)");
+        throw std::runtime_error("cannot write '" + stem +
+                                 ".check' (set PNEUMO_CACHE to a writable folder)");
     }
     std::filesystem::rename(stem + ".check", tapes->path_ + ".check", ec);
     if (!ec) std::filesystem::rename(so, tapes->path_, ec);

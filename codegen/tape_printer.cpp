@@ -87,10 +87,16 @@ std::string TapePrinter::expression(const sym::Tape& tape, const sym::Instr& in,
   const std::string c = sym::arity(in.op) >= 3 && !sym::isTableOp(in.op) ? slot[in.c] : "";
   const sym::OpInfo& info = sym::opInfo(in.op);
   if (sym::isCallOp(in.op)) {
-    throw std::runtime_error("the function '" + tape.calls().at(in.c).fn->name +
-                             "' runs at simulation time (its loops or recursion end on "
-                             "time-varying values), and generated C++ and FMUs cannot contain "
-                             "such functions yet; simulate the model with 'pneumo simulate'");
+    const sym::TapeCall& call = tape.calls().at(in.c);
+    if (!functions_) {
+      throw std::runtime_error("the function '" + call.fn->name +
+                               "' runs at simulation time (its loops or recursion end on "
+                               "time-varying values), and this printer has no functions; "
+                               "simulate the model with 'pneumo simulate'");
+    }
+    std::vector<std::string> args;
+    for (std::uint32_t arg : call.argSlots) args.push_back(slot[arg]);
+    return functions_->call(call.fn.get(), args, call.output);
   }
   if (sym::isTableOp(in.op)) {
     const sym::Table* t = tape.tables().at(in.c).get();

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "codegen/function_printer.h"
 #include "engine/sym/tape.h"
 
 namespace pneumo::codegen {
@@ -46,7 +47,10 @@ struct SharedScope {
 
 class TapePrinter {
  public:
-  explicit TapePrinter(TableRegistry& tables) : tables_(tables) {}
+  // Calls of functions run at simulation time print as calls of the functions' C++ names in
+  // functions (function_printer.h); without it, a tape with a call is refused.
+  explicit TapePrinter(TableRegistry& tables, FunctionRegistry* functions = nullptr)
+      : tables_(tables), functions_(functions) {}
 
   // Appends the statements of tape to out (each line starting with indent);
   // returns the C++ expression of each output.
@@ -64,6 +68,7 @@ class TapePrinter {
                          const std::vector<std::string>& slot);
 
   TableRegistry& tables_;
+  FunctionRegistry* functions_;
 };
 
 }  // namespace pneumo::codegen

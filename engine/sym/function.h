@@ -52,6 +52,8 @@ class FunctionProgram {
   // The tangent program: inputs (x, dx), outputs dy (the directional derivative of each
   // output along dx). Made once, on first use (not thread-safe: as Graph::diff).
   std::shared_ptr<const FunctionProgram> tangent() const;
+  // Each step's tape (finish()), indexed as steps; a Jump step's is empty.
+  const std::vector<Tape>& stepTapes() const { return tapes_; }
 
   static constexpr std::size_t kMaxSteps = 100000000;
   static constexpr std::size_t kMaxDepth = 2000;
