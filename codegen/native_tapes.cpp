@@ -91,6 +91,12 @@ std::string partedBody(TapePrinter& printer, const sym::Tape& tape, const BankRe
     for (int k = 0; k < sym::arity(in.op); ++k) {
       if (!written[operands[k]]) readFirst[operands[k]] = 1;
     }
+    // A call reads its arguments' slots too.
+    if (sym::isCallOp(in.op)) {
+      for (std::uint32_t arg : tape.calls().at(in.c).argSlots) {
+        if (!written[arg]) readFirst[arg] = 1;
+      }
+    }
     written[in.dst] = 1;
   }
   for (std::uint32_t s : tape.outputSlots()) {

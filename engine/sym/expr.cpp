@@ -162,6 +162,18 @@ Ex Graph::callDerivative(Ex e, Ex da) {
       both.push_back(zero_);
     }
   }
+  // One argument with a derivative: the tangent along that argument's unit direction, times the
+  // argument's derivative, so that the derivatives with respect to every symbol of that
+  // argument share one call (a Jacobian's columns then cost one tangent call, not one each).
+  std::size_t varying = 0, which = 0;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    if (!isZero(both[args.size() + i])) ++varying, which = i;
+  }
+  const Ex seed = both[args.size() + which];
+  if (varying == 1) {
+    both[args.size() + which] = one_;
+    return mul(call(target.fn->tangent(), target.output, both), seed);
+  }
   return call(target.fn->tangent(), target.output, both);
 }
 

@@ -150,6 +150,27 @@ end M;
   }
 }
 
+TEST(FunctionPrograms, JacobianColumnsOfOneVaryingArgumentShareOneTangentCall) {
+  // newtonSqrt(x1 - 2*x2) in two equations: dF/dx1 and dF/dx2 are the tangent along the
+  // argument (one call) times 1 and -2, so the Jacobian tape calls the tangent program once.
+  auto c = compileText(std::string(kFunctions) + R"mo(model M
+  Real x1(start = 9, fixed = true);
+  Real x2(start = 1, fixed = true);
+equation
+  der(x1) = -P.newtonSqrt(x1 - 2*x2);
+  der(x2) = P.newtonSqrt(x1 - 2*x2) - x2;
+end M;
+)mo");
+  std::size_t tangentCalls = 0;
+  for (const sym::TapeCall& call : c->model.jacobianTape.calls())
+    tangentCalls += call.fn->name.rfind("der(", 0) == 0 ? 1 : 0;
+  EXPECT_EQ(tangentCalls, 1u);
+  sim::DaeRun dae(c->model, sim::parameterValues(c->model, {}));
+  const std::vector<double> y = {9.0, 1.5}, yp = {0.2, -0.1};
+  for (double cj : {0.0, 1.0, 1e3})
+    EXPECT_LT(testing::checkJacobian(dae, 0.0, y, yp, cj).maxError, 1e-6);
+}
+
 TEST(FunctionPrograms, TangentProgramIsTheDerivative) {
   // d sqrt(a)/da = 1/(2 sqrt(a)) from the program's tangent, evaluated directly.
   auto c = compileText(std::string(kFunctions) + R"mo(model M
