@@ -1,5 +1,6 @@
 #include "codegen/function_printer.h"
 
+#include <algorithm>
 #include <set>
 #include <string>
 
@@ -79,7 +80,12 @@ std::string FunctionRegistry::definition(TapePrinter& printer, const sym::Functi
                   str(fn.steps.size()) + " steps.\n";
   s += "double " + self + "(" + parameterList(fn, isRecursive, true) + ") {\n";
   if (isRecursive) {
-    s += "  if (depth >= " + str(sym::FunctionProgram::kMaxDepth) + "u) return " + kNaN + ";\n";
+    // The frames live on the stack: at most about 2 MiB of slots deep, and never deeper than
+    // the interpreter goes.
+    const std::size_t frame = 8 * fn.numSlots + 256;
+    const std::size_t limit =
+        std::clamp<std::size_t>((std::size_t{2} << 20) / frame, 1, sym::FunctionProgram::kMaxDepth);
+    s += "  if (depth >= " + str(limit) + "u) return " + kNaN + ";\n";
   }
   s += "  double s[" + str(std::max<std::size_t>(fn.numSlots, 1)) + "] = {};\n";
   for (std::size_t k = 0; k < fn.numInputs(); ++k)

@@ -4,7 +4,8 @@
 // its steps labelled blocks joined by gotos. So a call allocates nothing, and is bounded: it
 // gives NaN after FunctionProgram::kMaxSteps passes through a jump target, or when calls of
 // recursive functions nest FunctionProgram::kMaxDepth deep, as the interpreter does (a
-// recursive function takes its nesting depth as a last argument: no global state).
+// recursive function takes its nesting depth as a last argument: no global state; a function
+// with many slots stops shallower, so that its frames stay within about 2 MiB of stack).
 #pragma once
 
 #include <cstdint>
