@@ -63,6 +63,7 @@ add_library(pneumo_codegen STATIC
   emit_source.cpp
   emit_support.cpp
   fmu.cpp
+  function_printer.cpp
   lu_program.cpp
   native_tapes.cpp
   output_folder.cpp
