@@ -351,8 +351,10 @@ SplitModels splitModel(const flat::Model& model, const std::string& controller,
   return Splitter(model, controller, plant).run();
 }
 
-Result generateSplit(const flat::Model& model, const Options& options, const std::string& directory,
-                     const InitialPointFn& initialPointOf) {
+Result generateSplit(const structure::CompiledModel& compiled, const Options& options,
+                     const std::string& directory, const InitialPointFn& initialPointOf) {
+  // Index reduction's derivative variables and equations are not named under either part.
+  const flat::Model& model = structure::flatAsFlattened(compiled);
   SplitModels split = splitModel(model, options.controller, options.plant);
   std::string base = options.name.empty() ? model.name : options.name;
   for (char& ch : base)
@@ -364,7 +366,8 @@ Result generateSplit(const flat::Model& model, const Options& options, const std
   c.name = base + "_controller";
   p.name = base + "_plant";
   c.fmu = false;
-  const structure::CompiledModel controller = structure::compileStructure(std::move(split.controller));
+  const structure::CompiledModel controller =
+      structure::compileStructure(std::move(split.controller));
   const structure::CompiledModel plant = structure::compileStructure(std::move(split.plant));
   Result rc = generate(controller, c, (dir / "controller").string(), initialPointOf(controller));
   Result rp = generate(plant, p, (dir / "plant").string(), initialPointOf(plant));

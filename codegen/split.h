@@ -8,6 +8,7 @@
 
 #include "codegen/codegen.h"
 #include "engine/flatten/flat_model.h"
+#include "engine/structure/compiled_model.h"
 
 namespace pneumo::codegen {
 
@@ -32,8 +33,9 @@ SplitModels splitModel(const flat::Model& model, const std::string& controller,
 // the measured and commanded signals), DIR/plant (NAME_plant) and DIR/NAME_cosim.cpp with a
 // CMakeLists.txt: the SIL build stepping both in lockstep (plant first, then the controller on
 // the plant's new outputs, its commands held by the plant over the next step).
-// initialPointOf gives each part's consistent point (generate).
-Result generateSplit(const flat::Model& model, const Options& options, const std::string& directory,
-                     const InitialPointFn& initialPointOf);
+// initialPointOf gives each part's consistent point (generate). The model is cut as flattened,
+// before any index reduction (structure::flatAsFlattened), and each part compiled on its own.
+Result generateSplit(const structure::CompiledModel& model, const Options& options,
+                     const std::string& directory, const InitialPointFn& initialPointOf);
 
 }  // namespace pneumo::codegen

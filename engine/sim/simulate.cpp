@@ -139,10 +139,13 @@ SimulationResult simulate(const structure::CompiledModel& model, const Simulatio
   run.learnRestartStep(options.restartStep == IdaSolver::RestartStep::Learned);
   if (!times.empty()) run.useOutputTimes(times);
   if (options.fixedStep) {
-    if (model.report.index > 1)
+    // An index-reduced model runs as its reduced DAE (the dummy derivatives are algebraic
+    // unknowns), as in the generated code, which has no state selection at run time either.
+    if (!model.stateSets.empty())
       throw ModelError({}, std::string("--solver ") + fixedStepSchemeName(*options.fixedStep) +
-                               ": the fixed-step solver takes index-1 models; this one is "
-                               "index-reduced: use --solver ida");
+                               ": the fixed-step solver takes models with a fixed choice of "
+                               "states; this one needs dynamic state selection (index reduction "
+                               "chose its states at run time): use --solver ida");
     // The generated code's default step: the output interval, at most 1 ms.
     const double step = options.step.value_or(std::min(result.interval, 1e-3));
     if (!(step > 0.0) || !std::isfinite(step))

@@ -2,6 +2,7 @@
 // the solver, with every flat variable recoverable by name.
 #pragma once
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -71,6 +72,10 @@ struct StructureReport {
 
 struct CompiledModel {
   flat::Model flat;
+  // The flat model as flattened, before index reduction added its derivative variables and
+  // differentiated equations to `flat`; null when the model needed none. The controller/plant
+  // split cuts this one, so that each part is index-reduced on its own.
+  std::shared_ptr<const flat::Model> flatBeforeIndexReduction;
 
   // The DAE: unknown k is flat variable unknownVar[k].
   std::vector<int> unknownVar;
@@ -140,6 +145,11 @@ struct CompiledModel {
   // Index of the unknown for flat variable var, or -1.
   int unknownOf(int var) const { return varInfo[var].unknown; }
 };
+
+// The flat model before index reduction (the same as model.flat for an index-1 model).
+inline const flat::Model& flatAsFlattened(const CompiledModel& model) {
+  return model.flatBeforeIndexReduction ? *model.flatBeforeIndexReduction : model.flat;
+}
 
 // Where the tapes read a symbol (time, cj, y, y' or the discrete state).
 sym::InputSlot slotOf(const CompiledModel& model, sym::SymbolId s);

@@ -74,5 +74,45 @@ TEST(FixedStepSimulate, TakesTheStepsOfTheGeneratedSil) {
   }
 }
 
+// An index-reduced model (two masses joined rigidly on a spring, index 3, dummy derivatives):
+// simulate --solver sdirk2 and the generated SIL take the same steps on the same reduced DAE.
+TEST(FixedStepSimulate, IndexReducedModelTakesTheStepsOfTheGeneratedSil) {
+  static lang::SourceManager sources;
+  const structure::CompiledModel model =
+      structure::compileStructure(flattenText(sources, "RigidPair.mo", R"(model RigidPair
+  parameter Real m1 = 1, m2 = 3, c = 100, s0 = 0.1;
+  Real s1(start = s0, fixed = true), v1(start = 0, fixed = true);
+  Real s2, v2, f;
+equation
+  der(s1) = v1;
+  m1*der(v1) = -c*s1 + f;
+  der(s2) = v2;
+  m2*der(v2) = -f;
+  s2 = s1;
+  annotation(experiment(StopTime = 2, Interval = 0.01));
+end RigidPair;
+)",
+                                              {}));
+  ASSERT_GT(model.report.index, 1);
+  const codegen::Result r = generate(model, "rigidpair");
+  const fs::path sil = build(r, r.directory + "/" + r.name + "_sil.cpp", r.name + "_sil");
+  for (const char* scheme : {"sdirk2", "sdirk3"}) {
+    const Table silTable =
+        runSil(sil, stepArg(1e-3) + " --scheme " + scheme, std::string(scheme) + ".csv");
+    const Table engine = fixedStep(model, scheme, 1e-3);
+    ASSERT_EQ(engine.rows.size(), silTable.rows.size()) << scheme;
+    ASSERT_EQ(engine.rows.size(), 201u) << scheme;
+    std::string where;
+    const double worst = largestDifference(engine, silTable, &where);
+    std::printf("RigidPair %s: largest difference to the SIL %.3g (%s)\n", scheme, worst,
+                where.c_str());
+    EXPECT_LT(worst, 1e-9) << scheme << ": " << where;
+    // Both against the closed form s1 = s0 cos(5 t).
+    const int t = silTable.col("time"), s1 = silTable.col("s1");
+    for (const auto& row : silTable.rows)
+      EXPECT_NEAR(row[s1], 0.1 * std::cos(5.0 * row[t]), 1e-5) << scheme << " t = " << row[t];
+  }
+}
+
 }  // namespace
 }  // namespace pneumo

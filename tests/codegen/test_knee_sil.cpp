@@ -182,7 +182,7 @@ TEST(KneeSil, ControllerPlantSplitRunsInLockstep) {
   options.plant = "rig";
   const fs::path dir = kWork / "ControllerPlantSplitRunsInLockstep" / "kneesplit";
   fs::remove_all(dir);
-  const codegen::Result r = codegen::generateSplit(model.flat, options, dir.string(),
+  const codegen::Result r = codegen::generateSplit(model, options, dir.string(),
                                                    pneumo::api::initialPointForCodegen);
   // The device channels of the controller and the plant.
   const std::string controllerHeader = [&] {
