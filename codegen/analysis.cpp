@@ -14,6 +14,28 @@
 
 namespace pneumo::codegen::detail {
 
+namespace {
+
+// The first external "C" function (a program run by loaded native code) that fn runs, itself
+// or through the functions it calls, or null.
+const sym::FunctionProgram* externalCallee(const sym::FunctionProgram& fn) {
+  std::set<const sym::FunctionProgram*> seen = {&fn};
+  std::vector<const sym::FunctionProgram*> open = {&fn};
+  while (!open.empty()) {
+    const sym::FunctionProgram* p = open.back();
+    open.pop_back();
+    if (p->native) return p;
+    for (const sym::Tape& tape : p->stepTapes()) {
+      for (const sym::TapeCall& call : tape.calls()) {
+        if (seen.insert(call.fn.get()).second) open.push_back(call.fn.get());
+      }
+    }
+  }
+  return nullptr;
+}
+
+}  // namespace
+
 void Generator::checkSupported() {
   if (!cm_.stateSets.empty()) {
     throw ModelError(
@@ -34,6 +56,19 @@ void Generator::checkSupported() {
                          name +
                          "', which an equation computes; generated code "
                          "does not support that yet: simulate the model with pneumo simulate");
+  }
+  // Refused before any file is written: generated folders do not carry external C code.
+  const sym::Graph& g = fm_.graph;
+  for (sym::Ex e = 0; e < static_cast<sym::Ex>(g.size()); ++e) {
+    const sym::Node& n = g.node(e);
+    if (n.op != sym::Op::Call) continue;
+    if (const sym::FunctionProgram* ext = externalCallee(*g.callTarget(n.symbol).fn)) {
+      throw ModelError(fm_.loc,
+                       "codegen: model '" + fm_.name + "' calls the external \"C\" function '" +
+                           ext->name +
+                           "' at simulation time; generated C++ and FMUs do not contain "
+                           "external C code yet: simulate the model with 'pneumo simulate'");
+    }
   }
 }
 

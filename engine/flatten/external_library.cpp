@@ -1,12 +1,9 @@
 #include "engine/flatten/external_library.h"
 
 #include <dlfcn.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -15,7 +12,7 @@
 #include <sstream>
 #include <stdexcept>
 
-extern char** environ;
+#include "engine/lang/system_command.h"
 
 namespace pneumo::flat::detail {
 
@@ -223,46 +220,6 @@ std::string glueSource(const ExternalCall& call) {
   return c.str();
 }
 
-std::uint64_t fnv1a(const std::string& text) {
-  std::uint64_t h = 1469598103934665603ull;
-  for (unsigned char ch : text) {
-    h ^= ch;
-    h *= 1099511628211ull;
-  }
-  return h;
-}
-
-// Runs argv (no shell) and gives its exit status (-1: not started) and its output.
-int run(const std::vector<std::string>& argv, std::string* output) {
-  std::vector<char*> args;
-  for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-  args.push_back(nullptr);
-  int fds[2];
-  if (pipe(fds) != 0) return -1;
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addclose(&actions, fds[0]);
-  posix_spawn_file_actions_adddup2(&actions, fds[1], STDOUT_FILENO);
-  posix_spawn_file_actions_adddup2(&actions, fds[1], STDERR_FILENO);
-  posix_spawn_file_actions_addclose(&actions, fds[1]);
-  pid_t pid = 0;
-  const int spawned = posix_spawnp(&pid, args[0], &actions, nullptr, args.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  close(fds[1]);
-  char buffer[4096];
-  for (ssize_t got; spawned == 0 && ((got = read(fds[0], buffer, sizeof buffer)) > 0 ||
-                                     (got < 0 && errno == EINTR));) {
-    if (got > 0) output->append(buffer, static_cast<std::size_t>(got));
-  }
-  close(fds[0]);
-  if (spawned != 0) return -1;
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0) {
-    if (errno != EINTR) return -1;
-  }
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
-}
-
 std::string firstLines(const std::string& text, int lines) {
   std::size_t end = 0;
   for (int k = 0; k < lines && end != std::string::npos; ++k) {
@@ -340,7 +297,7 @@ std::string compiled(const std::string& name, std::vector<std::string> command,
   std::string text = keyText;
   for (const std::string& a : command) text.append("\n").append(a);
   char key[17];
-  std::snprintf(key, sizeof key, "%016llx", static_cast<unsigned long long>(fnv1a(text)));
+  std::snprintf(key, sizeof key, "%016llx", static_cast<unsigned long long>(lang::fnv1a(text)));
   const std::string folder = externalCacheFolder();
   const std::string object = folder + "/" + name + "-" + key + ".so";
   std::error_code ec;
@@ -348,8 +305,9 @@ std::string compiled(const std::string& name, std::vector<std::string> command,
   const std::string part = object + ".part" + std::to_string(getpid());
   command.push_back("-o");
   command.push_back(part);
-  std::string output;
-  const int status = run(command, &output);
+  const lang::CommandResult ran = lang::runCommand(command);
+  const int status = ran.status;
+  const std::string& output = ran.output;
   if (status == -1 || status == 127) {
     std::filesystem::remove(part, ec);
     throw std::runtime_error("the C compiler '" + command[0] +

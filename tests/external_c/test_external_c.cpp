@@ -6,8 +6,11 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <string>
 
+#include "codegen/codegen.h"
+#include "engine/api/initial_point.h"
 #include "engine/flatten/external_library.h"
 #include "engine/sym/function.h"
 #include "tests/functions/function_test_support.h"
@@ -177,6 +180,32 @@ TEST_F(ExternalC, RunTimeCallsFollowTheClosedForm) {
     EXPECT_NEAR(t.column("s")[k], 3.0 * t.column("x")[k] + 3.0, 1e-12);
     EXPECT_NEAR(t.column("q")[k], std::pow(t.column("x")[k], 3), 1e-12);
   }
+}
+
+// Generated folders do not carry external C code: codegen refuses a model that calls it at
+// simulation time, at the model, before any file is written.
+TEST_F(ExternalC, CodegenRefusesARunTimeCallBeforeAnyFileIsWritten) {
+  auto c = compileText(R"(  model M
+    Real x(start = 1, fixed = true);
+    Real q = cube(x);
+  equation
+    der(x) = -q;
+  end M;
+)");
+  ASSERT_GT(callNodes(c->model), 0u);
+  const std::filesystem::path out =
+      std::filesystem::path(PNEUMO_EXTC_CACHE).parent_path() / "codegen-refused";
+  std::filesystem::remove_all(out);
+  try {
+    codegen::generate(c->model, {}, out.string(), api::initialPointForCodegen(c->model));
+    FAIL() << "expected an error";
+  } catch (const lang::ModelError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("calls the external \"C\" function 'P.cube' at simulation time"),
+              std::string::npos)
+        << what;
+  }
+  EXPECT_FALSE(std::filesystem::exists(out / "model.h"));
 }
 
 // An impure function on constant arguments is not folded: it runs when the model is evaluated.
