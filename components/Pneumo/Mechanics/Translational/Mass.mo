@@ -12,8 +12,10 @@ equation
   // Both flanges move with the mass
   flange_a.s = s;
   flange_b.s = s;
+  flange_a.v = v;
+  flange_b.v = v;
   // Newton's second law
-  v = der(s);
+  der(s) = v;
   a = der(v);
   m*a = flange_a.f + flange_b.f;
 end Mass;
