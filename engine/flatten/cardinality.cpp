@@ -28,49 +28,23 @@ bool containsConnect(const lang::Equation& eq) {
 void Flattener::countConnections() {
   connectionsCounted_ = true;
   ++countingConnections_;
-  std::function<void(const lang::Equation&, Scope)> visit = [&](const lang::Equation& eq,
-                                                                Scope scope) {
-    if (!containsConnect(eq)) return;
-    if (eq.kind == EquationKind::Connect) {
-      if (refersToRemoved(eq.a, scope) || refersToRemoved(eq.b, scope)) return;
-      for (const ComponentRef* side : {&eq.a, &eq.b}) {
-        for (Instance* c : resolveArrayRef(*side, scope).elems) ++connectionCount_[c];
-      }
-    } else if (eq.kind == EquationKind::For) {
-      for (const Value& v : rangeValues(
-               *eq.range, scope, "the range of the for-equation over '" + eq.iterator + "'")) {
-        bindings_.push_back({eq.iterator, v});
-        for (const EquationPtr& inner : eq.branches[0]) visit(*inner, scope);
-        bindings_.pop_back();
-      }
-    } else {
-      // An if-equation with connects has parameter conditions (addIfEquation checks it): the
-      // branch they select is the one whose connects count.
-      for (std::size_t i = 0; i < eq.branches.size(); ++i) {
-        bool taken = i == eq.conditions.size();
-        if (!taken) {
-          Value c = translate(*eq.conditions[i], scope);
-          requireType(c, BaseType::Boolean, eq.conditions[i]->loc, "an if-equation condition");
-          if (isTimeVarying(c.ex)) return;
-          taken =
-              evaluateStructural(c.ex, eq.conditions[i]->loc, "the if-equation condition") != 0.0;
+  // An if-equation with connects has parameter conditions (addIfEquation checks it): the branch
+  // they select is the one whose connects count.
+  walkStructuralEquations(
+      containsConnect,
+      [&](const Expr& condition, Scope scope) -> std::optional<bool> {
+        Value c = translate(condition, scope);
+        requireType(c, BaseType::Boolean, condition.loc, "an if-equation condition");
+        if (isTimeVarying(c.ex)) return std::nullopt;
+        return evaluateStructural(c.ex, condition.loc, "the if-equation condition") != 0.0;
+      },
+      [&](const lang::Equation& eq, Scope scope) {
+        if (eq.kind != EquationKind::Connect) return;
+        if (refersToRemoved(eq.a, scope) || refersToRemoved(eq.b, scope)) return;
+        for (const ComponentRef* side : {&eq.a, &eq.b}) {
+          for (Instance* c : resolveArrayRef(*side, scope).elems) ++connectionCount_[c];
         }
-        if (!taken) continue;
-        for (const EquationPtr& inner : eq.branches[i]) visit(*inner, scope);
-        return;
-      }
-    }
-  };
-  std::function<void(Instance&)> walk = [&](Instance& inst) {
-    for (const auto& [eq, cls] : inst.equations) visit(*eq, Scope{&inst, cls});
-    for (auto& child : inst.children) {
-      if (!child->isBuiltin) walk(*child);
-    }
-  };
-  std::vector<Binding> saved;
-  saved.swap(bindings_);
-  walk(root_);
-  bindings_.swap(saved);
+      });
   --countingConnections_;
 }
 

@@ -1,6 +1,7 @@
 // Connections: connect() statements grouped into connection sets, giving equal
 // potentials, zero-sum flows and the stream sets.
 #include <algorithm>
+#include <functional>
 #include <numeric>
 
 #include "engine/flatten/arrays.h"
@@ -47,6 +48,46 @@ std::size_t Flattener::findSet(std::size_t k) {
     k = parentSet_[k];
   }
   return k;
+}
+
+void Flattener::walkStructuralEquations(
+    const std::function<bool(const lang::Equation&)>& relevant,
+    const std::function<std::optional<bool>(const Expr& condition, Scope)>& holds,
+    const std::function<void(const lang::Equation&, Scope)>& leaf) {
+  std::function<void(const lang::Equation&, Scope)> visit = [&](const lang::Equation& eq,
+                                                                Scope scope) {
+    if (!relevant(eq)) return;
+    if (eq.kind == EquationKind::For) {
+      for (const Value& v : rangeValues(
+               *eq.range, scope, "the range of the for-equation over '" + eq.iterator + "'")) {
+        bindings_.push_back({eq.iterator, v});
+        for (const EquationPtr& inner : eq.branches[0]) visit(*inner, scope);
+        bindings_.pop_back();
+      }
+    } else if (eq.kind == EquationKind::If) {
+      for (std::size_t i = 0; i < eq.branches.size(); ++i) {
+        if (i < eq.conditions.size()) {
+          std::optional<bool> taken = holds(*eq.conditions[i], scope);
+          if (!taken) return;
+          if (!*taken) continue;
+        }
+        for (const EquationPtr& inner : eq.branches[i]) visit(*inner, scope);
+        return;
+      }
+    } else {
+      leaf(eq, scope);
+    }
+  };
+  std::function<void(Instance&)> walk = [&](Instance& inst) {
+    for (const auto& [eq, cls] : inst.equations) visit(*eq, Scope{&inst, cls});
+    for (auto& child : inst.children) {
+      if (!child->isBuiltin) walk(*child);
+    }
+  };
+  std::vector<Binding> saved;
+  saved.swap(bindings_);
+  walk(root_);
+  bindings_.swap(saved);
 }
 
 void Flattener::generateConnections() {

@@ -345,7 +345,7 @@ class Flattener {
   Value compiledObject(const Expr& e, Scope scope, ClassDef* cls);
   bool isExternalObjectType(const ComponentRef& typeName, ClassDef* scope);
   std::shared_ptr<const ExternalFunction> objectDestructor(const FunctionInfo& ctor,
-                                                          const SourceLoc& loc);
+                                                           const SourceLoc& loc);
   std::map<const void*, std::shared_ptr<sym::FunctionProgram>> externalPrograms_;
   std::uint32_t standardColumn(double handle, double icol, const SourceLoc& loc);
   void requireInRange(double handle, Ex abscissa, const Expr& call);
@@ -451,6 +451,14 @@ class Flattener {
   InstanceArray connectorOf(const ComponentRef& ref, Scope scope, bool* outside);
   std::size_t findSet(std::size_t k);
   void generateConnections();
+  // Visits the equations of every instance as the model's structure selects them: `leaf` gets
+  // each equation `relevant` accepts that is not a for- or if-equation; for-equations are
+  // unrolled with their iterator bound, if-equations entered in the branch whose condition
+  // `holds` (nullopt: the condition varies in time, and the if-equation is skipped).
+  void walkStructuralEquations(
+      const std::function<bool(const lang::Equation&)>& relevant,
+      const std::function<std::optional<bool>(const Expr& condition, Scope)>& holds,
+      const std::function<void(const lang::Equation&, Scope)>& leaf);
 
   // --- Overconstrained connections (overconstrained.cpp): the virtual connection graph of
   // overdetermined records, its spanning trees, Connections operators, equalityConstraint

@@ -151,9 +151,18 @@ void Flattener::buildConnectionGraph() {
   graph_ = std::make_shared<ConnectionGraph>();
   ConnectionGraph& graph = *graph_;
   ++buildingGraph_;
-  std::function<void(const lang::Equation&, Scope)> visit = [&](const lang::Equation& eq,
-                                                                Scope scope) {
-    if (!buildsGraph(eq)) return;
+  // Connections operators and connects under an if-equation need a parameter condition.
+  const auto holds = [&](const Expr& condition, Scope scope) -> std::optional<bool> {
+    Value c = inCardinalityContext([&] { return translate(condition, scope); });
+    requireType(c, BaseType::Boolean, condition.loc, "an if-equation condition");
+    if (isTimeVarying(c.ex)) {
+      throw ModelError(condition.loc,
+                       "an if-equation that holds connect() or a Connections operator "
+                       "needs a parameter condition");
+    }
+    return evaluateStructural(c.ex, condition.loc, "the if-equation condition") != 0.0;
+  };
+  walkStructuralEquations(buildsGraph, holds, [&](const lang::Equation& eq, Scope scope) {
     if (eq.kind == EquationKind::Connect) {
       if (refersToRemoved(eq.a, scope) || refersToRemoved(eq.b, scope)) return;
       InstanceArray a = resolveArrayRef(eq.a, scope), b = resolveArrayRef(eq.b, scope);
@@ -198,44 +207,8 @@ void Flattener::buildConnectionGraph() {
         if (!graph.potential[x] || p < *graph.potential[x]) graph.potential[x] = p;
         if (!graph.rootLoc[x].valid()) graph.rootLoc[x] = eq.loc;
       }
-    } else if (eq.kind == EquationKind::For) {
-      for (const Value& v : rangeValues(
-               *eq.range, scope, "the range of the for-equation over '" + eq.iterator + "'")) {
-        bindings_.push_back({eq.iterator, v});
-        for (const EquationPtr& inner : eq.branches[0]) visit(*inner, scope);
-        bindings_.pop_back();
-      }
-    } else {
-      // Connections operators and connects under an if-equation need a parameter condition.
-      for (std::size_t i = 0; i < eq.branches.size(); ++i) {
-        bool taken = i == eq.conditions.size();
-        if (!taken) {
-          Value c = inCardinalityContext([&] { return translate(*eq.conditions[i], scope); });
-          requireType(c, BaseType::Boolean, eq.conditions[i]->loc, "an if-equation condition");
-          if (isTimeVarying(c.ex)) {
-            throw ModelError(eq.conditions[i]->loc,
-                             "an if-equation that holds connect() or a Connections operator "
-                             "needs a parameter condition");
-          }
-          taken =
-              evaluateStructural(c.ex, eq.conditions[i]->loc, "the if-equation condition") != 0.0;
-        }
-        if (!taken) continue;
-        for (const EquationPtr& inner : eq.branches[i]) visit(*inner, scope);
-        return;
-      }
     }
-  };
-  std::function<void(Instance&)> walk = [&](Instance& inst) {
-    for (const auto& [eq, cls] : inst.equations) visit(*eq, Scope{&inst, cls});
-    for (auto& child : inst.children) {
-      if (!child->isBuiltin) walk(*child);
-    }
-  };
-  std::vector<Binding> saved;
-  saved.swap(bindings_);
-  walk(root_);
-  bindings_.swap(saved);
+  });
   --buildingGraph_;
 
   const std::size_t n = graph.nodes.size();
