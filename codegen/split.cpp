@@ -351,10 +351,8 @@ SplitModels splitModel(const flat::Model& model, const std::string& controller,
   return Splitter(model, controller, plant).run();
 }
 
-Result generateSplit(const structure::CompiledModel& compiled, const Options& options,
-                     const std::string& directory, const InitialPointFn& initialPointOf) {
-  // Index reduction's derivative variables and equations are not named under either part.
-  const flat::Model& model = structure::flatAsFlattened(compiled);
+Result generateSplit(const flat::Model& model, const Options& options, const std::string& directory,
+                     const InitialPointFn& initialPointOf) {
   SplitModels split = splitModel(model, options.controller, options.plant);
   std::string base = options.name.empty() ? model.name : options.name;
   for (char& ch : base)

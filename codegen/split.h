@@ -34,8 +34,9 @@ SplitModels splitModel(const flat::Model& model, const std::string& controller,
 // CMakeLists.txt: the SIL build stepping both in lockstep (plant first, then the controller on
 // the plant's new outputs, its commands held by the plant over the next step).
 // initialPointOf gives each part's consistent point (generate). The model is cut as flattened,
-// before any index reduction (structure::flatAsFlattened), and each part compiled on its own.
-Result generateSplit(const structure::CompiledModel& model, const Options& options,
+// before any index reduction (what structure::compileStructure leaves in its
+// beforeIndexReduction, else the compiled model's flat model), and each part compiled on its own.
+Result generateSplit(const flat::Model& asFlattened, const Options& options,
                      const std::string& directory, const InitialPointFn& initialPointOf);
 
 }  // namespace pneumo::codegen

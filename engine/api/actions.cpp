@@ -87,8 +87,8 @@ CodegenResult Model::generateCode(const std::string& directory,
     codegen::Result r = options.plant.empty()
                             ? codegen::generate(impl_->compiled, engine, folder.staging(),
                                                 api::initialPointForCodegen(impl_->compiled))
-                            : codegen::generateSplit(impl_->compiled, engine, folder.staging(),
-                                                     api::initialPointForCodegen);
+                            : codegen::generateSplit(impl_->flatAsFlattened(), engine,
+                                                     folder.staging(), api::initialPointForCodegen);
     std::string fmu;
     if (options.fmu) fmu = codegen::packageFmu(r);
     folder.commit();

@@ -26,7 +26,7 @@ void compileInto(Model::Impl& impl, flat::Model flat, const std::vector<units::U
   // Structure errors point into the flat model's equations and declarations.
   const api::Places places = api::placesOf(flat);
   try {
-    impl.compiled = structure::compileStructure(std::move(flat));
+    impl.compiled = structure::compileStructure(std::move(flat), &impl.flatBeforeIndexReduction);
   } catch (...) {
     api::rethrowAsError(api::Stage::Load, &places);
   }

@@ -35,6 +35,13 @@ struct Model::Impl {
   // Owns the source files the compiled model's locations point into.
   std::unique_ptr<lang::SourceManager> sources = std::make_unique<lang::SourceManager>();
   structure::CompiledModel compiled;
+  // The flat model before index reduction changed it (null when the model needed none): what
+  // the controller/plant split of codegen cuts. Kept here, beside the compiled model, not in it.
+  std::shared_ptr<const flat::Model> flatBeforeIndexReduction;
+  // The flat model as flattened: the one above, else the compiled model's.
+  const flat::Model& flatAsFlattened() const {
+    return flatBeforeIndexReduction ? *flatBeforeIndexReduction : compiled.flat;
+  }
   // Model::setParameter values, in the order set (one entry per name).
   std::vector<std::pair<std::string, double>> overrides;
   std::vector<Diagnostic> unitWarnings;

@@ -256,7 +256,13 @@ sym::InputSlot slotOf(const CompiledModel& model, SymbolId s) {
 }
 
 CompiledModel compileStructure(flat::Model model) {
-  CompiledModel cm = detail::Compiler(std::move(model)).run();
+  return compileStructure(std::move(model), nullptr);
+}
+
+CompiledModel compileStructure(flat::Model model,
+                               std::shared_ptr<const flat::Model>* beforeIndexReduction) {
+  if (beforeIndexReduction) beforeIndexReduction->reset();
+  CompiledModel cm = detail::Compiler(std::move(model), beforeIndexReduction).run();
   // The initialisation problem over the finished DAE (initial_problem.h).
   buildInitialProblem(cm);
   return cm;

@@ -62,7 +62,7 @@ Incidence Compiler::matchingProblem() {
 
 // Pantelides, symbolic differentiation and dummy derivatives (index_reduction.h).
 void Compiler::runIndexReduction(const Matching& m) {
-  cm_.flatBeforeIndexReduction = std::make_shared<const flat::Model>(fm());
+  if (beforeIndexReduction_) *beforeIndexReduction_ = std::make_shared<const flat::Model>(fm());
   std::size_t before = cm_.varInfo.size();
   IndexReductionInput in{fm(),       cm_.varInfo, cm_.parameterVar, residual_, removed_,
                          equations_, roots_,      isState_,         m};

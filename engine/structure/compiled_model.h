@@ -72,10 +72,6 @@ struct StructureReport {
 
 struct CompiledModel {
   flat::Model flat;
-  // The flat model as flattened, before index reduction added its derivative variables and
-  // differentiated equations to `flat`; null when the model needed none. The controller/plant
-  // split cuts this one, so that each part is index-reduced on its own.
-  std::shared_ptr<const flat::Model> flatBeforeIndexReduction;
 
   // The DAE: unknown k is flat variable unknownVar[k].
   std::vector<int> unknownVar;
@@ -154,11 +150,6 @@ struct CompiledModel {
   std::vector<const sym::Tape*> simulationTapes() const;
 };
 
-// The flat model before index reduction (the same as model.flat for an index-1 model).
-inline const flat::Model& flatAsFlattened(const CompiledModel& model) {
-  return model.flatBeforeIndexReduction ? *model.flatBeforeIndexReduction : model.flat;
-}
-
 // Where the tapes read a symbol (time, cj, y, y' or the discrete state).
 sym::InputSlot slotOf(const CompiledModel& model, sym::SymbolId s);
 
@@ -166,5 +157,11 @@ sym::InputSlot slotOf(const CompiledModel& model, sym::SymbolId s);
 // structure stage. Throws lang::ModelError for unbalanced, singular or
 // high-index models, naming the equations and variables involved.
 CompiledModel compileStructure(flat::Model model);
+// The same, and *beforeIndexReduction = the flat model as flattened, before index reduction added
+// its derivative variables and differentiated equations (null when the model needed none): what
+// the controller/plant split cuts (codegen/split.h). The compiled model does not keep it; the
+// caller keeps it beside the compiled model when it needs it.
+CompiledModel compileStructure(flat::Model model,
+                               std::shared_ptr<const flat::Model>* beforeIndexReduction);
 
 }  // namespace pneumo::structure

@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <functional>
 #include <map>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -28,7 +29,12 @@ namespace detail {
 
 class Compiler {
  public:
-  explicit Compiler(flat::Model model) { cm_.flat = std::move(model); }
+  // beforeIndexReduction, when not null, receives a copy of the flat model before index
+  // reduction changes it (compileStructure).
+  Compiler(flat::Model model, std::shared_ptr<const flat::Model>* beforeIndexReduction)
+      : beforeIndexReduction_(beforeIndexReduction) {
+    cm_.flat = std::move(model);
+  }
 
   // The passes in order; the compiled model without its initialisation problem.
   CompiledModel run();
@@ -84,6 +90,7 @@ class Compiler {
   void assemblePreTape(const SlotOf& slotOf);
 
   CompiledModel cm_;
+  std::shared_ptr<const flat::Model>* beforeIndexReduction_ = nullptr;
   std::vector<int> unknowns_;
   std::vector<int> mustEliminate_;
   std::vector<Ex> residual_;

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -71,10 +72,13 @@ inline Table readCsv(const fs::path& path) {
   return t;
 }
 
-// The compiled model of an example (sources live as long as the test binary).
-inline structure::CompiledModel compileExample(const std::string& relative) {
+// The compiled model of an example (sources live as long as the test binary); asFlattened, when
+// given, receives the flat model before index reduction (compileStructure).
+inline structure::CompiledModel compileExample(
+    const std::string& relative, std::shared_ptr<const flat::Model>* asFlattened = nullptr) {
   static lang::SourceManager sources;
-  return structure::compileStructure(flattenFile(sources, kSource + "/" + relative, LoadOptions{}));
+  return structure::compileStructure(flattenFile(sources, kSource + "/" + relative, LoadOptions{}),
+                                     asFlattened);
 }
 
 inline Table interpret(const structure::CompiledModel& model, double rtol) {

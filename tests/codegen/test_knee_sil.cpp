@@ -174,7 +174,8 @@ TEST(KneeSil, PassivePlantMatchesIda) {
 // (the valve commands held over each step, as on the real rig), where the unsplit model
 // evaluates them continuously; that hold, not the integration, is the difference.
 TEST(KneeSil, ControllerPlantSplitRunsInLockstep) {
-  structure::CompiledModel model = compileExample("models/KneeRig/KneeRigEPSMC.mo");
+  std::shared_ptr<const flat::Model> asFlattened;
+  structure::CompiledModel model = compileExample("models/KneeRig/KneeRigEPSMC.mo", &asFlattened);
   codegen::Options options;
   options.step = 1e-3;
   options.name = "kneesplit";
@@ -182,8 +183,9 @@ TEST(KneeSil, ControllerPlantSplitRunsInLockstep) {
   options.plant = "rig";
   const fs::path dir = kWork / "ControllerPlantSplitRunsInLockstep" / "kneesplit";
   fs::remove_all(dir);
-  const codegen::Result r = codegen::generateSplit(model, options, dir.string(),
-                                                   pneumo::api::initialPointForCodegen);
+  const codegen::Result r =
+      codegen::generateSplit(asFlattened ? *asFlattened : model.flat, options, dir.string(),
+                             pneumo::api::initialPointForCodegen);
   // The device channels of the controller and the plant.
   const std::string controllerHeader = [&] {
     std::ifstream in(dir / "controller" / "kneesplit_controller_model.h");

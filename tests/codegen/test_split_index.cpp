@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <memory>
 #include <string>
 
 #include "codegen/split.h"
@@ -23,6 +24,7 @@ std::string readText(const fs::path& path) {
 
 TEST(SplitIndexReduced, PlantWithARigidJointIsReducedOnItsOwn) {
   static lang::SourceManager sources;
+  std::shared_ptr<const flat::Model> asFlattened;
   const structure::CompiledModel model =
       structure::compileStructure(flattenText(sources, "RigidLoop.mo", R"(model RigidLoop
   model Pair "two masses joined rigidly, driven by the force u"
@@ -55,9 +57,12 @@ equation
   annotation(experiment(StopTime = 1, Interval = 0.01));
 end RigidLoop;
 )",
-                                              {}));
+                                              {}),
+                                  &asFlattened);
   ASSERT_GT(model.report.index, 1);
-  ASSERT_NE(model.flatBeforeIndexReduction, nullptr);
+  // The flat model before index reduction, without its derivative variables.
+  ASSERT_NE(asFlattened, nullptr);
+  EXPECT_LT(asFlattened->variables.size(), model.flat.variables.size());
   codegen::Options options;
   options.step = 1e-3;
   options.name = "rigidloop";
@@ -65,8 +70,8 @@ end RigidLoop;
   options.plant = "plant";
   const fs::path dir = kWork / "PlantWithARigidJointIsReducedOnItsOwn" / "rigidloop";
   fs::remove_all(dir);
-  const codegen::Result r =
-      codegen::generateSplit(model, options, dir.string(), pneumo::api::initialPointForCodegen);
+  const codegen::Result r = codegen::generateSplit(*asFlattened, options, dir.string(),
+                                                   pneumo::api::initialPointForCodegen);
   std::string notes;
   for (const std::string& n : r.notes) notes += n + "\n";
   EXPECT_NE(notes.find("its device inputs: plant_y"), std::string::npos) << notes;
