@@ -13,15 +13,15 @@ namespace pneumo::sim {
 
 using lang::ModelError;
 
-Run::Run(const structure::CompiledModel& model, DaeRun& dae, SimulationResult& result,
-         RowSink& sink, std::vector<int> columns)
+Run::Run(const structure::CompiledModel& model, std::vector<double> parameters,
+         SimulationResult& result, RowSink& sink, std::vector<int> columns)
     : model_(model),
       ev_(model.events),
-      dae_(dae),
+      dae_(model, std::move(parameters)),
       result_(result),
       sink_(sink),
       columns_(std::move(columns)),
-      selector_(model, dae) {
+      selector_(model, dae_) {
   // The discrete values the integration reads (directly or through pre()): a change of any
   // other (e.g. a sampled value only written to the output) needs no restart.
   readByIntegration_.assign(model.flat.variables.size(), 0);

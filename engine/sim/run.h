@@ -20,11 +20,18 @@
 
 namespace pneumo::sim {
 
-// One simulation run: the solver, the discrete state and the event handling.
+// One simulation run and all its data: the DaeRun (the tape banks it changes, the tapes' caches,
+// the work array), the solver's memory (IDA and KLU, or the fixed-step scheme), the event and
+// sample state and the row buffers. The compiled model is only read: several runs of one model
+// (threads, sweeps) each have their own Run over one CompiledModel, which must outlive them.
 class Run {
  public:
-  Run(const structure::CompiledModel& model, DaeRun& dae, SimulationResult& result, RowSink& sink,
-      std::vector<int> columns);
+  // parameters: the discrete state at the start (parameterValues).
+  Run(const structure::CompiledModel& model, std::vector<double> parameters,
+      SimulationResult& result, RowSink& sink, std::vector<int> columns);
+
+  // The run's DAE and banks (for the settings simulate() makes before execute()).
+  DaeRun& dae() { return dae_; }
 
   // Initialises at the start time, then integrates to the stop time: output rows, time and
   // state events (run_events.cpp), the solver restarted after an event that needs it.
@@ -140,7 +147,7 @@ class Run {
 
   const structure::CompiledModel& model_;
   const structure::CompiledModel::Events& ev_;
-  DaeRun& dae_;
+  DaeRun dae_;
   SimulationResult& result_;
   // Warning-level assertions already reported (each once).
   std::set<std::size_t> warnedAssertions_;

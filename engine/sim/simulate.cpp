@@ -110,7 +110,9 @@ SimulationResult simulate(const structure::CompiledModel& model, const Simulatio
   }
   for (int v : columns) names.push_back(fm.variables[v].name);
 
-  DaeRun dae(model, parameterValues(model, options.overrides));
+  // The run and its data (run.h), sized for the model.
+  Run run(model, parameterValues(model, options.overrides), result, sink, columns);
+  DaeRun& dae = run.dae();
   dae.useNative(options.native);
   dae.selectOutputs(columns);
   IdaOptions ida;
@@ -135,7 +137,6 @@ SimulationResult simulate(const structure::CompiledModel& model, const Simulatio
       readsAlgebraic(dae.outputTape()) ||
       (!model.events.crossingRelations.empty() && readsAlgebraic(model.events.relationTape));
   sink.header(names);
-  Run run(model, dae, result, sink, columns);
   run.learnRestartStep(options.restartStep == IdaSolver::RestartStep::Learned);
   if (!times.empty()) run.useOutputTimes(times);
   if (options.fixedStep) {
