@@ -1,16 +1,18 @@
 // The public C++ API (include/pneumo): loading from a file and from a string, parameters
 // against a closed form, results against the command line's CSV bit for bit, errors with their
 // location, row callbacks, the check report, optimisation and code generation against the
-// command line, and one model simulated from two threads at once.
+// command line, and one model simulated from two threads at once, also interleaved row by row.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <condition_variable>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 #include <span>
 #include <sstream>
 #include <string>
@@ -398,6 +400,59 @@ TEST(ApiThreads, TwoThreadsSimulatingOneModelGiveTheSerialResults) {
     expectIdentical(serialA.table, threadA.table);
     expectIdentical(serialB.table, threadB.table);
   }
+}
+
+// Two runs of one loaded model interleaved row by row: each run's row callback hands the turn
+// to the other and waits for it back, so both runs' solvers, banks and event state are alive at
+// once and advance alternately over the one compiled model. Each gets what a run on its own
+// gives, bit for bit.
+TEST(ApiThreads, TwoRunsInterleavedRowByRowGiveTheSeparateResults) {
+  const pneumo::Model m = pneumo::Model::fromFile(source("models/KneeRig/KneeRigPID.mo"));
+  pneumo::SimulationOptions a, b;
+  a.stop = b.stop = 0.5;
+  a.variables = b.variables = {"theta_deg", "rig.flexor.p", "rig.extensor.p"};
+  b.parameters = {{"load_mass", 2.0}};
+  const pneumo::SimulationResult aloneA = m.simulate(a), aloneB = m.simulate(b);
+  ASSERT_NE(aloneA.table.column("theta_deg").back(), aloneB.table.column("theta_deg").back());
+  ASSERT_GT(aloneA.table.rows(), 10u);
+
+  std::mutex mutex;
+  std::condition_variable turnChanged;
+  int turn = 0;                       // the run whose row comes next
+  bool finished[2] = {false, false};  // a finished run passes every later turn on
+  int switches = 0;                   // turns handed from one run to the other
+  pneumo::Table tables[2];
+  auto run = [&](int self, const pneumo::SimulationOptions& options) {
+    pneumo::Table& t = tables[self];
+    auto onColumns = [&](const std::vector<std::string>& names) {
+      t.names = names;
+      t.columns.assign(names.size(), {});
+    };
+    auto onRow = [&](double time, std::span<const double> values) {
+      std::unique_lock<std::mutex> lock(mutex);
+      turnChanged.wait(lock, [&] { return turn == self || finished[1 - self]; });
+      t.time.push_back(time);
+      for (std::size_t k = 0; k < values.size(); ++k) t.columns[k].push_back(values[k]);
+      if (!finished[1 - self]) {
+        turn = 1 - self;
+        ++switches;
+      }
+      turnChanged.notify_all();
+      return true;
+    };
+    m.simulate(options, onRow, onColumns);
+    std::lock_guard<std::mutex> lock(mutex);
+    finished[self] = true;
+    turnChanged.notify_all();
+  };
+  std::thread ta([&] { run(0, a); });
+  std::thread tb([&] { run(1, b); });
+  ta.join();
+  tb.join();
+  // Every row of the shorter run alternated with one of the other.
+  EXPECT_GE(switches, 2 * static_cast<int>(std::min(aloneA.table.rows(), aloneB.table.rows())) - 1);
+  expectIdentical(aloneA.table, tables[0]);
+  expectIdentical(aloneB.table, tables[1]);
 }
 
 // The example of docs/api.md, with the model's path from the source tree; returns p(1 s).
