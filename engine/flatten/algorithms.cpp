@@ -165,6 +165,7 @@ void Flattener::assignLocal(const ComponentRef& target, const LocalValue& assign
       throw ModelError(loc, "input '" + v->name + "' of '" + f.function->name +
                                 "' cannot be assigned; copy it into a protected variable");
     }
+    if (const FunctionVar* field = v->record ? frameArrayVar(target, scope) : nullptr) v = field;
     if (!v->dims.empty()) {
       // An array, one of its elements or a slice: element by element.
       std::vector<int> kept;

@@ -380,6 +380,9 @@ class Flattener {
                              std::string* enumName);
   void recordFields(ClassDef* rec, const std::string& prefix,
                     std::vector<std::pair<std::string, BaseType>>& out);
+  std::vector<int> recordFieldDims(const std::vector<ExprPtr>& dims, ClassDef* rec,
+                                   const std::string& field);
+  void addFieldArrays(FunctionInfo& info, const FunctionVar& v);
   void instanceFields(Instance& inst, const std::string& prefix,
                       std::vector<std::pair<std::string, Instance*>>& out);
   bool isRecordTarget(const ComponentRef& ref, Scope scope);

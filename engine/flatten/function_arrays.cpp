@@ -3,6 +3,7 @@
 // slices and 'end', reads of whole arrays and slices, calls whose result is an array (or that
 // take arrays), and the reads of model arrays inside a model's algorithm section. An array of a
 // function is held element by element in the frame ("x[2,1]"), as the scalars are.
+#include <algorithm>
 #include <cmath>
 #include <set>
 #include <string>
@@ -17,6 +18,16 @@ const FunctionVar* Flattener::frameArrayVar(const ComponentRef& ref, Scope scope
   if (!frame_ || !frame_->function || scope.inst || ref.global || boundName(ref)) return nullptr;
   if (!frame_->function->classes.count(scope.lexical)) return nullptr;
   const FunctionVar* v = frame_->function->find(ref.parts[0].name);
+  if (v && v->record && ref.parts.size() > 1) {
+    // p.c[i]: an array field of a record variable (subscripts on its last part only).
+    std::string path = v->name;
+    for (std::size_t i = 1; i < ref.parts.size(); ++i) {
+      if (!ref.parts[i - 1].subscripts.empty()) return nullptr;
+      path += "." + ref.parts[i].name;
+    }
+    const FieldArray* a = frame_->function->findFieldArray(path);
+    return a ? &a->var : nullptr;
+  }
   return v && !v->dims.empty() ? v : nullptr;
 }
 
@@ -65,7 +76,10 @@ std::vector<int> Flattener::functionVarDims(const FunctionVar& v, const ArrayVal
 std::vector<std::string> Flattener::frameSelection(const ComponentRef& ref, const FunctionVar& v,
                                                    Scope scope, std::vector<int>* keptDims) {
   const std::string fn = frame_->function->name;
-  if (ref.parts.size() > 1) {
+  // The parts the array's name takes: one, or those of a record's field path ("p.c").
+  const std::size_t depth =
+      static_cast<std::size_t>(std::count(v.name.begin(), v.name.end(), '.')) + 1;
+  if (ref.parts.size() > depth) {
     throw ModelError(ref.loc, "'" + ref.str() + "': '" + v.name + "' of '" + fn +
                                   "' is an array of " + typeWord(v.type) + " and has no fields");
   }
@@ -76,7 +90,7 @@ std::vector<std::string> Flattener::frameSelection(const ComponentRef& ref, cons
                                     "arrays that have no size yet)");
   }
   const std::vector<int> dims = it->second;
-  const auto& subs = ref.parts[0].subscripts;
+  const auto& subs = ref.parts[depth - 1].subscripts;
   if (subs.size() > dims.size()) {
     throw ModelError(ref.loc, "'" + v.name + "' of '" + fn + "' has " +
                                   std::to_string(dims.size()) + " dimension(s) (" + sizeText(dims) +
@@ -170,13 +184,14 @@ ArrayValue Flattener::arrayCall(const Expr& call, Scope scope, ClassDef* fn) {
   if (outs.empty())
     throw ModelError(call.loc, "'" + info.name + "' has no output, so it gives no value here");
   if (outs[0].isArray) return outs[0].array;
-  if (!outs[0].fields.count("")) {
+  const Value* v = selectedOutput(outs[0], call);
+  if (!v) {
     throw ModelError(call.loc, "'" + info.name +
                                    "' gives a record; use it where a record is expected, e.g. "
                                    "r = " +
                                    info.name + "(...)");
   }
-  return {{}, {outs[0].fields.at("")}};
+  return {{}, {*v}};
 }
 
 // A model variable read inside the model's algorithm section: its value so far there.

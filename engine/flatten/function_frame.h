@@ -3,6 +3,7 @@
 // engine/flatten/ (functions.cpp, algorithms.cpp).
 #pragma once
 
+#include <deque>
 #include <map>
 #include <set>
 #include <stdexcept>
@@ -20,7 +21,7 @@ struct FunctionVar {
   BaseType type = BaseType::Real;
   std::string enumName;
   lang::Causality causality = lang::Causality::None;
-  ClassDef* record = nullptr;  // a record type, whose scalar fields are `fields`
+  ClassDef* record = nullptr;   // a record type, whose scalar fields are `fields`
   bool externalObject = false;  // an external object compiled from C (an Integer handle)
   std::vector<std::pair<std::string, BaseType>> fields;
   ExprPtr binding;  // default value of an input, initial value of the others
@@ -30,10 +31,19 @@ struct FunctionVar {
   SourceLoc loc;
 };
 
+// An array field of a record variable of a function ("p.c" of `input Poly p` with Real c[3]):
+// its elements are fields of the record ("c[1]", ...), and as an array it is read, sliced and
+// assigned like a function's own array.
+struct FieldArray {
+  FunctionVar var;        // named by its path ("p.c"), with the record variable's causality
+  std::vector<int> dims;  // known when the function is declared
+};
+
 struct FunctionInfo {
   ClassDef* cls = nullptr;
   std::string name;  // full name, for messages
   std::vector<FunctionVar> vars;
+  std::deque<FieldArray> fieldArrays;        // a deque: FunctionVar pointers to them stay valid
   std::vector<std::size_t> inputs, outputs;  // indices into vars
   std::vector<std::pair<const std::vector<lang::StatementPtr>*, ClassDef*>> algorithms;
   const lang::ExternalDecl* external = nullptr;
@@ -41,6 +51,12 @@ struct FunctionInfo {
   const FunctionVar* find(const std::string& n) const {
     for (const FunctionVar& v : vars) {
       if (v.name == n) return &v;
+    }
+    return nullptr;
+  }
+  const FieldArray* findFieldArray(const std::string& path) const {
+    for (const FieldArray& a : fieldArrays) {
+      if (a.var.name == path) return &a;
     }
     return nullptr;
   }
@@ -102,5 +118,13 @@ struct NotUnrollable : std::runtime_error {
 struct UnsizedArray : ModelError {
   using ModelError::ModelError;
 };
+
+// The scalar a call gives in an expression: its first output, or, for the field bindings that
+// R r = f(x) becomes (functions.cpp, recordBindingToFields), the field of that record output
+// which the call's text names ("w", "b.h"). Null when the output is no such scalar.
+inline const Value* selectedOutput(const LocalValue& first, const Expr& call) {
+  auto it = first.fields.find(call.kind == ExprKind::Call ? call.text : std::string());
+  return it == first.fields.end() ? nullptr : &it->second;
+}
 
 }  // namespace pneumo::flat::detail

@@ -193,9 +193,10 @@ std::vector<LocalValue> Flattener::runtimeCall(const Expr& call, ClassDef* fn,
       for (std::size_t k : info.outputs) {
         const FunctionVar& v = info.vars[k];
         LocalValue out;
-        if (!v.record) out.fields[""] = Value{static_cast<Ex>(index++), v.type, v.enumName};
-        for (const auto& [field, t] : v.fields)
-          out.fields[field] = Value{static_cast<Ex>(index++), t, ""};
+        if (!v.record) out.fields[""] = Value{0, v.type, v.enumName};
+        for (const auto& [field, t] : v.fields) out.fields[field] = Value{0, t, ""};
+        // Numbered in the FieldValues' (sorted) order, the order the outputs are stored in.
+        for (auto& [field, x] : out.fields) x.ex = static_cast<Ex>(index++);
         keep->outputs.push_back(std::move(out));
       }
       keep->shaped = true;

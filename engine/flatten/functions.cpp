@@ -4,6 +4,7 @@
 // symbolically (algorithms.cpp) on the arguments' expressions, so the outputs are expressions of
 // the graph that derivatives, tapes, codegen and the optimiser take as they are.
 #include <algorithm>
+#include <cmath>
 #include <functional>
 
 #include "engine/flatten/arrays.h"
@@ -87,12 +88,49 @@ void Flattener::recordFields(ClassDef* rec, const std::string& prefix,
     for (const lang::ComponentDecl& decl : clause.decls) {
       BaseType t = BaseType::Real;
       std::string enumName;
-      if (ClassDef* sub = resolveValueType(clause.typeName, rec, &t, &enumName))
-        recordFields(sub, prefix + decl.name + ".", out);
-      else
-        out.push_back({prefix + decl.name, t});
+      ClassDef* sub = resolveValueType(clause.typeName, rec, &t, &enumName);
+      // An array field is its elements, "c[1]", "c[2]", ... (its size known here).
+      std::vector<ExprPtr> dims = decl.dims;
+      dims.insert(dims.end(), clause.dims.begin(), clause.dims.end());
+      std::vector<std::string> names;
+      if (dims.empty()) {
+        names.push_back(prefix + decl.name);
+      } else {
+        for (const std::vector<int>& idx : allIndices(recordFieldDims(dims, rec, decl.name)))
+          names.push_back(prefix + decl.name + indexText(idx));
+      }
+      for (const std::string& name : names) {
+        if (sub)
+          recordFields(sub, name + ".", out);
+        else
+          out.push_back({name, t});
+      }
     }
   }
+}
+
+// The sizes of an array field of record rec, which must be known before simulation.
+std::vector<int> Flattener::recordFieldDims(const std::vector<ExprPtr>& dims, ClassDef* rec,
+                                            const std::string& field) {
+  std::vector<int> out;
+  for (const ExprPtr& e : dims) {
+    const std::string what =
+        "the size of field '" + field + "' of record " + Library::fullName(rec);
+    if (e->kind == ExprKind::Colon) {
+      throw ModelError(e->loc, what +
+                                   " is ':'; a record used in a function needs the sizes of "
+                                   "its array fields, e.g. Real " +
+                                   field + "[3]");
+    }
+    Value n = translate(*e, Scope{nullptr, rec});
+    requireNumeric(n, e->loc, what);
+    double x = 0;
+    if (!model_.graph.isConst(n.ex, &x)) x = evaluateStructural(n.ex, e->loc, what);
+    if (x != std::floor(x) || x < 0)
+      throw ModelError(e->loc, what + " must be a non-negative Integer, found " + formatNumber(x));
+    out.push_back(static_cast<int>(x));
+  }
+  return out;
 }
 
 // The scalar variables below a record instance of the model, by dotted suffix.
@@ -101,8 +139,53 @@ void Flattener::instanceFields(Instance& inst, const std::string& prefix,
   for (auto& child : inst.children) {
     if (child->isBuiltin)
       out.push_back({prefix + child->name, child.get()});
+    else if (child->isArray)
+      instanceFields(*child, prefix, out);  // its elements are named c[1], c[2], ...
     else
       instanceFields(*child, prefix + child->name + ".", out);
+  }
+}
+
+// The array fields of record variable v ("c[1]", "c[2]" among its fields) as arrays of the
+// function, "v.c" of the fields' sizes.
+void Flattener::addFieldArrays(FunctionInfo& info, const FunctionVar& v) {
+  std::map<std::string, std::pair<std::vector<int>, BaseType>> arrays;
+  for (const auto& [field, t] : v.fields) {
+    const std::size_t open = field.rfind('[');
+    if (open == std::string::npos || field.back() != ']') continue;
+    if (field.find('.', open) != std::string::npos) continue;  // an element of an array of records
+    std::vector<int> idx;
+    std::size_t at = open + 1;
+    while (at < field.size()) {
+      std::size_t end = field.find_first_of(",]", at);
+      idx.push_back(std::stoi(field.substr(at, end - at)));
+      at = end + 1;
+    }
+    auto& [dims, type] = arrays[field.substr(0, open)];
+    type = t;
+    if (dims.size() < idx.size()) dims.resize(idx.size(), 0);
+    for (std::size_t d = 0; d < idx.size(); ++d) dims[d] = std::max(dims[d], idx[d]);
+  }
+  for (const auto& [path, shape] : arrays) {
+    FieldArray a;
+    a.var = v;
+    a.var.name = v.name + "." + path;
+    a.var.record = nullptr;
+    a.var.fields.clear();
+    a.var.binding = nullptr;
+    a.var.type = shape.second;
+    a.var.enumName.clear();
+    a.var.dims.clear();
+    for (int d : shape.first) {
+      auto n = std::make_shared<Expr>();
+      n->kind = ExprKind::Number;
+      n->number = d;
+      n->isInteger = true;
+      n->loc = v.loc;
+      a.var.dims.push_back(n);
+    }
+    a.dims = shape.first;
+    info.fieldArrays.push_back(std::move(a));
   }
 }
 
@@ -161,7 +244,10 @@ const FunctionInfo& Flattener::functionInfo(ClassDef* fn, const SourceLoc& loc) 
           throw ModelError(decl.loc, "arrays of records in functions are not supported yet ('" +
                                          decl.name + "' of '" + info->name + "')");
         }
-        if (v.record) recordFields(v.record, "", v.fields);
+        if (v.record) {
+          recordFields(v.record, "", v.fields);
+          addFieldArrays(*info, v);
+        }
         if (v.causality == lang::Causality::Input) info->inputs.push_back(info->vars.size());
         if (v.causality == lang::Causality::Output) info->outputs.push_back(info->vars.size());
         info->vars.push_back(std::move(v));
@@ -373,6 +459,7 @@ std::vector<LocalValue> Flattener::runFunction(const Expr& call, ClassDef* fn,
     }
     return lv;
   };
+  for (const FieldArray& a : info.fieldArrays) frame.dims[a.var.name] = a.dims;
   for (std::size_t k = 0; k < info.inputs.size(); ++k) {
     if (args[k]) store(info.vars[info.inputs[k]], *args[k]);
   }
@@ -430,12 +517,11 @@ std::vector<LocalValue> Flattener::runFunction(const Expr& call, ClassDef* fn,
     FieldValues rec;
     for (const FunctionVar& v : info.vars) {
       if (!v.dims.empty()) {
-        throw ModelError(v.loc,
-                         "array fields of records are not supported yet in record "
-                         "constructors ('" +
-                             v.name + "' of '" + info.name + "')");
+        for (const std::vector<int>& idx : allIndices(frame.dims.at(v.name)))
+          rec[v.name + indexText(idx)] = frame.env.at(v.name + indexText(idx));
+      } else if (!v.record) {
+        rec[v.name] = frame.env.at(v.name);
       }
-      if (!v.record) rec[v.name] = frame.env.at(v.name);
       for (const auto& [field, t] : v.fields)
         rec[v.name + "." + field] = frame.env.at(v.name + "." + field);
     }
@@ -454,8 +540,7 @@ std::vector<LocalValue> Flattener::runFunction(const Expr& call, ClassDef* fn,
     if (info.external->language == "C") {
       externalC(info, call);
     } else if (info.external->language != "builtin") {
-      throw ModelError(call.loc, "'" + info.name + "' is an external \"" +
-                                     info.external->language +
+      throw ModelError(call.loc, "'" + info.name + "' is an external \"" + info.external->language +
                                      "\" function: only external \"C\" and \"builtin\" "
                                      "functions can be called" +
                                      inWhere(frame.where));
@@ -565,13 +650,14 @@ Value Flattener::userCall(const Expr& call, Scope scope, ClassDef* fn) {
     throw ModelError(call.loc, "'" + name + "' gives an array of " + sizeText(outs[0].array.dims) +
                                    " where a scalar is expected");
   }
-  if (!outs[0].fields.count("")) {
+  const Value* v = selectedOutput(outs[0], call);
+  if (!v) {
     throw ModelError(call.loc, "'" + name +
                                    "' gives a record; use it where a record is expected, "
                                    "e.g. r = " +
                                    name + "(...)");
   }
-  return outs[0].fields.at("");
+  return *v;
 }
 
 // A record-valued expression: a record variable, a record constructor or a function call.
@@ -695,14 +781,38 @@ bool Flattener::addRecordEquation(const lang::Equation& eq, Scope scope,
   return true;
 }
 
-// The binding of a record component, R r = R(a, b = 2) or R r = other, as modifiers of its
-// fields (r(a = a, b = 2)), so that each field stays a parameter or variable of its own.
-// The constructor of another record with the same fields (R r = R2()) also gives the
-// defaults of R2's inputs that the call leaves out, read where R2 declares them.
+// The binding of a record component, R r = R(a, b = 2), R r = other or R r = f(x), as modifiers of
+// its fields (r(a = a, b = 2)), so that each field stays a parameter or variable of its own. The
+// constructor of another record with the same fields (R r = R2()) also gives the defaults of R2's
+// inputs that the call leaves out, read where R2 declares them.
 void Flattener::recordBindingToFields(ClassDef* rec, Mod& mod, Instance* recordInst) {
   const Expr& value = *mod.value;
   std::vector<std::pair<std::string, ExprPtr>> fields;
   std::map<std::string, Scope> defaultScopes;
+  // The record's top-level fields that a whole-record value sets: all but the final ones with
+  // a declaration (computed from the others), as in the other record.
+  auto topFields = [&] {
+    std::set<std::string> top, finals;
+    std::function<void(ClassDef*, int)> collect = [&](ClassDef* c, int depth) {
+      if (depth > 50) return;
+      for (const lang::ExtendsClause& ext : c->extends) {
+        bool builtin = false;
+        BaseType t;
+        ClassDef* base = resolveClass(ext.base, c, &builtin, &t);
+        if (!builtin) collect(base, depth + 1);
+      }
+      for (const lang::ComponentClause& clause : c->components) {
+        if (clause.variability == lang::Variability::Constant || clause.isProtected) continue;
+        for (const lang::ComponentDecl& decl : clause.decls) {
+          top.insert(decl.name);
+          if (clause.isFinal && decl.mod.value) finals.insert(decl.name);
+        }
+      }
+    };
+    collect(rec, 0);
+    for (const std::string& f : finals) top.erase(f);
+    return top;
+  };
   if (value.kind == ExprKind::Call) {
     ClassDef* ctor = lookupClass(value.ref, mod.scope);
     if (ctor && ctor->restriction == lang::Restriction::Record) {
@@ -733,30 +843,17 @@ void Flattener::recordBindingToFields(ClassDef* rec, Mod& mod, Instance* recordI
           defaultScopes[in.name] = Scope{recordInst, in.declaredIn ? in.declaredIn : ctor};
         }
       }
+    } else if (ctor && ctor->restriction == lang::Restriction::Function) {
+      // R r = f(x): each field the call's field (a Call whose text names the field of its
+      // first output, see selectedOutput), so a parameter's fields stay parameters.
+      for (const std::string& f : topFields()) {
+        auto e = std::make_shared<Expr>(value);
+        e->text = value.text.empty() ? f : value.text + "." + f;
+        fields.push_back({f, e});
+      }
     }
   } else if (value.kind == ExprKind::Ref) {
-    std::vector<std::pair<std::string, BaseType>> leaves;
-    recordFields(rec, "", leaves);
-    std::set<std::string> top;
-    for (const auto& [field, t] : leaves) top.insert(field.substr(0, field.find('.')));
-    // A final field keeps its declaration (computed from the others), as in the other record.
-    std::function<void(ClassDef*, int)> dropFinal = [&](ClassDef* c, int depth) {
-      if (depth > 50) return;
-      for (const lang::ExtendsClause& ext : c->extends) {
-        bool builtin = false;
-        BaseType t;
-        ClassDef* base = resolveClass(ext.base, c, &builtin, &t);
-        if (!builtin) dropFinal(base, depth + 1);
-      }
-      for (const lang::ComponentClause& clause : c->components) {
-        if (!clause.isFinal) continue;
-        for (const lang::ComponentDecl& decl : clause.decls) {
-          if (decl.mod.value) top.erase(decl.name);
-        }
-      }
-    };
-    dropFinal(rec, 0);
-    for (const std::string& f : top) {
+    for (const std::string& f : topFields()) {
       auto e = std::make_shared<Expr>(value);
       e->ref.parts.push_back({f, {}});
       fields.push_back({f, e});
@@ -766,8 +863,8 @@ void Flattener::recordBindingToFields(ClassDef* rec, Mod& mod, Instance* recordI
       !(value.kind == ExprKind::Call && value.args.empty() && value.namedArgs.empty())) {
     throw ModelError(value.loc,
                      "the value of a record component must be a record constructor "
-                     "call or another record (a record returned by a function is "
-                     "not supported here yet); give its fields as modifiers instead");
+                     "call, another record or a function returning a record; give its "
+                     "fields as modifiers instead");
   }
   for (const auto& [field, e] : fields) {
     if (mod.sub.count(field) && mod.sub[field].value) continue;  // r(a = 1) = R(...): a = 1 wins

@@ -3,6 +3,7 @@
 # of simulate --compile.
 add_executable(test_codegen test_codegen.cpp test_knee_sil.cpp test_channel_map.cpp test_native_tapes.cpp test_tape_printer.cpp
   test_rig_loop.cpp test_exit_paths.cpp test_fixed_step_simulate.cpp test_runtime_functions.cpp
+  test_record_functions.cpp
   test_split_index.cpp)
 target_link_libraries(test_codegen PRIVATE pneumo_codegen pneumo_pipeline GTest::gtest_main ${CMAKE_DL_LIBS})
 target_compile_definitions(test_codegen PRIVATE

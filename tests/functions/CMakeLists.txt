@@ -20,3 +20,9 @@ gtest_discover_tests(test_algorithm_when)
 add_executable(test_function_programs test_function_programs.cpp)
 target_link_libraries(test_function_programs PRIVATE pneumo_pipeline GTest::gtest_main)
 gtest_discover_tests(test_function_programs)
+
+# Records in functions run at simulation time: record inputs, outputs and nested records as the
+# programs' slots, against hand-computed values; their Jacobian against central differences.
+add_executable(test_record_programs test_record_programs.cpp)
+target_link_libraries(test_record_programs PRIVATE pneumo_pipeline GTest::gtest_main)
+gtest_discover_tests(test_record_programs)
