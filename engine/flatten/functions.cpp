@@ -3,6 +3,8 @@
 // equations whose sides are records or output lists. A call is inlined: its algorithm is executed
 // symbolically (algorithms.cpp) on the arguments' expressions, so the outputs are expressions of
 // the graph that derivatives, tapes, codegen and the optimiser take as they are.
+// (About 880 lines: the record parts, recordFields to addFieldArrays and recordValue to
+// recordBindingToFields, share this file's helpers; they are the part to move out next.)
 #include <algorithm>
 #include <cmath>
 #include <functional>
