@@ -190,8 +190,15 @@ Tape Tape::lower(const Graph& g, std::span<const Ex> roots,
 
 void Tape::eval(const double* const* inputs, double* outputs, double* work) const {
   run(0, inputs, work);
+  copyMirrors(inputs, work);
   run(invariantEnd_ + 1, inputs, work);
-  for (std::size_t i = 0; i < outputSlots_.size(); ++i) outputs[i] = work[outputSlots_[i]];
+  for (std::size_t i = 0; i < runOutputSlots_.size(); ++i) outputs[i] = work[runOutputSlots_[i]];
+}
+
+void Tape::copyMirrors(const double* const* inputs, double* work) const {
+  // (A bank is never the work array.)
+  for (const Mirror& m : mirrors_)
+    std::memcpy(work + m.slot, inputs[m.bank] + m.first, m.count * sizeof(double));
 }
 
 namespace {
@@ -210,14 +217,14 @@ std::vector<std::uint32_t> Tape::indicesRead(std::uint32_t bank) const {
 }
 
 void Tape::prepare(TapeCache& cache) const {
-  cache.work.assign(std::max<std::size_t>(workSize_, 1), 0.0);
+  cache.work.assign(std::max<std::size_t>(runWorkSize_, 1), 0.0);
   cache.seen.assign(invariantSpanTotal_, 0.0);
   cache.primed = false;
   cache.version = 0;
 }
 
 bool Tape::refreshInvariants(const double* const* inputs, TapeCache& cache) const {
-  if (cache.seen.size() != invariantSpanTotal_ || cache.work.size() < workSize_) prepare(cache);
+  if (cache.seen.size() != invariantSpanTotal_ || cache.work.size() < runWorkSize_) prepare(cache);
   // A few instructions cost less to run again than their inputs cost to compare.
   if (invariantEnd_ <= kAlwaysRerunInvariants) {
     cache.primed = true;
@@ -243,7 +250,7 @@ bool Tape::refreshInvariants(const double* const* inputs, TapeCache& cache) cons
 bool Tape::refreshInvariants(const double* const* inputs, TapeCache& cache,
                              std::uint64_t version) const {
   // Unchanged since the last comparison: only a tape that always reruns its invariants does.
-  const bool sized = cache.seen.size() == invariantSpanTotal_ && cache.work.size() >= workSize_;
+  const bool sized = cache.seen.size() == invariantSpanTotal_ && cache.work.size() >= runWorkSize_;
   if (version != 0 && cache.primed && cache.version == version && sized)
     return invariantEnd_ <= kAlwaysRerunInvariants;
   const bool stale = refreshInvariants(inputs, cache);
@@ -257,8 +264,9 @@ void Tape::evalCached(const double* const* inputs, double* outputs, TapeCache& c
   const bool stale = refreshInvariants(inputs, cache, version);
   double* work = cache.work.data();
   if (stale) run(0, inputs, work);
+  copyMirrors(inputs, work);
   run(invariantEnd_ + 1, inputs, work);
-  for (std::size_t i = 0; i < outputSlots_.size(); ++i) outputs[i] = work[outputSlots_[i]];
+  for (std::size_t i = 0; i < runOutputSlots_.size(); ++i) outputs[i] = work[runOutputSlots_[i]];
 }
 
 void Tape::evalCached(const double* const* inputs, double* outputs, TapeCache& cache) const {
@@ -472,49 +480,121 @@ std::size_t pairForm(Operand f, bool storeFirst, Operand g, bool storeSecond) {
 
 }  // namespace
 
+// The instructions as the interpreter runs them: code_ without the loads of inputs in the rest
+// that can be mirrored (a bank's span of indices from the first read to the last, when the
+// indices read fill at least half of it), each read of such a load's slot while it holds the
+// input redirected to its copy.
+namespace {
+// A bank read at fewer indices keeps its loads.
+constexpr std::uint32_t kMinMirroredReads = 4;
+}  // namespace
+
+std::vector<Instr> Tape::mirroredCode() {
+  mirrors_.clear();
+  runWorkSize_ = workSize_;
+  runOutputSlots_ = outputSlots_;
+  // (A call reads its arguments from the work slots of its argument list as lowered.)
+  if (!calls_.empty()) return code_;
+  struct Reads {
+    std::uint32_t first = std::numeric_limits<std::uint32_t>::max(), last = 0, count = 0;
+  };
+  std::unordered_map<std::uint32_t, Reads> reads;
+  for (std::size_t i = invariantEnd_; i < code_.size(); ++i) {
+    const Instr& in = code_[i];
+    if (in.op != Op::Symbol) continue;
+    Reads& r = reads[in.b];
+    r.first = std::min(r.first, in.c);
+    r.last = std::max(r.last, in.c);
+    ++r.count;
+  }
+  std::vector<std::uint32_t> banks;
+  for (const auto& [bank, r] : reads) {
+    // (A copy costs about as much as a few loads.)
+    if (r.count >= kMinMirroredReads &&
+        2 * static_cast<std::uint64_t>(r.count) >= std::uint64_t{r.last} - r.first + 1)
+      banks.push_back(bank);
+  }
+  if (banks.empty()) return code_;
+  std::sort(banks.begin(), banks.end());
+  std::unordered_map<std::uint32_t, std::size_t> mirrorOf;
+  for (std::uint32_t bank : banks) {
+    const Reads& r = reads[bank];
+    mirrorOf[bank] = mirrors_.size();
+    mirrors_.push_back(
+        {bank, r.first, r.last - r.first + 1, static_cast<std::uint32_t>(runWorkSize_)});
+    runWorkSize_ += r.last - r.first + 1;
+  }
+  // Where the value that code_ holds in each slot is now.
+  std::vector<std::uint32_t> current(workSize_);
+  for (std::uint32_t k = 0; k < workSize_; ++k) current[k] = k;
+  std::vector<Instr> code;
+  code.reserve(code_.size());
+  for (std::size_t i = 0; i < code_.size(); ++i) {
+    Instr in = code_[i];
+    if (in.op == Op::Symbol && i >= invariantEnd_) {
+      const auto m = mirrorOf.find(in.b);
+      if (m != mirrorOf.end()) {
+        const Mirror& mirror = mirrors_[m->second];
+        current[in.dst] = mirror.slot + (in.c - mirror.first);
+        continue;
+      }
+    }
+    if (in.op != Op::Const && in.op != Op::Symbol) {
+      std::uint32_t* fields[3] = {&in.a, &in.b, &in.c};
+      const int k = isTableOp(in.op) ? std::min(arity(in.op), 2) : arity(in.op);
+      for (int j = 0; j < k; ++j) *fields[j] = current[*fields[j]];
+    }
+    current[in.dst] = in.dst;
+    code.push_back(in);
+  }
+  for (std::uint32_t& slot : runOutputSlots_) slot = current[slot];
+  return code;
+}
+
 void Tape::thread() {
   const void* const* codeOf = interpret(nullptr, nullptr, nullptr, nullptr, nullptr, nullptr);
   const void* const end = codeOf[std::size(kOpOrder) * kFormsPerOp];
+  const std::vector<Instr> code = mirroredCode();
   // How each instruction takes its operands; each part starts without a previous result.
-  std::vector<Operand> form(code_.size(), kFromWork);
-  for (std::size_t i = 1; i < code_.size(); ++i) {
-    if (i != invariantEnd_) form[i] = operandForm(code_[i], &code_[i - 1]);
+  std::vector<Operand> form(code.size(), kFromWork);
+  for (std::size_t i = 1; i < code.size(); ++i) {
+    if (i != invariantEnd_) form[i] = operandForm(code[i], &code[i - 1]);
   }
   // Which results some instruction reads from the work array, or the caller does (roots).
-  std::vector<char> stored(code_.size(), 0);
-  std::vector<std::size_t> writer(workSize_, code_.size());
-  for (std::size_t i = 0; i < code_.size(); ++i) {
+  std::vector<char> stored(code.size(), 0);
+  std::vector<std::size_t> writer(runWorkSize_, code.size());
+  for (std::size_t i = 0; i < code.size(); ++i) {
     std::uint32_t slots[3];
-    const int n = slotsRead(code_[i], form[i], slots);
+    const int n = slotsRead(code[i], form[i], slots);
     for (int j = 0; j < n; ++j) {
-      if (writer[slots[j]] < code_.size()) stored[writer[slots[j]]] = 1;
+      if (writer[slots[j]] < code.size()) stored[writer[slots[j]]] = 1;
     }
     // A call reads its arguments from the work array.
-    if (isCallOp(code_[i].op)) {
-      for (std::uint32_t a : calls_[code_[i].c].argSlots) {
-        if (writer[a] < code_.size()) stored[writer[a]] = 1;
+    if (isCallOp(code[i].op)) {
+      for (std::uint32_t a : calls_[code[i].c].argSlots) {
+        if (writer[a] < code.size()) stored[writer[a]] = 1;
       }
     }
-    writer[code_[i].dst] = i;
+    writer[code[i].dst] = i;
   }
-  for (std::uint32_t slot : outputSlots_) {
-    if (writer[slot] < code_.size()) stored[writer[slot]] = 1;
+  for (std::uint32_t slot : runOutputSlots_) {
+    if (writer[slot] < code.size()) stored[writer[slot]] = 1;
   }
   threaded_.clear();
-  threaded_.reserve(code_.size() + 2);
+  threaded_.reserve(code.size() + 2);
   const auto codeFor = [&](std::size_t i) {
-    const std::size_t op = static_cast<std::size_t>(code_[i].op);
+    const std::size_t op = static_cast<std::size_t>(code[i].op);
     return codeOf[(op * kNumOperandForms + form[i]) * kNumResultForms +
                   (stored[i] ? kKeep : kDrop)];
   };
   const void* const* fusedCodeOf = codeOf + std::size(kOpOrder) * kFormsPerOp + 1;
-  for (std::size_t i = 0; i < code_.size(); ++i) {
+  for (std::size_t i = 0; i < code.size(); ++i) {
     if (i == invariantEnd_) threaded_.push_back({end, 0, 0, 0, 0});
-    const Instr& in = code_[i];
+    const Instr& in = code[i];
     threaded_.push_back({codeFor(i), in.dst, in.a, in.b, in.c});
     // Two arithmetic instructions in the same part run as one: the first in form w, a or b.
-    if (i + 1 == code_.size() || i + 1 == invariantEnd_) continue;
-    const int first = fusedIndex(in.op), second = fusedIndex(code_[i + 1].op);
+    if (i + 1 == code.size() || i + 1 == invariantEnd_) continue;
+    const int first = fusedIndex(in.op), second = fusedIndex(code[i + 1].op);
     const Operand f = form[i], g = form[i + 1];
     // (A first that is not stored is always read by the second.)
     if (first < 0 || second < 0 || f == kCFromLast || (!stored[i] && g == kFromWork)) continue;
@@ -523,10 +603,10 @@ void Tape::thread() {
     const std::size_t fused =
         pair * kPairForms + pairForm(f, stored[i] != 0, g, stored[i + 1] != 0);
     threaded_.back().code = fusedCodeOf[fused];
-    const Instr& next = code_[++i];
+    const Instr& next = code[++i];
     threaded_.push_back({codeFor(i), next.dst, next.a, next.b, next.c});
   }
-  if (invariantEnd_ == code_.size()) threaded_.push_back({end, 0, 0, 0, 0});
+  if (invariantEnd_ == code.size()) threaded_.push_back({end, 0, 0, 0, 0});
   threaded_.push_back({end, 0, 0, 0, 0});
 }
 

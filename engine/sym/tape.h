@@ -96,7 +96,9 @@ class Tape {
   // The leading instructions that depend on constants and invariant banks only.
   std::size_t numInvariant() const { return invariantEnd_; }
 
-  std::size_t workSize() const { return workSize_; }
+  // The doubles eval() needs in its work array: the instructions' slots, then the interpreter's
+  // copies of the input banks it reads directly (see mirrors_).
+  std::size_t workSize() const { return runWorkSize_; }
   // True when some instruction reads inputs[bank].
   bool readsBank(std::uint32_t bank) const { return bank >= 64 || (banksRead_ >> bank & 1u) != 0; }
   // The indices of inputs[bank] that some instruction reads, ascending.
@@ -112,8 +114,12 @@ class Tape {
   const std::vector<std::uint32_t>& outputSlots() const { return outputSlots_; }
 
  private:
-  // Translates code_ into threaded_.
+  // Translates code_ into threaded_ (and mirrors_, runOutputSlots_, runWorkSize_).
   void thread();
+  // code_ as the interpreter runs it (sets mirrors_, runOutputSlots_, runWorkSize_).
+  std::vector<Instr> mirroredCode();
+  // Copies the mirrored spans of inputs into work.
+  void copyMirrors(const double* const* inputs, double* work) const;
   // Runs threaded_ from position begin to its next end marker on work.
   void run(std::size_t begin, const double* const* inputs, double* work) const;
 
@@ -123,6 +129,16 @@ class Tape {
   std::vector<double> constants_;
   std::vector<std::uint32_t> outputSlots_;
   std::size_t workSize_ = 0;
+  // The interpreter reads the inputs of the rest (after the invariant part) from copies in the
+  // work array instead of running a load instruction per input: work[slot + k] =
+  // inputs[bank][first + k], copied before the rest runs. threaded_ reads those slots, its
+  // outputs are at runOutputSlots_, and it needs runWorkSize_ doubles.
+  struct Mirror {
+    std::uint32_t bank, first, count, slot;
+  };
+  std::vector<Mirror> mirrors_;
+  std::vector<std::uint32_t> runOutputSlots_;
+  std::size_t runWorkSize_ = 0;
   // code_[0, invariantEnd_) depends on constants and invariant banks only.
   std::size_t invariantEnd_ = 0;
   // The invariant inputs those instructions read: per bank, the span of indices from the

@@ -56,6 +56,68 @@ TEST(TapeTest, ReadsInputBanksAndConstants) {
   EXPECT_DOUBLE_EQ(out[0], 6.0 + std::sin(2.0));
 }
 
+// The interpreter reads a densely read bank from a copy of it in the work array instead of a
+// load instruction per input, and a sparsely read one by loads: the values are those of the
+// expressions at every call (inputs changed between calls, an input as a root, an input read
+// far from where it was loaded, a load's slot reused while its copy is still read), with and
+// without the cache, and the work array eval() needs includes the copies.
+TEST(TapeTest, InputsReadFromCopiesOfTheirBanks) {
+  Graph g;
+  // Symbols 0..7: bank 1 (dense), 8 and 9: bank 2 at 0 and 100 (sparse), 10: bank 3 (a
+  // parameter).
+  auto slotOf = [](SymbolId id) {
+    if (id < 8) return InputSlot{1, id};
+    if (id < 10) return InputSlot{2, id == 8 ? 0u : 100u};
+    return InputSlot{3, 0};
+  };
+  std::vector<Ex> s;
+  for (SymbolId id = 0; id < 11; ++id) s.push_back(g.symbol(id));
+  // A chain that reads s[0] first and last, so its copy is read long after the load's slot is
+  // free again; products of neighbours; the sparse bank and the parameter.
+  Ex chain = s[0];
+  for (int i = 1; i < 8; ++i) chain = g.add(g.mul(chain, s[i]), g.constant(0.5));
+  chain = g.sub(chain, s[0]);
+  const Ex sparse = g.div(g.mul(s[8], s[9]), s[10]);
+  const Ex roots[] = {chain, s[3], sparse, g.add(s[7], s[10])};
+  const auto expected = [](const double* y, const double* yp, double p) {
+    double c = y[0];
+    for (int i = 1; i < 8; ++i) c = c * y[i] + 0.5;
+    return std::vector<double>{c - y[0], y[3], yp[0] * yp[100] / p, y[7] + p};
+  };
+  for (const std::uint64_t invariant : {std::uint64_t{0}, std::uint64_t{1} << 3}) {
+    const Tape t = Tape::lower(g, roots, slotOf, invariant);
+    std::size_t loads = 0;
+    for (const Instr& in : t.instructions()) loads += in.op == Op::Symbol ? 1 : 0;
+    EXPECT_EQ(loads, 11u);
+    // Room for the copy of bank 1 (8 values) beyond the instructions' slots.
+    std::size_t slots = 0;
+    for (const Instr& in : t.instructions()) slots = std::max<std::size_t>(slots, in.dst + 1);
+    EXPECT_GE(t.workSize(), slots + 8);
+    std::vector<double> y(8), yp(101, 0.0), work(t.workSize());
+    double p = 2.0, time = 0.0;
+    TapeCache cache;
+    t.prepare(cache);
+    for (int call = 0; call < 4; ++call) {
+      for (int i = 0; i < 8; ++i) y[i] = 0.25 * (i + 1) + call;
+      yp[0] = 1.5 - call;
+      yp[100] = 3.0 + call;
+      if (call == 2) p = -4.0;
+      const double* banks[] = {&time, y.data(), yp.data(), &p};
+      std::vector<double> out(4), cached(4);
+      t.eval(banks, out.data(), work.data());
+      t.evalCached(banks, cached.data(), cache);
+      const std::vector<double> want = expected(y.data(), yp.data(), p);
+      for (int k = 0; k < 4; ++k) {
+        // (With the parameter invariant, the division is by its reciprocal: one rounding more.)
+        EXPECT_NEAR(out[k], want[k], 1e-15 * std::abs(want[k]))
+            << "call " << call << ", root " << k;
+        EXPECT_EQ(std::bit_cast<std::uint64_t>(cached[k]), std::bit_cast<std::uint64_t>(out[k]));
+      }
+      EXPECT_EQ(out[1], y[3]);
+    }
+  }
+}
+
 TEST(TapeTest, SharedSubexpressionsOnce) {
   Graph g;
   const Ex s = g.add(g.symbol(0), g.symbol(1));
