@@ -133,8 +133,13 @@ bool Flattener::isRecordTarget(const ComponentRef& ref, Scope scope) {
     return true;
   }
   std::size_t consumed = 0;
-  Instance* inst = resolveInstance(ref, scope, &consumed);
-  return inst && !inst->isBuiltin;
+  try {
+    Instance* inst = resolveInstance(ref, scope, &consumed);
+    return inst && !inst->isBuiltin;
+  } catch (const RuntimeSubscript& rs) {
+    // x[i] with i known only at run time: its elements are all of one type, look at the first.
+    return isRecordTarget(withSubscript(ref, rs.subscript, 1), scope);
+  }
 }
 
 void Flattener::assignLocal(const ComponentRef& target, const LocalValue& assigned, Scope scope,
@@ -219,7 +224,13 @@ void Flattener::assignLocal(const ComponentRef& target, const LocalValue& assign
     }
     return;
   }
-  InstanceArray selected = resolveArrayRef(target, scope);
+  InstanceArray selected;
+  try {
+    selected = resolveArrayRef(target, scope);
+  } catch (const RuntimeSubscript& rs) {
+    assignRuntimeSubscript(rs, target, assigned, scope, alive, loc);
+    return;
+  }
   if (selected.elems.empty() && selected.dims.empty())
     throw ModelError(loc, "the algorithm assigns '" + key + "', which is not a variable here");
   if (assigned.isArray ? assigned.array.dims != selected.dims : !selected.dims.empty()) {
@@ -262,6 +273,60 @@ void Flattener::assignLocal(const ComponentRef& target, const LocalValue& assign
       f.leafOf[leaf->path] = leaf;
     }
     store(leaf->path, var.type, var.enumName, x, leaf->path);
+  }
+}
+
+// x[i] := e in a model's algorithm with i known only at run time: every element k becomes
+// `if i == k then e else x[k]`, x[k] being its value so far (before the event in a
+// when-statement, pre(x[k]) for a discrete variable); an i outside 1..n stops the run.
+void Flattener::assignRuntimeSubscript(const RuntimeSubscript& rs, const ComponentRef& target,
+                                       const LocalValue& assigned, Scope scope, Ex alive,
+                                       const SourceLoc& loc) {
+  sym::Graph& g = model_.graph;
+  FunctionFrame& f = *frame_;
+  // The elements' values so far, for those this algorithm has not assigned yet.
+  ComponentRef whole = target;
+  for (auto& p : whole.parts) p.subscripts.clear();
+  for (Instance* inst : resolveArrayRef(whole, scope).elems) {
+    std::vector<std::pair<std::string, Instance*>> leaves;
+    if (inst->isBuiltin)
+      leaves.push_back({"", inst});
+    else
+      instanceFields(*inst, "", leaves);
+    for (const auto& [field, leaf] : leaves) {
+      if (f.env.count(leaf->path)) continue;
+      const Variable& var = model_.variables[leaf->var];
+      if (var.type == BaseType::Real && var.variability != lang::Variability::Discrete &&
+          !f.inWhen) {
+        throw ModelError(loc, "'" + target.str() +
+                                  " := ...' with a subscript that changes during the simulation "
+                                  "assigns one element of the continuous-time variable '" +
+                                  leaf->path +
+                                  "'; assign the whole array before it in the algorithm, or put "
+                                  "the assignment in a when-statement");
+      }
+      f.env[leaf->path] =
+          Value{g.symbol(preSymbol(static_cast<std::size_t>(leaf->var))), var.type, var.enumName};
+    }
+  }
+  const Ex inRange = g.make(Op::And, g.make(Op::Ge, rs.index, g.one()),
+                            g.make(Op::Le, rs.index, g.constant(rs.size)));
+  const std::string message =
+      "the subscript of '" + target.str() + "' is out of range 1.." + std::to_string(rs.size);
+  if (f.inWhen) {
+    WhenAction check;
+    check.kind = WhenAction::Kind::Assert;
+    check.value = lor(g, lnot(g, alive), inRange);
+    check.message = message;
+    check.loc = rs.subscript->loc;
+    f.whenChecks.push_back(check);
+  } else {
+    model_.assertions.push_back(
+        {lor(g, lnot(g, alive), inRange), message, rs.subscript->loc, f.where});
+  }
+  for (int k = 1; k <= rs.size; ++k) {
+    const Ex pick = land(g, alive, g.make(Op::Eq, rs.index, g.constant(k)));
+    assignLocal(withSubscript(target, rs.subscript, k), assigned, scope, pick, loc);
   }
 }
 
@@ -369,7 +434,17 @@ void Flattener::execute(const std::vector<lang::StatementPtr>& body, Scope scope
             std::string message = "assertion in an algorithm failed";
             if (st.lhs->args.size() > 1 && st.lhs->args[1]->kind == ExprKind::String)
               message = st.lhs->args[1]->text;
-            model_.assertions.push_back({lor(g, lnot(g, alive), c.ex), message, st.loc, f.where});
+            if (f.inWhen) {
+              // In a when-statement: checked at the event, with the branch's values.
+              WhenAction check;
+              check.kind = WhenAction::Kind::Assert;
+              check.value = lor(g, lnot(g, alive), c.ex);
+              check.message = message;
+              check.loc = st.loc;
+              f.whenChecks.push_back(check);
+            } else {
+              model_.assertions.push_back({lor(g, lnot(g, alive), c.ex), message, st.loc, f.where});
+            }
           }
           break;
         }
@@ -386,6 +461,26 @@ void Flattener::execute(const std::vector<lang::StatementPtr>& body, Scope scope
           if (!st.lhs->args.empty()) message = staticMessage(*st.lhs->args[0]);
           model_.assertions.push_back({lnot(g, alive), message, st.loc, f.where});
           break;
+        }
+        if (!f.function && !program_) {
+          // A call statement of a model's algorithm is kept for what it computes; one with a
+          // String input (writing a file, printing) is done for side effects pneumo does not
+          // perform, so one whose arguments it cannot translate is skipped with a warning.
+          const FunctionInfo& info = functionInfo(cls, st.loc);
+          bool stringInput = false;
+          for (std::size_t k : info.inputs) stringInput |= info.vars[k].type == BaseType::String;
+          if (stringInput) {
+            try {
+              callFunction(*st.lhs, scope, cls);
+            } catch (const ModelError& e) {
+              model_.warnings.push_back(
+                  {st.loc, "the call of '" + info.name + "' in the algorithm of '" + f.where +
+                               "' is skipped: it has String inputs, is called for its side "
+                               "effects (files, messages), which pneumo does not perform, and " +
+                               e.message()});
+            }
+            break;
+          }
         }
         callFunction(*st.lhs, scope, cls);
         break;
@@ -556,6 +651,7 @@ void Flattener::executeWhen(const lang::Statement& st, Scope scope, Ex alive) {
     FunctionFrame inner = f;
     inner.inWhen = true;
     inner.order.clear();
+    inner.whenChecks.clear();
     std::function<void(const std::vector<lang::StatementPtr>&)> mark =
         [&](const std::vector<lang::StatementPtr>& stmts) {
           for (const lang::StatementPtr& s : stmts) {
@@ -579,6 +675,7 @@ void Flattener::executeWhen(const lang::Statement& st, Scope scope, Ex alive) {
     }
     frame_ = &f;
     std::set<int> assigned;
+    branch.actions = inner.whenChecks;
     for (const std::string& path : inner.order) {
       Instance* leaf = inner.leafOf.at(path);
       const Value& v = inner.env.at(path);

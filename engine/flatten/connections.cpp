@@ -213,6 +213,20 @@ void Flattener::generateConnections() {
         if (std::find(vars.begin(), vars.end(), k / 2) == vars.end()) vars.push_back(k / 2);
       }
       for (std::size_t i = 1; i < vars.size(); ++i) {
+        const Variable& vi = model_.variables[vars[i]];
+        const auto fixedBeforeRun = [](const Variable& v) {
+          return v.variability == lang::Variability::Parameter ||
+                 v.variability == lang::Variability::Constant;
+        };
+        if (fixedBeforeRun(v0) && fixedBeforeRun(vi)) {
+          // Connected parameters (a plug's number of phases m) must agree: an assertion, as
+          // Modelica 3.6, 9.3 has it, not an equation.
+          model_.assertions.push_back(
+              {g.make(Op::Eq, g.symbol(valueSymbol(vars[0])), g.symbol(valueSymbol(vars[i]))),
+               "connected parameters '" + v0.name + "' and '" + vi.name + "' differ",
+               setLoc[elems[i < elems.size() ? i : 0]], origin});
+          continue;
+        }
         model_.equations.push_back(
             Equation{g.symbol(valueSymbol(vars[0])), g.symbol(valueSymbol(vars[i])),
                      setLoc[elems[i < elems.size() ? i : 0]], origin, "connect"});

@@ -387,6 +387,9 @@ class Flattener {
   std::optional<Value> frameValue(const ComponentRef& ref, Scope scope);
   void execute(const std::vector<lang::StatementPtr>& body, Scope scope, Ex& alive, Ex* broke);
   void executeAssign(const lang::Statement& st, Scope scope, Ex alive);
+  void assignRuntimeSubscript(const RuntimeSubscript& rs, const ComponentRef& target,
+                              const LocalValue& assigned, Scope scope, Ex alive,
+                              const SourceLoc& loc);
   void insertAssignedPaths(const ComponentRef& ref, Scope scope, std::set<std::string>& paths);
   void executeWhen(const lang::Statement& st, Scope scope, Ex alive);
   void mergeWhenStatement(WhenClause clause, const std::set<int>& assigned, FunctionFrame& f);

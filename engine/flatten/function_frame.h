@@ -62,6 +62,8 @@ struct FunctionFrame {
   // Model algorithm: executing a when-statement's branch (unassigned targets read as pre()),
   // and the variables when-statements assign (they get when-actions, not equations).
   bool inWhen = false;
+  // In a when-statement's branch: the range checks of its run-time subscripts (when-actions).
+  std::vector<WhenAction> whenChecks;
   std::set<std::string> whenAssigned;
   // The when-clause (index in the flat model) each variable of this algorithm's when-statements
   // is assigned in: a later when-statement that assigns it again is merged into that clause.

@@ -340,5 +340,141 @@ end M;
   }
 }
 
+TEST(RuntimeSubscripts, AWhenStatementAssignsTheElementTheIndexPicks) {
+  // buf[i] := 10 i + time at the k-th sample (t = 0.1 k) while i = k <= 4: buf[j] = 10.1 j once
+  // sampled, 0 before; the elements not picked keep their values; after the fourth sample the
+  // if-statement skips the assignment, so the index never leaves 1..4.
+  auto c = compileText(R"mo(model M
+  parameter Integer n = 4;
+  Real buf[n](start = zeros(n), each fixed = true);
+  Integer i(start = 0, fixed = true);
+  Real last;
+algorithm
+  when sample(0.1, 0.1) then
+    i := pre(i) + 1;
+    if i <= n then
+      buf[i] := 10*i + time;
+    end if;
+  end when;
+equation
+  last = buf[max(1, min(i, n))];
+end M;
+)mo");
+  TableSink t = testing::runModel(c->model, 0.75, 0.02);
+  ASSERT_GT(t.times().size(), 20u);
+  for (std::size_t r = 0; r < t.times().size(); ++r) {
+    const double tt = t.times()[r];
+    if (std::fabs(10 * tt - std::round(10 * tt)) < 1e-6) continue;  // (at an event instant)
+    const int k = static_cast<int>(std::floor(10 * tt + 1e-9));
+    EXPECT_DOUBLE_EQ(t.column("i")[r], k) << "at t = " << tt;
+    for (int j = 1; j <= 4; ++j) {
+      const double expected = j <= k ? 10.1 * j : 0.0;
+      EXPECT_NEAR(t.column("buf[" + std::to_string(j) + "]")[r], expected, 1e-12)
+          << "j = " << j << " at t = " << tt;
+    }
+    const int picked = std::max(1, std::min(k, 4));
+    EXPECT_NEAR(t.column("last")[r], picked <= k ? 10.1 * picked : 0.0, 1e-12) << "at t = " << tt;
+  }
+}
+
+TEST(RuntimeSubscripts, AnAssignedIndexOutOfRangeStopsTheRunAtItsSubscript) {
+  auto c = compileText(R"mo(model M
+  Real buf[4](start = zeros(4), each fixed = true);
+  Integer i(start = 0, fixed = true);
+algorithm
+  when sample(0.1, 0.1) then
+    i := pre(i) + 1;
+    buf[i] := time;
+  end when;
+end M;
+)mo");
+  try {
+    testing::runModel(c->model, 1.0, 0.1);
+    ADD_FAILURE() << "expected the run to stop when i becomes 5";
+  } catch (const lang::ModelError& e) {
+    EXPECT_NE(e.message().find("assertion failed at t = 0.5"), std::string::npos) << e.format();
+    EXPECT_NE(e.message().find("the subscript of 'buf[...]' is out of range 1..4"),
+              std::string::npos)
+        << e.format();
+    EXPECT_EQ(e.loc().line, 7u);
+    EXPECT_EQ(e.loc().col, 9u);
+  }
+}
+
+TEST(RuntimeSubscripts, AContinuousElementAssignedByARunTimeIndexIsRefused) {
+  try {
+    compileText(R"mo(model M
+  Real x[3];
+  Integer i(start = 1, fixed = true);
+algorithm
+  x[i] := time;
+equation
+  when sample(0.5, 0.5) then
+    i = pre(i) + 1;
+  end when;
+end M;
+)mo");
+    ADD_FAILURE() << "expected an error";
+  } catch (const lang::ModelError& e) {
+    EXPECT_NE(e.message().find("continuous-time variable 'x[1]'"), std::string::npos) << e.format();
+    EXPECT_EQ(e.loc().line, 5u);
+  }
+}
+
+TEST(WhenStatements, AnAssertInABranchIsCheckedWhenTheBranchFires) {
+  // Before t = 0.6 the branch has not fired: its assert(false) must not stop the run.
+  const char* text = R"mo(model M
+  Integer k(start = 0, fixed = true);
+algorithm
+  when time > 0.6 then
+    k := pre(k) + 1;
+    if k > 0 then
+      assert(false, "the branch fired");
+    end if;
+  end when;
+end M;
+)mo";
+  auto early = compileText(text);
+  TableSink t = testing::runModel(early->model, 0.5, 0.1);
+  EXPECT_DOUBLE_EQ(t.column("k").back(), 0.0);
+  auto late = compileText(text);
+  try {
+    testing::runModel(late->model, 1.0, 0.1);
+    ADD_FAILURE() << "expected the assert to stop the run at t = 0.6";
+  } catch (const lang::ModelError& e) {
+    EXPECT_NE(e.message().find("assertion failed at t = 0.6"), std::string::npos) << e.format();
+    EXPECT_NE(e.message().find("the branch fired"), std::string::npos) << e.format();
+  }
+}
+
+TEST(Connections, ConnectedParametersOfConnectorsBecomeAnAssertion) {
+  // A plug carries its number of phases m (a parameter): connect() gives no equation for it.
+  auto c = compileText(R"mo(model M
+  connector Plug
+    parameter Integer m = 2;
+    Real v[m];
+    flow Real i[m];
+  end Plug;
+  model Source
+    Plug p;
+  equation
+    p.v = {1, 2}*time;
+  end Source;
+  model Load
+    Plug p;
+  equation
+    p.i = p.v/2;
+  end Load;
+  Source s;
+  Load l;
+equation
+  connect(s.p, l.p);
+end M;
+)mo");
+  TableSink t = testing::runModel(c->model, 1.0, 0.25);
+  EXPECT_NEAR(t.column("l.p.i[2]").back(), 1.0, 1e-12);
+  EXPECT_NEAR(t.column("s.p.i[1]").back(), -0.5, 1e-12);
+}
+
 }  // namespace
 }  // namespace pneumo
