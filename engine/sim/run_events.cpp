@@ -296,10 +296,15 @@ void Run::handleEvent(double t, const std::vector<int>& overrides,
           fires = fires || (when_[c] != 0.0 && memory_[c] == 0.0);
         }
         if (!fires) continue;
+        std::vector<double> assignValues(branch.assignValues.numOutputs());
+        if (!assignValues.empty())
+          dae_.eval(branch.assignValues, t, yv.data(), ypv.data(), assignValues.data());
         for (const auto& action : branch.actions) {
           // Each value sees the assignments made before it in this branch.
           double value = 0.0;
-          if (action.kind != flat::WhenAction::Kind::Terminate)
+          if (action.output >= 0)
+            value = assignValues[static_cast<std::size_t>(action.output)];
+          else if (action.kind != flat::WhenAction::Kind::Terminate)
             dae_.eval(action.value, t, yv.data(), ypv.data(), &value);
           switch (action.kind) {
             case flat::WhenAction::Kind::Assign:

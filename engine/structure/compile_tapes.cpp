@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <functional>
 #include <map>
+#include <unordered_set>
 
 #include "engine/structure/compiler.h"
 
@@ -193,7 +194,25 @@ void Compiler::assembleEvents(const std::unordered_map<SymbolId, Ex>& finalMap,
       b.firstCondition = condition;
       b.numConditions = static_cast<int>(branch.conditions.size());
       condition += b.numConditions;
-      for (std::size_t i : actionOrder(branch, closed)) {
+      const std::vector<std::size_t> order = actionOrder(branch, closed);
+      // Assignments that read no variable the branch assigns share one tape.
+      std::unordered_set<SymbolId> assigned;
+      std::size_t numAssigns = 0;
+      for (const flat::WhenAction& a : branch.actions) {
+        if (a.kind != flat::WhenAction::Kind::Assign) continue;
+        assigned.insert(valueSymbol(a.var));
+        ++numAssigns;
+      }
+      std::vector<Ex> values(branch.actions.size(), 0);
+      bool independent = numAssigns > 1;
+      for (std::size_t i = 0; i < branch.actions.size(); ++i) {
+        const flat::WhenAction& a = branch.actions[i];
+        if (a.kind != flat::WhenAction::Kind::Assign) continue;
+        values[i] = closed(a.value);
+        for (SymbolId s : g().symbols(values[i])) independent = independent && !assigned.count(s);
+      }
+      std::vector<Ex> shared;
+      for (std::size_t i : order) {
         const flat::WhenAction& a = branch.actions[i];
         CompiledModel::Events::Action act;
         act.kind = a.kind;
@@ -214,12 +233,16 @@ void Compiler::assembleEvents(const std::unordered_map<SymbolId, Ex>& finalMap,
           }
           act.slot = info.unknown;
         }
-        if (a.kind != flat::WhenAction::Kind::Terminate) {
+        if (independent && a.kind == flat::WhenAction::Kind::Assign) {
+          act.output = static_cast<int>(shared.size());
+          shared.push_back(values[i]);
+        } else if (a.kind != flat::WhenAction::Kind::Terminate) {
           Ex value = sign > 0 ? closed(a.value) : g().neg(closed(a.value));
           act.value = sym::Tape::lower(g(), std::vector<Ex>{value}, slotOf);
         }
         b.actions.push_back(std::move(act));
       }
+      if (!shared.empty()) b.assignValues = sym::Tape::lower(g(), shared, slotOf);
       branches.push_back(std::move(b));
     }
     ev.clauses.push_back(std::move(branches));
@@ -247,6 +270,7 @@ std::vector<const sym::Tape*> CompiledModel::simulationTapes() const {
                                          &events.whenTape};
   for (const auto& branches : events.clauses) {
     for (const auto& branch : branches) {
+      tapes.push_back(&branch.assignValues);
       for (const auto& action : branch.actions) tapes.push_back(&action.value);
     }
   }

@@ -118,12 +118,18 @@ struct CompiledModel {
       int slot = -1;  // discrete-state slot (Assign) or unknown index (Reinit)
       // The new value (or assert condition), evaluated after the assignments before it.
       sym::Tape value;
+      // Or its place in the branch's assignValues (then value is empty).
+      int output = -1;
       std::string message;
       lang::SourceLoc loc;
     };
     struct Branch {
       int firstCondition = 0, numConditions = 0;
       std::vector<Action> actions;
+      // The values of all its assignments in one tape, when none reads what another assigns
+      // (the usual case: they read pre()), so that what they share (the call of a function
+      // with several outputs, the value of x[i] := e for every element) is computed once.
+      sym::Tape assignValues;
     };
     std::vector<std::vector<Branch>> clauses;
     int numConditions = 0;
