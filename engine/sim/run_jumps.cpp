@@ -1,8 +1,9 @@
 // Jumps of the algebraic unknowns: when IDA's step size collapses because the solution branch
 // of the algebraic equations ends (a fold: the positive feedback of a Schmitt trigger whose
-// output leaves one rail) or bends too sharply for its Newton iteration (a noEvent limiter),
-// the states are held and another solution of the algebraic equations is looked for a moment
-// later, as an event with no relation behind it.
+// output leaves one rail), the states are held and another solution of the algebraic equations
+// is looked for a moment later, as an event with no relation behind it. Only a solution that
+// lies a finite distance away counts: one next to the old values means the branch went on and
+// IDA failed for another reason (stiffness, a step it could not take), which is reported.
 #include <algorithm>
 #include <cmath>
 
@@ -22,6 +23,9 @@ constexpr double kJumpDelay = 1e-9;
 // More jumps than this within kJumpSpan * (stop - start) is a solution that does not go on.
 constexpr std::size_t kJumpBurst = 50;
 constexpr double kJumpSpan = 1e-6;
+// A jump moves some algebraic unknown by at least this fraction of its scale
+// (max(|value|, nominal)); a consistent point closer than that is the branch IDA was on.
+constexpr double kJumpLeast = 1e-3;
 
 }  // namespace
 
@@ -43,6 +47,18 @@ bool Run::jumpAlgebraic(const SolverError& failure, double target) {
   emit(t0);
   const double next = std::min(result_.stop, tj + result_.interval);
   std::vector<double> start = y0;
+  // How far the solver's algebraic unknowns lie from y0, relative to their scales.
+  auto farthestMove = [&](int& moved) {
+    const std::span<const double> y1 = solver_->y();
+    double most = 0.0;
+    moved = -1;
+    for (std::size_t i = 0; i < y0.size(); ++i) {
+      if (dae_.isDifferential(static_cast<int>(i))) continue;
+      const double d = std::abs(y1[i] - y0[i]) / std::max(std::abs(y0[i]), dae_.nominal(i));
+      if (d > most) most = d, moved = static_cast<int>(i);
+    }
+    return most;
+  };
   auto consistentFrom = [&](const std::vector<double>& guess) {
     solver_->reinit(tj, guess, yp0);
     try {
@@ -50,9 +66,11 @@ bool Run::jumpAlgebraic(const SolverError& failure, double target) {
     } catch (const SolverError&) {
       return false;
     }
-    return true;
+    int moved = -1;
+    return farthestMove(moved) >= kJumpLeast;
   };
-  // First the values as they stand (a sharp bend), then moved ones (a branch that ended).
+  // First the values as they stand (Newton from there may reach the other branch), then moved
+  // ones (the branch that ended is left behind).
   bool found = consistentFrom(start);
   std::size_t tried = 0;
   for (std::size_t m = 0; !found && m < std::size(kJumpMoves); ++m) {
@@ -82,12 +100,7 @@ bool Run::jumpAlgebraic(const SolverError& failure, double target) {
     // The unknown that moved most, relative to its scale, names the jump.
     const std::span<const double> y1 = solver_->y();
     int moved = -1;
-    double most = 0.0;
-    for (std::size_t i = 0; i < y0.size(); ++i) {
-      if (dae_.isDifferential(static_cast<int>(i))) continue;
-      const double d = std::abs(y1[i] - y0[i]) / std::max(std::abs(y0[i]), dae_.nominal(i));
-      if (d > most) most = d, moved = static_cast<int>(i);
-    }
+    farthestMove(moved);
     std::string what = moved < 0 ? std::string("the algebraic unknowns")
                                  : dae_.variableName(moved) + " from " + shortNumber(y0[moved]) +
                                        " to " + shortNumber(y1[moved]);
