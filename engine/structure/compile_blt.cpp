@@ -1,6 +1,7 @@
 // The causal order of the structure stage: the matching problem, index reduction,
 // BLT blocks with their tearing, and equations solved explicitly for their variable.
 #include <algorithm>
+#include <cmath>
 #include <memory>
 #include <span>
 #include <sstream>
@@ -16,6 +17,66 @@ namespace {
 // depending on at most this many tearing variables (tearing.h, maxFill) before it goes to IDA
 // whole.
 constexpr int kMaxFill = 4;
+
+// Values at the start for the tearing's test of coefficients: parameters and constants from
+// their bindings, unknowns and discrete variables from their start values (0 without one), time
+// from the experiment's start. Derivatives and anything else have no value here.
+class StartValues {
+ public:
+  StartValues(const flat::Model& fm, const std::vector<VarInfo>& varInfo)
+      : fm_(fm), varInfo_(varInfo), state_(fm.variables.size(), 0), values_(state_.size()) {}
+
+  // True when c is zero or not finite at the start values; false when it has no value there.
+  bool zero(Ex c) {
+    try {
+      const double v = fm_.graph.evaluate(c, [this](SymbolId s) { return value(s); });
+      return v == 0.0 || !std::isfinite(v);
+    } catch (const NoValue&) {
+      return false;
+    }
+  }
+
+ private:
+  struct NoValue {};
+  double value(SymbolId s) {
+    if (s == kTimeSymbol) return fm_.experiment.startTime.value_or(0.0);
+    if (!isVarSymbol(s) || isDerSymbol(s) || varOfSymbol(s) >= state_.size()) throw NoValue{};
+    const std::size_t var = varOfSymbol(s);
+    if (state_[var] == 2) return values_[var];
+    // A cycle of bindings or start values: no value.
+    if (state_[var] == 1) throw NoValue{};
+    const flat::Variable& v = fm_.variables[var];
+    const VarRole role = var < varInfo_.size() ? varInfo_[var].role : VarRole::Eliminated;
+    std::optional<Ex> from;
+    if (role == VarRole::Parameter) {
+      from = v.binding;
+    } else if (role == VarRole::Unknown || role == VarRole::Discrete) {
+      from = v.start;
+    } else {
+      throw NoValue{};
+    }
+    state_[var] = 1;
+    double x = 0.0;
+    try {
+      if (from) x = fm_.graph.evaluate(*from, [this](SymbolId t) { return value(t); });
+    } catch (const NoValue&) {
+      state_[var] = 0;
+      throw;
+    }
+    if (role == VarRole::Parameter && !from) {
+      state_[var] = 0;
+      throw NoValue{};
+    }
+    state_[var] = 2;
+    values_[var] = x;
+    return x;
+  }
+
+  const flat::Model& fm_;
+  const std::vector<VarInfo>& varInfo_;
+  std::vector<char> state_;
+  std::vector<double> values_;
+};
 
 }  // namespace
 
@@ -101,6 +162,8 @@ void Compiler::matchAndSort() {
   std::vector<BltBlock> blocks = bltDecomposition(inc, m);
   std::unordered_map<SymbolId, Ex> solved;
   const std::vector<char> needed = blocksTheStatesNeed(inc, blocks);
+  StartValues startValues(fm(), cm_.varInfo);
+  const CoefficientTest zeroAtStart = [&startValues](Ex c) { return startValues.zero(c); };
   for (std::size_t b = 0; b < blocks.size(); ++b) {
     const BltBlock& block = blocks[b];
     cm_.report.blockSizes.push_back(static_cast<int>(block.equations.size()));
@@ -117,11 +180,12 @@ void Compiler::matchAndSort() {
         rs.push_back(g().substitute(residual_[eqs.back()], solved));
         xs.push_back(isState[vars.back()] ? derSymbol(vars.back()) : valueSymbol(vars.back()));
       }
-      TornBlock& torn = cm_.report.tornBlocks.emplace_back(tearBltBlock(g(), rs, xs, eqs, vars));
+      TornBlock& torn =
+          cm_.report.tornBlocks.emplace_back(tearBltBlock(g(), rs, xs, eqs, vars, 0, zeroAtStart));
       bool kept = eliminateInner(torn, rs, solved);
       // Too dense torn: again with each inner variable in at most kMaxFill tearing variables.
       if (!kept && torn.tearVariables.size() > static_cast<std::size_t>(kMaxFill)) {
-        torn = tearBltBlock(g(), rs, xs, eqs, vars, kMaxFill);
+        torn = tearBltBlock(g(), rs, xs, eqs, vars, kMaxFill, zeroAtStart);
         kept = eliminateInner(torn, rs, solved);
       }
       cm_.report.blockTears.back() = static_cast<int>(torn.tearVariables.size());

@@ -35,7 +35,7 @@ std::unordered_set<SymbolId> flatSymbols(const sym::Graph& g, Ex r) {
 
 // solvableFor with the unknowns as a set and the residual's flatSymbols.
 bool solvable(sym::Graph& g, Ex r, SymbolId x, const std::unordered_set<SymbolId>& unknowns,
-              const std::unordered_set<SymbolId>& flat) {
+              const std::unordered_set<SymbolId>& flat, const CoefficientTest& zeroAtStart = {}) {
   if (flat.count(x)) return false;
   Ex c = g.diff(r, x);
   if (g.isZero(c)) return false;
@@ -43,7 +43,9 @@ bool solvable(sym::Graph& g, Ex r, SymbolId x, const std::unordered_set<SymbolId
     if (unknowns.count(s)) return false;
   }
   // A coefficient that is zero in some mode would divide by zero there.
-  return !vanishesInSomeMode(g, c);
+  if (vanishesInSomeMode(g, c)) return false;
+  // One that is zero at the start divides by zero there.
+  return !(zeroAtStart && zeroAtStart(c));
 }
 
 // The block as a bipartite graph with the solvability of each edge.
@@ -54,7 +56,7 @@ struct BlockGraph {
 };
 
 BlockGraph blockGraph(sym::Graph& g, std::span<const Ex> residuals,
-                      std::span<const SymbolId> unknowns) {
+                      std::span<const SymbolId> unknowns, const CoefficientTest& zeroAtStart = {}) {
   std::unordered_map<SymbolId, int> local;
   for (std::size_t j = 0; j < unknowns.size(); ++j) local.emplace(unknowns[j], static_cast<int>(j));
   std::unordered_set<SymbolId> unknownSet(unknowns.begin(), unknowns.end());
@@ -72,7 +74,8 @@ BlockGraph blockGraph(sym::Graph& g, std::span<const Ex> residuals,
     std::unordered_set<SymbolId> flat = flatSymbols(g, residuals[i]);
     for (int v : bg.eqVars[i]) {
       bg.varEqs[v].push_back(static_cast<int>(i));
-      bg.solvable[i].push_back(solvable(g, residuals[i], unknowns[v], unknownSet, flat) ? 1 : 0);
+      bg.solvable[i].push_back(
+          solvable(g, residuals[i], unknowns[v], unknownSet, flat, zeroAtStart) ? 1 : 0);
     }
   }
   return bg;
@@ -209,10 +212,10 @@ bool solvableFor(sym::Graph& g, Ex r, SymbolId x, std::span<const SymbolId> unkn
 }
 
 Tearing tearBlock(sym::Graph& g, std::span<const Ex> residuals, std::span<const SymbolId> unknowns,
-                  int maxFill) {
+                  int maxFill, const CoefficientTest& zeroAtStart) {
   const int n = static_cast<int>(residuals.size());
   const int nv = static_cast<int>(unknowns.size());
-  BlockGraph bg = blockGraph(g, residuals, unknowns);
+  BlockGraph bg = blockGraph(g, residuals, unknowns, zeroAtStart);
   Tearing t;
   FillLimit fill(maxFill, nv);
   std::vector<int> remaining(n);
@@ -367,8 +370,9 @@ std::string checkTearing(sym::Graph& g, std::span<const Ex> residuals,
 
 TornBlock tearBltBlock(sym::Graph& g, std::span<const Ex> residuals,
                        std::span<const SymbolId> unknowns, std::span<const int> flatEquations,
-                       std::span<const int> flatVariables, int maxFill) {
-  Tearing t = tearBlock(g, residuals, unknowns, maxFill);
+                       std::span<const int> flatVariables, int maxFill,
+                       const CoefficientTest& zeroAtStart) {
+  Tearing t = tearBlock(g, residuals, unknowns, maxFill, zeroAtStart);
   TornBlock block;
   block.size = static_cast<int>(residuals.size());
   block.maxFill = maxFill;

@@ -4,6 +4,7 @@
 // equations are residuals in the tearing variables only.
 #pragma once
 
+#include <functional>
 #include <span>
 #include <string>
 #include <utility>
@@ -42,8 +43,15 @@ bool solvableFor(sym::Graph& g, sym::Ex r, sym::SymbolId x,
 // than maxFill tearing variables (through the inner equations before it) is torn instead, its
 // equation a residual: more tearing variables, but each inner variable and residual in few of
 // them, so a long chain of mixings gives a banded torn system instead of a dense one.
+// zeroAtStart, when given, says whether a coefficient (of an unknown in an equation, over
+// values known before the block) is zero or not finite at the start values: such an equation is
+// not solved for that unknown (that would divide by zero at the start, e.g. by a capacitor
+// voltage that starts at 0), as if the coefficient were not constant. Blocks without such a
+// coefficient are torn exactly as without it.
+using CoefficientTest = std::function<bool(sym::Ex)>;
 Tearing tearBlock(sym::Graph& g, std::span<const sym::Ex> residuals,
-                  std::span<const sym::SymbolId> unknowns, int maxFill = 0);
+                  std::span<const sym::SymbolId> unknowns, int maxFill = 0,
+                  const CoefficientTest& zeroAtStart = {});
 
 // "" when t is a valid tearing of the block: every equation is inner or a
 // residual and every unknown inner or torn, exactly once; each inner equation
@@ -75,6 +83,7 @@ struct TornBlock {
 // the flat equation of residuals[i], flatVariables[j] the variable of unknowns[j]).
 TornBlock tearBltBlock(sym::Graph& g, std::span<const sym::Ex> residuals,
                        std::span<const sym::SymbolId> unknowns, std::span<const int> flatEquations,
-                       std::span<const int> flatVariables, int maxFill = 0);
+                       std::span<const int> flatVariables, int maxFill = 0,
+                       const CoefficientTest& zeroAtStart = {});
 
 }  // namespace pneumo::structure

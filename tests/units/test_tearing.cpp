@@ -115,6 +115,41 @@ TEST(Tearing, SolvabilityRules) {
   EXPECT_FALSE(solvableFor(g, g.sub(b.x(1), b.c(1)), b.unknowns[0], b.unknowns));
 }
 
+// P = i v and i = 2 P + 1 in P (x0) and i (x1), with v (symbol 100) known before the block and
+// 0 at the start: solving the first equation for i would divide by v. Without a coefficient
+// test the tearing does that (x0 torn, the first equation made explicit first); told that v's
+// coefficient is zero at the start, it solves that equation for P instead, and a test that
+// finds no such coefficient leaves the tearing as it was.
+TEST(Tearing, CoefficientZeroAtTheStartIsNotDividedBy) {
+  Block b(2);
+  sym::Graph& g = b.g;
+  const Ex v = g.symbol(100);
+  b.residuals = {g.sub(b.x(0), g.mul(b.x(1), v)),
+                 g.sub(b.x(1), g.add(g.mul(b.c(2), b.x(0)), b.c(1)))};
+  auto dividesByV = [](const Tearing& t) {
+    return std::find(t.inner.begin(), t.inner.end(), std::pair<int, int>{0, 1}) != t.inner.end();
+  };
+  const Tearing plain = b.tear();
+  EXPECT_TRUE(dividesByV(plain));
+  // The coefficient at v = 0 and every other symbol 1.
+  const CoefficientTest zeroAtStart = [&g](Ex c) {
+    const double value = g.evaluate(c, [](SymbolId s) { return s == 100 ? 0.0 : 1.0; });
+    return value == 0.0;
+  };
+  const Tearing careful = tearBlock(g, b.residuals, b.unknowns, 0, zeroAtStart);
+  EXPECT_FALSE(dividesByV(careful));
+  EXPECT_EQ(careful.tearVariables.size(), 1u);
+  EXPECT_EQ(b.check(careful), "");
+  // With v = 1 at the start nothing is zero: the same tearing as without the test.
+  const CoefficientTest neverZero = [&g](Ex c) {
+    return g.evaluate(c, [](SymbolId) { return 1.0; }) == 0.0;
+  };
+  const Tearing same = tearBlock(g, b.residuals, b.unknowns, 0, neverZero);
+  EXPECT_EQ(same.tearVariables, plain.tearVariables);
+  EXPECT_EQ(same.residualEquations, plain.residualEquations);
+  EXPECT_EQ(same.inner, plain.inner);
+}
+
 TEST(Tearing, CheckRejectsInvalidTearings) {
   Block b(3);
   b.residuals = {b.g.sub(b.x(0), b.g.mul(b.c(2), b.x(1))), b.g.sub(b.x(1), b.g.add(b.x(2), b.c(1))),
@@ -413,13 +448,13 @@ TEST(TearingCompiled, KneeRigValveLoopIsTorn) {
   LoadOptions load;
   load.libraryPaths = {std::string(PNEUMO_SOURCE_DIR) + "/models/KneeRig"};
   CompiledModel m = compileStructure(flattenText(sources, "streams.mo",
-                                        "model Streams\n"
-                                        "  KneeRig rig(streamTemperature = true);\n"
-                                        "equation\n"
-                                        "  rig.u_flexor = 7;\n"
-                                        "  rig.u_extensor = 5;\n"
-                                        "end Streams;\n",
-                                        load));
+                                                 "model Streams\n"
+                                                 "  KneeRig rig(streamTemperature = true);\n"
+                                                 "equation\n"
+                                                 "  rig.u_flexor = 7;\n"
+                                                 "  rig.u_extensor = 5;\n"
+                                                 "end Streams;\n",
+                                                 load));
   ASSERT_EQ(m.report.tornBlocks.size(), 1u);
   EXPECT_TRUE(m.report.tornBlocks[0].torn);
   EXPECT_EQ(m.report.tornBlocks[0].size, 26);
@@ -454,8 +489,8 @@ TEST(TearingCompiled, ExamplesHaveValidBlocks) {
        {"tank/TankCharge.mo", "mechanics/MassSpringDamper.mo", "control/FirstOrderLag.mo"}) {
     SCOPED_TRACE(file);
     lang::SourceManager sources;
-    CompiledModel m =
-        compileStructure(flattenFile(sources, std::string(PNEUMO_SOURCE_DIR) + "/examples/" + file, {}));
+    CompiledModel m = compileStructure(
+        flattenFile(sources, std::string(PNEUMO_SOURCE_DIR) + "/examples/" + file, {}));
     EXPECT_EQ(m.report.blockTears.size(), m.report.blockSizes.size());
     expectValidBlocks(m);
   }
