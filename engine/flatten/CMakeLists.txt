@@ -4,6 +4,7 @@ add_library(pneumo_flatten STATIC library.cpp flat_model.cpp flatten.cpp instant
             functions.cpp function_arrays.cpp function_programs.cpp algorithms.cpp arrays.cpp array_shapes.cpp
             array_expressions.cpp when_actions.cpp array_builtins.cpp conditional.cpp inner_outer.cpp expandable.cpp
             redeclare.cpp strings.cpp standard_tables.cpp cardinality.cpp
-            overconstrained.cpp external_c.cpp external_library.cpp external_objects.cpp)
+            overconstrained.cpp external_c.cpp external_library.cpp external_objects.cpp
+            initial_parameters.cpp)
 target_include_directories(pneumo_flatten PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(pneumo_flatten PUBLIC pneumo_lang pneumo_sym ${CMAKE_DL_LIBS})

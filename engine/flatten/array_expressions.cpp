@@ -94,6 +94,27 @@ bool Flattener::mayBeArray(const Expr& e, Scope scope) {
   }
 }
 
+// True when e is a scalar by the array rules though mayBeArray cannot exclude an array:
+// size(a, k), ndims(a), scalar(a), and operators over those and scalars (size(c, 1) - 1).
+bool Flattener::knownScalar(const Expr& e, Scope scope) {
+  switch (e.kind) {
+    case ExprKind::Call: {
+      const std::string fn = e.ref.str();
+      return e.iterators.empty() &&
+             ((fn == "size" && e.args.size() == 2) || fn == "ndims" || fn == "scalar");
+    }
+    case ExprKind::Unary:
+      return knownScalar(*e.args[0], scope);
+    case ExprKind::Binary:
+      for (const ExprPtr& a : e.args) {
+        if (!knownScalar(*a, scope) && mayBeArray(*a, scope)) return false;
+      }
+      return true;
+    default:
+      return !mayBeArray(e, scope);
+  }
+}
+
 // The indices one subscript selects in a dimension of the given size; sliced when it is a
 // range, an array or ':' (the dimension stays).
 std::vector<int> Flattener::subscriptIndices(const Expr& s, int size, Scope scope, bool* sliced,
@@ -106,7 +127,7 @@ std::vector<int> Flattener::subscriptIndices(const Expr& s, int size, Scope scop
   }
   endSizes_.push_back(size);
   std::vector<Value> values;
-  if (mayBeArray(s, scope)) {
+  if (mayBeArray(s, scope) && !knownScalar(s, scope)) {
     ArrayValue av = translateArray(s, scope);
     if (av.dims.size() != 1)
       throw ModelError(s.loc, "a subscript of '" + what + "' must be a scalar or a vector, found " +

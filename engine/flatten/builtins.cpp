@@ -219,6 +219,9 @@ std::string Flattener::builtinName(const ClassDef& fn) {
 std::pair<std::string, SourceLoc> Flattener::stringValue(const Expr& e, Scope scope, int depth) {
   if (depth > 50) throw ModelError(e.loc, "the string value refers to itself");
   if (e.kind == ExprKind::String) return {e.text, e.loc};
+  if (const std::string* text = frameString(e)) return {*text, e.loc};
+  if (e.kind == ExprKind::Call && e.ref.str() == "getInstanceName")
+    return {instanceName(e, scope), e.loc};
   std::size_t consumed = 0;
   Instance* inst = e.kind == ExprKind::Ref ? resolveInstance(e.ref, scope, &consumed) : nullptr;
   if (inst && inst->isBuiltin && inst->builtin == BaseType::String && inst->mod.value) {

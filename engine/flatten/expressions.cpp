@@ -99,6 +99,7 @@ double Flattener::evaluateStructural(Ex e, const SourceLoc& loc, const std::stri
                    "'");
     }
     if (!v.binding && leaves_[var]->mod.value) v.binding = bindingValue(*leaves_[var]).ex;
+    if (!v.binding) bindFromInitialEquation(var);
     if (!v.binding)
       throw ModelError(loc, what + " depends on parameter '" + v.name + "', which has no value");
     v.structural = true;

@@ -155,14 +155,21 @@ void Flattener::externalC(const FunctionInfo& info, const Expr& call) {
   };
   std::vector<Argument> args;
   const auto addVariable = [&](const FunctionVar& v, const SourceLoc& loc) {
+    const bool isInput = v.causality == lang::Causality::Input;
+    Argument a;
+    // A String input: its text, known when the model is translated, is passed as a C string.
+    if (v.type == BaseType::String && isInput && v.dims.empty() && frame_->strings.count(v.name)) {
+      a.arg.type = ExternalArgument::Type::String;
+      a.arg.text = frame_->strings.at(v.name);
+      args.push_back(std::move(a));
+      return;
+    }
     if (v.type == BaseType::String || v.record) {
       throw ModelError(loc, what + ": " + (v.record ? "record" : "String") + " argument '" +
                                 v.name + "' of an external C function is not supported yet" +
                                 where);
     }
-    Argument a;
     a.arg.type = v.externalObject ? ExternalArgument::Type::Object : cTypeOf(v.type);
-    const bool isInput = v.causality == lang::Causality::Input;
     a.arg.output = !isInput;
     std::vector<std::string> keys;
     if (v.dims.empty()) {

@@ -4,6 +4,8 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -137,9 +139,27 @@ const char* cType(ExternalArgument::Type t) {
       return "size_t";
     case ExternalArgument::Type::Object:
       return "void*";
+    case ExternalArgument::Type::String:
+      return "const char*";
     default:
       return "int";
   }
+}
+
+// text as the body of a C string literal (octal escapes for all but plain characters).
+std::string cStringBody(const std::string& text) {
+  std::string out;
+  for (unsigned char ch : text) {
+    if (std::isalnum(ch) || ch == ' ' || ch == '.' || ch == '_' || ch == '[' || ch == ']' ||
+        ch == ',') {
+      out.push_back(static_cast<char>(ch));
+    } else {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\%03o", ch);
+      out += buf;
+    }
+  }
+  return out;
 }
 
 // The C text of the glue: pneumo_external_call(in, out, message) converts the inputs, calls
@@ -180,7 +200,9 @@ std::string glueSource(const ExternalCall& call) {
     // have moved them).
     const std::string cast = a.type == ExternalArgument::Type::Real ? "" : "(long)floor(0.5 + ";
     const std::string end = a.type == ExternalArgument::Type::Real ? "" : ")";
-    if (a.output) {
+    if (a.type == ExternalArgument::Type::String) {
+      c << "  a" << k << " = \"" << cStringBody(a.text) << "\";\n";
+    } else if (a.output) {
       // An output starts at zero.
       if (a.count)
         c << "  for (i = 0; i < " << a.count << "; ++i) a" << k << "[i] = 0;\n";

@@ -14,9 +14,11 @@ namespace pneumo::flat::detail {
 
 // One argument of the C call, in order, or its return value.
 struct ExternalArgument {
-  // Object: an external object's pointer, an Integer handle in the engine.
-  enum class Type { Real, Integer, Boolean, Size, Object };
+  // Object: an external object's pointer, an Integer handle in the engine. String: a string
+  // known when the model is translated (text), written into the glue as a C literal.
+  enum class Type { Real, Integer, Boolean, Size, Object, String };
   Type type = Type::Real;
+  std::string text;
   // Written by the C function (an output passed by pointer).
   bool output = false;
   // Elements of an array argument; 0 for a scalar.

@@ -33,6 +33,7 @@ Model Flattener::run() {
   markDimensionParameters();
   markConditionParameters();
   translateAttributes();
+  bindDiscreteInitialParameters();
   collectEquations(root_);
   generateConnections();
   addOutsideStreamEquations();

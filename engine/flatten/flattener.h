@@ -185,6 +185,8 @@ struct LocalValue {
   FieldValues fields;
   bool isArray = false;
   ArrayValue array;
+  // A String input's value, known when the model is translated.
+  std::optional<std::string> text;
 };
 
 // Instances named by a reference with slices: dims of the selection and the instances.
@@ -294,6 +296,10 @@ class Flattener {
   void createVariables(Instance& inst);
   void translateAttributes();
   Value bindingValue(Instance& leaf);
+  // Integer and Boolean parameters with fixed = false (initial_parameters.cpp).
+  bool declaredNotFixed(Instance& leaf);
+  bool bindFromInitialEquation(std::size_t var);
+  void bindDiscreteInitialParameters();
   void checkAssignable(const Instance& leaf, const Value& val, const SourceLoc& loc);
 
   // --- Expressions (expressions.cpp): translation to the symbolic graph, name lookup, structural
@@ -359,6 +365,8 @@ class Flattener {
   bool mentionsString(const Expr& e, Scope scope);
   std::string stringOfValue(const Expr& call, Scope scope);
   bool isStringExpression(const Expr& e, Scope scope);
+  const std::string* frameString(const Expr& e) const;
+  std::string instanceName(const Expr& call, Scope scope);
   std::string resolveFile(const std::string& name, const SourceLoc& loc);
   std::vector<std::vector<double>> readCsv(const std::string& path, const SourceLoc& loc,
                                            bool gridHeader = false);
@@ -508,6 +516,7 @@ class Flattener {
                                             int depth);
   const Value* boundName(const ComponentRef& ref) const;
   bool mayBeArray(const Expr& e, Scope scope);
+  bool knownScalar(const Expr& e, Scope scope);
   InstanceArray resolveArrayRef(const ComponentRef& ref, Scope scope);
   std::vector<int> subscriptIndices(const Expr& s, int size, Scope scope, bool* sliced,
                                     const std::string& what);

@@ -156,7 +156,9 @@ ArrayValue Flattener::arrayCall(const Expr& call, Scope scope, ClassDef* fn) {
   for (std::size_t i = 0; i < call.args.size() && i < info.inputs.size(); ++i) {
     const FunctionVar& v = info.vars[info.inputs[i]];
     if (!v.dims.empty()) arrayInputs = true;
-    if (v.dims.empty() && !v.record && mayBeArray(*call.args[i], scope)) vectorised = true;
+    if (v.dims.empty() && !v.record && mayBeArray(*call.args[i], scope) &&
+        !knownScalar(*call.args[i], scope))
+      vectorised = true;
   }
   if (vectorised) {
     if (arrayInputs || !call.namedArgs.empty()) {

@@ -20,7 +20,7 @@ struct FunctionVar {
   BaseType type = BaseType::Real;
   std::string enumName;
   lang::Causality causality = lang::Causality::None;
-  ClassDef* record = nullptr;  // a record type, whose scalar fields are `fields`
+  ClassDef* record = nullptr;   // a record type, whose scalar fields are `fields`
   bool externalObject = false;  // an external object compiled from C (an Integer handle)
   std::vector<std::pair<std::string, BaseType>> fields;
   ExprPtr binding;  // default value of an input, initial value of the others
@@ -68,6 +68,8 @@ struct FunctionFrame {
   std::map<int, std::size_t> whenClauseOf;
   // Function compiled to a program (function_programs.cpp): the slot each variable is kept in.
   std::map<std::string, std::uint32_t> slots;
+  // Function: its String inputs' values (known when the model is translated).
+  std::map<std::string, std::string> strings;
 };
 
 // The symbols of a program's slots while it is built in the model's graph (slot s is

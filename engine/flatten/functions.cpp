@@ -234,8 +234,27 @@ std::vector<LocalValue> Flattener::callFunction(const Expr& call, Scope scope, C
                                       Library::fullName(v.record) + ")");
         }
       }
-      args[k] = LocalValue{std::move(r), false, {}};
+      args[k] = LocalValue{std::move(r), false, {}, {}};
       return;
+    }
+    // A String input takes the string the argument has when the model is translated; one
+    // whose text is not known then stays as before (usable only where no text is needed).
+    if (v.type == BaseType::String && v.dims.empty() && isStringExpression(a, scope)) {
+      std::optional<std::string> text;
+      try {
+        text = stringValue(a, scope).first;
+      } catch (const ModelError&) {
+      }
+      if (text) {
+        LocalValue lv;
+        lv.text = std::move(text);
+        Value x = a.kind == ExprKind::String || a.kind == ExprKind::Call
+                      ? Value{model_.graph.zero(), BaseType::String, ""}
+                      : translate(a, scope);
+        lv.fields[""] = x;
+        args[k] = std::move(lv);
+        return;
+      }
     }
     Value x = translate(a, scope);
     // An Integer, Boolean or enumeration argument that is a parameter expression is taken by
@@ -251,7 +270,7 @@ std::vector<LocalValue> Flattener::callFunction(const Expr& call, Scope scope, C
                                   info.name + "' is " + typeWord(v.type) + ", the argument is " +
                                   typeWord(x.type) + inWhere(where));
     }
-    args[k] = LocalValue{FieldValues{{"", x}}, false, {}};
+    args[k] = LocalValue{FieldValues{{"", x}}, false, {}, {}};
   };
   for (std::size_t i = 0; i < call.args.size(); ++i) bind(i, *call.args[i]);
   for (const lang::NamedArg& na : call.namedArgs) {
@@ -341,6 +360,7 @@ std::vector<LocalValue> Flattener::runFunction(const Expr& call, ClassDef* fn,
     ~EventRestore() { --n; }
   } restoreEvents{noEventDepth_};
   auto store = [&](const FunctionVar& v, const LocalValue& value) {
+    if (value.text) frame.strings[v.name] = *value.text;
     for (const auto& [field, x] : value.fields)
       frame.env[field.empty() ? v.name : v.name + "." + field] = x;
     if (!value.isArray) return;
@@ -355,8 +375,9 @@ std::vector<LocalValue> Flattener::runFunction(const Expr& call, ClassDef* fn,
   // The declaration value of a variable: a record, an array of its declared size or a scalar.
   auto declared = [&](const FunctionVar& v) {
     Scope s{nullptr, v.declaredIn};
-    if (v.record) return LocalValue{recordValue(*v.binding, s), false, {}};
-    if (v.dims.empty()) return LocalValue{FieldValues{{"", translate(*v.binding, s)}}, false, {}};
+    if (v.record) return LocalValue{recordValue(*v.binding, s), false, {}, {}};
+    if (v.dims.empty())
+      return LocalValue{FieldValues{{"", translate(*v.binding, s)}}, false, {}, {}};
     LocalValue lv;
     lv.isArray = true;
     lv.array = translateArray(*v.binding, s);
@@ -439,7 +460,7 @@ std::vector<LocalValue> Flattener::runFunction(const Expr& call, ClassDef* fn,
       for (const auto& [field, t] : v.fields)
         rec[v.name + "." + field] = frame.env.at(v.name + "." + field);
     }
-    outputs.push_back(LocalValue{std::move(rec), false, {}});
+    outputs.push_back(LocalValue{std::move(rec), false, {}, {}});
     return outputs;
   }
   const lang::ExternalDecl* cExt =
@@ -454,8 +475,7 @@ std::vector<LocalValue> Flattener::runFunction(const Expr& call, ClassDef* fn,
     if (info.external->language == "C") {
       externalC(info, call);
     } else if (info.external->language != "builtin") {
-      throw ModelError(call.loc, "'" + info.name + "' is an external \"" +
-                                     info.external->language +
+      throw ModelError(call.loc, "'" + info.name + "' is an external \"" + info.external->language +
                                      "\" function: only external \"C\" and \"builtin\" "
                                      "functions can be called" +
                                      inWhere(frame.where));

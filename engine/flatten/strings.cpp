@@ -6,6 +6,7 @@
 #include <functional>
 
 #include "engine/flatten/flattener.h"
+#include "engine/flatten/function_frame.h"
 
 namespace pneumo::flat::detail {
 
@@ -15,6 +16,7 @@ bool Flattener::isStringExpression(const Expr& e, Scope scope) {
     case ExprKind::String:
       return true;
     case ExprKind::Ref: {
+      if (frameString(e)) return true;
       // Only a String component counts; a reference that is no scalar component is not one.
       std::size_t consumed = 0;
       try {
@@ -25,7 +27,8 @@ bool Flattener::isStringExpression(const Expr& e, Scope scope) {
       }
     }
     case ExprKind::Call:
-      return (e.ref.parts.size() == 1 && e.ref.parts[0].name == "String") ||
+      return (e.ref.parts.size() == 1 &&
+              (e.ref.parts[0].name == "String" || e.ref.parts[0].name == "getInstanceName")) ||
              (!e.ref.parts.empty() && e.ref.parts.back().name == "substring" && e.args.size() == 3);
     case ExprKind::Binary:
       return e.binaryOp == lang::BinaryOp::Add && isStringExpression(*e.args[0], scope);
@@ -34,6 +37,25 @@ bool Flattener::isStringExpression(const Expr& e, Scope scope) {
     default:
       return false;
   }
+}
+
+// The value of a String input of the function being run, when e names one.
+const std::string* Flattener::frameString(const Expr& e) const {
+  if (!frame_ || e.kind != ExprKind::Ref || e.ref.global || e.ref.parts.size() != 1 ||
+      !e.ref.parts[0].subscripts.empty())
+    return nullptr;
+  auto it = frame_->strings.find(e.ref.parts[0].name);
+  return it == frame_->strings.end() ? nullptr : &it->second;
+}
+
+// getInstanceName() (Modelica 3.6, 3.7.4.6): the simulated class's own name followed by the
+// path of the instance the call is written in ("Vehicle.engine.controller"); in a function,
+// the instance that calls it.
+std::string Flattener::instanceName(const Expr& call, Scope scope) {
+  if (!call.args.empty() || !call.namedArgs.empty())
+    throw ModelError(call.loc, "getInstanceName() takes no arguments");
+  const std::string path = scope.inst ? scope.inst->path : (frame_ ? frame_->where : "");
+  return path.empty() ? topClass_->name : topClass_->name + "." + path;
 }
 
 // The truth value of a condition known when the model is translated; string comparisons and

@@ -350,5 +350,92 @@ end Q;
   EXPECT_NE(message.find("install a C compiler"), std::string::npos) << message;
 }
 
+// The hash the C code of StringArgumentsAndInstanceNames computes (djb2 modulo 100000),
+// written out here.
+int djb2(const std::string& text) {
+  unsigned h = 5381;
+  for (unsigned char ch : text) h = h * 33u + ch;
+  return static_cast<int>(h % 100000u);
+}
+
+// A String input known when the model is translated reaches the C function as a C string:
+// a literal, and getInstanceName() (the simulated class's name, then the instance's path)
+// through a Modelica function's String input, as the MSL's automaticLocalSeed passes it.
+TEST_F(ExternalC, StringArgumentsAndInstanceNames) {
+  auto c = testing::compileModelText(R"(package Q
+  function hash
+    input String s;
+    output Integer h;
+  external "C" h = ext_hash(s) annotation(Include = "static int ext_hash(const char* s) { unsigned h = 5381; while (*s) h = h*33u + (unsigned char)*s++; return (int)(h % 100000u); }");
+  end hash;
+  function seedOf
+    input String path;
+    output Integer seed;
+  algorithm
+    seed := hash(path);
+  end seedOf;
+  block Source
+    parameter Integer seed = seedOf(getInstanceName());
+    Real y = seed;
+  end Source;
+  model M
+    Source inner1;
+    Source deep[2];
+    parameter Integer top = seedOf(getInstanceName());
+    Real a = top;
+    Real b = hash("a \"quoted\" string");
+  end M;
+end Q;
+)",
+                                     "Q.M", "extc_strings.mo");
+  TableSink t = testing::runModel(c->model, 1.0, 0.5);
+  EXPECT_DOUBLE_EQ(t.column("inner1.y")[0], djb2("M.inner1"));
+  EXPECT_DOUBLE_EQ(t.column("deep[2].y")[0], djb2("M.deep[2]"));
+  EXPECT_DOUBLE_EQ(t.column("a")[0], djb2("M"));
+  EXPECT_DOUBLE_EQ(t.column("b")[0], djb2("a \"quoted\" string"));
+}
+
+// Integer parameters with fixed = false (the MSL's GlobalSeed.seed and PartialNoise.localSeed)
+// take the value of their explicit initial equation, in dependency order: seed = 2 fs = 8,
+// id = g(seed, 3)[3] = seed + 3 = 11 through a function whose loop and sizes need the value
+// (size(st, 1) is a scalar argument, not a vectorised call), so der(x) = 11.
+TEST_F(ExternalC, DiscreteParametersWithFixedFalseFollowTheirInitialEquations) {
+  auto c = testing::compileModelText(R"(model A
+  function g
+    input Integer a;
+    input Integer n;
+    output Integer[n] s;
+  algorithm
+    for i in 1:n loop
+      s[i] := a + i;
+    end for;
+  end g;
+  function f
+    input Integer seed;
+    output Integer id;
+  protected
+    Integer st[3];
+  algorithm
+    st := g(seed, size(st, 1));
+    id := st[size(st, 1)];
+  end f;
+  parameter Integer fs = 4;
+  final parameter Integer id(fixed = false);
+  final parameter Integer seed(fixed = false);
+  final parameter Boolean on(fixed = false);
+  Real x(start = 0, fixed = true);
+initial equation
+  id = f(seed);
+  seed = fs * 2;
+  on = seed > 5;
+equation
+  der(x) = if on then id else -1;
+end A;
+)",
+                                     "A", "fixed_false.mo");
+  TableSink t = testing::runModel(c->model, 1.0, 0.5);
+  EXPECT_NEAR(t.last("x"), 11.0, 1e-9);
+}
+
 }  // namespace
 }  // namespace pneumo
