@@ -86,6 +86,8 @@ struct FunctionFrame {
   std::map<int, std::size_t> whenClauseOf;
   // Function compiled to a program (function_programs.cpp): the slot each variable is kept in.
   std::map<std::string, std::uint32_t> slots;
+  // Function: its String inputs' values (known when the model is translated).
+  std::map<std::string, std::string> strings;
 };
 
 // The symbols of a program's slots while it is built in the model's graph (slot s is
