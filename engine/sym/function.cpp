@@ -17,56 +17,22 @@ void FunctionProgram::finish() {
   for (const Step& step : steps) {
     tapes_.push_back(step.kind == Step::Kind::Jump ? Tape()
                                                    : Tape::lower(graph, step.values, slotOf));
-    maxWork_ = std::max(maxWork_, tapes_.back().workSize());
-    maxValues_ = std::max(maxValues_, step.values.size());
   }
+  if (!native) code_.compile(*this, tapes_);
 }
 
 double FunctionProgram::evaluate(const double* args, std::uint32_t output) const {
   if (native) return evaluateNative(args, output);
-  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-  // One memory block per depth of nested calls (a call inside a step runs one deeper), kept
-  // from call to call.
-  thread_local std::vector<std::unique_ptr<std::vector<double>>> frames;
-  thread_local std::size_t depth = 0;
-  if (depth >= kMaxDepth) return kNaN;
-  if (frames.size() <= depth) frames.push_back(std::make_unique<std::vector<double>>());
-  std::vector<double>& memory = *frames[depth];
-  const std::size_t need = numSlots + maxWork_ + maxValues_;
-  if (memory.size() < need) memory.resize(need);
-  struct Deeper {
-    std::size_t& d;
-    explicit Deeper(std::size_t& x) : d(x) { ++d; }
-    ~Deeper() { --d; }
-    Deeper(const Deeper&) = delete;
-    Deeper& operator=(const Deeper&) = delete;
-  } deeper(depth);
-  double* slots = memory.data();
-  double* work = slots + numSlots;
-  double* values = work + maxWork_;
-  std::fill(slots, slots + numSlots, 0.0);
-  for (std::size_t k = 0; k < inputSlots.size(); ++k) slots[inputSlots[k]] = args[k];
-  const double* banks[1] = {slots};
-  std::size_t pc = 0, count = 0;
-  while (pc < steps.size()) {
-    if (++count > kMaxSteps) return kNaN;
-    const Step& step = steps[pc];
-    switch (step.kind) {
-      case Step::Kind::Assign:
-        tapes_[pc].eval(banks, values, work);
-        for (std::size_t i = 0; i < step.targets.size(); ++i) slots[step.targets[i]] = values[i];
-        ++pc;
-        break;
-      case Step::Kind::JumpUnless:
-        tapes_[pc].eval(banks, values, work);
-        pc = values[0] != 0.0 ? pc + 1 : step.jump;
-        break;
-      case Step::Kind::Jump:
-        pc = step.jump;
-        break;
-    }
-  }
-  return slots[outputSlots.at(output)];
+  return code_.run(args, nullptr, output, kMaxSteps, kMaxDepth);
+}
+
+double FunctionProgram::evaluateGathered(const double* values, const std::uint32_t* index,
+                                         std::uint32_t output) const {
+  if (!native) return code_.run(values, index, output, kMaxSteps, kMaxDepth);
+  thread_local std::vector<double> args;
+  if (args.size() < numInputs()) args.resize(numInputs());
+  for (std::size_t k = 0; k < numInputs(); ++k) args[k] = values[index[k]];
+  return evaluateNative(args.data(), output);
 }
 
 std::shared_ptr<const FunctionProgram> FunctionProgram::tangent() const {

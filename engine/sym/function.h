@@ -2,8 +2,9 @@
 // expression (a loop or recursion that ends on time-varying values) runs as a small program of
 // steps over numbered slots (its variables). An Assign step computes new values of some slots
 // (all read before any is written); a JumpUnless step goes to another step when its condition
-// is false; a Jump always does. Each step's expressions are lowered to a tape once, so a call
-// costs its steps' tapes. Its derivative is a program too: the tangent program (forward-mode
+// is false; a Jump always does. Each step's expressions are lowered to a tape once, and the
+// tapes are compiled into one instruction stream with jumps (function_code.h), which a call
+// runs in one loop. Its derivative is a program too: the tangent program (forward-mode
 // derivative of every assignment, by Graph::diff) takes the inputs and their derivatives and
 // gives the outputs' derivatives; so derivatives of any order are programs of the same kind.
 // A call appears in a Graph as Op::Call (Graph::call).
@@ -16,6 +17,7 @@
 #include <vector>
 
 #include "engine/sym/expr.h"
+#include "engine/sym/function_code.h"
 #include "engine/sym/tape.h"
 
 namespace pneumo::sym {
@@ -53,9 +55,13 @@ class FunctionProgram {
   std::size_t numInputs() const { return inputSlots.size(); }
   std::size_t numOutputs() const { return outputSlots.size(); }
   // Runs the program on args (numInputs() values) and gives its output `output`. A program
-  // that does not end within kMaxSteps steps, or calls nested deeper than kMaxDepth, gives NaN
-  // (which the solver reports as a failed residual). Allocation-free after the first calls.
+  // that does not end within kMaxSteps jumps (loop passes), or calls nested deeper than
+  // kMaxDepth, gives NaN (which the solver reports as a failed residual). Allocation-free
+  // after the first calls.
   double evaluate(const double* args, std::uint32_t output) const;
+  // The same with the arguments gathered: argument k is values[index[k]].
+  double evaluateGathered(const double* values, const std::uint32_t* index,
+                          std::uint32_t output) const;
   // The tangent program: inputs (x, dx), outputs dy (the directional derivative of each
   // output along dx). Made once, on first use (not thread-safe: as Graph::diff).
   std::shared_ptr<const FunctionProgram> tangent() const;
@@ -70,7 +76,8 @@ class FunctionProgram {
   std::shared_ptr<const FunctionProgram> nativeTangent() const;
 
   std::vector<Tape> tapes_;
-  std::size_t maxWork_ = 1, maxValues_ = 1;
+  // The steps as one stream of instructions with jumps (finish()), which evaluate runs.
+  FunctionCode code_;
   mutable std::shared_ptr<FunctionProgram> tangent_;
 };
 

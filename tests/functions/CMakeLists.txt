@@ -20,3 +20,9 @@ gtest_discover_tests(test_algorithm_when)
 add_executable(test_function_programs test_function_programs.cpp)
 target_link_libraries(test_function_programs PRIVATE pneumo_pipeline GTest::gtest_main)
 gtest_discover_tests(test_function_programs)
+
+# Function programs built by hand, run by their compiled code: simultaneous assignments, loops,
+# recursion, the bounds on loop passes and call depth, against hand-computed values.
+add_executable(test_function_code test_function_code.cpp)
+target_link_libraries(test_function_code PRIVATE pneumo_sym GTest::gtest_main)
+gtest_discover_tests(test_function_code)
