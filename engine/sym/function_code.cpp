@@ -71,6 +71,41 @@ void FunctionCode::compile(const FunctionProgram& fn, const std::vector<Tape>& s
     code_.push_back({codeOf[op], dst, a, b, c});
   };
   using Kind = FunctionProgram::Step::Kind;
+  // Whether instruction k reads register x; renames its reads of register x to y.
+  const auto operandsOf = [&](std::size_t k) {
+    const Operation& in = code_[k];
+    for (std::size_t op = 0; op < kNumOps; ++op) {
+      if (in.code == codeOf[op]) return static_cast<Op>(op);
+    }
+    throw std::logic_error("sym: a step's instruction is not an op");
+  };
+  const auto reads = [&](std::size_t k, std::uint32_t x) {
+    const Op op = operandsOf(k);
+    const Operation& in = code_[k];
+    if (isCallOp(op)) {
+      const auto& args = calls_[in.c].argRegisters;
+      return std::find(args.begin(), args.end(), x) != args.end();
+    }
+    const int n = arity(op);
+    return (n >= 1 && in.a == x) || (n >= 2 && in.b == x) ||
+           (n >= 3 && !isTableOp(op) && in.c == x);
+  };
+  const auto rename = [&](std::size_t k, std::uint32_t x, std::uint32_t y) {
+    const Op op = operandsOf(k);
+    Operation& in = code_[k];
+    if (isCallOp(op)) {
+      for (std::uint32_t& a : calls_[in.c].argRegisters) a = a == x ? y : a;
+      return;
+    }
+    const int n = arity(op);
+    if (n >= 1 && in.a == x) in.a = y;
+    if (n >= 2 && in.b == x) in.b = y;
+    if (n >= 3 && !isTableOp(op) && in.c == x) in.c = y;
+  };
+  std::vector<char> jumpedTo(fn.steps.size() + 1, 0);
+  for (const FunctionProgram::Step& step : fn.steps) {
+    if (step.kind != Kind::Assign) jumpedTo[step.jump] = 1;
+  }
   std::vector<std::size_t> stepStart(fn.steps.size() + 1, 0);
   // The jumps to patch: (instruction, step it goes to).
   std::vector<std::pair<std::size_t, std::uint32_t>> jumps;
@@ -123,11 +158,41 @@ void FunctionCode::compile(const FunctionProgram& fn, const std::vector<Tape>& s
       emit(kNumOps + kJumpUnless, 0, values.at(0), 0, 0);
       continue;
     }
-    // One assignment: its last instruction writes the slot (it computed the value alone).
-    if (step.targets.size() == 1 && code_.size() > first && code_.back().dst == values[0] &&
-        values[0] >= temps) {
-      code_.back().dst = step.targets[0];
-      continue;
+    // A value computed in a temporary is written into its slot by the instruction that
+    // computes it, when nothing after that instruction reads the slot's old value.
+    for (std::size_t v = 0; v < values.size(); ++v) {
+      const std::uint32_t temp = values[v], target = step.targets[v];
+      if (temp < temps || temp >= copies) continue;
+      std::size_t at = code_.size();
+      for (std::size_t k = code_.size(); k-- > first;) {
+        if (code_[k].dst == temp) {
+          at = k;
+          break;
+        }
+      }
+      bool free = at < code_.size();
+      for (std::size_t u = 0; u < values.size() && free; ++u)
+        free = u == v || (values[u] != temp && values[u] != target);
+      for (std::size_t k = at + 1; k < code_.size() && free; ++k) free = !reads(k, target);
+      if (!free) continue;
+      code_[at].dst = target;
+      for (std::size_t k = at + 1; k < code_.size(); ++k) rename(k, temp, target);
+      values[v] = target;
+    }
+    // The first step's constants, when no jump comes back to it and none of its instructions
+    // reads the slot, are the slot's value at the start of the call.
+    if (i == 0 && !jumpedTo[0]) {
+      for (std::size_t v = 0; v < values.size(); ++v) {
+        const std::uint32_t target = step.targets[v];
+        bool preset =
+            values[v] >= numSlots && values[v] < temps &&
+            std::find(inputSlots_.begin(), inputSlots_.end(), target) == inputSlots_.end();
+        for (std::size_t u = 0; u < values.size() && preset; ++u) preset = values[u] != target;
+        for (std::size_t k = first; k < code_.size() && preset; ++k) preset = !reads(k, target);
+        if (!preset) continue;
+        initial_[target] = constants[values[v] - numSlots];
+        values[v] = target;
+      }
     }
     // All values are read before any slot is written: a value still in a slot that an earlier
     // move of this step writes is copied first.

@@ -325,11 +325,7 @@ constexpr std::size_t kPairForms = 30;
 // pairForm).
 // The value of a call instruction: its function run on the arguments in the work array.
 double callValue(const TapeCall& call, const double* work) {
-  thread_local std::vector<double> args;
-  if (args.size() < call.argSlots.size()) args.resize(call.argSlots.size());
-  for (std::size_t i = 0; i < call.argSlots.size(); ++i) args[i] = work[call.argSlots[i]];
-  // (The program copies its arguments before any nested call reuses this buffer.)
-  return call.fn->evaluate(args.data(), call.output);
+  return call.fn->evaluateGathered(work, call.argSlots.data(), call.output);
 }
 
 const void* const* interpret(const ThreadedInstr* ip, const double* constants,
