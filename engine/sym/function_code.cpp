@@ -230,9 +230,15 @@ double FunctionCode::run(const double* args, const std::uint32_t* index, std::ui
   std::memcpy(r, initial_.data(), initial_.size() * sizeof(double));
   for (std::size_t k = 0; k < inputSlots_.size(); ++k)
     r[inputSlots_[k]] = args[index != nullptr ? index[k] : k];
-  ++depth;
+  // One deeper while the program runs, also when a lookup or a native call throws.
+  struct Deeper {
+    std::size_t& d;
+    explicit Deeper(std::size_t& x) : d(x) { ++d; }
+    ~Deeper() { --d; }
+    Deeper(const Deeper&) = delete;
+    Deeper& operator=(const Deeper&) = delete;
+  } deeper(depth);
   const bool ended = interpret(code_.data(), r, tables_.data(), calls_.data(), maxJumps, nullptr);
-  --depth;
   return ended ? r[outputSlots_.at(output)] : kNaN;
 }
 
