@@ -361,15 +361,23 @@ void Flattener::execute(const std::vector<lang::StatementPtr>& body, Scope scope
         const std::string fn = st.lhs->ref.str();
         if (fn == "assert") {
           if (st.lhs->args.empty()) throw ModelError(st.loc, "assert() needs a condition");
-          // (A function run at simulation time does not check its assertions.)
-          if (program_) break;
+          // In a function run at simulation time, the assert is a condition the program keeps.
+          if (program_) {
+            compileAssert(st, scope, alive);
+            break;
+          }
           Value c = inCardinalityContext([&] { return translate(*st.lhs->args[0], scope); });
           requireType(c, BaseType::Boolean, st.lhs->args[0]->loc, "assert()");
           if (!isOne(g, c.ex)) {
             std::string message = "assertion in an algorithm failed";
             if (st.lhs->args.size() > 1 && st.lhs->args[1]->kind == ExprKind::String)
               message = st.lhs->args[1]->text;
-            model_.assertions.push_back({lor(g, lnot(g, alive), c.ex), message, st.loc, f.where});
+            const Expr* level = st.lhs->args.size() > 2 ? st.lhs->args[2].get() : nullptr;
+            for (const auto& na : st.lhs->namedArgs) {
+              if (na.name == "level") level = na.value.get();
+            }
+            model_.assertions.push_back({lor(g, lnot(g, alive), c.ex), message, st.loc, f.where,
+                                         assertionLevelIsWarning(level)});
           }
           break;
         }

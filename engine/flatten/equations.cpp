@@ -240,19 +240,21 @@ void Flattener::addAssertion(const Expr& call, Scope scope) {
   }
   if (!msg) throw ModelError(call.loc, "assert() needs a message string as its second argument");
   std::string message = assertMessage(*msg, scope);
-  // level = AssertionLevel.warning reports and goes on; AssertionLevel.error (the default) stops.
-  bool warning = false;
-  if (level) {
-    bool known = level->kind == ExprKind::Ref && level->ref.parts.size() == 2 &&
-                 level->ref.parts[0].name == "AssertionLevel" &&
-                 (level->ref.parts[1].name == "warning" || level->ref.parts[1].name == "error");
-    if (!known) {
-      throw ModelError(level->loc,
-                       "the level of assert() is AssertionLevel.warning or AssertionLevel.error");
-    }
-    warning = level->ref.parts[1].name == "warning";
-  }
+  const bool warning = assertionLevelIsWarning(level);
   model_.assertions.push_back({c.ex, message, call.loc, scope.inst->path, warning});
+}
+
+// level = AssertionLevel.warning reports and goes on; AssertionLevel.error (the default) stops.
+bool Flattener::assertionLevelIsWarning(const Expr* level) {
+  if (!level) return false;
+  bool known = level->kind == ExprKind::Ref && level->ref.parts.size() == 2 &&
+               level->ref.parts[0].name == "AssertionLevel" &&
+               (level->ref.parts[1].name == "warning" || level->ref.parts[1].name == "error");
+  if (!known) {
+    throw ModelError(level->loc,
+                     "the level of assert() is AssertionLevel.warning or AssertionLevel.error");
+  }
+  return level->ref.parts[1].name == "warning";
 }
 
 void Flattener::addIfEquation(const lang::Equation& eq, Scope scope, std::vector<Equation>& out,

@@ -409,7 +409,9 @@ class Flattener {
   // unrolled compiles the function into a program (loops and branches on time-varying values
   // become steps) and calls it; its outputs are call nodes.
   std::vector<LocalValue> runtimeCall(const Expr& call, ClassDef* fn,
-                                      const std::vector<std::optional<LocalValue>>& args);
+                                      const std::vector<std::optional<LocalValue>>& args,
+                                      const std::string& where);
+  void compileAssert(const lang::Statement& st, Scope scope, Ex alive);
   void flushFrame(std::vector<std::uint32_t> extraSlots = {}, std::vector<Ex> extraValues = {});
   std::uint32_t newSlot();
   Ex slotSymbol(std::uint32_t slot);
@@ -430,6 +432,7 @@ class Flattener {
   void whenTupleActions(const lang::Equation& eq, Scope scope, std::vector<WhenAction>& out);
   void addAssertion(const Expr& call, Scope scope);
   std::string assertMessage(const Expr& msg, Scope scope);
+  bool assertionLevelIsWarning(const Expr* level);
   void addIfEquation(const lang::Equation& eq, Scope scope, std::vector<Equation>& out,
                      bool initial);
 

@@ -20,7 +20,7 @@ struct FunctionVar {
   BaseType type = BaseType::Real;
   std::string enumName;
   lang::Causality causality = lang::Causality::None;
-  ClassDef* record = nullptr;  // a record type, whose scalar fields are `fields`
+  ClassDef* record = nullptr;   // a record type, whose scalar fields are `fields`
   bool externalObject = false;  // an external object compiled from C (an Integer handle)
   std::vector<std::pair<std::string, BaseType>> fields;
   ExprPtr binding;  // default value of an input, initial value of the others
@@ -76,9 +76,21 @@ constexpr sym::SymbolId kSlotBase = 0xE0000000u;
 
 // A function program being built: its steps, whose expressions are in the model's graph over
 // the slot symbols, and the next free slot.
+// An assert() of a function run at simulation time: the slot (the program output, once
+// compiled) that stays 1 while every pass through it held, and what a failure reports.
+struct ProgramAssert {
+  std::uint32_t slot = 0;
+  std::string message;
+  SourceLoc loc;
+  bool warning = false;
+};
+
 struct ProgramBuilder {
   std::vector<sym::FunctionProgram::Step> steps;
   std::uint32_t nextSlot = 0;
+  // The asserts reached while building, and each one's index by its statement.
+  std::vector<ProgramAssert> asserts;
+  std::map<const void*, std::size_t> assertOf;
 };
 
 // A compiled function for one signature (array sizes and constant Integer, Boolean and
@@ -88,6 +100,8 @@ struct CompiledFunction {
   std::shared_ptr<sym::FunctionProgram> program;
   std::vector<LocalValue> outputs;
   bool shaped = false;
+  // Its asserts; `slot` is the number of the program output that holds each one's condition.
+  std::vector<ProgramAssert> asserts;
 };
 
 // Thrown when an algorithm cannot be unrolled into an expression (a loop bound or a while

@@ -143,9 +143,46 @@ bool Flattener::compileIf(const lang::Statement& st, Scope scope, Ex alive) {
   return true;
 }
 
+// assert(c, message, level) in a function run at simulation time: a slot, set to 1 when the
+// program starts, that each pass through the assert ands with c (where the pass is alive). The
+// slot becomes a program output, and each call from the model a model assertion on it, so it
+// is checked where the model's own assertions are (at every output point).
+void Flattener::compileAssert(const lang::Statement& st, Scope scope, Ex alive) {
+  sym::Graph& g = model_.graph;
+  const Expr& call = *st.lhs;
+  if (call.args.size() > 3) throw ModelError(call.loc, "assert() takes a condition and a message");
+  Value c = translate(*call.args[0], scope);
+  requireType(c, BaseType::Boolean, call.args[0]->loc, "assert()");
+  double known = 0;
+  if (g.isConst(c.ex, &known) && known != 0) return;
+  ProgramBuilder& b = *program_;
+  auto [it, added] = b.assertOf.try_emplace(&st, b.asserts.size());
+  if (added) {
+    const Expr* msg = call.args.size() > 1 ? call.args[1].get() : nullptr;
+    const Expr* level = call.args.size() > 2 ? call.args[2].get() : nullptr;
+    for (const auto& na : call.namedArgs) {
+      if (na.name == "message") msg = na.value.get();
+      if (na.name == "level") level = na.value.get();
+    }
+    ProgramAssert pa;
+    pa.slot = newSlot();
+    pa.message = "assertion in a function failed";
+    if (msg && msg->kind == ExprKind::String) pa.message = msg->text;
+    pa.loc = st.loc;
+    pa.warning = assertionLevelIsWarning(level);
+    b.asserts.push_back(std::move(pa));
+  }
+  const Ex ok = slotSymbol(b.asserts[it->second].slot);
+  const Ex holds =
+      g.isConst(alive, &known) && known != 0 ? c.ex : g.make(Op::Or, g.make(Op::Not, alive), c.ex);
+  b.steps.push_back(
+      Step{Step::Kind::Assign, {b.asserts[it->second].slot}, {g.make(Op::And, ok, holds)}, 0});
+}
+
 // The call's outputs as call nodes of the function's program for this signature.
 std::vector<LocalValue> Flattener::runtimeCall(const Expr& call, ClassDef* fn,
-                                               const std::vector<std::optional<LocalValue>>& args) {
+                                               const std::vector<std::optional<LocalValue>>& args,
+                                               const std::string& where) {
   sym::Graph& g = model_.graph;
   const FunctionInfo& info = functionInfo(fn, call.loc);
   // The signature, the arguments the program takes (in order) and the inputs as the program
@@ -213,6 +250,8 @@ std::vector<LocalValue> Flattener::runtimeCall(const Expr& call, ClassDef* fn,
       ProgramBuilder* saved;
       ~Restore() { slot = saved; }
     } restore{program_, saved};
+    // Step 0 sets the asserts' slots to 1 (dropped when the function has none).
+    builder.steps.push_back(Step{});
     std::vector<LocalValue> outs;
     try {
       outs = runFunction(call, fn, symbolic);
@@ -255,6 +294,18 @@ std::vector<LocalValue> Flattener::runtimeCall(const Expr& call, ClassDef* fn,
     }
     keep->outputs = std::move(shape);
     keep->shaped = true;
+    for (ProgramAssert pa : builder.asserts) {
+      builder.steps[0].targets.push_back(pa.slot);
+      builder.steps[0].values.push_back(g.one());
+      pa.slot = static_cast<std::uint32_t>(output({slotSymbol(pa.slot), BaseType::Boolean, ""}).ex);
+      keep->asserts.push_back(std::move(pa));
+    }
+    if (builder.asserts.empty()) {
+      builder.steps.erase(builder.steps.begin());
+      for (Step& st : builder.steps) {
+        if (st.kind != Step::Kind::Assign) --st.jump;
+      }
+    }
     builder.steps.push_back(std::move(last));
     // The steps' expressions into the program's own graph, the slot symbols as its symbols.
     sym::FunctionProgram& prog = *keep->program;
@@ -295,6 +346,19 @@ std::vector<LocalValue> Flattener::runtimeCall(const Expr& call, ClassDef* fn,
   for (LocalValue& out : outs) {
     for (auto& [field, v] : out.fields) node(v);
     for (Value& v : out.array.elems) node(v);
+  }
+  // Its asserts, checked as the model's own (a recursive call inside the program is not: its
+  // asserts are not known while the program is built).
+  if (!program_) {
+    for (const ProgramAssert& pa : compiled->asserts) {
+      const Ex holds = g.call(compiled->program, pa.slot, actual);
+      const bool known =
+          std::any_of(model_.assertions.begin(), model_.assertions.end(), [&](const Assertion& a) {
+            return a.condition == holds && a.loc.file == pa.loc.file && a.loc.line == pa.loc.line &&
+                   a.loc.col == pa.loc.col;
+          });
+      if (!known) model_.assertions.push_back({holds, pa.message, pa.loc, where, pa.warning});
+    }
   }
   return outs;
 }

@@ -278,7 +278,7 @@ std::vector<LocalValue> Flattener::callFunction(const Expr& call, Scope scope, C
   }
   // A function that calls itself while it is compiled to a program calls that program.
   if (program_ && std::count(running_.begin(), running_.end(), fn) > 0)
-    return runtimeCall(call, fn, args);
+    return runtimeCall(call, fn, args, where);
   const std::size_t assertionsBefore = model_.assertions.size();
   try {
     return runFunction(call, fn, args);
@@ -314,7 +314,7 @@ std::vector<LocalValue> Flattener::callFunction(const Expr& call, Scope scope, C
     // The function runs at simulation time (what the attempt to inline it left is dropped).
     model_.assertions.resize(assertionsBefore);
     std::erase_if(subscriptAssertions_, [&](std::size_t k) { return k >= assertionsBefore; });
-    return runtimeCall(call, fn, args);
+    return runtimeCall(call, fn, args, where);
   }
 }
 

@@ -26,3 +26,9 @@ gtest_discover_tests(test_function_programs)
 add_executable(test_function_code test_function_code.cpp)
 target_link_libraries(test_function_code PRIVATE pneumo_sym GTest::gtest_main)
 gtest_discover_tests(test_function_code)
+
+# assert() in functions run at simulation time: the error stops the run at its place and time,
+# the warning is reported once, an assert on a path not taken never fails.
+add_executable(test_function_asserts test_function_asserts.cpp)
+target_link_libraries(test_function_asserts PRIVATE pneumo_pipeline GTest::gtest_main)
+gtest_discover_tests(test_function_asserts)
