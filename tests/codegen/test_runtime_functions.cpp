@@ -201,5 +201,52 @@ TEST(RuntimeFunctions, NativeTapesCallTheFunctionsAndWriteTheSameRows) {
     ASSERT_EQ(interpreted.table.rows[r], compiled.table.rows[r]) << "row " << r;
 }
 
+// An assert in a function's loop (quarters(x) counts quarters up to x = t; a second one, past
+// t = 0.25, fails it): the SIL stops at the first row past 0.25 as the interpreter does, exit 1,
+// the rows before it in the .part file, no CSV.
+TEST(RuntimeFunctions, SilStopsAtAFailingAssertInAFunction) {
+  const fs::path dir = kWork / "RuntimeFunctionAssert";
+  fs::create_directories(dir);
+  const fs::path file = dir / "Steps.mo";
+  std::ofstream(file) << R"mo(model Steps
+  function quarters "the smallest multiple of 0.25 not below x, counted in a loop"
+    input Real x;
+    output Real y;
+  protected
+    Integer n;
+  algorithm
+    y := 0;
+    n := 0;
+    while y < x loop
+      y := y + 0.25;
+      n := n + 1;
+      assert(n <= 1, "more than one quarter");
+    end while;
+  end quarters;
+  Real x(start = 0, fixed = true);
+  Real y;
+equation
+  der(x) = 1;
+  y = quarters(x);
+end Steps;
+)mo";
+  lang::SourceManager sources;
+  const structure::CompiledModel model =
+      structure::compileStructure(flattenFile(sources, file.string(), LoadOptions{}));
+  const codegen::Result r = generate(model, "steps");
+  const fs::path sil = build(r, r.directory + "/" + r.name + "_sil.cpp", r.name + "_sil");
+  const fs::path csv = fs::path(r.directory) / "steps.csv", part = csv.string() + ".part";
+  std::string log;
+  EXPECT_EQ(shell(q(sil) + " --stop 1 --interval 0.1 " + stepArg(1e-3) + " -o " + q(csv), &log), 1)
+      << log;
+  EXPECT_NE(log.find("assertion failed at t = 0.3"), std::string::npos) << log;
+  EXPECT_NE(log.find("more than one quarter"), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(csv));
+  const Table t = readCsv(part);
+  // The rows at t = 0, 0.1, 0.2 and the "# incomplete" line.
+  ASSERT_EQ(t.rows.size(), 4u) << log;
+  EXPECT_DOUBLE_EQ(t.rows[2][t.col("y")], 0.25);
+}
+
 }  // namespace
 }  // namespace pneumo
