@@ -130,6 +130,11 @@ ClassDef* Flattener::resolveClass(const ComponentRef& typeName, ClassDef* scope,
     if (std::string note = typeName.global ? "" : lib_.encapsulationNote(scope, parts);
         !note.empty())
       hint = note;
+    // A model written for the MSL (examples/mechanics/MuscleOnMSL.mo) run without it.
+    if (parts.size() > 1 && parts[0] == "Modelica" && !lib_.lookup(nullptr, {"Modelica"}))
+      hint =
+          " (this model needs the Modelica Standard Library, which is not on the library "
+          "path: give the folder that holds Modelica/ with -L DIR)";
     throw ModelError(typeName.loc, "unknown class '" + typeName.str() + "'" + hint);
   }
   return cls;

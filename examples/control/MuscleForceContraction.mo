@@ -27,7 +27,6 @@ model PrescribedContraction "A flange that moves so that a muscle of nominal len
   Pneumo.Interfaces.Flange_a flange "Moves towards the muscle's fixed end";
 equation
   flange.s = -eps_rate*L0*time;
-  flange.v = -eps_rate*L0;
 end PrescribedContraction;
 
 model MuscleForceContraction "DMSP-20-200N at 6 bar gauge contracting slowly through 24 % of its stroke"

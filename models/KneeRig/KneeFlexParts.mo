@@ -142,7 +142,6 @@ package KneeFlexParts "Smooth, event-free valve, restriction, muscle and cable o
   equation
     // Geometry: turning the pulley in its pulling sense draws the free end towards it
     flange_a.s = s_taut - sense*r*flange_b.phi;
-    flange_a.v = -sense*r*flange_b.w;
     // The tension pulls the free end towards the pulley and turns the pulley in its pulling sense
     flange_a.f = -tension;
     flange_b.tau = -sense*r*tension;

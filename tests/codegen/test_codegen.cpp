@@ -59,7 +59,7 @@ TEST(Codegen, NewtonMatrixLuIsSparseWhenItNeedsFewerOperations) {
   };
   const codegen::Result knee =
       generate(compileExample("models/KneeRig/KneeRigOpenLoop.mo"), "knee");
-  EXPECT_NE(note(knee).find("12 unknowns, 38 entries, sparse LU with fixed pivots"),
+  EXPECT_NE(note(knee).find("12 unknowns, 32 entries, sparse LU with fixed pivots"),
             std::string::npos)
       << note(knee);
   const codegen::Result msd =

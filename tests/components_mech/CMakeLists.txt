@@ -9,3 +9,9 @@ gtest_discover_tests(test_components_mech)
 add_executable(test_sampled_io test_sampled_io.cpp)
 target_link_libraries(test_sampled_io PRIVATE pneumo_pipeline GTest::gtest_main)
 gtest_discover_tests(test_sampled_io)
+
+# Pneumo's flanges on the MSL's components (runs with MSL_DIR set, skipped otherwise).
+add_executable(test_msl_flanges test_msl_flanges.cpp)
+target_link_libraries(test_msl_flanges PRIVATE pneumo_pipeline GTest::gtest_main)
+target_compile_definitions(test_msl_flanges PRIVATE PNEUMO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(test_msl_flanges)

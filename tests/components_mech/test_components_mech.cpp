@@ -371,7 +371,8 @@ TEST(CablePulley, ASlackCableNeverPushes) {
   const std::vector<double>& s = t.column("tip.s");
   for (std::size_t i = 0; i < T.size(); ++i) {
     EXPECT_EQ(T[i], 0.0) << "t = " << t.times()[i];
-    EXPECT_EQ(t.column("shank.phi")[i], 0.0) << "t = " << t.times()[i];
+    // Zero up to rounding: index reduction differentiates the cable's stretch relation.
+    EXPECT_NEAR(t.column("shank.phi")[i], 0.0, 1e-15) << "t = " << t.times()[i];
     // The end flies freely: s = F t^2 / (2 m).
     EXPECT_NEAR(s[i], 5 * t.times()[i] * t.times()[i] / 0.2, 1e-8);
   }
@@ -647,7 +648,7 @@ TEST(MassSpringDamper, TheExampleMatchesTheClosedForm) {
   RunOptions o;
   o.stop = 5;
   o.interval = 0.01;
-  TableSink t = run(*loaded, o, {"mass.s", "spring.f", "damper.f", "mass.v"});
+  TableSink t = run(*loaded, o, {"mass.s", "spring.f", "damper.f", "mass.v", "damper.v_rel"});
   const double worst =
       worstAgainst(t, "mass.s", [&](double s) { return sEq + underdamped(m, c, d, x0, s); });
   std::printf("[mech] MassSpringDamper example: max error %.2e m (x0 = %.1f m)\n", worst, x0);
@@ -656,7 +657,10 @@ TEST(MassSpringDamper, TheExampleMatchesTheClosedForm) {
   const std::vector<double>& s = t.column("mass.s");
   for (std::size_t i = 0; i < s.size(); ++i) {
     EXPECT_NEAR(t.column("spring.f")[i], c * (s[i] - sEq), 1e-9);
-    EXPECT_NEAR(t.column("damper.f")[i], d * t.column("mass.v")[i], 1e-9);
+    EXPECT_NEAR(t.column("damper.f")[i], d * t.column("damper.v_rel")[i], 1e-9);
+    // v_rel = der(s_rel) is a dummy derivative of index reduction: the mass's velocity to
+    // IDA's tolerance.
+    EXPECT_NEAR(t.column("damper.v_rel")[i], t.column("mass.v")[i], 1e-6);
   }
 }
 

@@ -826,7 +826,6 @@ TEST(PneuMuscle, TensionIsNeverNegative) {
       << "  Pneumo.Interfaces.Flange_b flange;\n"
       << "equation\n"
       << "  flange.s = -0.03*(1 - cos(4*3.14159265358979*time));\n"
-      << "  flange.v = -0.03*4*3.14159265358979*sin(4*3.14159265358979*time);\n"
       << "end Drive;\n"
       << "model Driven\n"
       << "  Pneumo.Actuators.Muscle muscle(p_start = 301325, thermo = "

@@ -564,9 +564,9 @@ end Joined;
 }
 
 TEST(IndexReduction, IndexOneModelsAreUntouched) {
-  Loaded l = loadExample("MassSpringDamper.mo");
+  Loaded l = loadExample("ShankPendulum.mo");
   lang::SourceManager sources;
-  flat::Model flat = flattenFile(sources, examplePath("MassSpringDamper.mo"), LoadOptions{});
+  flat::Model flat = flattenFile(sources, examplePath("ShankPendulum.mo"), LoadOptions{});
   EXPECT_EQ(l.model.report.index, 1);
   EXPECT_EQ(l.model.report.differentiations, 0);
   EXPECT_TRUE(l.model.report.stateSelection.empty());
@@ -635,7 +635,7 @@ TEST(CheckCommand, PrintsTheIndexAndTheChosenStates) {
   EXPECT_NE(crank.find("\n  index: 3, reduced to 1"), std::string::npos) << crank;
   EXPECT_NE(crank.find("\n  state selection: static: load.s, load.v of "), std::string::npos)
       << crank;
-  std::string plain = runCheck("MassSpringDamper.mo");
+  std::string plain = runCheck("ShankPendulum.mo");
   EXPECT_NE(plain.find("\n  index: 1 (no index reduction needed)\n"), std::string::npos) << plain;
 }
 

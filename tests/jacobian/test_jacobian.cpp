@@ -238,6 +238,11 @@ TEST(Jacobian, EveryShippedModelMatchesFiniteDifferences) {
                   reason.c_str());
       continue;
     }
+    // examples/mechanics/MuscleOnMSL.mo runs only with the MSL, which is not part of the project.
+    if (text.find("NEEDS THE MSL") != std::string::npos) {
+      std::printf("[jacobian] %s: skipped, needs the MSL\n", name.c_str());
+      continue;
+    }
     std::vector<std::string> classes;
     // Outlives the try block: a parse error's location points into it.
     lang::SourceManager sources;

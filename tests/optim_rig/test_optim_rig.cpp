@@ -42,7 +42,8 @@ LoadOptions rigOptions(const std::string& modelName = "") {
 
 structure::CompiledModel compileRigFile(const std::string& file, const std::string& modelName) {
   lang::SourceManager sources;
-  return structure::compileStructure(flattenFile(sources, kRigDir + "/" + file, rigOptions(modelName)));
+  return structure::compileStructure(
+      flattenFile(sources, kRigDir + "/" + file, rigOptions(modelName)));
 }
 
 structure::CompiledModel compileText(const std::string& text) {
@@ -64,8 +65,8 @@ testing::TableSink run(const structure::CompiledModel& model, double stop, doubl
   return sink;
 }
 
-// The DMSP-20-200N Tondu-Lopez factor a (1 - k eps)^2 - b (the fit of docs/physics.md), independent of the
-// models.
+// The DMSP-20-200N Tondu-Lopez factor a (1 - k eps)^2 - b (the fit of docs/physics.md), independent
+// of the models.
 double tonduLopezFactor(double eps) {
   const double alpha0 = 25.3 * 3.14159265358979 / 180, k = 1.446;
   const double a = 3 / std::pow(std::tan(alpha0), 2), b = 1 / std::pow(std::sin(alpha0), 2);
@@ -75,10 +76,13 @@ constexpr double kArea = std::numbers::pi * 0.01 * 0.01;                        
 constexpr double kMgl = 0.061 * 75 * 0.606 * 0.246 * 1.8 * 9.80665;             // Winter's shank
 constexpr double kPulley = 0.03, kL0 = 0.2, kAmbient = 101325, kSmooth = 1000;  // KneeFlexPlant
 
-// Collocation needs a smooth index-1 DAE: no index reduction, no relation that makes an event.
+// Collocation needs a smooth DAE of index 1 and no relation that makes an event. With the MSL's
+// flanges (s, f) the muscles' der(s_rel) makes the engine differentiate the position relations
+// of the cables and muscles once (index 2 reduced to 1, dummy derivatives, no dynamic state
+// selection); the states stay the shank's and the muscles'.
 void expectIndexOneAndEventFree(const structure::CompiledModel& m, const std::string& what) {
-  EXPECT_EQ(m.report.index, 1) << what;
-  EXPECT_EQ(m.report.differentiations, 0) << what;
+  EXPECT_LE(m.report.index, 2) << what;
+  EXPECT_TRUE(m.report.stateSelection.empty()) << what;
   EXPECT_TRUE(m.events.crossingRelations.empty()) << what;
   EXPECT_TRUE(m.events.timeRelations.empty()) << what;
   EXPECT_EQ(m.events.relationTape.numOutputs(), 0u) << what;

@@ -1,6 +1,5 @@
 within Pneumo.Interfaces;
-connector RotFlange_b "Rotational flange (second side of a component): angle, angular velocity and cut torque"
+connector RotFlange_b "Rotational flange (second side of a component): angle and cut torque, as Modelica.Mechanics.Rotational.Interfaces.Flange_b"
   Pneumo.Types.Angle phi "Absolute rotation angle of the flange";
-  Pneumo.Types.AngularVelocity w "Absolute angular velocity of the flange, der(phi), carried so that only components with inertia differentiate";
   flow Pneumo.Types.Torque tau "Cut torque acting on the component at this flange, positive in the direction of +phi";
 end RotFlange_b;

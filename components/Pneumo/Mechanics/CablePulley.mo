@@ -15,7 +15,7 @@ model CablePulley "Elastic cable wound on a pulley: couples a translational flan
 equation
   // Geometry: the free end moving away from the pulley stretches the cable; turning the pulley in its pulling sense pays cable out
   stretch = s_taut - flange_a.s - sense*r*flange_b.phi;
-  stretch_rate = -flange_a.v - sense*r*flange_b.w;
+  stretch_rate = der(stretch);
   // A cable pulls only: elastic and damped while stretched (total clamped at zero), nothing while slack.
   // Just taut (stretch = 0) counts as stretched: a cable that starts exactly taut, as the rig's do,
   // has a root function at exactly zero, which IDA cannot see leave zero; the clamped taut branch is

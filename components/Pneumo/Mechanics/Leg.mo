@@ -32,10 +32,8 @@ equation
   // Joint angles at the flanges; absolute segment angles
   hip.phi = theta_hip;
   knee.phi = theta_knee;
-  hip.w = w_hip;
-  knee.w = w_knee;
-  der(theta_hip) = w_hip;
-  der(theta_knee) = w_knee;
+  w_hip = der(theta_hip);
+  w_knee = der(theta_knee);
   a_thigh = theta_hip;
   a_shank = theta_hip - theta_knee;
   w_shank = w_hip - w_knee;

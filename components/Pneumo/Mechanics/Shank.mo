@@ -32,13 +32,12 @@ model Shank "Shank and foot swinging about the knee: inertia and gravity from Wi
 equation
   // The flange turns with the shank
   flange.phi = phi;
-  flange.w = w;
   // Gravity pulls the centre of mass towards the hanging position theta_down
   tau_gravity = -mgl*sin(phi - theta_down);
   // Viscous joint friction, and Coulomb friction as a smooth sign function (no stick events)
   tau_friction = d*w + tau_coulomb*tanh(w/w_coulomb);
   // Euler's law about the knee axis (the thigh is fixed)
-  der(phi) = w;
+  w = der(phi);
   a = der(w);
   J*a = flange.tau + tau_gravity - tau_friction;
 end Shank;

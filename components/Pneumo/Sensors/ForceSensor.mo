@@ -13,7 +13,6 @@ model ForceSensor "Load cell between two translational flanges: tension positive
 equation
   // A rigid sensor: both flanges at the same position
   flange_a.s = flange_b.s;
-  flange_a.v = flange_b.v;
   // No mass: equal and opposite cut forces; tension pulls flange_b towards +s
   flange_a.f + flange_b.f = 0;
   f_true = flange_b.f;

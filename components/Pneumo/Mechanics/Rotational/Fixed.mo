@@ -5,5 +5,4 @@ model Fixed "Flange fixed at an angle (the frame)"
 equation
   // The frame does not turn
   flange.phi = phi0;
-  flange.w = 0;
 end Fixed;

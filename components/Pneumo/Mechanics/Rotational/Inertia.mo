@@ -12,10 +12,8 @@ equation
   // Both flanges turn with the body
   flange_a.phi = phi;
   flange_b.phi = phi;
-  flange_a.w = w;
-  flange_b.w = w;
   // Euler's law for a fixed axis
-  der(phi) = w;
+  w = der(phi);
   a = der(w);
   J*a = flange_a.tau + flange_b.tau;
 end Inertia;

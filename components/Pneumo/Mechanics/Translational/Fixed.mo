@@ -5,5 +5,4 @@ model Fixed "Flange fixed at a position (the frame)"
 equation
   // The frame does not move
   flange.s = s0;
-  flange.v = 0;
 end Fixed;

@@ -12,10 +12,8 @@ equation
   // Both flanges move with the mass
   flange_a.s = s;
   flange_b.s = s;
-  flange_a.v = v;
-  flange_b.v = v;
   // Newton's second law
-  der(s) = v;
+  v = der(s);
   a = der(v);
   m*a = flange_a.f + flange_b.f;
 end Mass;
