@@ -94,8 +94,8 @@ options:
                    for every state instead of the states' start values (steady)
   --error-test states|all   (simulate) the unknowns IDA's error test holds to the tolerances:
                    the states only (each output row's algebraic values are then solved from
-                   the interpolated states), or all; default: states for index-1 models, all
-                   for index-reduced ones
+                   the interpolated states), or all; default: the states, and in index-reduced
+                   models also the dummy states and dummy derivatives
   --vector-kernels pneumo|sundials   (simulate) IDA's vector arithmetic: pneumo's optimised
                    kernels (the default) or SUNDIALS' own serial vector operations, which
                    give the same results bit for bit, more slowly

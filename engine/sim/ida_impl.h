@@ -84,9 +84,15 @@ struct IdaSolver::Impl {
   void ensureYp();
   bool ypStale = false;
   double ypTime = 0.0;
-  // Sets IDA's id vector (1 for differential unknowns) and differentialCount from the system.
+  // Sets the id vector (1 for differential unknowns) and differentialCount from the system,
+  // and testMask (1 for the unknowns of the error test: the differential ones and
+  // options.alsoTested) and testedCount.
   void setDifferential();
   int differentialCount = 0;
+  int testedCount = 0;
+  // IDA's own id vector is testMask while it integrates (its masked error test) and id in
+  // IDACalcIC (which unknowns it solves for y and which for y'): true for the duration.
+  void useTrueIdInIda(bool use);
   // Clears the per-call diagnostics before an IDA call aiming at time target.
   void beginCall(double target);
   // Rethrows an exception a callback caught.
@@ -210,6 +216,7 @@ struct IdaSolver::Impl {
   VectorPtr yy;
   VectorPtr yp;
   VectorPtr id;
+  VectorPtr testMask;
   VectorPtr atol;
   MatrixPtr jac;
   LinearSolverPtr ls;

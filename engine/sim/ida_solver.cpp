@@ -89,11 +89,16 @@ IdaSolver::Impl::Impl(DaeSystem& sys, double t0, std::span<const double> y0,
   yy = makeVector();
   yp = makeVector();
   id = makeVector();
+  testMask = makeVector();
   std::copy(y0.begin(), y0.end(), N_VGetArrayPointer(yy.get()));
   std::copy(yp0.begin(), yp0.end(), N_VGetArrayPointer(yp.get()));
   setDifferential();
   // Without states there is nothing left to test: all unknowns are tested then.
-  if (differentialCount == 0) options.errorTest = ErrorTest::All;
+  if (differentialCount == 0) {
+    options.errorTest = ErrorTest::All;
+    options.alsoTested.clear();
+    setDifferential();
+  }
 
   // IDA memory; the error handler goes first so that nothing is ever printed.
   mem.reset(IDACreate(ctx.get()));
@@ -126,7 +131,7 @@ IdaSolver::Impl::Impl(DaeSystem& sys, double t0, std::span<const double> y0,
   }
 
   // Optional inputs.
-  checkSetup(IDASetId(mem.get(), id.get()), "IDASetId");
+  checkSetup(IDASetId(mem.get(), testMask.get()), "IDASetId");
   if ((options.errorTest == ErrorTest::States)) {
     checkSetup(IDASetSuppressAlg(mem.get(), SUNTRUE), "IDASetSuppressAlg");
   }
@@ -180,15 +185,15 @@ int IdaSolver::Impl::residualFn(realtype tt, N_Vector yy, N_Vector yp, N_Vector 
   }
 }
 
-// Error weights 1 / (rtol |y| + atol), those of the differential unknowns times
-// sqrt(n / differential count): IDA's masked error norm still divides by all n unknowns, so
-// without the factor leaving the algebraic unknowns out would loosen the differential test.
+// Error weights 1 / (rtol |y| + atol), those of the tested unknowns times sqrt(n / tested
+// count): IDA's masked error norm still divides by all n unknowns, so without the factor
+// leaving the other algebraic unknowns out would loosen the test.
 int IdaSolver::Impl::weightFn(N_Vector yy, N_Vector ewt, void* user) {
   auto& self = *static_cast<Impl*>(user);
   const double* y = NV_DATA_S(yy);
-  const double* idData = NV_DATA_S(self.id.get());
+  const double* idData = NV_DATA_S(self.testMask.get());
   double* w = NV_DATA_S(ewt);
-  const int nd = self.differentialCount;
+  const int nd = self.testedCount;
   const double scale = nd > 0 ? std::sqrt(static_cast<double>(self.n) / nd) : 1.0;
   const double rtol = self.options.rtol, atol = self.options.atol;
   const double* atolOf =
@@ -331,11 +336,23 @@ void IdaSolver::Impl::interpolate(double tt) {
 
 void IdaSolver::Impl::setDifferential() {
   double* idData = N_VGetArrayPointer(id.get());
+  double* testData = N_VGetArrayPointer(testMask.get());
+  const bool extra = static_cast<int>(options.alsoTested.size()) == n;
   differentialCount = 0;
+  testedCount = 0;
   for (int i = 0; i < n; ++i) {
-    idData[i] = system.isDifferential(i) ? 1.0 : 0.0;
-    differentialCount += system.isDifferential(i) ? 1 : 0;
+    const bool differential = system.isDifferential(i);
+    const bool tested = differential || (extra && options.alsoTested[i]);
+    idData[i] = differential ? 1.0 : 0.0;
+    testData[i] = tested ? 1.0 : 0.0;
+    differentialCount += differential ? 1 : 0;
+    testedCount += tested ? 1 : 0;
   }
+}
+
+void IdaSolver::Impl::useTrueIdInIda(bool use) {
+  if (testedCount == differentialCount) return;
+  checkSetup(IDASetId(mem.get(), use ? id.get() : testMask.get()), "IDASetId");
 }
 
 void IdaSolver::Impl::ensureYp() {
@@ -390,7 +407,9 @@ void IdaSolver::calcConsistentInitialConditions(double tout1) {
     ++s.directConsistentRestarts;
     return;
   }
+  s.useTrueIdInIda(true);
   const int flag = IDACalcIC(s.mem.get(), IDA_YA_YDP_INIT, tout1);
+  s.useTrueIdInIda(false);
   s.rethrowCallbackError();
   if (flag < 0) s.fail(flag, s.t, true);
   s.checkSetup(IDAGetConsistentIC(s.mem.get(), s.yy.get(), s.yp.get()), "IDAGetConsistentIC");
@@ -497,7 +516,7 @@ void IdaSolver::Impl::learnFromFirstStep() {
   if (IDAGetEstLocalErrors(mem.get(), errors) != IDA_SUCCESS) return;
   if (IDAGetErrWeights(mem.get(), weights) != IDA_SUCCESS) return;
   const double norm = (options.errorTest == ErrorTest::States)
-                          ? N_VWrmsNormMask(errors, weights, id.get())
+                          ? N_VWrmsNormMask(errors, weights, testMask.get())
                           : N_VWrmsNorm(errors, weights);
   if (!std::isfinite(norm)) return;
   // Order 1: the local error grows with h^2.
@@ -557,7 +576,7 @@ void IdaSolver::reinit(double t, std::span<const double> y, std::span<const doub
   }
   // Which unknowns are differential may have changed (dynamic state selection).
   s.setDifferential();
-  s.checkSetup(IDASetId(s.mem.get(), s.id.get()), "IDASetId");
+  s.checkSetup(IDASetId(s.mem.get(), s.testMask.get()), "IDASetId");
   // The states or the equations may have changed: the projection's matrix is re-evaluated.
   if (!s.learnedSegment) s.projectionFactored = false;
 }

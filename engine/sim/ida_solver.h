@@ -36,6 +36,11 @@ struct IdaOptions {
   // the states' y' with the states held (Newton, KLU factorisation kept between calls), so that
   // y() and yp() are consistent there. Ignored when the system has no differential unknowns.
   ErrorTest errorTest = ErrorTest::All;
+  // With ErrorTest::States: algebraic unknowns the test covers all the same (one entry per
+  // unknown, or empty for none): an index-reduced model's dummy states and dummy derivatives,
+  // which carry the motion of its constrained coordinates. They count as states in the
+  // sqrt(n / tested) factor and in IDA's masked norm, never in IDACalcIC's choice of unknowns.
+  std::vector<bool> alsoTested;
   // With ErrorTest::States: solve at interpolated output times too (false when
   // nothing read there depends on the algebraic unknowns or y'); roots are always solved.
   bool projectOutputs = true;

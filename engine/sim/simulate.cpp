@@ -117,9 +117,17 @@ SimulationResult simulate(const structure::CompiledModel& model, const Simulatio
   ida.rtol = result.rtol;
   ida.atol = result.atol;
   ida.atolPerVariable = dae.absoluteTolerances(result.atol);
-  const bool statesOnly =
-      options.errorTest ? *options.errorTest == ErrorTest::States : model.report.index <= 1;
+  // By default the error test covers the states, and in an index-reduced model also its dummy
+  // states and dummy derivatives (the constrained coordinates' motion); the other algebraic
+  // unknowns (flows, enthalpies, valve paths) are left out, as their switching laws may bend
+  // sharply where the states stay smooth.
+  const bool statesOnly = options.errorTest.value_or(ErrorTest::States) == ErrorTest::States;
   ida.errorTest = statesOnly ? ErrorTest::States : ErrorTest::All;
+  if (!options.errorTest && !model.indexReductionMotion.empty()) {
+    ida.alsoTested.resize(model.unknownVar.size());
+    for (std::size_t k = 0; k < model.unknownVar.size(); ++k)
+      ida.alsoTested[k] = model.indexReductionMotion[model.unknownVar[k]];
+  }
   ida.optimizedVectorKernels = options.vectorKernels == VectorKernels::Pneumo;
   // Output rows between IDA's steps need the algebraic unknowns solved only when the columns,
   // the assertions or the relations checked there (crossings) read them or a derivative.

@@ -37,8 +37,8 @@ struct SimulationOptions {
   std::vector<std::string> vars;
   // Which unknowns IDA's local error test covers (--error-test): ErrorTest::States (the
   // algebraic values of each output row are then solved from the interpolated states),
-  // ErrorTest::All, or unset for the default: states for index-1 models, all for
-  // index-reduced ones (whose algebraic unknowns include the dummy derivatives and the
+  // ErrorTest::All, or unset for the default: the states, and in index-reduced models also
+  // the dummy states and dummy derivatives (CompiledModel::indexReductionMotion: the
   // constrained coordinates).
   std::optional<ErrorTest> errorTest;
   // Initialisation (--init): start values and initial equations, or a steady state.

@@ -67,6 +67,9 @@ void Compiler::runIndexReduction(const Matching& m) {
   IndexReductionInput in{fm(),       cm_.varInfo, cm_.parameterVar, residual_, removed_,
                          equations_, roots_,      isState_,         m};
   ir_ = reduceIndex(in);
+  cm_.indexReductionMotion.assign(cm_.varInfo.size(), true);
+  for (std::size_t v = 0; v < before; ++v)
+    cm_.indexReductionMotion[v] = v < isState_.size() && isState_[v];
   // The derivative variables are unknowns like the others.
   for (std::size_t v = before; v < cm_.varInfo.size(); ++v) {
     if (cm_.varInfo[v].role == VarRole::Unknown) unknowns_.push_back(static_cast<int>(v));

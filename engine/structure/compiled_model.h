@@ -76,6 +76,11 @@ struct CompiledModel {
   // differentiated equations to `flat`; null when the model needed none. The controller/plant
   // split cuts this one, so that each part is index-reduced on its own.
   std::shared_ptr<const flat::Model> flatBeforeIndexReduction;
+  // Per flat variable, after index reduction (empty when the model needed none): whether it
+  // appears differentiated in the model as written or is a derivative variable index reduction
+  // added, i.e. a state, a dummy state or a dummy derivative. IDA's error test covers these
+  // and the states, not the other algebraic unknowns (simulate.cpp).
+  std::vector<bool> indexReductionMotion;
 
   // The DAE: unknown k is flat variable unknownVar[k].
   std::vector<int> unknownVar;

@@ -34,7 +34,7 @@ enum class InitMode {
 
 // The unknowns IDA's local error test holds to the tolerances (`--error-test`).
 enum class ErrorTest {
-  Default,  // States for index-1 models, All for index-reduced ones
+  Default,  // States (and an index-reduced model's dummy states and derivatives)
   States,   // the states; each output row's algebraic values are solved from them
   All,
 };
