@@ -72,6 +72,11 @@ struct StructureReport {
 
 struct CompiledModel {
   flat::Model flat;
+  // Per flat variable, after index reduction (empty when the model needed none): whether it
+  // appears differentiated in the model as written or is a derivative variable index reduction
+  // added, i.e. a state, a dummy state or a dummy derivative. IDA's error test covers these
+  // and the states, not the other algebraic unknowns (simulate.cpp).
+  std::vector<bool> indexReductionMotion;
 
   // The DAE: unknown k is flat variable unknownVar[k].
   std::vector<int> unknownVar;
