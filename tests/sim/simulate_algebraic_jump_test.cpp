@@ -195,27 +195,27 @@ TEST(SimulateAlgebraicJump, ABranchWithNoOtherSolutionStillStopsTheRun) {
   }
 }
 
-// A collapsed step where the algebraic solution goes on: the knee rig with 0.1 m hoses (1 cm
-// segments) makes IDA's corrector fail at t = 0.432 on the flexor valve's outflow enthalpy,
-// and a consistent point at t + 1e-9 from the values as they stand exists next to them (the
-// same enthalpy, 294016 J/kg). That is no jump: the run stops with IDA's failure instead of
-// restarting over it. (Should the rig stop failing there, pick another such failure.)
+// A collapsed step where the algebraic solution goes on: the state's derivative steps from 0 to
+// 1e12 at t = 0.5 with no event (noEvent), so IDA's corrector fails there with ever smaller
+// steps. With the states held, the algebraic equation's solution is where it was (y stays 0):
+// that is no jump, and the run stops with IDA's failure instead of restarting over it.
+constexpr const char* kKick = R"(model Kick
+  Real x(start = 0, fixed = true);
+  Real y;
+equation
+  der(x) = noEvent(if time < 0.5 then 0 else 1e12);
+  y^3 + y = x;
+end Kick;
+)";
+
 TEST(SimulateAlgebraicJump, ACollapsedStepWithTheSolutionNextToItIsReportedNotJumpedOver) {
-  lang::SourceManager sources;
-  const structure::CompiledModel model = structure::compileStructure(
-      flattenFile(sources, std::string(PNEUMO_SOURCE_DIR) + "/models/KneeRig/KneeRigHoses.mo", {}));
-  sim::SimulationOptions options;
-  options.stop = 0.45;
-  options.overrides = {{"L_hose", 0.1}};
-  testing::TableSink sink;
+  JumpRun run;
   try {
-    const sim::SimulationResult result = sim::simulate(model, options, sink);
-    FAIL() << "the run went through with " << result.algebraicJumps << " jumps";
+    simulateText(run, kKick, "", 1.0);
+    FAIL() << "the run went through with " << run.result.algebraicJumps << " jumps";
   } catch (const sim::SolverError& e) {
-    EXPECT_NEAR(e.time(), 0.432, 1e-3) << e.what();
+    EXPECT_NEAR(e.time(), 0.5, 1e-6) << e.what();
     EXPECT_NE(std::string(e.what()).find("IDA_CONV_FAIL"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("rig.valveF.port_P.h_outflow"), std::string::npos)
-        << e.what();
   }
 }
 
