@@ -312,12 +312,15 @@ std::string externalCacheFolder() {
 
 namespace {
 
-// Compiles into folder/NAME-KEY.so (KEY a hash of keyText and the command) unless it is
-// there; gives its path. The command's "-o" target is added here.
+// Compiles into folder/NAME-KEY.so (KEY a hash of keyText and the command but its argument
+// `unkeyed`, a per-process file name) unless it is there; gives its path. The command's "-o"
+// target is added here.
 std::string compiled(const std::string& name, std::vector<std::string> command,
-                     const std::string& keyText, const std::string& what) {
+                     const std::string& keyText, const std::string& what,
+                     const std::string& unkeyed = {}) {
   std::string text = keyText;
-  for (const std::string& a : command) text.append("\n").append(a);
+  for (const std::string& a : command)
+    if (unkeyed.empty() || a != unkeyed) text.append("\n").append(a);
   char key[17];
   std::snprintf(key, sizeof key, "%016llx", static_cast<unsigned long long>(lang::fnv1a(text)));
   const std::string folder = externalCacheFolder();
@@ -426,7 +429,7 @@ std::shared_ptr<const ExternalFunction> loadExternalFunction(const ExternalCall&
   {
     std::ofstream(gluePath) << source;
     try {
-      object = compiled("glue", command, keyText, "the call of '" + call.function + "'");
+      object = compiled("glue", command, keyText, "the call of '" + call.function + "'", gluePath);
     } catch (...) {
       std::filesystem::remove(gluePath, ec);
       throw;

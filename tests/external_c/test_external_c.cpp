@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 #include "codegen/codegen.h"
@@ -435,6 +436,45 @@ end A;
                                      "A", "fixed_false.mo");
   TableSink t = testing::runModel(c->model, 1.0, 0.5);
   EXPECT_NEAR(t.last("x"), 11.0, 1e-9);
+}
+
+// The compiled glue of a call is kept in the cache under a key of what it compiles: a second
+// process running the same model compiles nothing (the glue's per-process file name is not in
+// the key).
+TEST_F(ExternalC, ASecondProcessFindsTheCompiledCallInTheCache) {
+  namespace fs = std::filesystem;
+  const fs::path folder = fs::path(PNEUMO_EXTC_CACHE).parent_path() / "second-process";
+  fs::remove_all(folder);
+  fs::create_directories(folder / "cache");
+  {
+    std::ofstream(folder / "M.mo") << R"(model M
+  function cube
+    input Real x;
+    output Real y;
+  external "C" y = ext_cube(x) annotation(Include = "static double ext_cube(double x) { return x*x*x; }");
+  end cube;
+  Real x(start = 1, fixed = true);
+equation
+  der(x) = -cube(x);
+end M;
+)";
+  }
+  auto objects = [&] {
+    std::size_t n = 0;
+    for (const auto& e : fs::directory_iterator(folder / "cache" / "external"))
+      if (e.path().extension() == ".so") ++n;
+    return n;
+  };
+  const std::string command = "PNEUMO_CACHE=" + (folder / "cache").string() +
+                              " " PNEUMO_EXE " simulate " + (folder / "M.mo").string() +
+                              " --stop 0.1 -o " + (folder / "x.csv").string() + " > /dev/null 2>&1";
+  ASSERT_EQ(std::system(command.c_str()), 0) << command;
+  const std::size_t first = objects();
+  EXPECT_GE(first, 2u);  // ModelicaUtilities and the glue
+  const auto stamp = fs::last_write_time(folder / "cache" / "external");
+  ASSERT_EQ(std::system(command.c_str()), 0) << command;
+  EXPECT_EQ(objects(), first);
+  EXPECT_EQ(fs::last_write_time(folder / "cache" / "external"), stamp);
 }
 
 }  // namespace
