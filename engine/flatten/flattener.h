@@ -376,8 +376,9 @@ class Flattener {
   std::size_t preVariable(const Expr& arg, Scope scope);
   Value translateDer(const Expr& arg, Scope scope);
 
-  // --- User functions and algorithms (functions.cpp, algorithms.cpp): calls inlined by symbolic
-  // execution of the algorithm, record values and constructors, algorithm sections of models
+  // --- User functions and algorithms (functions.cpp, function_records.cpp, algorithms.cpp,
+  // algorithm_when.cpp): calls inlined by symbolic execution of the algorithm, record values and
+  // constructors, algorithm sections of models
   const FunctionInfo& functionInfo(ClassDef* fn, const SourceLoc& loc);
   std::vector<LocalValue> callFunction(const Expr& call, Scope scope, ClassDef* fn);
   std::vector<LocalValue> runFunction(const Expr& call, ClassDef* fn,

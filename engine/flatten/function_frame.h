@@ -1,6 +1,6 @@
 // What the flattener knows of a user function (its variables in declaration order, its algorithm
 // and external clause) and the frame of an algorithm being executed symbolically. Private to
-// engine/flatten/ (functions.cpp, algorithms.cpp).
+// engine/flatten/ (the files of functions and algorithms).
 #pragma once
 
 #include <deque>
@@ -138,11 +138,32 @@ struct UnsizedArray : ModelError {
 };
 
 // The scalar a call gives in an expression: its first output, or, for the field bindings that
-// R r = f(x) becomes (functions.cpp, recordBindingToFields), the field of that record output
+// R r = f(x) becomes (function_records.cpp, recordBindingToFields), the field of that record output
 // which the call's text names ("w", "b.h"). Null when the output is no such scalar.
 inline const Value* selectedOutput(const LocalValue& first, const Expr& call) {
   auto it = first.fields.find(call.kind == ExprKind::Call ? call.text : std::string());
   return it == first.fields.end() ? nullptr : &it->second;
+}
+
+// The dotted name of ref's parts from the from-th on ("b.h" of "r.b.h" from 1).
+inline std::string joined(const ComponentRef& ref, std::size_t from = 0) {
+  std::string s;
+  for (std::size_t i = from; i < ref.parts.size(); ++i)
+    s += (s.empty() ? "" : ".") + ref.parts[i].name;
+  return s;
+}
+
+// The names of the function's variables at indices idx, for messages ("none" for none).
+inline std::string names(const FunctionInfo& info, const std::vector<std::size_t>& idx) {
+  std::string s;
+  for (std::size_t i : idx) s += (s.empty() ? "" : ", ") + info.vars[i].name;
+  return s.empty() ? "none" : s;
+}
+
+// True when e is a constant other than 0 (a guard known to hold).
+inline bool isOne(sym::Graph& g, Ex e) {
+  double v = 0;
+  return g.isConst(e, &v) && v != 0.0;
 }
 
 }  // namespace pneumo::flat::detail
