@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 
 #include "engine/flatten/arrays.h"
 #include "engine/flatten/external_library.h"
@@ -350,9 +351,12 @@ void Flattener::externalC(const FunctionInfo& info, const Expr& call) {
     };
     program = std::move(p);
   }
+  // The argument list is made at the first output (as a single call would make it).
+  std::optional<Ex> list;
   for (std::size_t k : info.outputs) {
     set(info.vars[k].name, [&](std::size_t i) {
-      return model_.graph.call(program, static_cast<std::uint32_t>(i), inputs);
+      if (!list) list = model_.graph.argumentList(inputs);
+      return model_.graph.callOnList(program, static_cast<std::uint32_t>(i), inputs.size(), *list);
     });
   }
 }

@@ -7,6 +7,7 @@
 // outputs are then call nodes of the graph (Graph::call), differentiated through the program's
 // tangent program.
 #include <algorithm>
+#include <optional>
 
 #include "engine/flatten/arrays.h"
 #include "engine/flatten/function_frame.h"
@@ -341,8 +342,11 @@ std::vector<LocalValue> Flattener::runtimeCall(const Expr& call, ClassDef* fn,
   }
   // The call's outputs: one call node per output value.
   std::vector<LocalValue> outs = compiled->outputs;
+  // The argument list is made at the first output (as a single call would make it).
+  std::optional<Ex> list;
   auto node = [&](Value& v) {
-    v.ex = g.call(compiled->program, static_cast<std::uint32_t>(v.ex), actual);
+    if (!list) list = g.argumentList(actual);
+    v.ex = g.callOnList(compiled->program, static_cast<std::uint32_t>(v.ex), actual.size(), *list);
   };
   for (LocalValue& out : outs) {
     for (auto& [field, v] : out.fields) node(v);

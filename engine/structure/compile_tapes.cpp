@@ -155,7 +155,14 @@ template <typename SlotOf>
 void Compiler::assembleEvents(const std::unordered_map<SymbolId, Ex>& finalMap,
                               const SlotOf& slotOf) {
   CompiledModel::Events& ev = cm_.events;
-  auto closed = [&](Ex e) { return g().substitute(e, finalMap); };
+  // Each expression closed once: a when-branch's action values are closed by actionOrder and
+  // again for their tapes (a sampled buffer has thousands of actions).
+  std::unordered_map<Ex, Ex> closedOf;
+  auto closed = [&](Ex e) {
+    const auto [it, added] = closedOf.try_emplace(e, e);
+    if (added) it->second = g().substitute(e, finalMap);
+    return it->second;
+  };
   std::vector<Ex> literal, crossing, timeParts, samples, when;
   for (std::size_t k = 0; k < fm().relations.size(); ++k) {
     const flat::Relation& r = fm().relations[k];

@@ -120,8 +120,19 @@ Ex Graph::call(std::shared_ptr<const FunctionProgram> fn, std::uint32_t output,
                std::span<const Ex> args) {
   if (args.size() != fn->numInputs() || output >= fn->numOutputs())
     throw std::invalid_argument("sym: call of '" + fn->name + "' with the wrong arguments");
+  return callOnList(std::move(fn), output, args.size(), argumentList(args));
+}
+
+Ex Graph::argumentList(std::span<const Ex> args) {
   Ex list = zero_;
   for (std::size_t i = args.size(); i-- > 0;) list = make(Op::Arg, args[i], list);
+  return list;
+}
+
+Ex Graph::callOnList(std::shared_ptr<const FunctionProgram> fn, std::uint32_t output,
+                     std::size_t numArgs, Ex list) {
+  if (numArgs != fn->numInputs() || output >= fn->numOutputs())
+    throw std::invalid_argument("sym: call of '" + fn->name + "' with the wrong arguments");
   const auto [it, added] = callIndex_.try_emplace(std::pair(fn.get(), output),
                                                   static_cast<std::uint32_t>(callTargets_.size()));
   if (added) callTargets_.push_back({std::move(fn), output});

@@ -66,6 +66,11 @@ class Graph {
   // symbol field the index of its CallTarget.
   Ex call(std::shared_ptr<const FunctionProgram> fn, std::uint32_t output,
           std::span<const Ex> args);
+  // The same call on an argument list made once by argumentList(args): a function with many
+  // outputs and many arguments (an FFT of a sampled buffer) then builds its list only once.
+  Ex argumentList(std::span<const Ex> args);
+  Ex callOnList(std::shared_ptr<const FunctionProgram> fn, std::uint32_t output,
+                std::size_t numArgs, Ex list);
   const CallTarget& callTarget(std::uint32_t index) const { return callTargets_.at(index); }
   // Makes the calls of self in this graph (self's own graph: a recursive function, or a
   // tangent program calling itself) non-owning, so that a program does not own itself; self
